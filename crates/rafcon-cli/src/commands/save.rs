@@ -1,0 +1,61 @@
+//! `rafcon save SRC DEST`: load a machine in any supported layout and write it in the current one.
+
+use crate::machine_args::LibraryArgs;
+use rafcon_format::SaveOptions;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The state machine folder to read.
+    pub src: PathBuf,
+    /// Where to write it. Must not exist, be empty, or hold a state machine (whose obsolete state folders
+    /// are then removed, as RAFCON does).
+    pub dest: PathBuf,
+    #[command(flatten)]
+    pub libs: LibraryArgs,
+    /// Save even if the machine has errors.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(args: Args) -> u8 {
+    let setup = match args.libs.setup() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("rafcon save: {e}");
+            return 2;
+        }
+    };
+    let loaded = setup.load(&args.src);
+    for d in loaded.diagnostics.iter().filter(|d| d.is_error() || args.force) {
+        eprintln!("{d}");
+    }
+    let Some(sm) = &loaded.machine else {
+        eprintln!("rafcon save: {} could not be loaded", args.src.display());
+        return 1;
+    };
+    if loaded.has_errors() && !args.force {
+        eprintln!("rafcon save: {} has errors; nothing written (use --force to save anyway)", args.src.display());
+        return 1;
+    }
+    if args.dest.exists() {
+        let occupied = std::fs::read_dir(&args.dest).map(|mut d| d.next().is_some()).unwrap_or(true);
+        if occupied && !args.dest.join("statemachine.json").is_file() {
+            eprintln!(
+                "rafcon save: {} exists and is not a state machine folder; refusing to write into it",
+                args.dest.display()
+            );
+            return 2;
+        }
+    }
+    match rafcon_format::save_with(sm, &args.dest, SaveOptions::from(&setup.config)) {
+        Ok(()) => {
+            println!("saved {} states to {}", sm.count_states(), args.dest.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("rafcon save: {e}");
+            1
+        }
+    }
+}

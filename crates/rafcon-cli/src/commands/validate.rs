@@ -1,0 +1,62 @@
+//! `rafcon validate DIR`: every diagnostic of loading and checking a machine.
+
+use crate::machine_args::LibraryArgs;
+use rafcon_model::{Diagnostic, Severity};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The state machine folder.
+    pub dir: PathBuf,
+    #[command(flatten)]
+    pub libs: LibraryArgs,
+    /// Print one JSON array of {severity, code, message, file, state_path, state_names} on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit code for unusable input (no such folder, bad options).
+pub const EXIT_UNUSABLE: u8 = 2;
+
+pub fn run(args: Args) -> u8 {
+    let setup = match args.libs.setup() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("rafcon validate: {e}");
+            return EXIT_UNUSABLE;
+        }
+    };
+    let loaded = setup.load(&args.dir);
+    let unusable = loaded.diagnostics.iter().any(|d| d.code == "folder-unreadable" && d.state_path.is_none());
+    if args.json {
+        match serde_json::to_string_pretty(&loaded.diagnostics) {
+            Ok(s) => println!("{s}"),
+            Err(e) => eprintln!("rafcon validate: {e}"),
+        }
+    } else {
+        print_human(&loaded.diagnostics);
+        let errors = loaded.diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+        let warnings = loaded.diagnostics.len() - errors;
+        let states = loaded.machine.as_ref().map_or(0, |m| m.count_states());
+        let verdict = if errors == 0 { "valid" } else { "invalid" };
+        println!(
+            "{}: {verdict} ({states} states, {errors} error{}, {warnings} warning{})",
+            args.dir.display(),
+            if errors == 1 { "" } else { "s" },
+            if warnings == 1 { "" } else { "s" }
+        );
+    }
+    if unusable {
+        EXIT_UNUSABLE
+    } else if loaded.has_errors() {
+        1
+    } else {
+        0
+    }
+}
+
+pub fn print_human(diags: &[Diagnostic]) {
+    for d in diags {
+        println!("{d}");
+    }
+}

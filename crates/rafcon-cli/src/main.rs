@@ -1,0 +1,36 @@
+//! The `rafcon` command line: one binary for validating, inspecting, converting, running, debugging and
+//! serving RAFCON state machines.
+
+mod commands;
+mod machine_args;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "rafcon", version, about = "RAFCON state machines: validate, inspect, convert, run, debug, serve")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a state machine: RAFCON's rules plus unreachable states, blocking outcomes, type holes,
+    /// missing libraries and scripts. Exit 0 = valid (warnings allowed), 1 = errors, 2 = unusable input.
+    Validate(commands::validate::Args),
+    /// Print the state hierarchy as an indented tree.
+    Tree(commands::tree::Args),
+    /// Load a machine (any supported layout) and write it in the current format.
+    Save(commands::save::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Validate(a) => commands::validate::run(a),
+        Command::Tree(a) => commands::tree::run(a),
+        Command::Save(a) => commands::save::run(a),
+    };
+    ExitCode::from(code)
+}

@@ -1,0 +1,18 @@
+//! RAFCON's on-disk format: a folder with `statemachine.json` and one folder per state (spec section 2).
+//! Loads the flat layout and the older nested ones, saves the flat layout byte for byte as RAFCON does, and
+//! resolves library states against the library roots.
+//!
+//! Architecture Invariant: the only crate that reads or writes state machine files; it knows nothing of
+//! execution.
+
+mod core_data;
+pub mod json_text;
+mod library;
+mod load;
+mod save;
+mod storage_id;
+
+pub use library::{Config, ConfigError, LibraryEntry, LibraryPaths};
+pub use load::{Layout, Loaded, Loader, load};
+pub use save::{SaveError, SaveOptions, folder_name, save, save_with};
+pub use storage_id::{sanitize, storage_id};

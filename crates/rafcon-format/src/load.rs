@@ -1,0 +1,709 @@
+//! Loading a state machine folder (spec 2.10): the flat layout and the older nested ones, libraries
+//! resolved and cached, every problem reported as a diagnostic naming file and state path — never a panic.
+
+use crate::core_data::{Reader, decode_state};
+use crate::json_text;
+use crate::library::LibraryPaths;
+use rafcon_model::{
+    DataPort, DataPortId, DataType, Diagnostic, Json, PortKind, State, StateId, StateKind, StateMachine, StatePath,
+    Value, check_machine, value::convert_default,
+};
+use rayon::prelude::*;
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Deeper folder nesting than this is refused (real machines have about 10 levels).
+const MAX_DEPTH: usize = 128;
+
+/// How the machine was laid out on disk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// Since 2.2: the root state's files are in the machine folder.
+    Flat,
+    /// 0.x–2.1: `root_state_storage_id` names the root's sub-folder.
+    RootStateStorageId,
+    /// Very old: `root_state_id` names the root's sub-folder.
+    RootStateId,
+}
+
+/// The result of loading: the machine (unless it could not be built at all) and everything noticed.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    pub machine: Option<StateMachine>,
+    pub diagnostics: Vec<Diagnostic>,
+    /// The folder each state was read from (library contents included, under their paths in the library).
+    pub folders: HashMap<StatePath, PathBuf>,
+    pub layout: Layout,
+    /// The machine folder.
+    pub dir: PathBuf,
+}
+
+impl Loaded {
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+
+    /// The machine, if it loaded without errors.
+    pub fn into_result(self) -> Result<StateMachine, Vec<Diagnostic>> {
+        if self.has_errors() {
+            return Err(self.diagnostics);
+        }
+        self.machine.ok_or(self.diagnostics)
+    }
+}
+
+/// The outcome of loading one library machine, shared by all its uses.
+#[derive(Clone)]
+struct LibraryLoad {
+    content: Option<Arc<State>>,
+    version: Option<String>,
+    /// Why there is no content.
+    error: Option<String>,
+}
+
+/// Loads machines; resolves library states against its library roots and caches each library once.
+pub struct Loader {
+    libraries: LibraryPaths,
+    cache: Mutex<HashMap<PathBuf, LibraryLoad>>,
+}
+
+/// What one state folder produced.
+struct Node {
+    state: Option<State>,
+    diags: Vec<Diagnostic>,
+    folders: Vec<(StatePath, PathBuf)>,
+}
+
+fn read_text(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<String> {
+    match std::fs::read(file) {
+        Ok(bytes) => match String::from_utf8(bytes) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                diags.push(
+                    Diagnostic::error(
+                        "file-not-utf8",
+                        format!("{} is not valid UTF-8 (byte {})", file.display(), e.utf8_error().valid_up_to()),
+                    )
+                    .in_file(file),
+                );
+                None
+            }
+        },
+        Err(e) => {
+            diags.push(
+                Diagnostic::error("file-unreadable", format!("cannot read {}: {e}", file.display())).in_file(file),
+            );
+            None
+        }
+    }
+}
+
+fn read_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Json> {
+    let text = read_text(file, diags)?;
+    match json_text::parse(&text) {
+        Ok(j) => Some(j),
+        Err(e) => {
+            diags.push(
+                Diagnostic::error("json-syntax", format!("{} is not valid JSON: {e}", file.display())).in_file(file),
+            );
+            None
+        }
+    }
+}
+
+/// Reads an optional JSON file; problems are only warnings (RAFCON ignores them).
+fn read_optional_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Value> {
+    if !file.is_file() {
+        return None;
+    }
+    let mut local = Vec::new();
+    let j = read_json(file, &mut local);
+    for mut d in local {
+        d.severity = rafcon_model::Severity::Warning;
+        d.message.push_str("; the file is ignored");
+        diags.push(d);
+    }
+    j.map(Value::from_json)
+}
+
+fn header_string(j: &Json, key: &str) -> Option<Option<String>> {
+    match j.get(key)? {
+        Json::Null => Some(None),
+        Json::Str(s) => Some(Some(s.clone())),
+        other => Some(Some(Value::from_json(other.clone()).repr())),
+    }
+}
+
+impl Default for Loader {
+    fn default() -> Self {
+        Loader::new(LibraryPaths::new())
+    }
+}
+
+impl Loader {
+    pub fn new(libraries: LibraryPaths) -> Loader {
+        Loader { libraries, cache: Mutex::new(HashMap::new()) }
+    }
+
+    pub fn libraries(&self) -> &LibraryPaths {
+        &self.libraries
+    }
+
+    /// Forgets cached libraries (after a library changed on disk).
+    pub fn clear_cache(&self) {
+        if let Ok(mut c) = self.cache.lock() {
+            c.clear();
+        }
+    }
+
+    /// Loads the machine in `path` (the folder, or a file inside it).
+    pub fn load(&self, path: &Path) -> Loaded {
+        self.load_machine(path, &[])
+    }
+
+    fn load_machine(&self, path: &Path, library_chain: &[PathBuf]) -> Loaded {
+        let dir =
+            if path.is_file() { path.parent().map(Path::to_path_buf).unwrap_or_default() } else { path.to_path_buf() };
+        let mut diags = Vec::new();
+        let mut loaded = Loaded {
+            machine: None,
+            diagnostics: Vec::new(),
+            folders: HashMap::new(),
+            layout: Layout::Flat,
+            dir: dir.clone(),
+        };
+        if !dir.is_dir() {
+            loaded.diagnostics.push(
+                Diagnostic::error("folder-unreadable", format!("{} is not a readable folder", dir.display()))
+                    .in_file(&dir),
+            );
+            return loaded;
+        }
+        let header_file = dir.join("statemachine.json");
+        if !header_file.is_file() {
+            loaded.diagnostics.push(
+                Diagnostic::error(
+                    "not-a-state-machine",
+                    format!("{} does not contain a state machine: statemachine.json is missing", dir.display()),
+                )
+                .in_file(&header_file),
+            );
+            return loaded;
+        }
+        let Some(header) = read_json(&header_file, &mut diags) else {
+            loaded.diagnostics = diags;
+            return loaded;
+        };
+        if !matches!(header, Json::Object(_)) {
+            diags.push(
+                Diagnostic::error(
+                    "wrong-type",
+                    format!("statemachine.json must hold an object, found {}", header.kind()),
+                )
+                .in_file(&header_file),
+            );
+            loaded.diagnostics = diags;
+            return loaded;
+        }
+        let creation_time = match header.get("creation_time") {
+            Some(Json::Str(s)) => s.clone(),
+            _ => {
+                diags.push(
+                    Diagnostic::error("header-invalid", "statemachine.json needs a creation_time string")
+                        .in_file(&header_file),
+                );
+                String::new()
+            }
+        };
+        let version =
+            header_string(&header, "state_machine_version").or_else(|| header_string(&header, "version")).flatten();
+        let used_rafcon_version = header_string(&header, "used_rafcon_version").flatten();
+        let (root_dir, layout) = match (header.get("root_state_storage_id"), header.get("root_state_id")) {
+            (Some(Json::Str(s)), _) => (dir.join(s), Layout::RootStateStorageId),
+            (None, Some(Json::Str(s))) => (dir.join(s), Layout::RootStateId),
+            (None, None) => (dir.clone(), Layout::Flat),
+            _ => {
+                diags.push(
+                    Diagnostic::error("header-invalid", "root_state_storage_id / root_state_id must be a folder name")
+                        .in_file(&header_file),
+                );
+                loaded.diagnostics = diags;
+                return loaded;
+            }
+        };
+        loaded.layout = layout;
+        let canonical = std::fs::canonicalize(&root_dir).unwrap_or_else(|_| root_dir.clone());
+        let node = self.load_state_dir(&root_dir, None, &[canonical], library_chain);
+        diags.extend(node.diags);
+        loaded.folders = node.folders.into_iter().collect();
+        if let Some(root) = node.state {
+            let meta = if layout == Layout::Flat {
+                read_optional_json(&dir.join("sm_meta_data.json"), &mut diags).unwrap_or_else(Value::empty_dict)
+            } else {
+                Value::empty_dict()
+            };
+            let sm = StateMachine { root: Arc::new(root), creation_time, version, used_rafcon_version, meta };
+            for mut d in check_machine(&sm) {
+                if let Some(folder) = d.state_path.as_ref().and_then(|p| loaded.folders.get(p)) {
+                    let file = if d.code.starts_with("script-") { "script.py" } else { "core_data.json" };
+                    d.file = Some(folder.join(file));
+                }
+                diags.push(d);
+            }
+            for d in &mut diags {
+                if let (Some(p), None) = (&d.state_path, &d.state_names)
+                    && sm.state(p).is_ok()
+                {
+                    d.state_names = Some(sm.names_of(p));
+                }
+            }
+            loaded.machine = Some(sm);
+        }
+        loaded.diagnostics = dedup(diags);
+        loaded
+    }
+
+    /// Loads one state folder and, for containers, its child folders (in parallel).
+    fn load_state_dir(
+        &self,
+        dir: &Path,
+        parent: Option<&StatePath>,
+        ancestors: &[PathBuf],
+        library_chain: &[PathBuf],
+    ) -> Node {
+        let mut node = Node { state: None, diags: Vec::new(), folders: Vec::new() };
+        let mut core = dir.join("core_data.json");
+        if !core.is_file() && dir.join("meta.json").is_file() {
+            // Old machines named the core data file meta.json.
+            core = dir.join("meta.json");
+        }
+        if !core.is_file() {
+            node.diags.push(
+                Diagnostic::error("core-data-missing", format!("{} has no core_data.json", dir.display()))
+                    .in_file(&core),
+            );
+            return node;
+        }
+        let Some(json) = read_json(&core, &mut node.diags) else { return node };
+        let mut r = Reader::new(&core);
+        let state = decode_state(&json, &mut r);
+        let path = match (&state, parent) {
+            (Some(s), Some(p)) => Some(p.child(&s.id)),
+            (Some(s), None) => Some(StatePath::root(s.id.clone())),
+            (None, p) => p.cloned(),
+        };
+        for mut d in r.diags {
+            d.state_path = d.state_path.or_else(|| path.clone());
+            node.diags.push(d);
+        }
+        let (Some(mut state), Some(path)) = (state, path) else { return node };
+        if state.state_type().has_script() {
+            let file = dir.join("script.py");
+            let script = if file.is_file() {
+                read_text(&file, &mut node.diags).map(|s| Arc::<str>::from(s.as_str()))
+            } else {
+                None
+            };
+            if let StateKind::Execution { script: slot } | StateKind::Decider { script: slot } = &mut state.kind {
+                *slot = script;
+            }
+        }
+        if let Some(sem) = read_optional_json(&dir.join("semantic_data.json"), &mut node.diags) {
+            if matches!(sem, Value::Dict(_)) {
+                state.semantic_data = sem;
+            } else {
+                node.diags.push(
+                    Diagnostic::warning("semantic-data-invalid", "semantic_data.json must hold an object; ignored")
+                        .in_file(dir.join("semantic_data.json"))
+                        .at(&path),
+                );
+            }
+        }
+        if let Some(meta) = read_optional_json(&dir.join("meta_data.json"), &mut node.diags) {
+            state.meta = meta;
+        }
+        node.folders.push((path.clone(), dir.to_path_buf()));
+
+        let subdirs = self.child_dirs(dir, &path, ancestors, &mut node.diags);
+        if state.container().is_some() {
+            if ancestors.len() > MAX_DEPTH {
+                node.diags.push(
+                    Diagnostic::error("too-deep", format!("state folders nest deeper than {MAX_DEPTH} levels"))
+                        .at(&path)
+                        .in_file(dir),
+                );
+            } else {
+                let children: Vec<Node> = subdirs
+                    .par_iter()
+                    .map(|(d, canon)| {
+                        let mut anc = ancestors.to_vec();
+                        anc.push(canon.clone());
+                        self.load_state_dir(d, Some(&path), &anc, library_chain)
+                    })
+                    .collect();
+                let own_id = state.id.clone();
+                let mut placed: Vec<(StateId, PathBuf)> = Vec::new();
+                let Some(c) = state.container_mut() else { return node };
+                for (child, (d, _)) in children.into_iter().zip(&subdirs) {
+                    node.diags.extend(child.diags);
+                    node.folders.extend(child.folders);
+                    let Some(cs) = child.state else { continue };
+                    if cs.id == own_id {
+                        node.diags.push(
+                            Diagnostic::error(
+                                "state-id-clash",
+                                format!("child folder {} has the id {} of its parent", d.display(), cs.id),
+                            )
+                            .at(&path)
+                            .in_file(d.join("core_data.json")),
+                        );
+                        continue;
+                    }
+                    if let Some((_, first)) = placed.iter().find(|(id, _)| *id == cs.id) {
+                        node.diags.push(
+                            Diagnostic::error(
+                                "state-id-duplicate",
+                                format!(
+                                    "folders {} and {} both hold state {}; the second is ignored",
+                                    first.display(),
+                                    d.display(),
+                                    cs.id
+                                ),
+                            )
+                            .at(&path)
+                            .in_file(d.join("core_data.json")),
+                        );
+                        continue;
+                    }
+                    placed.push((cs.id.clone(), d.clone()));
+                    c.states.insert(cs.id.clone(), Arc::new(cs));
+                }
+                fabricate_missing_library_ports(&mut state);
+            }
+        } else if !subdirs.is_empty() {
+            node.diags.push(
+                Diagnostic::warning(
+                    "children-ignored",
+                    format!(
+                        "{} state {} has child state folders, which are ignored",
+                        state.state_type().class_name(),
+                        state.id
+                    ),
+                )
+                .at(&path)
+                .in_file(dir),
+            );
+        }
+        if matches!(state.kind, StateKind::Library(_)) {
+            self.resolve_library(&mut state, &path, &core, library_chain, &mut node);
+        }
+        node.state = Some(state);
+        node
+    }
+
+    /// Sub-folders that hold a state, sorted by name, each with its canonical path. Symlink loops and
+    /// unreadable entries become diagnostics.
+    fn child_dirs(
+        &self,
+        dir: &Path,
+        path: &StatePath,
+        ancestors: &[PathBuf],
+        diags: &mut Vec<Diagnostic>,
+    ) -> Vec<(PathBuf, PathBuf)> {
+        let rd = match std::fs::read_dir(dir) {
+            Ok(rd) => rd,
+            Err(e) => {
+                diags.push(
+                    Diagnostic::error("folder-unreadable", format!("cannot list {}: {e}", dir.display()))
+                        .at(path)
+                        .in_file(dir),
+                );
+                return Vec::new();
+            }
+        };
+        let mut out = Vec::new();
+        let parent_canon = ancestors.last().cloned().unwrap_or_else(|| dir.to_path_buf());
+        for entry in rd.flatten() {
+            let p = entry.path();
+            let Ok(ft) = entry.file_type() else { continue };
+            let is_dir = if ft.is_symlink() { p.is_dir() } else { ft.is_dir() };
+            if !is_dir || !(p.join("core_data.json").is_file() || p.join("meta.json").is_file()) {
+                continue;
+            }
+            if entry.file_name().to_str().is_none() {
+                diags.push(
+                    Diagnostic::warning(
+                        "folder-name-not-utf8",
+                        format!(
+                            "folder name {:?} is not valid UTF-8; it will be renamed when saved",
+                            entry.file_name()
+                        ),
+                    )
+                    .at(path)
+                    .in_file(&p),
+                );
+            }
+            let canon = if ft.is_symlink() {
+                match std::fs::canonicalize(&p) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        diags.push(
+                            Diagnostic::error(
+                                "folder-unreadable",
+                                format!("cannot follow symlink {}: {e}", p.display()),
+                            )
+                            .at(path)
+                            .in_file(&p),
+                        );
+                        continue;
+                    }
+                }
+            } else {
+                parent_canon.join(entry.file_name())
+            };
+            if ancestors.contains(&canon) {
+                diags.push(
+                    Diagnostic::error(
+                        "symlink-loop",
+                        format!("{} links back to an enclosing state folder; not followed", p.display()),
+                    )
+                    .at(path)
+                    .in_file(&p),
+                );
+                continue;
+            }
+            out.push((p, canon));
+        }
+        out.sort();
+        out
+    }
+
+    /// Attaches a library's content to a library state and repairs its runtime values (spec 1.5, 2.9).
+    fn resolve_library(
+        &self,
+        state: &mut State,
+        path: &StatePath,
+        core: &Path,
+        library_chain: &[PathBuf],
+        node: &mut Node,
+    ) {
+        let Some(lib) = state.library() else { return };
+        let reference = lib.reference();
+        let diag = |severity: rafcon_model::Severity, code: &str, msg: String| {
+            Diagnostic::new(severity, code, msg).at(path).in_file(core)
+        };
+        let folder = match self.libraries.resolve(&lib.library_path, &lib.library_name) {
+            Ok(f) => f,
+            Err(why) => {
+                node.diags.push(diag(
+                    rafcon_model::Severity::Error,
+                    "library-missing",
+                    format!(
+                        "library state {} ({:?}) uses library {reference}, which cannot be found: {why}",
+                        state.id, state.name
+                    ),
+                ));
+                return;
+            }
+        };
+        let canon = std::fs::canonicalize(&folder).unwrap_or(folder.clone());
+        if library_chain.contains(&canon) {
+            let mut chain: Vec<String> = library_chain.iter().map(|p| p.display().to_string()).collect();
+            chain.push(canon.display().to_string());
+            node.diags.push(diag(
+                rafcon_model::Severity::Error,
+                "library-cycle",
+                format!(
+                    "library {reference} used by {} ({:?}) includes itself: {}",
+                    state.id,
+                    state.name,
+                    chain.join(" -> ")
+                ),
+            ));
+            return;
+        }
+        let cached = self.cache.lock().ok().and_then(|c| c.get(&canon).cloned());
+        let load = match cached {
+            Some(l) => l,
+            None => {
+                let mut chain = library_chain.to_vec();
+                chain.push(canon.clone());
+                let loaded = self.load_machine(&folder, &chain);
+                let errors = loaded.diagnostics.iter().filter(|d| d.is_error()).count();
+                for mut d in loaded.diagnostics {
+                    d.message = format!("in library {reference}: {}", d.message);
+                    node.diags.push(d);
+                }
+                node.folders.extend(loaded.folders.into_iter().map(|(p, f)| {
+                    // Library contents appear under the library state's path.
+                    let mut ids = path.ids().to_vec();
+                    ids.extend_from_slice(p.ids());
+                    (StatePath(ids), f)
+                }));
+                let l = match loaded.machine {
+                    Some(sm) => {
+                        LibraryLoad { content: Some(sm.root.clone()), version: sm.version.clone(), error: None }
+                    }
+                    None => LibraryLoad {
+                        content: None,
+                        version: None,
+                        error: Some(format!("library {reference} could not be loaded ({errors} errors)")),
+                    },
+                };
+                if let Ok(mut c) = self.cache.lock() {
+                    c.insert(canon.clone(), l.clone());
+                }
+                l
+            }
+        };
+        let Some(content) = load.content else {
+            if let Some(e) = load.error {
+                node.diags.push(diag(rafcon_model::Severity::Error, "library-missing", e));
+            }
+            return;
+        };
+        let lib_version = load.version.filter(|v| v != "None");
+        let state_version = state.library().and_then(|l| l.version.clone());
+        if let Some(v) = &lib_version
+            && state_version.as_deref() != Some(v.as_str())
+        {
+            node.diags.push(diag(
+                rafcon_model::Severity::Error,
+                "library-version-mismatch",
+                format!(
+                    "library state {} ({:?}) expects version {:?} of library {reference}, which has version {v:?}",
+                    state.id,
+                    state.name,
+                    state_version.unwrap_or_default()
+                ),
+            ));
+        }
+        state.outcomes = content.outcomes.clone();
+        state.input_data_ports = content.input_data_ports.clone();
+        state.output_data_ports = content.output_data_ports.clone();
+        let (state_id, state_name) = (state.id.clone(), state.name.clone());
+        let Some(lib) = state.library_mut() else { return };
+        for (kind, ports, values, flags) in [
+            (
+                PortKind::Input,
+                &content.input_data_ports,
+                &mut lib.input_data_port_runtime_values,
+                &mut lib.use_runtime_value_input_data_ports,
+            ),
+            (
+                PortKind::Output,
+                &content.output_data_ports,
+                &mut lib.output_data_port_runtime_values,
+                &mut lib.use_runtime_value_output_data_ports,
+            ),
+        ] {
+            // RAFCON compat (spec 1.5): missing entries are created, unconvertible strings reset, entries of
+            // ports the library no longer has dropped.
+            for p in ports.values() {
+                match values.get(&p.id) {
+                    None => {
+                        values.insert(p.id, p.default_value.clone());
+                        flags.insert(p.id, true);
+                    }
+                    Some(Value::Str(s)) => {
+                        let converted = convert_default(s, &p.data_type);
+                        match converted {
+                            Ok(v) => {
+                                values.insert(p.id, v);
+                            }
+                            Err(e) => {
+                                node.diags.push(diag(
+                                    rafcon_model::Severity::Warning,
+                                    "runtime-value-invalid",
+                                    format!("runtime value of {} {:?} of library state {state_id} ({state_name:?}): {e}; the library default is used", kind.label(), p.name),
+                                ));
+                                values.insert(p.id, p.default_value.clone());
+                                flags.insert(p.id, true);
+                            }
+                        }
+                    }
+                    Some(_) => {}
+                }
+                flags.entry(p.id).or_insert(true);
+            }
+            let gone: Vec<DataPortId> = values
+                .keys()
+                .chain(flags.keys())
+                .filter(|id| !ports.contains_key(id))
+                .copied()
+                .collect::<HashSet<_>>()
+                .into_iter()
+                .collect();
+            let mut gone = gone;
+            gone.sort();
+            for id in gone {
+                values.remove(&id);
+                flags.remove(&id);
+                node.diags.push(diag(
+                    rafcon_model::Severity::Warning,
+                    "library-port-removed",
+                    format!(
+                        "library state {state_id} ({state_name:?}) has a runtime value for {} {id}, which library {reference} no longer has; it is dropped",
+                        kind.label()
+                    ),
+                ));
+            }
+        }
+        lib.content = Some(content);
+    }
+}
+
+/// RAFCON compat (spec 2.10 step 4): a library state whose library is missing gets the ports its parent's
+/// data flows use, so that the rest of the machine stays consistent.
+fn fabricate_missing_library_ports(container: &mut State) {
+    let own = container.id.clone();
+    let Some(c) = container.container_mut() else { return };
+    let flows: Vec<_> = c.data_flows.values().cloned().collect();
+    let lookup = |c: &rafcon_model::Container, s: &StateId, k: DataPortId| -> Option<DataPort> {
+        if *s == own {
+            return None;
+        }
+        c.states.get(s).and_then(|st| st.port(k)).map(|(_, p)| p.clone())
+    };
+    let mut additions: Vec<(StateId, PortKind, DataPort)> = Vec::new();
+    for f in &flows {
+        for (lib_side, key, other, other_key, kind) in [
+            (&f.to_state, f.to_key, &f.from_state, f.from_key, PortKind::Input),
+            (&f.from_state, f.from_key, &f.to_state, f.to_key, PortKind::Output),
+        ] {
+            let Some(st) = c.states.get(lib_side) else { continue };
+            let missing = matches!(&st.kind, StateKind::Library(l) if l.content.is_none());
+            if !missing || st.ports(kind).is_some_and(|m| m.contains_key(&key)) {
+                continue;
+            }
+            let proto = lookup(c, other, other_key);
+            let (data_type, default_value) =
+                proto.map(|p| (p.data_type, p.default_value)).unwrap_or((DataType::new("int"), Value::None));
+            let prefix = if kind == PortKind::Input { "input" } else { "output" };
+            additions.push((
+                lib_side.clone(),
+                kind,
+                DataPort { id: key, name: format!("{prefix}_{}", key.0), data_type, default_value },
+            ));
+        }
+    }
+    for (id, kind, port) in additions {
+        if let Some(st) = c.states.get_mut(&id) {
+            let st = Arc::make_mut(st);
+            if let Some(m) = st.ports_mut(kind) {
+                m.entry(port.id).or_insert(port);
+            }
+        }
+    }
+}
+
+fn dedup(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let mut seen = HashSet::new();
+    diags.into_iter().filter(|d| seen.insert((d.code.clone(), d.message.clone(), d.file.clone()))).collect()
+}
+
+/// Loads a machine without library roots.
+pub fn load(path: &Path) -> Loaded {
+    Loader::default().load(path)
+}

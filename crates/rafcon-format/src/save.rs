@@ -1,0 +1,113 @@
+//! Saving a machine in the current flat layout exactly as RAFCON writes it (spec 2.2, 2.11).
+
+use crate::core_data::encode_state;
+use crate::json_text;
+use crate::storage_id::storage_id;
+use rafcon_model::{Json, State, StateKind, StateMachine, Value};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Folder naming options (config `STORAGE_PATH_WITH_STATE_NAME`, `MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH`).
+#[derive(Clone, Copy, Debug)]
+pub struct SaveOptions {
+    pub with_state_name: bool,
+    pub max_name_len: Option<usize>,
+}
+
+impl Default for SaveOptions {
+    fn default() -> Self {
+        SaveOptions { with_state_name: true, max_name_len: None }
+    }
+}
+
+impl From<&crate::Config> for SaveOptions {
+    fn from(c: &crate::Config) -> Self {
+        SaveOptions {
+            with_state_name: c.storage_path_with_state_name,
+            max_name_len: c.max_length_for_state_name_in_storage_path,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}: {source}", path.display())]
+pub struct SaveError {
+    pub path: PathBuf,
+    #[source]
+    pub source: std::io::Error,
+}
+
+fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, SaveError> {
+    r.map_err(|source| SaveError { path: path.to_path_buf(), source })
+}
+
+fn write_file(path: &Path, content: &str) -> Result<(), SaveError> {
+    io(path, std::fs::write(path, content))
+}
+
+/// Saves `sm` into `dir` (created if needed) with RAFCON's default folder names.
+pub fn save(sm: &StateMachine, dir: &Path) -> Result<(), SaveError> {
+    save_with(sm, dir, SaveOptions::default())
+}
+
+/// Saves `sm` into `dir`. Sub-folders of a state that hold a state no longer among its children are
+/// deleted; other files are left alone.
+pub fn save_with(sm: &StateMachine, dir: &Path, opts: SaveOptions) -> Result<(), SaveError> {
+    io(dir, std::fs::create_dir_all(dir))?;
+    let header = Json::Object(vec![
+        ("creation_time".into(), Json::Str(sm.creation_time.clone())),
+        ("state_machine_version".into(), sm.version.as_ref().map_or(Json::Null, |v| Json::Str(v.clone()))),
+        (
+            "used_rafcon_version".into(),
+            Json::Str(
+                sm.used_rafcon_version.clone().unwrap_or_else(|| rafcon_model::RAFCON_FORMAT_VERSION.to_string()),
+            ),
+        ),
+    ]);
+    write_file(&dir.join("statemachine.json"), &json_text::write(&header))?;
+    if matches!(&sm.meta, Value::Dict(d) if !d.is_empty()) {
+        write_file(&dir.join("sm_meta_data.json"), &json_text::write(&sm.meta.to_json()))?;
+    }
+    save_state(&sm.root, dir, opts)
+}
+
+/// The folder name of a child state.
+pub fn folder_name(s: &State, opts: SaveOptions) -> String {
+    storage_id(&s.name, s.id.as_str(), opts.with_state_name, opts.max_name_len)
+}
+
+fn save_state(s: &State, dir: &Path, opts: SaveOptions) -> Result<(), SaveError> {
+    write_file(&dir.join("core_data.json"), &json_text::write(&encode_state(s)))?;
+    if let StateKind::Execution { script: Some(src) } | StateKind::Decider { script: Some(src) } = &s.kind {
+        write_file(&dir.join("script.py"), src)?;
+    }
+    if matches!(&s.semantic_data, Value::Dict(d) if !d.is_empty()) {
+        write_file(&dir.join("semantic_data.json"), &json_text::write(&s.semantic_data.to_json()))?;
+    }
+    if !s.meta.is_none() {
+        write_file(&dir.join("meta_data.json"), &json_text::write(&s.meta.to_json()))?;
+    }
+    let Some(c) = s.container() else { return Ok(()) };
+    let children: Vec<(PathBuf, &State)> =
+        c.states.values().map(|ch| (dir.join(folder_name(ch, opts)), &**ch)).collect();
+    remove_obsolete_children(dir, &children)?;
+    children.par_iter().try_for_each(|(child_dir, child)| {
+        io(child_dir, std::fs::create_dir_all(child_dir))?;
+        save_state(child, child_dir, opts)
+    })
+}
+
+/// RAFCON compat (spec 2.2): state folders (with `core_data.json` or legacy `meta.json`) that belong to no
+/// current child are deleted.
+fn remove_obsolete_children(dir: &Path, children: &[(PathBuf, &State)]) -> Result<(), SaveError> {
+    let Ok(rd) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in rd.flatten() {
+        let p = entry.path();
+        let is_state_dir = entry.file_type().is_ok_and(|t| t.is_dir())
+            && (p.join("core_data.json").is_file() || p.join("meta.json").is_file());
+        if is_state_dir && !children.iter().any(|(c, _)| *c == p) {
+            io(&p, std::fs::remove_dir_all(&p))?;
+        }
+    }
+    Ok(())
+}

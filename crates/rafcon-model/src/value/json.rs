@@ -1,0 +1,285 @@
+//! A JSON tree that keeps what Python's `json` keeps (int vs float, big ints, NaN, key order) and the
+//! jsonconversion encoding of [`Value`]s into it (spec 2.3).
+
+use super::{DataType, Key, Value, parse_python_int};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// A parsed JSON document. Object entries keep their order; writers emit them in that order, so the
+/// producer is responsible for sorting (see [`Value::to_json`] and the format crate's object builders).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Json {
+    Null,
+    Bool(bool),
+    Int(i64),
+    /// An integer literal beyond `i64`, as written.
+    BigInt(String),
+    Float(f64),
+    Str(String),
+    Array(Vec<Json>),
+    Object(Vec<(String, Json)>),
+}
+
+pub const QUALNAME: &str = "__jsonqualname__";
+pub const TYPE_TAG: &str = "__type__";
+const TUPLE: &str = "__builtin__.tuple";
+const SET: &str = "__builtin__.set";
+
+impl Json {
+    /// Looks up a key of an object (the last occurrence wins, as in Python).
+    pub fn get(&self, key: &str) -> Option<&Json> {
+        match self {
+            Json::Object(entries) => entries.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v),
+            _ => None,
+        }
+    }
+
+    pub fn as_str(&self) -> Option<&str> {
+        match self {
+            Json::Str(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    pub fn as_i64(&self) -> Option<i64> {
+        match self {
+            Json::Int(i) => Some(*i),
+            _ => None,
+        }
+    }
+
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Json::Null => "null",
+            Json::Bool(_) => "a boolean",
+            Json::Int(_) | Json::BigInt(_) => "an integer",
+            Json::Float(_) => "a float",
+            Json::Str(_) => "a string",
+            Json::Array(_) => "an array",
+            Json::Object(_) => "an object",
+        }
+    }
+
+    /// An object with the entries sorted by key, as `sort_keys=True` writes plain string keys.
+    pub fn sorted_object(mut entries: Vec<(String, Json)>) -> Json {
+        entries.sort_by(|a, b| a.0.cmp(&b.0));
+        Json::Object(entries)
+    }
+}
+
+/// jsonconversion's encoding of a value.
+pub fn encode(v: &Value) -> Json {
+    match v {
+        Value::None => Json::Null,
+        Value::Bool(b) => Json::Bool(*b),
+        Value::Int(i) => Json::Int(*i),
+        Value::BigInt(s) => Json::BigInt(s.to_string()),
+        Value::Float(f) => Json::Float(*f),
+        Value::Str(s) => Json::Str(s.clone()),
+        Value::List(items) => Json::Array(items.iter().map(encode).collect()),
+        Value::Tuple(items) => tagged(TUPLE, items),
+        Value::Set(items) => tagged(SET, items),
+        // BTreeMap order is RAFCON's order: ints numerically, then strings.
+        Value::Dict(d) => Json::Object(d.iter().map(|(k, v)| (k.to_json_key(), encode(v))).collect()),
+        Value::Type(t) => Json::Object(vec![(TYPE_TAG.into(), Json::Str(t.to_type_string()))]),
+        Value::Object { qualname, fields } => {
+            let mut entries: Vec<(String, Json)> = fields.iter().map(|(k, v)| (k.clone(), encode(v))).collect();
+            entries.push((QUALNAME.into(), Json::Str(qualname.clone())));
+            Json::sorted_object(entries)
+        }
+        Value::Opaque(o) => match o.0.to_value() {
+            Some(plain) => encode(&plain),
+            None => Json::sorted_object(vec![
+                (QUALNAME.into(), Json::Str(o.0.type_name())),
+                ("repr".into(), Json::Str(o.0.repr())),
+            ]),
+        },
+    }
+}
+
+fn tagged(qualname: &str, items: &[Value]) -> Json {
+    Json::Object(vec![
+        (QUALNAME.into(), Json::Str(qualname.into())),
+        ("items".into(), Json::Array(items.iter().map(encode).collect())),
+    ])
+}
+
+/// jsonconversion's decoding (spec 2.3): `__jsonqualname__` objects, `__type__` objects, else a dict whose
+/// int-like keys become ints.
+pub fn decode(j: Json) -> Value {
+    match j {
+        Json::Null => Value::None,
+        Json::Bool(b) => Value::Bool(b),
+        Json::Int(i) => Value::Int(i),
+        Json::BigInt(s) => Value::BigInt(Arc::from(s.as_str())),
+        Json::Float(f) => Value::Float(f),
+        Json::Str(s) => Value::Str(s),
+        Json::Array(items) => Value::List(items.into_iter().map(decode).collect()),
+        Json::Object(entries) => decode_object(entries),
+    }
+}
+
+fn decode_object(entries: Vec<(String, Json)>) -> Value {
+    let qualname = entries.iter().rev().find(|(k, _)| k == QUALNAME).and_then(|(_, v)| v.as_str().map(String::from));
+    if let Some(q) = qualname {
+        let mut fields: BTreeMap<String, Value> = BTreeMap::new();
+        for (k, v) in entries {
+            if k != QUALNAME {
+                fields.insert(k, decode(v));
+            }
+        }
+        let short = q.rsplit('.').next().unwrap_or("");
+        let builtin = q.starts_with("__builtin__.") || q.starts_with("builtins.");
+        if builtin
+            && (short == "tuple" || short == "set")
+            && fields.len() == 1
+            && let Some(Value::List(items)) = fields.remove("items")
+        {
+            return if short == "tuple" { Value::Tuple(items) } else { Value::Set(items) };
+        }
+        return Value::Object { qualname: q, fields };
+    }
+    if entries.len() == 1
+        && entries[0].0 == TYPE_TAG
+        && let Json::Str(s) = &entries[0].1
+    {
+        return Value::Type(DataType::from_type_string(s));
+    }
+    let mut d = BTreeMap::new();
+    for (k, v) in entries {
+        let key = match parse_python_int(&k) {
+            Some(i) => Key::Int(i),
+            None => Key::Str(k),
+        };
+        d.insert(key, decode(v));
+    }
+    Value::Dict(d)
+}
+
+impl serde::Serialize for Json {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeMap, SerializeSeq};
+        match self {
+            Json::Null => s.serialize_unit(),
+            Json::Bool(b) => s.serialize_bool(*b),
+            Json::Int(i) => s.serialize_i64(*i),
+            Json::BigInt(digits) => match digits.parse::<f64>() {
+                Ok(f) => s.serialize_f64(f),
+                Err(_) => s.serialize_str(digits),
+            },
+            // JSON has no NaN/Infinity: the wire carries them as strings.
+            Json::Float(f) if !f.is_finite() => s.serialize_str(&super::repr::float_repr(*f)),
+            Json::Float(f) => s.serialize_f64(*f),
+            Json::Str(v) => s.serialize_str(v),
+            Json::Array(items) => {
+                let mut seq = s.serialize_seq(Some(items.len()))?;
+                for i in items {
+                    seq.serialize_element(i)?;
+                }
+                seq.end()
+            }
+            Json::Object(entries) => {
+                let mut map = s.serialize_map(Some(entries.len()))?;
+                for (k, v) in entries {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Json {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(JsonVisitor)
+    }
+}
+
+struct JsonVisitor;
+
+impl<'de> serde::de::Visitor<'de> for JsonVisitor {
+    type Value = Json;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("any JSON value")
+    }
+
+    fn visit_unit<E>(self) -> Result<Json, E> {
+        Ok(Json::Null)
+    }
+    fn visit_none<E>(self) -> Result<Json, E> {
+        Ok(Json::Null)
+    }
+    fn visit_some<D: serde::Deserializer<'de>>(self, d: D) -> Result<Json, D::Error> {
+        serde::Deserialize::deserialize(d)
+    }
+    fn visit_bool<E>(self, b: bool) -> Result<Json, E> {
+        Ok(Json::Bool(b))
+    }
+    fn visit_i64<E>(self, i: i64) -> Result<Json, E> {
+        Ok(Json::Int(i))
+    }
+    fn visit_u64<E>(self, u: u64) -> Result<Json, E> {
+        Ok(i64::try_from(u).map(Json::Int).unwrap_or_else(|_| Json::BigInt(u.to_string())))
+    }
+    fn visit_f64<E>(self, f: f64) -> Result<Json, E> {
+        Ok(Json::Float(f))
+    }
+    fn visit_str<E>(self, s: &str) -> Result<Json, E> {
+        Ok(Json::Str(s.to_string()))
+    }
+    fn visit_string<E>(self, s: String) -> Result<Json, E> {
+        Ok(Json::Str(s))
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Json, A::Error> {
+        let mut items = Vec::new();
+        while let Some(v) = seq.next_element()? {
+            items.push(v);
+        }
+        Ok(Json::Array(items))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Json, A::Error> {
+        let mut entries = Vec::new();
+        while let Some((k, v)) = map.next_entry::<String, Json>()? {
+            entries.push((k, v));
+        }
+        Ok(Json::Object(entries))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tuples_sets_and_types_round_trip_through_their_tags() {
+        let v = Value::Tuple(vec![Value::Int(1), Value::Float(2.5)]);
+        let j = v.to_json();
+        assert_eq!(j.get(QUALNAME), Some(&Json::Str("__builtin__.tuple".into())));
+        assert_eq!(Value::from_json(j), v);
+        let t = Value::Type(DataType::new("int"));
+        assert_eq!(Value::from_json(t.to_json()), t);
+        let s = Value::Set(vec![Value::str("a")]);
+        assert_eq!(Value::from_json(s.to_json()), s);
+    }
+
+    #[test]
+    fn int_like_keys_become_ints_also_in_user_data() {
+        let j = Json::Object(vec![("1".into(), Json::Str("a".into())), ("b".into(), Json::Null)]);
+        let v = Value::from_json(j);
+        let d = v.as_dict().unwrap();
+        assert_eq!(d.get(&Key::Int(1)), Some(&Value::str("a")));
+        assert!(d.contains_key(&Key::Str("b".into())));
+    }
+
+    #[test]
+    fn unknown_qualnames_are_kept_as_objects() {
+        let j = Json::Object(vec![
+            (QUALNAME.into(), Json::Str("numpy.ndarray".into())),
+            ("items".into(), Json::Array(vec![Json::Int(1)])),
+        ]);
+        let v = Value::from_json(j.clone());
+        assert!(matches!(&v, Value::Object { qualname, .. } if qualname == "numpy.ndarray"));
+        assert_eq!(v.to_json(), j);
+    }
+}

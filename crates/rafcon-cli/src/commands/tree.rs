@@ -18,6 +18,9 @@ pub struct Args {
     /// Show only this many levels below the root.
     #[arg(long, value_name = "N")]
     pub depth: Option<usize>,
+    /// Print the whole machine as JSON, in the form the server protocol uses (docs/protocol.md).
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(args: Args) -> u8 {
@@ -36,6 +39,18 @@ pub fn run(args: Args) -> u8 {
         eprintln!("rafcon tree: {} could not be loaded", args.dir.display());
         return if loaded.diagnostics.iter().any(|d| d.code == "folder-unreadable") { 2 } else { 1 };
     };
+    if args.json {
+        return match serde_json::to_string(sm) {
+            Ok(s) => {
+                println!("{s}");
+                if loaded.has_errors() { 1 } else { 0 }
+            }
+            Err(e) => {
+                eprintln!("rafcon tree: {e}");
+                1
+            }
+        };
+    }
     let mut out = String::new();
     let opts = Opts { libraries: args.libraries, depth: args.depth.unwrap_or(usize::MAX) };
     line(&sm.root, false, &mut out);

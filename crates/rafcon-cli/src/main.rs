@@ -5,6 +5,10 @@ mod commands;
 mod machine_args;
 
 use clap::{Parser, Subcommand};
+
+// Loading a large machine allocates many small objects; mimalloc does that markedly faster than glibc.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -23,6 +27,9 @@ enum Command {
     Tree(commands::tree::Args),
     /// Load a machine (any supported layout) and write it in the current format.
     Save(commands::save::Args),
+    /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
+    /// one JSON line (see bench/README.md).
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +38,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => commands::validate::run(a),
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
+        Command::Bench(a) => commands::bench::run(a),
     };
     ExitCode::from(code)
 }

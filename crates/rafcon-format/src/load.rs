@@ -75,6 +75,40 @@ struct Node {
     folders: Vec<(StatePath, PathBuf)>,
 }
 
+/// The entries of a folder, read with one directory listing.
+struct Listing {
+    files: Vec<std::ffi::OsString>,
+    /// Sub-folders with their file type: `true` if reached through a symlink.
+    dirs: Vec<(PathBuf, std::ffi::OsString, bool)>,
+}
+
+impl Listing {
+    fn read(dir: &Path) -> std::io::Result<Listing> {
+        let mut l = Listing { files: Vec::new(), dirs: Vec::new() };
+        for entry in std::fs::read_dir(dir)?.flatten() {
+            let Ok(ft) = entry.file_type() else { continue };
+            if ft.is_dir() {
+                l.dirs.push((entry.path(), entry.file_name(), false));
+            } else if ft.is_symlink() {
+                let p = entry.path();
+                if p.is_dir() {
+                    l.dirs.push((p, entry.file_name(), true));
+                } else if p.is_file() {
+                    l.files.push(entry.file_name());
+                }
+            } else {
+                l.files.push(entry.file_name());
+            }
+        }
+        l.dirs.sort();
+        Ok(l)
+    }
+
+    fn has(&self, name: &str) -> bool {
+        self.files.iter().any(|f| f == name)
+    }
+}
+
 fn read_text(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<String> {
     match std::fs::read(file) {
         Ok(bytes) => match String::from_utf8(bytes) {
@@ -112,11 +146,8 @@ fn read_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Json> {
     }
 }
 
-/// Reads an optional JSON file; problems are only warnings (RAFCON ignores them).
+/// Reads an optional JSON file that exists; problems are only warnings (RAFCON ignores them).
 fn read_optional_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Value> {
-    if !file.is_file() {
-        return None;
-    }
     let mut local = Vec::new();
     let j = read_json(file, &mut local);
     for mut d in local {
@@ -238,8 +269,9 @@ impl Loader {
         diags.extend(node.diags);
         loaded.folders = node.folders.into_iter().collect();
         if let Some(root) = node.state {
-            let meta = if layout == Layout::Flat {
-                read_optional_json(&dir.join("sm_meta_data.json"), &mut diags).unwrap_or_else(Value::empty_dict)
+            let sm_meta = dir.join("sm_meta_data.json");
+            let meta = if layout == Layout::Flat && sm_meta.is_file() {
+                read_optional_json(&sm_meta, &mut diags).unwrap_or_else(Value::empty_dict)
             } else {
                 Value::empty_dict()
             };
@@ -273,21 +305,37 @@ impl Loader {
         library_chain: &[PathBuf],
     ) -> Node {
         let mut node = Node { state: None, diags: Vec::new(), folders: Vec::new() };
-        let mut core = dir.join("core_data.json");
-        if !core.is_file() && dir.join("meta.json").is_file() {
+        let listing = match Listing::read(dir) {
+            Ok(l) => l,
+            Err(e) => {
+                let d =
+                    Diagnostic::error("folder-unreadable", format!("cannot list {}: {e}", dir.display())).in_file(dir);
+                node.diags.push(match parent {
+                    Some(p) => d.at(p),
+                    None => d,
+                });
+                return node;
+            }
+        };
+        let core = if listing.has("core_data.json") {
+            dir.join("core_data.json")
+        } else if listing.has("meta.json") {
             // Old machines named the core data file meta.json.
-            core = dir.join("meta.json");
-        }
-        if !core.is_file() {
-            node.diags.push(
-                Diagnostic::error("core-data-missing", format!("{} has no core_data.json", dir.display()))
-                    .in_file(&core),
-            );
+            dir.join("meta.json")
+        } else {
+            // A sub-folder without core data (e.g. `__pycache__`) is simply not a child state.
+            if parent.is_none() {
+                node.diags.push(
+                    Diagnostic::error("core-data-missing", format!("{} has no core_data.json", dir.display()))
+                        .in_file(dir.join("core_data.json")),
+                );
+            }
             return node;
-        }
+        };
         let Some(json) = read_json(&core, &mut node.diags) else { return node };
         let mut r = Reader::new(&core);
         let state = decode_state(&json, &mut r);
+        drop(json);
         let path = match (&state, parent) {
             (Some(s), Some(p)) => Some(p.child(&s.id)),
             (Some(s), None) => Some(StatePath::root(s.id.clone())),
@@ -299,9 +347,8 @@ impl Loader {
         }
         let (Some(mut state), Some(path)) = (state, path) else { return node };
         if state.state_type().has_script() {
-            let file = dir.join("script.py");
-            let script = if file.is_file() {
-                read_text(&file, &mut node.diags).map(|s| Arc::<str>::from(s.as_str()))
+            let script = if listing.has("script.py") {
+                read_text(&dir.join("script.py"), &mut node.diags).map(|s| Arc::<str>::from(s.as_str()))
             } else {
                 None
             };
@@ -309,7 +356,9 @@ impl Loader {
                 *slot = script;
             }
         }
-        if let Some(sem) = read_optional_json(&dir.join("semantic_data.json"), &mut node.diags) {
+        if listing.has("semantic_data.json")
+            && let Some(sem) = read_optional_json(&dir.join("semantic_data.json"), &mut node.diags)
+        {
             if matches!(sem, Value::Dict(_)) {
                 state.semantic_data = sem;
             } else {
@@ -320,13 +369,15 @@ impl Loader {
                 );
             }
         }
-        if let Some(meta) = read_optional_json(&dir.join("meta_data.json"), &mut node.diags) {
+        if listing.has("meta_data.json")
+            && let Some(meta) = read_optional_json(&dir.join("meta_data.json"), &mut node.diags)
+        {
             state.meta = meta;
         }
         node.folders.push((path.clone(), dir.to_path_buf()));
 
-        let subdirs = self.child_dirs(dir, &path, ancestors, &mut node.diags);
         if state.container().is_some() {
+            let subdirs = self.child_dirs(&listing, &path, ancestors, &mut node.diags);
             if ancestors.len() > MAX_DEPTH {
                 node.diags.push(
                     Diagnostic::error("too-deep", format!("state folders nest deeper than {MAX_DEPTH} levels"))
@@ -342,58 +393,25 @@ impl Loader {
                         self.load_state_dir(d, Some(&path), &anc, library_chain)
                     })
                     .collect();
-                let own_id = state.id.clone();
-                let mut placed: Vec<(StateId, PathBuf)> = Vec::new();
-                let Some(c) = state.container_mut() else { return node };
-                for (child, (d, _)) in children.into_iter().zip(&subdirs) {
-                    node.diags.extend(child.diags);
-                    node.folders.extend(child.folders);
-                    let Some(cs) = child.state else { continue };
-                    if cs.id == own_id {
-                        node.diags.push(
-                            Diagnostic::error(
-                                "state-id-clash",
-                                format!("child folder {} has the id {} of its parent", d.display(), cs.id),
-                            )
-                            .at(&path)
-                            .in_file(d.join("core_data.json")),
-                        );
-                        continue;
-                    }
-                    if let Some((_, first)) = placed.iter().find(|(id, _)| *id == cs.id) {
-                        node.diags.push(
-                            Diagnostic::error(
-                                "state-id-duplicate",
-                                format!(
-                                    "folders {} and {} both hold state {}; the second is ignored",
-                                    first.display(),
-                                    d.display(),
-                                    cs.id
-                                ),
-                            )
-                            .at(&path)
-                            .in_file(d.join("core_data.json")),
-                        );
-                        continue;
-                    }
-                    placed.push((cs.id.clone(), d.clone()));
-                    c.states.insert(cs.id.clone(), Arc::new(cs));
-                }
-                fabricate_missing_library_ports(&mut state);
+                self.attach_children(&mut state, &path, children, &subdirs, &mut node);
             }
-        } else if !subdirs.is_empty() {
-            node.diags.push(
-                Diagnostic::warning(
-                    "children-ignored",
-                    format!(
-                        "{} state {} has child state folders, which are ignored",
-                        state.state_type().class_name(),
-                        state.id
-                    ),
-                )
-                .at(&path)
-                .in_file(dir),
-            );
+        } else {
+            let ignored: Vec<&PathBuf> =
+                listing.dirs.iter().map(|(p, _, _)| p).filter(|p| p.join("core_data.json").is_file()).collect();
+            if !ignored.is_empty() {
+                node.diags.push(
+                    Diagnostic::warning(
+                        "children-ignored",
+                        format!(
+                            "{} state {} has child state folders, which are ignored",
+                            state.state_type().class_name(),
+                            state.id
+                        ),
+                    )
+                    .at(&path)
+                    .in_file(ignored[0]),
+                );
+            }
         }
         if matches!(state.kind, StateKind::Library(_)) {
             self.resolve_library(&mut state, &path, &core, library_chain, &mut node);
@@ -402,50 +420,78 @@ impl Loader {
         node
     }
 
-    /// Sub-folders that hold a state, sorted by name, each with its canonical path. Symlink loops and
-    /// unreadable entries become diagnostics.
+    fn attach_children(
+        &self,
+        state: &mut State,
+        path: &StatePath,
+        children: Vec<Node>,
+        subdirs: &[(PathBuf, PathBuf)],
+        node: &mut Node,
+    ) {
+        let own_id = state.id.clone();
+        let mut placed: Vec<(StateId, PathBuf)> = Vec::new();
+        let Some(c) = state.container_mut() else { return };
+        for (child, (d, _)) in children.into_iter().zip(subdirs) {
+            node.diags.extend(child.diags);
+            node.folders.extend(child.folders);
+            let Some(cs) = child.state else { continue };
+            if cs.id == own_id {
+                node.diags.push(
+                    Diagnostic::error(
+                        "state-id-clash",
+                        format!("child folder {} has the id {} of its parent", d.display(), cs.id),
+                    )
+                    .at(path)
+                    .in_file(d.join("core_data.json")),
+                );
+                continue;
+            }
+            if let Some((_, first)) = placed.iter().find(|(id, _)| *id == cs.id) {
+                node.diags.push(
+                    Diagnostic::error(
+                        "state-id-duplicate",
+                        format!(
+                            "folders {} and {} both hold state {}; the second is ignored",
+                            first.display(),
+                            d.display(),
+                            cs.id
+                        ),
+                    )
+                    .at(path)
+                    .in_file(d.join("core_data.json")),
+                );
+                continue;
+            }
+            placed.push((cs.id.clone(), d.clone()));
+            c.states.insert(cs.id.clone(), Arc::new(cs));
+        }
+        fabricate_missing_library_ports(state);
+    }
+
+    /// Sub-folders that may hold a child state, sorted by name, each with its canonical path. Symlink
+    /// loops become diagnostics.
     fn child_dirs(
         &self,
-        dir: &Path,
+        listing: &Listing,
         path: &StatePath,
         ancestors: &[PathBuf],
         diags: &mut Vec<Diagnostic>,
     ) -> Vec<(PathBuf, PathBuf)> {
-        let rd = match std::fs::read_dir(dir) {
-            Ok(rd) => rd,
-            Err(e) => {
-                diags.push(
-                    Diagnostic::error("folder-unreadable", format!("cannot list {}: {e}", dir.display()))
-                        .at(path)
-                        .in_file(dir),
-                );
-                return Vec::new();
-            }
-        };
         let mut out = Vec::new();
-        let parent_canon = ancestors.last().cloned().unwrap_or_else(|| dir.to_path_buf());
-        for entry in rd.flatten() {
-            let p = entry.path();
-            let Ok(ft) = entry.file_type() else { continue };
-            let is_dir = if ft.is_symlink() { p.is_dir() } else { ft.is_dir() };
-            if !is_dir || !(p.join("core_data.json").is_file() || p.join("meta.json").is_file()) {
-                continue;
-            }
-            if entry.file_name().to_str().is_none() {
+        let parent_canon = ancestors.last().cloned().unwrap_or_default();
+        for (p, name, is_symlink) in &listing.dirs {
+            if name.to_str().is_none() {
                 diags.push(
                     Diagnostic::warning(
                         "folder-name-not-utf8",
-                        format!(
-                            "folder name {:?} is not valid UTF-8; it will be renamed when saved",
-                            entry.file_name()
-                        ),
+                        format!("folder name {name:?} is not valid UTF-8; it will be renamed when saved"),
                     )
                     .at(path)
-                    .in_file(&p),
+                    .in_file(p),
                 );
             }
-            let canon = if ft.is_symlink() {
-                match std::fs::canonicalize(&p) {
+            let canon = if *is_symlink {
+                match std::fs::canonicalize(p) {
                     Ok(c) => c,
                     Err(e) => {
                         diags.push(
@@ -454,13 +500,13 @@ impl Loader {
                                 format!("cannot follow symlink {}: {e}", p.display()),
                             )
                             .at(path)
-                            .in_file(&p),
+                            .in_file(p),
                         );
                         continue;
                     }
                 }
             } else {
-                parent_canon.join(entry.file_name())
+                parent_canon.join(name)
             };
             if ancestors.contains(&canon) {
                 diags.push(
@@ -469,13 +515,12 @@ impl Loader {
                         format!("{} links back to an enclosing state folder; not followed", p.display()),
                     )
                     .at(path)
-                    .in_file(&p),
+                    .in_file(p),
                 );
                 continue;
             }
-            out.push((p, canon));
+            out.push((p.clone(), canon));
         }
-        out.sort();
         out
     }
 

@@ -23,4 +23,4 @@ pub use state::{
     Container, DEFAULT_SCRIPT, DataFlow, DataPort, LibraryState, Outcome, PortKind, State, StateKind, StateType,
     Transition, default_outcomes, reserved_outcomes,
 };
-pub use value::{DataType, Json, Key, Opaque, OpaqueObject, Value};
+pub use value::{DataType, Dict, Json, Key, ObjectValue, Opaque, OpaqueObject, Value};

@@ -12,7 +12,6 @@ pub use literal::{convert_default, literal_eval, parse_python_int};
 pub use repr::float_repr;
 
 use std::any::Any;
-use std::collections::BTreeMap;
 use std::fmt;
 use std::sync::Arc;
 
@@ -76,6 +75,99 @@ impl PartialEq for Opaque {
     }
 }
 
+/// A dict in RAFCON's key order (ints numerically, then strings): a sorted vector, because the dicts of
+/// meta and semantic data are many and small.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Dict(Vec<(Key, Value)>);
+
+impl Dict {
+    pub fn new() -> Dict {
+        Dict(Vec::new())
+    }
+
+    /// From entries in any order; for a repeated key the last entry wins, as in Python.
+    pub fn from_entries(mut entries: Vec<(Key, Value)>) -> Dict {
+        let sorted = entries.windows(2).all(|w| w[0].0 < w[1].0);
+        if !sorted {
+            // Stable sort keeps file order among equal keys; then keep the last of each run.
+            entries.sort_by(|a, b| a.0.cmp(&b.0));
+            let mut out: Vec<(Key, Value)> = Vec::with_capacity(entries.len());
+            for e in entries {
+                match out.last_mut() {
+                    Some(last) if last.0 == e.0 => *last = e,
+                    _ => out.push(e),
+                }
+            }
+            entries = out;
+        }
+        Dict(entries)
+    }
+
+    pub fn insert(&mut self, key: Key, value: Value) -> Option<Value> {
+        match self.0.binary_search_by(|(k, _)| k.cmp(&key)) {
+            Ok(i) => Some(std::mem::replace(&mut self.0[i].1, value)),
+            Err(i) => {
+                self.0.insert(i, (key, value));
+                None
+            }
+        }
+    }
+
+    pub fn get(&self, key: &Key) -> Option<&Value> {
+        self.0.binary_search_by(|(k, _)| k.cmp(key)).ok().map(|i| &self.0[i].1)
+    }
+
+    /// Looks up a string key.
+    pub fn get_str(&self, key: &str) -> Option<&Value> {
+        self.0.iter().find(|(k, _)| matches!(k, Key::Str(s) if s == key)).map(|(_, v)| v)
+    }
+
+    pub fn remove(&mut self, key: &Key) -> Option<Value> {
+        self.0.binary_search_by(|(k, _)| k.cmp(key)).ok().map(|i| self.0.remove(i).1)
+    }
+
+    pub fn contains_key(&self, key: &Key) -> bool {
+        self.get(key).is_some()
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = (&Key, &Value)> {
+        self.0.iter().map(|(k, v)| (k, v))
+    }
+
+    pub fn keys(&self) -> impl Iterator<Item = &Key> {
+        self.0.iter().map(|(k, _)| k)
+    }
+
+    pub fn values(&self) -> impl Iterator<Item = &Value> {
+        self.0.iter().map(|(_, v)| v)
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    pub fn into_entries(self) -> Vec<(Key, Value)> {
+        self.0
+    }
+}
+
+impl FromIterator<(Key, Value)> for Dict {
+    fn from_iter<I: IntoIterator<Item = (Key, Value)>>(iter: I) -> Dict {
+        Dict::from_entries(iter.into_iter().collect())
+    }
+}
+
+/// An object tagged with a `__jsonqualname__` that is not a tuple or set: its class and fields (sorted).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectValue {
+    pub qualname: String,
+    pub fields: Vec<(String, Value)>,
+}
+
 /// A Python value.
 #[derive(Clone, Debug, Default)]
 pub enum Value {
@@ -90,14 +182,11 @@ pub enum Value {
     List(Vec<Value>),
     Tuple(Vec<Value>),
     Set(Vec<Value>),
-    Dict(BTreeMap<Key, Value>),
+    Dict(Dict),
     /// A Python type object (`{"__type__": "__builtin__.int"}` in a value position).
     Type(DataType),
     /// Another jsonconversion-encoded object (`__jsonqualname__` + fields), e.g. `numpy.ndarray` with `items`.
-    Object {
-        qualname: String,
-        fields: BTreeMap<String, Value>,
-    },
+    Object(Box<ObjectValue>),
     /// A runtime-only object of a script host.
     Opaque(Opaque),
 }
@@ -116,7 +205,7 @@ impl PartialEq for Value {
             (List(a), List(b)) | (Tuple(a), Tuple(b)) | (Set(a), Set(b)) => a == b,
             (Dict(a), Dict(b)) => a == b,
             (Type(a), Type(b)) => a == b,
-            (Object { qualname: q1, fields: f1 }, Object { qualname: q2, fields: f2 }) => q1 == q2 && f1 == f2,
+            (Object(a), Object(b)) => a == b,
             (Opaque(a), Opaque(b)) => a == b,
             _ => false,
         }
@@ -147,7 +236,7 @@ impl Value {
         }
     }
 
-    pub fn as_dict(&self) -> Option<&BTreeMap<Key, Value>> {
+    pub fn as_dict(&self) -> Option<&Dict> {
         match self {
             Value::Dict(d) => Some(d),
             _ => None,
@@ -156,7 +245,7 @@ impl Value {
 
     /// An empty dict, the value of absent semantic data and meta data.
     pub fn empty_dict() -> Value {
-        Value::Dict(BTreeMap::new())
+        Value::Dict(Dict::new())
     }
 
     /// True for `{}` (RAFCON writes semantic data only when non-empty).
@@ -202,7 +291,7 @@ impl Value {
             Value::Set(_) => "set".into(),
             Value::Dict(_) => "dict".into(),
             Value::Type(_) => "type".into(),
-            Value::Object { qualname, .. } => DataType::from_type_string(qualname).name().to_string(),
+            Value::Object(o) => DataType::from_type_string(&o.qualname).name().to_string(),
             Value::Opaque(o) => DataType::from_type_string(&o.0.type_name()).name().to_string(),
         }
     }

@@ -1,8 +1,7 @@
 //! A JSON tree that keeps what Python's `json` keeps (int vs float, big ints, NaN, key order) and the
 //! jsonconversion encoding of [`Value`]s into it (spec 2.3).
 
-use super::{DataType, Key, Value, parse_python_int};
-use std::collections::BTreeMap;
+use super::{DataType, Dict, Key, ObjectValue, Value, parse_python_int};
 use std::sync::Arc;
 
 /// A parsed JSON document. Object entries keep their order; writers emit them in that order, so the
@@ -82,9 +81,9 @@ pub fn encode(v: &Value) -> Json {
         // BTreeMap order is RAFCON's order: ints numerically, then strings.
         Value::Dict(d) => Json::Object(d.iter().map(|(k, v)| (k.to_json_key(), encode(v))).collect()),
         Value::Type(t) => Json::Object(vec![(TYPE_TAG.into(), Json::Str(t.to_type_string()))]),
-        Value::Object { qualname, fields } => {
-            let mut entries: Vec<(String, Json)> = fields.iter().map(|(k, v)| (k.clone(), encode(v))).collect();
-            entries.push((QUALNAME.into(), Json::Str(qualname.clone())));
+        Value::Object(o) => {
+            let mut entries: Vec<(String, Json)> = o.fields.iter().map(|(k, v)| (k.clone(), encode(v))).collect();
+            entries.push((QUALNAME.into(), Json::Str(o.qualname.clone())));
             Json::sorted_object(entries)
         }
         Value::Opaque(o) => match o.0.to_value() {
@@ -122,22 +121,26 @@ pub fn decode(j: Json) -> Value {
 fn decode_object(entries: Vec<(String, Json)>) -> Value {
     let qualname = entries.iter().rev().find(|(k, _)| k == QUALNAME).and_then(|(_, v)| v.as_str().map(String::from));
     if let Some(q) = qualname {
-        let mut fields: BTreeMap<String, Value> = BTreeMap::new();
+        let mut fields: Vec<(String, Value)> = Vec::with_capacity(entries.len());
         for (k, v) in entries {
             if k != QUALNAME {
-                fields.insert(k, decode(v));
+                fields.retain(|(f, _)| *f != k);
+                fields.push((k, decode(v)));
             }
         }
+        fields.sort_by(|a, b| a.0.cmp(&b.0));
         let short = q.rsplit('.').next().unwrap_or("");
         let builtin = q.starts_with("__builtin__.") || q.starts_with("builtins.");
         if builtin
             && (short == "tuple" || short == "set")
             && fields.len() == 1
-            && let Some(Value::List(items)) = fields.remove("items")
+            && fields[0].0 == "items"
+            && matches!(fields[0].1, Value::List(_))
+            && let Some((_, Value::List(items))) = fields.pop()
         {
             return if short == "tuple" { Value::Tuple(items) } else { Value::Set(items) };
         }
-        return Value::Object { qualname: q, fields };
+        return Value::Object(Box::new(ObjectValue { qualname: q, fields }));
     }
     if entries.len() == 1
         && entries[0].0 == TYPE_TAG
@@ -145,15 +148,17 @@ fn decode_object(entries: Vec<(String, Json)>) -> Value {
     {
         return Value::Type(DataType::from_type_string(s));
     }
-    let mut d = BTreeMap::new();
-    for (k, v) in entries {
-        let key = match parse_python_int(&k) {
-            Some(i) => Key::Int(i),
-            None => Key::Str(k),
-        };
-        d.insert(key, decode(v));
-    }
-    Value::Dict(d)
+    let d: Vec<(Key, Value)> = entries
+        .into_iter()
+        .map(|(k, v)| {
+            let key = match parse_python_int(&k) {
+                Some(i) => Key::Int(i),
+                None => Key::Str(k),
+            };
+            (key, decode(v))
+        })
+        .collect();
+    Value::Dict(Dict::from_entries(d))
 }
 
 impl serde::Serialize for Json {
@@ -279,7 +284,7 @@ mod tests {
             ("items".into(), Json::Array(vec![Json::Int(1)])),
         ]);
         let v = Value::from_json(j.clone());
-        assert!(matches!(&v, Value::Object { qualname, .. } if qualname == "numpy.ndarray"));
+        assert!(matches!(&v, Value::Object(o) if o.qualname == "numpy.ndarray"));
         assert_eq!(v.to_json(), j);
     }
 }

@@ -1,8 +1,7 @@
 //! Python literal parsing: `int()` for keys, `ast.literal_eval` for defaults, and RAFCON's string→type
 //! conversion of default values (spec 1.4).
 
-use super::{DataType, Key, Value};
-use std::collections::BTreeMap;
+use super::{DataType, Dict, Key, Value};
 
 /// Python's `int(s)` for base-10 strings: surrounding whitespace, a sign, digits with single underscores
 /// between them. Values beyond `i64` are not ints here (they stay strings).
@@ -173,11 +172,11 @@ impl Parser<'_> {
 
     fn brace(&mut self) -> Result<Value, String> {
         if self.eat(b'}') {
-            return Ok(Value::Dict(BTreeMap::new()));
+            return Ok(Value::Dict(Dict::new()));
         }
         let first = self.atom()?;
         if self.eat(b':') {
-            let mut d = BTreeMap::new();
+            let mut d = Dict::new();
             let v = self.atom()?;
             d.insert(to_key(first)?, v);
             loop {

@@ -141,9 +141,9 @@ pub fn write_repr(v: &Value, out: &mut String) {
         Value::Type(t) => {
             let _ = write!(out, "<class '{}'>", t.name());
         }
-        Value::Object { qualname, fields } => {
-            let _ = write!(out, "<{qualname}");
-            for (k, v) in fields {
+        Value::Object(o) => {
+            let _ = write!(out, "<{}", o.qualname);
+            for (k, v) in &o.fields {
                 let _ = write!(out, " {k}=");
                 write_repr(v, out);
             }
@@ -156,7 +156,7 @@ pub fn write_repr(v: &Value, out: &mut String) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::collections::BTreeMap;
+    use crate::value::Dict;
 
     #[test]
     fn floats_print_like_python_repr() {
@@ -182,7 +182,7 @@ mod tests {
 
     #[test]
     fn values_print_like_python_repr() {
-        let mut d = BTreeMap::new();
+        let mut d = Dict::new();
         d.insert(Key::Int(1), Value::str("it's"));
         d.insert(Key::Str("b".into()), Value::Tuple(vec![Value::Int(2)]));
         let v = Value::List(vec![Value::None, Value::Bool(true), Value::Float(1.0), Value::Dict(d)]);

@@ -1,0 +1,142 @@
+//! `rafcon bench SM_DIR`: the benchmark runner of `../shared/bench` (README section 5): loads (and saves,
+//! and runs) one workload and prints one JSON line, so that runs compare side by side with RAFCON's.
+
+use rafcon_format::Loader;
+use serde_json::{Value as J, json};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The workload folder (made by gen_workloads.py).
+    pub dir: PathBuf,
+    /// Only load (and save): do not execute.
+    #[arg(long)]
+    pub no_exec: bool,
+    /// Also save to a fresh temporary folder and time it.
+    #[arg(long)]
+    pub save: bool,
+    /// Give up after this many seconds (status "timeout").
+    #[arg(long, default_value_t = 300.0)]
+    pub timeout: f64,
+    /// Give up when the resident memory exceeds this (status "memory_limit").
+    #[arg(long, default_value_t = 8192)]
+    pub max_rss_mib: u64,
+}
+
+/// A field of `/proc/self/status` in KiB (Linux).
+pub fn proc_status_kib(field: &str) -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with(field))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// User + system CPU seconds of the whole process (Linux).
+pub fn cpu_seconds() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let Some(rest) = s.rsplit(')').next() else { return 0.0 };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn manifest(dir: &Path) -> J {
+    std::fs::read_to_string(dir.join("bench_manifest.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .unwrap_or(J::Null)
+}
+
+/// The JSON line's fields that do not depend on what happened.
+pub fn base_line(dir: &Path) -> serde_json::Map<String, J> {
+    let m = manifest(dir);
+    let name = m
+        .get("name")
+        .and_then(J::as_str)
+        .map(String::from)
+        .unwrap_or_else(|| dir.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default());
+    let mut line = serde_json::Map::new();
+    line.insert("engine".into(), json!("rafcon-rs"));
+    line.insert("engine_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    line.insert("workload".into(), json!(name));
+    for k in ["kind", "params", "states_total", "states_expected_executed", "expected_output"] {
+        line.insert(k.into(), m.get(k).cloned().unwrap_or(J::Null));
+    }
+    for k in
+        ["states_executed", "save_s", "exec_s", "us_per_state", "outcome", "output", "correct", "error", "exec_cpu_s"]
+    {
+        line.insert(k.into(), J::Null);
+    }
+    line.insert("import_s".into(), json!(0.0));
+    line.insert("log".into(), json!("default"));
+    line
+}
+
+/// Ends the process with a status line if the run takes too long or grows too big.
+pub fn watchdog(dir: &Path, timeout: f64, max_rss_mib: u64) {
+    let dir = dir.to_path_buf();
+    let started = Instant::now();
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(Duration::from_millis(50));
+            let status = if started.elapsed().as_secs_f64() > timeout {
+                Some(("timeout", format!("gave up after {timeout} s")))
+            } else if proc_status_kib("VmRSS:").unwrap_or(0) > max_rss_mib * 1024 {
+                Some(("memory_limit", format!("resident memory above {max_rss_mib} MiB")))
+            } else {
+                None
+            };
+            if let Some((status, error)) = status {
+                let mut line = base_line(&dir);
+                line.insert("status".into(), json!(status));
+                line.insert("error".into(), json!(error));
+                line.insert("peak_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
+                println!("{}", J::Object(line));
+                std::process::exit(1);
+            }
+        }
+    });
+}
+
+pub fn run(args: Args) -> u8 {
+    watchdog(&args.dir, args.timeout, args.max_rss_mib);
+    let mut line = base_line(&args.dir);
+    line.insert("base_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
+    let cpu0 = cpu_seconds();
+    let t0 = Instant::now();
+    let loaded = Loader::default().load(&args.dir);
+    let load_s = t0.elapsed().as_secs_f64();
+    line.insert("load_s".into(), json!(load_s));
+    line.insert("load_cpu_s".into(), json!(cpu_seconds() - cpu0));
+    let mut status = "ok";
+    let errors: Vec<String> =
+        loaded.diagnostics.iter().filter(|d| d.is_error()).take(3).map(|d| d.message.clone()).collect();
+    match &loaded.machine {
+        Some(sm) if errors.is_empty() => {
+            if args.save {
+                let out = std::env::temp_dir().join(format!("rafcon-bench-save-{}", std::process::id()));
+                let t = Instant::now();
+                let r = rafcon_format::save(sm, &out);
+                line.insert("save_s".into(), json!(t.elapsed().as_secs_f64()));
+                let _ = std::fs::remove_dir_all(&out);
+                if let Err(e) = r {
+                    status = "error";
+                    line.insert("error".into(), json!(e.to_string()));
+                }
+            }
+            if !args.no_exec {
+                status = "error";
+                line.insert("error".into(), json!("execution is not available in this build"));
+            }
+        }
+        _ => {
+            status = "error";
+            line.insert("error".into(), json!(format!("load failed: {}", errors.join("; "))));
+        }
+    }
+    line.insert("status".into(), json!(status));
+    line.insert("peak_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
+    println!("{}", J::Object(line));
+    if status == "ok" { 0 } else { 1 }
+}

@@ -111,6 +111,19 @@ impl Reader<'_> {
         }
     }
 
+    /// Checks that an element's id agrees with its key and is not used twice in the map; returns whether the
+    /// element may be inserted.
+    fn check_id<V>(&mut self, map: &BTreeMap<impl Ord + From<i64> + Copy, V>, key: &str, id: i64, what: &str) -> bool {
+        if parse_python_int(key) != Some(id) {
+            self.warn("id-key-mismatch", format!("{what} is stored under key {key:?} but has id {id}; the id is used"));
+        }
+        if map.contains_key(&id.into()) {
+            self.error("id-duplicate", format!("{what}: id {id} is used twice; the second element is ignored"));
+            return false;
+        }
+        true
+    }
+
     fn entries<'j>(&mut self, j: Option<&'j Json>, what: &str) -> Vec<(String, &'j Json)> {
         match j {
             None | Some(Json::Null) => Vec::new(),
@@ -133,7 +146,9 @@ impl Reader<'_> {
             let name = o.get("name").and_then(Json::as_str);
             match (id, name) {
                 (Some(id), Some(name)) => {
-                    out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.to_string() });
+                    if self.check_id(&out, &key, id, &what) {
+                        out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.to_string() });
+                    }
                 }
                 _ => self.error("outcome-invalid", format!("{what} needs an integer outcome_id and a string name")),
             }
@@ -201,10 +216,12 @@ impl Reader<'_> {
                 },
                 v => v,
             };
-            out.insert(
-                DataPortId(id),
-                DataPort { id: DataPortId(id), name: name.to_string(), data_type, default_value },
-            );
+            if self.check_id(&out, &key, id, &what) {
+                out.insert(
+                    DataPortId(id),
+                    DataPort { id: DataPortId(id), name: name.to_string(), data_type, default_value },
+                );
+            }
         }
         out
     }
@@ -229,6 +246,9 @@ impl Reader<'_> {
                     // RAFCON compat (spec 1.7): from the container itself without outcome = start transition.
                     if from_state.as_ref() == Some(own) && fo.is_none() {
                         from_state = None;
+                    }
+                    if !self.check_id(&out, &key, id, &what) {
+                        continue;
                     }
                     let id = TransitionId(id);
                     out.insert(
@@ -259,6 +279,9 @@ impl Reader<'_> {
             let tk = f.get("to_key").and_then(int_of);
             match (id, fs, fk, ts, tk) {
                 (Some(id), Some(fs), Some(fk), Some(ts), Some(tk)) => {
+                    if !self.check_id(&out, &key, id, &what) {
+                        continue;
+                    }
                     let id = DataFlowId(id);
                     out.insert(
                         id,

@@ -94,6 +94,12 @@ macro_rules! int_id {
                 id.0
             }
         }
+
+        impl From<i64> for $name {
+            fn from(id: i64) -> $name {
+                $name(id)
+            }
+        }
     };
 }
 

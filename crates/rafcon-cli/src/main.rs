@@ -3,6 +3,7 @@
 
 mod commands;
 mod machine_args;
+mod output;
 
 use clap::{Parser, Subcommand};
 

@@ -92,7 +92,7 @@ pub fn watchdog(dir: &Path, timeout: f64, max_rss_mib: u64) {
                 line.insert("status".into(), json!(status));
                 line.insert("error".into(), json!(error));
                 line.insert("peak_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
-                println!("{}", J::Object(line));
+                crate::output::println(&format!("{}", J::Object(line)));
                 std::process::exit(1);
             }
         }
@@ -137,6 +137,6 @@ pub fn run(args: Args) -> u8 {
     }
     line.insert("status".into(), json!(status));
     line.insert("peak_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
-    println!("{}", J::Object(line));
+    crate::output::println(&format!("{}", J::Object(line)));
     if status == "ok" { 0 } else { 1 }
 }

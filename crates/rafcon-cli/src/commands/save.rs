@@ -50,7 +50,7 @@ pub fn run(args: Args) -> u8 {
     }
     match rafcon_format::save_with(sm, &args.dest, SaveOptions::from(&setup.config)) {
         Ok(()) => {
-            println!("saved {} states to {}", sm.count_states(), args.dest.display());
+            crate::output::println(&format!("saved {} states to {}", sm.count_states(), args.dest.display()));
             0
         }
         Err(e) => {

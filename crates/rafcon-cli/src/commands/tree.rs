@@ -42,7 +42,7 @@ pub fn run(args: Args) -> u8 {
     if args.json {
         return match serde_json::to_string(sm) {
             Ok(s) => {
-                println!("{s}");
+                crate::output::println(&s);
                 if loaded.has_errors() { 1 } else { 0 }
             }
             Err(e) => {
@@ -57,7 +57,7 @@ pub fn run(args: Args) -> u8 {
     children(&sm.root, "", 0, &opts, &mut out);
     let (count, depth) = stats(&sm.root, 0);
     let _ = writeln!(out, "\n{count} states, {depth} levels");
-    print!("{out}");
+    crate::output::print(&out);
     if loaded.has_errors() { 1 } else { 0 }
 }
 

@@ -30,7 +30,7 @@ pub fn run(args: Args) -> u8 {
     let unusable = loaded.diagnostics.iter().any(|d| d.code == "folder-unreadable" && d.state_path.is_none());
     if args.json {
         match serde_json::to_string_pretty(&loaded.diagnostics) {
-            Ok(s) => println!("{s}"),
+            Ok(s) => crate::output::println(&s),
             Err(e) => eprintln!("rafcon validate: {e}"),
         }
     } else {
@@ -39,12 +39,12 @@ pub fn run(args: Args) -> u8 {
         let warnings = loaded.diagnostics.len() - errors;
         let states = loaded.machine.as_ref().map_or(0, |m| m.count_states());
         let verdict = if errors == 0 { "valid" } else { "invalid" };
-        println!(
+        crate::output::println(&format!(
             "{}: {verdict} ({states} states, {errors} error{}, {warnings} warning{})",
             args.dir.display(),
             if errors == 1 { "" } else { "s" },
             if warnings == 1 { "" } else { "s" }
-        );
+        ));
     }
     if unusable {
         EXIT_UNUSABLE
@@ -57,6 +57,6 @@ pub fn run(args: Args) -> u8 {
 
 pub fn print_human(diags: &[Diagnostic]) {
     for d in diags {
-        println!("{d}");
+        crate::output::println(&format!("{d}"));
     }
 }

@@ -2,5 +2,6 @@
 
 pub mod bench;
 pub mod save;
+pub mod serve;
 pub mod tree;
 pub mod validate;

@@ -28,6 +28,8 @@ enum Command {
     Tree(commands::tree::Args),
     /// Load a machine (any supported layout) and write it in the current format.
     Save(commands::save::Args),
+    /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
+    Serve(commands::serve::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Serve(a) => commands::serve::run(a),
     };
     ExitCode::from(code)
 }

@@ -1,0 +1,162 @@
+//! Tokens and roles: viewer (observe), operator (also execution control), editor (also changes).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    Viewer,
+    Operator,
+    Editor,
+}
+
+impl Role {
+    pub fn parse(s: &str) -> Option<Role> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "viewer" => Some(Role::Viewer),
+            "operator" => Some(Role::Operator),
+            "editor" => Some(Role::Editor),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Viewer => "viewer",
+            Role::Operator => "operator",
+            Role::Editor => "editor",
+        }
+    }
+}
+
+/// The tokens the server accepts.
+#[derive(Clone, Debug, Default)]
+pub struct Tokens {
+    tokens: HashMap<String, Role>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TokenError {
+    #[error("cannot read token file {0}: {1}")]
+    Unreadable(String, std::io::Error),
+    #[error("token file {file}, line {line}: expected `ROLE TOKEN` with ROLE one of viewer, operator, editor")]
+    Syntax { file: String, line: usize },
+    #[error("token file {file}, line {line}: a token must be at least 16 characters")]
+    TooShort { file: String, line: usize },
+}
+
+/// A random token of 32 hex digits from the operating system's random source.
+pub fn random_token() -> String {
+    use std::io::Read;
+    let mut bytes = [0u8; 16];
+    let from_os = std::fs::File::open("/dev/urandom").and_then(|mut f| f.read_exact(&mut bytes));
+    if from_os.is_err() {
+        // No /dev/urandom (not Linux): fall back to the process's seeded generator.
+        fastrand::fill(&mut bytes);
+    }
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Tokens {
+    pub fn new() -> Tokens {
+        Tokens::default()
+    }
+
+    pub fn add(&mut self, token: &str, role: Role) {
+        self.tokens.insert(token.to_string(), role);
+    }
+
+    /// Reads `ROLE TOKEN` lines (`#` starts a comment line).
+    pub fn add_file(&mut self, file: &Path) -> Result<(), TokenError> {
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(file).map_err(|e| TokenError::Unreadable(name.clone(), e))?;
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut parts = line.split_whitespace();
+            let (Some(role), Some(token), None) = (parts.next().and_then(Role::parse), parts.next(), parts.next())
+            else {
+                return Err(TokenError::Syntax { file: name, line: i + 1 });
+            };
+            if token.len() < 16 {
+                return Err(TokenError::TooShort { file: name, line: i + 1 });
+            }
+            self.add(token, role);
+        }
+        Ok(())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tokens.is_empty()
+    }
+
+    /// The role of a presented token. Every known token is compared in full, so that the time taken says
+    /// nothing about how much of a token was right.
+    pub fn role_of(&self, presented: &str) -> Option<Role> {
+        let mut found = None;
+        for (token, role) in &self.tokens {
+            if constant_time_eq(token.as_bytes(), presented.as_bytes()) {
+                found = Some(*role);
+            }
+        }
+        found
+    }
+
+    /// One token of the given role (the one printed at start-up).
+    pub fn any_with(&self, role: Role) -> Option<&str> {
+        let mut all: Vec<&String> = self.tokens.iter().filter(|(_, r)| **r == role).map(|(t, _)| t).collect();
+        all.sort();
+        all.first().map(|s| s.as_str())
+    }
+}
+
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    let mut diff = a.len() ^ b.len();
+    for i in 0..a.len().max(b.len()) {
+        let x = a.get(i).copied().unwrap_or(0);
+        let y = b.get(i).copied().unwrap_or(0);
+        diff |= usize::from(x ^ y);
+    }
+    diff == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tokens_map_to_roles() {
+        let mut t = Tokens::new();
+        t.add("editor-token-0123456789", Role::Editor);
+        t.add("viewer-token-0123456789", Role::Viewer);
+        assert_eq!(t.role_of("editor-token-0123456789"), Some(Role::Editor));
+        assert_eq!(t.role_of("viewer-token-0123456789"), Some(Role::Viewer));
+        assert_eq!(t.role_of("editor-token-012345678"), None);
+        assert_eq!(t.role_of(""), None);
+        assert!(Role::Viewer < Role::Operator && Role::Operator < Role::Editor);
+    }
+
+    #[test]
+    fn token_files_list_role_and_token() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("tokens");
+        std::fs::write(&f, "# ground station\nviewer aaaaaaaaaaaaaaaa\noperator bbbbbbbbbbbbbbbb\n").unwrap();
+        let mut t = Tokens::new();
+        t.add_file(&f).unwrap();
+        assert_eq!(t.role_of("bbbbbbbbbbbbbbbb"), Some(Role::Operator));
+        std::fs::write(&f, "admin cccccccccccccccc\n").unwrap();
+        assert!(matches!(t.add_file(&f), Err(TokenError::Syntax { line: 1, .. })));
+        std::fs::write(&f, "viewer short\n").unwrap();
+        assert!(matches!(t.add_file(&f), Err(TokenError::TooShort { .. })));
+    }
+
+    #[test]
+    fn random_tokens_are_long_and_differ() {
+        let a = random_token();
+        assert_eq!(a.len(), 32);
+        assert_ne!(a, random_token());
+    }
+}

@@ -1,0 +1,376 @@
+//! Protocol commands (docs/protocol.md section 6): parsing, the role each needs, and what they do.
+
+use crate::Server;
+use crate::auth::Role;
+use crate::machines::{self, Change, Entry};
+use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
+use serde_json::{Value as J, json};
+use std::path::{Component, Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+/// A command's failure, sent as `{"ok": false, "error": {...}}`.
+#[derive(Debug)]
+pub struct CommandError {
+    pub code: &'static str,
+    pub message: String,
+    pub details: Option<J>,
+}
+
+impl CommandError {
+    pub fn new(code: &'static str, message: impl Into<String>) -> CommandError {
+        CommandError { code, message: message.into(), details: None }
+    }
+
+    pub fn to_json(&self) -> J {
+        let mut e = json!({"code": self.code, "message": self.message});
+        if let Some(d) = &self.details {
+            e["diagnostics"] = d.clone();
+        }
+        e
+    }
+}
+
+pub type CmdResult = Result<J, CommandError>;
+
+fn bad(msg: impl Into<String>) -> CommandError {
+    CommandError::new("bad_request", msg)
+}
+
+/// Who sends a command.
+pub struct Caller {
+    pub role: Role,
+    pub name: String,
+}
+
+/// The role each command needs; `None` for unknown commands.
+pub fn required_role(cmd: &str) -> Option<Role> {
+    Some(match cmd {
+        "hello"
+        | "ping"
+        | "get_script"
+        | "list_libraries"
+        | "get_library_content"
+        | "list_global_variables"
+        | "list_runs"
+        | "get_history"
+        | "list_machines" => Role::Viewer,
+        "start"
+        | "pause"
+        | "resume"
+        | "stop"
+        | "step_into"
+        | "step_over"
+        | "step_out"
+        | "step_back"
+        | "run_to"
+        | "run_only"
+        | "start_from_history"
+        | "add_breakpoint"
+        | "remove_breakpoint"
+        | "enable_breakpoint"
+        | "set_global_variable"
+        | "delete_global_variable" => Role::Operator,
+        "edit" | "undo" | "redo" | "set_script" | "insert_library" | "new_machine" | "open_machine"
+        | "close_machine" | "save_machine" | "save_machine_as" => Role::Editor,
+        _ => return None,
+    })
+}
+
+fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
+    msg.get(name).and_then(J::as_str).ok_or_else(|| bad(format!("field `{name}` is required (a string)")))
+}
+
+fn path_field(msg: &J, name: &str) -> Result<StatePath, CommandError> {
+    let s = str_field(msg, name)?;
+    StatePath::parse(s).ok_or_else(|| bad(format!("field `{name}`: {s:?} is not a state path (ids joined by '/')")))
+}
+
+fn lock(m: &Mutex<Entry>) -> MutexGuard<'_, Entry> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn entry(server: &Server, msg: &J) -> Result<Arc<Mutex<Entry>>, CommandError> {
+    let id = str_field(msg, "machine_id")?;
+    server.machines.get(id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {id:?}")))
+}
+
+fn edit_error(e: rafcon_model::EditError) -> CommandError {
+    let details = match &e {
+        rafcon_model::EditError::Violates(d) => serde_json::to_value(d).ok(),
+        _ => None,
+    };
+    CommandError { code: "edit_refused", message: e.to_string(), details }
+}
+
+/// Runs a command; `hello` is handled by the session.
+pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult {
+    let cmd = msg.get("cmd").and_then(J::as_str).ok_or_else(|| bad("every command needs a string field `cmd`"))?;
+    let need =
+        required_role(cmd).ok_or_else(|| CommandError::new("unknown_command", format!("unknown command {cmd:?}")))?;
+    if caller.role < need {
+        return Err(CommandError::new(
+            "forbidden",
+            format!("{cmd} needs the {} role; this connection has the {} role", need.name(), caller.role.name()),
+        ));
+    }
+    match cmd {
+        "ping" => Ok(json!({"seq": server.hub.seq()})),
+        "list_machines" => Ok(json!({"machines": server.machines.ids()})),
+        "get_script" => {
+            let e = entry(server, msg)?;
+            let path = path_field(msg, "path")?;
+            let st = machines::state_at(&lock(&e), &path).map_err(|e| CommandError::new("not_found", e.to_string()))?;
+            match st.script() {
+                Some(s) => Ok(json!({"script": &**s})),
+                None if st.state_type().has_script() => Ok(json!({"script": null})),
+                None => Err(bad(format!("state {path} ({:?}) has no script", st.name))),
+            }
+        }
+        "edit" => {
+            let edit: Edit =
+                serde_json::from_value(msg.get("edit").cloned().ok_or_else(|| bad("field `edit` is required"))?)
+                    .map_err(|e| bad(format!("field `edit`: {e}")))?;
+            apply_edit(server, msg, caller, edit)
+        }
+        "set_script" => {
+            let path = path_field(msg, "path")?;
+            let script =
+                msg.get("script").and_then(J::as_str).ok_or_else(|| bad("field `script` is required (a string)"))?;
+            apply_edit(server, msg, caller, Edit::SetScript { path, script: Some(script.to_string()) })
+        }
+        "undo" | "redo" => {
+            let e = entry(server, msg)?;
+            let mut g = lock(&e);
+            server.execution.check_live_edit(&g.id, None).map_err(|m| CommandError::new("edit_refused", m))?;
+            let r = if cmd == "undo" { machines::undo(&mut g) } else { machines::redo(&mut g) };
+            match r.map_err(edit_error)? {
+                None => Err(CommandError::new(
+                    if cmd == "undo" { "nothing_to_undo" } else { "nothing_to_redo" },
+                    format!("nothing to {cmd}"),
+                )),
+                Some(a) => {
+                    let change = if cmd == "undo" { Change::Undo(&a) } else { Change::Redo(&a) };
+                    machines::publish_change(&server.hub, &g, change, &caller.name);
+                    Ok(json!({"description": a.edit.describe()}))
+                }
+            }
+        }
+        "new_machine" => {
+            let name = msg.get("name").and_then(J::as_str).unwrap_or("new state machine");
+            let ty = match msg.get("state_type").and_then(J::as_str) {
+                None => StateType::Hierarchy,
+                Some(t) => StateType::parse(t)
+                    .filter(|t| !matches!(t, StateType::Library | StateType::Decider))
+                    .ok_or_else(|| bad(format!("unknown state_type {t:?}")))?,
+            };
+            let mut root = rafcon_model::State::new(ty, name);
+            if name.is_empty() || name.contains('/') {
+                return Err(bad("a state name must not be empty nor contain '/'"));
+            }
+            root.meta = rafcon_model::Value::None;
+            let mut sm = StateMachine::new(root);
+            sm.creation_time = rafcon_format::creation_time_now();
+            let id = server.machines.add(&server.hub, sm, None);
+            Ok(json!({"machine_id": id}))
+        }
+        "open_machine" => {
+            let path = server.confine(Path::new(str_field(msg, "path")?), true)?;
+            if let Some(id) = server.machines.find_path(&path) {
+                return Ok(json!({"machine_id": id, "already_open": true}));
+            }
+            let s = server.clone();
+            let p = path.clone();
+            let loaded = tokio::task::spawn_blocking(move || s.loader.load(&p))
+                .await
+                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+            let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
+            let Some(sm) = loaded.machine else {
+                return Err(CommandError {
+                    code: "load_failed",
+                    message: format!("{} could not be loaded", path.display()),
+                    details: Some(diags),
+                });
+            };
+            let id = server.machines.add(&server.hub, sm, Some(path));
+            Ok(json!({"machine_id": id, "diagnostics": diags}))
+        }
+        "close_machine" => {
+            let e = entry(server, msg)?;
+            let (id, dirty) = {
+                let g = lock(&e);
+                (g.id.clone(), g.dirty())
+            };
+            if dirty && !msg.get("force").and_then(J::as_bool).unwrap_or(false) {
+                return Err(CommandError::new(
+                    "unsaved_changes",
+                    format!("machine {id} has unsaved changes; save it or close with \"force\": true"),
+                ));
+            }
+            server.execution.stop(&id).ok();
+            server.machines.remove(&server.hub, &id);
+            Ok(json!({}))
+        }
+        "save_machine" | "save_machine_as" => {
+            let e = entry(server, msg)?;
+            let target = if cmd == "save_machine_as" {
+                let p = server.confine(Path::new(str_field(msg, "path")?), false)?;
+                if p.exists()
+                    && std::fs::read_dir(&p).is_ok_and(|mut d| d.next().is_some())
+                    && !p.join("statemachine.json").is_file()
+                {
+                    return Err(CommandError::new(
+                        "forbidden_path",
+                        format!("{} exists and is not a state machine folder", p.display()),
+                    ));
+                }
+                p
+            } else {
+                lock(&e).path.clone().ok_or_else(|| bad("this machine has no folder yet: use save_machine_as"))?
+            };
+            let (sm, id) = {
+                let g = lock(&e);
+                (g.snapshot(), g.id.clone())
+            };
+            let opts = server.save_options;
+            let t = target.clone();
+            let sm2 = sm.clone();
+            tokio::task::spawn_blocking(move || rafcon_format::save_with(&sm2, &t, opts))
+                .await
+                .map_err(|e| CommandError::new("io_error", e.to_string()))?
+                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+            let saved_path = std::fs::canonicalize(&target).unwrap_or(target);
+            let mut g = lock(&e);
+            g.saved_root = sm.root.clone();
+            g.path = Some(saved_path.clone());
+            let dirty = g.dirty();
+            server.hub.publish(json!({"kind": "saved", "machine_id": id, "path": saved_path}), |w| {
+                if let Some(v) = w.machines.get_mut(&id) {
+                    v.dirty = dirty;
+                    v.path = Some(saved_path.clone());
+                }
+            });
+            Ok(json!({"path": saved_path}))
+        }
+        "list_libraries" => {
+            let libs = server.library_list();
+            let roots: Vec<J> =
+                server.loader.libraries().roots().iter().map(|(n, f)| json!({"name": n, "folder": f})).collect();
+            Ok(json!({"libraries": libs, "roots": roots}))
+        }
+        "get_library_content" => {
+            let (lp, ln) = (str_field(msg, "library_path")?, str_field(msg, "library_name")?);
+            let (content, _) = server.load_library(lp, ln).await?;
+            Ok(json!({"state": serde_json::to_value(&*content).unwrap_or(J::Null)}))
+        }
+        "insert_library" => {
+            let parent = path_field(msg, "parent")?;
+            let (lp, ln) = (str_field(msg, "library_path")?, str_field(msg, "library_name")?);
+            let (content, version) = server.load_library(lp, ln).await?;
+            let mut lib = LibraryState::new(lp, ln);
+            lib.version = version;
+            let name = msg.get("name").and_then(J::as_str).unwrap_or(ln).to_string();
+            let mut state = rafcon_model::edit::library_state(name, lib, content);
+            if let Some(meta) = msg.get("meta") {
+                state.meta = serde_json::from_value(meta.clone()).map_err(|e| bad(format!("field `meta`: {e}")))?;
+            }
+            let reply = apply_edit(
+                server,
+                msg,
+                caller,
+                Edit::AddState { parent: parent.clone(), state: Box::new(state), index: None },
+            )?;
+            let id = reply["edit"]["state"]["id"].as_str().unwrap_or_default().to_string();
+            Ok(json!({"path": format!("{parent}/{id}"), "edit": reply["edit"], "scope": reply["scope"]}))
+        }
+        // Execution, breakpoints, global variables and history are the execution backend's.
+        _ => server.execution.command(server, caller, cmd, msg),
+    }
+}
+
+fn apply_edit(server: &Arc<Server>, msg: &J, caller: &Caller, edit: Edit) -> CmdResult {
+    let e = entry(server, msg)?;
+    let mut g = lock(&e);
+    server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
+    let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
+    machines::publish_change(&server.hub, &g, Change::Edit(&applied), &caller.name);
+    Ok(json!({"edit": applied.edit, "scope": applied.scope}))
+}
+
+/// Resolves `path` inside the allowed folders; `must_exist` for reading. A path that does not exist yet
+/// must not climb with `..` and its nearest existing ancestor must be inside.
+pub fn confine(roots: &[PathBuf], path: &Path, must_exist: bool) -> Result<PathBuf, CommandError> {
+    let forbidden = |why: String| CommandError::new("forbidden_path", why);
+    if roots.is_empty() {
+        return Err(forbidden("this server was started without folders; no files can be opened or written".into()));
+    }
+    let abs = if path.is_absolute() { path.to_path_buf() } else { roots[0].join(path) };
+    let resolved = if abs.exists() {
+        std::fs::canonicalize(&abs).map_err(|e| CommandError::new("io_error", format!("{}: {e}", abs.display())))?
+    } else {
+        if must_exist {
+            return Err(CommandError::new("not_found", format!("{} does not exist", abs.display())));
+        }
+        if abs.components().any(|c| matches!(c, Component::ParentDir)) {
+            return Err(forbidden(format!("{} may not contain '..'", abs.display())));
+        }
+        let mut existing = abs.clone();
+        let mut rest = Vec::new();
+        while !existing.exists() {
+            let Some(name) = existing.file_name() else { break };
+            rest.push(name.to_os_string());
+            existing.pop();
+        }
+        let mut p = std::fs::canonicalize(&existing)
+            .map_err(|e| CommandError::new("io_error", format!("{}: {e}", existing.display())))?;
+        for n in rest.into_iter().rev() {
+            p.push(n);
+        }
+        p
+    };
+    if roots.iter().any(|r| resolved.starts_with(r)) {
+        Ok(resolved)
+    } else {
+        Err(forbidden(format!(
+            "{} is outside the folders this server may use ({})",
+            resolved.display(),
+            roots.iter().map(|r| r.display().to_string()).collect::<Vec<_>>().join(", ")
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_are_confined_to_the_allowed_folders() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = std::fs::canonicalize(dir.path()).unwrap();
+        std::fs::create_dir_all(root.join("m")).unwrap();
+        let roots = vec![root.clone()];
+        assert_eq!(confine(&roots, &root.join("m"), true).unwrap(), root.join("m"));
+        assert_eq!(confine(&roots, Path::new("m"), true).unwrap(), root.join("m"), "relative to the first folder");
+        assert_eq!(confine(&roots, &root.join("new/deeper"), false).unwrap(), root.join("new/deeper"));
+        assert_eq!(confine(&roots, Path::new("/etc"), true).unwrap_err().code, "forbidden_path");
+        assert_eq!(confine(&roots, &root.join("m/../../x"), false).unwrap_err().code, "forbidden_path");
+        assert_eq!(confine(&roots, &root.join("nothing"), true).unwrap_err().code, "not_found");
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink("/etc", root.join("escape")).unwrap();
+            assert_eq!(
+                confine(&roots, &root.join("escape"), true).unwrap_err().code,
+                "forbidden_path",
+                "symlinks out are refused"
+            );
+        }
+        assert_eq!(confine(&[], &root, true).unwrap_err().code, "forbidden_path");
+    }
+
+    #[test]
+    fn every_known_command_has_a_role() {
+        assert_eq!(required_role("edit"), Some(Role::Editor));
+        assert_eq!(required_role("pause"), Some(Role::Operator));
+        assert_eq!(required_role("get_script"), Some(Role::Viewer));
+        assert_eq!(required_role("format_disk"), None);
+    }
+}

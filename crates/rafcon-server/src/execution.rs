@@ -1,0 +1,34 @@
+//! The execution side of the protocol (execution control, breakpoints, global variables, history),
+//! behind a trait so that the protocol layer does not depend on how machines are run.
+
+use crate::Server;
+use crate::commands::{Caller, CmdResult, CommandError};
+use rafcon_model::Edit;
+use serde_json::Value as J;
+use std::sync::Arc;
+
+pub trait Execution: Send + Sync {
+    /// Execution, breakpoint, global-variable and history commands.
+    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult;
+    /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now.
+    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String>;
+    /// Stops the machine if it runs (before closing it).
+    fn stop(&self, machine_id: &str) -> Result<(), String>;
+}
+
+/// A server that only edits: every execution command is refused.
+pub struct NoExecution;
+
+impl Execution for NoExecution {
+    fn command(&self, _: &Arc<Server>, _: &Caller, cmd: &str, _: &J) -> CmdResult {
+        Err(CommandError::new("not_available", format!("{cmd}: this server cannot execute machines")))
+    }
+
+    fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn stop(&self, _: &str) -> Result<(), String> {
+        Ok(())
+    }
+}

@@ -1,0 +1,290 @@
+//! The hub: every event the server emits gets the next sequence number, is serialised once and kept in a
+//! bounded ring for replay; the same lock keeps the *view* a snapshot is made from, so that a snapshot and
+//! the events after its sequence number fit together exactly. Publishing never waits for a client.
+
+use axum::extract::ws::Utf8Bytes;
+use rafcon_model::StateMachine;
+use serde::Serialize;
+use serde_json::value::RawValue;
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use tokio::sync::watch;
+
+/// How many events are kept for clients that reconnect.
+pub const RING_CAPACITY: usize = 65_536;
+
+/// RAFCON's engine modes (spec 5.14).
+pub fn mode_number(mode: &str) -> u8 {
+    match mode {
+        "STARTED" => 1,
+        "STOPPED" => 2,
+        "PAUSED" => 3,
+        "FINISHED" => 4,
+        "STEP_MODE" => 5,
+        "FORWARD_INTO" => 6,
+        "FORWARD_OVER" => 7,
+        "FORWARD_OUT" => 8,
+        "BACKWARD" => 9,
+        "RUN_TO_SELECTED_STATE" => 10,
+        "RUN_SELECTED_STATE" => 11,
+        "RUN_ONLY_SELECTED_STATE" => 12,
+        _ => 0,
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ExecutionView {
+    pub mode: String,
+    pub mode_number: u8,
+    pub active_states: BTreeSet<String>,
+    pub run_id: Option<String>,
+}
+
+impl Default for ExecutionView {
+    fn default() -> Self {
+        ExecutionView { mode: "STOPPED".into(), mode_number: 2, active_states: BTreeSet::new(), run_id: None }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct BreakpointView {
+    pub path: String,
+    pub enabled: bool,
+}
+
+/// What clients know of one open machine.
+#[derive(Clone, Debug)]
+pub struct MachineView {
+    pub machine_id: String,
+    pub path: Option<PathBuf>,
+    pub dirty: bool,
+    pub model: StateMachine,
+    /// The model serialised, made once per model version and shared by all snapshots.
+    pub model_json: Arc<OnceLock<Arc<Box<RawValue>>>>,
+    pub execution: ExecutionView,
+    pub breakpoints: Vec<BreakpointView>,
+    pub undo: Vec<String>,
+    pub redo: Vec<String>,
+}
+
+impl MachineView {
+    pub fn new(machine_id: &str, path: Option<PathBuf>, model: StateMachine) -> MachineView {
+        MachineView {
+            machine_id: machine_id.to_string(),
+            path,
+            dirty: false,
+            model,
+            model_json: Arc::new(OnceLock::new()),
+            execution: ExecutionView::default(),
+            breakpoints: Vec::new(),
+            undo: Vec::new(),
+            redo: Vec::new(),
+        }
+    }
+
+    pub fn set_model(&mut self, model: StateMachine) {
+        self.model = model;
+        self.model_json = Arc::new(OnceLock::new());
+    }
+
+    fn model_json(&self) -> Arc<Box<RawValue>> {
+        self.model_json
+            .get_or_init(|| {
+                let text = serde_json::to_string(&self.model).unwrap_or_else(|_| "null".into());
+                Arc::new(RawValue::from_string(text).unwrap_or_else(|_| RawValue::NULL.to_owned()))
+            })
+            .clone()
+    }
+
+    /// The machine as the snapshot and `machine_opened` carry it, as JSON text.
+    pub fn to_json_text(&self) -> String {
+        let model = self.model_json();
+        #[derive(Serialize)]
+        struct M<'a> {
+            machine_id: &'a str,
+            path: &'a Option<PathBuf>,
+            dirty: bool,
+            model: &'a RawValue,
+            execution: &'a ExecutionView,
+            breakpoints: &'a [BreakpointView],
+            undo: &'a [String],
+            redo: &'a [String],
+        }
+        serde_json::to_string(&M {
+            machine_id: &self.machine_id,
+            path: &self.path,
+            dirty: self.dirty,
+            model: &model,
+            execution: &self.execution,
+            breakpoints: &self.breakpoints,
+            undo: &self.undo,
+            redo: &self.redo,
+        })
+        .unwrap_or_else(|_| "null".into())
+    }
+}
+
+/// Everything a snapshot holds.
+#[derive(Clone, Debug, Default)]
+pub struct World {
+    pub machines: BTreeMap<String, MachineView>,
+    pub global_variables: BTreeMap<String, serde_json::Value>,
+    pub libraries: Vec<serde_json::Value>,
+}
+
+struct Inner {
+    seq: u64,
+    ring: VecDeque<(u64, Utf8Bytes)>,
+    world: World,
+}
+
+pub struct Hub {
+    inner: Mutex<Inner>,
+    wake: watch::Sender<u64>,
+}
+
+/// Events after a sequence number, or the news that they are gone.
+pub enum Since {
+    Events(Vec<Utf8Bytes>),
+    Lagged,
+}
+
+impl Default for Hub {
+    fn default() -> Self {
+        Hub::new()
+    }
+}
+
+impl Hub {
+    pub fn new() -> Hub {
+        let (wake, _) = watch::channel(0);
+        Hub { inner: Mutex::new(Inner { seq: 0, ring: VecDeque::new(), world: World::default() }), wake }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Inner> {
+        // A panic elsewhere while holding the lock leaves the data usable: the view is only read.
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Emits an event and changes the view in one step. The event object gets `seq`.
+    pub fn publish(&self, event: serde_json::Value, update: impl FnOnce(&mut World)) -> u64 {
+        self.publish_text(serde_json::to_string(&event).unwrap_or_else(|_| "null".into()), update)
+    }
+
+    /// [`Hub::publish`] for an event already serialised.
+    pub fn publish_text(&self, body: String, update: impl FnOnce(&mut World)) -> u64 {
+        let seq = {
+            let mut inner = self.lock();
+            update(&mut inner.world);
+            inner.seq += 1;
+            let seq = inner.seq;
+            let text = format!("{{\"type\":\"event\",\"seq\":{seq},\"event\":{body}}}");
+            inner.ring.push_back((seq, Utf8Bytes::from(text)));
+            if inner.ring.len() > RING_CAPACITY {
+                inner.ring.pop_front();
+            }
+            seq
+        };
+        self.wake.send_replace(seq);
+        seq
+    }
+
+    /// Changes the view without an event (state only the snapshot carries).
+    pub fn update<R>(&self, f: impl FnOnce(&mut World) -> R) -> R {
+        f(&mut self.lock().world)
+    }
+
+    pub fn seq(&self) -> u64 {
+        self.lock().seq
+    }
+
+    /// Wakes when a new event is published.
+    pub fn subscribe(&self) -> watch::Receiver<u64> {
+        self.wake.subscribe()
+    }
+
+    /// The events with `seq > after`, if the ring still has all of them.
+    pub fn since(&self, after: u64) -> Since {
+        let inner = self.lock();
+        if after >= inner.seq {
+            return Since::Events(Vec::new());
+        }
+        let oldest = inner.ring.front().map_or(inner.seq + 1, |(s, _)| *s);
+        if after + 1 < oldest {
+            return Since::Lagged;
+        }
+        let skip = (after + 1 - oldest) as usize;
+        Since::Events(inner.ring.iter().skip(skip).map(|(_, t)| t.clone()).collect())
+    }
+
+    /// The view and the sequence number of the last event it contains (cheap: models are shared).
+    pub fn view(&self) -> (u64, World) {
+        let inner = self.lock();
+        (inner.seq, inner.world.clone())
+    }
+
+    /// A snapshot message.
+    pub fn snapshot(&self, resync: bool) -> Utf8Bytes {
+        self.snapshot_with_seq(resync).1
+    }
+
+    /// A snapshot message and the sequence number of the last event it contains.
+    pub fn snapshot_with_seq(&self, resync: bool) -> (u64, Utf8Bytes) {
+        let (seq, world) = self.view();
+        let machines: Vec<String> = world.machines.values().map(MachineView::to_json_text).collect();
+        let text = format!(
+            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"machines\":[{}],\"global_variables\":{},\"libraries\":{}}}",
+            machines.join(","),
+            to_text(&world.global_variables),
+            to_text(&world.libraries),
+        );
+        (seq, Utf8Bytes::from(text))
+    }
+}
+
+/// JSON text of a value (`null` if it cannot be serialised).
+pub fn to_text<T: Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "null".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn events_are_numbered_and_replayed_after_a_sequence_number() {
+        let hub = Hub::new();
+        for i in 0..5 {
+            hub.publish(json!({"kind": "log", "message": i}), |_| {});
+        }
+        let Since::Events(ev) = hub.since(2) else { panic!("lagged") };
+        assert_eq!(ev.len(), 3);
+        assert!(ev[0].as_str().starts_with("{\"type\":\"event\",\"seq\":3,"), "{}", ev[0].as_str());
+        let Since::Events(none) = hub.since(5) else { panic!() };
+        assert!(none.is_empty());
+    }
+
+    #[test]
+    fn a_client_too_far_behind_is_told_it_lagged() {
+        let hub = Hub::new();
+        for _ in 0..RING_CAPACITY + 10 {
+            hub.publish(json!({"kind": "log"}), |_| {});
+        }
+        assert!(matches!(hub.since(3), Since::Lagged));
+        assert!(matches!(hub.since(20), Since::Events(_)));
+    }
+
+    #[test]
+    fn the_snapshot_carries_the_view_at_its_sequence_number() {
+        let hub = Hub::new();
+        hub.publish(json!({"kind": "global_variable", "name": "x", "value": 1}), |w| {
+            w.global_variables.insert("x".into(), json!(1));
+        });
+        let snap: serde_json::Value = serde_json::from_str(hub.snapshot(false).as_str()).unwrap();
+        assert_eq!(snap["seq"], 1);
+        assert_eq!(snap["global_variables"]["x"], 1);
+        assert_eq!(snap["resync"], false);
+    }
+}

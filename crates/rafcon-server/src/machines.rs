@@ -1,0 +1,185 @@
+//! The open machines: each with its shared model, its modification history and where it lives on disk.
+//! Every change goes through here, so that the hub's view and the events always follow the model.
+
+use crate::hub::{Hub, MachineView};
+use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, RwLock};
+
+/// A model shared with the machine's execution engine.
+pub type SharedMachine = Arc<RwLock<StateMachine>>;
+
+/// One open machine.
+pub struct Entry {
+    pub id: String,
+    pub path: Option<PathBuf>,
+    pub sm: SharedMachine,
+    pub history: EditHistory,
+    /// The root as last saved (or loaded): the machine is dirty when its root is another one.
+    pub saved_root: Arc<State>,
+}
+
+impl Entry {
+    pub fn snapshot(&self) -> StateMachine {
+        self.sm.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    pub fn dirty(&self) -> bool {
+        !Arc::ptr_eq(&self.snapshot().root, &self.saved_root)
+    }
+
+    fn undo_list(&self) -> Vec<String> {
+        self.history.done().iter().map(|a| a.edit.describe()).collect()
+    }
+
+    fn redo_list(&self) -> Vec<String> {
+        self.history.undone().iter().rev().map(|a| a.edit.describe()).collect()
+    }
+
+    /// The view of this machine for snapshots.
+    pub fn view(&self) -> MachineView {
+        let mut v = MachineView::new(&self.id, self.path.clone(), self.snapshot());
+        v.dirty = self.dirty();
+        v.undo = self.undo_list();
+        v.redo = self.redo_list();
+        v
+    }
+}
+
+#[derive(Default)]
+pub struct Machines {
+    next: AtomicU64,
+    entries: Mutex<BTreeMap<String, Arc<Mutex<Entry>>>>,
+}
+
+/// How an edit came about, for the event.
+pub enum Change<'a> {
+    Edit(&'a Applied),
+    Undo(&'a Applied),
+    Redo(&'a Applied),
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Machines {
+    pub fn new() -> Machines {
+        Machines::default()
+    }
+
+    /// Registers a machine and announces it.
+    pub fn add(&self, hub: &Hub, sm: StateMachine, path: Option<PathBuf>) -> String {
+        let id = format!("m{}", self.next.fetch_add(1, Ordering::Relaxed) + 1);
+        let saved_root = sm.root.clone();
+        let entry =
+            Entry { id: id.clone(), path, sm: Arc::new(RwLock::new(sm)), history: EditHistory::new(), saved_root };
+        let view = entry.view();
+        let body = format!(
+            "{{\"kind\":\"machine_opened\",\"machine_id\":{},\"machine\":{}}}",
+            crate::hub::to_text(&id),
+            view.to_json_text()
+        );
+        lock(&self.entries).insert(id.clone(), Arc::new(Mutex::new(entry)));
+        hub.publish_text(body, |w| {
+            w.machines.insert(view.machine_id.clone(), view);
+        });
+        id
+    }
+
+    pub fn get(&self, id: &str) -> Option<Arc<Mutex<Entry>>> {
+        lock(&self.entries).get(id).cloned()
+    }
+
+    pub fn ids(&self) -> Vec<String> {
+        lock(&self.entries).keys().cloned().collect()
+    }
+
+    pub fn remove(&self, hub: &Hub, id: &str) -> bool {
+        let removed = lock(&self.entries).remove(id).is_some();
+        if removed {
+            hub.publish(serde_json::json!({"kind": "machine_closed", "machine_id": id}), |w| {
+                w.machines.remove(id);
+            });
+        }
+        removed
+    }
+
+    /// The open machine whose folder is `path`, if any.
+    pub fn find_path(&self, path: &std::path::Path) -> Option<String> {
+        let entries = lock(&self.entries);
+        entries.values().find_map(|e| {
+            let e = lock(e);
+            (e.path.as_deref() == Some(path)).then(|| e.id.clone())
+        })
+    }
+}
+
+/// Applies an edit (or undo/redo) to an entry and publishes it. The entry's lock must be held by the caller
+/// (`entry`), which makes edits of one machine strictly ordered.
+pub fn publish_change(hub: &Hub, entry: &Entry, change: Change<'_>, by: &str) {
+    let sm = entry.snapshot();
+    let applied = match change {
+        Change::Edit(a) | Change::Undo(a) | Change::Redo(a) => a,
+    };
+    let (kind, description) = match change {
+        Change::Edit(a) => ("edit", a.edit.describe()),
+        Change::Undo(a) => ("undo", a.edit.describe()),
+        Change::Redo(a) => ("redo", a.edit.describe()),
+    };
+    // Undo applies the inverse, whose scope is the scope of the edit.
+    let scope = applied.scope.clone();
+    let state = scope.as_ref().and_then(|p| sm.state(p).ok()).map(|s| crate::hub::to_text(&**s));
+    let edit_json = match change {
+        Change::Edit(a) | Change::Redo(a) => crate::hub::to_text(&a.edit),
+        Change::Undo(a) => crate::hub::to_text(&a.inverse),
+    };
+    let dirty = entry.dirty();
+    let undo = entry.undo_list();
+    let redo = entry.redo_list();
+    let body = format!(
+        "{{\"kind\":\"edit\",\"machine_id\":{},\"change\":\"{kind}\",\"description\":{},\"edit\":{},\"scope\":{},\"state\":{},\"model_meta\":{},\"dirty\":{},\"undo_count\":{},\"redo_count\":{},\"by\":{}}}",
+        crate::hub::to_text(&entry.id),
+        crate::hub::to_text(&description),
+        edit_json,
+        crate::hub::to_text(&scope),
+        state.unwrap_or_else(|| "null".into()),
+        crate::hub::to_text(&sm.meta),
+        dirty,
+        undo.len(),
+        redo.len(),
+        crate::hub::to_text(by),
+    );
+    let id = entry.id.clone();
+    hub.publish_text(body, move |w| {
+        if let Some(v) = w.machines.get_mut(&id) {
+            v.set_model(sm);
+            v.dirty = dirty;
+            v.undo = undo;
+            v.redo = redo;
+        }
+    });
+}
+
+/// Applies an edit to the shared model of an entry.
+pub fn apply_edit(entry: &mut Entry, edit: Edit) -> Result<Applied, EditError> {
+    let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
+    entry.history.apply(&mut sm, edit).cloned()
+}
+
+pub fn undo(entry: &mut Entry) -> Result<Option<Applied>, EditError> {
+    let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
+    entry.history.undo(&mut sm).map(|a| a.cloned())
+}
+
+pub fn redo(entry: &mut Entry) -> Result<Option<Applied>, EditError> {
+    let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
+    entry.history.redo(&mut sm).map(|a| a.cloned())
+}
+
+/// The state at `path` of an entry.
+pub fn state_at(entry: &Entry, path: &StatePath) -> Result<Arc<State>, rafcon_model::PathError> {
+    entry.snapshot().state(path).cloned()
+}

@@ -1,0 +1,191 @@
+//! One WebSocket client: `hello`, then a snapshot or the missed events, then live events interleaved with
+//! the replies to its commands. A bad message gets an error reply; a slow client falls behind in the hub's
+//! ring, is told it lagged and gets a fresh snapshot.
+
+use crate::Server;
+use crate::auth::Role;
+use crate::commands::{self, Caller, CommandError};
+use crate::hub::Since;
+use axum::extract::ws::{Message, Utf8Bytes, WebSocket};
+use futures_util::{SinkExt, StreamExt};
+use serde_json::{Value as J, json};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Larger commands are answered with `too_large` (the connection stays open).
+pub const MAX_COMMAND_BYTES: usize = 16 * 1024 * 1024;
+/// The protocol version of docs/protocol.md.
+pub const PROTOCOL: u64 = 1;
+
+fn reply(id: &J, result: Result<J, CommandError>) -> Utf8Bytes {
+    let msg = match result {
+        Ok(r) => json!({"type": "reply", "id": id, "ok": true, "result": r}),
+        Err(e) => json!({"type": "reply", "id": id, "ok": false, "error": e.to_json()}),
+    };
+    Utf8Bytes::from(serde_json::to_string(&msg).unwrap_or_default())
+}
+
+/// Parses one client message: the JSON object and its `id`, or an error reply.
+fn parse(text: &str) -> Result<(J, J), Utf8Bytes> {
+    if text.len() > MAX_COMMAND_BYTES {
+        return Err(reply(
+            &J::Null,
+            Err(CommandError::new("too_large", format!("commands may have at most {MAX_COMMAND_BYTES} bytes"))),
+        ));
+    }
+    let v: J = serde_json::from_str(text)
+        .map_err(|e| reply(&J::Null, Err(CommandError::new("bad_request", format!("not JSON: {e}")))))?;
+    if !v.is_object() {
+        return Err(reply(&J::Null, Err(CommandError::new("bad_request", "a command must be a JSON object"))));
+    }
+    let id = v.get("id").cloned().unwrap_or(J::Null);
+    if !(id.is_null() || id.is_number() || id.is_string()) {
+        return Err(reply(&J::Null, Err(CommandError::new("bad_request", "`id` must be a number or a string"))));
+    }
+    Ok((v, id))
+}
+
+type Tx = futures_util::stream::SplitSink<WebSocket, Message>;
+
+/// Sends every event after `cursor` (or, if they are gone, `lagged` and a snapshot); returns the new cursor.
+async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64) -> Result<u64, axum::Error> {
+    match server.hub.since(cursor) {
+        Since::Events(events) => {
+            let n = events.len() as u64;
+            for e in events {
+                tx.feed(Message::Text(e)).await?;
+            }
+            tx.flush().await?;
+            Ok(cursor + n)
+        }
+        Since::Lagged => {
+            let lagged = format!("{{\"type\":\"lagged\",\"seq\":{cursor}}}");
+            tx.feed(Message::Text(Utf8Bytes::from(lagged))).await?;
+            let (seq, snap) = server.hub.snapshot_with_seq(true);
+            tx.send(Message::Text(snap)).await?;
+            Ok(seq)
+        }
+    }
+}
+
+pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
+    let (mut tx, mut rx) = socket.split();
+    // Until hello, commands are refused; after 30 s without hello the connection is closed.
+    let hello = tokio::time::timeout(Duration::from_secs(30), async {
+        while let Some(Ok(msg)) = rx.next().await {
+            let text = match msg {
+                Message::Text(t) => t,
+                Message::Close(_) => return None,
+                Message::Binary(_) => {
+                    let r = reply(
+                        &J::Null,
+                        Err(CommandError::new("bad_request", "binary messages are not part of the protocol")),
+                    );
+                    if tx.send(Message::Text(r)).await.is_err() {
+                        return None;
+                    }
+                    continue;
+                }
+                _ => continue,
+            };
+            match parse(text.as_str()) {
+                Err(r) => {
+                    if tx.send(Message::Text(r)).await.is_err() {
+                        return None;
+                    }
+                }
+                Ok((v, id)) if v.get("cmd").and_then(J::as_str) == Some("hello") => return Some((v, id)),
+                Ok((_, id)) => {
+                    let r = reply(&id, Err(CommandError::new("hello_first", "the first command must be hello")));
+                    if tx.send(Message::Text(r)).await.is_err() {
+                        return None;
+                    }
+                }
+            }
+        }
+        None
+    })
+    .await;
+    let Ok(Some((hello, id))) = hello else { return };
+    if let Some(p) = hello.get("protocol").and_then(J::as_u64)
+        && p != PROTOCOL
+    {
+        let r = reply(
+            &id,
+            Err(CommandError::new("protocol_mismatch", format!("this server speaks protocol {PROTOCOL}, not {p}"))),
+        );
+        let _ = tx.send(Message::Text(r)).await;
+        return;
+    }
+    let caller =
+        Caller { role, name: hello.get("client").and_then(J::as_str).unwrap_or("client").chars().take(100).collect() };
+    let session = format!("s{}", fastrand::u64(..));
+    let r = reply(
+        &id,
+        Ok(
+            json!({"protocol": PROTOCOL, "role": role.name(), "server": concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")), "session": session}),
+        ),
+    );
+    if tx.send(Message::Text(r)).await.is_err() {
+        return;
+    }
+    let mut wake = server.hub.subscribe();
+    let last_seq = hello.get("last_seq").and_then(J::as_u64);
+    let mut cursor = match last_seq.map(|s| (s, server.hub.since(s))) {
+        Some((s, Since::Events(events))) => {
+            let n = events.len() as u64;
+            for e in events {
+                if tx.feed(Message::Text(e)).await.is_err() {
+                    return;
+                }
+            }
+            s + n
+        }
+        other => {
+            let (seq, snap) = server.hub.snapshot_with_seq(matches!(other, Some((_, Since::Lagged))));
+            if tx.feed(Message::Text(snap)).await.is_err() {
+                return;
+            }
+            seq
+        }
+    };
+    if tx.flush().await.is_err() {
+        return;
+    }
+    loop {
+        tokio::select! {
+            msg = rx.next() => {
+                let text = match msg {
+                    Some(Ok(Message::Text(t))) => t,
+                    Some(Ok(Message::Binary(_))) => {
+                        let r = reply(&J::Null, Err(CommandError::new("bad_request", "binary messages are not part of the protocol")));
+                        if tx.send(Message::Text(r)).await.is_err() { break; }
+                        continue;
+                    }
+                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break,
+                    Some(Ok(_)) => continue,
+                };
+                let out = match parse(text.as_str()) {
+                    Err(r) => r,
+                    Ok((v, id)) if v.get("cmd").and_then(J::as_str) == Some("hello") => {
+                        reply(&id, Err(CommandError::new("bad_request", "hello was already sent; reconnect to start over")))
+                    }
+                    Ok((v, id)) => reply(&id, commands::handle(&server, &caller, &v).await),
+                };
+                // Events published by the command go out before its reply.
+                match catch_up(&server, &mut tx, cursor).await {
+                    Ok(c) => cursor = c,
+                    Err(_) => break,
+                }
+                if tx.send(Message::Text(out)).await.is_err() { break; }
+            }
+            changed = wake.changed() => {
+                if changed.is_err() { break; }
+                match catch_up(&server, &mut tx, cursor).await {
+                    Ok(c) => cursor = c,
+                    Err(_) => break,
+                }
+            }
+        }
+    }
+}

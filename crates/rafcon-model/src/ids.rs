@@ -70,12 +70,43 @@ impl<'de> Deserialize<'de> for StateId {
     }
 }
 
+/// Reads an integer id from a JSON number or a string holding one.
+struct IdVisitor;
+
+impl serde::de::Visitor<'_> for IdVisitor {
+    type Value = i64;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("an integer id (or a string holding one)")
+    }
+
+    fn visit_i64<E>(self, v: i64) -> Result<i64, E> {
+        Ok(v)
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<i64, E> {
+        i64::try_from(v).map_err(|_| E::custom(format!("id {v} is too large")))
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<i64, E> {
+        v.trim().parse().map_err(|_| E::custom(format!("{v:?} is not an integer id")))
+    }
+}
+
 macro_rules! int_id {
     ($(#[$doc:meta])* $name:ident) => {
         $(#[$doc])*
-        #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+        #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
         #[serde(transparent)]
         pub struct $name(pub i64);
+
+        // Also from strings: ids are the keys of JSON objects (`"outcomes": {"-1": …}`), and a key read
+        // from a parsed JSON value arrives as a string.
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                d.deserialize_any(IdVisitor).map($name)
+            }
+        }
 
         impl fmt::Debug for $name {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -235,6 +266,17 @@ mod tests {
         assert!(!p.is_prefix_of(&p.parent().unwrap()));
         assert!(StatePath::parse("A//B").is_none());
         assert!(StatePath::parse("").is_none());
+    }
+
+    #[test]
+    fn integer_ids_read_from_numbers_and_from_object_keys() {
+        let m: std::collections::BTreeMap<OutcomeId, String> =
+            serde_json::from_value(serde_json::json!({"-1": "aborted", "0": "success"})).unwrap();
+        assert_eq!(m.keys().copied().collect::<Vec<_>>(), [OutcomeId(-1), OutcomeId(0)]);
+        let id: DataPortId = serde_json::from_value(serde_json::json!(7)).unwrap();
+        assert_eq!(id, DataPortId(7));
+        assert!(serde_json::from_value::<DataPortId>(serde_json::json!("x")).is_err());
+        assert!(serde_json::from_value::<DataPortId>(serde_json::json!(1.5)).is_err());
     }
 
     #[test]

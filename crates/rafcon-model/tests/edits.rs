@@ -499,3 +499,13 @@ fn edits_round_trip_through_json() {
         serde_json::from_str(r#"{"op":"add_port","path":"A","kind":"input","name":"x","data_type":"int"}"#).unwrap();
     assert!(matches!(minimal, Edit::AddPort { id: None, default_value: Value::None, .. }));
 }
+
+#[test]
+fn states_round_trip_through_json_values_as_the_protocol_carries_them() {
+    for name in ["counting_loop", "all_types"] {
+        let sm = fixture(name);
+        let v = serde_json::to_value(&*sm.root).unwrap();
+        let back: State = serde_json::from_value(v).unwrap();
+        assert_eq!(back, *sm.root, "{name}");
+    }
+}

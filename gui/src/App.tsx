@@ -1,0 +1,71 @@
+// The window layout as in RAFCON: toolbar and tabs on top, trees left, canvas centre, state editor right, logs below.
+import { useEffect, useState } from 'react';
+import type { Actions } from './actions';
+import { CanvasView } from './canvas/CanvasView';
+import { useStore } from './hooks';
+import type { Store } from './model/store';
+import { ExecutionHistory } from './panels/ExecutionHistory';
+import { GlobalVariables } from './panels/GlobalVariables';
+import { LibraryManager } from './panels/LibraryManager';
+import { LogView } from './panels/LogView';
+import { ModificationHistory } from './panels/ModificationHistory';
+import { StateEditor } from './panels/StateEditor';
+import { StateTree } from './panels/StateTree';
+import { Tabs } from './panels/Tabs';
+import { Toolbar } from './panels/Toolbar';
+import { installShortcuts } from './shortcuts';
+
+type LeftTab = 'tree' | 'libraries' | 'globals' | 'history' | 'execution';
+
+export function App({ store, actions }: { store: Store; actions: Actions }) {
+  useStore(store);
+  const [left, setLeft] = useState<LeftTab>('tree');
+  useEffect(() => installShortcuts(store, actions), [store, actions]);
+  const tabs: [LeftTab, string][] = [
+    ['tree', 'State machine'],
+    ['libraries', 'Libraries'],
+    ['globals', 'Global variables'],
+    ['history', 'History'],
+    ['execution', 'Execution'],
+  ];
+  return (
+    <div className="app">
+      <Toolbar store={store} actions={actions} />
+      <Tabs store={store} actions={actions} />
+      <div className="main">
+        <div className="left panel">
+          <div className="paneltabs">
+            {tabs.map(([k, label]) => (
+              <button key={k} className={left === k ? 'on' : ''} data-tab={k} onClick={() => setLeft(k)}>
+                {label}
+              </button>
+            ))}
+          </div>
+          <div className="panelbody">
+            {left === 'tree' && <StateTree store={store} actions={actions} />}
+            {left === 'libraries' && <LibraryManager store={store} actions={actions} />}
+            {left === 'globals' && <GlobalVariables store={store} />}
+            {left === 'history' && <ModificationHistory store={store} actions={actions} />}
+            {left === 'execution' && <ExecutionHistory store={store} actions={actions} />}
+          </div>
+        </div>
+        <div className="centre">
+          <CanvasView store={store} actions={actions} />
+        </div>
+        <div className="right panel">
+          <StateEditor store={store} actions={actions} />
+        </div>
+      </div>
+      <div className="bottom panel">
+        <LogView store={store} />
+      </div>
+      <div className="toasts">
+        {store.toasts.map((t) => (
+          <div key={t.id} className={`toast ${t.kind}`} role={t.kind === 'error' ? 'alert' : 'status'}>
+            {t.text}
+          </div>
+        ))}
+      </div>
+    </div>
+  );
+}

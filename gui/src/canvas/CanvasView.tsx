@@ -1,0 +1,74 @@
+// React host of the canvas editor: mounts the controller, shows the view-mode bar and the right-click menu.
+import { useEffect, useRef, useState } from 'react';
+import type { Actions } from '../actions';
+import { useStore } from '../hooks';
+import type { Store } from '../model/store';
+import { CanvasController, type MenuRequest } from './controller';
+
+export function CanvasView({ store, actions }: { store: Store; actions: Actions }) {
+  useStore(store);
+  const ref = useRef<HTMLCanvasElement>(null);
+  const ctl = useRef<CanvasController | null>(null);
+  const [menu, setMenu] = useState<MenuRequest | null>(null);
+  useEffect(() => {
+    const c = new CanvasController(ref.current!, store, actions);
+    c.onMenu = setMenu;
+    ctl.current = c;
+    (window as any).__rafconCanvas = c;
+    return () => c.dispose();
+  }, [store, actions]);
+  const m = store.machine;
+  const hit = menu?.hit;
+  const node = hit?.type === 'state' ? hit.node : null;
+  const item = (label: string, f: () => void, enabled = true) => (
+    <button
+      key={label}
+      disabled={!enabled}
+      onClick={() => {
+        setMenu(null);
+        f();
+      }}
+    >
+      {label}
+    </button>
+  );
+  const isBp = node && m?.breakpoints.some((b) => b.path === node.path);
+  const at = menu?.world ?? null;
+  return (
+    <div className="canvaswrap" onContextMenu={(e) => e.preventDefault()}>
+      <canvas ref={ref} tabIndex={0} data-testid="editor-canvas" />
+      {!m && <div className="empty">No state machine open. Use “New” or “Open”.</div>}
+      {menu && (
+        <div className="menu" style={{ left: menu.x, top: menu.y }} data-testid="context-menu">
+          {item('Add execution state', () => actions.addState('execution', at, node?.container ? node : undefined))}
+          {item('Add hierarchy state', () => actions.addState('hierarchy', at, node?.container ? node : undefined))}
+          {item('Add preemptive concurrency state', () => actions.addState('preemptive_concurrency', at, node?.container ? node : undefined))}
+          {item('Add barrier concurrency state', () => actions.addState('barrier_concurrency', at, node?.container ? node : undefined))}
+          <hr />
+          {item('Add outcome', () => actions.addOutcome(), !!node)}
+          {item('Add input port', () => actions.addPort('input'), !!node)}
+          {item('Add output port', () => actions.addPort('output'), !!node)}
+          {item('Add scoped variable', () => actions.addPort('scoped'), !!node?.container)}
+          <hr />
+          {item('Copy', () => actions.copy(), !!node?.parent)}
+          {item('Cut', () => actions.cut(), !!node?.parent)}
+          {item('Paste', () => actions.paste(at))}
+          {item('Delete', () => actions.deleteSelection(), hit?.type === 'conn' || !!node?.parent)}
+          {item('Group', () => actions.group(), !!node?.parent)}
+          {item('Ungroup', () => actions.ungroup(), !!node?.parent && node.container)}
+          {item('Rename…', () => actions.renameSelected(), !!node)}
+          <hr />
+          {['execution', 'hierarchy', 'preemptive_concurrency', 'barrier_concurrency'].map((t) =>
+            item(`Change type to ${t.replace('_', ' ')}`, () => actions.changeType(t), !!node && node.state.kind.type !== t && node.state.kind.type !== 'library' && node.state.kind.type !== 'decider'),
+          )}
+          <hr />
+          {item(isBp ? 'Remove breakpoint' : 'Set breakpoint', () => actions.toggleBreakpoint(node!.path), !!node)}
+          {item('Run to here', () => actions.exec('run_to', true), !!node)}
+          {item('Run only this state', () => actions.exec('run_only', true), !!node)}
+          {item('Start from here', () => actions.exec('start', true), !!node)}
+          {item('Focus', () => node && actions.canvas?.focus(node.path), !!node)}
+        </div>
+      )}
+    </div>
+  );
+}

@@ -1,0 +1,450 @@
+// Canvas interaction: zoom/pan, selection, moving/resizing states, moving ports, drawing connections, waypoints, drops.
+import type { Actions } from '../actions';
+import { clampedMove, connectEdit, moveEdit, portMoveEdit, portMovePosition, resizeEdit, resizePatch, resizedFrame, waypointsEdit } from '../model/edits';
+import { containerAt, cornerAt, hitTest, portAt, type Hit } from '../model/hittest';
+import type { LConn, LNode, LPort, Layout } from '../model/layout';
+import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
+import type { MachineState, Store } from '../model/store';
+import { fitRect, pan, toWorld, wheelFactor, zoomAt, type Camera } from '../model/view';
+import { Renderer } from './renderer';
+
+type Drag =
+  | { type: 'pan'; sx: number; sy: number; cam: Camera; moved: boolean; hit: Hit }
+  | { type: 'move'; start: Pt; nodes: LNode[]; moved: boolean; hit: Hit; additive: boolean }
+  | { type: 'resize'; node: LNode; corner: 'nw' | 'ne' | 'sw' | 'se'; start: Pt }
+  | { type: 'connect'; port: LPort; to: Pt; moved: boolean }
+  | { type: 'portmove'; port: LPort }
+  | { type: 'waypoint'; conn: LConn; index: number; insert: boolean; moved: boolean };
+
+export interface MenuRequest {
+  x: number;
+  y: number;
+  world: Pt;
+  hit: Hit;
+}
+
+export class CanvasController {
+  renderer: Renderer;
+  vw = 800;
+  vh = 600;
+  dpr = 1;
+  private drag: Drag | null = null;
+  private pointerW: Pt | null = null;
+  private hover: LNode | null = null;
+  private hoverPort: LPort | null = null;
+  private raf = 0;
+  private unsub: () => void;
+  private ro: ResizeObserver;
+  /** frame callback for the benchmark */
+  onFrame: ((ms: number) => void) | null = null;
+  onMenu: ((r: MenuRequest | null) => void) | null = null;
+
+  constructor(private canvas: HTMLCanvasElement, private store: Store, private actions: Actions) {
+    this.renderer = new Renderer(canvas);
+    this.unsub = store.subscribe(() => this.schedule());
+    this.ro = new ResizeObserver(() => this.resize());
+    this.ro.observe(canvas.parentElement!);
+    this.resize();
+    canvas.addEventListener('pointerdown', this.onDown);
+    canvas.addEventListener('pointermove', this.onMove);
+    canvas.addEventListener('pointerup', this.onUp);
+    canvas.addEventListener('pointerleave', () => {
+      this.pointerW = null;
+    });
+    canvas.addEventListener('wheel', this.onWheel, { passive: false });
+    canvas.addEventListener('dblclick', this.onDbl);
+    canvas.addEventListener('contextmenu', this.onContext);
+    canvas.addEventListener('dragover', (e) => {
+      if (e.dataTransfer?.types.includes('application/x-rafcon')) e.preventDefault();
+    });
+    canvas.addEventListener('drop', this.onDrop);
+    actions.canvas = { focus: (p) => this.focus(p), centre: (p) => this.centre(p), pointer: () => this.pointerW };
+  }
+
+  dispose() {
+    this.unsub();
+    this.ro.disconnect();
+    cancelAnimationFrame(this.raf);
+  }
+
+  private resize() {
+    const r = this.canvas.parentElement!.getBoundingClientRect();
+    this.dpr = window.devicePixelRatio || 1;
+    this.vw = Math.max(1, r.width);
+    this.vh = Math.max(1, r.height);
+    this.canvas.width = Math.round(this.vw * this.dpr);
+    this.canvas.height = Math.round(this.vh * this.dpr);
+    this.canvas.style.width = `${this.vw}px`;
+    this.canvas.style.height = `${this.vh}px`;
+    this.schedule();
+  }
+
+  schedule() {
+    if (this.raf) return;
+    this.raf = requestAnimationFrame(() => {
+      this.raf = 0;
+      this.drawNow();
+    });
+  }
+
+  get m(): MachineState | null {
+    return this.store.machine;
+  }
+
+  layout(): Layout | null {
+    const m = this.m;
+    return m ? this.store.layout(m) : null;
+  }
+
+  camera(): Camera {
+    const m = this.m;
+    if (!m) return { x: 0, y: 0, zoom: 1 };
+    if (!m.camera) {
+      const r = this.store.layout(m).root;
+      m.camera = fitRect(r.x, r.y, r.w, r.h, this.vw, this.vh);
+    }
+    return m.camera;
+  }
+
+  setCamera(c: Camera) {
+    if (this.m) this.m.camera = c;
+    this.schedule();
+  }
+
+  drawNow() {
+    const t0 = performance.now();
+    const m = this.m;
+    const lay = this.layout();
+    const sel = new Set(this.store.selectedStatePaths());
+    const sc = this.store.selection.find((s) => s.type === 'conn') as any;
+    const d = this.drag;
+    this.renderer.draw(lay, this.camera(), this.vw, this.vh, {
+      selectedStates: sel,
+      selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
+      active: m?.active ?? new Set(),
+      held: m?.held ?? null,
+      breakpoints: new Set((m?.breakpoints ?? []).filter((b) => b.enabled !== false).map((b) => b.path)),
+      showTransitions: this.store.view.showTransitions,
+      showDataFlows: this.store.view.showDataFlows,
+      onlySelectedDataFlows: this.store.view.onlySelectedDataFlows,
+      hover: this.hover,
+      hoverPort: this.hoverPort,
+      draft: d && d.type === 'connect' && d.moved ? { from: { x: d.port.x, y: d.port.y }, to: d.to, kind: d.port.kind === 'income' || d.port.kind === 'outcome' ? 'transition' : 'data_flow' } : null,
+      dpr: this.dpr,
+    });
+    const ms = performance.now() - t0;
+    this.onFrame?.(ms);
+    (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom };
+  }
+
+  // ------------------------------------------------------------------ camera helpers
+
+  focus(path: string) {
+    const n = this.layout()?.byPath.get(path);
+    if (!n) return;
+    this.setCamera(fitRect(n.x, n.y, n.w, n.h, this.vw, this.vh));
+  }
+
+  /** Centres a state; zooms to fit it when it is too small to see or larger than the view. */
+  centre(path: string) {
+    const n = this.layout()?.byPath.get(path);
+    if (!n) return;
+    const c = this.camera();
+    const sw = n.w * c.zoom;
+    const sh = n.h * c.zoom;
+    if (sw < 60 || sh < 40 || sw > this.vw || sh > this.vh) return this.focus(path);
+    this.setCamera({ zoom: c.zoom, x: n.x + n.w / 2 - this.vw / 2 / c.zoom, y: n.y + n.h / 2 - this.vh / 2 / c.zoom });
+  }
+
+  // ------------------------------------------------------------------ pointer
+
+  private local(e: MouseEvent): Pt {
+    const r = this.canvas.getBoundingClientRect();
+    return { x: e.clientX - r.left, y: e.clientY - r.top };
+  }
+
+  private hitAt(w: Pt): Hit {
+    const lay = this.layout();
+    if (!lay) return { type: 'none' };
+    return hitTest(lay, w, this.camera().zoom, { showTransitions: this.store.view.showTransitions, showDataFlows: this.store.view.showDataFlows || this.store.view.onlySelectedDataFlows });
+  }
+
+  private selectedConn(): LConn | null {
+    const sc = this.store.selection.find((s) => s.type === 'conn') as any;
+    if (!sc) return null;
+    return this.layout()?.byPath.get(sc.owner)?.conns.find((c) => c.key === `${sc.kind}${sc.id}`) ?? null;
+  }
+
+  private onDown = (e: PointerEvent) => {
+    this.onMenu?.(null);
+    if (!this.m) return;
+    this.canvas.setPointerCapture(e.pointerId);
+    this.canvas.focus();
+    const sp = this.local(e);
+    const w = toWorld(this.camera(), sp);
+    const cam = this.camera();
+    if (e.button === 1 || (e.button === 0 && e.altKey)) {
+      this.drag = { type: 'pan', sx: sp.x, sy: sp.y, cam, moved: false, hit: { type: 'none' } };
+      return;
+    }
+    if (e.button !== 0) return;
+    // handles of the selected connection: waypoints and segment midpoints
+    const sc = this.selectedConn();
+    if (sc) {
+      const s = Math.max(sc.owner.bw / 2.25, 6 / cam.zoom);
+      const pts = sc.points;
+      for (let i = 2; i < pts.length - 2; i++)
+        if (Math.abs(w.x - pts[i].x) <= s && Math.abs(w.y - pts[i].y) <= s) {
+          this.drag = { type: 'waypoint', conn: sc, index: i - 2, insert: false, moved: false };
+          return;
+        }
+      for (let i = 1; i < pts.length - 2; i++) {
+        const mx = (pts[i].x + pts[i + 1].x) / 2;
+        const my = (pts[i].y + pts[i + 1].y) / 2;
+        if (Math.abs(w.x - mx) <= s / 2 && Math.abs(w.y - my) <= s / 2) {
+          this.drag = { type: 'waypoint', conn: sc, index: i - 1, insert: true, moved: false };
+          return;
+        }
+      }
+    }
+    // resize handles of a selected state
+    for (const n of this.actions.selectedNodes()) {
+      const c = cornerAt(n, w, cam.zoom);
+      if (c && n.parent) {
+        this.drag = { type: 'resize', node: n, corner: c, start: w };
+        return;
+      }
+      if (c === 'se' && !n.parent) {
+        this.drag = { type: 'resize', node: n, corner: c, start: w };
+        return;
+      }
+    }
+    const hit = this.hitAt(w);
+    if (hit.type === 'port') {
+      if (e.ctrlKey || e.metaKey) this.drag = { type: 'portmove', port: hit.port };
+      else this.drag = { type: 'connect', port: hit.port, to: w, moved: false };
+      return;
+    }
+    if (hit.type === 'conn') {
+      this.store.select([{ type: 'conn', owner: hit.conn.owner.path, kind: hit.conn.kind, id: hit.conn.id }]);
+      return;
+    }
+    if (hit.type === 'state' && hit.node.parent) {
+      const additive = e.ctrlKey || e.metaKey || e.shiftKey;
+      const path = hit.node.path;
+      let sel = this.store.selectedStatePaths();
+      if (additive) sel = sel.includes(path) ? sel.filter((p) => p !== path) : [...sel, path];
+      else if (!sel.includes(path)) sel = [path];
+      this.store.select(sel.map((p) => ({ type: 'state' as const, path: p })));
+      const lay = this.layout()!;
+      const nodes = sel.map((p) => lay.byPath.get(p)).filter((n): n is LNode => !!n && !!n.parent);
+      this.drag = { type: 'move', start: w, nodes, moved: false, hit, additive };
+      return;
+    }
+    this.drag = { type: 'pan', sx: sp.x, sy: sp.y, cam, moved: false, hit };
+  };
+
+  private preview(p: Map<string, MetaPatch> | null) {
+    this.store.preview = p;
+    this.schedule();
+  }
+
+  private onMove = (e: PointerEvent) => {
+    const sp = this.local(e);
+    const cam = this.camera();
+    const w = toWorld(cam, sp);
+    this.pointerW = w;
+    const d = this.drag;
+    if (!d) {
+      const lay = this.layout();
+      if (!lay) return;
+      const hp = portAt(lay, w, cam.zoom);
+      const h = hp ? null : this.hitAt(w);
+      const hn = h && h.type === 'state' ? h.node : null;
+      if (hp !== this.hoverPort || hn !== this.hover) {
+        this.hoverPort = hp;
+        this.hover = hn;
+        this.canvas.style.cursor = hp ? 'crosshair' : 'default';
+        this.schedule();
+      }
+      return;
+    }
+    switch (d.type) {
+      case 'pan': {
+        const dx = sp.x - d.sx;
+        const dy = sp.y - d.sy;
+        if (Math.abs(dx) + Math.abs(dy) > 2) d.moved = true;
+        this.setCamera(pan(d.cam, dx, dy));
+        break;
+      }
+      case 'move': {
+        const dx = w.x - d.start.x;
+        const dy = w.y - d.start.y;
+        if (!d.moved && Math.hypot(dx, dy) * cam.zoom < 3) return;
+        d.moved = true;
+        const pv = new Map<string, MetaPatch>();
+        for (const n of d.nodes) pv.set(n.path, { relPos: clampedMove(n, { x: n.rel.x + dx, y: n.rel.y + dy }), size: { x: n.w, y: n.h } });
+        this.preview(pv);
+        break;
+      }
+      case 'resize': {
+        const f = resizedFrame(d.node, d.corner, w.x - d.start.x, w.y - d.start.y);
+        this.preview(new Map([[d.node.path, resizePatch(d.node, f.rel, f.size)]]));
+        break;
+      }
+      case 'connect': {
+        d.to = w;
+        d.moved = true;
+        const lay = this.layout();
+        this.hoverPort = lay ? portAt(lay, w, cam.zoom, 8, (q) => q !== d.port) : null;
+        this.schedule();
+        break;
+      }
+      case 'portmove': {
+        const n = d.port.node;
+        const pos = portMovePosition(n, { x: w.x - n.x, y: w.y - n.y });
+        this.preview(new Map([[n.path, { ports: { [d.port.key]: pos } }]]));
+        break;
+      }
+      case 'waypoint': {
+        d.moved = true;
+        const c = d.conn;
+        const wps = c.points.slice(2, c.points.length - 2).map((p) => ({ x: p.x - c.owner.x, y: p.y - c.owner.y }));
+        const local = { x: w.x - c.owner.x, y: w.y - c.owner.y };
+        if (d.insert) wps.splice(d.index, 0, local);
+        else wps[d.index] = local;
+        this.preview(new Map([[c.owner.path, { waypoints: { [c.key]: wps } }]]));
+        break;
+      }
+    }
+  };
+
+  private commit(p: Promise<boolean>) {
+    this.store.clearPreviewOnEdit = true;
+    p.then((ok) => {
+      if (!ok) {
+        this.store.clearPreviewOnEdit = false;
+        this.preview(null);
+      }
+    });
+  }
+
+  private onUp = (e: PointerEvent) => {
+    const d = this.drag;
+    this.drag = null;
+    const m = this.m;
+    if (!d || !m) return;
+    const sp = this.local(e);
+    const w = toWorld(this.camera(), sp);
+    switch (d.type) {
+      case 'pan':
+        if (!d.moved) {
+          if (d.hit.type === 'state') this.store.select([{ type: 'state', path: d.hit.node.path }]);
+          else this.store.select([]);
+        }
+        break;
+      case 'move': {
+        if (!d.moved) {
+          const path = d.hit.type === 'state' ? d.hit.node.path : null;
+          if (path && !d.additive) this.store.select([{ type: 'state', path }]);
+          break;
+        }
+        const dx = w.x - d.start.x;
+        const dy = w.y - d.start.y;
+        const edits = d.nodes.map((n) => moveEdit(n, { x: n.rel.x + dx, y: n.rel.y + dy }));
+        this.commit(this.store.edit(m.id, edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as any }));
+        break;
+      }
+      case 'resize': {
+        const f = resizedFrame(d.node, d.corner, w.x - d.start.x, w.y - d.start.y);
+        this.commit(this.store.edit(m.id, resizeEdit(d.node, f.rel, f.size)));
+        break;
+      }
+      case 'connect': {
+        const lay = this.layout();
+        this.hoverPort = null;
+        if (!d.moved || !lay) {
+          this.store.select([{ type: 'state', path: d.port.node.path }]);
+          break;
+        }
+        const target = portAt(lay, w, this.camera().zoom, 8, (q) => q !== d.port);
+        if (!target) {
+          this.schedule();
+          break;
+        }
+        const r = connectEdit(d.port, target);
+        if ('error' in r) {
+          this.store.toast('error', `connection refused: ${r.error}`);
+          this.store.changed();
+        } else this.store.edit(m.id, r.edit);
+        this.schedule();
+        break;
+      }
+      case 'portmove': {
+        const n = d.port.node;
+        this.commit(this.store.edit(m.id, portMoveEdit(d.port, { x: w.x - n.x, y: w.y - n.y })));
+        break;
+      }
+      case 'waypoint': {
+        if (!d.moved) break;
+        const c = d.conn;
+        let wps = c.points.slice(2, c.points.length - 2).map((p) => ({ x: p.x - c.owner.x, y: p.y - c.owner.y }));
+        const local = { x: w.x - c.owner.x, y: w.y - c.owner.y };
+        if (d.insert) wps.splice(d.index, 0, local);
+        else wps[d.index] = local;
+        // releasing a waypoint on the straight line through its neighbours deletes it (RAFCON 5.1)
+        const all = [c.points[1], ...wps.map((p) => ({ x: p.x + c.owner.x, y: p.y + c.owner.y })), c.points[c.points.length - 2]];
+        const i = d.index + 1;
+        const a = all[i - 1], b = all[i + 1], q = all[i];
+        const dist = Math.abs((b.x - a.x) * (a.y - q.y) - (a.x - q.x) * (b.y - a.y)) / (Math.hypot(b.x - a.x, b.y - a.y) || 1);
+        if (dist < Math.max(4 * c.lw, 3 / this.camera().zoom)) wps = wps.filter((_, k) => k !== d.index);
+        this.commit(this.store.edit(m.id, waypointsEdit(c.owner, c.key, wps)));
+        break;
+      }
+    }
+    this.schedule();
+  };
+
+  private onWheel = (e: WheelEvent) => {
+    e.preventDefault();
+    const sp = this.local(e);
+    this.setCamera(zoomAt(this.camera(), sp, wheelFactor(e.deltaMode === 1 ? e.deltaY * 33 : e.deltaY)));
+  };
+
+  private onDbl = (e: MouseEvent) => {
+    const w = toWorld(this.camera(), this.local(e));
+    const h = this.hitAt(w);
+    if (h.type === 'state') {
+      this.store.select([{ type: 'state', path: h.node.path }]);
+      this.focus(h.node.path);
+    } else if (h.type === 'port') this.focus(h.port.node.path);
+  };
+
+  private onContext = (e: MouseEvent) => {
+    e.preventDefault();
+    const sp = this.local(e);
+    const w = toWorld(this.camera(), sp);
+    const hit = this.hitAt(w);
+    if (hit.type === 'state' && !this.store.selectedStatePaths().includes(hit.node.path)) this.store.select([{ type: 'state', path: hit.node.path }]);
+    if (hit.type === 'conn') this.store.select([{ type: 'conn', owner: hit.conn.owner.path, kind: hit.conn.kind, id: hit.conn.id }]);
+    this.onMenu?.({ x: sp.x, y: sp.y, world: w, hit });
+  };
+
+  private onDrop = (e: DragEvent) => {
+    e.preventDefault();
+    const m = this.m;
+    const lay = this.layout();
+    const raw = e.dataTransfer?.getData('application/x-rafcon');
+    if (!m || !lay || !raw) return;
+    const w = toWorld(this.camera(), this.local(e));
+    const target = containerAt(lay, w, this.camera().zoom);
+    if (!target) return this.store.toast('error', 'drop into a container state');
+    const item = JSON.parse(raw);
+    if (item.kind === 'state') this.actions.addState(item.state_type, w, target);
+    else if (item.kind === 'library') {
+      const s = 0.2 * Math.min(target.w, target.h);
+      const rel = { x: Math.max(target.bw, Math.min(target.w - target.bw - s, w.x - target.x - s / 2)), y: Math.max(target.bw, Math.min(target.h - target.bw - s, w.y - target.y - s / 2)) };
+      this.store.cmd('insert_library', { machine_id: m.id, parent: target.path, library_path: item.library_path, library_name: item.library_name, meta: patchMeta({}, { relPos: rel, size: { x: s, y: s } }) });
+    }
+  };
+}

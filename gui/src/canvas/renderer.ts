@@ -1,0 +1,556 @@
+// Draws a machine on an HTML canvas as RAFCON's gaphas editor does: nested boxes, ports on borders, connections, LOD, culling.
+import type { LConn, LNode, LPort, Layout } from '../model/layout';
+import { normal } from '../model/layout';
+import type { Pt } from '../model/meta';
+import { nameVisible, portsVisible, stateVisible, type Camera } from '../model/view';
+
+export const COLORS = {
+  base: '#2d323c',
+  background: '#23272e',
+  border: '#4f5560',
+  outline: '#747981',
+  selBorder: '#2896ff',
+  selOutline: '#0063c1',
+  activeBorder: '#5b8d4f',
+  activeOutline: '#94e480',
+  waitBorder: '#dfe480',
+  waitOutline: '#6e737d',
+  name: '#ffffff',
+  label: '#ffffff',
+  outcome: '#ababa9',
+  aborted: '#f21000',
+  preempted: '#359dff',
+  data: '#ffd24d',
+  scopedText: '#121921',
+  transition: '#93969c',
+  transitionSel: '#c9ced8',
+  dataLine: '#6c5e3c',
+  dataLineSel: '#ffd24d',
+  handleFill: '#2896ff',
+  handleBorder: '#373c47',
+  wpFill: '#c9ced8',
+  breakpoint: '#e0302a',
+};
+
+export const FONT = '"Source Sans Pro", "DejaVu Sans", Arial, sans-serif';
+
+export interface DrawOptions {
+  selectedStates: Set<string>;
+  selectedConn: string | null; // `${ownerPath}|${key}`
+  active: Set<string>;
+  held: string | null;
+  breakpoints: Set<string>;
+  showTransitions: boolean;
+  showDataFlows: boolean;
+  onlySelectedDataFlows: boolean;
+  hover: LNode | null;
+  hoverPort: LPort | null;
+  draft: { from: Pt; to: Pt; kind: 'transition' | 'data_flow' } | null;
+  dpr: number;
+}
+
+export interface DrawStats {
+  states: number;
+  names: number;
+  ports: number;
+  conns: number;
+}
+
+const wordWidth = new Map<string, number>();
+let measureCtx: CanvasRenderingContext2D | null = null;
+
+/** Width of a text at font size 1 (measured once at 100 px and cached). */
+export function textWidth(ctx: CanvasRenderingContext2D, s: string): number {
+  let w = wordWidth.get(s);
+  if (w === undefined) {
+    measureCtx = measureCtx ?? ctx;
+    const prev = ctx.font;
+    ctx.font = `100px ${FONT}`;
+    w = ctx.measureText(s).width / 100;
+    ctx.font = prev;
+    if (wordWidth.size > 50000) wordWidth.clear();
+    wordWidth.set(s, w);
+  }
+  return w;
+}
+
+function wrap(ctx: CanvasRenderingContext2D, words: string[], fs: number, maxW: number): string[] | null {
+  const space = textWidth(ctx, ' ') * fs;
+  const lines: string[] = [];
+  let cur = '';
+  let curW = 0;
+  for (const w of words) {
+    const ww = textWidth(ctx, w) * fs;
+    if (ww > maxW) return null;
+    if (cur && curW + space + ww > maxW) {
+      lines.push(cur);
+      cur = w;
+      curW = ww;
+    } else {
+      cur = cur ? `${cur} ${w}` : w;
+      curW = cur === w ? ww : curW + space + ww;
+    }
+  }
+  if (cur) lines.push(cur);
+  return lines;
+}
+
+/** Largest font size whose word-wrapped text fits the name box (rafcon-gui-layout.md 4.4). */
+export function fitName(ctx: CanvasRenderingContext2D, n: LNode): { fs: number; lines: string[] } {
+  const text = n.state.name;
+  const bw = n.nameSize.x * 0.98;
+  const bh = n.nameSize.y * 0.98;
+  const c = n.nameFit;
+  if (c && c.text === text && c.w === bw && c.h === bh) return c;
+  const words = text.split(/\s+/).filter(Boolean);
+  let lo = bh * 0.02;
+  let hi = bh * 0.9;
+  let best: string[] = [text];
+  let bestFs = lo;
+  for (let i = 0; i < 14; i++) {
+    const fs = (lo + hi) / 2;
+    const lines = wrap(ctx, words, fs, bw);
+    if (lines && lines.length * fs * 1.15 <= bh) {
+      best = lines;
+      bestFs = fs;
+      lo = fs;
+    } else hi = fs;
+  }
+  n.nameFit = { fs: bestFs, lines: best, w: bw, h: bh, text };
+  return n.nameFit;
+}
+
+function portColor(p: LPort): string {
+  if (p.kind === 'outcome') return p.id === -1 ? COLORS.aborted : p.id === -2 ? COLORS.preempted : COLORS.outcome;
+  if (p.kind === 'income') return COLORS.outcome;
+  return COLORS.data;
+}
+
+/** Direction a port symbol points to: in ports into the state, out ports (and scoped variables) out of it. */
+export function portDirection(p: LPort): Pt {
+  const nrm = normal(p.side);
+  const inward = p.kind === 'income' || p.kind === 'input';
+  return inward ? { x: -nrm.x, y: -nrm.y } : nrm;
+}
+
+export class Renderer {
+  stats: DrawStats = { states: 0, names: 0, ports: 0, conns: 0 };
+  private ctx: CanvasRenderingContext2D;
+  private cam: Camera = { x: 0, y: 0, zoom: 1 };
+  private o!: DrawOptions;
+  private vx0 = 0;
+  private vy0 = 0;
+  private vx1 = 0;
+  private vy1 = 0;
+
+  constructor(private canvas: HTMLCanvasElement) {
+    this.ctx = canvas.getContext('2d', { alpha: false })!;
+  }
+
+  private world() {
+    const z = this.cam.zoom * this.o.dpr;
+    this.ctx.setTransform(z, 0, 0, z, -this.cam.x * z, -this.cam.y * z);
+  }
+
+  private screen() {
+    this.ctx.setTransform(this.o.dpr, 0, 0, this.o.dpr, 0, 0);
+  }
+
+  draw(layout: Layout | null, cam: Camera, vw: number, vh: number, o: DrawOptions) {
+    const ctx = this.ctx;
+    this.cam = cam;
+    this.o = o;
+    this.stats = { states: 0, names: 0, ports: 0, conns: 0 };
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.fillStyle = COLORS.background;
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    if (!layout) return;
+    this.vx0 = cam.x;
+    this.vy0 = cam.y;
+    this.vx1 = cam.x + vw / cam.zoom;
+    this.vy1 = cam.y + vh / cam.zoom;
+    this.drawNode(layout.root);
+    if (o.draft) {
+      this.world();
+      ctx.strokeStyle = o.draft.kind === 'transition' ? COLORS.label : COLORS.data;
+      ctx.lineWidth = 2 / cam.zoom;
+      ctx.setLineDash([6 / cam.zoom, 4 / cam.zoom]);
+      ctx.beginPath();
+      ctx.moveTo(o.draft.from.x, o.draft.from.y);
+      ctx.lineTo(o.draft.to.x, o.draft.to.y);
+      ctx.stroke();
+      ctx.setLineDash([]);
+    }
+  }
+
+  private visible(x0: number, y0: number, x1: number, y1: number) {
+    return x0 <= this.vx1 && y0 <= this.vy1 && x1 >= this.vx0 && y1 >= this.vy0;
+  }
+
+  private drawNode(n: LNode) {
+    if (!this.visible(n.x, n.y, n.x + n.w, n.y + n.h)) return;
+    if (!stateVisible(n, this.cam.zoom)) return;
+    const ctx = this.ctx;
+    const o = this.o;
+    this.stats.states++;
+    this.world();
+    const active = o.active.has(n.path);
+    const held = o.held === n.path;
+    const sel = o.selectedStates.has(n.path);
+    const [border, outline] = held
+      ? [COLORS.waitBorder, COLORS.waitOutline]
+      : active
+        ? [COLORS.activeBorder, COLORS.activeOutline]
+        : sel
+          ? [COLORS.selBorder, COLORS.selOutline]
+          : [COLORS.border, COLORS.outline];
+    const bw = n.bw;
+    ctx.fillStyle = border;
+    ctx.fillRect(n.x, n.y, n.w, n.h);
+    const bg = readBackground(n);
+    ctx.fillStyle = bg ?? COLORS.base;
+    ctx.fillRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    const olw = Math.max((2 * bw) / 35, 0.5 / this.cam.zoom);
+    ctx.lineWidth = olw;
+    ctx.strokeStyle = outline;
+    ctx.strokeRect(n.x + olw / 2, n.y + olw / 2, n.w - olw, n.h - olw);
+    ctx.strokeRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    if (active && n.bw * this.cam.zoom < 2) {
+      // a running state must be seen even when its border band is thinner than a pixel
+      ctx.lineWidth = 2 / this.cam.zoom;
+      ctx.strokeStyle = COLORS.activeOutline;
+      ctx.strokeRect(n.x, n.y, n.w, n.h);
+    }
+    if (n.state.kind.type === 'library') this.drawGlyph(n, '📖');
+    if (nameVisible(n, this.cam.zoom)) this.drawName(n, n.state.kind.type === 'library' ? 1 : 1);
+    if (o.breakpoints.has(n.path)) {
+      this.world();
+      ctx.fillStyle = COLORS.breakpoint;
+      const r = Math.max(bw * 1.2, 4 / this.cam.zoom);
+      ctx.beginPath();
+      ctx.arc(n.x + n.w - 2 * r, n.y + n.h - 2 * r, r, 0, Math.PI * 2);
+      ctx.fill();
+    }
+    if (n.container) {
+      const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));
+      if (showDf || o.onlySelectedDataFlows)
+        for (const c of n.conns) if (c.kind === 'data_flow' && (showDf && (!o.onlySelectedDataFlows || this.touchesSelection(c)) || o.selectedConn === `${n.path}|${c.key}`)) this.drawConn(c);
+      for (const ch of n.children) this.drawNode(ch);
+      if (o.showTransitions) for (const c of n.conns) if (c.kind === 'transition') this.drawConn(c);
+    }
+    if (portsVisible(n, this.cam.zoom)) this.drawPorts(n, sel);
+    if ((sel || o.hover === n) && n.parent) this.drawHandles(n, sel);
+  }
+
+  private dataFlowsOfSelection(n: LNode) {
+    for (const c of n.conns) if (c.kind === 'data_flow' && this.touchesSelection(c)) return true;
+    return false;
+  }
+
+  private touchesSelection(c: LConn) {
+    return this.o.selectedStates.has(c.from.node.path) || this.o.selectedStates.has(c.to.node.path);
+  }
+
+  private drawGlyph(n: LNode, g: string) {
+    if (this.cam.zoom > 50) return;
+    const s = Math.min(n.w, n.h) * 0.35 * this.cam.zoom;
+    if (s < 6) return;
+    this.screen();
+    const ctx = this.ctx;
+    ctx.globalAlpha = 0.25;
+    ctx.font = `${s}px ${FONT}`;
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.fillStyle = COLORS.name;
+    ctx.fillText(g, (n.x + n.w / 2 - this.cam.x) * this.cam.zoom, (n.y + n.h * 0.6 - this.cam.y) * this.cam.zoom);
+    ctx.globalAlpha = 1;
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'alphabetic';
+  }
+
+  private drawName(n: LNode, alpha: number) {
+    const ctx = this.ctx;
+    const f = fitName(ctx, n);
+    const z = this.cam.zoom;
+    const px = f.fs * z;
+    if (px < 0.5) return;
+    this.stats.names++;
+    this.screen();
+    ctx.globalAlpha = alpha;
+    ctx.fillStyle = COLORS.name;
+    ctx.font = `${px}px ${FONT}`;
+    ctx.textBaseline = 'top';
+    const x = (n.x + n.nameRel.x + n.nameSize.x * 0.01 - this.cam.x) * z;
+    let y = (n.y + n.nameRel.y + n.nameSize.y * 0.01 - this.cam.y) * z;
+    for (const l of f.lines) {
+      ctx.fillText(l, x, y);
+      y += px * 1.15;
+    }
+    ctx.textBaseline = 'alphabetic';
+    ctx.globalAlpha = 1;
+  }
+
+  private drawPorts(n: LNode, selected: boolean) {
+    const ctx = this.ctx;
+    const o = this.o;
+    const bw = n.bw;
+    const simple = !n.container;
+    const outgoing = new Set<number>();
+    // outcome labels only for outcomes without an outgoing transition
+    if (n.parent) for (const c of n.parent.conns) if (c.kind === 'transition' && c.from.node === n && c.from.id !== null) outgoing.add(c.from.id);
+    for (const p of n.ports) {
+      if (!this.visible(p.x - bw, p.y - bw, p.x + bw, p.y + bw)) continue;
+      this.stats.ports++;
+      this.world();
+      const col = portColor(p);
+      if (p.kind === 'scoped') {
+        this.drawScoped(p, n);
+        continue;
+      }
+      const d = portDirection(p);
+      const perp = { x: -d.y, y: d.x };
+      const w = bw / 1.5;
+      const h = bw;
+      const c = { x: p.x, y: p.y };
+      const pt = (a: number, b: number) => ({ x: c.x + d.x * a + perp.x * b, y: c.y + d.y * a + perp.y * b });
+      const connected = p.ins + p.outs > 0;
+      ctx.lineWidth = Math.max(0.06 * bw, 0.5 / this.cam.zoom);
+      ctx.strokeStyle = col;
+      const shape = (pts: Pt[], fill: boolean) => {
+        ctx.beginPath();
+        ctx.moveTo(pts[0].x, pts[0].y);
+        for (let i = 1; i < pts.length; i++) ctx.lineTo(pts[i].x, pts[i].y);
+        ctx.closePath();
+        ctx.fillStyle = fill ? col : COLORS.base;
+        ctx.fill();
+        ctx.stroke();
+      };
+      if (simple) {
+        shape([pt(-h / 2, w / 2), pt(0, w / 2), pt(h / 2, 0), pt(0, -w / 2), pt(-h / 2, -w / 2)], connected);
+      } else {
+        const gap = h / 6;
+        const part = (h - gap) / 2;
+        // back part filled when a connection ends here, front when one starts here (rafcon-gui-layout.md 4.6)
+        shape([pt(-h / 2, w / 2), pt(-h / 2 + part, w / 2), pt(-h / 2 + part, -w / 2), pt(-h / 2, -w / 2)], p.ins > 0);
+        shape([pt(gap / 2, w / 2), pt(h / 2 - h / 2.5, w / 2), pt(h / 2, 0), pt(h / 2 - h / 2.5, -w / 2), pt(gap / 2, -w / 2)], p.outs > 0);
+      }
+      if (o.hoverPort === p) {
+        ctx.strokeStyle = col;
+        ctx.lineWidth = Math.max(0.08 * bw, 1 / this.cam.zoom);
+        const r = Math.max(w, h) / 2 + bw / 8;
+        ctx.strokeRect(p.x - r, p.y - r, 2 * r, 2 * r);
+      }
+      // labels
+      const isData = p.kind === 'input' || p.kind === 'output';
+      const showLabel =
+        p.kind === 'outcome' ? p.id !== null && p.id >= 0 && !outgoing.has(p.id) && n.parent !== null : isData ? o.showDataFlows || selected : false;
+      if (showLabel && p.name) this.drawLabel(p, isData ? COLORS.data : COLORS.label, p.kind === 'input');
+    }
+  }
+
+  private drawLabel(p: LPort, col: string, outward: boolean) {
+    const ctx = this.ctx;
+    const z = this.cam.zoom;
+    const h = p.node.bw;
+    const px = h * 0.8 * z;
+    if (px < 3 || z > 1000) return;
+    const nrm = normal(p.side);
+    const d = outward ? nrm : { x: -nrm.x, y: -nrm.y };
+    const horizontal = p.side === 'left' || p.side === 'right';
+    const tw = textWidth(ctx, p.name) * h * 0.8;
+    const start = 1.5 * h;
+    this.world();
+    ctx.strokeStyle = col;
+    ctx.lineWidth = Math.max(0.03 * h, 0.5 / z);
+    // stem and outlined tag
+    ctx.beginPath();
+    ctx.moveTo(p.x + d.x * (h / 2), p.y + d.y * (h / 2));
+    ctx.lineTo(p.x + d.x * start, p.y + d.y * start);
+    ctx.stroke();
+    const len = tw + h * 0.8;
+    const a = { x: p.x + d.x * start, y: p.y + d.y * start };
+    const b = { x: a.x + d.x * len, y: a.y + d.y * len };
+    const half = 0.9 * h * 0.5;
+    const perp = { x: -d.y, y: d.x };
+    ctx.beginPath();
+    ctx.moveTo(a.x, a.y);
+    ctx.lineTo(a.x + d.x * h * 0.4 + perp.x * half, a.y + d.y * h * 0.4 + perp.y * half);
+    ctx.lineTo(b.x + perp.x * half, b.y + perp.y * half);
+    ctx.lineTo(b.x - perp.x * half, b.y - perp.y * half);
+    ctx.lineTo(a.x + d.x * h * 0.4 - perp.x * half, a.y + d.y * h * 0.4 - perp.y * half);
+    ctx.closePath();
+    ctx.stroke();
+    this.screen();
+    ctx.fillStyle = col;
+    ctx.font = `${px}px ${FONT}`;
+    ctx.textBaseline = 'middle';
+    const mid = { x: (a.x + b.x) / 2 + d.x * h * 0.2, y: (a.y + b.y) / 2 + d.y * h * 0.2 };
+    const sx = (mid.x - this.cam.x) * z;
+    const sy = (mid.y - this.cam.y) * z;
+    ctx.textAlign = 'center';
+    if (horizontal) ctx.fillText(p.name, sx, sy);
+    else {
+      ctx.save();
+      ctx.translate(sx, sy);
+      ctx.rotate(-Math.PI / 2);
+      ctx.fillText(p.name, 0, 0);
+      ctx.restore();
+    }
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'alphabetic';
+  }
+
+  private drawScoped(p: LPort, n: LNode) {
+    const ctx = this.ctx;
+    const bw = n.bw;
+    const tw = textWidth(ctx, p.name) * 0.75 * bw + bw / 2;
+    const horizontal = p.side === 'top' || p.side === 'bottom';
+    let x0: number, y0: number, w: number, h: number;
+    if (horizontal) {
+      w = tw;
+      h = bw;
+      x0 = Math.max(n.x, Math.min(n.x + n.w - w, p.x - w / 2));
+      y0 = p.y - h / 2;
+    } else {
+      w = bw;
+      h = tw;
+      x0 = p.x - w / 2;
+      y0 = Math.max(n.y, Math.min(n.y + n.h - h, p.y - h / 2));
+    }
+    ctx.fillStyle = COLORS.data;
+    ctx.fillRect(x0, y0, w, h);
+    const px = 0.75 * bw * this.cam.zoom;
+    if (px < 3) return;
+    this.screen();
+    ctx.fillStyle = COLORS.scopedText;
+    ctx.font = `${px}px ${FONT}`;
+    ctx.textBaseline = 'middle';
+    ctx.textAlign = 'center';
+    const sx = (x0 + w / 2 - this.cam.x) * this.cam.zoom;
+    const sy = (y0 + h / 2 - this.cam.y) * this.cam.zoom;
+    if (horizontal) ctx.fillText(p.name, sx, sy);
+    else {
+      ctx.save();
+      ctx.translate(sx, sy);
+      ctx.rotate(-Math.PI / 2);
+      ctx.fillText(p.name, 0, 0);
+      ctx.restore();
+    }
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'alphabetic';
+  }
+
+  private drawConn(c: LConn) {
+    const pts = c.points;
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    for (const p of pts) {
+      if (p.x < x0) x0 = p.x;
+      if (p.y < y0) y0 = p.y;
+      if (p.x > x1) x1 = p.x;
+      if (p.y > y1) y1 = p.y;
+    }
+    if (!this.visible(x0, y0, x1, y1)) return;
+    const z = this.cam.zoom;
+    if ((x1 - x0 + y1 - y0) * z < 1.5) return;
+    this.stats.conns++;
+    const ctx = this.ctx;
+    const o = this.o;
+    const sel = o.selectedConn === `${c.owner.path}|${c.key}`;
+    const isT = c.kind === 'transition';
+    this.world();
+    const L = Math.max(c.lw, 0.6 / z) * (sel ? 1.6 : 1);
+    ctx.lineCap = 'round';
+    ctx.lineJoin = 'round';
+    ctx.lineWidth = L;
+    ctx.strokeStyle = isT ? (sel ? COLORS.transitionSel : COLORS.transition) : sel ? COLORS.dataLineSel : COLORS.dataLine;
+    ctx.beginPath();
+    ctx.moveTo(pts[1].x, pts[1].y);
+    for (let i = 2; i < pts.length - 1; i++) ctx.lineTo(pts[i].x, pts[i].y);
+    ctx.stroke();
+    // end stubs: from the port edge to the automatic point
+    ctx.lineCap = 'butt';
+    ctx.strokeStyle = isT ? COLORS.label : COLORS.data;
+    const stub = (port: LPort, a: Pt) => {
+      const bw = port.node.bw;
+      ctx.lineWidth = Math.max(Math.min(c.lw, bw / 1.5), 0.6 / z) * (sel ? 1.6 : 1);
+      const dx = a.x - port.x;
+      const dy = a.y - port.y;
+      const len = Math.hypot(dx, dy) || 1;
+      ctx.beginPath();
+      ctx.moveTo(port.x + (dx / len) * (bw / 2), port.y + (dy / len) * (bw / 2));
+      ctx.lineTo(a.x, a.y);
+      ctx.stroke();
+    };
+    stub(c.from, pts[1]);
+    stub(c.to, pts[pts.length - 2]);
+    if (sel) {
+      // the selected connection shows its two ends and its waypoints
+      const r = Math.max(c.from.node.bw, 5 / z);
+      ctx.lineWidth = 2 / z;
+      ctx.strokeStyle = COLORS.selBorder;
+      for (const p of [c.from, c.to]) {
+        ctx.beginPath();
+        ctx.arc(p.x, p.y, r, 0, Math.PI * 2);
+        ctx.stroke();
+      }
+      ctx.fillStyle = COLORS.wpFill;
+      const s = Math.max(c.owner.bw / 2.25, 6 / z);
+      for (let i = 2; i < pts.length - 2; i++) ctx.fillRect(pts[i].x - s / 2, pts[i].y - s / 2, s, s);
+      ctx.globalAlpha = 0.6;
+      for (let i = 1; i < pts.length - 2; i++) {
+        const m = { x: (pts[i].x + pts[i + 1].x) / 2, y: (pts[i].y + pts[i + 1].y) / 2 };
+        ctx.fillRect(m.x - s / 3, m.y - s / 3, (2 * s) / 3, (2 * s) / 3);
+      }
+      ctx.globalAlpha = 1;
+    }
+    if (isT && o.breakpoints.has(c.to.node.path) && c.to.kind === 'income') {
+      const a = pts[pts.length - 2];
+      ctx.fillStyle = COLORS.breakpoint;
+      ctx.beginPath();
+      ctx.arc(a.x, a.y, 3 * c.lw, 0, Math.PI * 2);
+      ctx.fill();
+    }
+    const label = c.label;
+    const px = 2.5 * c.lw * z;
+    if (label && px >= 4 && z < 500000) {
+      this.screen();
+      ctx.fillStyle = isT ? COLORS.label : COLORS.data;
+      ctx.font = `${px}px ${FONT}`;
+      ctx.textBaseline = 'top';
+      ctx.fillText(label, (c.labelPos.x - this.cam.x) * z, (c.labelPos.y - this.cam.y) * z);
+      ctx.textBaseline = 'alphabetic';
+    }
+  }
+
+  private drawHandles(n: LNode, sel: boolean) {
+    const ctx = this.ctx;
+    this.screen();
+    const z = this.cam.zoom;
+    const s = Math.max(6, Math.min(14, (n.bw * z) / 1.5));
+    ctx.globalAlpha = sel ? 1 : 0.25;
+    ctx.fillStyle = COLORS.handleFill;
+    ctx.strokeStyle = COLORS.handleBorder;
+    ctx.lineWidth = 1;
+    for (const [x, y] of [
+      [n.x, n.y],
+      [n.x + n.w, n.y],
+      [n.x, n.y + n.h],
+      [n.x + n.w, n.y + n.h],
+    ]) {
+      const sx = (x - this.cam.x) * z;
+      const sy = (y - this.cam.y) * z;
+      ctx.fillRect(sx - s / 2, sy - s / 2, s, s);
+      ctx.strokeRect(sx - s / 2, sy - s / 2, s, s);
+    }
+    ctx.globalAlpha = 1;
+  }
+}
+
+function readBackground(n: LNode): string | null {
+  const g = (n.state.meta as any)?.gui?.editor_gaphas?.background_color;
+  if (!g || !Array.isArray(g.items) || g.items.length < 3) return null;
+  const [r, gg, b] = g.items as number[];
+  // custom colour at alpha 0.7 over the border colour
+  const mix = (c: number, base: number) => Math.round(0.7 * c * 255 + 0.3 * base);
+  return `rgb(${mix(r, 0x4f)},${mix(gg, 0x55)},${mix(b, 0x60)})`;
+}

@@ -1,0 +1,26 @@
+// Entry point: connects to the server named by the page URL (?token=) and mounts the GUI.
+import { createRoot } from 'react-dom/client';
+import { App } from './App';
+import { Actions } from './actions';
+import { Store } from './model/store';
+import { Client, wsUrlFromPage } from './net/client';
+import { ElkRunner } from './worker/elk-runner';
+import './styles.css';
+
+const store = new Store();
+const actions = new Actions(store);
+const client = new Client(wsUrlFromPage(window.location), {
+  onStatus: (s, info) => store.setStatus(s, info.attempt, info.role),
+  onMessage: (msg) => store.handleMessage(msg),
+});
+store.send = (cmd, fields) => client.command(cmd, fields ?? {});
+const elk = new ElkRunner();
+store.requestElk = (m) => {
+  elk.layout(m.model.root).then((r) => {
+    if (r) store.elkDone(m.id, r);
+  });
+};
+// for the end-to-end tests and benchmarks
+(window as any).__rafcon = { store, actions, client };
+client.start();
+createRoot(document.getElementById('root')!).render(<App store={store} actions={actions} />);

@@ -1,0 +1,475 @@
+// Display geometry of a machine: RAFCON's coordinates, defaults for missing layout, clamping, ports on borders, connections.
+import { decodePt, portMetaKey, readElementPos, readStateMeta, readWaypoints, type MetaPatch, type PortKind, type Pt } from './meta';
+import { isContainer, type DataPort, type State } from './types';
+
+export type Side = 'top' | 'right' | 'bottom' | 'left';
+
+export interface LPort {
+  key: string;
+  kind: PortKind;
+  id: number | null;
+  name: string;
+  dataType: string | null;
+  node: LNode;
+  /** snapped centre in the state's own coordinates */
+  rel: Pt;
+  /** absolute (canvas) centre */
+  x: number;
+  y: number;
+  side: Side;
+  /** number of connections starting / ending here (for filled port symbols) */
+  outs: number;
+  ins: number;
+}
+
+export interface LConn {
+  key: string;
+  kind: 'transition' | 'data_flow';
+  id: number;
+  owner: LNode;
+  from: LPort;
+  to: LPort;
+  /** [centre(A), P_A, waypoints…, P_B, centre(B)] in canvas coordinates */
+  points: Pt[];
+  /** number of stored waypoints (points.length - 4) */
+  nWaypoints: number;
+  label: string | null;
+  labelPos: Pt;
+  /** line width L = bw(owner) / 8 */
+  lw: number;
+}
+
+export interface LNode {
+  path: string;
+  id: string;
+  state: State;
+  parent: LNode | null;
+  children: LNode[];
+  depth: number;
+  /** top-left relative to the parent's outer top-left (displayed, i.e. clamped) */
+  rel: Pt;
+  x: number;
+  y: number;
+  w: number;
+  h: number;
+  bw: number;
+  nameRel: Pt;
+  nameSize: Pt;
+  ports: LPort[];
+  portByKey: Map<string, LPort>;
+  conns: LConn[];
+  container: boolean;
+  /** the layout came from meta_data.json (false: default or automatic) */
+  stored: boolean;
+  /** cached fitted name text (renderer) */
+  nameFit?: { fs: number; lines: string[]; w: number; h: number; text: string };
+}
+
+export interface Layout {
+  root: LNode;
+  byPath: Map<string, LNode>;
+  nodes: LNode[];
+  conns: LConn[];
+}
+
+export interface LayoutOptions {
+  /** transient overrides (drag previews); always win */
+  preview?: Map<string, MetaPatch>;
+  /** automatic layout (quick grid / ELK) */
+  auto?: Map<string, MetaPatch> | null;
+  /** when true the automatic layout replaces stored layout (machine judged to have none) */
+  autoOverridesStored?: boolean;
+}
+
+export const borderWidth = (w: number, h: number) => Math.min(w, h) / 25;
+
+export function childPath(parent: string, id: string) {
+  return parent ? `${parent}/${id}` : id;
+}
+
+export function parentPath(path: string): string | null {
+  const i = path.lastIndexOf('/');
+  return i < 0 ? null : path.slice(0, i);
+}
+
+export function lastId(path: string): string {
+  return path.slice(path.lastIndexOf('/') + 1);
+}
+
+/** Finds the state at a path (ids joined by '/', starting with the root id). */
+export function stateAt(root: State, path: string): State | null {
+  const ids = path.split('/');
+  if (ids[0] !== root.id) return null;
+  let s: State = root;
+  for (let i = 1; i < ids.length; i++) {
+    if (!isContainer(s)) return null;
+    const c: State | undefined = s.kind.states[ids[i]];
+    if (!c) return null;
+    s = c;
+  }
+  return s;
+}
+
+/** Returns a new root with the state at `path` replaced (structural sharing elsewhere). */
+export function replaceStateAt(root: State, path: string, next: State): State {
+  const ids = path.split('/');
+  if (ids[0] !== root.id) throw new Error(`path ${path} is not in this machine`);
+  const rec = (s: State, i: number): State => {
+    if (i === ids.length) return next;
+    if (!isContainer(s)) throw new Error(`path ${path}: ${s.id} has no children`);
+    const cid = ids[i];
+    const c = s.kind.states[cid];
+    if (!c) throw new Error(`path ${path}: no child ${cid}`);
+    // keep child order: rebuild the map in the same key order
+    const states: Record<string, State> = {};
+    for (const [k, v] of Object.entries(s.kind.states)) states[k] = k === cid ? rec(v, i + 1) : v;
+    return { ...s, kind: { ...s.kind, states } };
+  };
+  return rec(root, 1);
+}
+
+/** RAFCON's grid default for the n-th child of a parent (rafcon-gui-layout.md 3.2): top-left and side. */
+export function defaultChildRect(n: number, wp: number, hp: number): { x: number; y: number; s: number } {
+  const m = Math.min(wp, hp) / 25;
+  const s = 0.2 * Math.min(wp, hp);
+  const g = 1.2 * s;
+  const cols = Math.max(1, Math.floor((wp - 2 * m) / g));
+  let row = Math.floor(n / cols);
+  const col = n % cols;
+  const rows = Math.max(1, Math.floor((hp - 2 * m - 0.5 * g) / (1.5 * g)));
+  let layer = Math.floor(row / rows);
+  row = row % rows;
+  const step = 0.5 * m;
+  let ox = Math.floor((wp - 2 * m - s - (m + (cols - 1) * g + g - s)) / step);
+  let oy = Math.floor((hp - 2 * m - s - g * (1.5 * (rows - 1) + 1)) / step);
+  if (!(ox > 0)) ox = 0;
+  if (!(oy > 0)) oy = 0;
+  const layers = Math.min(ox, oy) + 1;
+  layer = layer % layers;
+  return { x: m + col * g + g - s + layer * step, y: g * (1.5 * row + 1) + layer * step, s };
+}
+
+/** pos(k, len, pw) of rafcon-gui-layout.md 3.5 */
+function portPos(k: number, len: number, bw: number, pw = 2 * bw) {
+  return Math.min(0.5 * bw + k * pw, Math.max(len / 2, len - 0.5 * bw - pw));
+}
+
+/** Side of a point on the port track by the two diagonals (rafcon-gui-layout.md 2.5). */
+export function portSide(p: Pt, w: number, h: number): Side {
+  const bw = borderWidth(w, h);
+  const a = { x: bw / 2, y: bw / 2 };
+  const b = { x: w - bw / 2, y: h - bw / 2 };
+  const c = { x: bw / 2, y: h - bw / 2 };
+  const d = { x: w - bw / 2, y: bw / 2 };
+  const left = (u: Pt, v: Pt) => (v.x - u.x) * (p.y - u.y) - (v.y - u.y) * (p.x - u.x) < 0;
+  if (left(a, b)) return left(c, d) ? 'top' : 'right';
+  return left(c, d) ? 'left' : 'bottom';
+}
+
+/** Snaps a port centre onto the track (inset bw/2) of a w×h state; keeps the side given by portSide. */
+export function snapPort(p: Pt, w: number, h: number, side: Side = portSide(p, w, h)): Pt {
+  const bw = borderWidth(w, h);
+  const cl = (v: number, lo: number, hi: number) => (hi < lo ? (lo + hi) / 2 : Math.min(hi, Math.max(lo, v)));
+  switch (side) {
+    case 'left':
+      return { x: bw / 2, y: cl(p.y, bw / 2, h - bw / 2) };
+    case 'right':
+      return { x: w - bw / 2, y: cl(p.y, bw / 2, h - bw / 2) };
+    case 'top':
+      return { x: cl(p.x, bw / 2, w - bw / 2), y: bw / 2 };
+    case 'bottom':
+      return { x: cl(p.x, bw / 2, w - bw / 2), y: h - bw / 2 };
+  }
+}
+
+/** Outward normal of a side. */
+export function normal(side: Side): Pt {
+  switch (side) {
+    case 'left':
+      return { x: -1, y: 0 };
+    case 'right':
+      return { x: 1, y: 0 };
+    case 'top':
+      return { x: 0, y: -1 };
+    case 'bottom':
+      return { x: 0, y: 1 };
+  }
+}
+
+function sortedPorts(m: Record<string, DataPort>): DataPort[] {
+  return Object.values(m);
+}
+
+/** Default (unsnapped, outer edge) port positions of rafcon-gui-layout.md 3.5, keyed by meta key. */
+export function defaultPortPositions(s: State, w: number, h: number): Map<string, Pt> {
+  const bw = borderWidth(w, h);
+  const out = new Map<string, Pt>();
+  out.set('income', { x: 0, y: portPos(1, h, bw) });
+  const outcomes = Object.values(s.outcomes).sort((a, b) => a.id - b.id);
+  let k = 0;
+  for (const o of outcomes) {
+    if (o.id === -1) out.set('outcome-1', { x: w - portPos(1, w, bw), y: 0 });
+    else if (o.id === -2) out.set('outcome-2', { x: w - portPos(2, w, bw), y: 0 });
+    else out.set(`outcome${o.id}`, { x: w, y: portPos(++k, h, bw) });
+  }
+  k = 0;
+  for (const p of sortedPorts(s.input_data_ports)) out.set(`input_data_port${p.id}`, { x: 0, y: h - portPos(++k, h, bw) });
+  k = 0;
+  for (const p of sortedPorts(s.output_data_ports)) out.set(`output_data_port${p.id}`, { x: w, y: h - portPos(++k, h, bw) });
+  if (isContainer(s)) {
+    k = 0;
+    for (const p of sortedPorts(s.kind.scoped_variables))
+      out.set(`scoped_variable${p.id}`, { x: portPos(++k, w, bw, 4 * bw), y: h });
+  }
+  return out;
+}
+
+interface Raw {
+  relPos: Pt | null;
+  size: Pt | null;
+  nameRelPos: Pt | null;
+  nameSize: Pt | null;
+  stored: boolean;
+}
+
+function rawLayout(s: State, path: string, opts: LayoutOptions): Raw {
+  const st = readStateMeta(s.meta);
+  const auto = opts.auto?.get(path);
+  const pre = opts.preview?.get(path);
+  const autoWins = !!opts.autoOverridesStored;
+  const pick = (p: Pt | undefined, stored: Pt | null, a: Pt | undefined): Pt | null =>
+    p ?? (autoWins ? a ?? stored : stored ?? a ?? null);
+  return {
+    relPos: pick(pre?.relPos, st.relPos, auto?.relPos),
+    size: pick(pre?.size, st.size, auto?.size),
+    nameRelPos: pick(pre?.nameRelPos, st.nameRelPos, auto?.nameRelPos),
+    nameSize: pick(pre?.nameSize, st.nameSize, auto?.nameSize),
+    stored: !!(st.relPos && st.size),
+  };
+}
+
+function clampBox(x: number, y: number, w: number, h: number, W: number, H: number, inset: number, minSize: number) {
+  const iw = Math.max(minSize, W - 2 * inset);
+  const ih = Math.max(minSize, H - 2 * inset);
+  w = Math.max(minSize, Math.min(w, iw));
+  h = Math.max(minSize, Math.min(h, ih));
+  if (x < inset) x = inset;
+  else if (x + w > W - inset) x = W - inset - w;
+  if (y < inset) y = inset;
+  else if (y + h > H - inset) y = H - inset - h;
+  return { x, y, w, h };
+}
+
+function portName(s: State, kind: PortKind, id: number | null): { name: string; dataType: string | null } {
+  const k = String(id);
+  switch (kind) {
+    case 'income':
+      return { name: '', dataType: null };
+    case 'outcome':
+      return { name: s.outcomes[k]?.name ?? '', dataType: null };
+    case 'input':
+      return { name: s.input_data_ports[k]?.name ?? '', dataType: s.input_data_ports[k]?.data_type ?? null };
+    case 'output':
+      return { name: s.output_data_ports[k]?.name ?? '', dataType: s.output_data_ports[k]?.data_type ?? null };
+    case 'scoped':
+      if (!isContainer(s)) return { name: '', dataType: null };
+      return {
+        name: s.kind.scoped_variables[k]?.name ?? '',
+        dataType: s.kind.scoped_variables[k]?.data_type ?? null,
+      };
+  }
+}
+
+function buildPorts(n: LNode, opts: LayoutOptions) {
+  const s = n.state;
+  const defs = defaultPortPositions(s, n.w, n.h);
+  const auto = opts.auto?.get(n.path)?.ports;
+  const pre = opts.preview?.get(n.path)?.ports;
+  const autoWins = !!opts.autoOverridesStored;
+  const add = (kind: PortKind, id: number | null) => {
+    const key = portMetaKey(kind, id);
+    const stored = readElementPos(s.meta, key);
+    const raw = pre?.[key] ?? (autoWins ? auto?.[key] ?? stored : stored ?? auto?.[key]) ?? defs.get(key)!;
+    const side = portSide(raw, n.w, n.h);
+    const rel = snapPort(raw, n.w, n.h, side);
+    const { name, dataType } = portName(s, kind, id);
+    const p: LPort = { key, kind, id, name, dataType, node: n, rel, x: n.x + rel.x, y: n.y + rel.y, side, outs: 0, ins: 0 };
+    n.ports.push(p);
+    n.portByKey.set(key, p);
+  };
+  add('income', null);
+  for (const o of Object.values(s.outcomes)) add('outcome', o.id);
+  for (const p of Object.values(s.input_data_ports)) add('input', p.id);
+  for (const p of Object.values(s.output_data_ports)) add('output', p.id);
+  if (isContainer(s)) for (const p of Object.values(s.kind.scoped_variables)) add('scoped', p.id);
+}
+
+/** Finds a data port (input, output or scoped) of a node by id. */
+export function dataPortOf(n: LNode, key: number): LPort | undefined {
+  return (
+    n.portByKey.get(`input_data_port${key}`) ??
+    n.portByKey.get(`output_data_port${key}`) ??
+    n.portByKey.get(`scoped_variable${key}`)
+  );
+}
+
+/** Automatic point P_A/P_B beside a port (rafcon-gui-layout.md 2.6). */
+export function connectorPoint(p: LPort, owner: LNode, lw: number): Pt {
+  const nrm = normal(p.side);
+  const bw = p.node.bw;
+  if (p.node === owner) {
+    const d = bw + bw / 2;
+    return { x: p.x - nrm.x * d, y: p.y - nrm.y * d };
+  }
+  const head = Math.max(1.5 * bw, lw / 1.3);
+  const d = head + bw / 2;
+  return { x: p.x + nrm.x * d, y: p.y + nrm.y * d };
+}
+
+export function labelAnchor(points: Pt[]): Pt {
+  const n = points.length;
+  if (n % 2 === 1) return points[(n - 1) / 2];
+  const a = points[n / 2 - 1];
+  const b = points[n / 2];
+  return { x: (a.x + b.x) / 2, y: (a.y + b.y) / 2 };
+}
+
+function buildConns(c: LNode, opts: LayoutOptions, all: LConn[]) {
+  const s = c.state;
+  if (!isContainer(s)) return;
+  const byId = new Map<string, LNode>();
+  for (const ch of c.children) byId.set(ch.id, ch);
+  const lw = c.bw / 8;
+  const pre = opts.preview?.get(c.path)?.waypoints;
+  const auto = opts.auto?.get(c.path)?.waypoints;
+  const ix0 = c.x + c.bw;
+  const iy0 = c.y + c.bw;
+  const ix1 = c.x + c.w - c.bw;
+  const iy1 = c.y + c.h - c.bw;
+  const mk = (kind: 'transition' | 'data_flow', id: number, from: LPort | undefined, to: LPort | undefined, label: string | null) => {
+    if (!from || !to) return;
+    const key = `${kind}${id}`;
+    let wps = pre?.[key];
+    if (!wps) {
+      const stored = readWaypoints(s.meta, key);
+      wps = stored.length || !auto?.[key] || !opts.autoOverridesStored ? stored : auto[key];
+    }
+    const pts: Pt[] = [{ x: from.x, y: from.y }, connectorPoint(from, c, lw)];
+    for (const w of wps)
+      pts.push({ x: Math.min(ix1, Math.max(ix0, c.x + w.x)), y: Math.min(iy1, Math.max(iy0, c.y + w.y)) });
+    pts.push(connectorPoint(to, c, lw), { x: to.x, y: to.y });
+    from.outs++;
+    to.ins++;
+    const conn: LConn = { key, kind, id, owner: c, from, to, points: pts, nWaypoints: wps.length, label, labelPos: labelAnchor(pts), lw };
+    c.conns.push(conn);
+    all.push(conn);
+  };
+  for (const t of Object.values(s.kind.transitions)) {
+    const from = t.from_state === null ? c.portByKey.get('income') : byId.get(t.from_state)?.portByKey.get(`outcome${t.from_outcome}`);
+    const to = t.to_state === s.id && t.to_outcome !== null ? c.portByKey.get(`outcome${t.to_outcome}`) : byId.get(t.to_state)?.portByKey.get('income');
+    mk('transition', t.id, from, to, from && from.kind === 'outcome' ? from.name : null);
+  }
+  for (const f of Object.values(s.kind.data_flows)) {
+    const fn = f.from_state === s.id ? c : byId.get(f.from_state);
+    const tn = f.to_state === s.id ? c : byId.get(f.to_state);
+    const from = fn && dataPortOf(fn, f.from_key);
+    const to = tn && dataPortOf(tn, f.to_key);
+    mk('data_flow', f.id, from, to, from ? from.name : null);
+  }
+}
+
+/**
+ * Computes the display layout of a whole machine. Stored values are used where valid; missing ones come from
+ * the automatic layout or RAFCON's defaults; children are displayed clamped into their parent's inner area.
+ */
+export function computeLayout(root: State, opts: LayoutOptions = {}): Layout {
+  const byPath = new Map<string, LNode>();
+  const nodes: LNode[] = [];
+  const conns: LConn[] = [];
+  const rr = rawLayout(root, root.id, opts);
+  const rsize = rr.size ?? { x: 100, y: 100 };
+  const mkNode = (s: State, path: string, parent: LNode | null, x: number, y: number, w: number, h: number, rel: Pt, raw: Raw): LNode => {
+    const bw = borderWidth(w, h);
+    let nr = raw.nameRelPos ?? { x: bw, y: bw };
+    let ns = raw.nameSize ?? { x: w - 2 * bw, y: 0.4 * h };
+    const nb = clampBox(nr.x, nr.y, ns.x, ns.y, w, h, bw, Math.min(w, h) / 8);
+    nr = { x: nb.x, y: nb.y };
+    ns = { x: nb.w, y: nb.h };
+    const n: LNode = {
+      path, id: s.id, state: s, parent, children: [], depth: parent ? parent.depth + 1 : 0, rel, x, y, w, h, bw,
+      nameRel: nr, nameSize: ns, ports: [], portByKey: new Map(), conns: [], container: isContainer(s), stored: raw.stored,
+    };
+    byPath.set(path, n);
+    nodes.push(n);
+    buildPorts(n, opts);
+    return n;
+  };
+  const rootNode = mkNode(root, root.id, null, 0, 0, rsize.x, rsize.y, { x: 0, y: 0 }, rr);
+  const rec = (n: LNode) => {
+    const s = n.state;
+    if (!isContainer(s)) return;
+    let i = 0;
+    const minSize = Math.min(n.w, n.h) / 50;
+    for (const c of Object.values(s.kind.states)) {
+      const path = childPath(n.path, c.id);
+      const raw = rawLayout(c, path, opts);
+      let rp = raw.relPos;
+      let sz = raw.size;
+      if (!rp || !sz) {
+        const d = defaultChildRect(i, n.w, n.h);
+        rp = rp ?? { x: d.x, y: d.y };
+        sz = sz ?? { x: d.s, y: d.s };
+      }
+      const b = clampBox(rp.x, rp.y, sz.x, sz.y, n.w, n.h, n.bw, minSize);
+      const cn = mkNode(c, path, n, n.x + b.x, n.y + b.y, b.w, b.h, { x: b.x, y: b.y }, raw);
+      n.children.push(cn);
+      rec(cn);
+      i++;
+    }
+    buildConns(n, opts, conns);
+  };
+  rec(rootNode);
+  return { root: rootNode, byPath, nodes, conns };
+}
+
+/** Counts states whose stored layout is missing or does not fit into the parent (signals "no real layout"). */
+export function layoutQuality(root: State): { total: number; bad: number } {
+  let total = 0;
+  let bad = 0;
+  const rm = readStateMeta(root.meta);
+  const rec = (s: State, W: number, H: number) => {
+    if (!isContainer(s)) return;
+    const bw = borderWidth(W, H);
+    for (const c of Object.values(s.kind.states)) {
+      total++;
+      const m = readStateMeta(c.meta);
+      const eps = 1e-6 * Math.max(W, H);
+      if (!m.relPos || !m.size) {
+        bad++;
+        rec(c, 0.2 * Math.min(W, H), 0.2 * Math.min(W, H));
+        continue;
+      }
+      if (m.size.x > W - 2 * bw + eps || m.size.y > H - 2 * bw + eps || m.relPos.x + m.size.x > W + eps || m.relPos.y + m.size.y > H + eps)
+        bad++;
+      rec(c, m.size.x, m.size.y);
+    }
+  };
+  const rs = rm.size ?? { x: 100, y: 100 };
+  if (!rm.size) bad++;
+  total++;
+  rec(root, rs.x, rs.y);
+  return { total, bad };
+}
+
+/** A machine gets an automatic layout when most of its states have none (or one that cannot be displayed). */
+export function needsAutoLayout(root: State): boolean {
+  const q = layoutQuality(root);
+  return q.bad / q.total > 0.3;
+}
+
+/** Converts a canvas point to a point relative to a node's top-left. */
+export function toLocal(n: LNode, p: Pt): Pt {
+  return { x: p.x - n.x, y: p.y - n.y };
+}
+
+export { decodePt };

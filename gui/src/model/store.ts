@@ -1,0 +1,443 @@
+// The client's copy of the server's world (machines, execution, logs, globals) and the GUI state around it.
+import { quickLayout } from './autolayout';
+import { computeLayout, needsAutoLayout, replaceStateAt, stateAt, type Layout } from './layout';
+import { patchMeta, type MetaPatch } from './meta';
+import type { Camera } from './view';
+import type { Breakpoint, Edit, ExecutionInfo, Json, LibraryRef, MachineInfo, Model, ServerEvent, Snapshot, State } from './types';
+
+export interface RunItem {
+  seq: number;
+  type: 'call' | 'return';
+  path: string;
+  name: string;
+  data: Record<string, Json> | null;
+  outcome?: { id: number; name: string } | null;
+  time: number;
+}
+
+export interface Run {
+  run_id: string;
+  started: number;
+  finished: number | null;
+  outcome: { id: number; name: string } | null;
+  items: RunItem[];
+}
+
+export interface LogLine {
+  seq: number;
+  machine_id: string | null;
+  path: string | null;
+  level: string;
+  logger: string;
+  message: string;
+  time: string | number | null;
+}
+
+export interface ModRecord {
+  seq: number;
+  description: string;
+  by: string | null;
+  scope: string | null;
+}
+
+export interface MachineState {
+  id: string;
+  path: string | null;
+  dirty: boolean;
+  model: Model;
+  execution: ExecutionInfo;
+  breakpoints: Breakpoint[];
+  undo: string[];
+  redo: string[];
+  active: Set<string>;
+  /** the state the engine holds before (breakpoint / step) */
+  held: string | null;
+  /** latest port values by state path */
+  values: Map<string, { inputs?: Record<string, Json>; outputs?: Record<string, Json>; outcome?: { id: number; name: string } }>;
+  runs: Run[];
+  mods: ModRecord[];
+  auto: Map<string, MetaPatch> | null;
+  autoWins: boolean;
+  /** the automatic layout was written into the model (or must not be) */
+  autoDone: boolean;
+  camera: Camera | null;
+  modelVersion: number;
+}
+
+export type SelItem = { type: 'state'; path: string } | { type: 'conn'; owner: string; kind: 'transition' | 'data_flow'; id: number };
+
+export interface Toast {
+  id: number;
+  kind: 'error' | 'info';
+  text: string;
+}
+
+export interface ViewModes {
+  showTransitions: boolean;
+  showDataFlows: boolean;
+  onlySelectedDataFlows: boolean;
+}
+
+export type Sender = (cmd: string, fields?: Record<string, unknown>) => Promise<any>;
+
+const MAX_LOG = 5000;
+
+export class Store {
+  version = 0;
+  status: string = 'connecting';
+  attempt = 0;
+  role: string | undefined;
+  machines = new Map<string, MachineState>();
+  order: string[] = [];
+  current: string | null = null;
+  selection: SelItem[] = [];
+  view: ViewModes = { showTransitions: true, showDataFlows: true, onlySelectedDataFlows: false };
+  globals: Record<string, Json> = {};
+  libraries: LibraryRef[] = [];
+  logs: LogLine[] = [];
+  toasts: Toast[] = [];
+  preview: Map<string, MetaPatch> | null = null;
+  /** a drag was committed: drop its preview once the server's edit event arrives */
+  clearPreviewOnEdit = false;
+  lastSeq = 0;
+  /** a second client's identity that made the latest edit */
+  private listeners = new Set<() => void>();
+  private layoutCache = new Map<string, { v: number; pv: Map<string, MetaPatch> | null; auto: unknown; layout: Layout }>();
+  private toastId = 0;
+  send: Sender = () => Promise.reject(new Error('not connected'));
+  /** asks for an ELK layout in the worker; set by the app (absent in unit tests) */
+  requestElk: ((m: MachineState) => void) | null = null;
+
+  subscribe = (f: () => void) => {
+    this.listeners.add(f);
+    return () => this.listeners.delete(f);
+  };
+
+  getVersion = () => this.version;
+
+  changed() {
+    this.version++;
+    for (const f of this.listeners) f();
+  }
+
+  // ---------------------------------------------------------------- server messages
+
+  handleMessage(msg: any) {
+    if (msg.type === 'snapshot') this.applySnapshot(msg as Snapshot);
+    else if (msg.type === 'event') this.applyEvent(msg.event as ServerEvent, msg.seq);
+    else if (msg.type === 'lagged') this.toast('info', 'the link lagged behind; resynchronising');
+    this.changed();
+  }
+
+  setStatus(s: string, attempt: number, role?: string) {
+    this.status = s;
+    this.attempt = attempt;
+    if (role) this.role = role;
+    this.changed();
+  }
+
+  private machineFrom(info: MachineInfo, prev?: MachineState): MachineState {
+    return {
+      id: info.machine_id,
+      path: info.path,
+      dirty: info.dirty,
+      model: info.model,
+      execution: { ...info.execution },
+      breakpoints: info.breakpoints ?? [],
+      undo: info.undo ?? [],
+      redo: info.redo ?? [],
+      active: new Set(info.execution?.active_states ?? []),
+      held: null,
+      values: prev?.values ?? new Map(),
+      runs: prev?.runs ?? [],
+      mods: prev?.mods ?? (info.undo ?? []).map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),
+      auto: null,
+      autoWins: false,
+      autoDone: false,
+      camera: prev?.camera ?? null,
+      modelVersion: (prev?.modelVersion ?? 0) + 1,
+    };
+  }
+
+  applySnapshot(s: Snapshot) {
+    this.lastSeq = s.seq;
+    const next = new Map<string, MachineState>();
+    for (const m of s.machines) next.set(m.machine_id, this.machineFrom(m, this.machines.get(m.machine_id)));
+    this.machines = next;
+    this.order = s.machines.map((m) => m.machine_id);
+    if (!this.current || !next.has(this.current)) this.current = this.order[0] ?? null;
+    this.globals = { ...(s.global_variables ?? {}) };
+    this.libraries = s.libraries ?? [];
+    this.pruneSelection();
+    for (const m of next.values()) this.checkAutoLayout(m);
+  }
+
+  applyEvent(e: ServerEvent, seq: number) {
+    this.lastSeq = seq;
+    if (e.kind === 'global_variable') {
+      if (e.deleted) delete this.globals[e.name];
+      else this.globals[e.name] = e.value;
+      this.globals = { ...this.globals };
+      return;
+    }
+    if (e.kind === 'machine_opened') {
+      const m = this.machineFrom(e.machine as MachineInfo, this.machines.get(e.machine.machine_id));
+      this.machines.set(m.id, m);
+      if (!this.order.includes(m.id)) this.order.push(m.id);
+      this.current = m.id;
+      this.checkAutoLayout(m);
+      return;
+    }
+    if (e.kind === 'libraries') {
+      this.libraries = e.libraries ?? [];
+      return;
+    }
+    const m = e.machine_id ? this.machines.get(e.machine_id) : undefined;
+    if (!m) return;
+    switch (e.kind) {
+      case 'machine_closed':
+        this.machines.delete(m.id);
+        this.order = this.order.filter((id) => id !== m.id);
+        if (this.current === m.id) this.current = this.order[0] ?? null;
+        break;
+      case 'edit':
+        this.applyEditEvent(m, e, seq);
+        break;
+      case 'saved':
+        m.dirty = false;
+        if (e.path) m.path = e.path;
+        break;
+      case 'execution_mode':
+        m.execution = { ...m.execution, mode: e.mode, mode_number: e.mode_number };
+        if (e.mode === 'STOPPED' || e.mode === 'FINISHED') {
+          m.active = new Set();
+          m.held = null;
+        }
+        if (e.mode !== 'PAUSED' && e.mode !== 'STEP_MODE') m.held = null;
+        break;
+      case 'run_started': {
+        m.execution = { ...m.execution, run_id: e.run_id };
+        m.active = new Set();
+        m.held = null;
+        m.runs = [...m.runs, { run_id: e.run_id, started: Date.now(), finished: null, outcome: null, items: [] }];
+        break;
+      }
+      case 'run_finished': {
+        m.active = new Set();
+        m.held = null;
+        const r = m.runs.find((x) => x.run_id === e.run_id);
+        if (r) {
+          r.finished = Date.now();
+          r.outcome = e.outcome ?? null;
+        }
+        m.runs = [...m.runs];
+        break;
+      }
+      case 'state_entered': {
+        const a = new Set(m.active);
+        a.add(e.path);
+        m.active = a;
+        if (m.held === e.path) m.held = null;
+        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), inputs: e.inputs ?? {} });
+        this.pushRunItem(m, { seq, type: 'call', path: e.path, name: e.name ?? e.path, data: e.inputs ?? null, time: Date.now() }, e.run_id);
+        break;
+      }
+      case 'state_left': {
+        const a = new Set(m.active);
+        a.delete(e.path);
+        m.active = a;
+        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), outputs: e.outputs ?? {}, outcome: e.outcome });
+        const st = stateAt(m.model.root, e.path);
+        this.pushRunItem(m, { seq, type: 'return', path: e.path, name: st?.name ?? e.path, data: e.outputs ?? null, outcome: e.outcome ?? null, time: Date.now() });
+        break;
+      }
+      case 'breakpoint_hit':
+        m.held = e.path;
+        this.toast('info', `breakpoint: execution holds before ${this.stateName(m, e.path)}`);
+        break;
+      case 'breakpoints':
+        m.breakpoints = e.breakpoints ?? [];
+        break;
+      case 'log':
+        this.logs.push({ seq, machine_id: e.machine_id ?? null, path: e.path ?? null, level: e.level, logger: e.logger ?? '', message: e.message, time: e.time ?? null });
+        if (this.logs.length > MAX_LOG) this.logs.splice(0, this.logs.length - MAX_LOG);
+        this.logs = [...this.logs];
+        break;
+    }
+  }
+
+  private pushRunItem(m: MachineState, item: RunItem, runId?: string) {
+    let r = runId ? m.runs.find((x) => x.run_id === runId) : m.runs[m.runs.length - 1];
+    if (!r) {
+      r = { run_id: runId ?? `run${m.runs.length + 1}`, started: Date.now(), finished: null, outcome: null, items: [] };
+      m.runs = [...m.runs, r];
+    }
+    r.items.push(item);
+    m.runs = [...m.runs];
+  }
+
+  stateName(m: MachineState, path: string): string {
+    return stateAt(m.model.root, path)?.name ?? path;
+  }
+
+  /** An `edit` event: replace the subtree at `scope` with the state it carries. */
+  applyEditEvent(m: MachineState, e: ServerEvent, seq: number) {
+    if (e.scope === null || e.scope === undefined) {
+      if (e.model_meta !== undefined) m.model = { ...m.model, meta: e.model_meta };
+      if (e.state && (e.state as State).id) m.model = { ...m.model, root: e.state as State };
+    } else if (e.state) {
+      const st = e.state as State;
+      if (e.scope === m.model.root.id || !e.scope.includes('/')) m.model = { ...m.model, root: st };
+      else m.model = { ...m.model, root: replaceStateAt(m.model.root, e.scope, st) };
+    }
+    if (typeof e.dirty === 'boolean') m.dirty = e.dirty;
+    if (Array.isArray(e.undo)) m.undo = e.undo;
+    if (Array.isArray(e.redo)) m.redo = e.redo;
+    if (this.clearPreviewOnEdit) {
+      this.clearPreviewOnEdit = false;
+      this.preview = null;
+    }
+    m.mods = [...m.mods, { seq, description: e.description ?? e.edit?.op ?? 'edit', by: e.by ?? null, scope: e.scope ?? null }];
+    m.modelVersion++;
+    this.pruneSelection();
+    this.checkAutoLayout(m);
+  }
+
+  // ---------------------------------------------------------------- layout
+
+  checkAutoLayout(m: MachineState) {
+    if (m.autoDone) {
+      if (m.autoWins && !needsAutoLayout(m.model.root)) {
+        m.auto = null;
+        m.autoWins = false;
+      }
+      return;
+    }
+    if (!needsAutoLayout(m.model.root)) {
+      m.autoDone = true;
+      return;
+    }
+    m.autoDone = true;
+    m.autoWins = true;
+    // instant grid layout first; ELK refines it in a worker
+    m.auto = quickLayout(m.model.root);
+    m.modelVersion++;
+    this.requestElk?.(m);
+  }
+
+  /** Called with the ELK result: show it, and (for editors) write it into the machine's meta data. */
+  elkDone(machineId: string, patches: Map<string, MetaPatch>) {
+    const m = this.machines.get(machineId);
+    if (!m || !m.autoWins) return;
+    m.auto = patches;
+    m.modelVersion++;
+    this.changed();
+    if (this.role === 'editor') this.writeAutoLayout(m);
+  }
+
+  /** One undoable batch of set_meta edits that stores the automatic layout as RAFCON would (meta_data.json). */
+  writeAutoLayout(m: MachineState) {
+    if (!m.auto) return;
+    const edits: Edit[] = [];
+    const walk = (s: State, path: string) => {
+      const p = m.auto!.get(path);
+      if (p) edits.push({ op: 'set_meta', path, meta: patchMeta(s.meta, p) });
+      if ('states' in s.kind) for (const c of Object.values(s.kind.states)) walk(c, `${path}/${c.id}`);
+    };
+    walk(m.model.root, m.model.root.id);
+    if (!edits.length) return;
+    this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }).then((ok) => {
+      if (ok) this.toast('info', `laid out ${edits.length} states automatically (ELK)`);
+    });
+  }
+
+  layout(m: MachineState): Layout {
+    const c = this.layoutCache.get(m.id);
+    const pv = this.current === m.id ? this.preview : null;
+    if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
+    const layout = computeLayout(m.model.root, { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins });
+    this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
+    return layout;
+  }
+
+  setPreview(p: Map<string, MetaPatch> | null) {
+    this.preview = p;
+    this.changed();
+  }
+
+  // ---------------------------------------------------------------- GUI state
+
+  get machine(): MachineState | null {
+    return this.current ? this.machines.get(this.current) ?? null : null;
+  }
+
+  select(items: SelItem[]) {
+    this.selection = items;
+    this.changed();
+  }
+
+  selectedStatePaths(): string[] {
+    return this.selection.filter((s): s is { type: 'state'; path: string } => s.type === 'state').map((s) => s.path);
+  }
+
+  private pruneSelection() {
+    const m = this.machine;
+    if (!m) {
+      this.selection = [];
+      return;
+    }
+    const lay = computeLayoutLight(m);
+    this.selection = this.selection.filter((s) => (s.type === 'state' ? !!stateAt(m.model.root, s.path) : lay(s)));
+  }
+
+  setView(v: Partial<ViewModes>) {
+    this.view = { ...this.view, ...v };
+    this.changed();
+  }
+
+  toast(kind: 'error' | 'info', text: string) {
+    const id = ++this.toastId;
+    this.toasts = [...this.toasts, { id, kind, text }];
+    setTimeout(() => {
+      this.toasts = this.toasts.filter((t) => t.id !== id);
+      this.changed();
+    }, kind === 'error' ? 8000 : 4000);
+  }
+
+  // ---------------------------------------------------------------- commands
+
+  /** Sends an edit; a refusal is shown with the server's reason. Resolves true when applied. */
+  async edit(machineId: string, edit: Edit): Promise<boolean> {
+    try {
+      await this.send('edit', { machine_id: machineId, edit });
+      return true;
+    } catch (err: any) {
+      this.toast('error', `${describeEdit(edit)} refused: ${err?.message ?? err}`);
+      this.changed();
+      return false;
+    }
+  }
+
+  async cmd(cmd: string, fields: Record<string, unknown> = {}): Promise<any> {
+    try {
+      return await this.send(cmd, fields);
+    } catch (err: any) {
+      this.toast('error', `${cmd}: ${err?.message ?? err}`);
+      this.changed();
+      return undefined;
+    }
+  }
+}
+
+function computeLayoutLight(m: MachineState) {
+  return (s: SelItem) => {
+    if (s.type !== 'conn') return true;
+    const owner = stateAt(m.model.root, s.owner);
+    if (!owner || !('transitions' in owner.kind)) return false;
+    return s.kind === 'transition' ? !!owner.kind.transitions[String(s.id)] : !!owner.kind.data_flows[String(s.id)];
+  };
+}
+
+export function describeEdit(e: Edit): string {
+  return e.op.replace(/_/g, ' ');
+}

@@ -1,0 +1,94 @@
+// Execution history: the runs, each call and return with its data; clicking an item selects and highlights the state.
+import { useEffect, useState } from 'react';
+import type { Actions } from '../actions';
+import { showValue } from '../format';
+import type { Run, RunItem, Store } from '../model/store';
+
+interface ServerRun {
+  run_id: string;
+  started?: string | number;
+  finished?: string | number | null;
+  outcome?: { id: number; name: string } | null;
+}
+
+/** Items of get_history in whatever shape the server sends them, reduced to call/return records. */
+function normaliseItem(x: any, i: number): RunItem {
+  const type = String(x.type ?? x.kind ?? x.call_type ?? '').toLowerCase().includes('return') ? 'return' : 'call';
+  return {
+    seq: typeof x.seq === 'number' ? x.seq : i,
+    type,
+    path: x.path ?? x.state_path ?? '',
+    name: x.name ?? x.state_name ?? x.path ?? '',
+    data: x.data ?? (type === 'call' ? x.inputs ?? x.input_data : x.outputs ?? x.output_data) ?? null,
+    outcome: x.outcome ?? null,
+    time: x.time ?? x.timestamp ?? 0,
+  };
+}
+
+export function ExecutionHistory({ store, actions }: { store: Store; actions: Actions }) {
+  const m = store.machine;
+  const [server, setServer] = useState<ServerRun[]>([]);
+  const [items, setItems] = useState<Record<string, RunItem[]>>({});
+  const [open, setOpen] = useState<string | null>(null);
+  const nRuns = m?.runs.length ?? 0;
+  useEffect(() => {
+    if (!m || store.status !== 'connected') return;
+    store.send('list_runs', { machine_id: m.id }).then((r) => setServer(r?.runs ?? []), () => setServer([]));
+  }, [m?.id, nRuns, store.status]);
+  if (!m) return <div className="muted">no machine</div>;
+  const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
+  const ids = [...new Set([...server.map((r) => r.run_id), ...m.runs.map((r) => r.run_id)])];
+  const load = (id: string) => {
+    setOpen(open === id ? null : id);
+    if (live.has(id) || items[id]) return;
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems({ ...items, [id]: (r?.items ?? []).map(normaliseItem) }), () => {});
+  };
+  return (
+    <div className="exechist">
+      {ids.length === 0 && <div className="muted">no runs yet</div>}
+      {ids
+        .slice()
+        .reverse()
+        .map((id, k) => {
+          const lr = live.get(id);
+          const sr = server.find((r) => r.run_id === id);
+          const outcome = lr?.outcome ?? sr?.outcome;
+          const list = lr?.items ?? items[id] ?? [];
+          const isOpen = open === id || (open === null && k === 0);
+          return (
+            <div key={id} className="run" data-testid="run">
+              <div className="runhead" onClick={() => load(id)}>
+                {isOpen ? '▾' : '▸'} run {ids.length - k} {outcome ? `→ ${outcome.name}` : lr && !lr.finished ? '(running)' : ''}
+              </div>
+              {isOpen && (
+                <ol className="list small">
+                  {list.map((it, i) => (
+                    <li
+                      key={i}
+                      className={`hitem ${it.type}`}
+                      data-testid="history-item"
+                      onClick={() => {
+                        store.select([{ type: 'state', path: it.path }]);
+                        actions.canvas?.centre(it.path);
+                      }}
+                    >
+                      <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
+                      {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
+                      {it.data && Object.keys(it.data).length > 0 && (
+                        <span className="hdata">
+                          {' '}
+                          {Object.entries(it.data)
+                            .map(([k2, v]) => `${k2}=${showValue(v)}`)
+                            .join(', ')}
+                        </span>
+                      )}
+                    </li>
+                  ))}
+                </ol>
+              )}
+            </div>
+          );
+        })}
+    </div>
+  );
+}

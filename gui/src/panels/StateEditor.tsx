@@ -1,0 +1,164 @@
+// State editor: name, description, type, outcomes, data ports, scoped variables, live port values and the script.
+import { lazy, Suspense, useEffect, useState } from 'react';
+import type { Actions } from '../actions';
+import { STATE_TYPE_LABEL } from '../model/edits';
+import { editText, showValue } from '../format';
+import { stateAt } from '../model/layout';
+import type { Store } from '../model/store';
+import { isContainer, isExecution, type DataPort, type Edit, type State } from '../model/types';
+
+const ScriptEditor = lazy(() => import('./ScriptEditor'));
+
+/** A text field that sends its value when Enter is pressed or it loses the focus. */
+function Field({ value, onCommit, testid, multiline }: { value: string; onCommit(v: string): void; testid?: string; multiline?: boolean }) {
+  const [v, setV] = useState(value);
+  useEffect(() => setV(value), [value]);
+  const commit = () => {
+    if (v !== value) onCommit(v);
+  };
+  if (multiline)
+    return <textarea value={v} data-testid={testid} onChange={(e) => setV(e.target.value)} onBlur={commit} rows={2} />;
+  return (
+    <input
+      value={v}
+      data-testid={testid}
+      onChange={(e) => setV(e.target.value)}
+      onBlur={commit}
+      onKeyDown={(e) => {
+        if (e.key === 'Enter') commit();
+        if (e.key === 'Escape') setV(value);
+      }}
+    />
+  );
+}
+
+export function StateEditor({ store, actions }: { store: Store; actions: Actions }) {
+  const m = store.machine;
+  const path = store.selectedStatePaths()[0] ?? m?.model.root.id;
+  const s = m && path ? stateAt(m.model.root, path) : null;
+  const [script, setScript] = useState<{ path: string; text: string } | null>(null);
+  const needFetch = !!(s && isExecution(s) && s.kind.script === null);
+  useEffect(() => {
+    if (!needFetch || !m || !path) return;
+    store.send('get_script', { machine_id: m.id, path }).then((r) => setScript({ path, text: r?.script ?? '' }), () => {});
+  }, [needFetch, m?.id, path]);
+  if (!m || !s || !path) return <div className="muted">select a state</div>;
+  const edit = (e: Edit) => store.edit(m.id, e);
+  const values = m.values.get(path);
+  const running = m.active.has(path);
+  const lib = s.kind.type === 'library';
+  const portTable = (kind: 'input' | 'output' | 'scoped', ports: Record<string, DataPort>) => (
+    <table className="ports" data-testid={`ports-${kind}`}>
+      <tbody>
+        {Object.values(ports).map((p) => (
+          <tr key={p.id}>
+            <td>
+              <Field value={p.name} onCommit={(name) => edit({ op: 'rename_port', path, kind, id: p.id, name })} />
+            </td>
+            <td>
+              <Field value={p.data_type} onCommit={(data_type) => edit({ op: 'set_port_type', path, kind, id: p.id, data_type })} />
+            </td>
+            <td>
+              <Field value={editText(p.default_value)} onCommit={(t) => edit({ op: 'set_port_default', path, kind, id: p.id, default_value: t })} />
+            </td>
+            <td>
+              {!lib && (
+                <button title="remove" onClick={() => edit({ op: 'remove_port', path, kind, id: p.id })}>
+                  ×
+                </button>
+              )}
+            </td>
+          </tr>
+        ))}
+      </tbody>
+    </table>
+  );
+  const scriptText = isExecution(s) ? (s.kind.script ?? (script?.path === path ? script.text : null)) : null;
+  return (
+    <div className="stateeditor" data-testid="state-editor">
+      <div className="subhead">
+        {STATE_TYPE_LABEL[s.kind.type]} state <span className="muted">{path}</span>
+      </div>
+      <label className="fld">
+        name <Field value={s.name} testid="state-name" onCommit={(name) => edit({ op: 'set_name', path, name })} />
+      </label>
+      {!lib && (
+        <label className="fld">
+          description <Field multiline value={s.description ?? ''} testid="state-description" onCommit={(description) => edit({ op: 'set_description', path, description })} />
+        </label>
+      )}
+      {!lib && s.kind.type !== 'decider' && (
+        <label className="fld">
+          type
+          <select value={s.kind.type} data-testid="state-type" onChange={(e) => edit({ op: 'change_state_type', path, state_type: e.target.value })} disabled={path === m.model.root.id && false}>
+            {['execution', 'hierarchy', 'preemptive_concurrency', 'barrier_concurrency'].map((t) => (
+              <option key={t} value={t}>
+                {STATE_TYPE_LABEL[t]}
+              </option>
+            ))}
+          </select>
+        </label>
+      )}
+      {lib && s.kind.type === 'library' && (
+        <div className="muted">
+          library {s.kind.library_path}/{s.kind.library_name}
+        </div>
+      )}
+      {(running || values) && (
+        <div className="live" data-testid="live-values">
+          <div className="subhead">{running ? 'running — port values' : 'last port values'}</div>
+          {values?.inputs && Object.entries(values.inputs).map(([k, v]) => <div key={'i' + k}>in {k} = {showValue(v)}</div>)}
+          {values?.outputs && Object.entries(values.outputs).map(([k, v]) => <div key={'o' + k}>out {k} = {showValue(v)}</div>)}
+          {values?.outcome && <div>outcome: {values.outcome.name}</div>}
+        </div>
+      )}
+      <div className="subhead">
+        outcomes {!lib && <button onClick={() => actions.addOutcome(store.layout(m).byPath.get(path))} data-testid="add-outcome">+</button>}
+      </div>
+      <table className="ports" data-testid="outcomes">
+        <tbody>
+          {Object.values(s.outcomes)
+            .filter((o) => o.id >= 0)
+            .map((o) => (
+              <tr key={o.id}>
+                <td className="muted">{o.id}</td>
+                <td>
+                  <Field value={o.name} onCommit={(name) => edit({ op: 'rename_outcome', path, id: o.id, name })} />
+                </td>
+                <td>
+                  {!lib && (
+                    <button title="remove" onClick={() => edit({ op: 'remove_outcome', path, id: o.id })}>
+                      ×
+                    </button>
+                  )}
+                </td>
+              </tr>
+            ))}
+        </tbody>
+      </table>
+      <div className="subhead">
+        input ports {!lib && <button onClick={() => actions.addPort('input', store.layout(m).byPath.get(path))} data-testid="add-input">+</button>}
+      </div>
+      {portTable('input', s.input_data_ports)}
+      <div className="subhead">
+        output ports {!lib && <button onClick={() => actions.addPort('output', store.layout(m).byPath.get(path))} data-testid="add-output">+</button>}
+      </div>
+      {portTable('output', s.output_data_ports)}
+      {isContainer(s) && (
+        <>
+          <div className="subhead">
+            scoped variables <button onClick={() => actions.addPort('scoped', store.layout(m).byPath.get(path))} data-testid="add-scoped">+</button>
+          </div>
+          {portTable('scoped', s.kind.scoped_variables)}
+        </>
+      )}
+      {isExecution(s) && scriptText !== null && (
+        <Suspense fallback={<div className="muted">loading editor…</div>}>
+          <ScriptEditor key={`${m.id}|${path}`} text={scriptText} onSave={(t) => store.edit(m.id, { op: 'set_script', path, script: t })} />
+        </Suspense>
+      )}
+    </div>
+  );
+}
+
+export type { State };

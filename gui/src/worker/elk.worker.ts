@@ -1,0 +1,78 @@
+// Web Worker that lays out a machine with ELK (layered), container by container, bottom-up; loaded lazily.
+import { applyFrames, patchesToArray, type LayoutTree } from '../model/autolayout';
+import type { MetaPatch, Pt } from '../model/meta';
+
+interface ElkLike {
+  layout(g: any): Promise<any>;
+}
+
+let elk: ElkLike | null = null;
+
+async function getElk(): Promise<ElkLike> {
+  if (!elk) {
+    const mod: any = await import('elkjs/lib/elk.bundled.js');
+    const ELK = mod.default ?? mod;
+    elk = new ELK() as ElkLike;
+  }
+  return elk;
+}
+
+/** Lays out every container's children with ELK's layered algorithm (left to right, along the transitions). */
+async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
+  const e = await getElk();
+  // ELK is asynchronous but applyFrames is synchronous: first compute the child placements bottom-up.
+  const placements = new Map<string, { positions: Pt[]; cw: number; ch: number }>();
+  const sizeOf = async (t: LayoutTree): Promise<void> => {
+    if (!t.children.length) return;
+    for (const c of t.children) await sizeOf(c);
+    // sizes of the children are needed: compute them with a dry run of the frames below
+    const graph = {
+      id: 'root',
+      layoutOptions: {
+        'elk.algorithm': 'layered',
+        'elk.direction': 'RIGHT',
+        'elk.spacing.nodeNode': '24',
+        'elk.layered.spacing.nodeNodeBetweenLayers': '36',
+        'elk.padding': '[top=0,left=0,bottom=0,right=0]',
+        'elk.aspectRatio': '1.6',
+        'elk.layered.wrapping.strategy': t.children.length > 12 ? 'MULTI_EDGE' : 'OFF',
+      },
+      children: t.children.map((c, i) => ({ id: `n${i}`, width: c.w, height: c.h })),
+      edges: t.edges.map(([a, b], i) => ({ id: `e${i}`, sources: [`n${a}`], targets: [`n${b}`] })),
+    };
+    const res = await e.layout(graph);
+    const positions: Pt[] = res.children.map((c: any) => ({ x: c.x ?? 0, y: c.y ?? 0 }));
+    const minX = Math.min(...positions.map((p) => p.x));
+    const minY = Math.min(...positions.map((p) => p.y));
+    let cw = 0, ch = 0;
+    positions.forEach((p, i) => {
+      p.x -= minX;
+      p.y -= minY;
+      cw = Math.max(cw, p.x + t.children[i].w);
+      ch = Math.max(ch, p.y + t.children[i].h);
+    });
+    placements.set(t.path, { positions, cw, ch });
+    // give this container its size now so that its parent's ELK run sees it
+    const out = new Map<string, MetaPatch>();
+    const copy: LayoutTree = { ...t, children: t.children.map((c) => ({ ...c, children: [] })) };
+    applyFrames(copy, () => placements.get(t.path)!, out);
+    t.w = copy.w;
+    t.h = copy.h;
+  };
+  await sizeOf(tree);
+  const out = new Map<string, MetaPatch>();
+  applyFrames(tree, (t) => placements.get(t.path)!, out);
+  out.set(tree.path, { ...(out.get(tree.path) ?? {}), relPos: { x: 0, y: 0 } });
+  return out;
+}
+
+self.onmessage = async (ev: MessageEvent) => {
+  const { id, tree } = ev.data as { id: number; tree: LayoutTree };
+  try {
+    const t0 = performance.now();
+    const m = await layoutAll(tree);
+    (self as any).postMessage({ id, patches: patchesToArray(m), ms: performance.now() - t0 });
+  } catch (err) {
+    (self as any).postMessage({ id, error: String(err) });
+  }
+};

@@ -78,8 +78,8 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
       </span>
       <span className="group exec">
         {b('▶', 'start (F5)', () => (mode === 'PAUSED' || mode === 'STEP_MODE' ? a.exec('resume') : a.exec('start')), 'exec-start', !!m)}
-        {b('⏸', 'pause (F7)', () => a.exec('pause'), 'exec-pause', !!m && running)}
-        {b('⏹', 'stop (F8)', () => a.exec('stop'), 'exec-stop', !!m)}
+        {b('❚❚', 'pause (F7)', () => a.exec('pause'), 'exec-pause', !!m && running)}
+        {b('■', 'stop (F8)', () => a.exec('stop'), 'exec-stop', !!m)}
         {b('↓', 'step into (F6)', () => a.exec('step_into'), 'exec-step-into', !!m)}
         {b('→', 'step over (F4)', () => a.exec('step_over'), 'exec-step-over', !!m)}
         {b('↑', 'step out', () => a.exec('step_out'), 'exec-step-out', !!m)}

@@ -1,0 +1,100 @@
+// Test harness: starts `$RAFCON_BIN serve` (or the mock server when RAFCON_BIN is unset) and Debian's headless Chromium.
+import { spawn } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { writeMachineFolder } from '../dev/rafcon-folder.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url));
+export const GUI = join(here, '..');
+export const CHROMIUM = process.env.CHROMIUM_BIN ?? '/usr/bin/chromium';
+export const FLAGS = ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+export const REAL = !!process.env.RAFCON_BIN;
+
+/** Writes a fixture model (tests/fixtures/NAME.json) as a RAFCON machine folder in a fresh temp dir. */
+export function fixtureFolder(name) {
+  const model = JSON.parse(readFileSync(join(GUI, 'tests', 'fixtures', `${name}.json`), 'utf8'));
+  const dir = join(mkdtempSync(join(tmpdir(), 'rafcon-e2e-')), name);
+  writeMachineFolder(model, dir);
+  return dir;
+}
+
+/** Starts the server on a free port with the given machine folders; resolves with its URL (token included). */
+export function startServer(machines, { extraArgs = [], stepMs } = {}) {
+  const cmd = REAL ? process.env.RAFCON_BIN : process.execPath;
+  const args = REAL
+    ? ['serve', '--bind', '127.0.0.1:0', ...extraArgs, ...machines]
+    : [join(GUI, 'dev', 'mock-server.mjs'), '--port', '0', ...(stepMs ? ['--step-ms', String(stepMs)] : []), ...extraArgs, ...machines];
+  const proc = spawn(cmd, args, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env } });
+  let err = '';
+  proc.stderr.on('data', (d) => (err += d));
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`server did not start: ${err}`)), 20000);
+    let out = '';
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = /rafcon serve: listening on (http:\/\/\S+)/.exec(out);
+      if (m) {
+        clearTimeout(timer);
+        const url = m[1];
+        resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
+      }
+    });
+    proc.once('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`server exited with ${code}: ${err}`));
+    });
+  });
+}
+
+export function launchBrowser() {
+  return chromium.launch({ executablePath: CHROMIUM, headless: true, args: FLAGS });
+}
+
+/** Opens the GUI in a new browser context and waits until it shows a connected link and a machine. */
+export async function openGui(browser, url, { viewport = { width: 1400, height: 900 } } = {}) {
+  const context = await browser.newContext({ viewport });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForSelector('[data-testid=link].link-connected', { timeout: 15000 });
+  return { context, page, errors };
+}
+
+/** Reads the client's store (exposed on window.__rafcon for tests). */
+export function storeEval(page, fn, arg) {
+  return page.evaluate(([src, a]) => new Function('s', 'a', `return (${src})(s, a)`)(window.__rafcon.store, a), [fn.toString(), arg]);
+}
+
+/** Screen position (CSS px, page coordinates) of a canvas point. */
+export async function canvasPoint(page, world) {
+  return page.evaluate(([x, y]) => {
+    const c = window.__rafconCanvas;
+    const cam = c.camera();
+    const r = document.querySelector('[data-testid=editor-canvas]').getBoundingClientRect();
+    return { x: r.left + (x - cam.x) * cam.zoom, y: r.top + (y - cam.y) * cam.zoom };
+  }, [world.x, world.y]);
+}
+
+/** Layout facts of a state path: absolute box and port centres. */
+export function nodeGeom(page, path) {
+  return page.evaluate((p) => {
+    const s = window.__rafcon.store;
+    const n = s.layout(s.machine).byPath.get(p);
+    if (!n) return null;
+    return { x: n.x, y: n.y, w: n.w, h: n.h, rel: n.rel, ports: Object.fromEntries(n.ports.map((q) => [q.key, { x: q.x, y: q.y, side: q.side }])) };
+  }, path);
+}
+
+export async function waitFor(fn, { timeout = 10000, interval = 50, what = 'condition' } = {}) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() - t0 > timeout) throw new Error(`timed out waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, interval));
+  }
+}

@@ -1,0 +1,147 @@
+// Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
+import { describe, expect, it } from 'vitest';
+import { stateAt } from '../src/model/layout';
+import { Store } from '../src/model/store';
+import type { MachineInfo } from '../src/model/types';
+import { bottles, exec, hier } from './helpers';
+
+function machine(root = bottles()): MachineInfo {
+  return { machine_id: 'm1', path: '/x', dirty: false, model: { root }, execution: { mode: 'STOPPED', mode_number: 2, active_states: [], run_id: null }, breakpoints: [], undo: [], redo: [] };
+}
+
+function storeWith(info = machine()) {
+  const s = new Store();
+  s.handleMessage({ type: 'snapshot', seq: 10, resync: false, machines: [info], global_variables: { g: 1 }, libraries: [] });
+  return s;
+}
+
+const ev = (seq: number, event: any) => ({ type: 'event', seq, event: { machine_id: 'm1', ...event } });
+
+describe('snapshot', () => {
+  it('opens the machines it lists and selects the first tab', () => {
+    const s = storeWith();
+    expect(s.order).toEqual(['m1']);
+    expect(s.machine!.model.root.id).toBe('GLSUJY');
+    expect(s.globals).toEqual({ g: 1 });
+    expect(s.lastSeq).toBe(10);
+  });
+
+  it('a resync snapshot replaces what the client had', () => {
+    const s = storeWith();
+    s.handleMessage({ type: 'snapshot', seq: 99, resync: true, machines: [{ ...machine(hier('OTHER', null, [])), machine_id: 'm2' }], global_variables: {}, libraries: [] });
+    expect(s.order).toEqual(['m2']);
+    expect(s.current).toBe('m2');
+  });
+});
+
+describe('edit events', () => {
+  it('replace the subtree at scope and take dirty, undo and redo from the event', () => {
+    const s = storeWith();
+    const sing = { ...stateAt(bottles(), 'GLSUJY/PXTKIH')!, name: 'Sing louder' };
+    s.handleMessage(ev(11, { kind: 'edit', description: 'rename', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo: ['rename'], redo: [], by: 'other' }));
+    const m = s.machine!;
+    expect(stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name).toBe('Sing louder');
+    expect(stateAt(m.model.root, 'GLSUJY/NDIVLD')).not.toBeNull();
+    expect(m.dirty).toBe(true);
+    expect(m.undo).toEqual(['rename']);
+    expect(m.mods.at(-1)).toMatchObject({ description: 'rename', by: 'other' });
+  });
+
+  it('an edit at the root scope replaces the whole model', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'edit', description: 'undo', scope: 'GLSUJY', state: hier('GLSUJY', null, [exec('NEWONE', null)]), dirty: false, undo: [], redo: ['x'] }));
+    expect(Object.keys((s.machine!.model.root.kind as any).states)).toEqual(['NEWONE']);
+    expect(s.machine!.redo).toEqual(['x']);
+  });
+
+  it('drops selections of states that no longer exist', () => {
+    const s = storeWith();
+    s.select([{ type: 'state', path: 'GLSUJY/PXTKIH' }]);
+    s.handleMessage(ev(11, { kind: 'edit', description: 'remove', scope: 'GLSUJY', state: hier('GLSUJY', null, []), dirty: true, undo: ['remove'], redo: [] }));
+    expect(s.selection).toEqual([]);
+  });
+
+  it('changes the layout the canvas draws', () => {
+    const s = storeWith();
+    const before = s.layout(s.machine!).byPath.get('GLSUJY/PXTKIH')!.x;
+    const sing: any = structuredClone(stateAt(bottles(), 'GLSUJY/PXTKIH')!);
+    sing.meta.gui.editor_gaphas.rel_pos.items = [30, 41.26];
+    s.handleMessage(ev(11, { kind: 'edit', description: 'move', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo: [], redo: [] }));
+    const after = s.layout(s.machine!).byPath.get('GLSUJY/PXTKIH')!.x;
+    expect(before).toBeCloseTo(14.576);
+    expect(after).toBe(30);
+  });
+});
+
+describe('execution events', () => {
+  it('state_entered lights a state up, state_left turns it off and keeps its port values', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'run_started', run_id: 'r1' }));
+    s.handleMessage(ev(12, { kind: 'state_entered', path: 'GLSUJY', name: 'root', run_id: 'r1', inputs: {} }));
+    s.handleMessage(ev(13, { kind: 'state_entered', path: 'GLSUJY/PXTKIH', name: 'Sing', run_id: 'r1', inputs: { bottles: 3 } }));
+    expect([...s.machine!.active]).toEqual(['GLSUJY', 'GLSUJY/PXTKIH']);
+    s.handleMessage(ev(14, { kind: 'state_left', path: 'GLSUJY/PXTKIH', outcome: { id: 0, name: 'done' }, outputs: { bottles: 2 } }));
+    expect([...s.machine!.active]).toEqual(['GLSUJY']);
+    expect(s.machine!.values.get('GLSUJY/PXTKIH')).toEqual({ inputs: { bottles: 3 }, outputs: { bottles: 2 }, outcome: { id: 0, name: 'done' } });
+    const run = s.machine!.runs[0];
+    expect(run.items.map((i) => [i.type, i.path])).toEqual([['call', 'GLSUJY'], ['call', 'GLSUJY/PXTKIH'], ['return', 'GLSUJY/PXTKIH']]);
+    s.handleMessage(ev(15, { kind: 'run_finished', run_id: 'r1', outcome: { id: 0, name: 'the end' }, outputs: {} }));
+    expect(s.machine!.active.size).toBe(0);
+    expect(s.machine!.runs[0].outcome).toEqual({ id: 0, name: 'the end' });
+  });
+
+  it('tracks the engine mode, breakpoints and the state held at a breakpoint', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'execution_mode', mode: 'PAUSED', mode_number: 3 }));
+    s.handleMessage(ev(12, { kind: 'breakpoints', breakpoints: [{ path: 'GLSUJY/NDIVLD', enabled: true }] }));
+    s.handleMessage(ev(13, { kind: 'breakpoint_hit', path: 'GLSUJY/NDIVLD' }));
+    expect(s.machine!.execution.mode_number).toBe(3);
+    expect(s.machine!.breakpoints).toHaveLength(1);
+    expect(s.machine!.held).toBe('GLSUJY/NDIVLD');
+    s.handleMessage(ev(14, { kind: 'execution_mode', mode: 'STOPPED', mode_number: 2 }));
+    expect(s.machine!.held).toBeNull();
+  });
+
+  it('collects log lines and global variable changes', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'log', path: 'GLSUJY/PXTKIH', level: 'INFO', logger: 'Sing', message: '3 bottles', time: 't' }));
+    s.handleMessage({ type: 'event', seq: 12, event: { kind: 'global_variable', name: 'count', value: 3 } });
+    s.handleMessage({ type: 'event', seq: 13, event: { kind: 'global_variable', name: 'g', deleted: true } });
+    expect(s.logs.map((l) => l.message)).toEqual(['3 bottles']);
+    expect(s.globals).toEqual({ count: 3 });
+  });
+});
+
+describe('machines', () => {
+  it('machine_opened adds a tab and selects it; machine_closed removes it; saved clears the dirty mark', () => {
+    const s = storeWith();
+    s.handleMessage({ type: 'event', seq: 11, event: { kind: 'machine_opened', machine_id: 'm2', machine: { ...machine(), machine_id: 'm2', dirty: true } } });
+    expect(s.order).toEqual(['m1', 'm2']);
+    expect(s.current).toBe('m2');
+    s.handleMessage({ type: 'event', seq: 12, event: { kind: 'saved', machine_id: 'm2', path: '/y' } });
+    expect(s.machines.get('m2')!.dirty).toBe(false);
+    s.handleMessage({ type: 'event', seq: 13, event: { kind: 'machine_closed', machine_id: 'm2' } });
+    expect(s.order).toEqual(['m1']);
+    expect(s.current).toBe('m1');
+  });
+
+  it('a machine without layout is shown with an automatic layout at once', () => {
+    const s = storeWith(machine(hier('R', null, [exec('A', null), hier('B', null, [exec('C', null)])], { transitions: [[null, null, 'A', null], ['A', 0, 'B', null]] })));
+    const m = s.machine!;
+    expect(m.autoWins).toBe(true);
+    const l = s.layout(m);
+    const a = l.byPath.get('R/A')!;
+    const b = l.byPath.get('R/B')!;
+    expect(a.x + a.w).toBeLessThanOrEqual(b.x);
+  });
+});
+
+describe('commands', () => {
+  it('shows the server’s reason when an edit is refused', async () => {
+    const s = storeWith();
+    s.send = () => Promise.reject(new Error('outcome done of Sing already has a transition'));
+    const ok = await s.edit('m1', { op: 'add_transition', container: 'GLSUJY' });
+    expect(ok).toBe(false);
+    expect(s.toasts.at(-1)!.text).toContain('already has a transition');
+  });
+});

@@ -39,7 +39,7 @@ export function startServer(machines, { extraArgs = [], stepMs } = {}) {
       if (m) {
         clearTimeout(timer);
         const url = m[1];
-        resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
+        resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null || proc.signalCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
       }
     });
     proc.once('exit', (code) => {

@@ -118,6 +118,7 @@ export class CanvasController {
     const sel = new Set(this.store.selectedStatePaths());
     const sc = this.store.selection.find((s) => s.type === 'conn') as any;
     const d = this.drag;
+    this.renderer.collect = !!(window as any).__rafconCollect;
     this.renderer.draw(lay, this.camera(), this.vw, this.vh, {
       selectedStates: sel,
       selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
@@ -134,7 +135,7 @@ export class CanvasController {
     });
     const ms = performance.now() - t0;
     this.onFrame?.(ms);
-    (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom };
+    (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
   }
 
   // ------------------------------------------------------------------ camera helpers
@@ -143,6 +144,11 @@ export class CanvasController {
     const n = this.layout()?.byPath.get(path);
     if (!n) return;
     this.setCamera(fitRect(n.x, n.y, n.w, n.h, this.vw, this.vh));
+  }
+
+  /** Fits a canvas rectangle into the view. */
+  fitBox(x: number, y: number, w: number, h: number) {
+    this.setCamera(fitRect(x, y, w, h, this.vw, this.vh));
   }
 
   /** Centres a state; zooms to fit it when it is too small to see or larger than the view. */

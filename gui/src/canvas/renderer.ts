@@ -54,6 +54,8 @@ export interface DrawStats {
   names: number;
   ports: number;
   conns: number;
+  transitions: number;
+  dataFlows: number;
 }
 
 const wordWidth = new Map<string, number>();
@@ -134,7 +136,10 @@ export function portDirection(p: LPort): Pt {
 }
 
 export class Renderer {
-  stats: DrawStats = { states: 0, names: 0, ports: 0, conns: 0 };
+  /** when set, the paths of the states drawn in the last frame are collected (tests) */
+  collect = false;
+  drawn: string[] = [];
+  stats: DrawStats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
   private ctx: CanvasRenderingContext2D;
   private cam: Camera = { x: 0, y: 0, zoom: 1 };
   private o!: DrawOptions;
@@ -160,7 +165,8 @@ export class Renderer {
     const ctx = this.ctx;
     this.cam = cam;
     this.o = o;
-    this.stats = { states: 0, names: 0, ports: 0, conns: 0 };
+    this.stats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
+    this.drawn = [];
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = COLORS.background;
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
@@ -193,6 +199,7 @@ export class Renderer {
     const ctx = this.ctx;
     const o = this.o;
     this.stats.states++;
+    if (this.collect) this.drawn.push(n.path);
     this.world();
     const active = o.active.has(n.path);
     const held = o.held === n.path;
@@ -457,6 +464,8 @@ export class Renderer {
     const o = this.o;
     const sel = o.selectedConn === `${c.owner.path}|${c.key}`;
     const isT = c.kind === 'transition';
+    if (isT) this.stats.transitions++;
+    else this.stats.dataFlows++;
     this.world();
     const L = Math.max(c.lw, 0.6 / z) * (sel ? 1.6 : 1);
     ctx.lineCap = 'round';

@@ -11,6 +11,7 @@ const srv = await startServer([machine]);
 const browser = await launchBrowser();
 try {
   const { page, errors } = await openGui(browser, srv.url);
+  await page.waitForFunction(() => window.__rafcon.store.machine && !window.__rafcon.store.machine.autoWins, null, { timeout: 120000 }).catch(() => {});
   await page.waitForTimeout(800);
   const file = join(out, `${process.argv[3] ?? which.split('/').pop()}.png`);
   await page.screenshot({ path: file });

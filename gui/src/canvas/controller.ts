@@ -96,18 +96,24 @@ export class CanvasController {
     return m ? this.store.layout(m) : null;
   }
 
+  /** The machine's camera; fitted to the root until the user navigates (and again when the root's size changes before). */
   camera(): Camera {
     const m = this.m;
     if (!m) return { x: 0, y: 0, zoom: 1 };
-    if (!m.camera) {
-      const r = this.store.layout(m).root;
+    const r = this.store.layout(m).root;
+    const fitKey = `${r.w}x${r.h}@${this.vw}x${this.vh}`;
+    if (!m.camera || (!m.cameraByUser && m.cameraFit !== fitKey)) {
       m.camera = fitRect(r.x, r.y, r.w, r.h, this.vw, this.vh);
+      m.cameraFit = fitKey;
     }
     return m.camera;
   }
 
   setCamera(c: Camera) {
-    if (this.m) this.m.camera = c;
+    if (this.m) {
+      this.m.camera = c;
+      this.m.cameraByUser = true;
+    }
     this.schedule();
   }
 
@@ -134,6 +140,7 @@ export class CanvasController {
       dpr: this.dpr,
     });
     const ms = performance.now() - t0;
+    if (lay && !(window as any).__rafconFirstPaint) (window as any).__rafconFirstPaint = { at: performance.now(), states: lay.nodes.length, drawMs: ms };
     this.onFrame?.(ms);
     (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
   }

@@ -59,17 +59,21 @@ export interface DrawStats {
 }
 
 const wordWidth = new Map<string, number>();
-let measureCtx: CanvasRenderingContext2D | null = null;
+let measureCtx: CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D | null = null;
 
-/** Width of a text at font size 1 (measured once at 100 px and cached). */
+/** Width of a text at font size 1 (measured once at 100 px on a context of its own, and cached). */
 export function textWidth(ctx: CanvasRenderingContext2D, s: string): number {
   let w = wordWidth.get(s);
   if (w === undefined) {
-    measureCtx = measureCtx ?? ctx;
-    const prev = ctx.font;
-    ctx.font = `100px ${FONT}`;
-    w = ctx.measureText(s).width / 100;
-    ctx.font = prev;
+    if (!measureCtx) {
+      measureCtx = typeof OffscreenCanvas !== 'undefined' ? new OffscreenCanvas(1, 1).getContext('2d') : ctx;
+      if (!measureCtx) measureCtx = ctx;
+    }
+    if (measureCtx !== ctx) measureCtx.font = measureCtx.font.startsWith('100px') ? measureCtx.font : `100px ${FONT}`;
+    const prev = measureCtx === ctx ? ctx.font : null;
+    if (prev !== null) ctx.font = `100px ${FONT}`;
+    w = measureCtx.measureText(s).width / 100;
+    if (prev !== null) ctx.font = prev;
     if (wordWidth.size > 50000) wordWidth.clear();
     wordWidth.set(s, w);
   }

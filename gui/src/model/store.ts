@@ -61,6 +61,9 @@ export interface MachineState {
   /** the automatic layout was written into the model (or must not be) */
   autoDone: boolean;
   camera: Camera | null;
+  /** the user zoomed or panned (else the view keeps fitting the root) */
+  cameraByUser?: boolean;
+  cameraFit?: string;
   modelVersion: number;
 }
 
@@ -155,6 +158,7 @@ export class Store {
       autoWins: false,
       autoDone: false,
       camera: prev?.camera ?? null,
+      cameraByUser: prev?.cameraByUser,
       modelVersion: (prev?.modelVersion ?? 0) + 1,
     };
   }
@@ -355,7 +359,9 @@ export class Store {
     const c = this.layoutCache.get(m.id);
     const pv = this.current === m.id ? this.preview : null;
     if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
+    const t0 = performance.now();
     const layout = computeLayout(m.model.root, { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins });
+    if (typeof window !== 'undefined') (window as any).__rafconLayoutMs = performance.now() - t0;
     this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
     return layout;
   }

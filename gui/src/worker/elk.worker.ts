@@ -35,7 +35,7 @@ async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
         'elk.layered.spacing.nodeNodeBetweenLayers': '36',
         'elk.padding': '[top=0,left=0,bottom=0,right=0]',
         'elk.aspectRatio': '1.6',
-        'elk.layered.wrapping.strategy': t.children.length > 12 ? 'MULTI_EDGE' : 'OFF',
+        'elk.layered.wrapping.strategy': t.children.length > 3 ? 'SINGLE_EDGE' : 'OFF',
       },
       children: t.children.map((c, i) => ({ id: `n${i}`, width: c.w, height: c.h })),
       edges: t.edges.map(([a, b], i) => ({ id: `e${i}`, sources: [`n${a}`], targets: [`n${b}`] })),

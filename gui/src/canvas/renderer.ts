@@ -156,6 +156,18 @@ export class Renderer {
     this.ctx = canvas.getContext('2d', { alpha: false })!;
   }
 
+  private lastFont = '';
+
+  /** Sets the font size in screen pixels; font strings are parsed by the canvas, so repeat ones are skipped. */
+  private font(px: number) {
+    const q = px < 20 ? Math.round(px * 4) / 4 : Math.round(px);
+    const f = `${q}px ${FONT}`;
+    if (f !== this.lastFont) {
+      this.ctx.font = f;
+      this.lastFont = f;
+    }
+  }
+
   private world() {
     const z = this.cam.zoom * this.o.dpr;
     this.ctx.setTransform(z, 0, 0, z, -this.cam.x * z, -this.cam.y * z);
@@ -171,6 +183,7 @@ export class Renderer {
     this.o = o;
     this.stats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
     this.drawn = [];
+    this.lastFont = '';
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = COLORS.background;
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
@@ -269,7 +282,7 @@ export class Renderer {
     this.screen();
     const ctx = this.ctx;
     ctx.globalAlpha = 0.25;
-    ctx.font = `${s}px ${FONT}`;
+    this.font(s);
     ctx.textAlign = 'center';
     ctx.textBaseline = 'middle';
     ctx.fillStyle = COLORS.name;
@@ -289,7 +302,7 @@ export class Renderer {
     this.screen();
     ctx.globalAlpha = alpha;
     ctx.fillStyle = COLORS.name;
-    ctx.font = `${px}px ${FONT}`;
+    this.font(px);
     ctx.textBaseline = 'top';
     const x = (n.x + n.nameRel.x + n.nameSize.x * 0.01 - this.cam.x) * z;
     let y = (n.y + n.nameRel.y + n.nameSize.y * 0.01 - this.cam.y) * z;
@@ -393,7 +406,7 @@ export class Renderer {
     ctx.stroke();
     this.screen();
     ctx.fillStyle = col;
-    ctx.font = `${px}px ${FONT}`;
+    this.font(px);
     ctx.textBaseline = 'middle';
     const mid = { x: (a.x + b.x) / 2 + d.x * h * 0.2, y: (a.y + b.y) / 2 + d.y * h * 0.2 };
     const sx = (mid.x - this.cam.x) * z;
@@ -434,7 +447,7 @@ export class Renderer {
     if (px < 3) return;
     this.screen();
     ctx.fillStyle = COLORS.scopedText;
-    ctx.font = `${px}px ${FONT}`;
+    this.font(px);
     ctx.textBaseline = 'middle';
     ctx.textAlign = 'center';
     const sx = (x0 + w / 2 - this.cam.x) * this.cam.zoom;
@@ -528,7 +541,7 @@ export class Renderer {
     if (label && px >= 4 && z < 500000) {
       this.screen();
       ctx.fillStyle = isT ? COLORS.label : COLORS.data;
-      ctx.font = `${px}px ${FONT}`;
+      this.font(px);
       ctx.textBaseline = 'top';
       ctx.fillText(label, (c.labelPos.x - this.cam.x) * z, (c.labelPos.y - this.cam.y) * z);
       ctx.textBaseline = 'alphabetic';

@@ -1,0 +1,195 @@
+// End-to-end: clipboard, grouping, state types, the state editor, libraries, global variables, logs and tabs.
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { after, before, test } from 'node:test';
+import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, startServer, storeEval, waitFor } from './harness.mjs';
+
+let browser;
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
+
+async function session(name = 'counter') {
+  const dir = fixtureFolder(name);
+  const srv = await startServer([dir]);
+  const gui = await openGui(browser, srv.url);
+  await waitFor(() => storeEval(gui.page, (s) => !!s.machine), { what: 'the machine' });
+  return { dir, srv, ...gui, close: async () => (await gui.context.close(), await srv.stop()) };
+}
+
+const children = (page) => storeEval(page, (s) => Object.values(s.machine.model.root.kind.states).map((c) => ({ id: c.id, name: c.name, type: c.kind.type })));
+const clickTree = (page, path) => page.click(`[data-testid=tree-row][data-path="${path}"]`);
+
+test('copy and paste a state, also into another machine; group and ungroup; change a state’s type', async () => {
+  const s = await session();
+  const { page } = s;
+  page.on('dialog', (d) => d.accept('second machine'));
+  try {
+    await clickTree(page, 'CNTDMO/INITAA');
+    await page.keyboard.press('Control+c');
+    await clickTree(page, 'CNTDMO');
+    await page.keyboard.press('Control+v');
+    await waitFor(async () => (await children(page)).filter((c) => c.name === 'Init').length === 2, { what: 'the pasted copy' });
+    const ids = (await children(page)).filter((c) => c.name === 'Init').map((c) => c.id);
+    assert.equal(new Set(ids).size, 2, 'the copy has its own id');
+
+    // into a new machine in a second tab
+    await page.click('[data-testid=new-machine]');
+    await waitFor(() => storeEval(page, (x) => x.order.length === 2), { what: 'the second tab' });
+    const second = await storeEval(page, (x) => x.current);
+    const root2 = await storeEval(page, (x) => x.machine.model.root.id);
+    await clickTree(page, root2);
+    await page.keyboard.press('Control+v');
+    await waitFor(async () => (await children(page)).some((c) => c.name === 'Init'), { what: 'the paste into the second machine' });
+    assert.ok(await page.$(`[data-testid=tab-${second}] [data-testid=dirty]`), 'the new machine is marked as modified');
+
+    // back to the first machine: group Init and Increment, then ungroup
+    await page.click('[data-testid^=tab-] >> nth=0');
+    await page.evaluate(() => window.__rafcon.store.select([{ type: 'state', path: 'CNTDMO/INITAA' }, { type: 'state', path: 'CNTDMO/INCRBB' }]));
+    await page.keyboard.press('Control+g');
+    const group = await waitFor(async () => (await storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.states?.INITAA && c.kind.states?.INCRBB)?.id)), { what: 'the group' });
+    await page.evaluate((g) => window.__rafcon.store.select([{ type: 'state', path: `CNTDMO/${g}` }]), group);
+    await page.keyboard.press('Control+u');
+    await waitFor(async () => (await children(page)).some((c) => c.id === 'INITAA'), { what: 'the ungroup' });
+
+    // change type through the state editor
+    await clickTree(page, 'CNTDMO/CHECKC');
+    await page.selectOption('[data-testid=state-type]', 'hierarchy');
+    await waitFor(async () => (await children(page)).find((c) => c.id === 'CHECKC').type === 'hierarchy', { what: 'the type change' });
+    // and delete a state with the Delete key
+    await clickTree(page, 'CNTDMO/CHECKC');
+    await page.keyboard.press('Delete');
+    await waitFor(async () => !(await children(page)).some((c) => c.id === 'CHECKC'), { what: 'the deletion' });
+  } finally {
+    await s.close();
+  }
+});
+
+test('state editor: outcomes, data ports and scoped variables are added, renamed and removed', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await clickTree(page, 'CNTDMO/INCRBB');
+    await page.click('[data-testid=add-outcome]');
+    await page.click('[data-testid=add-input]');
+    await page.click('[data-testid=add-output]');
+    const st = () => storeEval(page, (x) => x.machine.model.root.kind.states.INCRBB);
+    await waitFor(async () => {
+      const v = await st();
+      return Object.keys(v.outcomes).length === 4 && Object.keys(v.input_data_ports).length === 2 && Object.keys(v.output_data_ports).length === 2;
+    }, { what: 'the new outcome and ports' });
+    // rename the new input port and change its type and default
+    const row = '[data-testid=ports-input] tr >> nth=1';
+    await page.fill(`${row} >> input >> nth=0`, 'step');
+    await page.press(`${row} >> input >> nth=0`, 'Enter');
+    await page.fill(`${row} >> input >> nth=1`, 'float');
+    await page.press(`${row} >> input >> nth=1`, 'Enter');
+    await page.fill(`${row} >> input >> nth=2`, '0.5');
+    await page.press(`${row} >> input >> nth=2`, 'Enter');
+    await waitFor(async () => {
+      const p = Object.values((await st()).input_data_ports).find((q) => q.name === 'step');
+      return p && p.data_type === 'float' && p.default_value === 0.5;
+    }, { what: 'the edited port' });
+    // scoped variable on the root; description
+    await clickTree(page, 'CNTDMO');
+    await page.click('[data-testid=add-scoped]');
+    await waitFor(() => storeEval(page, (x) => Object.keys(x.machine.model.root.kind.scoped_variables).length === 2), { what: 'the scoped variable' });
+    await page.fill('[data-testid=state-description]', 'counts to a limit');
+    await page.click('[data-testid=state-name]');
+    await waitFor(() => storeEval(page, (x) => x.machine.model.root.description === 'counts to a limit'), { what: 'the description' });
+    // remove the added outcome again
+    await clickTree(page, 'CNTDMO/INCRBB');
+    await page.click('[data-testid=outcomes] tr >> nth=1 >> button');
+    await waitFor(async () => Object.keys((await st()).outcomes).length === 3, { what: 'the removed outcome' });
+  } finally {
+    await s.close();
+  }
+});
+
+test('library manager: the library tree, and a library dragged into the machine becomes a library state', async (t) => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await page.click('[data-tab=libraries]');
+    const items = await page.$$('[data-testid=library-item]');
+    if (!items.length) return t.skip('the server has no libraries configured');
+    const g = await nodeGeom(page, 'CNTDMO');
+    const target = await canvasPoint(page, { x: g.x + g.w * 0.45, y: g.y + g.h * 0.85 });
+    const box = await page.$eval('[data-testid=editor-canvas]', (c) => c.getBoundingClientRect().toJSON());
+    await page.dragAndDrop('[data-testid=library-item] >> nth=0', '[data-testid=editor-canvas]', { targetPosition: { x: target.x - box.x, y: target.y - box.y } });
+    const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library')), { what: 'the library state' });
+    const rel = lib.meta?.gui?.editor_gaphas?.rel_pos?.items;
+    assert.ok(rel && rel[1] > g.h * 0.5, `dropped where the pointer was: ${rel}`);
+  } finally {
+    await s.close();
+  }
+});
+
+test('global variables: add, edit and delete; another browser sees the changes live', async () => {
+  const s = await session();
+  const { page } = s;
+  const b = await openGui(browser, s.srv.url);
+  try {
+    await page.click('[data-tab=globals]');
+    await b.page.click('[data-tab=globals]');
+    await page.fill('[data-testid=gv-name]', 'speed');
+    await page.fill('[data-testid=gv-value]', '1.5');
+    await page.click('[data-testid=gv-add]');
+    await b.page.waitForSelector('[data-testid=gv-row][data-name=speed] >> text=1.5');
+    await page.click('[data-testid=gv-row][data-name=speed] .gvval');
+    await page.fill('[data-testid=gv-row][data-name=speed] input', '2.5');
+    await page.press('[data-testid=gv-row][data-name=speed] input', 'Enter');
+    await b.page.waitForSelector('[data-testid=gv-row][data-name=speed] >> text=2.5');
+    await b.page.click('[data-testid=gv-row][data-name=speed] button');
+    await page.waitForSelector('[data-testid=gv-row][data-name=speed]', { state: 'detached' });
+  } finally {
+    await b.context.close();
+    await s.close();
+  }
+});
+
+test('logging view: filters by level and by the selected state', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await page.textContent('[data-testid=engine-mode]')) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    const lines = () => page.$$eval('[data-testid=log-lines] .logline', (l) => l.map((x) => x.textContent));
+    const all = await lines();
+    assert.ok(all.some((l) => /counting/.test(l)), all.join('\n'));
+    await page.selectOption('[data-testid=log-level]', 'ERROR');
+    assert.ok((await lines()).every((l) => l.startsWith('ERROR')));
+    await page.selectOption('[data-testid=log-level]', 'VERBOSE');
+    await page.click('[data-testid=tree-row][data-path="CNTDMO/INCRBB"]');
+    await page.check('[data-testid=log-only-selected]');
+    const only = await lines();
+    assert.ok(only.length > 0 && only.length < all.length, `${only.length} of ${all.length}`);
+    assert.ok(only.every((l) => /counting|Increment/.test(l)), only.join('\n'));
+  } finally {
+    await s.close();
+  }
+});
+
+test('tabs: save as writes the machine to a new folder and the tab loses its unsaved mark', async () => {
+  const s = await session();
+  const { page, dir } = s;
+  const target = join(dir, 'saved_copy');
+  page.on('dialog', (d) => d.accept(target));
+  try {
+    await clickTree(page, 'CNTDMO/INITAA');
+    await page.fill('[data-testid=state-name]', 'Init again');
+    await page.press('[data-testid=state-name]', 'Enter');
+    await page.waitForSelector('[data-testid=dirty]');
+    await page.click('[data-testid=save-as]');
+    await page.waitForSelector('[data-testid=dirty]', { state: 'detached', timeout: 10000 });
+    assert.ok(existsSync(join(target, 'statemachine.json')));
+    assert.ok(existsSync(join(target, 'core_data.json')));
+    assert.equal(await storeEval(page, (x) => x.machine.path?.endsWith('saved_copy')), true);
+  } finally {
+    await s.close();
+  }
+});

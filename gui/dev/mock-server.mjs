@@ -558,6 +558,12 @@ async function runState(m, run, s, path, inputs) {
     const k = s.kind;
     if (k.type === 'hierarchy') {
       let t = Object.values(k.transitions).find((x) => x.from_state === null);
+      // start from a selected state: enter the containers on its path and begin there
+      if (run.startFrom && run.startFrom.startsWith(path + '/')) {
+        const next = run.startFrom.slice(path.length + 1).split('/')[0];
+        if (run.startFrom === `${path}/${next}`) run.startFrom = null;
+        t = { from_state: null, to_state: next };
+      }
       let steps = 0;
       while (t && t.to_state !== s.id) {
         if (++steps > 200) {
@@ -601,7 +607,7 @@ async function runState(m, run, s, path, inputs) {
 
 async function startRun(m, opts = {}) {
   if (m.run) return;
-  const run = { id: `r${m.runs.length + 1}`, stopped: false, hold: false, stepMode: !!opts.stepMode, stepAllowed: false, runTo: opts.runTo ?? null, wake: null, items: [], started: new Date().toISOString(), finished: null, outcome: null };
+  const run = { id: `r${m.runs.length + 1}`, startFrom: opts.startFrom ?? null, stopped: false, hold: false, stepMode: !!opts.stepMode, stepAllowed: false, runTo: opts.runTo ?? null, wake: null, items: [], started: new Date().toISOString(), finished: null, outcome: null };
   m.run = run;
   m.runs.push(run);
   m.runId = run.id;
@@ -760,7 +766,7 @@ function handle(client, msg) {
         wake(m.run);
         return {};
       }
-      startRun(m, msg.start_from ? { only: null, runTo: null } : {});
+      startRun(m, msg.start_from ? { startFrom: msg.start_from } : {});
       return {};
     }
     case 'pause': {

@@ -285,3 +285,37 @@ test('level of detail: zooming out hides children and names, zooming in around t
     await s.close();
   }
 });
+
+test('resizes a state at its corner handle and adds a waypoint to a selected transition', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await clickTree(page, 'CNTDMO/INITAA');
+    const g = await nodeGeom(page, 'CNTDMO/INITAA');
+    const corner = await canvasPoint(page, { x: g.x + g.w, y: g.y + g.h });
+    await drag(page, corner, { x: corner.x + 20, y: corner.y + 10 });
+    const zoom = await page.evaluate(() => window.__rafconCanvas.camera().zoom);
+    await waitFor(async () => {
+      const sz = (await stateOf(page, 'CNTDMO/INITAA')).meta.gui.editor_gaphas.size.items;
+      return Math.abs(sz[0] - (36 + 20 / zoom)) < 0.5 && Math.abs(sz[1] - (36 + 10 / zoom)) < 0.5;
+    }, { what: 'the new size' });
+    // select the transition Increment → Check by clicking it; its ends are shown and its handles can be dragged
+    const conn = await page.evaluate(() => {
+      const s = window.__rafcon.store;
+      const c = s.layout(s.machine).byPath.get('CNTDMO').conns.find((x) => x.kind === 'transition' && x.from.node.id === 'INCRBB');
+      return { key: c.key, a: c.points[1], b: c.points[2] };
+    });
+    const mid = await canvasPoint(page, { x: (conn.a.x + conn.b.x) / 2, y: (conn.a.y + conn.b.y) / 2 });
+    await page.mouse.click(mid.x, mid.y);
+    const sel = await storeEval(page, (x) => x.selection);
+    assert.equal(sel[0]?.type, 'conn');
+    assert.equal(`transition${sel[0].id}`, conn.key);
+    await drag(page, mid, { x: mid.x, y: mid.y - 40 });
+    await waitFor(async () => {
+      const w = (await stateOf(page, 'CNTDMO')).meta[conn.key]?.gui?.editor_gaphas?.waypoints;
+      return Array.isArray(w) && w.length === 1 && w[0].__jsonqualname__ === '__builtin__.tuple';
+    }, { what: 'the waypoint' });
+  } finally {
+    await s.close();
+  }
+});

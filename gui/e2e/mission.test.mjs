@@ -162,3 +162,41 @@ test('the connection indicator shows link loss and recovers by itself; events mi
     await s.close();
   }
 });
+
+const runPaths = (page) => storeEval(page, (x) => x.machine.runs.at(-1)?.items.map((it) => it.path) ?? []);
+
+test('run to, run only and start from the selected state', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    // run to: execution holds before Report
+    await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
+    await page.click('[data-testid=exec-run-to]');
+    await waitFor(async () => (await mode(page)) === 'PAUSED', { timeout: 20000, what: 'the hold before Report' });
+    let paths = await runPaths(page);
+    assert.ok(paths.includes('CNTDMO/CHECKC'), paths.join());
+    assert.ok(!paths.includes('CNTDMO/REPORT'), 'Report has not started');
+    await page.click('[data-testid=exec-stop]');
+    await waitFor(async () => /STOPPED|FINISHED/.test(await mode(page)), { what: 'stopped' });
+    const runs = () => storeEval(page, (x) => x.machine.runs.length);
+    const finishedRun = async (n) => (await runs()) > n && (await storeEval(page, (x) => x.machine.runs.at(-1).finished !== null));
+    // run only: just Check runs
+    await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]');
+    let n = await runs();
+    await page.click('[data-testid=exec-run-only]');
+    await waitFor(() => finishedRun(n), { timeout: 20000, what: 'the single run' });
+    paths = await runPaths(page);
+    assert.ok(paths.includes('CNTDMO/CHECKC'), paths.join());
+    assert.ok(!paths.includes('CNTDMO/INITAA') && !paths.includes('CNTDMO/REPORT'), paths.join());
+    await waitFor(async () => /STOPPED|FINISHED/.test(await mode(page)), { what: 'the end of the single run' });
+    // start from Check: Init is skipped, the rest runs to the end
+    n = await runs();
+    await page.click('[data-testid=exec-start-from]');
+    await waitFor(async () => (await runs()) > n && (await runPaths(page)).includes('CNTDMO/REPORT'), { timeout: 20000, what: 'Report after Check' });
+    paths = await runPaths(page);
+    assert.ok(!paths.includes('CNTDMO/INITAA'), paths.join());
+    await page.click('[data-testid=exec-stop]');
+  } finally {
+    await s.close();
+  }
+});

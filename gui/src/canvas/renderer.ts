@@ -367,7 +367,7 @@ export class Renderer {
       // labels
       const isData = p.kind === 'input' || p.kind === 'output';
       const showLabel =
-        p.kind === 'outcome' ? p.id !== null && p.id >= 0 && !outgoing.has(p.id) && n.parent !== null : isData ? o.showDataFlows || selected : false;
+        p.kind === 'outcome' ? p.id !== null && p.id >= 0 && !outgoing.has(p.id) : isData ? o.showDataFlows || selected : false;
       if (showLabel && p.name) this.drawLabel(p, isData ? COLORS.data : COLORS.label, p.kind === 'input');
     }
   }

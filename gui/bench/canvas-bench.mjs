@@ -88,7 +88,19 @@ async function measure(name, runs = 3) {
           s.layoutCacheClear?.();
           return { computeLayoutMs: performance.now() - a };
         })();
-        return { selectMs: t1 - t0, computeLayoutMs, states: lay.nodes.length };
+        // a drag step: preview of a moved state (depth 3) → layout update + redraw, 20 steps
+        const moved = lay.nodes.find((x) => x.depth === 3) ?? n;
+        const steps = [];
+        for (let i = 1; i <= 20; i++) {
+          const a = performance.now();
+          s.preview = new Map([[moved.path, { relPos: { x: moved.rel.x + i * 0.1, y: moved.rel.y }, size: { x: moved.w, y: moved.h } }]]);
+          s.layout(s.machine);
+          c.drawNow();
+          steps.push(performance.now() - a);
+        }
+        s.preview = null;
+        steps.sort((x, y) => x - y);
+        return { selectMs: t1 - t0, computeLayoutMs, dragStepMs: steps[10], states: lay.nodes.length };
       });
       const layoutMs = await page.evaluate(() => window.__rafconLayoutMs ?? null);
       results.push({ wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });
@@ -108,7 +120,7 @@ for (const n of names) {
   rows.push([n, rs]);
 }
 const med = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
-console.log('\n| workload | states | open→paint (median, ms) | first draw (ms) | ELK in worker (ms) | pan/zoom fps (median) | frame p95 (ms) | draw median / p95 (ms) | select (ms) |');
-console.log('|---|---|---|---|---|---|---|---|---|');
+console.log('\n| workload | states | open→paint (median, ms) | first draw (ms) | ELK in worker (ms) | pan/zoom fps (median) | frame p95 (ms) | draw median / p95 (ms) | select (ms) | drag step (ms) |');
+console.log('|---|---|---|---|---|---|---|---|---|---|');
 for (const [n, rs] of rows)
-  console.log(`| ${n} | ${rs[0].states} | ${med(rs.map((r) => r.firstPaint)).toFixed(0)} | ${med(rs.map((r) => r.drawMs)).toFixed(1)} | ${rs[0].elk ? med(rs.map((r) => r.elk)).toFixed(0) : '—'} | ${med(rs.map((r) => r.fps)).toFixed(1)} | ${med(rs.map((r) => r.frameP95)).toFixed(1)} | ${med(rs.map((r) => r.drawMedian)).toFixed(1)} / ${med(rs.map((r) => r.drawP95)).toFixed(1)} | ${med(rs.map((r) => r.selectMs)).toFixed(1)} |`);
+  console.log(`| ${n} | ${rs[0].states} | ${med(rs.map((r) => r.firstPaint)).toFixed(0)} | ${med(rs.map((r) => r.drawMs)).toFixed(1)} | ${rs[0].elk ? med(rs.map((r) => r.elk)).toFixed(0) : '—'} | ${med(rs.map((r) => r.fps)).toFixed(1)} | ${med(rs.map((r) => r.frameP95)).toFixed(1)} | ${med(rs.map((r) => r.drawMedian)).toFixed(1)} / ${med(rs.map((r) => r.drawP95)).toFixed(1)} | ${med(rs.map((r) => r.selectMs)).toFixed(1)} | ${med(rs.map((r) => r.dragStepMs)).toFixed(1)} |`);

@@ -1,22 +1,67 @@
-// Takes the README screenshots of the editor (gui/screenshots/*.png) against the mock or the real server.
-import { mkdirSync } from 'node:fs';
+// Takes the README screenshots (gui/screenshots/*.png) against the mock or the real server (RAFCON_BIN).
+// Usage: node bench/screenshots.mjs            → editor.png, running.png, big-1000.png, big-1000-zoom.png
+//        node bench/screenshots.mjs DIR NAME   → NAME.png of any machine folder or model JSON
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { GUI, fixtureFolder, launchBrowser, openGui, startServer } from '../e2e/harness.mjs';
 
 const out = join(GUI, 'screenshots');
 mkdirSync(out, { recursive: true });
-const which = process.argv[2] ?? 'counter';
-const machine = which.includes('/') ? which : fixtureFolder(which);
-const srv = await startServer([machine]);
 const browser = await launchBrowser();
+
+async function shot(machine, name, prepare, opts = {}) {
+  const srv = await startServer([machine], opts);
+  try {
+    const { page, errors, context } = await openGui(browser, srv.url);
+    await page.waitForFunction(() => window.__rafcon.store.machine && !window.__rafcon.store.machine.autoWins, null, { timeout: 120000 }).catch(() => {});
+    await page.waitForTimeout(500);
+    if (prepare) await prepare(page);
+    await page.waitForTimeout(300);
+    const file = join(out, `${name}.png`);
+    await page.screenshot({ path: file });
+    console.log('wrote', file, errors.length ? `page errors: ${errors.join('; ')}` : '');
+    await context.close();
+  } finally {
+    await srv.stop();
+  }
+}
+
 try {
-  const { page, errors } = await openGui(browser, srv.url);
-  await page.waitForFunction(() => window.__rafcon.store.machine && !window.__rafcon.store.machine.autoWins, null, { timeout: 120000 }).catch(() => {});
-  await page.waitForTimeout(800);
-  const file = join(out, `${process.argv[3] ?? which.split('/').pop()}.png`);
-  await page.screenshot({ path: file });
-  console.log('wrote', file, errors.length ? `page errors: ${errors.join('; ')}` : '');
+  if (process.argv[2]) await shot(process.argv[2], process.argv[3] ?? 'shot');
+  else {
+    await shot(fixtureFolder('counter'), 'editor', async (page) => {
+      await page.click('[data-testid=tree-row][data-path="CNTDMO/INCRBB"]');
+      await page.waitForSelector('[data-testid=script-editor] .cm-content');
+      await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+    });
+    await shot(fixtureFolder('counter'), 'running', async (page) => {
+      await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
+      await page.click('[data-testid=toggle-breakpoint]');
+      await page.click('[data-testid=exec-start]');
+      await page.waitForSelector('[data-testid=tree-row].active[data-path="CNTDMO/INCRBB"]', { timeout: 20000 });
+      await page.click('[data-testid=tree-row][data-path="CNTDMO/INCRBB"]');
+      await page.click('[data-tab=execution]');
+      await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+      await page.waitForTimeout(150);
+    }, { stepMs: 2500 });
+    const wl = mkdtempSync(join(tmpdir(), 'rafcon-shots-'));
+    const gen = join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
+    if (existsSync(gen)) {
+      execFileSync('python3', [gen, '--out', wl, 'big', '1000'], { stdio: 'ignore' });
+      await shot(join(wl, 'big-1000'), 'big-1000');
+      await shot(join(wl, 'big-1000'), 'big-1000-zoom', async (page) => {
+        await page.evaluate(() => {
+          const s = window.__rafcon.store;
+          const lay = s.layout(s.machine);
+          const deep = lay.nodes.filter((n) => n.depth === 4 && n.container)[0] ?? lay.nodes.at(-1);
+          s.select([{ type: 'state', path: deep.path }]);
+          window.__rafcon.actions.canvas.focus(deep.parent.path);
+        });
+      });
+    }
+  }
 } finally {
   await browser.close();
-  await srv.stop();
 }

@@ -556,6 +556,28 @@ async function runState(m, run, s, path, inputs) {
   for (const p of Object.values(s.output_data_ports)) outputs[p.name] = p.default_value;
   if (isContainer(s)) {
     const k = s.kind;
+    // the container's scope: its inputs, scoped variables and the outputs of its children, by (state id, port id)
+    const scope = new Map();
+    for (const p of Object.values(s.input_data_ports)) scope.set(`${s.id}|${p.id}`, inputs[p.name] ?? p.default_value);
+    for (const p of Object.values(k.scoped_variables)) scope.set(`${s.id}|${p.id}`, p.default_value);
+    for (const f of Object.values(k.data_flows))
+      if (f.from_state === s.id && f.to_state === s.id && scope.has(`${s.id}|${f.from_key}`)) scope.set(`${s.id}|${f.to_key}`, scope.get(`${s.id}|${f.from_key}`));
+    const inputsOf = (child) => {
+      const o = {};
+      for (const p of Object.values(child.input_data_ports)) o[p.name] = p.default_value;
+      for (const f of Object.values(k.data_flows))
+        if (f.to_state === child.id && scope.has(`${f.from_state}|${f.from_key}`)) {
+          const p = child.input_data_ports[f.to_key];
+          if (p) o[p.name] = scope.get(`${f.from_state}|${f.from_key}`);
+        }
+      return o;
+    };
+    const collect = (child, outs) => {
+      for (const p of Object.values(child.output_data_ports)) if (p.name in outs) scope.set(`${child.id}|${p.id}`, outs[p.name]);
+      for (const f of Object.values(k.data_flows))
+        if (f.from_state === child.id && f.to_state === s.id && scope.has(`${child.id}|${f.from_key}`)) scope.set(`${s.id}|${f.to_key}`, scope.get(`${child.id}|${f.from_key}`));
+    };
+    run.collect = run.collect ?? new Map();
     if (k.type === 'hierarchy') {
       let t = Object.values(k.transitions).find((x) => x.from_state === null);
       // start from a selected state: enter the containers on its path and begin there
@@ -571,7 +593,8 @@ async function runState(m, run, s, path, inputs) {
           break;
         }
         const child = k.states[t.to_state];
-        const co = await runState(m, run, child, `${path}/${child.id}`, {});
+        const co = await runState(m, run, child, `${path}/${child.id}`, inputsOf(child));
+        collect(child, run.lastOutputs ?? {});
         t = Object.values(k.transitions).find((x) => x.from_state === child.id && x.from_outcome === co.id);
         if (!t) {
           outcome = co.id < 0 ? s.outcomes[String(co.id)] : s.outcomes['-1'];
@@ -579,10 +602,15 @@ async function runState(m, run, s, path, inputs) {
         }
       }
       if (!outcome) outcome = t ? s.outcomes[String(t.to_outcome)] : s.outcomes['-1'];
+      for (const p of Object.values(s.output_data_ports)) if (scope.has(`${s.id}|${p.id}`)) outputs[p.name] = scope.get(`${s.id}|${p.id}`);
     } else {
       let last = null;
-      for (const child of Object.values(k.states)) if (child.id !== 'unique_decider_state_id') last = await runState(m, run, child, `${path}/${child.id}`, {});
-      if (k.states.unique_decider_state_id) await runState(m, run, k.states.unique_decider_state_id, `${path}/unique_decider_state_id`, {});
+      for (const child of Object.values(k.states))
+        if (child.id !== 'unique_decider_state_id') {
+          last = await runState(m, run, child, `${path}/${child.id}`, inputsOf(child));
+          collect(child, run.lastOutputs ?? {});
+        }
+      if (k.states.unique_decider_state_id) await runState(m, run, k.states.unique_decider_state_id, `${path}/unique_decider_state_id`, inputsOf(k.states.unique_decider_state_id));
       outcome = Object.values(s.outcomes).find((o) => o.id >= 0) ?? s.outcomes['-1'];
       void last;
     }
@@ -596,9 +624,13 @@ async function runState(m, run, s, path, inputs) {
     }
     if (run.stopped) outcome = s.outcomes['-2'];
     else outcome = pickOutcome(s);
-    for (const p of Object.values(s.output_data_ports)) outputs[p.name] = p.data_type === 'int' ? (inputs[p.name] ?? 0) + 1 : p.default_value;
+    // a fake computation: int outputs are the input of the same name (or the first int input) plus one
+    const firstInt = Object.values(s.input_data_ports).find((p) => p.data_type === 'int');
+    for (const p of Object.values(s.output_data_ports))
+      outputs[p.name] = p.data_type === 'int' ? Number(inputs[p.name] ?? (firstInt ? inputs[firstInt.name] : -1) ?? -1) + 1 : p.default_value;
   }
   m.active.delete(path);
+  run.lastOutputs = outputs;
   emit({ kind: 'state_left', machine_id: m.id, path, outcome: { id: outcome.id, name: outcome.name }, outputs });
   run.items.push({ id: `h${run.items.length}`, type: 'return', path, name: s.name, data: outputs, outcome: { id: outcome.id, name: outcome.name }, time: Date.now() });
   if (run.stopped && !run.finishing) throw new Stopped();

@@ -135,3 +135,26 @@ describe('replaceStateAt', () => {
     expect(stateAt(root, 'GLSUJY/PXTKIH')!.name).toBe('pxtkih');
   });
 });
+
+describe('updateLayout (drag previews in big machines)', () => {
+  it('gives the same geometry as a full layout with the preview, rebuilding only the dragged state’s container', async () => {
+    const { updateLayout } = await import('../src/model/layout');
+    const inner = hier('B', meta([40, 20], [100, 70]), [exec('C', meta([10, 20], [20, 20])), exec('D', meta([50, 20], [20, 20]))], { transitions: [[null, null, 'C', null], ['C', 0, 'D', null], ['D', 0, 'B', 0]] });
+    const root = hier('R', meta([0, 0], [200, 120]), [exec('A', meta([10, 20], [20, 20])), inner], { transitions: [[null, null, 'A', null], ['A', 0, 'B', null]] });
+    const preview = new Map([['R/B/C', { relPos: { x: 15, y: 30 } }]]);
+    const full = computeLayout(root, { preview });
+    const base = computeLayout(root);
+    const keepA = base.byPath.get('R/A');
+    const upd = updateLayout(base, { preview });
+    expect(upd.byPath.get('R/A')).toBe(keepA);
+    for (const p of ['R/B/C', 'R/B/D', 'R/B']) {
+      const a = full.byPath.get(p)!;
+      const b = upd.byPath.get(p)!;
+      expect([b.x, b.y, b.w, b.h]).toEqual([a.x, a.y, a.w, a.h]);
+      expect(b.ports.map((q) => [q.key, q.x, q.y, q.ins, q.outs])).toEqual(a.ports.map((q) => [q.key, q.x, q.y, q.ins, q.outs]));
+    }
+    expect(upd.byPath.get('R/B')!.conns.map((c) => c.points)).toEqual(full.byPath.get('R/B')!.conns.map((c) => c.points));
+    expect(upd.nodes).toHaveLength(full.nodes.length);
+    expect(upd.root.children[1]).toBe(upd.byPath.get('R/B'));
+  });
+});

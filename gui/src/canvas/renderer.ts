@@ -484,7 +484,9 @@ export class Renderer {
     if (isT) this.stats.transitions++;
     else this.stats.dataFlows++;
     this.world();
-    const L = Math.max(c.lw, 0.6 / z) * (sel ? 1.6 : 1);
+    // L = bw(owner)/8 as in RAFCON, but never thinner than 0.6 px nor wider than 10 px on screen (outer levels
+    // of a deeply zoomed machine would otherwise cover the view)
+    const L = Math.min(Math.max(c.lw, 0.6 / z), 10 / z) * (sel ? 1.6 : 1);
     ctx.lineCap = 'round';
     ctx.lineJoin = 'round';
     ctx.lineWidth = L;
@@ -498,7 +500,7 @@ export class Renderer {
     ctx.strokeStyle = isT ? COLORS.label : COLORS.data;
     const stub = (port: LPort, a: Pt) => {
       const bw = port.node.bw;
-      ctx.lineWidth = Math.max(Math.min(c.lw, bw / 1.5), 0.6 / z) * (sel ? 1.6 : 1);
+      ctx.lineWidth = Math.min(Math.max(Math.min(c.lw, bw / 1.5), 0.6 / z), 10 / z) * (sel ? 1.6 : 1);
       const dx = a.x - port.x;
       const dy = a.y - port.y;
       const len = Math.hypot(dx, dy) || 1;

@@ -382,12 +382,7 @@ function buildConns(c: LNode, opts: LayoutOptions, all: LConn[]) {
  * Computes the display layout of a whole machine. Stored values are used where valid; missing ones come from
  * the automatic layout or RAFCON's defaults; children are displayed clamped into their parent's inner area.
  */
-export function computeLayout(root: State, opts: LayoutOptions = {}): Layout {
-  const byPath = new Map<string, LNode>();
-  const nodes: LNode[] = [];
-  const conns: LConn[] = [];
-  const rr = rawLayout(root, root.id, opts);
-  const rsize = rr.size ?? { x: 100, y: 100 };
+function builder(opts: LayoutOptions, byPath: Map<string, LNode>, nodes: LNode[], conns: LConn[]) {
   const mkNode = (s: State, path: string, parent: LNode | null, x: number, y: number, w: number, h: number, rel: Pt, raw: Raw): LNode => {
     const bw = borderWidth(w, h);
     let nr = raw.nameRelPos ?? { x: bw, y: bw };
@@ -404,7 +399,6 @@ export function computeLayout(root: State, opts: LayoutOptions = {}): Layout {
     buildPorts(n, opts);
     return n;
   };
-  const rootNode = mkNode(root, root.id, null, 0, 0, rsize.x, rsize.y, { x: 0, y: 0 }, rr);
   const rec = (n: LNode) => {
     const s = n.state;
     if (!isContainer(s)) return;
@@ -428,8 +422,78 @@ export function computeLayout(root: State, opts: LayoutOptions = {}): Layout {
     }
     buildConns(n, opts, conns);
   };
-  rec(rootNode);
+  return { mkNode, rec };
+}
+
+/**
+ * Computes the display layout of a whole machine. Stored values are used where valid; missing ones come from
+ * the automatic layout or RAFCON's defaults; children are displayed clamped into their parent's inner area.
+ */
+export function computeLayout(root: State, opts: LayoutOptions = {}): Layout {
+  const byPath = new Map<string, LNode>();
+  const nodes: LNode[] = [];
+  const conns: LConn[] = [];
+  const b = builder(opts, byPath, nodes, conns);
+  const rr = rawLayout(root, root.id, opts);
+  const rsize = rr.size ?? { x: 100, y: 100 };
+  const rootNode = b.mkNode(root, root.id, null, 0, 0, rsize.x, rsize.y, { x: 0, y: 0 }, rr);
+  b.rec(rootNode);
   return { root: rootNode, byPath, nodes, conns };
+}
+
+/**
+ * Applies preview patches (a drag in progress) to an existing layout of the same model by rebuilding only the
+ * containers whose children are previewed, so that dragging stays fast in big machines. The given layout is
+ * updated in place and must not be used without the preview afterwards (recompute it instead).
+ */
+export function updateLayout(base: Layout, opts: LayoutOptions): Layout {
+  const targets: LNode[] = [];
+  for (const p of opts.preview?.keys() ?? []) {
+    const n = base.byPath.get(p);
+    if (!n) continue;
+    const t = n.parent ?? n;
+    if (!t.parent) return computeLayout(base.root.state, opts);
+    if (!targets.includes(t)) targets.push(t);
+  }
+  const top = targets.filter((t) => !targets.some((o) => o !== t && t.path.startsWith(o.path + '/')));
+  const byPath = base.byPath;
+  for (const t of top) {
+    const drop = (n: LNode) => {
+      byPath.delete(n.path);
+      n.children.forEach(drop);
+    };
+    drop(t);
+    const fresh: LNode[] = [];
+    const b = builder(opts, byPath, fresh, []);
+    const nn = b.mkNode(t.state, t.path, t.parent, t.x, t.y, t.w, t.h, t.rel, { relPos: t.rel, size: { x: t.w, y: t.h }, nameRelPos: t.nameRel, nameSize: t.nameSize, stored: t.stored });
+    b.rec(nn);
+    // the container's own ports keep the connection counts of its parent's connections
+    for (const q of nn.ports) {
+      const o = t.portByKey.get(q.key);
+      if (o) {
+        q.ins += o.ins - countEnds(t, q.key, 'in');
+        q.outs += o.outs - countEnds(t, q.key, 'out');
+      }
+    }
+    const siblings = t.parent!.children;
+    siblings[siblings.indexOf(t)] = nn;
+  }
+  const nodes: LNode[] = [];
+  const conns: LConn[] = [];
+  const walk = (n: LNode) => {
+    nodes.push(n);
+    for (const c of n.conns) conns.push(c);
+    n.children.forEach(walk);
+  };
+  walk(base.root);
+  return { root: base.root, byPath, nodes, conns };
+}
+
+/** How many of a container's own connections end ('in') or start ('out') at one of its ports. */
+function countEnds(n: LNode, key: string, dir: 'in' | 'out'): number {
+  let k = 0;
+  for (const c of n.conns) if ((dir === 'in' ? c.to : c.from).node === n && (dir === 'in' ? c.to : c.from).key === key) k++;
+  return k;
 }
 
 /** Counts states whose stored layout is missing or does not fit into the parent (signals "no real layout"). */

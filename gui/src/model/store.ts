@@ -1,6 +1,6 @@
 // The client's copy of the server's world (machines, execution, logs, globals) and the GUI state around it.
 import { quickLayout } from './autolayout';
-import { computeLayout, needsAutoLayout, replaceStateAt, stateAt, type Layout } from './layout';
+import { computeLayout, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
 import type { Camera } from './view';
 import type { Breakpoint, Edit, ExecutionInfo, Json, LibraryRef, MachineInfo, Model, ServerEvent, Snapshot, State } from './types';
@@ -360,7 +360,9 @@ export class Store {
     const pv = this.current === m.id ? this.preview : null;
     if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
     const t0 = performance.now();
-    const layout = computeLayout(m.model.root, { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins });
+    const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins };
+    // while dragging, only the containers of the dragged states are rebuilt
+    const layout = pv && c && c.v === m.modelVersion && c.auto === m.auto ? updateLayout(c.layout, opts) : computeLayout(m.model.root, opts);
     if (typeof window !== 'undefined') (window as any).__rafconLayoutMs = performance.now() - t0;
     this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
     return layout;

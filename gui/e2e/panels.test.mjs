@@ -49,7 +49,19 @@ test('copy and paste a state, also into another machine; group and ungroup; chan
 
     // back to the first machine: group Init and Increment, then ungroup
     await page.click('[data-testid^=tab-] >> nth=0');
-    await page.evaluate(() => window.__rafcon.store.select([{ type: 'state', path: 'CNTDMO/INITAA' }, { type: 'state', path: 'CNTDMO/INCRBB' }]));
+    // rubber band (Shift + drag) around Init and Increment selects both
+    await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+    const gi = await nodeGeom(page, 'CNTDMO/INITAA');
+    const gn = await nodeGeom(page, 'CNTDMO/INCRBB');
+    const a = await canvasPoint(page, { x: gi.x - 2, y: gi.y - 2 });
+    const b = await canvasPoint(page, { x: gn.x + gn.w + 2, y: gn.y + gn.h + 2 });
+    await page.keyboard.down('Shift');
+    await page.mouse.move(a.x, a.y);
+    await page.mouse.down();
+    await page.mouse.move(b.x, b.y, { steps: 5 });
+    await page.mouse.up();
+    await page.keyboard.up('Shift');
+    assert.deepEqual((await storeEval(page, (x) => x.selectedStatePaths())).sort(), ['CNTDMO/INCRBB', 'CNTDMO/INITAA']);
     await page.keyboard.press('Control+g');
     const group = await waitFor(async () => (await storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.states?.INITAA && c.kind.states?.INCRBB)?.id)), { what: 'the group' });
     await page.evaluate((g) => window.__rafcon.store.select([{ type: 'state', path: `CNTDMO/${g}` }]), group);

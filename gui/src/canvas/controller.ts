@@ -14,7 +14,8 @@ type Drag =
   | { type: 'resize'; node: LNode; corner: 'nw' | 'ne' | 'sw' | 'se'; start: Pt }
   | { type: 'connect'; port: LPort; to: Pt; moved: boolean }
   | { type: 'portmove'; port: LPort }
-  | { type: 'waypoint'; conn: LConn; index: number; insert: boolean; moved: boolean };
+  | { type: 'waypoint'; conn: LConn; index: number; insert: boolean; moved: boolean }
+  | { type: 'band'; start: Pt; to: Pt };
 
 export interface MenuRequest {
   x: number;
@@ -136,6 +137,7 @@ export class CanvasController {
       onlySelectedDataFlows: this.store.view.onlySelectedDataFlows,
       hover: this.hover,
       hoverPort: this.hoverPort,
+      band: d && d.type === 'band' ? { a: d.start, b: d.to } : null,
       draft: d && d.type === 'connect' && d.moved ? { from: { x: d.port.x, y: d.port.y }, to: d.to, kind: d.port.kind === 'income' || d.port.kind === 'outcome' ? 'transition' : 'data_flow' } : null,
       dpr: this.dpr,
     });
@@ -232,6 +234,11 @@ export class CanvasController {
         return;
       }
     }
+    if (e.shiftKey) {
+      // rubber band selection (RAFCON: Shift + drag)
+      this.drag = { type: 'band', start: w, to: w };
+      return;
+    }
     const hit = this.hitAt(w);
     if (hit.type === 'port') {
       if (e.ctrlKey || e.metaKey) this.drag = { type: 'portmove', port: hit.port };
@@ -243,7 +250,7 @@ export class CanvasController {
       return;
     }
     if (hit.type === 'state' && hit.node.parent) {
-      const additive = e.ctrlKey || e.metaKey || e.shiftKey;
+      const additive = e.ctrlKey || e.metaKey;
       const path = hit.node.path;
       let sel = this.store.selectedStatePaths();
       if (additive) sel = sel.includes(path) ? sel.filter((p) => p !== path) : [...sel, path];
@@ -319,6 +326,10 @@ export class CanvasController {
         this.preview(new Map([[n.path, { ports: { [d.port.key]: pos } }]]));
         break;
       }
+      case 'band':
+        d.to = w;
+        this.schedule();
+        break;
       case 'waypoint': {
         d.moved = true;
         const c = d.conn;
@@ -350,6 +361,24 @@ export class CanvasController {
     const sp = this.local(e);
     const w = toWorld(this.camera(), sp);
     switch (d.type) {
+      case 'band': {
+        const lay = this.layout();
+        if (!lay) break;
+        const x0 = Math.min(d.start.x, w.x), x1 = Math.max(d.start.x, w.x), y0 = Math.min(d.start.y, w.y), y1 = Math.max(d.start.y, w.y);
+        const zoom = this.camera().zoom;
+        const picked: string[] = [];
+        // the outermost drawn states that lie completely inside the band
+        const visit = (n: LNode) => {
+          for (const c of n.children) {
+            if (Math.min(c.w, c.h) * zoom < 5) continue;
+            if (c.x >= x0 && c.y >= y0 && c.x + c.w <= x1 && c.y + c.h <= y1) picked.push(c.path);
+            else if (c.x < x1 && c.y < y1 && c.x + c.w > x0 && c.y + c.h > y0) visit(c);
+          }
+        };
+        visit(lay.root);
+        this.store.select(picked.map((p) => ({ type: 'state' as const, path: p })));
+        break;
+      }
       case 'pan':
         if (!d.moved) {
           if (d.hit.type === 'state') this.store.select([{ type: 'state', path: d.hit.node.path }]);

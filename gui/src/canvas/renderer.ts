@@ -46,6 +46,7 @@ export interface DrawOptions {
   hover: LNode | null;
   hoverPort: LPort | null;
   draft: { from: Pt; to: Pt; kind: 'transition' | 'data_flow' } | null;
+  band?: { a: Pt; b: Pt } | null;
   dpr: number;
 }
 
@@ -193,6 +194,16 @@ export class Renderer {
     this.vx1 = cam.x + vw / cam.zoom;
     this.vy1 = cam.y + vh / cam.zoom;
     this.drawNode(layout.root);
+    if (o.band) {
+      this.world();
+      ctx.fillStyle = 'rgba(40,150,255,0.12)';
+      ctx.strokeStyle = COLORS.selBorder;
+      ctx.lineWidth = 1 / cam.zoom;
+      const x = Math.min(o.band.a.x, o.band.b.x), y = Math.min(o.band.a.y, o.band.b.y);
+      const w = Math.abs(o.band.a.x - o.band.b.x), h = Math.abs(o.band.a.y - o.band.b.y);
+      ctx.fillRect(x, y, w, h);
+      ctx.strokeRect(x, y, w, h);
+    }
     if (o.draft) {
       this.world();
       ctx.strokeStyle = o.draft.kind === 'transition' ? COLORS.label : COLORS.data;

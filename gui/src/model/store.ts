@@ -7,6 +7,8 @@ import type { Breakpoint, Edit, ExecutionInfo, Json, LibraryRef, MachineInfo, Mo
 
 export interface RunItem {
   seq: number;
+  /** history item id (items from get_history; start_from_history needs it) */
+  id?: string;
   type: 'call' | 'return';
   path: string;
   name: string;
@@ -118,9 +120,19 @@ export class Store {
 
   getVersion = () => this.version;
 
+  private notifyPending = false;
+
+  /** Marks the store as changed; listeners (React, the canvas) are told once per animation frame at most. */
   changed() {
     this.version++;
-    for (const f of this.listeners) f();
+    if (this.notifyPending) return;
+    this.notifyPending = true;
+    const run = () => {
+      this.notifyPending = false;
+      for (const f of this.listeners) f();
+    };
+    if (typeof requestAnimationFrame === 'function' && typeof document !== 'undefined' && !document.hidden) requestAnimationFrame(run);
+    else setTimeout(run, 0);
   }
 
   // ---------------------------------------------------------------- server messages

@@ -16,6 +16,7 @@ function normaliseItem(x: any, i: number): RunItem {
   const type = String(x.type ?? x.kind ?? x.call_type ?? '').toLowerCase().includes('return') ? 'return' : 'call';
   return {
     seq: typeof x.seq === 'number' ? x.seq : i,
+    id: typeof x.id === 'string' || typeof x.id === 'number' ? String(x.id) : typeof x.history_item_id === 'string' ? x.history_item_id : undefined,
     type,
     path: x.path ?? x.state_path ?? '',
     name: x.name ?? x.state_name ?? x.path ?? '',
@@ -40,7 +41,8 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
   const ids = [...new Set([...server.map((r) => r.run_id), ...m.runs.map((r) => r.run_id)])];
   const load = (id: string) => {
     setOpen(open === id ? null : id);
-    if (live.has(id) || items[id]) return;
+    const lr = live.get(id);
+    if (items[id] || (lr && !lr.finished)) return;
     store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems({ ...items, [id]: (r?.items ?? []).map(normaliseItem) }), () => {});
   };
   return (
@@ -53,7 +55,8 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
           const lr = live.get(id);
           const sr = server.find((r) => r.run_id === id);
           const outcome = lr?.outcome ?? sr?.outcome;
-          const list = lr?.items ?? items[id] ?? [];
+          // the server's record (with item ids) once loaded, else what the events showed live
+          const list = items[id]?.length ? items[id] : lr?.items ?? [];
           const isOpen = open === id || (open === null && k === 0);
           return (
             <div key={id} className="run" data-testid="run">
@@ -62,7 +65,8 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
               </div>
               {isOpen && (
                 <ol className="list small">
-                  {list.map((it, i) => (
+                  {list.length > 500 && <li className="muted">… {list.length - 500} earlier items</li>}
+                  {list.slice(-500).map((it, i) => (
                     <li
                       key={i}
                       className={`hitem ${it.type}`}
@@ -74,6 +78,18 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                     >
                       <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
                       {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
+                      {it.id && it.type === 'call' && (
+                        <button
+                          className="small"
+                          title="start a new run from this point of the history"
+                          onClick={(e) => {
+                            e.stopPropagation();
+                            store.cmd('start_from_history', { machine_id: m.id, run_id: id, item: it.id });
+                          }}
+                        >
+                          ▶ from here
+                        </button>
+                      )}
                       {it.data && Object.keys(it.data).length > 0 && (
                         <span className="hdata">
                           {' '}

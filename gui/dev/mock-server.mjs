@@ -88,7 +88,21 @@ function makeLibraries() {
     outcomes: { '-2': { id: -2, name: 'preempted' }, '-1': { id: -1, name: 'aborted' }, ...Object.fromEntries(Object.entries(outcomes).map(([k, v]) => [k, { id: Number(k), name: v }])) },
     input_data_ports: inputs, output_data_ports: outputs, semantic_data: {}, meta: null, kind: { type: 'execution', script },
   });
+  const T = (x, y) => ({ __jsonqualname__: '__builtin__.tuple', items: [x, y] });
+  const m = (x, y, w, h) => ({ gui: { editor_gaphas: { rel_pos: T(x, y), size: T(w, h) } } });
+  const patrol = {
+    id: 'PATROL', name: 'patrol', description: null,
+    outcomes: { '-2': { id: -2, name: 'preempted' }, '-1': { id: -1, name: 'aborted' }, 0: { id: 0, name: 'done' } },
+    input_data_ports: {}, output_data_ports: {}, semantic_data: {}, meta: m(0, 0, 100, 60),
+    kind: {
+      type: 'hierarchy',
+      states: { GOTOAA: { ...exec('GOTOAA', 'go to waypoint', 'def execute(self, inputs, outputs, gvm):\n    return 0\n'), meta: m(10, 20, 30, 30) }, LOOKAR: { ...exec('LOOKAR', 'look around', 'def execute(self, inputs, outputs, gvm):\n    return 0\n'), meta: m(55, 20, 30, 30) } },
+      transitions: { 1: { id: 1, from_state: null, from_outcome: null, to_state: 'GOTOAA', to_outcome: null }, 2: { id: 2, from_state: 'GOTOAA', from_outcome: 0, to_state: 'LOOKAR', to_outcome: null }, 3: { id: 3, from_state: 'LOOKAR', from_outcome: 0, to_state: 'PATROL', to_outcome: 0 } },
+      data_flows: {}, scoped_variables: {},
+    },
+  };
   return [
+    lib('robot/navigation', 'patrol', patrol),
     lib('generic', 'wait', exec('WAITLB', 'wait', 'import time\n\ndef execute(self, inputs, outputs, gvm):\n    self.preemptive_wait(inputs["duration"])\n    return 0\n', { 0: 'success' }, { 0: { id: 0, name: 'duration', data_type: 'float', default_value: 1.0 } })),
     lib('generic', 'log message', exec('LOGMSG', 'log message', 'def execute(self, inputs, outputs, gvm):\n    self.logger.info(inputs["message"])\n    return 0\n', { 0: 'success' }, { 0: { id: 0, name: 'message', data_type: 'str', default_value: 'hello' } })),
     lib('robot/navigation', 'move to', exec('MOVETO', 'move to', 'def execute(self, inputs, outputs, gvm):\n    return "reached"\n', { 0: 'reached', 1: 'blocked' }, { 0: { id: 0, name: 'goal', data_type: 'tuple', default_value: null } })),

@@ -136,6 +136,14 @@ test('library manager: the library tree, and a library dragged into the machine 
     const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library')), { what: 'the library state' });
     const rel = lib.meta?.gui?.editor_gaphas?.rel_pos?.items;
     assert.ok(rel && rel[1] > g.h * 0.5, `dropped where the pointer was: ${rel}`);
+    // "Show library content" from the context menu draws the library's states inside the library state
+    const lg = await waitFor(() => nodeGeom(page, `CNTDMO/${lib.id}`), { what: 'the library state on the canvas' });
+    const at = await canvasPoint(page, { x: lg.x + lg.w / 2, y: lg.y + lg.h / 2 });
+    await page.mouse.click(at.x, at.y, { button: 'right' });
+    await page.click('[data-testid=context-menu] >> text=Show library content');
+    await waitFor(() => storeEval(page, (x, id) => x.machine.model.root.kind.states[id].meta?.gui?.show_content === true, lib.id), { what: 'show_content in the meta data' });
+    const inner = () => storeEval(page, (x, id) => x.layout(x.machine).byPath.get(`CNTDMO/${id}`).children.map((c) => c.path), lib.id);
+    if (lib.kind.library_name === 'patrol') await waitFor(async () => (await inner()).length === 2, { what: 'the library content' });
   } finally {
     await s.close();
   }

@@ -143,6 +143,16 @@ export class Actions {
     this.s.cmd(has ? 'remove_breakpoint' : 'add_breakpoint', { machine_id: m.id, path });
   }
 
+  /** Writes gui.show_content of a library state (RAFCON's "Show library content"). */
+  toggleLibraryContent(n: LNode) {
+    const m = this.m();
+    if (!m) return;
+    const meta: any = JSON.parse(JSON.stringify(n.state.meta ?? {}));
+    meta.gui = meta.gui && typeof meta.gui === 'object' ? meta.gui : {};
+    meta.gui.show_content = meta.gui.show_content !== true;
+    this.s.edit(m.id, { op: 'set_meta', path: n.path, meta });
+  }
+
   undo() {
     const m = this.m();
     if (m) this.s.cmd('undo', { machine_id: m.id });

@@ -158,3 +158,31 @@ describe('updateLayout (drag previews in big machines)', () => {
     expect(upd.root.children[1]).toBe(upd.byPath.get('R/B'));
   });
 });
+
+describe('library content (rafcon-gui-layout.md 2.7 and 4.5)', () => {
+  const content = hier('LIBROOT', meta([0, 0], [100, 60]), [exec('GO', meta([10, 20], [30, 30])), exec('LOOK', meta([55, 20], [30, 30]))], { transitions: [[null, null, 'GO', null], ['GO', 0, 'LOOK', null], ['LOOK', 0, 'LIBROOT', 0]] });
+  const lib = (show: boolean) => ({
+    ...exec('LIBST', { gui: { editor_gaphas: { rel_pos: { __jsonqualname__: '__builtin__.tuple', items: [20, 20] }, size: { __jsonqualname__: '__builtin__.tuple', items: [50, 30] } }, show_content: show } }),
+    kind: { type: 'library' as const, library_path: 'robot', library_name: 'patrol', version: '0.1', input_data_port_runtime_values: {}, use_runtime_value_input_data_ports: {}, output_data_port_runtime_values: {}, use_runtime_value_output_data_ports: {} },
+  });
+  const machine = (show: boolean) => hier('R', meta([0, 0], [200, 100]), [lib(show)]);
+
+  it('draws the content inside the library state when show_content is set, under library paths', () => {
+    const l = computeLayout(machine(true), { libraryContent: () => content });
+    const L = l.byPath.get('R/LIBST')!;
+    const go = l.byPath.get('R/LIBST/LIBROOT/GO')!;
+    expect(L.showsContent).toBe(true);
+    expect(go.inLibrary).toBe(true);
+    expect(go.x).toBeGreaterThanOrEqual(L.x + L.bw);
+    expect(go.x + go.w).toBeLessThanOrEqual(L.x + L.w - L.bw + 1e-9);
+    expect(go.w / 30).toBeCloseTo(Math.min((50 - 2 * L.bw) / 100, (30 - 2 * L.bw) / 60));
+    // the library root's start transition now starts at the library state's income
+    const start = L.conns.find((c) => c.to.node === go)!;
+    expect(start.from).toBe(L.portByKey.get('income'));
+  });
+
+  it('shows nothing inside when show_content is off or the content has not arrived', () => {
+    expect(computeLayout(machine(false), { libraryContent: () => content }).byPath.has('R/LIBST/LIBROOT/GO')).toBe(false);
+    expect(computeLayout(machine(true), { libraryContent: () => null }).byPath.has('R/LIBST/LIBROOT/GO')).toBe(false);
+  });
+});

@@ -57,6 +57,7 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
           {item('Group', () => actions.group(), !!node?.parent)}
           {item('Ungroup', () => actions.ungroup(), !!node?.parent && node.container)}
           {item('Rename…', () => actions.renameSelected(), !!node)}
+          {node?.state.kind.type === 'library' && item(node.showsContent ? 'Hide library content' : 'Show library content', () => actions.toggleLibraryContent(node))}
           <hr />
           {['execution', 'hierarchy', 'preemptive_concurrency', 'barrier_concurrency'].map((t) =>
             item(`Change type to ${t.replace('_', ' ')}`, () => actions.changeType(t), !!node && node.state.kind.type !== t && node.state.kind.type !== 'library' && node.state.kind.type !== 'decider'),

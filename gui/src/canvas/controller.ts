@@ -181,7 +181,15 @@ export class CanvasController {
   private hitAt(w: Pt): Hit {
     const lay = this.layout();
     if (!lay) return { type: 'none' };
-    return hitTest(lay, w, this.camera().zoom, { showTransitions: this.store.view.showTransitions, showDataFlows: this.store.view.showDataFlows || this.store.view.onlySelectedDataFlows });
+    const h = hitTest(lay, w, this.camera().zoom, { showTransitions: this.store.view.showTransitions, showDataFlows: this.store.view.showDataFlows || this.store.view.onlySelectedDataFlows });
+    // a library's content is read-only here: what is hit inside it stands for the library state
+    const inside = h.type === 'state' ? h.node : h.type === 'port' ? h.port.node : h.type === 'conn' ? h.conn.owner : null;
+    if (inside && (inside.inLibrary || (h.type === 'conn' && inside.showsContent))) {
+      let lib: LNode = inside;
+      while (lib.inLibrary && lib.parent) lib = lib.parent;
+      return { type: 'state', node: lib };
+    }
+    return h;
   }
 
   private selectedConn(): LConn | null {

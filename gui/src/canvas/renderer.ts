@@ -256,8 +256,8 @@ export class Renderer {
       ctx.strokeStyle = COLORS.activeOutline;
       ctx.strokeRect(n.x, n.y, n.w, n.h);
     }
-    if (n.state.kind.type === 'library') this.drawGlyph(n, '📖');
-    if (nameVisible(n, this.cam.zoom)) this.drawName(n, n.state.kind.type === 'library' ? 1 : 1);
+    if (n.state.kind.type === 'library') this.drawGlyph(n, '📖', n.showsContent ? 0.1 : 0.25);
+    if (nameVisible(n, this.cam.zoom)) this.drawName(n, n.showsContent ? 0.5 : 1);
     if (o.breakpoints.has(n.path)) {
       this.world();
       ctx.fillStyle = COLORS.breakpoint;
@@ -266,7 +266,7 @@ export class Renderer {
       ctx.arc(n.x + n.w - 2 * r, n.y + n.h - 2 * r, r, 0, Math.PI * 2);
       ctx.fill();
     }
-    if (n.container) {
+    if (n.container || n.showsContent) {
       const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));
       if (showDf || o.onlySelectedDataFlows)
         for (const c of n.conns) if (c.kind === 'data_flow' && (showDf && (!o.onlySelectedDataFlows || this.touchesSelection(c)) || o.selectedConn === `${n.path}|${c.key}`)) this.drawConn(c);
@@ -286,7 +286,7 @@ export class Renderer {
     return this.o.selectedStates.has(c.from.node.path) || this.o.selectedStates.has(c.to.node.path);
   }
 
-  private drawGlyph(n: LNode, g: string) {
+  private drawGlyph(n: LNode, g: string, alpha: number) {
     if (this.cam.zoom > 50) return;
     const s = Math.min(n.w, n.h) * 0.35 * this.cam.zoom;
     if (s < 6) return;
@@ -329,7 +329,7 @@ export class Renderer {
     const ctx = this.ctx;
     const o = this.o;
     const bw = n.bw;
-    const simple = !n.container;
+    const simple = !(n.container || n.showsContent);
     const outgoing = new Set<number>();
     // outcome labels only for outcomes without an outgoing transition
     if (n.parent) for (const c of n.parent.conns) if (c.kind === 'transition' && c.from.node === n && c.from.id !== null) outgoing.add(c.from.id);

@@ -104,7 +104,7 @@ export function hitTest(layout: Layout, p: Pt, zoom: number, opts: HitOptions = 
 /** Deepest drawn container state under p (drop target for new states and libraries). */
 export function containerAt(layout: Layout, p: Pt, zoom: number): LNode | null {
   const chain = containmentChain(layout, p, zoom);
-  for (let i = chain.length - 1; i >= 0; i--) if (chain[i].container) return chain[i];
+  for (let i = chain.length - 1; i >= 0; i--) if (chain[i].container && !chain[i].inLibrary) return chain[i];
   return null;
 }
 

@@ -59,6 +59,10 @@ export interface LNode {
   portByKey: Map<string, LPort>;
   conns: LConn[];
   container: boolean;
+  /** part of a library's content shown inside a library state (read-only: RAFCON edits libraries separately) */
+  inLibrary?: boolean;
+  /** a library state whose content is drawn inside it */
+  showsContent?: boolean;
   /** the layout came from meta_data.json (false: default or automatic) */
   stored: boolean;
   /** cached fitted name text (renderer) */
@@ -79,6 +83,8 @@ export interface LayoutOptions {
   auto?: Map<string, MetaPatch> | null;
   /** when true the automatic layout replaces stored layout (machine judged to have none) */
   autoOverridesStored?: boolean;
+  /** the content (library root state) of a library state, when it has been fetched */
+  libraryContent?: (library: State) => State | null | undefined;
 }
 
 export const borderWidth = (w: number, h: number) => Math.min(w, h) / 25;
@@ -378,10 +384,6 @@ function buildConns(c: LNode, opts: LayoutOptions, all: LConn[]) {
   }
 }
 
-/**
- * Computes the display layout of a whole machine. Stored values are used where valid; missing ones come from
- * the automatic layout or RAFCON's defaults; children are displayed clamped into their parent's inner area.
- */
 function builder(opts: LayoutOptions, byPath: Map<string, LNode>, nodes: LNode[], conns: LConn[]) {
   const mkNode = (s: State, path: string, parent: LNode | null, x: number, y: number, w: number, h: number, rel: Pt, raw: Raw): LNode => {
     const bw = borderWidth(w, h);
@@ -401,6 +403,7 @@ function builder(opts: LayoutOptions, byPath: Map<string, LNode>, nodes: LNode[]
   };
   const rec = (n: LNode) => {
     const s = n.state;
+    if (s.kind.type === 'library') return showLibraryContent(n, opts, byPath, nodes, conns);
     if (!isContainer(s)) return;
     let i = 0;
     const minSize = Math.min(n.w, n.h) / 50;
@@ -423,6 +426,90 @@ function builder(opts: LayoutOptions, byPath: Map<string, LNode>, nodes: LNode[]
     buildConns(n, opts, conns);
   };
   return { mkNode, rec };
+}
+
+/** Library nesting depth of a node (RAFCON shows the content of top-level library states only). */
+function libraryDepth(n: LNode | null): number {
+  let d = 0;
+  for (let p = n; p; p = p.parent) if (p.state.kind.type === 'library') d++;
+  return d;
+}
+
+/**
+ * Draws a library's content inside a library state whose `gui.show_content` is true (rafcon-gui-layout.md 2.7, 4.5):
+ * the library root fills the library state's inner area (uniformly scaled), the root itself is not drawn and its
+ * connections attach to the library state's ports. Paths continue with the library root's id, as in the protocol.
+ */
+function showLibraryContent(n: LNode, opts: LayoutOptions, byPath: Map<string, LNode>, nodes: LNode[], conns: LConn[]) {
+  if (!readStateMeta(n.state.meta).showContent || libraryDepth(n) > 1) return;
+  const content = opts.libraryContent?.(n.state);
+  if (!content || !isContainer(content)) return;
+  const inner = computeLayout(content, { libraryContent: () => null });
+  const r = inner.root;
+  const iw = n.w - 2 * n.bw;
+  const ih = n.h - 2 * n.bw;
+  const f = Math.min(iw / r.w, ih / r.h);
+  const ox = n.x + n.bw + (iw - r.w * f) / 2;
+  const oy = n.y + n.bw + (ih - r.h * f) / 2;
+  const T = (p: Pt): Pt => ({ x: ox + p.x * f, y: oy + p.y * f });
+  n.showsContent = true;
+  const prefix = `${n.path}/`;
+  const moved = new Set<LPort>();
+  const movePort = (q: LPort) => {
+    if (moved.has(q)) return;
+    moved.add(q);
+    const t = T(q);
+    q.x = t.x;
+    q.y = t.y;
+  };
+  const graft = (c: LNode, parent: LNode) => {
+    const t = T(c);
+    c.x = t.x;
+    c.y = t.y;
+    c.w *= f;
+    c.h *= f;
+    c.bw *= f;
+    c.rel = { x: c.x - parent.x, y: c.y - parent.y };
+    c.nameRel = { x: c.nameRel.x * f, y: c.nameRel.y * f };
+    c.nameSize = { x: c.nameSize.x * f, y: c.nameSize.y * f };
+    c.depth = parent.depth + 1;
+    c.parent = parent;
+    c.path = prefix + c.path;
+    c.inLibrary = true;
+    for (const q of c.ports) {
+      movePort(q);
+      q.rel = { x: q.x - c.x, y: q.y - c.y };
+    }
+    byPath.set(c.path, c);
+    nodes.push(c);
+    for (const ch of c.children) graft(ch, c);
+  };
+  for (const c of r.children) {
+    graft(c, n);
+    n.children.push(c);
+  }
+  // connections inside the content (owned by the library root or deeper), scaled
+  for (const c of inner.conns) {
+    c.points = c.points.map(T);
+    c.lw *= f;
+    c.labelPos = T(c.labelPos);
+    // the library root's own ports are the library state's ports
+    if (c.from.node === r) c.from = n.portByKey.get(c.from.key) ?? c.from;
+    if (c.to.node === r) c.to = n.portByKey.get(c.to.key) ?? c.to;
+    if (c.owner === r) {
+      c.owner = n;
+      const last = c.points.length - 1;
+      c.points[0] = { x: c.from.x, y: c.from.y };
+      c.points[last] = { x: c.to.x, y: c.to.y };
+      if (c.from.node === n) c.points[1] = connectorPoint(c.from, n, c.lw);
+      if (c.to.node === n) c.points[last - 1] = connectorPoint(c.to, n, c.lw);
+      c.labelPos = labelAnchor(c.points);
+      if (c.from.node === n) c.from.outs++;
+      if (c.to.node === n) c.to.ins++;
+      n.conns.push(c);
+    }
+    conns.push(c);
+  }
 }
 
 /**

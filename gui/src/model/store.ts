@@ -372,13 +372,33 @@ export class Store {
     const pv = this.current === m.id ? this.preview : null;
     if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
     const t0 = performance.now();
-    const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins };
+    const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins, libraryContent: this.libraryContent };
     // while dragging, only the containers of the dragged states are rebuilt
     const layout = pv && c && c.v === m.modelVersion && c.auto === m.auto ? updateLayout(c.layout, opts) : computeLayout(m.model.root, opts);
     if (typeof window !== 'undefined') (window as any).__rafconLayoutMs = performance.now() - t0;
     this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
     return layout;
   }
+
+  private libraries_ = new Map<string, State | null>();
+
+  /** The content of a library state (fetched once with get_library_content; null until it has arrived). */
+  libraryContent = (lib: State): State | null => {
+    if (lib.kind.type !== 'library') return null;
+    const key = `${lib.kind.library_path}/${lib.kind.library_name}`;
+    if (this.libraries_.has(key)) return this.libraries_.get(key) ?? null;
+    this.libraries_.set(key, null);
+    this.send('get_library_content', { library_path: lib.kind.library_path, library_name: lib.kind.library_name }).then(
+      (r) => {
+        if (!r?.state) return;
+        this.libraries_.set(key, r.state as State);
+        for (const m of this.machines.values()) m.modelVersion++;
+        this.changed();
+      },
+      () => {},
+    );
+    return null;
+  };
 
   setPreview(p: Map<string, MetaPatch> | null) {
     this.preview = p;

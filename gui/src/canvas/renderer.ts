@@ -256,7 +256,7 @@ export class Renderer {
       ctx.strokeStyle = COLORS.activeOutline;
       ctx.strokeRect(n.x, n.y, n.w, n.h);
     }
-    if (n.state.kind.type === 'library') this.drawGlyph(n, '📖', n.showsContent ? 0.1 : 0.25);
+    if (n.state.kind.type === 'library') this.drawGlyph(n, n.showsContent ? 0.1 : 0.25);
     if (nameVisible(n, this.cam.zoom)) this.drawName(n, n.showsContent ? 0.5 : 1);
     if (o.breakpoints.has(n.path)) {
       this.world();
@@ -286,21 +286,35 @@ export class Renderer {
     return this.o.selectedStates.has(c.from.node.path) || this.o.selectedStates.has(c.to.node.path);
   }
 
-  private drawGlyph(n: LNode, g: string, alpha: number) {
+  /** The library decoration: an open book in the middle of the state (RAFCON draws FontAwesome's book glyph). */
+  private drawGlyph(n: LNode, alpha: number) {
     if (this.cam.zoom > 50) return;
-    const s = Math.min(n.w, n.h) * 0.35 * this.cam.zoom;
-    if (s < 6) return;
-    this.screen();
+    const s = Math.min(n.w, n.h) * 0.4;
+    if (s * this.cam.zoom < 6) return;
     const ctx = this.ctx;
-    ctx.globalAlpha = 0.25;
-    this.font(s);
-    ctx.textAlign = 'center';
-    ctx.textBaseline = 'middle';
+    this.world();
+    const cx = n.x + n.w / 2;
+    const cy = n.y + n.h * 0.58;
+    const w = s / 2;
+    const h = s * 0.7;
+    ctx.globalAlpha = alpha;
     ctx.fillStyle = COLORS.name;
-    ctx.fillText(g, (n.x + n.w / 2 - this.cam.x) * this.cam.zoom, (n.y + n.h * 0.6 - this.cam.y) * this.cam.zoom);
+    ctx.beginPath();
+    ctx.moveTo(cx, cy - h / 2 + s * 0.06);
+    ctx.lineTo(cx - w, cy - h / 2);
+    ctx.lineTo(cx - w, cy + h / 2);
+    ctx.lineTo(cx, cy + h / 2 + s * 0.06);
+    ctx.lineTo(cx + w, cy + h / 2);
+    ctx.lineTo(cx + w, cy - h / 2);
+    ctx.closePath();
+    ctx.fill();
     ctx.globalAlpha = 1;
-    ctx.textAlign = 'left';
-    ctx.textBaseline = 'alphabetic';
+    ctx.strokeStyle = COLORS.base;
+    ctx.lineWidth = s * 0.04;
+    ctx.beginPath();
+    ctx.moveTo(cx, cy - h / 2 + s * 0.06);
+    ctx.lineTo(cx, cy + h / 2 + s * 0.06);
+    ctx.stroke();
   }
 
   private drawName(n: LNode, alpha: number) {

@@ -1,5 +1,5 @@
 // GUI actions shared by the toolbar, keyboard shortcuts and the canvas context menu (all end in protocol commands).
-import { addStateEdit, copySelection, freeId, pasteEdits, removeEdits, uniqueName, type Clip } from './model/edits';
+import { addStateEdit, copySelection, freeId, groupEdit, pasteEdits, removeEdits, ungroupEdit, uniqueName, type Clip } from './model/edits';
 import { parentPath, type LNode } from './model/layout';
 import type { Pt } from './model/meta';
 import type { Store } from './model/store';
@@ -97,14 +97,14 @@ export class Actions {
     if (!m || !nodes.length) return;
     const parent = nodes[0].parent!;
     if (nodes.some((n) => n.parent !== parent)) return this.s.toast('error', 'group: the selected states must have one parent');
-    this.s.edit(m.id, { op: 'group', container: parent.path, states: nodes.map((n) => n.id), scoped_variables: [] });
+    this.s.edit(m.id, groupEdit(parent, nodes));
   }
 
   ungroup() {
     const m = this.m();
     const n = this.selectedNodes()[0];
-    if (!m || !n) return;
-    this.s.edit(m.id, { op: 'ungroup', path: n.path });
+    if (!m || !n || !n.parent || !n.container) return;
+    this.s.edit(m.id, ungroupEdit(n));
   }
 
   changeType(type: string) {

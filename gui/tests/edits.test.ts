@@ -123,3 +123,29 @@ describe('clipboard', () => {
     expect(removeEdits({ states: [l.root], conns: [] })).toBeNull();
   });
 });
+
+describe('group and ungroup keep the states where they are (rafcon-gui-layout.md 3.8)', () => {
+  it('group: the frame is the bounding box grown by bw(parent), 2.5·bw at the top; children move into it', async () => {
+    const { groupEdit, ungroupEdit } = await import('../src/model/edits');
+    const l = lay();
+    const sing = l.byPath.get('GLSUJY/PXTKIH')!;
+    const dec = l.byPath.get('GLSUJY/NDIVLD')!;
+    const e = groupEdit(l.root, [sing, dec], 'GROUPA') as any;
+    expect(e.edits[0]).toEqual({ op: 'group', container: 'GLSUJY', states: ['PXTKIH', 'NDIVLD'], scoped_variables: [], new_state_id: 'GROUPA', name: 'Group' });
+    const m = l.root.bw;
+    const frame = e.edits[1].meta.gui.editor_gaphas;
+    expect(frame.rel_pos.items[0]).toBeCloseTo(14.576 - m);
+    expect(frame.rel_pos.items[1]).toBeCloseTo(41.26 - 2.5 * m);
+    const singMeta = e.edits[2];
+    expect(singMeta.path).toBe('GLSUJY/GROUPA/PXTKIH');
+    // same canvas position: group origin + new rel_pos = old rel_pos
+    expect(frame.rel_pos.items[0] + singMeta.meta.gui.editor_gaphas.rel_pos.items[0]).toBeCloseTo(14.576);
+    expect(singMeta.meta.outcome0).toBeDefined();
+    // ungroup of a container moves its children back by its rel_pos
+    const s = hier('R', meta([0, 0], [200, 100]), [hier('G', meta([50, 20], [100, 60]), [exec('A', meta([10, 15], [20, 20]))])]);
+    const u = ungroupEdit(computeLayout(s).byPath.get('R/G')!) as any;
+    expect(u.edits[0]).toEqual({ op: 'ungroup', path: 'R/G' });
+    expect(u.edits[1].path).toBe('R/A');
+    expect(u.edits[1].meta.gui.editor_gaphas.rel_pos.items).toEqual([60, 35]);
+  });
+});

@@ -320,3 +320,45 @@ export function uniqueName(base: string, used: string[]): string {
 }
 
 export { childPath };
+
+/**
+ * Group sibling states into a new hierarchy state, with RAFCON's layout (rafcon-gui-layout.md 3.8): the new
+ * state's frame is the bounding box of the grouped states grown by bw(parent) left, right and bottom and by
+ * 2.5·bw(parent) at the top, clamped to the parent; the children keep their size and canvas position.
+ */
+export function groupEdit(parent: LNode, nodes: LNode[], newId?: string): Edit {
+  const taken = new Set<string>([parent.id, ...parent.children.map((c) => c.id)]);
+  const id = newId ?? newStateId(taken);
+  const m = parent.bw;
+  let x0 = Math.min(...nodes.map((n) => n.rel.x)) - m;
+  let y0 = Math.min(...nodes.map((n) => n.rel.y)) - 2.5 * m;
+  let x1 = Math.max(...nodes.map((n) => n.rel.x + n.w)) + m;
+  let y1 = Math.max(...nodes.map((n) => n.rel.y + n.h)) + m;
+  x0 = Math.max(parent.bw, x0);
+  y0 = Math.max(parent.bw, y0);
+  x1 = Math.min(parent.w - parent.bw, x1);
+  y1 = Math.min(parent.h - parent.bw, y1);
+  const edits: Edit[] = [
+    { op: 'group', container: parent.path, states: nodes.map((n) => n.id), scoped_variables: [], new_state_id: id, name: 'Group' },
+    { op: 'set_meta', path: `${parent.path}/${id}`, meta: patchMeta({}, { relPos: { x: x0, y: y0 }, size: { x: x1 - x0, y: y1 - y0 } }) },
+  ];
+  const gw = x1 - x0;
+  const gh = y1 - y0;
+  const gbw = borderWidth(gw, gh);
+  for (const n of nodes) {
+    // pushed inside when the frame was clamped at the parent's border
+    const x = Math.max(gbw, Math.min(gw - gbw - n.w, n.rel.x - x0));
+    const y = Math.max(gbw, Math.min(gh - gbw - n.h, n.rel.y - y0));
+    edits.push({ op: 'set_meta', path: `${parent.path}/${id}/${n.id}`, meta: patchMeta(n.state.meta, { relPos: { x, y }, size: { x: n.w, y: n.h } }) });
+  }
+  return { op: 'batch', edits: edits as unknown as Json };
+}
+
+/** Ungroup: the children move into the parent, keeping their size; their rel_pos is shifted by the state's rel_pos. */
+export function ungroupEdit(n: LNode): Edit {
+  const p = n.parent!;
+  const edits: Edit[] = [{ op: 'ungroup', path: n.path }];
+  for (const c of n.children)
+    edits.push({ op: 'set_meta', path: `${p.path}/${c.id}`, meta: patchMeta(c.state.meta, { relPos: { x: c.rel.x + n.rel.x, y: c.rel.y + n.rel.y }, size: { x: c.w, y: c.h } }) });
+  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
+}

@@ -24,6 +24,14 @@ const PORT = Number(opt('--port', '0'));
 const TOKEN = opt('--token', randomBytes(12).toString('hex'));
 const DIST = resolve(opt('--dist', join(here, '..', 'dist')));
 const STEP_MS = Number(opt('--step-ms', process.env.MOCK_STEP_MS ?? '350'));
+// --token-file F: lines "ROLE TOKEN" (viewer, operator, editor), as rafcon serve reads them
+const TOKENS = new Map([[TOKEN, 'editor']]);
+const tokenFile = opt('--token-file', null);
+if (tokenFile)
+  for (const line of readFileSync(tokenFile, 'utf8').split('\n')) {
+    const [role, tok] = line.trim().split(/\s+/);
+    if (role && tok && !role.startsWith('#')) TOKENS.set(tok, role);
+  }
 const files = args;
 
 const clone = (v) => JSON.parse(JSON.stringify(v));
@@ -935,12 +943,12 @@ server.on('upgrade', (req, socket, head) => {
   const url = new URL(req.url, 'http://x');
   const proto = String(req.headers['sec-websocket-protocol'] ?? '');
   const token = url.searchParams.get('token') ?? (/token\.([^,\s]+)/.exec(proto)?.[1] ?? String(req.headers.authorization ?? '').replace(/^Bearer /, ''));
-  if (url.pathname !== '/ws' || token !== TOKEN) {
+  if (url.pathname !== '/ws' || !TOKENS.has(token)) {
     socket.write('HTTP/1.1 401 Unauthorized\r\n\r\n');
     return socket.destroy();
   }
   wss.handleUpgrade(req, socket, head, (ws) => {
-    const client = { ws, ready: false, role: 'editor', name: 'client', since: 0 };
+    const client = { ws, ready: false, role: TOKENS.get(token), name: 'client', since: 0 };
     clients.add(client);
     ws.on('close', () => clients.delete(client));
     ws.on('message', (data) => {

@@ -200,3 +200,35 @@ test('run to, run only and start from the selected state', async () => {
     await s.close();
   }
 });
+
+test('roles: a viewer watches but can neither edit nor control the execution', async () => {
+  const { writeFileSync, mkdtempSync } = await import('node:fs');
+  const { tmpdir } = await import('node:os');
+  const { join } = await import('node:path');
+  const tf = join(mkdtempSync(join(tmpdir(), 'rafcon-tokens-')), 'tokens');
+  writeFileSync(tf, '# roles for the e2e test\nviewer viewer0123456789\noperator operator0123456789\n');
+  const dir = fixtureFolder('counter');
+  const srv = await startServer([dir], { extraArgs: ['--token-file', tf] });
+  const viewerUrl = srv.url.replace(/token=[^&]+/, 'token=viewer0123456789');
+  const v = await openGui(browser, viewerUrl);
+  const e = await openGui(browser, srv.url);
+  try {
+    await waitFor(() => storeEval(v.page, (x) => !!x.machine), { what: 'the machine' });
+    assert.equal(await v.page.textContent('[data-testid=role]'), 'viewer');
+    assert.equal(await v.page.isDisabled('[data-testid=exec-start]'), true);
+    assert.equal(await v.page.isDisabled('[data-testid=add-execution]'), true);
+    await v.page.click('[data-testid=tree-row][data-path="CNTDMO/INITAA"]');
+    await v.page.fill('[data-testid=state-name]', 'not allowed');
+    await v.page.press('[data-testid=state-name]', 'Enter');
+    await v.page.waitForSelector('.toast.error');
+    // the editor's changes still reach the viewer
+    await waitFor(() => storeEval(e.page, (x) => !!x.machine), { what: 'the editor' });
+    await e.page.evaluate(() => window.__rafcon.store.edit('m1', { op: 'set_name', path: 'CNTDMO/CHECKC', name: 'Check by editor' }));
+    await waitFor(() => storeEval(v.page, (x) => x.machine.model.root.kind.states.CHECKC.name === 'Check by editor'), { what: 'the viewer sees the edit' });
+    assert.equal(await storeEval(v.page, (x) => x.machine.model.root.kind.states.INITAA.name), 'Init');
+  } finally {
+    await v.context.close();
+    await e.context.close();
+    await srv.stop();
+  }
+});

@@ -446,8 +446,22 @@ export class Store {
 
   // ---------------------------------------------------------------- commands
 
+  /** The role of this client's token allows model edits (editor) / execution control (operator, editor). */
+  get canEdit(): boolean {
+    return this.role === undefined || this.role === 'editor';
+  }
+
+  get canOperate(): boolean {
+    return this.role !== 'viewer';
+  }
+
   /** Sends an edit; a refusal is shown with the server's reason. Resolves true when applied. */
   async edit(machineId: string, edit: Edit): Promise<boolean> {
+    if (!this.canEdit) {
+      this.toast('error', `read-only: the role ${this.role} cannot change the machine`);
+      this.changed();
+      return false;
+    }
     try {
       await this.send('edit', { machine_id: machineId, edit });
       return true;

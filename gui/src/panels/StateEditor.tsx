@@ -10,11 +10,12 @@ import { isContainer, isExecution, type DataPort, type Edit, type State } from '
 const ScriptEditor = lazy(() => import('./ScriptEditor'));
 
 /** A text field that sends its value when Enter is pressed or it loses the focus. */
-function Field({ value, onCommit, testid, multiline }: { value: string; onCommit(v: string): void; testid?: string; multiline?: boolean }) {
+function Field({ value, onCommit, testid, multiline }: { value: string; onCommit(v: string): unknown; testid?: string; multiline?: boolean }) {
   const [v, setV] = useState(value);
   useEffect(() => setV(value), [value]);
-  const commit = () => {
-    if (v !== value) onCommit(v);
+  // a refused edit puts the server's value back
+  const commit = async () => {
+    if (v !== value && (await onCommit(v)) === false) setV(value);
   };
   if (multiline)
     return <textarea value={v} data-testid={testid} onChange={(e) => setV(e.target.value)} onBlur={commit} rows={2} />;

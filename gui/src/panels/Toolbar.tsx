@@ -23,6 +23,8 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
     </button>
   );
   const hasSel = store.selectedStatePaths().length > 0;
+  const ed = store.canEdit;
+  const op = store.canOperate;
   return (
     <div className="toolbar">
       <span className="group">
@@ -34,12 +36,12 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
           const path = prompt('Folder of the state machine (on the server):');
           if (path) store.cmd('open_machine', { path });
         }, 'open-machine')}
-        {b('Save', 'save (Ctrl-S)', () => a.save(), 'save', !!m)}
-        {b('Save as', 'save as (Ctrl-Shift-S)', () => a.saveAs(), 'save-as', !!m)}
+        {b('Save', 'save (Ctrl-S)', () => a.save(), 'save', !!m && ed)}
+        {b('Save as', 'save as (Ctrl-Shift-S)', () => a.saveAs(), 'save-as', !!m && ed)}
       </span>
       <span className="group">
-        {b('↶', 'undo (Ctrl-Z)', () => a.undo(), 'undo', !!m?.undo.length)}
-        {b('↷', 'redo (Ctrl-Y)', () => a.redo(), 'redo', !!m?.redo.length)}
+        {b('↶', 'undo (Ctrl-Z)', () => a.undo(), 'undo', !!m?.undo.length && ed)}
+        {b('↷', 'redo (Ctrl-Y)', () => a.redo(), 'redo', !!m?.redo.length && ed)}
       </span>
       <span className="group">
         {NEW_STATES.map(([t, label, title]) => (
@@ -50,7 +52,7 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
             data-testid={`add-${t}`}
             onDragStart={(e) => e.dataTransfer.setData('application/x-rafcon', JSON.stringify({ kind: 'state', state_type: t }))}
             onClick={() => a.addState(t as any)}
-            disabled={!m}
+            disabled={!m || !ed}
           >
             {label}
           </button>
@@ -77,21 +79,26 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
         </label>
       </span>
       <span className="group exec">
-        {b('▶', 'start (F5)', () => (mode === 'PAUSED' || mode === 'STEP_MODE' ? a.exec('resume') : a.exec('start')), 'exec-start', !!m)}
-        {b('❚❚', 'pause (F7)', () => a.exec('pause'), 'exec-pause', !!m && running)}
-        {b('■', 'stop (F8)', () => a.exec('stop'), 'exec-stop', !!m)}
-        {b('↓', 'step into (F6)', () => a.exec('step_into'), 'exec-step-into', !!m)}
-        {b('→', 'step over (F4)', () => a.exec('step_over'), 'exec-step-over', !!m)}
-        {b('↑', 'step out', () => a.exec('step_out'), 'exec-step-out', !!m)}
-        {b('←', 'step back (F9)', () => a.exec('step_back'), 'exec-step-back', !!m)}
-        {b('⇥', 'run to the selected state (Ctrl-Shift-R)', () => a.exec('run_to', true), 'exec-run-to', hasSel)}
-        {b('◉', 'run only the selected state (Ctrl-Shift-K)', () => a.exec('run_only', true), 'exec-run-only', hasSel)}
-        {b('⤷', 'start from the selected state (Ctrl-R)', () => a.exec('start', true), 'exec-start-from', hasSel)}
-        {b('●', 'toggle a breakpoint on the selected state', () => a.toggleBreakpoint(), 'toggle-breakpoint', hasSel)}
+        {b('▶', 'start (F5)', () => (mode === 'PAUSED' || mode === 'STEP_MODE' ? a.exec('resume') : a.exec('start')), 'exec-start', !!m && op)}
+        {b('❚❚', 'pause (F7)', () => a.exec('pause'), 'exec-pause', !!m && running && op)}
+        {b('■', 'stop (F8)', () => a.exec('stop'), 'exec-stop', !!m && op)}
+        {b('↓', 'step into (F6)', () => a.exec('step_into'), 'exec-step-into', !!m && op)}
+        {b('→', 'step over (F4)', () => a.exec('step_over'), 'exec-step-over', !!m && op)}
+        {b('↑', 'step out', () => a.exec('step_out'), 'exec-step-out', !!m && op)}
+        {b('←', 'step back (F9)', () => a.exec('step_back'), 'exec-step-back', !!m && op)}
+        {b('⇥', 'run to the selected state (Ctrl-Shift-R)', () => a.exec('run_to', true), 'exec-run-to', hasSel && op)}
+        {b('◉', 'run only the selected state (Ctrl-Shift-K)', () => a.exec('run_only', true), 'exec-run-only', hasSel && op)}
+        {b('⤷', 'start from the selected state (Ctrl-R)', () => a.exec('start', true), 'exec-start-from', hasSel && op)}
+        {b('●', 'toggle a breakpoint on the selected state', () => a.toggleBreakpoint(), 'toggle-breakpoint', hasSel && op)}
       </span>
       <span className={`mode mode-${mode}`} data-testid="engine-mode" title="engine mode">
         {mode}
       </span>
+      {store.role && store.role !== 'editor' && (
+        <span className="role" data-testid="role" title="this token's role: viewers only watch, operators also control the execution">
+          {store.role}
+        </span>
+      )}
       <span className={`link link-${store.status}`} data-testid="link" title={`server link${store.role ? `, role ${store.role}` : ''}`}>
         ● {linkText}
       </span>

@@ -1,7 +1,7 @@
 // Automatic layout for machines without one: an instant grid layout and the input/output of the ELK layout (worker).
-import { borderWidth, childPath } from './layout';
+import { borderWidth, childPath, defaultPortPositions, portSide } from './layout';
 import type { MetaPatch, Pt } from './meta';
-import { isContainer, type State } from './types';
+import { isContainer, type Outcome, type State } from './types';
 
 /** A machine structure reduced to what a layout algorithm needs (serialisable for the worker). */
 export interface LayoutTree {
@@ -12,6 +12,10 @@ export interface LayoutTree {
   children: LayoutTree[];
   /** transitions between children, as child indices (from, to) */
   edges: [number, number][];
+  /** for each edge: the transition id and the outcome it starts at (waypoints, ports) */
+  edgeInfo?: { id: number; outcome: number }[];
+  /** outcome ids of this state (port positions for the layout algorithm) */
+  outcomes?: number[];
 }
 
 export const LEAF_W = 80;
@@ -56,20 +60,24 @@ export function executionOrder(s: State): string[] {
 export function layoutTree(s: State, path: string = s.id): LayoutTree {
   if (!isContainer(s)) {
     const sz = leafSize(s);
-    return { path, w: sz.x, h: sz.y, children: [], edges: [] };
+    return { path, w: sz.x, h: sz.y, children: [], edges: [], outcomes: Object.values(s.outcomes).map((o) => o.id) };
   }
   const order = executionOrder(s);
   const index = new Map(order.map((id, i) => [id, i]));
   const children = order.map((id) => layoutTree(s.kind.states[id], childPath(path, id)));
   const edges: [number, number][] = [];
+  const edgeInfo: { id: number; outcome: number }[] = [];
   for (const t of Object.values(s.kind.transitions)) {
-    if (t.from_state === null || t.to_state === s.id) continue;
+    if (t.from_state === null || t.to_state === s.id || t.from_outcome === null) continue;
     const a = index.get(t.from_state);
     const b = index.get(t.to_state);
-    if (a !== undefined && b !== undefined && a !== b) edges.push([a, b]);
+    if (a !== undefined && b !== undefined && a !== b) {
+      edges.push([a, b]);
+      edgeInfo.push({ id: t.id, outcome: t.from_outcome });
+    }
   }
   const empty = children.length === 0;
-  return { path, w: empty ? LEAF_W * 1.5 : 0, h: empty ? LEAF_H * 1.5 : 0, children, edges };
+  return { path, w: empty ? LEAF_W * 1.5 : 0, h: empty ? LEAF_H * 1.5 : 0, children, edges, edgeInfo, outcomes: Object.values(s.outcomes).map((o) => o.id) };
 }
 
 export interface Frame {
@@ -103,11 +111,15 @@ export function containerFrame(cw: number, ch: number): Frame {
 }
 
 /** Places laid-out children (positions relative to their bounding box) in a container frame; returns the patches. */
-export function applyFrames(
-  t: LayoutTree,
-  place: (t: LayoutTree) => { positions: Pt[]; cw: number; ch: number },
-  out: Map<string, MetaPatch>,
-): Pt {
+export interface Placement {
+  positions: Pt[];
+  cw: number;
+  ch: number;
+  /** transition key → bend points, relative to the children's bounding box */
+  waypoints?: Record<string, Pt[]>;
+}
+
+export function applyFrames(t: LayoutTree, place: (t: LayoutTree) => Placement, out: Map<string, MetaPatch>): Pt {
   if (!t.children.length && t.w > 0) return { x: t.w, y: t.h };
   for (const c of t.children) {
     const sz = applyFrames(c, place, out);
@@ -120,20 +132,22 @@ export function applyFrames(
     out.set(t.path, { ...(out.get(t.path) ?? {}), size: { x: t.w, y: t.h } });
     return { x: t.w, y: t.h };
   }
-  const { positions, cw, ch } = place(t);
+  const { positions, cw, ch, waypoints } = place(t);
   const f = containerFrame(cw, ch);
   t.children.forEach((c, i) => {
     const prev = out.get(c.path) ?? {};
     out.set(c.path, { ...prev, relPos: { x: f.ox + positions[i].x, y: f.oy + positions[i].y }, size: { x: c.w, y: c.h } });
   });
-  out.set(t.path, { ...(out.get(t.path) ?? {}), size: { x: f.w, y: f.h }, nameRelPos: f.nameRel, nameSize: f.nameSize });
+  const wps: Record<string, Pt[]> = {};
+  for (const [k, pts] of Object.entries(waypoints ?? {})) wps[k] = pts.map((p) => ({ x: f.ox + p.x, y: f.oy + p.y }));
+  out.set(t.path, { ...(out.get(t.path) ?? {}), size: { x: f.w, y: f.h }, nameRelPos: f.nameRel, nameSize: f.nameSize, ...(waypoints ? { waypoints: wps } : {}) });
   t.w = f.w;
   t.h = f.h;
   return { x: f.w, y: f.h };
 }
 
 /** Instant layout: children in execution order, wrapped into rows of about the square root of the total area. */
-export function gridPlace(t: LayoutTree): { positions: Pt[]; cw: number; ch: number } {
+export function gridPlace(t: LayoutTree): Placement {
   const area = t.children.reduce((a, c) => a + (c.w + GAP) * (c.h + GAP), 0);
   const target = Math.max(...t.children.map((c) => c.w), Math.sqrt(area) * 1.5);
   const positions: Pt[] = [];
@@ -164,4 +178,14 @@ export function quickLayout(root: State): Map<string, MetaPatch> {
 /** Strips undefined fields so the patch map can travel to and from the worker. */
 export function patchesToArray(m: Map<string, MetaPatch>): [string, MetaPatch][] {
   return [...m.entries()].map(([k, v]) => [k, JSON.parse(JSON.stringify(v))]);
+}
+
+/** Port positions (outer edge, RAFCON's defaults of 3.5) of a laid-out state, for the layout algorithm. */
+export function treePorts(t: LayoutTree): { key: string; x: number; y: number; side: 'WEST' | 'EAST' | 'NORTH' | 'SOUTH' }[] {
+  const outcomes: Record<string, Outcome> = {};
+  for (const id of t.outcomes ?? [-2, -1, 0]) outcomes[String(id)] = { id, name: String(id) };
+  const fake = { outcomes, input_data_ports: {}, output_data_ports: {}, kind: { type: 'execution', script: null } } as unknown as State;
+  const d = defaultPortPositions(fake, t.w, t.h);
+  const sideName = { left: 'WEST', right: 'EAST', top: 'NORTH', bottom: 'SOUTH' } as const;
+  return [...d.entries()].map(([key, p]) => ({ key, x: p.x, y: p.y, side: sideName[portSide(p, t.w, t.h)] }));
 }

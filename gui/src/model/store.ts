@@ -122,12 +122,20 @@ export class Store {
 
   private notifyPending = false;
 
-  /** Marks the store as changed; listeners (React, the canvas) are told once per animation frame at most. */
+  /** Marks the store as changed and tells the listeners (React, the canvas) at once: for the user's own actions. */
   changed() {
+    this.version++;
+    this.notifyPending = false;
+    for (const f of this.listeners) f();
+  }
+
+  /** Marks the store as changed; listeners are told once per animation frame at most (bursts of server events). */
+  changedSoon() {
     this.version++;
     if (this.notifyPending) return;
     this.notifyPending = true;
     const run = () => {
+      if (!this.notifyPending) return;
       this.notifyPending = false;
       for (const f of this.listeners) f();
     };
@@ -141,7 +149,7 @@ export class Store {
     if (msg.type === 'snapshot') this.applySnapshot(msg as Snapshot);
     else if (msg.type === 'event') this.applyEvent(msg.event as ServerEvent, msg.seq);
     else if (msg.type === 'lagged') this.toast('info', 'the link lagged behind; resynchronising');
-    this.changed();
+    this.changedSoon();
   }
 
   setStatus(s: string, attempt: number, role?: string) {

@@ -1,5 +1,5 @@
 // Web Worker that lays out a machine with ELK (layered), container by container, bottom-up; loaded lazily.
-import { applyFrames, patchesToArray, type LayoutTree } from '../model/autolayout';
+import { applyFrames, patchesToArray, treePorts, type LayoutTree, type Placement } from '../model/autolayout';
 import type { MetaPatch, Pt } from '../model/meta';
 
 interface ElkLike {
@@ -21,7 +21,7 @@ async function getElk(): Promise<ElkLike> {
 async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
   const e = await getElk();
   // ELK is asynchronous but applyFrames is synchronous: first compute the child placements bottom-up.
-  const placements = new Map<string, { positions: Pt[]; cw: number; ch: number }>();
+  const placements = new Map<string, Placement>();
   const sizeOf = async (t: LayoutTree): Promise<void> => {
     if (!t.children.length) return;
     for (const c of t.children) await sizeOf(c);
@@ -37,13 +37,22 @@ async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
         'elk.aspectRatio': '1.6',
         'elk.layered.wrapping.strategy': t.children.length > 3 ? 'SINGLE_EDGE' : 'OFF',
       },
-      children: t.children.map((c, i) => ({ id: `n${i}`, width: c.w, height: c.h })),
-      edges: t.edges.map(([a, b], i) => ({ id: `e${i}`, sources: [`n${a}`], targets: [`n${b}`] })),
+      // ports at RAFCON's default positions, so that the routes end where the connections are drawn
+      children: t.children.map((c, i) => ({
+        id: `n${i}`,
+        width: c.w,
+        height: c.h,
+        layoutOptions: { 'elk.portConstraints': 'FIXED_POS' },
+        ports: treePorts(c).map((p) => ({ id: `n${i}.${p.key}`, x: p.x, y: p.y, width: 0, height: 0, layoutOptions: { 'elk.port.side': p.side } })),
+      })),
+      edges: t.edges.map(([a, b], i) => ({ id: `e${i}`, sources: [`n${a}.outcome${t.edgeInfo?.[i]?.outcome ?? 0}`], targets: [`n${b}.income`] })),
     };
     const res = await e.layout(graph);
     const positions: Pt[] = res.children.map((c: any) => ({ x: c.x ?? 0, y: c.y ?? 0 }));
-    const minX = Math.min(...positions.map((p) => p.x));
-    const minY = Math.min(...positions.map((p) => p.y));
+    // the bounding box of the children and of the routes between them
+    const bendsAll: Pt[] = (res.edges ?? []).flatMap((e: any) => e.sections?.[0]?.bendPoints ?? []);
+    const minX = Math.min(...positions.map((p) => p.x), ...bendsAll.map((p) => p.x));
+    const minY = Math.min(...positions.map((p) => p.y), ...bendsAll.map((p) => p.y));
     let cw = 0, ch = 0;
     positions.forEach((p, i) => {
       p.x -= minX;
@@ -51,7 +60,17 @@ async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
       cw = Math.max(cw, p.x + t.children[i].w);
       ch = Math.max(ch, p.y + t.children[i].h);
     });
-    placements.set(t.path, { positions, cw, ch });
+    for (const b of bendsAll) {
+      cw = Math.max(cw, b.x - minX);
+      ch = Math.max(ch, b.y - minY);
+    }
+    const waypoints: Record<string, Pt[]> = {};
+    for (const e of res.edges ?? []) {
+      const info = t.edgeInfo?.[Number(String(e.id).slice(1))];
+      const bends = e.sections?.[0]?.bendPoints ?? [];
+      if (info && bends.length) waypoints[`transition${info.id}`] = bends.map((p: Pt) => ({ x: p.x - minX, y: p.y - minY }));
+    }
+    placements.set(t.path, { positions, cw, ch, waypoints });
     // give this container its size now so that its parent's ELK run sees it
     const out = new Map<string, MetaPatch>();
     const copy: LayoutTree = { ...t, children: t.children.map((c) => ({ ...c, children: [] })) };

@@ -60,3 +60,14 @@ describe('level of detail', () => {
     expect(portsVisible(a, 4 / a.bw - 0.01)).toBe(false);
   });
 });
+
+describe('data value boxes (rafcon-gui-layout.md 4.7)', () => {
+  it('cut strings, lists and dicts longer than 7 characters and show numbers in full', async () => {
+    const { shortValue } = await import('../src/canvas/renderer');
+    expect(shortValue('hello world')).toBe('hello w...');
+    expect(shortValue([1, 2, 3, 4, 5])).toBe('[1,2,3,...');
+    expect(shortValue(123456789)).toBe('123456789');
+    expect(shortValue(null)).toBe('None');
+    expect(shortValue({ __jsonqualname__: '__builtin__.tuple', items: [1, 2] })).toBe('(1, 2)');
+  });
+});

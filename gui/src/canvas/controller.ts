@@ -139,6 +139,7 @@ export class CanvasController {
       hoverPort: this.hoverPort,
       band: d && d.type === 'band' ? { a: d.start, b: d.to } : null,
       draft: d && d.type === 'connect' && d.moved ? { from: { x: d.port.x, y: d.port.y }, to: d.to, kind: d.port.kind === 'income' || d.port.kind === 'outcome' ? 'transition' : 'data_flow' } : null,
+      values: m?.values,
       dpr: this.dpr,
     });
     const ms = performance.now() - t0;

@@ -29,6 +29,7 @@ export const COLORS = {
   handleFill: '#2896ff',
   handleBorder: '#373c47',
   wpFill: '#c9ced8',
+  valueBg: '#ced3dc',
   breakpoint: '#e0302a',
 };
 
@@ -46,6 +47,8 @@ export interface DrawOptions {
   hover: LNode | null;
   hoverPort: LPort | null;
   draft: { from: Pt; to: Pt; kind: 'transition' | 'data_flow' } | null;
+  /** port values of executed states, by path */
+  values?: Map<string, { inputs?: Record<string, unknown>; outputs?: Record<string, unknown> }>;
   band?: { a: Pt; b: Pt } | null;
   dpr: number;
 }
@@ -393,11 +396,16 @@ export class Renderer {
       const isData = p.kind === 'input' || p.kind === 'output';
       const showLabel =
         p.kind === 'outcome' ? p.id !== null && p.id >= 0 && !outgoing.has(p.id) : isData ? o.showDataFlows || selected : false;
-      if (showLabel && p.name) this.drawLabel(p, isData ? COLORS.data : COLORS.label, p.kind === 'input');
+      if (showLabel && p.name) {
+        // runtime values of the last execution of this state (RAFCON's "Show Data Flow Values")
+        const vals = isData ? o.values?.get(n.path) : undefined;
+        const v = p.kind === 'input' ? vals?.inputs?.[p.name] : p.kind === 'output' ? vals?.outputs?.[p.name] : undefined;
+        this.drawLabel(p, isData ? COLORS.data : COLORS.label, p.kind === 'input', v === undefined ? undefined : shortValue(v));
+      }
     }
   }
 
-  private drawLabel(p: LPort, col: string, outward: boolean) {
+  private drawLabel(p: LPort, col: string, outward: boolean, value?: string) {
     const ctx = this.ctx;
     const z = this.cam.zoom;
     const h = p.node.bw;
@@ -443,6 +451,45 @@ export class Renderer {
       ctx.translate(sx, sy);
       ctx.rotate(-Math.PI / 2);
       ctx.fillText(p.name, 0, 0);
+      ctx.restore();
+    }
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'alphabetic';
+    if (value !== undefined) this.drawValue(b, d, h, value);
+  }
+
+  /** The data value box after a port label (rafcon-gui-layout.md 4.7, "Show Data Flow Values"). */
+  private drawValue(at: Pt, d: Pt, h: number, value: string) {
+    const ctx = this.ctx;
+    const z = this.cam.zoom;
+    const text = ` ${value} `;
+    const tw = textWidth(ctx, text) * h * 0.8;
+    const start = { x: at.x - d.x * h * 0.5, y: at.y - d.y * h * 0.5 };
+    const end = { x: start.x + d.x * (tw + h * 0.4), y: start.y + d.y * (tw + h * 0.4) };
+    const half = 0.9 * h * 0.5;
+    const x0 = Math.min(start.x, end.x) - (d.x === 0 ? half : 0);
+    const y0 = Math.min(start.y, end.y) - (d.y === 0 ? half : 0);
+    const w = Math.abs(end.x - start.x) + (d.x === 0 ? 2 * half : 0);
+    const hh = Math.abs(end.y - start.y) + (d.y === 0 ? 2 * half : 0);
+    this.world();
+    ctx.fillStyle = COLORS.valueBg;
+    ctx.fillRect(x0, y0, w, hh);
+    ctx.strokeStyle = '#000';
+    ctx.lineWidth = Math.max(0.03 * h, 0.5 / z);
+    ctx.strokeRect(x0, y0, w, hh);
+    this.screen();
+    ctx.fillStyle = COLORS.scopedText;
+    this.font(h * 0.8 * z);
+    ctx.textBaseline = 'middle';
+    ctx.textAlign = 'center';
+    const sx = (x0 + w / 2 - this.cam.x) * z;
+    const sy = (y0 + hh / 2 - this.cam.y) * z;
+    if (d.x !== 0) ctx.fillText(text, sx, sy);
+    else {
+      ctx.save();
+      ctx.translate(sx, sy);
+      ctx.rotate(-Math.PI / 2);
+      ctx.fillText(text, 0, 0);
       ctx.restore();
     }
     ctx.textAlign = 'left';
@@ -606,4 +653,18 @@ function readBackground(n: LNode): string | null {
   // custom colour at alpha 0.7 over the border colour
   const mix = (c: number, base: number) => Math.round(0.7 * c * 255 + 0.3 * base);
   return `rgb(${mix(r, 0x4f)},${mix(gg, 0x55)},${mix(b, 0x60)})`;
+}
+
+/** A value as RAFCON's data value box shows it: strings, lists and dicts longer than 7 characters are cut. */
+export function shortValue(v: unknown): string {
+  let t: string;
+  if (v === null) t = 'None';
+  else if (v === true) t = 'True';
+  else if (v === false) t = 'False';
+  else if (typeof v === 'string') t = v;
+  else if (v && typeof v === 'object' && (v as any).__jsonqualname__ === '__builtin__.tuple') t = `(${((v as any).items ?? []).map((x: unknown) => shortValue(x)).join(', ')})`;
+  else if (v && typeof v === 'object' && typeof (v as any).repr === 'string') t = (v as any).repr;
+  else t = JSON.stringify(v) ?? String(v);
+  const cut = typeof v === 'string' || Array.isArray(v) || (v !== null && typeof v === 'object');
+  return cut && t.length > 7 ? `${t.slice(0, 7)}...` : t;
 }

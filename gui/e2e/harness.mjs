@@ -28,6 +28,10 @@ export function startServer(machines, { extraArgs = [], stepMs } = {}) {
     ? ['serve', '--bind', '127.0.0.1:0', ...extraArgs, ...machines]
     : [join(GUI, 'dev', 'mock-server.mjs'), '--port', '0', ...(stepMs ? ['--step-ms', String(stepMs)] : []), ...extraArgs, ...machines];
   const proc = spawn(cmd, args, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env } });
+  // never leave a server behind, even when this process dies early
+  const reap = () => proc.exitCode === null && proc.signalCode === null && proc.kill('SIGTERM');
+  process.once('exit', reap);
+  proc.once('exit', () => process.off('exit', reap));
   let err = '';
   proc.stderr.on('data', (d) => (err += d));
   return new Promise((resolve, reject) => {

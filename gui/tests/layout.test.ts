@@ -186,3 +186,10 @@ describe('library content (rafcon-gui-layout.md 2.7 and 4.5)', () => {
     expect(computeLayout(machine(true), { libraryContent: () => null }).byPath.has('R/LIBST/LIBROOT/GO')).toBe(false);
   });
 });
+
+describe('needsAutoLayout tolerance', () => {
+  it('keeps a RAFCON layout whose children stick out of their parent a little', () => {
+    const s = hier('R', meta([0, 0], [100, 100]), [exec('A', meta([-3, 10], [30, 30])), exec('B', meta([75, 10], [30, 30])), exec('C', meta([40, 90], [20, 15]))]);
+    expect(needsAutoLayout(s)).toBe(false);
+  });
+});

@@ -594,13 +594,15 @@ export function layoutQuality(root: State): { total: number; bad: number } {
     for (const c of Object.values(s.kind.states)) {
       total++;
       const m = readStateMeta(c.meta);
-      const eps = 1e-6 * Math.max(W, H);
       if (!m.relPos || !m.size) {
         bad++;
         rec(c, 0.2 * Math.min(W, H), 0.2 * Math.min(W, H));
         continue;
       }
-      if (m.size.x > W - 2 * bw + eps || m.size.y > H - 2 * bw + eps || m.relPos.x + m.size.x > W + eps || m.relPos.y + m.size.y > H + eps)
+      // RAFCON files often hold children slightly outside their parent (shown clamped): tolerate 10 %
+      const tx = 0.1 * W;
+      const ty = 0.1 * H;
+      if (m.size.x > W - 2 * bw + tx || m.size.y > H - 2 * bw + ty || m.relPos.x < -tx || m.relPos.y < -ty || m.relPos.x + m.size.x > W + tx || m.relPos.y + m.size.y > H + ty)
         bad++;
       rec(c, m.size.x, m.size.y);
     }

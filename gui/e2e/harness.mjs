@@ -1,6 +1,8 @@
 // Test harness: starts `$RAFCON_BIN serve` (or the mock server when RAFCON_BIN is unset) and Debian's headless Chromium.
 import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { createServer } from 'node:http';
+import { extname } from 'node:path';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -19,6 +21,33 @@ export function fixtureFolder(name) {
   const dir = join(mkdtempSync(join(tmpdir(), 'rafcon-e2e-')), name);
   writeMachineFolder(model, dir);
   return dir;
+}
+
+const MIME = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.png': 'image/png', '.svg': 'image/svg+xml' };
+let staticGui = null;
+
+/**
+ * Serves gui/dist from a local HTTP server. Used with the real server until its binary embeds this build
+ * (set RAFCON_GUI_FROM_SERVER=1 to load the page from `rafcon serve` itself): the page then connects its
+ * WebSocket to the server named by its `ws` URL parameter.
+ */
+function serveDist() {
+  if (staticGui) return staticGui;
+  const dist = join(GUI, 'dist');
+  staticGui = new Promise((resolve) => {
+    const srv = createServer((req, res) => {
+      const url = new URL(req.url, 'http://x');
+      let p = join(dist, decodeURIComponent(url.pathname));
+      if (!p.startsWith(dist) || !existsSync(p) || statSync(p).isDirectory()) p = join(dist, 'index.html');
+      res.writeHead(200, { 'content-type': MIME[extname(p)] ?? 'application/octet-stream' });
+      res.end(readFileSync(p));
+    });
+    srv.listen(0, '127.0.0.1', () => {
+      srv.unref();
+      resolve(`http://127.0.0.1:${srv.address().port}/`);
+    });
+  });
+  return staticGui;
 }
 
 /** Starts the server on a free port with the given machine folders; resolves with its URL (token included). */
@@ -42,8 +71,12 @@ export function startServer(machines, { extraArgs = [], stepMs } = {}) {
       const m = /rafcon serve: listening on (http:\/\/\S+)/.exec(out);
       if (m) {
         clearTimeout(timer);
-        const url = m[1];
-        resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null || proc.signalCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
+        let url = m[1];
+        const done = (url) => resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null || proc.signalCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
+        if (REAL && !process.env.RAFCON_GUI_FROM_SERVER) {
+          const u = new URL(url);
+          serveDist().then((base) => done(`${base}?token=${u.searchParams.get('token')}&ws=${encodeURIComponent(`ws://${u.host}/ws`)}`));
+        } else done(url);
       }
     });
     proc.once('exit', (code) => {

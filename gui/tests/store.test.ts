@@ -145,3 +145,20 @@ describe('commands', () => {
     expect(s.toasts.at(-1)!.text).toContain('already has a transition');
   });
 });
+
+describe('servers that send undo_count / redo_count instead of the lists', () => {
+  it('keep the undo and redo lists from the descriptions and the kind of change', () => {
+    const s = storeWith();
+    const st = stateAt(bottles(), 'GLSUJY/PXTKIH')!;
+    const e = (seq: number, change: string, d: string, u: number, r: number) =>
+      s.handleMessage(ev(seq, { kind: 'edit', change, description: d, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: u, redo_count: r }));
+    e(11, 'edit', 'rename A', 1, 0);
+    e(12, 'edit', 'rename B', 2, 0);
+    e(13, 'undo', 'rename B', 1, 1);
+    expect(s.machine!.undo).toEqual(['rename A']);
+    expect(s.machine!.redo).toEqual(['rename B']);
+    e(14, 'redo', 'rename B', 2, 0);
+    expect(s.machine!.undo).toEqual(['rename A', 'rename B']);
+    expect(s.machine!.redo).toEqual([]);
+  });
+});

@@ -316,6 +316,23 @@ export class Store {
     }
     if (typeof e.dirty === 'boolean') m.dirty = e.dirty;
     if (Array.isArray(e.undo)) m.undo = e.undo;
+    else {
+      // a server that sends only undo_count/redo_count (and change: edit/undo/redo): keep the lists here
+      const d = e.description ?? 'edit';
+      if (e.change === 'undo') {
+        m.undo = m.undo.slice(0, -1);
+        m.redo = [...m.redo, d];
+      } else if (e.change === 'redo') {
+        m.redo = m.redo.slice(0, -1);
+        m.undo = [...m.undo, d];
+      } else {
+        m.undo = [...m.undo, d];
+        m.redo = [];
+      }
+      const fit = (l: string[], n: unknown) => (typeof n === 'number' ? (l.length > n ? l.slice(l.length - n) : [...Array(n - l.length).fill('(earlier edit)'), ...l]) : l);
+      m.undo = fit(m.undo, e.undo_count);
+      m.redo = fit(m.redo, e.redo_count);
+    }
     if (Array.isArray(e.redo)) m.redo = e.redo;
     if (this.clearPreviewOnEdit) {
       this.clearPreviewOnEdit = false;

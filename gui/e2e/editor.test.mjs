@@ -319,3 +319,19 @@ test('resizes a state at its corner handle and adds a waypoint to a selected tra
     await s.close();
   }
 });
+
+test('auto layout: the toolbar command lays the machine out anew as one undoable edit', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    const before = await stateOf(page, 'CNTDMO/INITAA');
+    await page.click('[data-testid=auto-layout]');
+    await waitFor(async () => JSON.stringify((await stateOf(page, 'CNTDMO/INITAA')).meta) !== JSON.stringify(before.meta), { timeout: 20000, what: 'the new layout' });
+    const undo = await storeEval(page, (x) => x.machine.undo.length);
+    assert.equal(undo, 1, 'one edit');
+    await page.click('[data-testid=undo]');
+    await waitFor(async () => JSON.stringify((await stateOf(page, 'CNTDMO/INITAA')).meta) === JSON.stringify(before.meta), { what: 'the undo' });
+  } finally {
+    await s.close();
+  }
+});

@@ -15,9 +15,11 @@ const client = new Client(wsUrlFromPage(window.location), {
 });
 store.send = (cmd, fields) => client.command(cmd, fields ?? {});
 const elk = new ElkRunner();
-store.requestElk = (m) => {
+store.requestElk = (m, done) => {
   elk.layout(m.model.root).then((r) => {
-    if (r) store.elkDone(m.id, r);
+    if (!r) return;
+    if (done) done(r);
+    else store.elkDone(m.id, r);
   });
 };
 // for the end-to-end tests and benchmarks

@@ -162,3 +162,28 @@ describe('servers that send undo_count / redo_count instead of the lists', () =>
     expect(s.machine!.redo).toEqual([]);
   });
 });
+
+describe('writing an automatic layout', () => {
+  it('sends one batch of set_meta edits with frames, default ports for the new size and routed waypoints', async () => {
+    const s = storeWith();
+    const sent: any[] = [];
+    s.send = (cmd, fields) => (sent.push({ cmd, ...fields }), Promise.resolve({}));
+    const patches = new Map([
+      ['GLSUJY', { relPos: { x: 0, y: 0 }, size: { x: 300, y: 200 }, waypoints: { transition2: [{ x: 50, y: 10 }] } }],
+      ['GLSUJY/PXTKIH', { relPos: { x: 20, y: 40 }, size: { x: 80, y: 60 } }],
+    ]);
+    s.writeAutoLayout(s.machine!, patches);
+    await Promise.resolve();
+    expect(sent).toHaveLength(1);
+    const batch = sent[0].edit;
+    expect(batch.op).toBe('batch');
+    const root = batch.edits.find((e: any) => e.path === 'GLSUJY').meta;
+    expect(root.transition2.gui.editor_gaphas.waypoints).toEqual([{ __jsonqualname__: '__builtin__.tuple', items: [50, 10] }]);
+    expect(root.transition1.gui.editor_gaphas.waypoints).toEqual([]);
+    expect(root.unknown_key).toEqual({ keep: 'me' });
+    const sing = batch.edits.find((e: any) => e.path === 'GLSUJY/PXTKIH').meta;
+    expect(sing.gui.editor_gaphas.size.items).toEqual([80, 60]);
+    // RAFCON's default place of outcome 0 for an 80×60 state: right edge, 2.5·bw from the top
+    expect(sing.outcome0.gui.editor_gaphas.rel_pos.items).toEqual([80, 2.5 * (60 / 25)]);
+  });
+});

@@ -1,9 +1,9 @@
 // The client's copy of the server's world (machines, execution, logs, globals) and the GUI state around it.
 import { quickLayout } from './autolayout';
-import { computeLayout, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
+import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
 import type { Camera } from './view';
-import type { Breakpoint, Edit, ExecutionInfo, Json, LibraryRef, MachineInfo, Model, ServerEvent, Snapshot, State } from './types';
+import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type ServerEvent, type Snapshot, type State } from './types';
 
 export interface RunItem {
   seq: number;
@@ -111,7 +111,7 @@ export class Store {
   private toastId = 0;
   send: Sender = () => Promise.reject(new Error('not connected'));
   /** asks for an ELK layout in the worker; set by the app (absent in unit tests) */
-  requestElk: ((m: MachineState) => void) | null = null;
+  requestElk: ((m: MachineState, done?: (patches: Map<string, MetaPatch>) => void) => void) | null = null;
 
   subscribe = (f: () => void) => {
     this.listeners.add(f);
@@ -376,13 +376,33 @@ export class Store {
     if (this.role === 'editor') this.writeAutoLayout(m);
   }
 
-  /** One undoable batch of set_meta edits that stores the automatic layout as RAFCON would (meta_data.json). */
-  writeAutoLayout(m: MachineState) {
-    if (!m.auto) return;
+  /** Lays out the current machine anew with ELK (RAFCON's "Auto Layout"), as one undoable edit. */
+  autoLayoutNow(machineId: string) {
+    const m = this.machines.get(machineId);
+    if (!m || !this.requestElk) return;
+    this.toast('info', 'laying out the machine (ELK)…');
+    this.changed();
+    this.requestElk(m, (patches) => this.writeAutoLayout(m, patches));
+  }
+
+  /**
+   * One undoable batch of set_meta edits that stores an automatic layout as RAFCON would (meta_data.json): frames,
+   * name boxes, the ports at RAFCON's default places for the new size, and the routed waypoints (others cleared).
+   */
+  writeAutoLayout(m: MachineState, patches: Map<string, MetaPatch> | null = m.auto) {
+    if (!patches) return;
     const edits: Edit[] = [];
     const walk = (s: State, path: string) => {
-      const p = m.auto!.get(path);
-      if (p) edits.push({ op: 'set_meta', path, meta: patchMeta(s.meta, p) });
+      const p = patches.get(path);
+      if (p) {
+        const full: MetaPatch = { ...p, ports: {}, waypoints: {} };
+        if (p.size) for (const [k, pos] of defaultPortPositions(s, p.size.x, p.size.y)) full.ports![k] = pos;
+        if (isContainer(s)) {
+          for (const t of Object.values(s.kind.transitions)) full.waypoints![`transition${t.id}`] = p.waypoints?.[`transition${t.id}`] ?? [];
+          for (const f of Object.values(s.kind.data_flows)) full.waypoints![`data_flow${f.id}`] = [];
+        }
+        edits.push({ op: 'set_meta', path, meta: patchMeta(s.meta, full) });
+      }
       if ('states' in s.kind) for (const c of Object.values(s.kind.states)) walk(c, `${path}/${c.id}`);
     };
     walk(m.model.root, m.model.root.id);

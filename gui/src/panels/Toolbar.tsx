@@ -73,9 +73,12 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
           <option value="data">data only</option>
           {viewMode === 'none' && <option value="none">nothing</option>}
         </select>
+        <button title="lay out the whole machine anew (ELK), as one undoable change" data-testid="auto-layout" disabled={!m || !ed} onClick={() => m && store.autoLayoutNow(m.id)}>
+          auto layout
+        </button>
         <label title="show only the data flows of the selected state">
           <input type="checkbox" checked={v.onlySelectedDataFlows} data-testid="only-selected-df" onChange={(e) => store.setView({ onlySelectedDataFlows: e.target.checked, showDataFlows: e.target.checked ? false : true })} />
-          selected’s data flows
+          selected’s flows
         </label>
       </span>
       <span className="group exec">

@@ -38,7 +38,7 @@ async function layoutAll(tree: LayoutTree): Promise<Map<string, MetaPatch>> {
         // children come in execution order: loops are broken against it, so the flow reads left to right
         'elk.layered.cycleBreaking.strategy': 'MODEL_ORDER',
         'elk.layered.considerModelOrder.strategy': 'NODES_AND_EDGES',
-        'elk.layered.wrapping.strategy': t.children.length > 6 ? 'SINGLE_EDGE' : 'OFF',
+        'elk.layered.wrapping.strategy': t.children.length > 3 ? 'SINGLE_EDGE' : 'OFF',
       },
       // ports at RAFCON's default positions, so that the routes end where the connections are drawn
       children: t.children.map((c, i) => ({

@@ -335,3 +335,20 @@ test('auto layout: the toolbar command lays the machine out anew as one undoable
     await s.close();
   }
 });
+
+test('draws a data flow from an output port to an input port of a sibling', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    const inc = await nodeGeom(page, 'CNTDMO/INCRBB');
+    const rep = await nodeGeom(page, 'CNTDMO/REPORT');
+    await page.evaluate(([a, b]) => window.__rafconCanvas.fitBox(a.x, Math.min(a.y, b.y), b.x + b.w - a.x, Math.max(a.y + a.h, b.y + b.h) - Math.min(a.y, b.y)), [inc, rep]);
+    await page.waitForTimeout(100);
+    const a = await nodeGeom(page, 'CNTDMO/INCRBB');
+    const b = await nodeGeom(page, 'CNTDMO/REPORT');
+    await drag(page, await canvasPoint(page, a.ports.output_data_port1), await canvasPoint(page, b.ports.input_data_port0));
+    await waitFor(() => storeEval(page, (st) => Object.values(st.machine.model.root.kind.data_flows).some((f) => f.from_state === 'INCRBB' && f.from_key === 1 && f.to_state === 'REPORT' && f.to_key === 0)), { what: 'the new data flow' });
+  } finally {
+    await s.close();
+  }
+});

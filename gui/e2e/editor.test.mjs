@@ -352,3 +352,23 @@ test('draws a data flow from an output port to an input port of a sibling', asyn
     await s.close();
   }
 });
+
+test('re-targets a selected transition by dragging its end to another income', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    const conn = await page.evaluate(() => {
+      const s = window.__rafcon.store;
+      const c = s.layout(s.machine).byPath.get('CNTDMO').conns.find((x) => x.kind === 'transition' && x.from.node.id === 'INITAA');
+      return { id: c.id, a: c.points[1], b: c.points[2], to: { x: c.to.x, y: c.to.y } };
+    });
+    const mid = await canvasPoint(page, { x: (conn.a.x + conn.b.x) / 2, y: (conn.a.y + conn.b.y) / 2 });
+    await page.mouse.click(mid.x, mid.y);
+    assert.equal((await storeEval(page, (x) => x.selection))[0]?.id, conn.id);
+    const check = await nodeGeom(page, 'CNTDMO/CHECKC');
+    await drag(page, await canvasPoint(page, conn.to), await canvasPoint(page, check.ports.income));
+    await waitFor(() => storeEval(page, (x, id) => x.machine.model.root.kind.transitions[id]?.to_state === 'CHECKC', conn.id), { what: 'the re-targeted transition' });
+  } finally {
+    await s.close();
+  }
+});

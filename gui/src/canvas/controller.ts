@@ -15,7 +15,8 @@ type Drag =
   | { type: 'connect'; port: LPort; to: Pt; moved: boolean }
   | { type: 'portmove'; port: LPort }
   | { type: 'waypoint'; conn: LConn; index: number; insert: boolean; moved: boolean }
-  | { type: 'band'; start: Pt; to: Pt };
+  | { type: 'band'; start: Pt; to: Pt }
+  | { type: 'retarget'; conn: LConn; end: 'from' | 'to'; to: Pt; moved: boolean };
 
 export interface MenuRequest {
   x: number;
@@ -138,7 +139,12 @@ export class CanvasController {
       hover: this.hover,
       hoverPort: this.hoverPort,
       band: d && d.type === 'band' ? { a: d.start, b: d.to } : null,
-      draft: d && d.type === 'connect' && d.moved ? { from: { x: d.port.x, y: d.port.y }, to: d.to, kind: d.port.kind === 'income' || d.port.kind === 'outcome' ? 'transition' : 'data_flow' } : null,
+      draft:
+        d && d.type === 'connect' && d.moved
+          ? { from: { x: d.port.x, y: d.port.y }, to: d.to, kind: d.port.kind === 'income' || d.port.kind === 'outcome' ? 'transition' : 'data_flow' }
+          : d && d.type === 'retarget' && d.moved
+            ? { from: d.end === 'to' ? { x: d.conn.from.x, y: d.conn.from.y } : { x: d.conn.to.x, y: d.conn.to.y }, to: d.to, kind: d.conn.kind }
+            : null,
       values: m?.values,
       dpr: this.dpr,
     });
@@ -212,9 +218,17 @@ export class CanvasController {
       return;
     }
     if (e.button !== 0) return;
-    // handles of the selected connection: waypoints and segment midpoints
+    // handles of the selected connection: its two ends (re-target), waypoints and segment midpoints
     const sc = this.selectedConn();
     if (sc) {
+      const r = Math.max(sc.from.node.bw, 5 / cam.zoom);
+      for (const end of ['to', 'from'] as const) {
+        const p = sc[end];
+        if (Math.hypot(w.x - p.x, w.y - p.y) <= r) {
+          this.drag = { type: 'retarget', conn: sc, end, to: w, moved: false };
+          return;
+        }
+      }
       const s = Math.max(sc.owner.bw / 2.25, 6 / cam.zoom);
       const pts = sc.points;
       for (let i = 2; i < pts.length - 2; i++)
@@ -339,6 +353,15 @@ export class CanvasController {
         d.to = w;
         this.schedule();
         break;
+      case 'retarget': {
+        d.to = w;
+        d.moved = true;
+        const lay = this.layout();
+        const other = d.end === 'to' ? d.conn.from : d.conn.to;
+        this.hoverPort = lay ? portAt(lay, w, cam.zoom, 8, (q) => q !== other) : null;
+        this.schedule();
+        break;
+      }
       case 'waypoint': {
         d.moved = true;
         const c = d.conn;
@@ -370,6 +393,30 @@ export class CanvasController {
     const sp = this.local(e);
     const w = toWorld(this.camera(), sp);
     switch (d.type) {
+      case 'retarget': {
+        this.hoverPort = null;
+        const lay = this.layout();
+        if (!d.moved || !lay) break;
+        const c = d.conn;
+        const keep = d.end === 'to' ? c.from : c.to;
+        const target = portAt(lay, w, this.camera().zoom, 8, (q) => q !== keep);
+        if (!target) break;
+        const r = d.end === 'to' ? connectEdit(c.from, target) : connectEdit(target, c.to);
+        if ('error' in r) {
+          this.store.toast('error', `connection refused: ${r.error}`);
+          this.store.changed();
+          break;
+        }
+        const e = r.edit as Record<string, any>;
+        if (e.container !== c.owner.path) {
+          this.store.toast('error', 'a connection can only be moved to ports in the same container');
+          this.store.changed();
+          break;
+        }
+        const op = c.kind === 'transition' ? 'modify_transition' : 'modify_data_flow';
+        this.store.edit(m.id, { ...e, op, id: c.id } as any);
+        break;
+      }
       case 'band': {
         const lay = this.layout();
         if (!lay) break;

@@ -149,3 +149,15 @@ describe('group and ungroup keep the states where they are (rafcon-gui-layout.md
     expect(u.edits[1].meta.gui.editor_gaphas.rel_pos.items).toEqual([60, 35]);
   });
 });
+
+describe('snapping while moving', () => {
+  it('aligns a moved state with a sibling’s edge within the tolerance and leaves it alone farther away', async () => {
+    const { snapMove } = await import('../src/model/edits');
+    const l = computeLayout(hier('R', meta([0, 0], [200, 100]), [exec('A', meta([20, 20], [40, 40])), exec('B', meta([100, 50], [20, 20]))]));
+    const b = l.byPath.get('R/B')!;
+    expect(snapMove(b, { x: 100, y: 20.8 }, 1).y).toBe(20); // top edges aligned
+    expect(snapMove(b, { x: 100, y: 39.5 }, 1).y).toBe(40); // bottom edges aligned
+    expect(snapMove(b, { x: 100, y: 47 }, 1).y).toBe(47); // nothing near
+    expect(snapMove(b, { x: 4.6, y: 47 }, 1).x).toBe(4); // the parent's inner edge (bw = 4)
+  });
+});

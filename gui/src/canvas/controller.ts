@@ -1,6 +1,6 @@
 // Canvas interaction: zoom/pan, selection, moving/resizing states, moving ports, drawing connections, waypoints, drops.
 import type { Actions } from '../actions';
-import { clampedMove, connectEdit, moveEdit, portMoveEdit, portMovePosition, resizeEdit, resizePatch, resizedFrame, waypointsEdit } from '../model/edits';
+import { clampedMove, connectEdit, moveEdit, snapMove, portMoveEdit, portMovePosition, resizeEdit, resizePatch, resizedFrame, waypointsEdit } from '../model/edits';
 import { containerAt, cornerAt, hitTest, portAt, type Hit } from '../model/hittest';
 import type { LConn, LNode, LPort, Layout } from '../model/layout';
 import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
@@ -287,6 +287,12 @@ export class CanvasController {
     this.drag = { type: 'pan', sx: sp.x, sy: sp.y, cam, moved: false, hit };
   };
 
+  /** Where a dragged state goes: a single state snaps to its siblings and parent (5 px), several move together. */
+  private movedTo(nodes: LNode[], n: LNode, dx: number, dy: number): Pt {
+    const rel = { x: n.rel.x + dx, y: n.rel.y + dy };
+    return nodes.length === 1 ? snapMove(n, rel, 5 / this.camera().zoom) : clampedMove(n, rel);
+  }
+
   private preview(p: Map<string, MetaPatch> | null) {
     this.store.preview = p;
     this.schedule();
@@ -326,7 +332,7 @@ export class CanvasController {
         if (!d.moved && Math.hypot(dx, dy) * cam.zoom < 3) return;
         d.moved = true;
         const pv = new Map<string, MetaPatch>();
-        for (const n of d.nodes) pv.set(n.path, { relPos: clampedMove(n, { x: n.rel.x + dx, y: n.rel.y + dy }), size: { x: n.w, y: n.h } });
+        for (const n of d.nodes) pv.set(n.path, { relPos: this.movedTo(d.nodes, n, dx, dy), size: { x: n.w, y: n.h } });
         this.preview(pv);
         break;
       }
@@ -449,7 +455,7 @@ export class CanvasController {
         }
         const dx = w.x - d.start.x;
         const dy = w.y - d.start.y;
-        const edits = d.nodes.map((n) => moveEdit(n, { x: n.rel.x + dx, y: n.rel.y + dy }));
+        const edits = d.nodes.map((n) => moveEdit(n, this.movedTo(d.nodes, n, dx, dy)));
         this.commit(this.store.edit(m.id, edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as any }));
         break;
       }

@@ -354,7 +354,9 @@ export class Renderer {
       if (!this.visible(p.x - bw, p.y - bw, p.x + bw, p.y + bw)) continue;
       this.stats.ports++;
       this.world();
-      const col = portColor(p);
+      // the outcome a state just left through is shown in the active colour while its parent runs (4.6)
+      const last = p.kind === 'outcome' && n.parent && o.active.has(n.parent.path) ? (o.values?.get(n.path) as any)?.outcome : null;
+      const col = last && last.id === p.id ? COLORS.activeBorder : portColor(p);
       if (p.kind === 'scoped') {
         this.drawScoped(p, n);
         continue;

@@ -362,3 +362,30 @@ export function ungroupEdit(n: LNode): Edit {
     edits.push({ op: 'set_meta', path: `${p.path}/${c.id}`, meta: patchMeta(c.state.meta, { relPos: { x: c.rel.x + n.rel.x, y: c.rel.y + n.rel.y }, size: { x: c.w, y: c.h } }) });
   return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
 }
+
+/**
+ * Snaps a state being moved to its siblings and to its parent's inner edges, as RAFCON's guides do: left, right
+ * and centre lines (x) and top, bottom and centre lines (y) within `tol` canvas units.
+ */
+export function snapMove(n: LNode, rel: Pt, tol: number): Pt {
+  const p = n.parent;
+  if (!p) return rel;
+  const xs: number[] = [p.bw, p.w - p.bw - n.w, p.w / 2 - n.w / 2];
+  const ys: number[] = [p.bw, p.h - p.bw - n.h, p.h / 2 - n.h / 2];
+  for (const s of p.children) {
+    if (s === n) continue;
+    xs.push(s.rel.x, s.rel.x + s.w - n.w, s.rel.x + s.w / 2 - n.w / 2, s.rel.x + s.w, s.rel.x - n.w);
+    ys.push(s.rel.y, s.rel.y + s.h - n.h, s.rel.y + s.h / 2 - n.h / 2, s.rel.y + s.h, s.rel.y - n.h);
+  }
+  const pick = (v: number, cands: number[]) => {
+    let best = v;
+    let d = tol;
+    for (const c of cands)
+      if (Math.abs(c - v) <= d) {
+        d = Math.abs(c - v);
+        best = c;
+      }
+    return best;
+  };
+  return clampedMove(n, { x: pick(rel.x, xs), y: pick(rel.y, ys) });
+}

@@ -241,6 +241,7 @@ export class Store {
         break;
       case 'run_started': {
         m.execution = { ...m.execution, run_id: e.run_id };
+        for (const v of m.values.values()) delete v.outcome;
         m.active = new Set();
         m.held = null;
         m.runs = [...m.runs, { run_id: e.run_id, started: Date.now(), finished: null, outcome: null, items: [] }];

@@ -129,7 +129,8 @@ test('moves a state by dragging: rel_pos is written as a tuple in the meta data'
   try {
     const g = await nodeGeom(page, 'CNTDMO/INITAA');
     const a = await canvasPoint(page, { x: g.x + g.w * 0.5, y: g.y + g.h * 0.7 });
-    await drag(page, a, { x: a.x + 30, y: a.y + 15 });
+    // (a move that stays clear of the snapping lines of the siblings)
+    await drag(page, a, { x: a.x + 30, y: a.y + 45 });
     const meta = await waitFor(async () => {
       const st = await stateOf(page, 'CNTDMO/INITAA');
       const rp = st.meta.gui.editor_gaphas.rel_pos;
@@ -139,7 +140,7 @@ test('moves a state by dragging: rel_pos is written as a tuple in the meta data'
     assert.equal(rp.__jsonqualname__, '__builtin__.tuple');
     const zoom = await page.evaluate(() => window.__rafconCanvas.camera().zoom);
     assert.ok(Math.abs(rp.items[0] - (18 + 30 / zoom)) < 0.5, `x ${rp.items[0]}`);
-    assert.ok(Math.abs(rp.items[1] - (50 + 15 / zoom)) < 0.5, `y ${rp.items[1]}`);
+    assert.ok(Math.abs(rp.items[1] - (50 + 45 / zoom)) < 0.5, `y ${rp.items[1]}`);
     assert.deepEqual(meta.gui.editor_gaphas.size.items, [36, 36]);
     // a port moved along the border with Ctrl + drag
     await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO/INITAA'));

@@ -83,11 +83,6 @@ async function measure(name, runs = 3) {
         s.select([{ type: 'state', path: h.node?.path ?? n.path }]);
         c.drawNow();
         const t1 = performance.now();
-        const { computeLayoutMs } = (() => {
-          const a = performance.now();
-          s.layoutCacheClear?.();
-          return { computeLayoutMs: performance.now() - a };
-        })();
         // a drag step: preview of a moved state (depth 3) → layout update + redraw, 20 steps
         const moved = lay.nodes.find((x) => x.depth === 3) ?? n;
         const steps = [];
@@ -100,7 +95,7 @@ async function measure(name, runs = 3) {
         }
         s.preview = null;
         steps.sort((x, y) => x - y);
-        return { selectMs: t1 - t0, computeLayoutMs, dragStepMs: steps[10], states: lay.nodes.length };
+        return { selectMs: t1 - t0, dragStepMs: steps[10], states: lay.nodes.length };
       });
       const layoutMs = await page.evaluate(() => window.__rafconLayoutMs ?? null);
       results.push({ wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });

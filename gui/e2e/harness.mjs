@@ -71,7 +71,7 @@ export function startServer(machines, { extraArgs = [], stepMs } = {}) {
       const m = /rafcon serve: listening on (http:\/\/\S+)/.exec(out);
       if (m) {
         clearTimeout(timer);
-        let url = m[1];
+        const url = m[1];
         const done = (url) => resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null || proc.signalCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
         if (REAL && !process.env.RAFCON_GUI_FROM_SERVER) {
           const u = new URL(url);

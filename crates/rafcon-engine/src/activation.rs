@@ -1,0 +1,298 @@
+//! One activation of a state: its preempt / pause flags with the condition variable that scripts wait on,
+//! its running children (preemption is recursive), its status, and how to interrupt its script.
+
+use crate::bus::lock;
+use crate::status::StateStatus;
+use rafcon_model::{State, StatePath};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU32, Ordering};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+/// How the script host interrupts a script that ignores preemption (an asynchronous exception).
+pub type Interrupt = Box<dyn Fn() + Send + Sync>;
+
+#[derive(Default)]
+struct Flags {
+    paused: bool,
+    started: bool,
+    /// Bumped by [`Activation::wake`]: a container waiting for a transition re-checks the model.
+    wakes: u64,
+}
+
+/// How a child joins a running parent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Join {
+    /// Refused if the parent is preempted (the hierarchy's preemption check, done atomically with
+    /// registering, so a stop between check and start cannot be lost).
+    Normal,
+    /// A preemption handler (reached through a `-2` transition): starts un-preempted even though its
+    /// parent is preempted.
+    Handler,
+    /// A concurrency branch: inherits the parent's preemption.
+    Inherit,
+}
+
+pub(crate) struct Activation {
+    /// RAFCON's run id: numbers activations within a run (a library state and its content share it).
+    pub id: u64,
+    pub path: Arc<StatePath>,
+    pub state: Arc<State>,
+    preempted: AtomicBool,
+    flags: Mutex<Flags>,
+    cond: Condvar,
+    children: Mutex<Vec<Arc<Activation>>>,
+    status: AtomicU8,
+    in_script: AtomicBool,
+    preempted_at: Mutex<Option<Instant>>,
+    interrupt: Mutex<Option<Interrupt>>,
+    pub escalations: AtomicU32,
+}
+
+impl Activation {
+    pub fn new(id: u64, path: Arc<StatePath>, state: Arc<State>) -> Arc<Activation> {
+        Arc::new(Activation {
+            id,
+            path,
+            state,
+            preempted: AtomicBool::new(false),
+            flags: Mutex::new(Flags::default()),
+            cond: Condvar::new(),
+            children: Mutex::new(Vec::new()),
+            status: AtomicU8::new(StateStatus::Inactive.number()),
+            in_script: AtomicBool::new(false),
+            preempted_at: Mutex::new(None),
+            interrupt: Mutex::new(None),
+            escalations: AtomicU32::new(0),
+        })
+    }
+
+    pub fn preempted(&self) -> bool {
+        self.preempted.load(Ordering::SeqCst)
+    }
+
+    /// Preempts this activation and, recursively, every running descendant; wakes everything waiting.
+    pub fn preempt(&self) {
+        let children = {
+            let ch = lock(&self.children);
+            self.preempted.store(true, Ordering::SeqCst);
+            ch.clone()
+        };
+        lock(&self.preempted_at).get_or_insert_with(Instant::now);
+        {
+            let mut f = lock(&self.flags);
+            f.paused = false;
+            f.started = false;
+        }
+        self.cond.notify_all();
+        for c in children {
+            c.preempt();
+        }
+    }
+
+    /// Registers a running child. `false`: refused, because the parent is preempted ([`Join::Normal`]).
+    pub fn join_child(&self, child: &Arc<Activation>, how: Join) -> bool {
+        let mut ch = lock(&self.children);
+        if self.preempted() {
+            match how {
+                Join::Normal => return false,
+                Join::Handler => {}
+                Join::Inherit => {
+                    child.preempted.store(true, Ordering::SeqCst);
+                    lock(&child.preempted_at).get_or_insert_with(Instant::now);
+                }
+            }
+        }
+        ch.push(child.clone());
+        true
+    }
+
+    pub fn leave_child(&self, child: &Arc<Activation>) {
+        let mut ch = lock(&self.children);
+        if let Some(i) = ch.iter().position(|c| Arc::ptr_eq(c, child)) {
+            ch.swap_remove(i);
+        }
+    }
+
+    pub fn children(&self) -> Vec<Arc<Activation>> {
+        lock(&self.children).clone()
+    }
+
+    pub fn status(&self) -> StateStatus {
+        StateStatus::from_number(self.status.load(Ordering::Relaxed))
+    }
+
+    pub fn set_status(&self, s: StateStatus) {
+        self.status.store(s.number(), Ordering::Relaxed);
+    }
+
+    /// Waits until preempted (`true`) or `timeout` passed (`false`); `None` waits forever.
+    pub fn preemptive_wait(&self, timeout: Option<Duration>) -> bool {
+        self.wait_until(timeout, |_| false)
+    }
+
+    /// Waits until paused or preempted.
+    pub fn wait_for_interruption(&self, timeout: Option<Duration>) -> bool {
+        self.wait_until(timeout, |f| f.paused)
+    }
+
+    /// Waits until resumed (started flag) or preempted.
+    pub fn wait_for_unpause(&self, timeout: Option<Duration>) -> bool {
+        self.wait_until(timeout, |f| f.started)
+    }
+
+    fn wait_until(&self, timeout: Option<Duration>, done: impl Fn(&Flags) -> bool) -> bool {
+        let deadline = timeout.map(|t| Instant::now().checked_add(t).unwrap_or_else(far_future));
+        let mut f = lock(&self.flags);
+        loop {
+            if self.preempted() || done(&f) {
+                return true;
+            }
+            match deadline {
+                None => f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner),
+                Some(d) => {
+                    let now = Instant::now();
+                    if now >= d {
+                        return false;
+                    }
+                    f = self.cond.wait_timeout(f, d - now).unwrap_or_else(PoisonError::into_inner).0;
+                }
+            }
+        }
+    }
+
+    /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
+    pub fn wait_for_change(&self, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        let mut f = lock(&self.flags);
+        let seen = f.wakes;
+        loop {
+            if self.preempted() {
+                return true;
+            }
+            let now = Instant::now();
+            if f.wakes != seen || now >= deadline {
+                return false;
+            }
+            f = self.cond.wait_timeout(f, deadline - now).unwrap_or_else(PoisonError::into_inner).0;
+        }
+    }
+
+    /// Wakes waiters of this activation and its descendants (the model changed).
+    pub fn wake(&self) {
+        lock(&self.flags).wakes += 1;
+        self.cond.notify_all();
+        for c in self.children() {
+            c.wake();
+        }
+    }
+
+    pub fn paused(&self) -> bool {
+        lock(&self.flags).paused
+    }
+
+    pub fn started(&self) -> bool {
+        lock(&self.flags).started
+    }
+
+    /// Sets the pause flag (clears started) on this activation and its descendants (the controller's pause).
+    #[allow(dead_code)] // the debugging controller (pause/resume) uses it
+    pub fn set_paused(&self, paused: bool) {
+        {
+            let mut f = lock(&self.flags);
+            f.paused = paused;
+            f.started = !paused;
+        }
+        self.cond.notify_all();
+        for c in self.children() {
+            c.set_paused(paused);
+        }
+    }
+
+    pub fn set_in_script(&self, on: bool) {
+        self.in_script.store(on, Ordering::SeqCst);
+    }
+
+    pub fn in_script(&self) -> bool {
+        self.in_script.load(Ordering::SeqCst)
+    }
+
+    pub fn preempted_for(&self) -> Option<Duration> {
+        lock(&self.preempted_at).map(|t| t.elapsed())
+    }
+
+    pub fn set_interrupt(&self, i: Option<Interrupt>) {
+        let old = std::mem::replace(&mut *lock(&self.interrupt), i);
+        drop(old);
+    }
+
+    /// Asks the script host to interrupt the running script; `false` if the host offered no way.
+    pub fn interrupt(&self) -> bool {
+        match &*lock(&self.interrupt) {
+            Some(f) => {
+                f();
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Every activation in this subtree (depth first).
+    pub fn walk(self: &Arc<Self>, out: &mut Vec<Arc<Activation>>) {
+        out.push(self.clone());
+        for c in self.children() {
+            c.walk(out);
+        }
+    }
+}
+
+fn far_future() -> Instant {
+    Instant::now() + Duration::from_secs(60 * 60 * 24 * 365 * 30)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rafcon_model::StateType;
+
+    fn act(id: u64) -> Arc<Activation> {
+        let s = Arc::new(State::new(StateType::Execution, "s"));
+        Activation::new(id, Arc::new(StatePath::root(s.id.clone())), s)
+    }
+
+    #[test]
+    fn preemption_reaches_running_descendants_and_wakes_waiters() {
+        let parent = act(1);
+        let child = act(2);
+        assert!(parent.join_child(&child, Join::Normal));
+        let c = child.clone();
+        let waiter = std::thread::spawn(move || {
+            let t = Instant::now();
+            (c.preemptive_wait(None), t.elapsed())
+        });
+        std::thread::sleep(Duration::from_millis(20));
+        parent.preempt();
+        let (preempted, _) = waiter.join().unwrap();
+        assert!(preempted);
+        assert!(child.preempted());
+    }
+
+    #[test]
+    fn a_preempted_parent_refuses_ordinary_children_but_takes_handlers_unpreempted() {
+        let parent = act(1);
+        parent.preempt();
+        assert!(!parent.join_child(&act(2), Join::Normal));
+        let handler = act(3);
+        assert!(parent.join_child(&handler, Join::Handler));
+        assert!(!handler.preempted());
+        let branch = act(4);
+        assert!(parent.join_child(&branch, Join::Inherit));
+        assert!(branch.preempted());
+    }
+
+    #[test]
+    fn preemptive_wait_times_out_without_preemption() {
+        let a = act(1);
+        assert!(!a.preemptive_wait(Some(Duration::from_millis(5))));
+        assert!(!a.wait_for_change(Duration::from_millis(5)));
+    }
+}

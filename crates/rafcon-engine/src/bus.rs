@@ -1,0 +1,224 @@
+//! A bounded broadcast buffer with sequence numbers: publishing never blocks and never waits for readers;
+//! a reader that falls behind learns it lagged and from which sequence number it may resume. Lossless
+//! readers (the history writer) get an unbounded channel instead.
+
+use std::collections::VecDeque;
+use std::sync::mpsc;
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, Instant};
+
+/// Locks a mutex, taking over its content if another thread panicked while holding it: the engine's data
+/// stays usable, and no panic spreads through a poisoned lock.
+pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Something published on a [`Bus`], with its sequence number.
+pub trait Sequenced {
+    fn seq(&self) -> u64;
+}
+
+struct Ring<T> {
+    /// Sequence number of the next item published (the first is 1).
+    next_seq: u64,
+    items: VecDeque<Arc<T>>,
+    capacity: usize,
+    waiting: usize,
+    lossless: Vec<mpsc::Sender<Arc<T>>>,
+}
+
+/// The broadcast buffer. `T` carries its own sequence number, assigned by [`Bus::publish_with`].
+pub struct Bus<T> {
+    ring: Mutex<Ring<T>>,
+    cond: Condvar,
+}
+
+/// A reader fell behind: items before `resume_from` are gone. Read on from there (after resynchronising
+/// from a snapshot).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("subscriber lagged: events up to {} were dropped; resume from {resume_from}", resume_from - 1)]
+pub struct Lagged {
+    pub resume_from: u64,
+}
+
+impl<T: Sequenced + Send + Sync + 'static> Bus<T> {
+    pub fn new(capacity: usize) -> Bus<T> {
+        Bus {
+            ring: Mutex::new(Ring {
+                next_seq: 1,
+                items: VecDeque::with_capacity(capacity.min(4096)),
+                capacity: capacity.max(1),
+                waiting: 0,
+                lossless: Vec::new(),
+            }),
+            cond: Condvar::new(),
+        }
+    }
+
+    /// Builds the item from its sequence number and publishes it. Never blocks on readers.
+    pub fn publish_with(&self, make: impl FnOnce(u64) -> T) -> u64 {
+        let mut r = lock(&self.ring);
+        let seq = r.next_seq;
+        r.next_seq += 1;
+        let item = Arc::new(make(seq));
+        if r.items.len() >= r.capacity {
+            r.items.pop_front();
+        }
+        if !r.lossless.is_empty() {
+            // A closed receiver is dropped; sending on an unbounded channel never blocks.
+            r.lossless.retain(|tx| tx.send(item.clone()).is_ok());
+        }
+        r.items.push_back(item);
+        let wake = r.waiting > 0;
+        drop(r);
+        if wake {
+            self.cond.notify_all();
+        }
+        seq
+    }
+
+    /// The sequence number the next item will get.
+    pub fn next_seq(&self) -> u64 {
+        lock(&self.ring).next_seq
+    }
+
+    /// A reader starting at `from_seq` (0 or 1: everything still buffered; use [`Bus::next_seq`] for "only
+    /// new items").
+    pub fn subscribe(self: &Arc<Self>, from_seq: u64) -> Subscription<T> {
+        Subscription { bus: self.clone(), next: from_seq.max(1) }
+    }
+
+    /// A reader that gets every item published from now on, however far behind it is.
+    pub fn subscribe_lossless(&self) -> mpsc::Receiver<Arc<T>> {
+        let (tx, rx) = mpsc::channel();
+        lock(&self.ring).lossless.push(tx);
+        rx
+    }
+
+    /// Wakes every waiting reader (e.g. to let them notice a shutdown).
+    pub fn wake_all(&self) {
+        self.cond.notify_all();
+    }
+}
+
+/// One reader of a [`Bus`].
+pub struct Subscription<T> {
+    bus: Arc<Bus<T>>,
+    next: u64,
+}
+
+impl<T: Sequenced + Send + Sync + 'static> Subscription<T> {
+    /// The sequence number this reader will read next.
+    pub fn position(&self) -> u64 {
+        self.next
+    }
+
+    fn take(next: &mut u64, r: &Ring<T>) -> Result<Option<Arc<T>>, Lagged> {
+        let first = r.items.front().map_or(r.next_seq, |i| i.seq());
+        if *next < first {
+            *next = first;
+            return Err(Lagged { resume_from: first });
+        }
+        if *next >= r.next_seq {
+            return Ok(None);
+        }
+        let item = r.items[(*next - first) as usize].clone();
+        *next += 1;
+        Ok(Some(item))
+    }
+
+    /// The next item if there is one, without waiting.
+    pub fn try_next(&mut self) -> Result<Option<Arc<T>>, Lagged> {
+        let r = lock(&self.bus.ring);
+        Self::take(&mut self.next, &r)
+    }
+
+    /// Waits up to `timeout` for the next item.
+    pub fn next_timeout(&mut self, timeout: Duration) -> Result<Option<Arc<T>>, Lagged> {
+        let deadline = Instant::now() + timeout;
+        let mut r = lock(&self.bus.ring);
+        loop {
+            if let Some(item) = Self::take(&mut self.next, &r)? {
+                return Ok(Some(item));
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return Ok(None);
+            }
+            r.waiting += 1;
+            let (g, _) = self.bus.cond.wait_timeout(r, deadline - now).unwrap_or_else(PoisonError::into_inner);
+            r = g;
+            r.waiting -= 1;
+        }
+    }
+
+    /// Everything buffered from the current position on, without waiting.
+    pub fn drain(&mut self) -> Result<Vec<Arc<T>>, Lagged> {
+        let r = lock(&self.bus.ring);
+        let mut out = Vec::new();
+        while let Some(item) = Self::take(&mut self.next, &r)? {
+            out.push(item);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug)]
+    struct Item(u64);
+    impl Sequenced for Item {
+        fn seq(&self) -> u64 {
+            self.0
+        }
+    }
+
+    #[test]
+    fn sequence_numbers_increase_and_readers_see_everything_in_order() {
+        let bus = Arc::new(Bus::new(8));
+        let mut sub = bus.subscribe(0);
+        for _ in 0..5 {
+            bus.publish_with(Item);
+        }
+        let seqs: Vec<u64> = sub.drain().unwrap().iter().map(|i| i.0).collect();
+        assert_eq!(seqs, [1, 2, 3, 4, 5]);
+        assert!(sub.try_next().unwrap().is_none());
+    }
+
+    #[test]
+    fn a_reader_that_falls_behind_learns_where_to_resume() {
+        let bus = Arc::new(Bus::new(4));
+        let mut sub = bus.subscribe(1);
+        for _ in 0..10 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(sub.try_next().unwrap_err(), Lagged { resume_from: 7 });
+        assert_eq!(sub.try_next().unwrap().unwrap().0, 7);
+    }
+
+    #[test]
+    fn publishing_with_a_lossless_reader_keeps_everything_for_it() {
+        let bus = Arc::new(Bus::new(2));
+        let rx = bus.subscribe_lossless();
+        for _ in 0..100 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(rx.try_iter().count(), 100);
+    }
+
+    #[test]
+    fn a_waiting_reader_is_woken_by_a_publish() {
+        let bus = Arc::new(Bus::new(4));
+        let mut sub = bus.subscribe(bus.next_seq());
+        let b = bus.clone();
+        let t = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(20));
+            b.publish_with(Item);
+        });
+        let got = sub.next_timeout(Duration::from_secs(5)).unwrap();
+        assert_eq!(got.map(|i| i.0), Some(1));
+        t.join().unwrap();
+    }
+}

@@ -1,0 +1,163 @@
+//! `self` of a running script, engine side: the flags and waits of spec 4.4, logging tagged with the state,
+//! the global variable manager, and the decider's view of the barrier's children.
+
+use crate::activation::{Activation, Interrupt};
+use crate::events::EventKind;
+use crate::gvm::GlobalVariableManager;
+use crate::run::RunShared;
+use crate::status::LogLevel;
+use rafcon_model::{Outcome, State, StateId, StatePath, Value};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// How one concurrent child of a barrier ended, for its decider (spec 4.4 decider extras).
+#[derive(Clone, Debug)]
+pub struct BranchResult {
+    pub state_id: StateId,
+    pub name: String,
+    pub outcome: Outcome,
+    /// The child's `error` output, if it aborted with one.
+    pub error: Option<Value>,
+}
+
+/// What a barrier's decider sees: every child's final outcome and error, in the order they finished.
+#[derive(Clone, Debug, Default)]
+pub struct DeciderInfo {
+    pub results: Vec<BranchResult>,
+}
+
+impl DeciderInfo {
+    /// The final outcome of the first child named `name`.
+    pub fn outcome_for_state_name(&self, name: &str) -> Option<&Outcome> {
+        self.results.iter().find(|r| r.name == name).map(|r| &r.outcome)
+    }
+
+    pub fn outcome_for_state_id(&self, id: &str) -> Option<&Outcome> {
+        self.results.iter().find(|r| r.state_id.as_str() == id).map(|r| &r.outcome)
+    }
+
+    /// The `error` of the first child named `name` (`None` if it has none).
+    pub fn errors_for_state_name(&self, name: &str) -> Option<&Value> {
+        self.results.iter().find(|r| r.name == name).and_then(|r| r.error.as_ref())
+    }
+
+    pub fn errors_for_state_id(&self, id: &str) -> Option<&Value> {
+        self.results.iter().find(|r| r.state_id.as_str() == id).and_then(|r| r.error.as_ref())
+    }
+}
+
+/// The engine side of a script's `self`. Cheap to clone; a script host may keep it while the script runs.
+#[derive(Clone)]
+pub struct ScriptContext {
+    pub(crate) act: Arc<Activation>,
+    pub(crate) shared: Arc<RunShared>,
+    pub(crate) decider: Option<Arc<DeciderInfo>>,
+    pub(crate) parent: Option<Arc<Activation>>,
+    pub(crate) previous: Option<Arc<State>>,
+}
+
+impl ScriptContext {
+    pub fn state(&self) -> &Arc<State> {
+        &self.act.state
+    }
+
+    pub fn path(&self) -> &Arc<StatePath> {
+        &self.act.path
+    }
+
+    /// RAFCON's run id of this activation (unique within the run).
+    pub fn run_id(&self) -> u64 {
+        self.act.id
+    }
+
+    /// The state's preempted flag.
+    pub fn preempted(&self) -> bool {
+        self.act.preempted()
+    }
+
+    pub fn paused(&self) -> bool {
+        self.act.paused()
+    }
+
+    pub fn started(&self) -> bool {
+        self.act.started()
+    }
+
+    /// Sleeps up to `timeout` (forever if `None`) but wakes at once when preempted: `true` if preempted.
+    /// Blocks the calling thread: a host must release its interpreter lock around it.
+    pub fn preemptive_wait(&self, timeout: Option<Duration>) -> bool {
+        self.act.preemptive_wait(timeout)
+    }
+
+    /// Waits until paused or preempted: `true` if one happened.
+    pub fn wait_for_interruption(&self, timeout: Option<Duration>) -> bool {
+        self.act.wait_for_interruption(timeout)
+    }
+
+    /// Waits until resumed or preempted: `true` if one happened.
+    pub fn wait_for_unpause(&self, timeout: Option<Duration>) -> bool {
+        self.act.wait_for_unpause(timeout)
+    }
+
+    /// Whether a log line at `level` would be shown (so a host can skip formatting it).
+    pub fn log_enabled(&self, level: LogLevel) -> bool {
+        level >= self.shared.config.log_level
+    }
+
+    /// Logs as the state's logger `rafcon.<state name>`.
+    pub fn log(&self, level: LogLevel, message: impl Into<String>) {
+        self.log_as(format!("rafcon.{}", self.act.state.name), level, message);
+    }
+
+    /// Logs under any logger name, tagged with this state.
+    pub fn log_as(&self, logger: impl Into<String>, level: LogLevel, message: impl Into<String>) {
+        if self.log_enabled(level) {
+            self.shared.emit(EventKind::Log {
+                path: Some(self.act.path.clone()),
+                level,
+                logger: logger.into(),
+                message: message.into(),
+            });
+        }
+    }
+
+    pub fn gvm(&self) -> &Arc<GlobalVariableManager> {
+        &self.shared.gvm
+    }
+
+    /// The barrier children's results, for a decider.
+    pub fn decider(&self) -> Option<&DeciderInfo> {
+        self.decider.as_deref()
+    }
+
+    /// The parent state, if any.
+    pub fn parent_state(&self) -> Option<&Arc<State>> {
+        self.parent.as_ref().map(|p| &p.state)
+    }
+
+    pub fn parent_path(&self) -> Option<&Arc<StatePath>> {
+        self.parent.as_ref().map(|p| &p.path)
+    }
+
+    /// The parent's preempted flag (`self.parent.preempted`).
+    pub fn parent_preempted(&self) -> bool {
+        self.parent.as_ref().is_some_and(|p| p.preempted())
+    }
+
+    /// The sibling that ran just before this state in the same container run (spec 4.4
+    /// `get_previously_executed_state`; the parent when this state is the first).
+    pub fn previously_executed_state(&self) -> Option<&Arc<State>> {
+        self.previous.as_ref().or(self.parent_state())
+    }
+
+    /// Lets the engine interrupt this script when it ignores preemption (the host raises an asynchronous
+    /// exception in the script's thread). Cleared by the engine when the script returns.
+    pub fn set_interrupt(&self, interrupt: Interrupt) {
+        self.act.set_interrupt(Some(interrupt));
+    }
+
+    /// A key that identifies the state across runs (for `persistent_variables`): its path.
+    pub fn persistence_key(&self) -> String {
+        self.act.path.to_string()
+    }
+}

@@ -1,0 +1,88 @@
+//! Per-container lookup tables, built once per version of a container: transitions by (child, outcome),
+//! the start transition, and the data flows ending at each port. A live edit that changes the container
+//! gives it a new version (a new `Arc`), and only then is the index rebuilt.
+
+use rafcon_model::{DataPortId, OutcomeId, State, StateId, Transition};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Where a transition leads.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Target {
+    Child(StateId),
+    /// One of the container's own outcomes.
+    Outcome(OutcomeId),
+    /// A broken transition (no target); treated as missing.
+    Nowhere,
+}
+
+pub(crate) struct ContainerIndex {
+    pub state: Arc<State>,
+    start: Option<Target>,
+    transitions: HashMap<(StateId, OutcomeId), Target>,
+    /// Target port (a child input, a container output or scoped variable) → source ports.
+    into: HashMap<(StateId, DataPortId), Vec<(StateId, DataPortId)>>,
+    /// Child output port → scoped variables of the container it flows into.
+    to_scoped: HashMap<(StateId, DataPortId), Vec<DataPortId>>,
+}
+
+fn target(container: &StateId, t: &Transition) -> Target {
+    match (&t.to_state, t.to_outcome) {
+        (Some(s), Some(o)) if s == container => Target::Outcome(o),
+        (Some(s), None) if s != container => Target::Child(s.clone()),
+        // `to_state` = a child with an outcome, or the container without one: RAFCON's rules reject these;
+        // follow the state if it is a child, else the outcome.
+        (Some(s), Some(_)) => Target::Child(s.clone()),
+        (None, Some(o)) => Target::Outcome(o),
+        _ => Target::Nowhere,
+    }
+}
+
+impl ContainerIndex {
+    pub fn build(state: &Arc<State>) -> ContainerIndex {
+        let mut idx = ContainerIndex {
+            state: state.clone(),
+            start: None,
+            transitions: HashMap::new(),
+            into: HashMap::new(),
+            to_scoped: HashMap::new(),
+        };
+        let Some(c) = state.container() else { return idx };
+        let me = &state.id;
+        idx.transitions.reserve(c.transitions.len());
+        for t in c.transitions.values() {
+            match (&t.from_state, t.from_outcome) {
+                (None, None) => idx.start = Some(target(me, t)),
+                (Some(from), Some(o)) => {
+                    idx.transitions.entry((from.clone(), o)).or_insert_with(|| target(me, t));
+                }
+                _ => {}
+            }
+        }
+        idx.into.reserve(c.data_flows.len());
+        for f in c.data_flows.values() {
+            idx.into.entry((f.to_state.clone(), f.to_key)).or_default().push((f.from_state.clone(), f.from_key));
+            if f.to_state == *me && f.from_state != *me && c.scoped_variables.contains_key(&f.to_key) {
+                idx.to_scoped.entry((f.from_state.clone(), f.from_key)).or_default().push(f.to_key);
+            }
+        }
+        idx
+    }
+
+    pub fn start(&self) -> Option<&Target> {
+        self.start.as_ref()
+    }
+
+    pub fn transition(&self, from: &StateId, outcome: OutcomeId) -> Option<&Target> {
+        // The tuple key needs an owned id; cloning it is one reference count.
+        self.transitions.get(&(from.clone(), outcome))
+    }
+
+    pub fn sources(&self, to: &StateId, port: DataPortId) -> &[(StateId, DataPortId)] {
+        self.into.get(&(to.clone(), port)).map_or(&[], Vec::as_slice)
+    }
+
+    pub fn scoped_targets(&self, from: &StateId, port: DataPortId) -> &[DataPortId] {
+        self.to_scoped.get(&(from.clone(), port)).map_or(&[], Vec::as_slice)
+    }
+}

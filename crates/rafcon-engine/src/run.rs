@@ -1,0 +1,1113 @@
+//! Running states (spec section 5): one run's shared parts, and the forward execution of every state type.
+//! Hierarchy children run on their parent's thread; each branch of a concurrency state gets one OS thread.
+
+use crate::EngineConfig;
+use crate::activation::{Activation, Join};
+use crate::bus::lock;
+use crate::context::{BranchResult, DeciderInfo, ScriptContext};
+use crate::events::{self, EventBus, EventKind, RunId};
+use crate::gvm::GlobalVariableManager;
+use crate::history::{History, NewRecord, RecordId, RecordKind};
+use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
+use crate::index::{ContainerIndex, Target};
+use crate::ports::PortValues;
+use crate::scoped::{ScopedChange, ScopedData};
+use crate::status::{CallType, LogLevel, StateStatus};
+use rafcon_model::{
+    DataPort, DataPortId, Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value,
+};
+use std::collections::HashMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc;
+use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// Logger name of the engine's own log lines.
+pub(crate) const ENGINE_LOGGER: &str = "rafcon.engine";
+
+/// Everything one run shares between its threads.
+pub(crate) struct RunShared {
+    pub run: RunId,
+    pub events: Arc<EventBus>,
+    pub gvm: Arc<GlobalVariableManager>,
+    pub host: Arc<dyn ScriptHost>,
+    pub model: Arc<RwLock<StateMachine>>,
+    pub model_version: Arc<AtomicU64>,
+    pub history: Option<Arc<History>>,
+    pub config: EngineConfig,
+    pub executed: AtomicU64,
+    next_activation: AtomicU64,
+    /// Prefixes of the custom entry point still to be honoured (spec 5.10.1).
+    start_path: Mutex<Vec<StatePath>>,
+    pub script_files: Arc<HashMap<StatePath, PathBuf>>,
+    pub root: Mutex<Option<Arc<Activation>>>,
+    watchdog: Mutex<Option<JoinHandle<()>>>,
+    done: Mutex<bool>,
+    done_cond: Condvar,
+    watchdog_started: AtomicBool,
+}
+
+/// The per-thread position in the history: the last record written by this branch.
+pub(crate) struct Branch {
+    pub last: Option<RecordId>,
+}
+
+/// How one activation ended.
+pub(crate) struct Finished {
+    pub outcome: OutcomeId,
+    pub outputs: Arc<PortValues>,
+}
+
+/// What a child needs besides its inputs and outputs.
+#[derive(Default, Clone)]
+pub(crate) struct Extras {
+    pub decider: Option<Arc<DeciderInfo>>,
+    pub previous: Option<Arc<State>>,
+}
+
+pub(crate) struct RunSetup {
+    pub run: RunId,
+    pub events: Arc<EventBus>,
+    pub gvm: Arc<GlobalVariableManager>,
+    pub host: Arc<dyn ScriptHost>,
+    pub model: Arc<RwLock<StateMachine>>,
+    pub model_version: Arc<AtomicU64>,
+    pub config: EngineConfig,
+    pub start_from: Option<StatePath>,
+    pub script_files: Arc<HashMap<StatePath, PathBuf>>,
+}
+
+fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
+    state.outcomes.get(&id).cloned().unwrap_or_else(|| Outcome {
+        id,
+        name: match id.0 {
+            -1 => "aborted".into(),
+            -2 => "preempted".into(),
+            _ => format!("outcome {id}"),
+        },
+    })
+}
+
+/// RAFCON compat (spec 4.3): the returned value selects an outcome by id first (Python equality, so
+/// `True` is 1 and `1.0` is 1), then by name.
+pub fn outcome_for_value(state: &State, v: &Value) -> Option<OutcomeId> {
+    let as_id = match v {
+        Value::Int(i) => Some(*i),
+        Value::Bool(b) => Some(*b as i64),
+        Value::Float(f) if f.fract() == 0.0 && f.is_finite() => Some(*f as i64),
+        _ => None,
+    };
+    if let Some(i) = as_id
+        && state.outcomes.contains_key(&OutcomeId(i))
+    {
+        return Some(OutcomeId(i));
+    }
+    match v {
+        Value::Str(s) => state.outcome_by_name(s).map(|o| o.id),
+        _ => None,
+    }
+}
+
+/// A `$name` default: the name of the global variable it refers to (spec 1.4).
+fn gvm_reference(v: &Value) -> Option<&str> {
+    match v {
+        Value::Str(s) if s.len() > 1 && s.starts_with('$') => Some(&s[1..]),
+        _ => None,
+    }
+}
+
+/// `int` and `float` values are not reported as mismatching each other (spec 5.4).
+fn type_mismatch(v: &Value, port: &DataPort) -> bool {
+    if v.is_none() {
+        return false;
+    }
+    let numeric = |n: &str| n == "int" || n == "float";
+    if numeric(port.data_type.name()) && matches!(v, Value::Int(_) | Value::Float(_) | Value::Bool(_)) {
+        return false;
+    }
+    v.fits_type(&port.data_type) == Some(false)
+}
+
+impl RunShared {
+    pub fn new(s: RunSetup) -> Arc<RunShared> {
+        let start_path = match &s.start_from {
+            Some(p) => (1..=p.len()).map(|i| StatePath(p.ids()[..i].to_vec())).collect(),
+            None => Vec::new(),
+        };
+        let history = s.config.in_memory_history.then(|| Arc::new(History::new()));
+        Arc::new(RunShared {
+            run: s.run,
+            events: s.events,
+            gvm: s.gvm,
+            host: s.host,
+            model: s.model,
+            model_version: s.model_version,
+            history,
+            config: s.config,
+            executed: AtomicU64::new(0),
+            next_activation: AtomicU64::new(1),
+            start_path: Mutex::new(start_path),
+            script_files: s.script_files,
+            root: Mutex::new(None),
+            watchdog: Mutex::new(None),
+            done: Mutex::new(false),
+            done_cond: Condvar::new(),
+            watchdog_started: AtomicBool::new(false),
+        })
+    }
+
+    pub fn emit(&self, kind: EventKind) {
+        events::publish(&self.events, Some(self.run), kind);
+    }
+
+    pub fn log(&self, path: Option<&Arc<StatePath>>, level: LogLevel, message: String) {
+        if level >= self.config.log_level {
+            self.emit(EventKind::Log { path: path.cloned(), level, logger: ENGINE_LOGGER.into(), message });
+        }
+    }
+
+    fn new_activation(&self, path: Arc<StatePath>, state: Arc<State>) -> Arc<Activation> {
+        Activation::new(self.next_activation.fetch_add(1, Ordering::Relaxed), path, state)
+    }
+
+    fn record(&self, br: &mut Branch, r: NewRecord) -> Option<RecordId> {
+        let h = self.history.as_ref()?;
+        let id = h.push(r);
+        br.last = Some(id);
+        Some(id)
+    }
+
+    fn delta(&self) -> Option<Vec<ScopedChange>> {
+        self.history.as_ref().map(|_| Vec::new())
+    }
+
+    /// The custom entry point's child of the container at `path`, if the path passes through it; the entry
+    /// is used once (spec 5.10.1).
+    fn take_custom_start(&self, path: &StatePath) -> Option<StateId> {
+        let mut sp = lock(&self.start_path);
+        let child = sp.iter().find(|p| p.len() == path.len() + 1 && path.is_prefix_of(p))?.last()?.clone();
+        sp.retain(|p| p.len() != path.len() + 1 || !path.is_prefix_of(p));
+        Some(child)
+    }
+
+    /// The current version of the container an activation runs, if the model changed since `seen`.
+    fn refresh(&self, act: &Activation, idx: &mut ContainerIndex, seen: &mut u64) {
+        let v = self.model_version.load(Ordering::Acquire);
+        if v == *seen {
+            return;
+        }
+        *seen = v;
+        let model = self.model.read().unwrap_or_else(PoisonError::into_inner);
+        if let Ok(current) = model.state(&act.path)
+            && !Arc::ptr_eq(current, &idx.state)
+            && current.state_type() == idx.state.state_type()
+        {
+            *idx = ContainerIndex::build(current);
+        }
+    }
+
+    /// RAFCON's `handle_execution_mode` (spec 5.5 step 2.1): a container is about to choose and run its
+    /// next child. This is where the controller holds execution for pause, stepping, run-to and
+    /// breakpoints; this engine only honours stop (the container's preemption is checked by the caller).
+    fn decision_point(&self, _container: &Activation) {}
+
+    /// Starts the escalation watchdog of this run (once): it interrupts scripts that keep running longer
+    /// than the grace period after their preemption.
+    pub fn ensure_watchdog(self: &Arc<Self>) {
+        if self.watchdog_started.swap(true, Ordering::SeqCst) {
+            return;
+        }
+        let me = self.clone();
+        let spawned = std::thread::Builder::new().name("rafcon-escalation".into()).spawn(move || me.watch());
+        match spawned {
+            Ok(h) => *lock(&self.watchdog) = Some(h),
+            Err(e) => self.log(None, LogLevel::ERROR, format!("cannot start the escalation watchdog: {e}")),
+        }
+    }
+
+    fn watch(&self) {
+        let grace = self.config.escalation_grace;
+        let tick = (grace / 4).clamp(Duration::from_millis(5), Duration::from_millis(100));
+        let mut done = lock(&self.done);
+        loop {
+            if *done {
+                return;
+            }
+            done = self.done_cond.wait_timeout(done, tick).unwrap_or_else(PoisonError::into_inner).0;
+            if *done {
+                return;
+            }
+            let root = lock(&self.root).clone();
+            let Some(root) = root else { continue };
+            let mut all = Vec::new();
+            root.walk(&mut all);
+            for a in all {
+                if !a.in_script() {
+                    continue;
+                }
+                let Some(since) = a.preempted_for() else { continue };
+                let attempts = a.escalations.load(Ordering::Relaxed);
+                if since < grace * (attempts + 1) {
+                    continue;
+                }
+                a.escalations.fetch_add(1, Ordering::Relaxed);
+                let offered = a.interrupt();
+                self.emit(EventKind::Escalated {
+                    path: a.path.clone(),
+                    after_s: since.as_secs_f64(),
+                    attempt: attempts + 1,
+                });
+                self.log(
+                    Some(&a.path),
+                    LogLevel::WARNING,
+                    format!(
+                        "state {:?} ({}) ignores preemption since {:.1} s; {}",
+                        a.state.name,
+                        a.path,
+                        since.as_secs_f64(),
+                        if offered { "its script was interrupted" } else { "its script host cannot interrupt it" }
+                    ),
+                );
+            }
+        }
+    }
+
+    /// Ends the watchdog; called once the root has finished.
+    pub fn finish(&self) {
+        *lock(&self.done) = true;
+        self.done_cond.notify_all();
+        let h = lock(&self.watchdog).take();
+        if let Some(h) = h {
+            let _ = h.join();
+        }
+    }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Data (spec 5.4)
+
+    /// The value an input starts from: its default (a library state's runtime value per its flag), with a
+    /// `$name` reference resolved against the global variables.
+    fn input_default(&self, state: &State, port: &DataPort, path: &Arc<StatePath>) -> Value {
+        let v = match state.library() {
+            Some(l) => l.effective_input_default(port),
+            None => &port.default_value,
+        };
+        match gvm_reference(v) {
+            Some(name) => match self.gvm.get(name) {
+                Some(v) => v,
+                None => {
+                    self.log(
+                        Some(path),
+                        LogLevel::ERROR,
+                        format!(
+                            "input {:?} of state {:?} refers to global variable {name:?}, which does not exist; None is used",
+                            port.name, state.name
+                        ),
+                    );
+                    Value::None
+                }
+            },
+            None => v.clone(),
+        }
+    }
+
+    fn output_defaults(state: &State) -> PortValues {
+        PortValues::from_ports(&state.output_data_ports, |p| match state.library() {
+            Some(l) => l.effective_output_default(p).clone(),
+            None => p.default_value.clone(),
+        })
+    }
+
+    /// The root's inputs: defaults with `$` resolution (spec 5.2).
+    pub fn root_inputs(&self, root: &State, path: &Arc<StatePath>) -> PortValues {
+        PortValues::from_ports(&root.input_data_ports, |p| self.input_default(root, p, path))
+    }
+
+    /// A child's inputs: defaults, overridden by the newest value flowing in (spec 5.4).
+    fn child_inputs(
+        &self,
+        idx: &ContainerIndex,
+        child: &State,
+        scoped: &ScopedData,
+        path: &Arc<StatePath>,
+    ) -> PortValues {
+        PortValues::from_ports(&child.input_data_ports, |p| {
+            let newest = idx
+                .sources(&child.id, p.id)
+                .iter()
+                .filter_map(|(s, k)| scoped.get_port(s, *k))
+                .max_by_key(|e| e.seq)
+                .filter(|e| !e.value.is_none());
+            match newest {
+                Some(e) => e.value.clone(),
+                None => self.input_default(child, p, path),
+            }
+        })
+    }
+
+    /// Container start: scoped variables at their defaults, the inputs, then input → scoped variable flows.
+    fn setup_scoped(
+        &self,
+        state: &State,
+        inputs: &PortValues,
+        scoped: &mut ScopedData,
+        mut delta: Option<&mut Vec<ScopedChange>>,
+    ) {
+        let me = &state.id;
+        let Some(c) = state.container() else { return };
+        for sv in c.scoped_variables.values() {
+            scoped.write((me.clone(), sv.id), sv.default_value.clone(), me, delta.as_deref_mut());
+        }
+        for (id, v) in &inputs.ports {
+            scoped.write((me.clone(), *id), v.clone(), me, delta.as_deref_mut());
+        }
+        for f in c.data_flows.values() {
+            if f.from_state == *me
+                && f.to_state == *me
+                && state.input_data_ports.contains_key(&f.from_key)
+                && c.scoped_variables.contains_key(&f.to_key)
+                && let Some(v) = inputs.get(f.from_key)
+            {
+                scoped.write((me.clone(), f.to_key), v.clone(), me, delta.as_deref_mut());
+            }
+        }
+    }
+
+    /// Writes a finished child's outputs into the scoped data (spec 5.4 "after a child finished").
+    fn merge_outputs(
+        &self,
+        idx: &ContainerIndex,
+        child: &State,
+        outputs: &PortValues,
+        scoped: &mut ScopedData,
+        mut delta: Option<&mut Vec<ScopedChange>>,
+        path: &Arc<StatePath>,
+    ) {
+        let me = &idx.state.id;
+        for (id, v) in &outputs.ports {
+            let Some(port) = child.output_data_ports.get(id) else { continue };
+            if v.is_none() {
+                self.log(
+                    Some(path),
+                    LogLevel::VERBOSE,
+                    format!("The value of output port {:?} of state {:?} is 'None'", port.name, child.name),
+                );
+            } else if type_mismatch(v, port) {
+                self.log(
+                    Some(path),
+                    LogLevel::ERROR,
+                    format!(
+                        "output port {:?} of state {:?} has type {} but got a value of type {}: {}",
+                        port.name,
+                        child.name,
+                        port.data_type,
+                        v.python_type_name(),
+                        short_repr(v)
+                    ),
+                );
+            }
+            scoped.write((child.id.clone(), *id), v.clone(), &child.id, delta.as_deref_mut());
+            for sv in idx.scoped_targets(&child.id, *id) {
+                scoped.write((me.clone(), *sv), v.clone(), &child.id, delta.as_deref_mut());
+            }
+        }
+    }
+
+    /// A container's outputs at its end: the newest value flowing into each output, else its initial value.
+    fn container_outputs(
+        &self,
+        idx: &ContainerIndex,
+        scoped: &ScopedData,
+        outputs: &mut PortValues,
+        path: &Arc<StatePath>,
+    ) {
+        let state = &idx.state;
+        for port in state.output_data_ports.values() {
+            let newest = idx
+                .sources(&state.id, port.id)
+                .iter()
+                .filter_map(|(s, k)| scoped.get_port(s, *k))
+                .max_by_key(|e| e.seq);
+            if let Some(e) = newest {
+                outputs.set(port.id, e.value.clone());
+            }
+        }
+        self.check_types(state, &state.output_data_ports, outputs, "output", path);
+    }
+
+    fn check_types(
+        &self,
+        state: &State,
+        ports: &std::collections::BTreeMap<DataPortId, DataPort>,
+        values: &PortValues,
+        what: &str,
+        path: &Arc<StatePath>,
+    ) {
+        for (id, v) in &values.ports {
+            if let Some(port) = ports.get(id)
+                && type_mismatch(v, port)
+            {
+                self.log(
+                    Some(path),
+                    LogLevel::ERROR,
+                    format!(
+                        "{what} port {:?} of state {:?} has type {} but got a value of type {}: {}",
+                        port.name,
+                        state.name,
+                        port.data_type,
+                        v.python_type_name(),
+                        short_repr(v)
+                    ),
+                );
+            }
+        }
+    }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Activations
+
+    /// Creates the root's activation before the run's thread starts, so that a stop right after the start
+    /// reaches it.
+    pub fn create_root(&self, root: Arc<State>) {
+        let path = Arc::new(StatePath::root(root.id.clone()));
+        *lock(&self.root) = Some(self.new_activation(path, root));
+    }
+
+    /// Runs the root state (spec 5.2); [`RunShared::create_root`] must have been called.
+    pub fn run_root(self: &Arc<Self>, root: Arc<State>, inputs: PortValues) -> (Outcome, Arc<PortValues>) {
+        let act = match lock(&self.root).clone() {
+            Some(a) => a,
+            None => self.new_activation(Arc::new(StatePath::root(root.id.clone())), root.clone()),
+        };
+        let path = act.path.clone();
+        let mut br = Branch { last: None };
+        let inputs = Arc::new(inputs);
+        self.record(
+            &mut br,
+            NewRecord {
+                prev: None,
+                kind: RecordKind::Start,
+                path: path.clone(),
+                state: root.clone(),
+                activation: 0,
+                data: Arc::new(PortValues::new()),
+                scope: 0,
+                changes: Vec::new(),
+            },
+        );
+        // A root that is not a container writes its own EXECUTE records (spec 5.3).
+        let own_records = !root.state_type().is_container();
+        if own_records {
+            let r = self.call_record(&br, &act, CallType::Execute, inputs.clone(), 0);
+            self.record(&mut br, r);
+        }
+        let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), Extras::default());
+        act.set_status(StateStatus::Inactive);
+        self.emit(EventKind::StatusChanged { path: path.clone(), status: StateStatus::Inactive });
+        let outcome = outcome_of(&root, done.outcome);
+        if own_records {
+            let r =
+                self.return_record(&br, &act, CallType::Execute, done.outputs.clone(), outcome.clone(), 0, Vec::new());
+            self.record(&mut br, r);
+        }
+        (outcome, done.outputs)
+    }
+
+    fn call_record(&self, br: &Branch, act: &Activation, ct: CallType, data: Arc<PortValues>, scope: u64) -> NewRecord {
+        NewRecord {
+            prev: br.last,
+            kind: RecordKind::Call(ct),
+            path: act.path.clone(),
+            state: act.state.clone(),
+            activation: act.id,
+            data,
+            scope,
+            changes: Vec::new(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn return_record(
+        &self,
+        br: &Branch,
+        act: &Activation,
+        ct: CallType,
+        data: Arc<PortValues>,
+        outcome: Outcome,
+        scope: u64,
+        changes: Vec<ScopedChange>,
+    ) -> NewRecord {
+        NewRecord {
+            prev: br.last,
+            kind: RecordKind::Return(ct, outcome),
+            path: act.path.clone(),
+            state: act.state.clone(),
+            activation: act.id,
+            data,
+            scope,
+            changes,
+        }
+    }
+
+    /// One forward run of a state of any type (spec 5.1).
+    fn run_activation(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        parent: Option<&Arc<Activation>>,
+        inputs: Arc<PortValues>,
+        outputs: PortValues,
+        extras: Extras,
+    ) -> Finished {
+        let state = act.state.clone();
+        self.executed.fetch_add(1, Ordering::Relaxed);
+        let status = if state.state_type().is_container() { StateStatus::ExecuteChildren } else { StateStatus::Active };
+        act.set_status(status);
+        self.check_types(&state, &state.input_data_ports, &inputs, "input", &act.path);
+        self.emit(EventKind::StateEntered {
+            activation: act.id,
+            path: act.path.clone(),
+            state: state.clone(),
+            inputs: inputs.clone(),
+        });
+        let (outcome, outputs) = match &state.kind {
+            StateKind::Execution { .. } | StateKind::Decider { .. } => {
+                self.run_script(act, parent, &inputs, outputs, extras)
+            }
+            StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
+            StateKind::PreemptiveConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, false),
+            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, true),
+            StateKind::Library(_) => self.run_library(br, act, &inputs, outputs),
+        };
+        act.set_status(StateStatus::WaitForNextState);
+        let outputs = Arc::new(outputs);
+        self.emit(EventKind::StateLeft {
+            activation: act.id,
+            path: act.path.clone(),
+            state: state.clone(),
+            outcome: outcome_of(&state, outcome),
+            outputs: outputs.clone(),
+        });
+        Finished { outcome, outputs }
+    }
+
+    /// Execution and decider states (spec 4.2, 4.3, 5.3).
+    fn run_script(
+        self: &Arc<Self>,
+        act: &Arc<Activation>,
+        parent: Option<&Arc<Activation>>,
+        inputs: &PortValues,
+        outputs: PortValues,
+        extras: Extras,
+    ) -> (OutcomeId, PortValues) {
+        let state = &act.state;
+        let ctx = ScriptContext {
+            act: act.clone(),
+            shared: self.clone(),
+            decider: extras.decider,
+            parent: parent.cloned(),
+            previous: extras.previous,
+        };
+        let mut call = ScriptCall {
+            state,
+            path: &act.path,
+            script_file: self.script_files.get(&*act.path).map(PathBuf::as_path),
+            inputs,
+            outputs,
+            unknown_outputs: Vec::new(),
+            context: &ctx,
+        };
+        act.set_in_script(true);
+        let result = catch_unwind(AssertUnwindSafe(|| self.host.execute(&mut call)));
+        act.set_in_script(false);
+        act.set_interrupt(None);
+        let mut outputs = std::mem::take(&mut call.outputs);
+        for key in &call.unknown_outputs {
+            self.log(
+                Some(&act.path),
+                LogLevel::WARNING,
+                format!("state {:?} wrote output {key:?}, which is no output port; it is ignored", state.name),
+            );
+        }
+        let aborted = OutcomeId::ABORTED;
+        let outcome = match result {
+            Err(panic) => {
+                let what = panic_message(&*panic);
+                self.log(
+                    Some(&act.path),
+                    LogLevel::ERROR,
+                    format!("the {} script host failed on state {:?}: {what}", self.host.name(), state.name),
+                );
+                outputs.error = Some(Value::Str(format!("RuntimeError: {what}")));
+                aborted
+            }
+            Ok(ScriptOutcome::Failed(e)) => {
+                let tb = e.traceback.as_deref().map(|t| format!("\n{t}")).unwrap_or_default();
+                self.emit(EventKind::Log {
+                    path: Some(act.path.clone()),
+                    level: LogLevel::ERROR,
+                    logger: format!("rafcon.{}", state.name),
+                    message: format!("{} [{}] had an internal error: {}{tb}", state.name, act.path, e.message),
+                });
+                outputs.error = Some(e.value);
+                aborted
+            }
+            Ok(_) if act.preempted() => OutcomeId::PREEMPTED,
+            Ok(ScriptOutcome::Outcome(id)) if state.outcomes.contains_key(&id) => id,
+            Ok(ScriptOutcome::Returned(v)) => match outcome_for_value(state, &v) {
+                Some(id) => id,
+                None => {
+                    self.unknown_outcome(act, &v.repr());
+                    aborted
+                }
+            },
+            Ok(ScriptOutcome::Outcome(id)) => {
+                self.unknown_outcome(act, &id.to_string());
+                aborted
+            }
+            Ok(ScriptOutcome::Unknown(repr)) => {
+                self.unknown_outcome(act, &repr);
+                aborted
+            }
+        };
+        self.check_types(state, &state.output_data_ports, &outputs, "output", &act.path);
+        (outcome, outputs)
+    }
+
+    fn unknown_outcome(&self, act: &Arc<Activation>, repr: &str) {
+        self.log(
+            Some(&act.path),
+            LogLevel::ERROR,
+            format!("Returned outcome of {} [{}] not existing: {repr}", act.state.name, act.path),
+        );
+    }
+
+    /// Library states (spec 5.8): the content runs on this thread with the same inputs and outputs.
+    fn run_library(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        inputs: &Arc<PortValues>,
+        mut outputs: PortValues,
+    ) -> (OutcomeId, PortValues) {
+        let Some(content) = act.state.library().and_then(|l| l.content.clone()) else {
+            let reference = act.state.library().map(|l| l.reference()).unwrap_or_default();
+            self.log(
+                Some(&act.path),
+                LogLevel::ERROR,
+                format!("library {reference} of state {:?} is not loaded", act.state.name),
+            );
+            outputs.error = Some(self.host_error(&format!("library {reference} is not loaded")));
+            return (OutcomeId::ABORTED, outputs);
+        };
+        let path = Arc::new(act.path.child(&content.id));
+        // RAFCON compat (spec 5.8): the content shares the library state's run id.
+        let inner = Activation::new(act.id, path, content);
+        act.join_child(&inner, Join::Inherit);
+        let done = self.run_activation(br, &inner, Some(act), inputs.clone(), outputs, Extras::default());
+        act.leave_child(&inner);
+        inner.set_status(StateStatus::Inactive);
+        let outputs = Arc::try_unwrap(done.outputs).unwrap_or_else(|a| (*a).clone());
+        (done.outcome, outputs)
+    }
+
+    fn host_error(&self, message: &str) -> Value {
+        self.host.make_error(message)
+    }
+
+    fn set_inactive(&self, a: &Activation) {
+        a.set_status(StateStatus::Inactive);
+        self.emit(EventKind::StatusChanged { path: a.path.clone(), status: StateStatus::Inactive });
+    }
+
+    /// Hierarchy states (spec 5.5).
+    fn run_hierarchy(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        inputs: &Arc<PortValues>,
+        mut outputs: PortValues,
+    ) -> (OutcomeId, PortValues) {
+        let mut seen = self.model_version.load(Ordering::Acquire);
+        let mut idx = ContainerIndex::build(&act.state);
+        let mut scoped = ScopedData::new();
+        let mut delta = self.delta();
+        self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
+        call.changes = delta.take().unwrap_or_default();
+        self.record(br, call);
+
+        let mut custom = self.take_custom_start(&act.path);
+        let mut last: Option<(Arc<Activation>, OutcomeId)> = None;
+        let mut last_error: Option<Value> = None;
+        let mut waiting_logged = false;
+        let final_outcome: OutcomeId = loop {
+            self.decision_point(act);
+            self.refresh(act, &mut idx, &mut seen);
+            let target = match (custom.take(), &last) {
+                (Some(c), _) => Some(Target::Child(c)),
+                (None, None) => idx.start().cloned(),
+                (None, Some((prev, oc))) => idx.transition(&prev.state.id, *oc).cloned(),
+            };
+            let child_id = match target {
+                Some(Target::Outcome(o)) => break o,
+                Some(Target::Child(c)) => c,
+                Some(Target::Nowhere) | None => {
+                    match &last {
+                        Some((_, oc)) if act.preempted() || oc.is_reserved() => {
+                            break if *oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
+                        }
+                        _ if act.preempted() => break OutcomeId::PREEMPTED,
+                        _ => {}
+                    }
+                    if !waiting_logged {
+                        waiting_logged = true;
+                        let what = match &last {
+                            None => "it has no start state".to_string(),
+                            Some((prev, oc)) => format!("outcome {oc} of child {:?} is not connected", prev.state.name),
+                        };
+                        self.log(
+                            Some(&act.path),
+                            LogLevel::WARNING,
+                            format!("state {:?} waits for a transition: {what}", act.state.name),
+                        );
+                    }
+                    if act.wait_for_change(self.config.wait_recheck) {
+                        break OutcomeId::PREEMPTED;
+                    }
+                    continue;
+                }
+            };
+            waiting_logged = false;
+            // Preemption check (spec 5.5 step 2.4): a preempted container only goes on along `-2`
+            // transitions (preemption handlers).
+            let handler = last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
+            if act.preempted() && !handler {
+                break OutcomeId::PREEMPTED;
+            }
+            let Some(child) = idx.state.child(&child_id).cloned() else {
+                self.log(
+                    Some(&act.path),
+                    LogLevel::ERROR,
+                    format!(
+                        "state {:?} has a transition to {child_id:?}, which is not one of its children",
+                        act.state.name
+                    ),
+                );
+                break OutcomeId::ABORTED;
+            };
+            let child_path = Arc::new(act.path.child(&child_id));
+            let mut child_inputs = self.child_inputs(&idx, &child, &scoped, &child_path);
+            // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
+            child_inputs.error = last_error.clone();
+            let child_act = self.new_activation(child_path, child.clone());
+            if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
+                break OutcomeId::PREEMPTED;
+            }
+            let previous = last.as_ref().map(|(p, _)| p.state.clone());
+            if let Some((prev, _)) = &last {
+                self.set_inactive(prev);
+            }
+            let child_inputs = Arc::new(child_inputs);
+            let r = self.call_record(br, &child_act, CallType::Execute, child_inputs.clone(), act.id);
+            self.record(br, r);
+            let done = self.run_activation(
+                br,
+                &child_act,
+                Some(act),
+                child_inputs,
+                Self::output_defaults(&child),
+                Extras { decider: None, previous },
+            );
+            act.leave_child(&child_act);
+            last_error = if done.outcome == OutcomeId::ABORTED { done.outputs.error.clone() } else { None };
+            let mut delta = self.delta();
+            self.merge_outputs(&idx, &child, &done.outputs, &mut scoped, delta.as_mut(), &child_act.path);
+            let r = self.return_record(
+                br,
+                &child_act,
+                CallType::Execute,
+                done.outputs.clone(),
+                outcome_of(&child, done.outcome),
+                act.id,
+                delta.unwrap_or_default(),
+            );
+            self.record(br, r);
+            last = Some((child_act, done.outcome));
+        };
+        if let Some((prev, _)) = &last {
+            self.set_inactive(prev);
+        }
+        if last_error.is_some() {
+            outputs.error = last_error;
+        }
+        self.container_outputs(&idx, &scoped, &mut outputs, &act.path);
+        let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
+        let outputs_arc = Arc::new(outputs);
+        let r = self.return_record(
+            br,
+            act,
+            CallType::Container,
+            outputs_arc.clone(),
+            outcome_of(&act.state, final_outcome),
+            act.id,
+            Vec::new(),
+        );
+        self.record(br, r);
+        (final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone()))
+    }
+
+    /// Preemptive (spec 5.6) and barrier (spec 5.7) concurrency states.
+    fn run_concurrency(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        inputs: &Arc<PortValues>,
+        mut outputs: PortValues,
+        barrier: bool,
+    ) -> (OutcomeId, PortValues) {
+        let mut seen = self.model_version.load(Ordering::Acquire);
+        let mut idx = ContainerIndex::build(&act.state);
+        let mut scoped = ScopedData::new();
+        let mut delta = self.delta();
+        self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
+        call.changes = delta.take().unwrap_or_default();
+        self.record(br, call);
+        let conc = self.record(
+            br,
+            NewRecord {
+                prev: br.last,
+                kind: RecordKind::Concurrency(Vec::new()),
+                path: act.path.clone(),
+                state: act.state.clone(),
+                activation: act.id,
+                data: Arc::new(PortValues::new()),
+                scope: 0,
+                changes: Vec::new(),
+            },
+        );
+
+        // Start every child (the decider waits), each on its own thread.
+        struct Child {
+            state: Arc<State>,
+            act: Arc<Activation>,
+            inputs: Arc<PortValues>,
+            first: Option<RecordId>,
+        }
+        let mut children = Vec::new();
+        for child in idx.state.children() {
+            if barrier && child.id.is_decider() {
+                continue;
+            }
+            let path = Arc::new(act.path.child(&child.id));
+            let child_inputs = Arc::new(self.child_inputs(&idx, child, &scoped, &path));
+            let child_act = self.new_activation(path, child.clone());
+            act.join_child(&child_act, Join::Inherit);
+            let mut cbr = Branch { last: conc };
+            let r = self.call_record(&cbr, &child_act, CallType::Execute, child_inputs.clone(), act.id);
+            self.record(&mut cbr, r);
+            children.push(Child { state: child.clone(), act: child_act, inputs: child_inputs, first: cbr.last });
+        }
+        if let (Some(h), Some(c)) = (&self.history, conc) {
+            h.set_branches(c, children.iter().filter_map(|ch| Some((ch.state.id.clone(), ch.first?))).collect());
+        }
+
+        let n = children.len();
+        let mut results: Vec<Option<(Finished, Option<RecordId>)>> = (0..n).map(|_| None).collect();
+        let mut order = Vec::with_capacity(n);
+        std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel::<(usize, Finished, Option<RecordId>)>();
+            for (i, ch) in children.iter().enumerate() {
+                let branch_tx = tx.clone();
+                let me = self.clone();
+                let parent = act.clone();
+                let (cact, cinputs, cstate, first) = (ch.act.clone(), ch.inputs.clone(), ch.state.clone(), ch.first);
+                let spawned = std::thread::Builder::new()
+                    .name(format!("rafcon-branch-{}", cstate.id))
+                    .stack_size(self.config.branch_stack_size)
+                    .spawn_scoped(s, move || {
+                        let mut cbr = Branch { last: first };
+                        let done = catch_unwind(AssertUnwindSafe(|| {
+                            me.run_activation(
+                                &mut cbr,
+                                &cact,
+                                Some(&parent),
+                                cinputs,
+                                Self::output_defaults(&cstate),
+                                Extras::default(),
+                            )
+                        }))
+                        .unwrap_or_else(|p| {
+                            me.log(
+                                Some(&cact.path),
+                                LogLevel::ERROR,
+                                format!("internal error in branch: {}", panic_message(&*p)),
+                            );
+                            Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) }
+                        });
+                        let _ = branch_tx.send((i, done, cbr.last));
+                    });
+                if let Err(e) = spawned {
+                    self.log(
+                        Some(&ch.act.path),
+                        LogLevel::ERROR,
+                        format!("cannot start a thread for state {:?}: {e}", ch.state.name),
+                    );
+                    let mut out = Self::output_defaults(&ch.state);
+                    out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
+                    let _ = tx.send((i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first));
+                }
+            }
+            drop(tx);
+            let mut preempted_siblings = false;
+            while let Ok((i, done, last)) = rx.recv() {
+                order.push(i);
+                results[i] = Some((done, last));
+                if !barrier && !preempted_siblings {
+                    // The first to finish preempts all its siblings (spec 5.6 step 3).
+                    preempted_siblings = true;
+                    for ch in &children {
+                        ch.act.preempt();
+                    }
+                    self.ensure_watchdog();
+                }
+            }
+        });
+
+        // Join: per child INACTIVE, Return EXECUTE into its sub-history, merge outputs.
+        let merge_order: Vec<usize> = if barrier { order.clone() } else { (0..n).collect() };
+        let mut branch_results = Vec::with_capacity(n);
+        let mut finished: Vec<Option<Finished>> = (0..n).map(|_| None).collect();
+        for i in merge_order {
+            let ch = &children[i];
+            let Some((done, last)) = results[i].take() else { continue };
+            act.leave_child(&ch.act);
+            self.set_inactive(&ch.act);
+            let mut d = self.delta();
+            self.merge_outputs(&idx, &ch.state, &done.outputs, &mut scoped, d.as_mut(), &ch.act.path);
+            let mut cbr = Branch { last };
+            let r = self.return_record(
+                &cbr,
+                &ch.act,
+                CallType::Execute,
+                done.outputs.clone(),
+                outcome_of(&ch.state, done.outcome),
+                act.id,
+                d.unwrap_or_default(),
+            );
+            self.record(&mut cbr, r);
+            branch_results.push(BranchResult {
+                state_id: ch.state.id.clone(),
+                name: ch.state.name.clone(),
+                outcome: outcome_of(&ch.state, done.outcome),
+                error: done.outputs.error.clone(),
+            });
+            finished[i] = Some(done);
+        }
+        br.last = conc;
+        let mut delta = self.delta();
+
+        // Who decides: the finisher (preemptive) or the decider (barrier).
+        let decided: Option<(StateId, OutcomeId, Option<Value>)> = if barrier {
+            if act.preempted() {
+                None
+            } else if let Some(decider) = idx.state.child(&rafcon_model::StateId::decider()).cloned() {
+                let path = Arc::new(act.path.child(&decider.id));
+                // Order of the decider's view: the order the children finished in.
+                let info = Arc::new(DeciderInfo { results: branch_results });
+                let dinputs = Arc::new(self.child_inputs(&idx, &decider, &scoped, &path));
+                let dact = self.new_activation(path, decider.clone());
+                if act.join_child(&dact, Join::Normal) {
+                    let done = self.run_activation(
+                        br,
+                        &dact,
+                        Some(act),
+                        dinputs,
+                        Self::output_defaults(&decider),
+                        Extras { decider: Some(info), previous: None },
+                    );
+                    act.leave_child(&dact);
+                    self.merge_outputs(&idx, &decider, &done.outputs, &mut scoped, delta.as_mut(), &dact.path);
+                    self.set_inactive(&dact);
+                    Some((decider.id.clone(), done.outcome, done.outputs.error.clone()))
+                } else {
+                    None
+                }
+            } else {
+                self.log(
+                    Some(&act.path),
+                    LogLevel::ERROR,
+                    format!("barrier state {:?} has no decider", act.state.name),
+                );
+                Some((act.state.id.clone(), OutcomeId::ABORTED, None))
+            }
+        } else {
+            order.first().and_then(|&i| {
+                let done = finished[i].as_ref()?;
+                let ch = &children[i];
+                // The finisher's values are merged once more, so that they are the newest.
+                self.merge_outputs(&idx, &ch.state, &done.outputs, &mut scoped, delta.as_mut(), &ch.act.path);
+                Some((ch.state.id.clone(), done.outcome, done.outputs.error.clone()))
+            })
+        };
+
+        let final_outcome = match decided {
+            None => OutcomeId::PREEMPTED,
+            Some((who, oc, error)) => loop {
+                self.refresh(act, &mut idx, &mut seen);
+                match idx.transition(&who, oc) {
+                    Some(Target::Outcome(o)) => {
+                        if error.is_some() {
+                            outputs.error = error;
+                        }
+                        break *o;
+                    }
+                    _ if oc.is_reserved() || act.preempted() => {
+                        outputs.error = Some(self.host_error("state aborted"));
+                        break if oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
+                    }
+                    _ => {
+                        self.log(
+                            Some(&act.path),
+                            LogLevel::WARNING,
+                            format!("state {:?} waits for a transition from outcome {oc} of {who:?}", act.state.name),
+                        );
+                        if act.wait_for_change(self.config.wait_recheck) {
+                            break OutcomeId::PREEMPTED;
+                        }
+                    }
+                }
+            },
+        };
+        self.container_outputs(&idx, &scoped, &mut outputs, &act.path);
+        let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
+        let outputs_arc = Arc::new(outputs);
+        let r = self.return_record(
+            br,
+            act,
+            CallType::Container,
+            outputs_arc.clone(),
+            outcome_of(&act.state, final_outcome),
+            act.id,
+            delta.unwrap_or_default(),
+        );
+        self.record(br, r);
+        (final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone()))
+    }
+}
+
+fn short_repr(v: &Value) -> String {
+    let r = v.repr();
+    if r.chars().count() > 80 { format!("{}…", r.chars().take(80).collect::<String>()) } else { r }
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic".into())
+}

@@ -44,7 +44,7 @@ pub(crate) struct Activation {
     status: AtomicU8,
     in_script: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
-    interrupt: Mutex<Option<Interrupt>>,
+    interrupt: Mutex<Option<Arc<dyn Fn() + Send + Sync>>>,
     pub escalations: AtomicU32,
 }
 
@@ -221,13 +221,16 @@ impl Activation {
     }
 
     pub fn set_interrupt(&self, i: Option<Interrupt>) {
-        let old = std::mem::replace(&mut *lock(&self.interrupt), i);
+        let old = std::mem::replace(&mut *lock(&self.interrupt), i.map(Arc::from));
         drop(old);
     }
 
-    /// Asks the script host to interrupt the running script; `false` if the host offered no way.
+    /// Asks the script host to interrupt the running script; `false` if the host offered no way. The
+    /// host's function is called without holding the activation's lock (it may wait for an interpreter
+    /// lock that the script's thread holds while it clears the interrupt).
     pub fn interrupt(&self) -> bool {
-        match &*lock(&self.interrupt) {
+        let f = lock(&self.interrupt).clone();
+        match f {
             Some(f) => {
                 f();
                 true

@@ -156,6 +156,18 @@ impl ScriptContext {
         self.act.set_interrupt(Some(interrupt));
     }
 
+    /// The path by state names (`root/child`), looked up in the current model.
+    pub fn path_names(&self) -> String {
+        let model = self.shared.model.read().unwrap_or_else(std::sync::PoisonError::into_inner);
+        model.names_of(&self.act.path)
+    }
+
+    /// Withdraws the interrupt offered by [`ScriptContext::set_interrupt`] (the script returned). A host
+    /// must make sure an interrupt requested concurrently has no effect afterwards.
+    pub fn clear_interrupt(&self) {
+        self.act.set_interrupt(None);
+    }
+
     /// A key that identifies the state across runs (for `persistent_variables`): its path.
     pub fn persistence_key(&self) -> String {
         self.act.path.to_string()

@@ -1,0 +1,299 @@
+//! The Python script host: compiles each distinct `script.py` text once, runs it in a fresh module for
+//! every run (RAFCON's recompilation semantics: module globals are reset each run, edits take effect on the
+//! next run), calls `execute(self, inputs, outputs, gvm)` and maps the result (spec 4.1–4.3).
+
+use crate::convert::{from_py, to_py, type_name};
+use crate::init::{InitError, PreemptedError, init_python};
+use crate::proxy::{self, GvmProxy, Persistent, StateProxy};
+use pyo3::ffi;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyModule, PyString};
+use rafcon_engine::{LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
+use rafcon_model::{State, Value};
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
+
+/// A compiled script text.
+struct Compiled {
+    code: Py<PyAny>,
+    /// The file name the code was compiled with (the first state that used this text).
+    filename: String,
+}
+
+/// Runs `script.py` files in the embedded CPython. One per process is enough; it is shared by every
+/// branch of every engine.
+pub struct PythonHost {
+    compiled: Mutex<HashMap<Arc<str>, Arc<Compiled>>>,
+    persistent: Persistent,
+}
+
+static BUILTINS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
+static COMPILE: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static FORMAT_EXCEPTION: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static LINECACHE: PyOnceLock<Py<PyDict>> = PyOnceLock::new();
+
+fn cached<'py>(
+    cell: &'static PyOnceLock<Py<PyAny>>,
+    py: Python<'py>,
+    module: &str,
+    attr: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(cell.get_or_try_init(py, || py.import(module)?.getattr(attr).map(Bound::unbind))?.bind(py).clone())
+}
+
+impl PythonHost {
+    /// Starts the interpreter (once per process) and returns a host.
+    pub fn new() -> Result<PythonHost, InitError> {
+        init_python()?;
+        Ok(PythonHost { compiled: Mutex::new(HashMap::new()), persistent: Arc::new(Mutex::new(HashMap::new())) })
+    }
+
+    /// The process-wide host.
+    pub fn shared() -> Result<Arc<PythonHost>, InitError> {
+        static HOST: OnceLock<Result<Arc<PythonHost>, InitError>> = OnceLock::new();
+        HOST.get_or_init(|| PythonHost::new().map(Arc::new)).clone()
+    }
+
+    /// Sets the level of the `rafcon` Python loggers (state loggers are `rafcon.<state name>`).
+    pub fn set_log_level(&self, level: LogLevel) {
+        Python::attach(|py| {
+            let _ = py
+                .import("logging")
+                .and_then(|l| l.getattr("getLogger")?.call1(("rafcon",))?.call_method1("setLevel", (level.0,)));
+        });
+    }
+
+    fn compile<'py>(
+        &self,
+        py: Python<'py>,
+        source: &Arc<str>,
+        file: Option<&Path>,
+        state: &State,
+    ) -> PyResult<Arc<Compiled>> {
+        if let Some(c) = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source) {
+            return Ok(c.clone());
+        }
+        let filename = match file {
+            Some(f) => f.display().to_string(),
+            None => format!("<script of state {} ({})>", state.name, state.id),
+        };
+        let code = cached(&COMPILE, py, "builtins", "compile")?.call1((&**source, &filename, "exec", 0, true))?;
+        // Tracebacks show the lines of the text that ran, even if the file changed or never existed.
+        let lines = PyList::empty(py);
+        for l in source.split_inclusive('\n') {
+            lines.append(l)?;
+        }
+        if let Ok(cache) = LINECACHE.get_or_try_init(py, || {
+            py.import("linecache")?.getattr("cache")?.cast_into::<PyDict>().map(Bound::unbind).map_err(PyErr::from)
+        }) {
+            let _ = cache.bind(py).set_item(&filename, (source.len(), py.None(), lines, &filename));
+        }
+        let c = Arc::new(Compiled { code: code.unbind(), filename });
+        self.compiled.lock().unwrap_or_else(PoisonError::into_inner).insert(source.clone(), c.clone());
+        Ok(c)
+    }
+
+    /// A fresh module with the script's definitions (the module of one run).
+    fn module<'py>(
+        &self,
+        py: Python<'py>,
+        call: &ScriptCall<'_>,
+        source: &Arc<str>,
+    ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
+        let compiled = self.compile(py, source, call.script_file, call.state)?;
+        let module = PyModule::new(py, &format!("rafcon_script_{}", call.state.id))?;
+        let dict = module.dict();
+        let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
+        dict.set_item("__builtins__", builtins.bind(py))?;
+        dict.set_item(
+            "__file__",
+            call.script_file.map(|f| f.display().to_string()).unwrap_or_else(|| compiled.filename.clone()),
+        )?;
+        // SAFETY: code and dict are live objects owned by this thread while the GIL is held; the result is
+        // a new reference (or NULL with an exception set), taken over by `from_owned_ptr_or_err`.
+        let r = unsafe {
+            let res = ffi::PyEval_EvalCode(compiled.code.as_ptr(), dict.as_ptr(), dict.as_ptr());
+            Bound::from_owned_ptr_or_err(py, res)
+        };
+        r?;
+        Ok((dict, compiled))
+    }
+
+    fn script_error(&self, py: Python<'_>, e: &PyErr, compiled_as: Option<&str>, file: Option<&Path>) -> ScriptError {
+        let value = e.value(py);
+        let message =
+            format!("{}: {}", type_name(&value.get_type()), value.str().map(|s| s.to_string()).unwrap_or_default());
+        let tb = cached(&FORMAT_EXCEPTION, py, "traceback", "format_exception")
+            .and_then(|f| f.call1((value.get_type(), value, e.traceback(py))))
+            .and_then(|lines| lines.extract::<Vec<String>>())
+            .map(|lines| lines.concat())
+            .ok();
+        // The same text may have been compiled for another state: name this state's file.
+        let tb = match (tb, compiled_as, file) {
+            (Some(t), Some(c), Some(f)) => {
+                Some(t.replace(&format!("File \"{c}\""), &format!("File \"{}\"", f.display())))
+            }
+            (t, _, _) => t,
+        };
+        ScriptError { message, traceback: tb.map(|t| t.trim_end().to_string()), value: from_py(value.as_any()) }
+    }
+
+    /// Calls `function` of the script (`execute` or `backward_execute`); `Ok(None)` if the script does not
+    /// define it.
+    fn call_function(
+        &self,
+        py: Python<'_>,
+        call: &mut ScriptCall<'_>,
+        source: &Arc<str>,
+        function: &str,
+    ) -> Result<Option<Value>, ScriptError> {
+        let (module, compiled) = match self.module(py, call, source) {
+            Ok(m) => m,
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
+        };
+        let Ok(Some(f)) = module.get_item(function) else { return Ok(None) };
+        let state = call.state;
+        let inputs = PyDict::new(py);
+        let outputs = PyDict::new(py);
+        let fill = || -> PyResult<()> {
+            for (id, v) in &call.inputs.ports {
+                if let Some(p) = state.input_data_ports.get(id) {
+                    inputs.set_item(&p.name, to_py(py, v, true)?)?;
+                }
+            }
+            if let Some(e) = &call.inputs.error {
+                inputs.set_item("error", to_py(py, e, true)?)?;
+            }
+            for (id, v) in &call.outputs.ports {
+                if let Some(p) = state.output_data_ports.get(id) {
+                    outputs.set_item(&p.name, to_py(py, v, false)?)?;
+                }
+            }
+            Ok(())
+        };
+        if let Err(e) = fill() {
+            return Err(self.script_error(py, &e, None, call.script_file));
+        }
+        let proxy = StateProxy {
+            ctx: call.context.clone(),
+            inputs: inputs.clone().unbind(),
+            outputs: outputs.clone().unbind(),
+            persistent: self.persistent.clone(),
+            logger: OnceLock::new(),
+        };
+        let gvm = GvmProxy { gvm: call.context.gvm().clone() };
+        let args = match (Py::new(py, proxy), Py::new(py, gvm)) {
+            (Ok(p), Ok(g)) => (p, inputs.clone(), outputs.clone(), g),
+            (Err(e), _) | (_, Err(e)) => return Err(self.script_error(py, &e, None, call.script_file)),
+        };
+
+        // Escalation: the engine may ask to raise PreemptedError in this thread while the script runs.
+        // SAFETY: reads the current thread's identifier; no preconditions.
+        let tid = unsafe { ffi::PyThread_get_thread_ident() } as std::os::raw::c_long;
+        let alive = Arc::new(AtomicBool::new(true));
+        let a = alive.clone();
+        call.context.set_interrupt(Box::new(move || {
+            Python::attach(|py| {
+                if a.load(Ordering::SeqCst) {
+                    // SAFETY: the GIL is held; the exception type is a live type object.
+                    unsafe { ffi::PyThreadState_SetAsyncExc(tid, py.get_type::<PreemptedError>().as_ptr()) };
+                }
+            })
+        }));
+        let result = f.call1(args);
+        // Still holding the GIL: no interrupt can be requested any more, and a pending one is withdrawn.
+        alive.store(false, Ordering::SeqCst);
+        // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
+        unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
+        call.context.clear_interrupt();
+
+        for (k, v) in outputs.iter() {
+            match k.cast::<PyString>() {
+                Ok(name) => call.set_output(&name.to_string(), from_py(&v)),
+                Err(_) => call.unknown_outputs.push(k.repr().map(|r| r.to_string()).unwrap_or_default()),
+            }
+        }
+        match result {
+            Ok(r) => {
+                let v = from_py(&r);
+                if let Value::Opaque(_) = v {
+                    // An object: match it with Python equality (a numpy integer equals an outcome id).
+                    for o in state.outcomes.values() {
+                        if r.eq(o.id.0).unwrap_or(false) {
+                            return Ok(Some(Value::Int(o.id.0)));
+                        }
+                    }
+                    for o in state.outcomes.values() {
+                        if r.eq(&o.name).unwrap_or(false) {
+                            return Ok(Some(Value::Str(o.name.clone())));
+                        }
+                    }
+                }
+                Ok(Some(v))
+            }
+            Err(e) if e.is_instance_of::<PreemptedError>(py) => Ok(Some(Value::None)),
+            Err(e) => Err(self.script_error(py, &e, Some(&compiled.filename), call.script_file)),
+        }
+    }
+
+    fn missing_script(&self, py: Python<'_>, call: &ScriptCall<'_>) -> ScriptError {
+        let msg = format!("state {:?} ({}) has no script.py", call.state.name, call.path);
+        let e = pyo3::exceptions::PyFileNotFoundError::new_err(msg.clone());
+        ScriptError {
+            message: format!("FileNotFoundError: {msg}"),
+            traceback: None,
+            value: from_py(e.value(py).as_any()),
+        }
+    }
+}
+
+impl ScriptHost for PythonHost {
+    fn name(&self) -> &str {
+        "python"
+    }
+
+    fn execute(&self, call: &mut ScriptCall<'_>) -> ScriptOutcome {
+        Python::attach(|py| {
+            let _current = proxy::enter(call.context);
+            let Some(source) = call.state.script().cloned() else {
+                return ScriptOutcome::Failed(self.missing_script(py, call));
+            };
+            match self.call_function(py, call, &source, "execute") {
+                Ok(Some(Value::Opaque(o))) => ScriptOutcome::Unknown(o.0.repr()),
+                Ok(Some(v)) => ScriptOutcome::Returned(v),
+                Ok(None) => {
+                    let e = pyo3::exceptions::PyAttributeError::new_err("the script defines no function 'execute'");
+                    ScriptOutcome::Failed(self.script_error(py, &e, None, call.script_file))
+                }
+                Err(e) => ScriptOutcome::Failed(e),
+            }
+        })
+    }
+
+    fn backward_execute(&self, call: &mut ScriptCall<'_>) -> Result<(), ScriptError> {
+        Python::attach(|py| {
+            let _current = proxy::enter(call.context);
+            let Some(source) = call.state.script().cloned() else { return Ok(()) };
+            self.call_function(py, call, &source, "backward_execute").map(|_| ())
+        })
+    }
+
+    fn has_backward(&self, state: &State) -> bool {
+        state.script().is_some_and(|s| s.contains("def backward_execute"))
+    }
+
+    fn make_error(&self, message: &str) -> Value {
+        Python::attach(|py| from_py(pyo3::exceptions::PyRuntimeError::new_err(message.to_string()).value(py).as_any()))
+    }
+
+    fn prepare(&self, state: &State, script_file: Option<&Path>) -> Result<(), ScriptError> {
+        let Some(source) = state.script().cloned() else { return Ok(()) };
+        Python::attach(|py| match self.compile(py, &source, script_file, state) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.script_error(py, &e, None, script_file)),
+        })
+    }
+}

@@ -1,0 +1,156 @@
+//! Starting the embedded interpreter: the Python this crate was built against (found through the rpath and
+//! `program_name`, no environment variables needed), with RAFCON's logging level `VERBOSE`, `print`
+//! routed to the engine's log, and a small `rafcon` shim for scripts that import RAFCON.
+
+use crate::proxy::{self, OutStream};
+use pyo3::ffi;
+use pyo3::prelude::*;
+use pyo3::types::PyModule;
+use std::ffi::CString;
+use std::sync::OnceLock;
+
+pyo3::create_exception!(
+    rafcon,
+    PreemptedError,
+    pyo3::exceptions::PyBaseException,
+    "Raised into a script that keeps running after its state was preempted (the engine's escalation)."
+);
+
+/// Why the interpreter could not be started.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum InitError {
+    #[error("the embedded Python could not be started: {0}")]
+    Start(String),
+    #[error("setting up the embedded Python failed: {0}")]
+    Setup(String),
+}
+
+static START: OnceLock<Result<(), InitError>> = OnceLock::new();
+
+/// The interpreter PyO3 was built against (`sys.executable` of the build).
+pub fn build_python() -> &'static str {
+    option_env!("RAFCON_EMBED_PYTHON_EXE").unwrap_or("python3")
+}
+
+/// Starts the interpreter once per process and sets it up. Signals stay with Rust (the CLI handles
+/// Ctrl-C); the GIL is released afterwards.
+pub fn init_python() -> Result<(), InitError> {
+    START
+        .get_or_init(|| {
+            // SAFETY: runs once, before any other use of the interpreter by this crate; the config struct
+            // is initialised by CPython before it is read and cleared afterwards.
+            unsafe { start_interpreter() }.map_err(InitError::Start)?;
+            Python::attach(setup).map_err(|e| InitError::Setup(e.to_string()))
+        })
+        .clone()
+}
+
+unsafe fn start_interpreter() -> Result<(), String> {
+    // SAFETY (whole function): plain CPython start-up calls in the documented order.
+    unsafe {
+        if ffi::Py_IsInitialized() != 0 {
+            return Ok(());
+        }
+        let mut cfg = std::mem::MaybeUninit::<ffi::PyConfig>::uninit();
+        ffi::PyConfig_InitPythonConfig(cfg.as_mut_ptr());
+        let mut cfg = cfg.assume_init();
+        cfg.install_signal_handlers = 0;
+        // Without program_name, CPython looks for `python3` on PATH and may take another installation's
+        // standard library (stack notes G2).
+        let exe = CString::new(build_python()).map_err(|e| e.to_string())?;
+        let st = ffi::PyConfig_SetBytesString(&mut cfg, &mut cfg.program_name, exe.as_ptr());
+        if ffi::PyStatus_Exception(st) != 0 {
+            ffi::PyConfig_Clear(&mut cfg);
+            return Err("cannot set program_name".into());
+        }
+        let st = ffi::Py_InitializeFromConfig(&cfg);
+        ffi::PyConfig_Clear(&mut cfg);
+        if ffi::PyStatus_Exception(st) != 0 {
+            return Err("Py_InitializeFromConfig failed".into());
+        }
+        // Release the GIL taken by initialisation; every use attaches.
+        ffi::PyEval_SaveThread();
+        Ok(())
+    }
+}
+
+const BOOTSTRAP: &str = r#"
+import logging, sys, types
+import _rafcon_rs
+
+VERBOSE = 5
+logging.addLevelName(VERBOSE, "VERBOSE")
+if not hasattr(logging.Logger, "verbose"):
+    def _verbose(self, msg, *args, **kwargs):
+        if self.isEnabledFor(VERBOSE):
+            self._log(VERBOSE, msg, args, **kwargs)
+    logging.Logger.verbose = _verbose
+logging.VERBOSE = VERBOSE
+
+class _EngineHandler(logging.Handler):
+    """Forwards log records to the engine, tagged with the state running in the emitting thread."""
+    def emit(self, record):
+        try:
+            msg = self.format(record)
+        except Exception:
+            msg = str(record.msg)
+        _rafcon_rs.emit_log(record.levelno, record.name, msg)
+
+_handler = _EngineHandler()
+_handler.setFormatter(logging.Formatter("%(message)s"))
+_root = logging.getLogger()
+_root.addHandler(_handler)
+if _root.level == logging.NOTSET or _root.level > logging.WARNING:
+    _root.setLevel(logging.WARNING)
+logging.getLogger("rafcon").setLevel(VERBOSE)
+logging.captureWarnings(True)
+
+sys.stdout = _rafcon_rs.OutStream(False)
+sys.stderr = _rafcon_rs.OutStream(True)
+
+def _install_rafcon_shim():
+    """A few of RAFCON's own modules that real state machines import, unless RAFCON itself is installed."""
+    import importlib.util
+    try:
+        if importlib.util.find_spec("rafcon") is not None:
+            return
+    except (ImportError, ValueError):
+        pass
+    def module(name, **attrs):
+        m = types.ModuleType(name)
+        m.__dict__.update(attrs)
+        m.__rafcon_rs_shim__ = True
+        sys.modules[name] = m
+        parent, _, child = name.rpartition(".")
+        if parent:
+            setattr(sys.modules[parent], child, m)
+        return m
+    class RAFCONDeprecationWarning(DeprecationWarning):
+        pass
+    def get_logger(name):
+        return logging.getLogger(name if name.startswith("rafcon") else "rafcon." + name)
+    module("rafcon", __path__=[], __version__="2.4.0")
+    module("rafcon.utils", __path__=[])
+    module("rafcon.utils.log", get_logger=get_logger, RAFCONDeprecationWarning=RAFCONDeprecationWarning,
+           VERBOSE=VERBOSE)
+    module("rafcon.utils.constants", RAFCON_TEMP_PATH_BASE=__import__("tempfile").gettempdir(),
+           BY_EXECUTION_TRIGGERED_OBSERVABLE_STATE_METHODS=[])
+    module("rafcon.core", __path__=[])
+    module("rafcon.core.singleton", global_variable_manager=_rafcon_rs.process_gvm(),
+           state_machine_execution_engine=None)
+    module("rafcon.core.states", __path__=[])
+
+_install_rafcon_shim()
+"#;
+
+fn setup(py: Python<'_>) -> PyResult<()> {
+    let m = PyModule::new(py, "_rafcon_rs")?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, &m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::process_gvm, &m)?)?;
+    m.add_class::<OutStream>()?;
+    m.add("PreemptedError", py.get_type::<PreemptedError>())?;
+    py.import("sys")?.getattr("modules")?.set_item("_rafcon_rs", &m)?;
+    let code = CString::new(BOOTSTRAP).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let globals = pyo3::types::PyDict::new(py);
+    py.run(&code, Some(&globals), None)
+}

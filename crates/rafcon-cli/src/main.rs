@@ -2,6 +2,7 @@
 //! serving RAFCON state machines.
 
 mod commands;
+mod execution;
 mod machine_args;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +28,9 @@ enum Command {
     Tree(commands::tree::Args),
     /// Load a machine (any supported layout) and write it in the current format.
     Save(commands::save::Args),
+    /// Run a state machine to its end with its Python scripts. Exit 0 = ended on an outcome >= 0,
+    /// 1 = aborted, 2 = preempted (also after Ctrl-C), 3 = cannot be loaded or invalid.
+    Run(commands::run::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
@@ -39,6 +43,7 @@ fn main() -> ExitCode {
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Run(a) => commands::run::run(a),
     };
     ExitCode::from(code)
 }

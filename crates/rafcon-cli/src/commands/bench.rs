@@ -1,8 +1,12 @@
 //! `rafcon bench SM_DIR`: the benchmark runner of `../shared/bench` (README section 5): loads (and saves,
 //! and runs) one workload and prints one JSON line, so that runs compare side by side with RAFCON's.
 
+use crate::execution::{python_engine, value_json};
+use rafcon_engine::{EngineConfig, StartOptions};
 use rafcon_format::Loader;
+use rafcon_model::{StateMachine, StatePath};
 use serde_json::{Value as J, json};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -99,6 +103,66 @@ pub fn watchdog(dir: &Path, timeout: f64, max_rss_mib: u64) {
     });
 }
 
+/// RAFCON's check of a run against the manifest (`run_rafcon.py`'s `check`).
+fn check(manifest: &J, outcome: &str, output: &J, executed: u64) -> J {
+    let Some(kind) = manifest.get("check").and_then(J::as_str) else { return J::Null };
+    if outcome != manifest.get("expected_outcome").and_then(J::as_str).unwrap_or("success") {
+        return json!(false);
+    }
+    if let Some(n) = manifest.get("states_expected_executed").and_then(J::as_u64)
+        && n != executed
+    {
+        return json!(false);
+    }
+    json!(match kind {
+        "equals" => manifest
+            .get("expected_output")
+            .is_some_and(|e| e == output || e.as_f64().is_some() && e.as_f64() == output.as_f64()),
+        "positive" => output.as_f64().is_some_and(|v| v > 0.0),
+        _ => true,
+    })
+}
+
+/// Runs the machine with the Python host, events and in-memory history on (RAFCON's defaults), and
+/// fills in the execution fields of the line.
+fn execute(
+    sm: StateMachine,
+    folders: &HashMap<StatePath, PathBuf>,
+    dir: &Path,
+    line: &mut serde_json::Map<String, J>,
+) -> Result<(), String> {
+    let port = manifest(dir)
+        .get("output_port")
+        .and_then(J::as_str)
+        .map(String::from)
+        .or_else(|| sm.root.output_data_ports.values().next().map(|p| p.name.clone()));
+    // Interpreter start-up is RAFCON's import time, not execution.
+    let t = Instant::now();
+    let engine = python_engine(sm, folders, EngineConfig::default())?;
+    line.insert("import_s".into(), json!(t.elapsed().as_secs_f64()));
+    let cpu0 = cpu_seconds();
+    engine.start(StartOptions::default()).map_err(|e| e.to_string())?;
+    let result = engine.join(None).ok_or("the run ended without a result")?;
+    line.insert("exec_cpu_s".into(), json!(cpu_seconds() - cpu0));
+    let exec_s = result.exec_time.as_secs_f64();
+    let n = result.states_executed;
+    line.insert("exec_s".into(), json!(exec_s));
+    line.insert("states_executed".into(), json!(n));
+    line.insert("us_per_state".into(), if n > 0 { json!(exec_s / n as f64 * 1e6) } else { J::Null });
+    line.insert("outcome".into(), json!(result.outcome.name));
+    let output = port
+        .and_then(|p| result.outputs.iter().find(|(n, _)| *n == p).map(|(_, v)| value_json(v)))
+        .map(|v| match v {
+            J::Array(_) | J::Object(_) => json!(v.to_string()),
+            v => v,
+        })
+        .unwrap_or(J::Null);
+    line.insert("correct".into(), check(&manifest(dir), &result.outcome.name, &output, n));
+    line.insert("output".into(), output);
+    line.insert("threads_alive_after".into(), json!(proc_status_kib("Threads:")));
+    Ok(())
+}
+
 pub fn run(args: Args) -> u8 {
     watchdog(&args.dir, args.timeout, args.max_rss_mib);
     let mut line = base_line(&args.dir);
@@ -125,9 +189,11 @@ pub fn run(args: Args) -> u8 {
                     line.insert("error".into(), json!(e.to_string()));
                 }
             }
-            if !args.no_exec {
+            if !args.no_exec
+                && let Err(e) = execute(sm.clone(), &loaded.folders, &args.dir, &mut line)
+            {
                 status = "error";
-                line.insert("error".into(), json!("execution is not available in this build"));
+                line.insert("error".into(), json!(e));
             }
         }
         _ => {

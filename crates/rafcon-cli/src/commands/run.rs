@@ -1,0 +1,167 @@
+//! `rafcon run DIR`: loads, validates and runs a machine to its end, like RAFCON's `rafcon_core -o DIR`.
+//! Logs go to stderr; `--json` prints one result object on stdout. Ctrl-C stops the machine as RAFCON's
+//! stop does (preemption handlers run); a second Ctrl-C exits at once.
+
+use crate::execution::{LogPrinter, python_engine, value_json};
+use crate::machine_args::LibraryArgs;
+use rafcon_engine::{EngineConfig, LogLevel, StartOptions};
+use rafcon_model::{StatePath, Value};
+use serde_json::{Value as J, json};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Duration;
+
+/// Exit codes.
+pub const EXIT_ABORTED: u8 = 1;
+pub const EXIT_PREEMPTED: u8 = 2;
+pub const EXIT_INVALID: u8 = 3;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The state machine folder.
+    pub dir: PathBuf,
+    #[command(flatten)]
+    pub libs: LibraryArgs,
+    /// A value for an input of the root state, as JSON (repeatable), e.g. --input limit=5.
+    #[arg(long = "input", value_name = "NAME=JSON", value_parser = parse_assignment)]
+    pub inputs: Vec<(String, Value)>,
+    /// A global variable set before the run, as JSON (repeatable).
+    #[arg(long = "gvm", value_name = "NAME=JSON", value_parser = parse_assignment)]
+    pub gvm: Vec<(String, Value)>,
+    /// Start at this state instead of the start state: a path of state ids from the root (ROOT/A/B).
+    #[arg(long, value_name = "STATE_PATH")]
+    pub start_from: Option<String>,
+    /// Print one JSON object with outcome, outputs, global variables, states executed and time on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Lowest level of log lines printed on stderr: verbose, debug, info, warning, error.
+    #[arg(long, default_value = "info", value_parser = parse_level)]
+    pub log_level: LogLevel,
+    /// Seconds a preempted script may keep running before it is interrupted.
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
+    pub preemption_grace: f64,
+}
+
+fn parse_assignment(s: &str) -> Result<(String, Value), String> {
+    let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
+    if name.is_empty() {
+        return Err(format!("expected NAME=JSON, got {s:?}"));
+    }
+    // A bare word that is not JSON is taken as a string (`--input mode=fast`).
+    let json: J = serde_json::from_str(text).unwrap_or_else(|_| J::String(text.to_string()));
+    let value = serde_json::from_value::<Value>(json).map_err(|e| e.to_string())?;
+    Ok((name.to_string(), value))
+}
+
+fn parse_level(s: &str) -> Result<LogLevel, String> {
+    LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
+}
+
+pub fn run(args: Args) -> u8 {
+    let setup = match args.libs.setup() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
+    let loaded = setup.load(&args.dir);
+    for d in &loaded.diagnostics {
+        if d.is_error() || args.log_level <= LogLevel::WARNING {
+            eprintln!("{d}");
+        }
+    }
+    let Some(machine) = loaded.machine.clone().filter(|_| !loaded.has_errors()) else {
+        eprintln!("rafcon run: {} cannot be run: it has errors", args.dir.display());
+        return EXIT_INVALID;
+    };
+    let start_from = match &args.start_from {
+        None => None,
+        Some(p) => match StatePath::parse(p) {
+            Some(p) => Some(p),
+            None => {
+                eprintln!("rafcon run: --start-from {p:?} is not a state path");
+                return EXIT_INVALID;
+            }
+        },
+    };
+    let config = EngineConfig {
+        escalation_grace: Duration::from_secs_f64(args.preemption_grace.clamp(0.0, 1e6)),
+        in_memory_history: setup.config.in_memory_execution_history_enable,
+        log_level: args.log_level,
+        ..EngineConfig::default()
+    };
+    let engine = match python_engine(machine, &loaded.folders, config) {
+        Ok(e) => Arc::new(e),
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
+    for (name, v) in args.gvm {
+        engine.gvm().set(&name, v);
+    }
+    let printer = LogPrinter::start(&engine, args.log_level);
+
+    // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once.
+    let signals = Arc::new(AtomicU32::new(0));
+    {
+        let engine = Arc::downgrade(&engine);
+        let signals = signals.clone();
+        let installed = ctrlc::set_handler(move || {
+            if signals.fetch_add(1, Ordering::SeqCst) == 0 {
+                eprintln!("rafcon run: stopping the state machine (press Ctrl-C again to exit at once)");
+                if let Some(e) = engine.upgrade() {
+                    let _ = e.stop();
+                }
+            } else {
+                eprintln!("rafcon run: exiting without waiting for the state machine");
+                std::process::exit(EXIT_PREEMPTED as i32);
+            }
+        });
+        if let Err(e) = installed {
+            eprintln!("rafcon run: cannot handle Ctrl-C: {e}");
+        }
+    }
+
+    let started = engine.start(StartOptions { start_from, inputs: args.inputs });
+    if let Err(e) = started {
+        printer.finish();
+        eprintln!("rafcon run: {e}");
+        return EXIT_INVALID;
+    }
+    let result = engine.join(None);
+    printer.finish();
+    let Some(result) = result else {
+        eprintln!("rafcon run: the run ended without a result");
+        return EXIT_ABORTED;
+    };
+    if args.json {
+        let outputs: serde_json::Map<String, J> =
+            result.outputs.iter().map(|(k, v)| (k.clone(), value_json(v))).collect();
+        let gvars: serde_json::Map<String, J> =
+            engine.gvm().snapshot().iter().map(|(k, v)| (k.clone(), value_json(v))).collect();
+        let line = json!({
+            "outcome": {"id": result.outcome.id.0, "name": result.outcome.name},
+            "outputs": outputs,
+            "global_variables": gvars,
+            "states_executed": result.states_executed,
+            "exec_s": result.exec_time.as_secs_f64(),
+        });
+        println!("{line}");
+    } else {
+        eprintln!(
+            "rafcon run: finished on outcome {} ({}) after {} states in {:.3} s",
+            result.outcome.name,
+            result.outcome.id,
+            result.states_executed,
+            result.exec_time.as_secs_f64()
+        );
+    }
+    match result.outcome.id.0 {
+        id if id >= 0 => 0,
+        -1 => EXIT_ABORTED,
+        _ => EXIT_PREEMPTED,
+    }
+}

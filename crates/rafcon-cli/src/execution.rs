@@ -1,0 +1,153 @@
+//! Wiring for the commands that run machines: the Python script host, the engine, log lines on stderr,
+//! and values as JSON.
+
+use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LogLevel};
+use rafcon_model::{Key, StateMachine, StatePath, Value};
+use serde_json::{Value as J, json};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// An engine for `machine` with the Python host and the process's global variables.
+pub fn python_engine(
+    machine: StateMachine,
+    folders: &HashMap<StatePath, PathBuf>,
+    config: EngineConfig,
+) -> Result<Engine, String> {
+    let host = rafcon_python::PythonHost::shared().map_err(|e| e.to_string())?;
+    host.set_log_level(config.log_level);
+    let engine = Engine::new(machine, host, rafcon_python::shared_gvm(), config);
+    engine.set_state_folders(folders);
+    Ok(engine)
+}
+
+/// A value as JSON, the way Python's `json.dumps(value, default=repr)` would write it: tuples as arrays,
+/// int keys as strings; what JSON cannot hold (sets, objects, NaN) as its Python `repr`.
+pub fn value_json(v: &Value) -> J {
+    match v {
+        Value::None => J::Null,
+        Value::Bool(b) => json!(b),
+        Value::Int(i) => json!(i),
+        Value::Float(f) if f.is_finite() => json!(f),
+        Value::Str(s) => json!(s),
+        Value::List(items) | Value::Tuple(items) => J::Array(items.iter().map(value_json).collect()),
+        Value::Dict(d) => J::Object(
+            d.iter()
+                .map(|(k, v)| {
+                    let key = match k {
+                        Key::Int(i) => i.to_string(),
+                        Key::Str(s) => s.clone(),
+                    };
+                    (key, value_json(v))
+                })
+                .collect(),
+        ),
+        Value::Opaque(o) => match o.0.to_value() {
+            Some(plain) => value_json(&plain),
+            None => json!(o.0.repr()),
+        },
+        other => json!(other.repr()),
+    }
+}
+
+/// `<YYYY-mm-dd HH:MM:SS>` in UTC.
+fn timestamp(t: f64) -> String {
+    let secs = t as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + (month <= 2) as i64;
+    format!("{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}", rem / 3600, rem / 60 % 60, rem % 60)
+}
+
+/// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until stopped.
+pub struct LogPrinter {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+fn print_event(ev: &Event, level: LogLevel, out: &mut impl Write) {
+    match &ev.kind {
+        EventKind::Log { level: l, logger, message, .. } if *l >= level => {
+            let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), l.name());
+        }
+        EventKind::Escalated { path, after_s, attempt } => {
+            let _ = writeln!(
+                out,
+                "{}:  WARNING - rafcon.engine:  escalated {path} (preempted {after_s:.1} s ago, attempt {attempt})",
+                timestamp(ev.time)
+            );
+        }
+        _ => {}
+    }
+}
+
+impl LogPrinter {
+    pub fn start(engine: &Engine, level: LogLevel) -> LogPrinter {
+        let mut sub = engine.subscribe(engine.events().next_seq());
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let thread = std::thread::Builder::new()
+            .name("rafcon-log".into())
+            .spawn(move || {
+                let stderr = std::io::stderr();
+                loop {
+                    let stopping = s.load(Ordering::SeqCst);
+                    match sub.next_timeout(Duration::from_millis(50)) {
+                        Ok(Some(ev)) => print_event(&ev, level, &mut stderr.lock()),
+                        Ok(None) if stopping => break,
+                        Ok(None) => {}
+                        Err(lag) => {
+                            let _ = writeln!(
+                                stderr.lock(),
+                                "(log output fell behind; resuming at event {})",
+                                lag.resume_from
+                            );
+                        }
+                    }
+                }
+            })
+            .ok();
+        LogPrinter { stop, thread }
+    }
+
+    /// Prints what is left and ends the thread.
+    pub fn finish(mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rafcon_model::Dict;
+
+    #[test]
+    fn values_render_as_python_json_dumps_with_repr_fallback() {
+        let d =
+            Dict::from_entries(vec![(Key::Int(1), Value::Tuple(vec![Value::Int(2)])), (Key::from("a"), Value::None)]);
+        assert_eq!(value_json(&Value::Dict(d)), json!({"1": [2], "a": null}));
+        assert_eq!(value_json(&Value::Float(f64::NAN)), json!("nan"));
+        assert_eq!(value_json(&Value::Set(vec![Value::Int(1)])), json!("{1}"));
+    }
+
+    #[test]
+    fn timestamps_are_utc_calendar_dates() {
+        assert_eq!(timestamp(0.0), "1970-01-01 00:00:00");
+        assert_eq!(timestamp(1_700_000_000.0), "2023-11-14 22:13:20");
+    }
+}

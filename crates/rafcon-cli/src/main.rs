@@ -12,6 +12,17 @@ use clap::{Parser, Subcommand};
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::process::ExitCode;
 
+unsafe extern "C" {
+    /// mimalloc's "return freed memory to the system" (part of the linked allocator).
+    fn mi_collect(force: bool);
+}
+
+/// Returns memory freed by loading to the system before a run, so that it does not count twice.
+pub fn release_freed_memory() {
+    // SAFETY: mimalloc's collect has no preconditions; it only touches the allocator's own state.
+    unsafe { mi_collect(true) }
+}
+
 #[derive(Parser)]
 #[command(name = "rafcon", version, about = "RAFCON state machines: validate, inspect, convert, run, debug, serve")]
 struct Cli {

@@ -9,7 +9,7 @@ use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 /// How the script host interrupts a script that ignores preemption (an asynchronous exception).
-pub type Interrupt = Box<dyn Fn() + Send + Sync>;
+pub type Interrupt = Arc<dyn Fn() + Send + Sync>;
 
 #[derive(Default)]
 struct Flags {
@@ -44,7 +44,7 @@ pub(crate) struct Activation {
     status: AtomicU8,
     in_script: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
-    interrupt: Mutex<Option<Arc<dyn Fn() + Send + Sync>>>,
+    interrupt: Mutex<Option<Interrupt>>,
     pub escalations: AtomicU32,
 }
 
@@ -221,7 +221,7 @@ impl Activation {
     }
 
     pub fn set_interrupt(&self, i: Option<Interrupt>) {
-        let old = std::mem::replace(&mut *lock(&self.interrupt), i.map(Arc::from));
+        let old = std::mem::replace(&mut *lock(&self.interrupt), i);
         drop(old);
     }
 

@@ -4,6 +4,7 @@
 use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
 use crate::events::{self, Event, EventBus, EventKind, RunId};
+use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::History;
 use crate::host::ScriptHost;
@@ -45,7 +46,7 @@ impl Default for EngineConfig {
             escalation_grace: Duration::from_secs(2),
             in_memory_history: true,
             log_level: LogLevel::VERBOSE,
-            event_capacity: 1 << 16,
+            event_capacity: 1 << 13,
             branch_stack_size: 16 << 20,
             root_stack_size: 256 << 20,
             wait_recheck: Duration::from_secs(3),
@@ -128,7 +129,7 @@ struct Inner {
     gvm: Arc<GlobalVariableManager>,
     events: Arc<EventBus>,
     config: EngineConfig,
-    script_files: RwLock<Arc<HashMap<StatePath, PathBuf>>>,
+    script_files: RwLock<Arc<FxHashMap<StatePath, PathBuf>>>,
     control: Mutex<Control>,
     finished: Condvar,
 }
@@ -166,7 +167,7 @@ impl Engine {
                 gvm,
                 events,
                 config,
-                script_files: RwLock::new(Arc::new(HashMap::new())),
+                script_files: RwLock::new(Arc::new(FxHashMap::default())),
                 control: Mutex::new(Control { mode: EngineMode::Stopped, next_run: 1, current: None }),
                 finished: Condvar::new(),
             }),

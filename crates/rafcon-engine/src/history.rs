@@ -7,7 +7,7 @@ use crate::bus::lock;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::CallType;
-use rafcon_model::{Outcome, State, StateId, StatePath};
+use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
 use std::sync::{Arc, Mutex};
 
 /// Index of a record in its history.
@@ -20,8 +20,8 @@ pub enum RecordKind {
     Start,
     /// `CallItem`.
     Call(CallType),
-    /// `ReturnItem`.
-    Return(CallType, Outcome),
+    /// `ReturnItem` with the final outcome's id (its name: [`Record::outcome`]).
+    Return(CallType, OutcomeId),
     /// `ConcurrencyItem`: one sub-history per child, keyed by child id (not by child order, spec 5.12),
     /// each given by its first record.
     Concurrency(Vec<(StateId, RecordId)>),
@@ -49,10 +49,56 @@ pub struct Record {
     pub changes: Vec<ScopedChange>,
 }
 
+impl Record {
+    /// The outcome of a return record, with its name from the state.
+    pub fn outcome(&self) -> Option<Outcome> {
+        match &self.kind {
+            RecordKind::Return(_, id) => {
+                Some(self.state.outcomes.get(id).cloned().unwrap_or(Outcome { id: *id, name: String::new() }))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Records are kept in chunks of this many, so that a long run never moves its whole history in memory.
+const CHUNK: usize = 4096;
+
+/// Append-only storage in fixed-size chunks.
+#[derive(Default)]
+struct Chunks {
+    chunks: Vec<Vec<Record>>,
+    len: usize,
+}
+
+impl Chunks {
+    fn push(&mut self, r: Record) {
+        if self.chunks.last().is_none_or(|c| c.len() == CHUNK) {
+            self.chunks.push(Vec::with_capacity(CHUNK));
+        }
+        if let Some(c) = self.chunks.last_mut() {
+            c.push(r);
+            self.len += 1;
+        }
+    }
+
+    fn get(&self, i: usize) -> Option<&Record> {
+        self.chunks.get(i / CHUNK)?.get(i % CHUNK)
+    }
+
+    fn get_mut(&mut self, i: usize) -> Option<&mut Record> {
+        self.chunks.get_mut(i / CHUNK)?.get_mut(i % CHUNK)
+    }
+
+    fn iter(&self) -> impl DoubleEndedIterator<Item = &Record> {
+        self.chunks.iter().flatten()
+    }
+}
+
 /// The history of one run. Appending takes a short lock; concurrent branches append to the same history.
 #[derive(Default)]
 pub struct History {
-    records: Mutex<Vec<Record>>,
+    records: Mutex<Chunks>,
 }
 
 /// What a record is about, given when it is written.
@@ -74,7 +120,7 @@ impl History {
 
     pub(crate) fn push(&self, r: NewRecord) -> RecordId {
         let mut recs = lock(&self.records);
-        let id = RecordId(recs.len() as u32);
+        let id = RecordId(recs.len as u32);
         recs.push(Record {
             id,
             prev: r.prev,
@@ -97,7 +143,7 @@ impl History {
     }
 
     pub fn len(&self) -> usize {
-        lock(&self.records).len()
+        lock(&self.records).len
     }
 
     pub fn is_empty(&self) -> bool {
@@ -110,7 +156,7 @@ impl History {
 
     /// A copy of every record, in writing order.
     pub fn records(&self) -> Vec<Record> {
-        lock(&self.records).clone()
+        lock(&self.records).iter().cloned().collect()
     }
 
     /// The scoped data of container run `scope` right after record `at` was written: its changes are
@@ -131,7 +177,8 @@ impl History {
     /// changes in between — how a backward step restores scoped data.
     pub fn revert_scoped_data(&self, table: &mut ScopedData, scope: u64, from: RecordId, to: RecordId) {
         let recs = lock(&self.records);
-        for r in recs.iter().take(from.0 as usize + 1).skip(to.0 as usize + 1).rev() {
+        let upto: Vec<&Record> = recs.iter().take(from.0 as usize + 1).skip(to.0 as usize + 1).collect();
+        for r in upto.into_iter().rev() {
             if r.scope == scope {
                 table.revert(&r.changes);
             }

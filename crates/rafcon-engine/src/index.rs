@@ -2,8 +2,8 @@
 //! the start transition, and the data flows ending at each port. A live edit that changes the container
 //! gives it a new version (a new `Arc`), and only then is the index rebuilt.
 
+use crate::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, OutcomeId, State, StateId, Transition};
-use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Where a transition leads.
@@ -16,14 +16,36 @@ pub(crate) enum Target {
     Nowhere,
 }
 
+/// The sources of one port: usually exactly one, kept without a separate allocation.
+pub(crate) enum Sources {
+    One([(StateId, DataPortId); 1]),
+    Many(Vec<(StateId, DataPortId)>),
+}
+
+impl Sources {
+    fn push(&mut self, src: (StateId, DataPortId)) {
+        match self {
+            Sources::One([first]) => *self = Sources::Many(vec![first.clone(), src]),
+            Sources::Many(v) => v.push(src),
+        }
+    }
+
+    fn as_slice(&self) -> &[(StateId, DataPortId)] {
+        match self {
+            Sources::One(one) => one,
+            Sources::Many(v) => v,
+        }
+    }
+}
+
 pub(crate) struct ContainerIndex {
     pub state: Arc<State>,
     start: Option<Target>,
-    transitions: HashMap<(StateId, OutcomeId), Target>,
+    transitions: FxHashMap<(StateId, OutcomeId), Target>,
     /// Target port (a child input, a container output or scoped variable) → source ports.
-    into: HashMap<(StateId, DataPortId), Vec<(StateId, DataPortId)>>,
+    into: FxHashMap<(StateId, DataPortId), Sources>,
     /// Child output port → scoped variables of the container it flows into.
-    to_scoped: HashMap<(StateId, DataPortId), Vec<DataPortId>>,
+    to_scoped: FxHashMap<(StateId, DataPortId), Vec<DataPortId>>,
 }
 
 fn target(container: &StateId, t: &Transition) -> Target {
@@ -43,9 +65,9 @@ impl ContainerIndex {
         let mut idx = ContainerIndex {
             state: state.clone(),
             start: None,
-            transitions: HashMap::new(),
-            into: HashMap::new(),
-            to_scoped: HashMap::new(),
+            transitions: FxHashMap::default(),
+            into: FxHashMap::default(),
+            to_scoped: FxHashMap::default(),
         };
         let Some(c) = state.container() else { return idx };
         let me = &state.id;
@@ -61,7 +83,13 @@ impl ContainerIndex {
         }
         idx.into.reserve(c.data_flows.len());
         for f in c.data_flows.values() {
-            idx.into.entry((f.to_state.clone(), f.to_key)).or_default().push((f.from_state.clone(), f.from_key));
+            let src = (f.from_state.clone(), f.from_key);
+            match idx.into.entry((f.to_state.clone(), f.to_key)) {
+                std::collections::hash_map::Entry::Occupied(mut e) => e.get_mut().push(src),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(Sources::One([src]));
+                }
+            }
             if f.to_state == *me && f.from_state != *me && c.scoped_variables.contains_key(&f.to_key) {
                 idx.to_scoped.entry((f.from_state.clone(), f.from_key)).or_default().push(f.to_key);
             }
@@ -79,7 +107,7 @@ impl ContainerIndex {
     }
 
     pub fn sources(&self, to: &StateId, port: DataPortId) -> &[(StateId, DataPortId)] {
-        self.into.get(&(to.clone(), port)).map_or(&[], Vec::as_slice)
+        self.into.get(&(to.clone(), port)).map_or(&[], Sources::as_slice)
     }
 
     pub fn scoped_targets(&self, from: &StateId, port: DataPortId) -> &[DataPortId] {

@@ -14,6 +14,7 @@ mod bus;
 mod context;
 mod engine;
 mod events;
+mod fxhash;
 mod gvm;
 mod history;
 mod host;

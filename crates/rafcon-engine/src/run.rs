@@ -6,6 +6,7 @@ use crate::activation::{Activation, Join};
 use crate::bus::lock;
 use crate::context::{BranchResult, DeciderInfo, ScriptContext};
 use crate::events::{self, EventBus, EventKind, RunId};
+use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, NewRecord, RecordId, RecordKind};
 use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
@@ -16,7 +17,6 @@ use crate::status::{CallType, LogLevel, StateStatus};
 use rafcon_model::{
     DataPort, DataPortId, Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value,
 };
-use std::collections::HashMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -42,7 +42,7 @@ pub(crate) struct RunShared {
     next_activation: AtomicU64,
     /// Prefixes of the custom entry point still to be honoured (spec 5.10.1).
     start_path: Mutex<Vec<StatePath>>,
-    pub script_files: Arc<HashMap<StatePath, PathBuf>>,
+    pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pub root: Mutex<Option<Arc<Activation>>>,
     watchdog: Mutex<Option<JoinHandle<()>>>,
     done: Mutex<bool>,
@@ -77,7 +77,7 @@ pub(crate) struct RunSetup {
     pub model_version: Arc<AtomicU64>,
     pub config: EngineConfig,
     pub start_from: Option<StatePath>,
-    pub script_files: Arc<HashMap<StatePath, PathBuf>>,
+    pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
 }
 
 fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
@@ -119,16 +119,23 @@ fn gvm_reference(v: &Value) -> Option<&str> {
     }
 }
 
-/// `int` and `float` values are not reported as mismatching each other (spec 5.4).
+/// Whether a value visibly does not fit its port's type (only logged, spec 5.4); `int` and `float` are not
+/// reported as mismatching each other. Decided without allocating for the common cases: this runs for
+/// every port of every state.
 fn type_mismatch(v: &Value, port: &DataPort) -> bool {
-    if v.is_none() {
-        return false;
-    }
-    let numeric = |n: &str| n == "int" || n == "float";
-    if numeric(port.data_type.name()) && matches!(v, Value::Int(_) | Value::Float(_) | Value::Bool(_)) {
-        return false;
-    }
-    v.fits_type(&port.data_type) == Some(false)
+    let t = port.data_type.name();
+    let fits = match v {
+        Value::None => true,
+        _ if t == "object" => true,
+        Value::Int(_) | Value::Float(_) | Value::BigInt(_) => matches!(t, "int" | "float" | "long"),
+        Value::Bool(_) => matches!(t, "bool" | "int" | "float"),
+        Value::Str(_) => matches!(t, "str" | "unicode" | "basestring"),
+        Value::List(_) => t == "list",
+        Value::Tuple(_) => t == "tuple",
+        Value::Dict(_) => t == "dict",
+        _ => return v.fits_type(&port.data_type) == Some(false),
+    };
+    !fits
 }
 
 impl RunShared {
@@ -542,7 +549,7 @@ impl RunShared {
     ) -> NewRecord {
         NewRecord {
             prev: br.last,
-            kind: RecordKind::Return(ct, outcome),
+            kind: RecordKind::Return(ct, outcome.id),
             path: act.path.clone(),
             state: act.state.clone(),
             activation: act.id,

@@ -1,8 +1,8 @@
 //! The scoped data table of one container run (spec 5.4): the newest value written to each port, with
 //! the order of writes, so that fan-in resolves to the most recently produced value.
 
+use crate::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, StateId, Value};
-use std::collections::HashMap;
 
 /// Entry key: the port's owner (a child or the container itself) and the port id (RAFCON:
 /// `str(port id) + state id`).
@@ -31,7 +31,7 @@ pub struct ScopedChange {
 /// The table.
 #[derive(Clone, Debug, Default)]
 pub struct ScopedData {
-    entries: HashMap<ScopedKey, ScopedEntry>,
+    entries: FxHashMap<ScopedKey, ScopedEntry>,
     next_seq: u64,
 }
 

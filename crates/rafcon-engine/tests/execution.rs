@@ -408,7 +408,7 @@ fn a_script_that_ignores_preemption_is_escalated_after_the_grace_period() {
     let host = NativeHost::new().register("Stubborn", |c| {
         let interrupted = Arc::new(std::sync::atomic::AtomicBool::new(false));
         let i = interrupted.clone();
-        c.context.set_interrupt(Box::new(move || i.store(true, Ordering::SeqCst)));
+        c.context.set_interrupt(Arc::new(move || i.store(true, Ordering::SeqCst)));
         // Never looks at the preempted flag; only the interrupt ends it.
         while !interrupted.load(Ordering::SeqCst) {
             std::thread::sleep(Duration::from_millis(1));

@@ -2,11 +2,11 @@
 //! container block, scripts that cannot run.
 
 use crate::diagnostic::{Diagnostic, Element};
-use crate::ids::{StateId, StatePath};
+use crate::ids::{OutcomeId, StateId, StatePath};
 use crate::machine::StateMachine;
 use crate::rules;
 use crate::state::{State, StateKind, StateType};
-use std::collections::{HashSet, VecDeque};
+use std::collections::{HashMap, HashSet, VecDeque};
 
 /// All rule violations (spec 3) and lints of a machine, library contents excluded.
 pub fn check_machine(sm: &StateMachine) -> Vec<Diagnostic> {
@@ -51,6 +51,13 @@ pub fn script_defines_execute(script: &str) -> bool {
 }
 
 fn lint_state(s: &State, path: &StatePath, out: &mut Vec<Diagnostic>) {
+    // (from_state, from_outcome) pairs that have a transition, looked up per child outcome.
+    let connected: HashSet<(&StateId, OutcomeId)> = s
+        .container()
+        .into_iter()
+        .flat_map(|c| c.transitions.values())
+        .filter_map(|t| Some((t.from_state.as_ref()?, t.from_outcome?)))
+        .collect();
     match &s.kind {
         StateKind::Execution { script } | StateKind::Decider { script } => match script {
             None => out.push(
@@ -96,17 +103,20 @@ fn lint_state(s: &State, path: &StatePath, out: &mut Vec<Diagnostic>) {
             {
                 queue.push_back(to);
             }
+            // Successors by state, built once: machines with thousands of children in one container exist.
+            let mut successors: HashMap<&StateId, Vec<&StateId>> = HashMap::new();
+            for t in c.transitions.values() {
+                if let (Some(from), Some(to)) = (&t.from_state, &t.to_state) {
+                    successors.entry(from).or_default().push(to);
+                }
+            }
             while let Some(id) = queue.pop_front() {
                 if !reached.insert(id.clone()) {
                     continue;
                 }
-                for t in c.transitions.values() {
-                    if t.from_state.as_ref() == Some(&id)
-                        && let Some(to) = &t.to_state
-                        && *to != s.id
-                        && !reached.contains(to)
-                    {
-                        queue.push_back(to.clone());
+                for to in successors.get(&id).into_iter().flatten() {
+                    if **to != s.id && !reached.contains(*to) {
+                        queue.push_back((*to).clone());
                     }
                 }
             }
@@ -123,19 +133,19 @@ fn lint_state(s: &State, path: &StatePath, out: &mut Vec<Diagnostic>) {
                         .at(&path.child(&child.id)),
                     );
                 } else {
-                    unconnected_outcomes(s, child, path, out);
+                    unconnected_outcomes(s, child, path, &connected, out);
                 }
             }
         }
         StateKind::PreemptiveConcurrency(c) => {
             for child in c.states.values() {
-                unconnected_outcomes(s, child, path, out);
+                unconnected_outcomes(s, child, path, &connected, out);
             }
         }
         StateKind::BarrierConcurrency(c) => {
             // Only the decider's transitions are followed at run time.
             if let Some(d) = c.states.get(&StateId::decider()) {
-                unconnected_outcomes(s, d, path, out);
+                unconnected_outcomes(s, d, path, &connected, out);
             }
         }
         StateKind::Library(_) => {}
@@ -144,10 +154,15 @@ fn lint_state(s: &State, path: &StatePath, out: &mut Vec<Diagnostic>) {
 
 /// RAFCON compat (spec 5.5 step 2.8): an ordinary outcome without a transition makes the container wait
 /// for one to be created.
-fn unconnected_outcomes(parent: &State, child: &State, parent_path: &StatePath, out: &mut Vec<Diagnostic>) {
-    let Some(c) = parent.container() else { return };
+fn unconnected_outcomes(
+    parent: &State,
+    child: &State,
+    parent_path: &StatePath,
+    connected: &HashSet<(&StateId, OutcomeId)>,
+    out: &mut Vec<Diagnostic>,
+) {
     for o in child.outcomes.values() {
-        if o.id.is_reserved() || c.transition_from(&child.id, o.id).is_some() {
+        if o.id.is_reserved() || connected.contains(&(&child.id, o.id)) {
             continue;
         }
         let kind = match parent.state_type() {

@@ -9,12 +9,54 @@ use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyModule, PyString};
-use rafcon_engine::{LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
+
+use rafcon_engine::{GlobalVariableManager, LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
 use rafcon_model::{State, Value};
 use std::collections::HashMap;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
+
+/// Keeps a Python thread state for an engine thread from its first script until the thread ends.
+/// Without it every `Python::attach` on a thread that Python did not create makes and destroys a thread
+/// state (with its frame stack, an mmap), which costs more than running a small script.
+struct ThreadStateKeeper {
+    gstate: ffi::PyGILState_STATE,
+    tstate: *mut ffi::PyThreadState,
+}
+
+impl Drop for ThreadStateKeeper {
+    fn drop(&mut self) {
+        // SAFETY: undoes `keep_thread_state` on the same thread, in reverse order; the interpreter is never
+        // finalised while the process runs.
+        unsafe {
+            if ffi::Py_IsInitialized() != 0 {
+                ffi::PyEval_RestoreThread(self.tstate);
+                ffi::PyGILState_Release(self.gstate);
+            }
+        }
+    }
+}
+
+thread_local! {
+    static KEEPER: std::cell::RefCell<Option<ThreadStateKeeper>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Gives this thread a lasting Python thread state (GIL released). Must not be called with the GIL held.
+fn keep_thread_state() {
+    KEEPER.with(|k| {
+        let mut k = k.borrow_mut();
+        if k.is_none() {
+            // SAFETY: the interpreter is initialised (the host exists) and this thread does not hold the
+            // GIL; Ensure takes it (creating the thread state), SaveThread releases it and keeps the state.
+            unsafe {
+                let gstate = ffi::PyGILState_Ensure();
+                let tstate = ffi::PyEval_SaveThread();
+                *k = Some(ThreadStateKeeper { gstate, tstate });
+            }
+        }
+    });
+}
 
 /// A compiled script text.
 struct Compiled {
@@ -28,6 +70,7 @@ struct Compiled {
 pub struct PythonHost {
     compiled: Mutex<HashMap<Arc<str>, Arc<Compiled>>>,
     persistent: Persistent,
+    gvm_proxies: Mutex<Vec<(Arc<GlobalVariableManager>, Py<GvmProxy>)>>,
 }
 
 static BUILTINS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
@@ -48,7 +91,11 @@ impl PythonHost {
     /// Starts the interpreter (once per process) and returns a host.
     pub fn new() -> Result<PythonHost, InitError> {
         init_python()?;
-        Ok(PythonHost { compiled: Mutex::new(HashMap::new()), persistent: Arc::new(Mutex::new(HashMap::new())) })
+        Ok(PythonHost {
+            compiled: Mutex::new(HashMap::new()),
+            persistent: Arc::new(Mutex::new(HashMap::new())),
+            gvm_proxies: Mutex::new(Vec::new()),
+        })
     }
 
     /// The process-wide host.
@@ -104,8 +151,9 @@ impl PythonHost {
         source: &Arc<str>,
     ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
         let compiled = self.compile(py, source, call.script_file, call.state)?;
-        let module = PyModule::new(py, &format!("rafcon_script_{}", call.state.id))?;
-        let dict = module.dict();
+        // The globals of a fresh module (RAFCON makes a module object; a dict is what its code sees).
+        let dict = PyDict::new(py);
+        dict.set_item(pyo3::intern!(py, "__name__"), pyo3::intern!(py, "rafcon_script"))?;
         let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
         dict.set_item("__builtins__", builtins.bind(py))?;
         dict.set_item(
@@ -184,36 +232,43 @@ impl PythonHost {
             persistent: self.persistent.clone(),
             logger: OnceLock::new(),
         };
-        let gvm = GvmProxy { gvm: call.context.gvm().clone() };
-        let args = match (Py::new(py, proxy), Py::new(py, gvm)) {
-            (Ok(p), Ok(g)) => (p, inputs.clone(), outputs.clone(), g),
-            (Err(e), _) | (_, Err(e)) => return Err(self.script_error(py, &e, None, call.script_file)),
+        let gvm = match self.gvm_proxy(py, call.context.gvm()) {
+            Ok(g) => g,
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
+        };
+        let args = match Py::new(py, proxy) {
+            Ok(p) => (p, inputs.clone(), outputs.clone(), gvm),
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
         };
 
         // Escalation: the engine may ask to raise PreemptedError in this thread while the script runs.
         // SAFETY: reads the current thread's identifier; no preconditions.
         let tid = unsafe { ffi::PyThread_get_thread_ident() } as std::os::raw::c_long;
-        let alive = Arc::new(AtomicBool::new(true));
-        let a = alive.clone();
-        call.context.set_interrupt(Box::new(move || {
+        // 0: running, 1: an interrupt was raised, 2: the script returned.
+        let running = Arc::new(AtomicU8::new(0));
+        let st = running.clone();
+        call.context.set_interrupt(Arc::new(move || {
             Python::attach(|py| {
-                if a.load(Ordering::SeqCst) {
+                if st.compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst).is_ok()
+                    || st.load(Ordering::SeqCst) == 1
+                {
                     // SAFETY: the GIL is held; the exception type is a live type object.
                     unsafe { ffi::PyThreadState_SetAsyncExc(tid, py.get_type::<PreemptedError>().as_ptr()) };
                 }
             })
         }));
         let result = f.call1(args);
-        // Still holding the GIL: no interrupt can be requested any more, and a pending one is withdrawn.
-        alive.store(false, Ordering::SeqCst);
-        // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
-        unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
+        // Still holding the GIL: no interrupt can be raised any more, and a pending one is withdrawn.
+        if running.swap(2, Ordering::SeqCst) == 1 {
+            // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
+            unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
+        }
         call.context.clear_interrupt();
 
         for (k, v) in outputs.iter() {
-            match k.cast::<PyString>() {
-                Ok(name) => call.set_output(&name.to_string(), from_py(&v)),
-                Err(_) => call.unknown_outputs.push(k.repr().map(|r| r.to_string()).unwrap_or_default()),
+            match k.cast::<PyString>().ok().and_then(|n| n.to_str().ok()) {
+                Some(name) => call.set_output(name, from_py(&v)),
+                None => call.unknown_outputs.push(k.repr().map(|r| r.to_string()).unwrap_or_default()),
             }
         }
         match result {
@@ -239,6 +294,17 @@ impl PythonHost {
         }
     }
 
+    /// The `gvm` object for a manager, made once per manager.
+    fn gvm_proxy(&self, py: Python<'_>, gvm: &Arc<GlobalVariableManager>) -> PyResult<Py<GvmProxy>> {
+        let mut cache = self.gvm_proxies.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some((_, p)) = cache.iter().find(|(g, _)| Arc::ptr_eq(g, gvm)) {
+            return Ok(p.clone_ref(py));
+        }
+        let p = Py::new(py, GvmProxy { gvm: gvm.clone() })?;
+        cache.push((gvm.clone(), p.clone_ref(py)));
+        Ok(p)
+    }
+
     fn missing_script(&self, py: Python<'_>, call: &ScriptCall<'_>) -> ScriptError {
         let msg = format!("state {:?} ({}) has no script.py", call.state.name, call.path);
         let e = pyo3::exceptions::PyFileNotFoundError::new_err(msg.clone());
@@ -256,6 +322,7 @@ impl ScriptHost for PythonHost {
     }
 
     fn execute(&self, call: &mut ScriptCall<'_>) -> ScriptOutcome {
+        keep_thread_state();
         Python::attach(|py| {
             let _current = proxy::enter(call.context);
             let Some(source) = call.state.script().cloned() else {
@@ -274,6 +341,7 @@ impl ScriptHost for PythonHost {
     }
 
     fn backward_execute(&self, call: &mut ScriptCall<'_>) -> Result<(), ScriptError> {
+        keep_thread_state();
         Python::attach(|py| {
             let _current = proxy::enter(call.context);
             let Some(source) = call.state.script().cloned() else { return Ok(()) };

@@ -137,6 +137,7 @@ fn execute(
         .map(String::from)
         .or_else(|| sm.root.output_data_ports.values().next().map(|p| p.name.clone()));
     // Interpreter start-up is RAFCON's import time, not execution.
+    crate::release_freed_memory();
     let t = Instant::now();
     let engine = python_engine(sm, folders, EngineConfig::default())?;
     line.insert("import_s".into(), json!(t.elapsed().as_secs_f64()));

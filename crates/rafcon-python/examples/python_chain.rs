@@ -1,0 +1,46 @@
+//! Runs a bench workload folder several times in one process with the Python host and prints µs per
+//! state (the first run includes compiling the scripts): for profiling the script host.
+//!
+//! `RUNS=20 cargo run --release -p rafcon-python --example python_chain -- /tmp/wl/chain-10000`
+
+use rafcon_engine::{Engine, EngineConfig, StartOptions};
+use rafcon_python::{PythonHost, shared_gvm};
+
+// The `rafcon` binary allocates with mimalloc; measure the same way.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+fn main() {
+    let Some(dir) = std::env::args().nth(1) else {
+        eprintln!("usage: python_chain WORKLOAD_DIR");
+        std::process::exit(2);
+    };
+    let loaded = rafcon_format::load(std::path::Path::new(&dir));
+    let Some(sm) = loaded.machine else {
+        eprintln!("cannot load {dir}");
+        std::process::exit(3);
+    };
+    let host = match PythonHost::shared() {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(3);
+        }
+    };
+    let engine = Engine::new(sm, host, shared_gvm(), EngineConfig::default());
+    engine.set_state_folders(&loaded.folders);
+    let runs: usize = std::env::var("RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
+    for _ in 0..runs {
+        if let Err(e) = engine.start(StartOptions::default()) {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+        let Some(r) = engine.join(None) else { std::process::exit(1) };
+        let us = r.exec_time.as_secs_f64() * 1e6 / r.states_executed as f64;
+        let rss = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|s| s.lines().find(|l| l.starts_with("VmRSS")).map(String::from))
+            .unwrap_or_default();
+        println!("{} {} states, {:.2} µs per state, {rss}", r.outcome.name, r.states_executed, us);
+    }
+}

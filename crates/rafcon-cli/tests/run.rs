@@ -1,0 +1,212 @@
+//! `rafcon run` and the execution part of `rafcon bench`, through the binary.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
+
+use rafcon_model::builder::Builder;
+use rafcon_model::{StateMachine, StateType, Value};
+use serde_json::{Value as J, json};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn rafcon() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rafcon"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn json_of(out: &Output) -> J {
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.trim())
+        .unwrap_or_else(|e| panic!("{e}: {text:?} / {}", String::from_utf8_lossy(&out.stderr)))
+}
+
+/// A machine saved in RAFCON's format: root hierarchy with one execution state running `script`.
+fn one_state(dir: &Path, script: &str, connect_aborted: bool) -> PathBuf {
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    let out = b.output(&root, "out", "object", Value::None).unwrap();
+    let s = b.state(&root, StateType::Execution, "Work").unwrap();
+    let so = b.output(&s, "out", "object", Value::None).unwrap();
+    b.script(&s, script).unwrap();
+    b.start(&root, &s).unwrap();
+    b.exit(&s, "success", "success").unwrap();
+    if connect_aborted {
+        b.exit(&s, "aborted", "aborted").unwrap();
+    }
+    b.data_flow(&s, so, &root, out).unwrap();
+    save(b.finish(), dir)
+}
+
+fn save(sm: StateMachine, dir: &Path) -> PathBuf {
+    let path = dir.join("machine");
+    rafcon_format::save(&sm, &path).unwrap();
+    path
+}
+
+#[test]
+fn json_output_has_outcome_outputs_global_variables_and_the_state_count() {
+    let out = rafcon().arg("run").arg(repo().join("examples/bottles")).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"], json!({"id": 0, "name": "success"}));
+    assert_eq!(j["outputs"], json!({"verses": 5}));
+    assert_eq!(j["global_variables"], json!({"bottles_drunk": 5}));
+    assert_eq!(j["states_executed"], json!(17));
+    assert!(j["exec_s"].as_f64().unwrap() > 0.0);
+    // Script log lines go to stderr, tagged with the state's logger.
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("INFO - rafcon.Sing a verse:  5 bottles of lemonade in the fridge"), "{err}");
+}
+
+#[test]
+fn inputs_global_variables_and_a_start_state_can_be_given() {
+    let out = rafcon()
+        .arg("run")
+        .arg(repo().join("examples/bottles"))
+        .args(["--json", "--input", "bottles=2", "--gvm", "bottles_drunk=40", "--gvm", "note=\"hi\""])
+        .output()
+        .unwrap();
+    let j = json_of(&out);
+    assert_eq!(j["outputs"], json!({"verses": 2}));
+    assert_eq!(j["global_variables"], json!({"bottles_drunk": 42, "note": "hi"}));
+    // Starting at "Sing a verse" skips filling the fridge: the scoped variable keeps its default 0.
+    let out = rafcon()
+        .arg("run")
+        .arg(repo().join("examples/bottles"))
+        .args(["--json", "--start-from", "BOTTLE/SINGER"])
+        .output()
+        .unwrap();
+    let j = json_of(&out);
+    assert_eq!(j["outputs"], json!({"verses": 1}));
+    assert_eq!(j["states_executed"], json!(4));
+}
+
+#[test]
+fn exit_codes_tell_aborted_preempted_and_invalid_machines_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let aborts = one_state(
+        &tmp.path().join("a"),
+        "def execute(self, inputs, outputs, gvm):\n    raise ValueError('no')\n",
+        false,
+    );
+    let out = rafcon().arg("run").arg(&aborts).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"], json!({"id": -1, "name": "aborted"}));
+    assert_eq!(j["outputs"]["error"], json!("ValueError('no')"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("raise ValueError('no')"), "the traceback is logged");
+
+    let preempted =
+        one_state(&tmp.path().join("p"), "def execute(self, inputs, outputs, gvm):\n    return 'preempted'\n", false);
+    assert_eq!(rafcon().arg("run").arg(&preempted).output().unwrap().status.code(), Some(2));
+
+    let missing = rafcon().arg("run").arg(tmp.path().join("nothing here")).output().unwrap();
+    assert_eq!(missing.status.code(), Some(3));
+    let bad_start = rafcon().arg("run").arg(&aborts).args(["--start-from", "NOPE/NOPE"]).output().unwrap();
+    assert_eq!(bad_start.status.code(), Some(3));
+}
+
+#[test]
+fn library_machines_run_with_a_library_path() {
+    let out = rafcon()
+        .arg("run")
+        .arg(repo().join("testdata/rafcon_saved/library_user"))
+        .arg("--library-path")
+        .arg(format!("fixtures={}", repo().join("testdata/rafcon_saved").display()))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(json_of(&out)["outcome"]["name"], json!("success"));
+}
+
+#[test]
+fn the_binary_finds_its_python_without_any_environment_variable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = one_state(
+        tmp.path(),
+        "import sys, json\n\ndef execute(self, inputs, outputs, gvm):\n    outputs['out'] = sys.version.split()[0]\n    return 0\n",
+        false,
+    );
+    let out = rafcon().env_clear().arg("run").arg(&m).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let version = json_of(&out)["outputs"]["out"].as_str().unwrap().to_string();
+    assert!(version.starts_with("3."), "{version}");
+}
+
+#[test]
+fn ctrl_c_stops_the_machine_runs_preemption_handlers_and_exits_with_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    let wait = b.state(&root, StateType::Execution, "Wait").unwrap();
+    b.script(&wait, "def execute(self, inputs, outputs, gvm):\n    print('waiting', flush=True)\n    self.preemptive_wait()\n    return 0\n").unwrap();
+    let handler = b.state(&root, StateType::Execution, "Handler").unwrap();
+    b.script(
+        &handler,
+        "def execute(self, inputs, outputs, gvm):\n    gvm.set_variable('cleaned_up', True)\n    return 0\n",
+    )
+    .unwrap();
+    b.start(&root, &wait).unwrap();
+    b.exit(&wait, "success", "success").unwrap();
+    b.transition(&wait, "preempted", &handler).unwrap();
+    b.exit(&handler, "success", "success").unwrap();
+    let m = save(b.finish(), tmp.path());
+    let child =
+        rafcon().arg("run").arg(&m).arg("--json").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    // Wait until the script runs, then interrupt.
+    std::thread::sleep(Duration::from_millis(1500));
+    let t = Instant::now();
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert!(t.elapsed() < Duration::from_secs(5), "stopped promptly");
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"]["name"], json!("preempted"));
+    assert_eq!(j["global_variables"]["cleaned_up"], json!(true));
+}
+
+#[test]
+fn bench_runs_a_workload_and_checks_it_against_its_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut b = Builder::new(StateType::Hierarchy, "chain_3");
+    let root = b.root();
+    let x = b.input(&root, "x", "int", Value::Int(0)).unwrap();
+    let y = b.output(&root, "y", "int", Value::Int(0)).unwrap();
+    let mut prev: Option<(rafcon_model::StatePath, rafcon_model::DataPortId)> = None;
+    for i in 0..3 {
+        let s = b.state(&root, StateType::Execution, &format!("add_{i}")).unwrap();
+        b.script(&s, "def execute(self, inputs, outputs, gvm):\n    outputs['y'] = inputs['x'] + 1\n    return 0\n")
+            .unwrap();
+        let sx = b.input(&s, "x", "int", Value::Int(0)).unwrap();
+        let sy = b.output(&s, "y", "int", Value::Int(0)).unwrap();
+        match &prev {
+            None => {
+                b.start(&root, &s).unwrap();
+                b.data_flow(&root, x, &s, sx).unwrap();
+            }
+            Some((p, py)) => {
+                b.transition(p, "success", &s).unwrap();
+                b.data_flow(p, *py, &s, sx).unwrap();
+            }
+        }
+        prev = Some((s, sy));
+    }
+    let (last, ly) = prev.unwrap();
+    b.exit(&last, "success", "success").unwrap();
+    b.data_flow(&last, ly, &root, y).unwrap();
+    let dir = save(b.finish(), tmp.path());
+    let manifest = json!({"name": "chain-3", "workload": "chain", "states_expected_executed": 4,
+        "expected_outcome": "success", "output_port": "y", "expected_output": 3, "check": "equals"});
+    std::fs::write(dir.join("bench_manifest.json"), manifest.to_string()).unwrap();
+    let out = rafcon().arg("bench").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
+    let j = json_of(&out);
+    assert_eq!(j["status"], json!("ok"));
+    assert_eq!(j["states_executed"], json!(4));
+    assert_eq!(j["output"], json!(3));
+    assert_eq!(j["correct"], json!(true));
+}

@@ -33,8 +33,33 @@ fn main() {
             names.push(s.name.clone());
         }
     });
+    let t_done = Arc::new(std::sync::Mutex::new(None::<std::time::Instant>));
     for n in names {
-        host = host.register(n, add_one);
+        host = match n.as_str() {
+            // The `preempt` workload: one fast child, waiters, and a state measuring the latency.
+            "fast" => {
+                let t = t_done.clone();
+                host.register(n, move |c: &mut rafcon_engine::ScriptCall<'_>| {
+                    c.context.preemptive_wait(Some(std::time::Duration::from_millis(200)));
+                    *t.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(std::time::Instant::now());
+                    ScriptOutcome::Returned(Value::Int(0))
+                })
+            }
+            "measure" => {
+                let t = t_done.clone();
+                host.register(n, move |c: &mut rafcon_engine::ScriptCall<'_>| {
+                    let done = t.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+                    let us = done.map_or(0.0, |d| d.elapsed().as_secs_f64() * 1e6);
+                    c.set_output("latency_us", Value::Float(us));
+                    ScriptOutcome::Returned(Value::Int(0))
+                })
+            }
+            w if w.starts_with("waiter_") => host.register(n, |c: &mut rafcon_engine::ScriptCall<'_>| {
+                c.context.preemptive_wait(None);
+                ScriptOutcome::Returned(Value::Int(0))
+            }),
+            _ => host.register(n, add_one),
+        };
     }
     let config =
         EngineConfig { in_memory_history: std::env::var_os("NO_HISTORY").is_none(), ..EngineConfig::default() };
@@ -45,7 +70,21 @@ fn main() {
             eprintln!("{e}");
             std::process::exit(1);
         }
+        let mut sub = engine.subscribe(engine.events().next_seq());
         let Some(r) = engine.join(None) else { std::process::exit(1) };
+        if std::env::var_os("TIMELINE").is_some() {
+            let mut t0 = None;
+            for ev in sub.drain().unwrap_or_default() {
+                let (what, name) = match &ev.kind {
+                    rafcon_engine::EventKind::StateLeft { state, .. } => ("left", state.name.clone()),
+                    rafcon_engine::EventKind::StateEntered { state, .. } => ("entered", state.name.clone()),
+                    rafcon_engine::EventKind::StatusChanged { path, .. } => ("inactive", path.to_string()),
+                    _ => continue,
+                };
+                let t = *t0.get_or_insert(ev.time);
+                println!("{:>9.1} µs {what} {name}", (ev.time - t) * 1e6);
+            }
+        }
         let us = r.exec_time.as_secs_f64() * 1e6 / r.states_executed as f64;
         println!("{} {} states, {:.2} µs per state, outputs {:?}", r.outcome.name, r.states_executed, us, r.outputs);
     }

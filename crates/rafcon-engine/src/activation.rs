@@ -70,6 +70,36 @@ impl Activation {
         self.preempted.load(Ordering::SeqCst)
     }
 
+    /// Preempts several activations: first every flag (recursively), then the wake-ups, so that the threads
+    /// woken first do not hold up the flagging of the others.
+    pub fn preempt_all(acts: &[Arc<Activation>]) {
+        let mut woken = Vec::with_capacity(acts.len());
+        for a in acts {
+            a.flag_preempted(&mut woken);
+        }
+        for a in woken {
+            a.cond.notify_all();
+        }
+    }
+
+    fn flag_preempted(self: &Arc<Self>, woken: &mut Vec<Arc<Activation>>) {
+        let children = {
+            let ch = lock(&self.children);
+            self.preempted.store(true, Ordering::SeqCst);
+            ch.clone()
+        };
+        lock(&self.preempted_at).get_or_insert_with(Instant::now);
+        {
+            let mut f = lock(&self.flags);
+            f.paused = false;
+            f.started = false;
+        }
+        woken.push(self.clone());
+        for c in children {
+            c.flag_preempted(woken);
+        }
+    }
+
     /// Preempts this activation and, recursively, every running descendant; wakes everything waiting.
     pub fn preempt(&self) {
         let children = {

@@ -8,6 +8,7 @@ use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::History;
 use crate::host::ScriptHost;
+use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::run::{RunSetup, RunShared};
 use crate::status::{EngineMode, LogLevel, StateStatus};
@@ -31,7 +32,7 @@ pub struct EngineConfig {
     pub log_level: LogLevel,
     /// Events kept for subscribers that read late.
     pub event_capacity: usize,
-    /// Stack size of each concurrency branch's thread.
+    /// Stack size of each concurrency branch's thread (threads are reused by later branches).
     pub branch_stack_size: usize,
     /// Stack size of the thread that runs the root.
     pub root_stack_size: usize,
@@ -47,7 +48,7 @@ impl Default for EngineConfig {
             in_memory_history: true,
             log_level: LogLevel::VERBOSE,
             event_capacity: 1 << 13,
-            branch_stack_size: 16 << 20,
+            branch_stack_size: 8 << 20,
             root_stack_size: 256 << 20,
             wait_recheck: Duration::from_secs(3),
         }
@@ -132,6 +133,7 @@ struct Inner {
     script_files: RwLock<Arc<FxHashMap<StatePath, PathBuf>>>,
     control: Mutex<Control>,
     finished: Condvar,
+    pool: Arc<BranchPool>,
 }
 
 /// The engine of one state machine.
@@ -159,6 +161,7 @@ impl Engine {
         config: EngineConfig,
     ) -> Engine {
         let events = Arc::new(EventBus::new(config.event_capacity));
+        let stack_size = config.branch_stack_size;
         Engine {
             inner: Arc::new(Inner {
                 model,
@@ -170,6 +173,7 @@ impl Engine {
                 script_files: RwLock::new(Arc::new(FxHashMap::default())),
                 control: Mutex::new(Control { mode: EngineMode::Stopped, next_run: 1, current: None }),
                 finished: Condvar::new(),
+                pool: Arc::new(BranchPool::new(stack_size)),
             }),
         }
     }
@@ -257,6 +261,7 @@ impl Engine {
             config: inner.config.clone(),
             start_from: opts.start_from.clone(),
             script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
+            pool: inner.pool.clone(),
         });
         shared.create_root(root.clone());
         c.current = Some(CurrentRun { id, shared: shared.clone(), thread: None, result: None });

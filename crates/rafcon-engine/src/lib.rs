@@ -19,6 +19,7 @@ mod gvm;
 mod history;
 mod host;
 mod index;
+mod pool;
 mod ports;
 mod run;
 mod scoped;

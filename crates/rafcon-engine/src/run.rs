@@ -11,6 +11,7 @@ use crate::gvm::GlobalVariableManager;
 use crate::history::{History, NewRecord, RecordId, RecordKind};
 use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
 use crate::index::{ContainerIndex, Target};
+use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::{CallType, LogLevel, StateStatus};
@@ -43,6 +44,7 @@ pub(crate) struct RunShared {
     /// Prefixes of the custom entry point still to be honoured (spec 5.10.1).
     start_path: Mutex<Vec<StatePath>>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
+    pool: Arc<BranchPool>,
     pub root: Mutex<Option<Arc<Activation>>>,
     watchdog: Mutex<Option<JoinHandle<()>>>,
     done: Mutex<bool>,
@@ -78,6 +80,7 @@ pub(crate) struct RunSetup {
     pub config: EngineConfig,
     pub start_from: Option<StatePath>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
+    pub pool: Arc<BranchPool>,
 }
 
 fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
@@ -158,6 +161,7 @@ impl RunShared {
             next_activation: AtomicU64::new(1),
             start_path: Mutex::new(start_path),
             script_files: s.script_files,
+            pool: s.pool,
             root: Mutex::new(None),
             watchdog: Mutex::new(None),
             done: Mutex::new(false),
@@ -926,64 +930,62 @@ impl RunShared {
         let n = children.len();
         let mut results: Vec<Option<(Finished, Option<RecordId>)>> = (0..n).map(|_| None).collect();
         let mut order = Vec::with_capacity(n);
-        std::thread::scope(|s| {
-            let (tx, rx) = mpsc::channel::<(usize, Finished, Option<RecordId>)>();
-            for (i, ch) in children.iter().enumerate() {
-                let branch_tx = tx.clone();
-                let me = self.clone();
-                let parent = act.clone();
-                let (cact, cinputs, cstate, first) = (ch.act.clone(), ch.inputs.clone(), ch.state.clone(), ch.first);
-                let spawned = std::thread::Builder::new()
-                    .name(format!("rafcon-branch-{}", cstate.id))
-                    .stack_size(self.config.branch_stack_size)
-                    .spawn_scoped(s, move || {
-                        let mut cbr = Branch { last: first };
-                        let done = catch_unwind(AssertUnwindSafe(|| {
-                            me.run_activation(
-                                &mut cbr,
-                                &cact,
-                                Some(&parent),
-                                cinputs,
-                                Self::output_defaults(&cstate),
-                                Extras::default(),
-                            )
-                        }))
-                        .unwrap_or_else(|p| {
-                            me.log(
-                                Some(&cact.path),
-                                LogLevel::ERROR,
-                                format!("internal error in branch: {}", panic_message(&*p)),
-                            );
-                            Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) }
-                        });
-                        let _ = branch_tx.send((i, done, cbr.last));
-                    });
-                if let Err(e) = spawned {
-                    self.log(
-                        Some(&ch.act.path),
+        let (tx, rx) = mpsc::channel::<(usize, Finished, Option<RecordId>)>();
+        for (i, ch) in children.iter().enumerate() {
+            let branch_tx = tx.clone();
+            let me = self.clone();
+            let parent = act.clone();
+            let (cact, cinputs, cstate, first) = (ch.act.clone(), ch.inputs.clone(), ch.state.clone(), ch.first);
+            let spawned = self.pool.spawn(move || {
+                let mut cbr = Branch { last: first };
+                let done = catch_unwind(AssertUnwindSafe(|| {
+                    me.run_activation(
+                        &mut cbr,
+                        &cact,
+                        Some(&parent),
+                        cinputs,
+                        Self::output_defaults(&cstate),
+                        Extras::default(),
+                    )
+                }))
+                .unwrap_or_else(|p| {
+                    me.log(
+                        Some(&cact.path),
                         LogLevel::ERROR,
-                        format!("cannot start a thread for state {:?}: {e}", ch.state.name),
+                        format!("internal error in branch: {}", panic_message(&*p)),
                     );
-                    let mut out = Self::output_defaults(&ch.state);
-                    out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
-                    let _ = tx.send((i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first));
-                }
+                    Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) }
+                });
+                let _ = branch_tx.send((i, done, cbr.last));
+            });
+            if let Err(e) = spawned {
+                self.log(
+                    Some(&ch.act.path),
+                    LogLevel::ERROR,
+                    format!("cannot start a thread for state {:?}: {e}", ch.state.name),
+                );
+                let mut out = Self::output_defaults(&ch.state);
+                out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
+                let _ = tx.send((i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first));
             }
-            drop(tx);
-            let mut preempted_siblings = false;
-            while let Ok((i, done, last)) = rx.recv() {
-                order.push(i);
-                results[i] = Some((done, last));
-                if !barrier && !preempted_siblings {
-                    // The first to finish preempts all its siblings (spec 5.6 step 3).
-                    preempted_siblings = true;
-                    for ch in &children {
-                        ch.act.preempt();
-                    }
-                    self.ensure_watchdog();
-                }
+        }
+        drop(tx);
+        // Every branch sends exactly once (a panic included), so this ends when all have finished.
+        let mut preempted_siblings = false;
+        while let Ok((i, done, last)) = rx.recv() {
+            order.push(i);
+            results[i] = Some((done, last));
+            if !barrier && !preempted_siblings {
+                // The first to finish preempts all its siblings (spec 5.6 step 3).
+                preempted_siblings = true;
+                let acts: Vec<Arc<Activation>> = children.iter().map(|c| c.act.clone()).collect();
+                Activation::preempt_all(&acts);
+                self.ensure_watchdog();
             }
-        });
+            if order.len() == n {
+                break;
+            }
+        }
 
         // Join: per child INACTIVE, Return EXECUTE into its sub-history, merge outputs.
         let merge_order: Vec<usize> = if barrier { order.clone() } else { (0..n).collect() };

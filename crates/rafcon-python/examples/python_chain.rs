@@ -35,7 +35,23 @@ fn main() {
             eprintln!("{e}");
             std::process::exit(1);
         }
+        let mut sub = engine.subscribe(engine.events().next_seq());
         let Some(r) = engine.join(None) else { std::process::exit(1) };
+        if std::env::var_os("TIMELINE").is_some() {
+            // When each state left, relative to the first state that left.
+            let evs = sub.drain().unwrap_or_default();
+            let mut t0 = None;
+            for ev in &evs {
+                if let rafcon_engine::EventKind::StateLeft { state, .. }
+                | rafcon_engine::EventKind::StateEntered { state, .. } = &ev.kind
+                {
+                    let t = *t0.get_or_insert(ev.time);
+                    let what =
+                        if matches!(ev.kind, rafcon_engine::EventKind::StateLeft { .. }) { "left" } else { "entered" };
+                    println!("{:>9.1} µs {what} {}", (ev.time - t) * 1e6, state.name);
+                }
+            }
+        }
         let us = r.exec_time.as_secs_f64() * 1e6 / r.states_executed as f64;
         let rss = std::fs::read_to_string("/proc/self/status")
             .ok()

@@ -3,5 +3,6 @@
 pub mod bench;
 pub mod run;
 pub mod save;
+pub mod serve;
 pub mod tree;
 pub mod validate;

@@ -4,6 +4,7 @@
 mod commands;
 mod execution;
 mod machine_args;
+mod output;
 
 use clap::{Parser, Subcommand};
 
@@ -42,6 +43,8 @@ enum Command {
     /// Run a state machine to its end with its Python scripts. Exit 0 = ended on an outcome >= 0,
     /// 1 = aborted, 2 = preempted (also after Ctrl-C), 3 = cannot be loaded or invalid.
     Run(commands::run::Args),
+    /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
+    Serve(commands::serve::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Save(a) => commands::save::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Run(a) => commands::run::run(a),
+        Command::Serve(a) => commands::serve::run(a),
     };
     ExitCode::from(code)
 }

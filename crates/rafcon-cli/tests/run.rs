@@ -119,7 +119,10 @@ fn library_machines_run_with_a_library_path() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(json_of(&out)["outcome"]["name"], json!("success"));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"]["name"], json!("success"));
+    // As RAFCON counts: the library state itself does not count, its content's states do.
+    assert_eq!(j["states_executed"], json!(13));
 }
 
 #[test]

@@ -63,6 +63,11 @@ fn main() {
     }
     let config =
         EngineConfig { in_memory_history: std::env::var_os("NO_HISTORY").is_none(), ..EngineConfig::default() };
+    let rss = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmRSS")).map(String::from))
+        .unwrap_or_default();
+    println!("after load: {rss}");
     let engine = Engine::new(sm, Arc::new(host), Arc::new(GlobalVariableManager::new()), config);
     let runs: usize = std::env::var("RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
     for _ in 0..runs {
@@ -86,6 +91,13 @@ fn main() {
             }
         }
         let us = r.exec_time.as_secs_f64() * 1e6 / r.states_executed as f64;
-        println!("{} {} states, {:.2} µs per state, outputs {:?}", r.outcome.name, r.states_executed, us, r.outputs);
+        let rss = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|s| s.lines().find(|l| l.starts_with("VmRSS")).map(String::from))
+            .unwrap_or_default();
+        println!(
+            "{} {} states, {:.2} µs per state, outputs {:?}, {rss}",
+            r.outcome.name, r.states_executed, us, r.outputs
+        );
     }
 }

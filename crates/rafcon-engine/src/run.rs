@@ -114,6 +114,18 @@ pub fn outcome_for_value(state: &State, v: &Value) -> Option<OutcomeId> {
     }
 }
 
+/// RAFCON compat (spec 5.9): RAFCON stores an error under the key `error` of a state's input or output
+/// data; if the state has a port named `error`, that port gets it.
+fn put_error(ports: &std::collections::BTreeMap<DataPortId, DataPort>, values: &mut PortValues, error: Value) {
+    match ports.values().find(|p| p.name == "error") {
+        Some(p) => {
+            values.set(p.id, error.clone());
+            values.error = Some(error);
+        }
+        None => values.error = Some(error),
+    }
+}
+
 /// A `$name` default: the name of the global variable it refers to (spec 1.4).
 fn gvm_reference(v: &Value) -> Option<&str> {
     match v {
@@ -574,7 +586,11 @@ impl RunShared {
         extras: Extras,
     ) -> Finished {
         let state = act.state.clone();
-        self.executed.fetch_add(1, Ordering::Relaxed);
+        // RAFCON compat (spec 5.8): a library state does not count its own run (its `run` skips the
+        // setup that increments the execution counter); its content counts.
+        if !matches!(state.kind, StateKind::Library(_)) {
+            self.executed.fetch_add(1, Ordering::Relaxed);
+        }
         let status = if state.state_type().is_container() { StateStatus::ExecuteChildren } else { StateStatus::Active };
         act.set_status(status);
         self.check_types(&state, &state.input_data_ports, &inputs, "input", &act.path);
@@ -663,7 +679,7 @@ impl RunShared {
                     logger: format!("rafcon.{}", state.name),
                     message: format!("{} [{}] had an internal error: {}{tb}", state.name, act.path, e.message),
                 });
-                outputs.error = Some(e.value);
+                put_error(&state.output_data_ports, &mut outputs, e.value);
                 aborted
             }
             Ok(_) if act.preempted() => OutcomeId::PREEMPTED,
@@ -813,7 +829,9 @@ impl RunShared {
             let child_path = Arc::new(act.path.child(&child_id));
             let mut child_inputs = self.child_inputs(&idx, &child, &scoped, &child_path);
             // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
-            child_inputs.error = last_error.clone();
+            if let Some(e) = &last_error {
+                put_error(&child.input_data_ports, &mut child_inputs, e.clone());
+            }
             let child_act = self.new_activation(child_path, child.clone());
             if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
                 break OutcomeId::PREEMPTED;
@@ -852,8 +870,8 @@ impl RunShared {
         if let Some((prev, _)) = &last {
             self.set_inactive(prev);
         }
-        if last_error.is_some() {
-            outputs.error = last_error;
+        if let Some(e) = last_error {
+            put_error(&act.state.output_data_ports, &mut outputs, e);
         }
         self.container_outputs(&idx, &scoped, &mut outputs, &act.path);
         let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
@@ -1070,13 +1088,13 @@ impl RunShared {
                 self.refresh(act, &mut idx, &mut seen);
                 match idx.transition(&who, oc) {
                     Some(Target::Outcome(o)) => {
-                        if error.is_some() {
-                            outputs.error = error;
+                        if let Some(e) = error {
+                            put_error(&act.state.output_data_ports, &mut outputs, e);
                         }
                         break *o;
                     }
                     _ if oc.is_reserved() || act.preempted() => {
-                        outputs.error = Some(self.host_error("state aborted"));
+                        put_error(&act.state.output_data_ports, &mut outputs, self.host_error("state aborted"));
                         break if oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
                     }
                     _ => {

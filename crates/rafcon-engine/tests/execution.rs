@@ -587,8 +587,8 @@ fn a_library_state_uses_runtime_values_by_their_flags_and_runs_its_content() {
     b.data_flow(&ls, ly, &root, out).unwrap();
     let (r, e) = run(b.finish(), adder_host());
     assert_eq!(output(&r, "y"), Value::Int(11));
-    // root + library state + its content + Add
-    assert_eq!(r.states_executed, 4);
+    // root + the content + Add: RAFCON's library state does not count its own run
+    assert_eq!(r.states_executed, 3);
     // Paths through the library contain the library state's id and the content's id.
     let paths: Vec<String> = e.history().unwrap().records().iter().map(|r| r.path.to_string()).collect();
     assert!(paths.iter().any(|p| p.ends_with(&format!("{}/{}", ls.last().unwrap(), content.id))), "{paths:?}");
@@ -729,4 +729,36 @@ fn the_engine_refuses_a_second_start_while_running_and_runs_again_afterwards() {
     assert!(second > first);
     e.stop().unwrap();
     assert_eq!(e.join(Some(Duration::from_secs(5))).unwrap().run, second);
+}
+
+#[test]
+fn a_sibling_with_an_input_port_named_error_gets_the_error_through_that_port() {
+    // Root → Fail (-1 →) Handler (hierarchy with input port `error`) → its child reads it via a data flow.
+    let mut b = Builder::new(StateType::Hierarchy, "errors through ports");
+    let root = b.root();
+    let out = b.output(&root, "seen", "object", Value::None).unwrap();
+    let fail = b.state(&root, StateType::Execution, "Fail").unwrap();
+    let handler = b.state(&root, StateType::Hierarchy, "Handler").unwrap();
+    let h_err = b.input(&handler, "error", "object", Value::Int(0)).unwrap();
+    let h_out = b.output(&handler, "seen", "object", Value::None).unwrap();
+    let inner = b.state(&handler, StateType::Execution, "Inner").unwrap();
+    let i_err = b.input(&inner, "error", "object", Value::Int(0)).unwrap();
+    let i_out = b.output(&inner, "seen", "object", Value::None).unwrap();
+    b.start(&handler, &inner).unwrap();
+    b.exit(&inner, "success", "success").unwrap();
+    b.data_flow(&handler, h_err, &inner, i_err).unwrap();
+    b.data_flow(&inner, i_out, &handler, h_out).unwrap();
+    b.start(&root, &fail).unwrap();
+    b.transition(&fail, "aborted", &handler).unwrap();
+    b.exit(&handler, "success", "success").unwrap();
+    b.data_flow(&handler, h_out, &root, out).unwrap();
+    let host = NativeHost::new()
+        .register("Fail", |_| ScriptOutcome::Failed(ScriptError::new("ZeroDivisionError: division by zero")))
+        .register("Inner", |c| {
+            let e = c.input("error").cloned().unwrap_or_default();
+            c.set_output("seen", e);
+            ret(0)
+        });
+    let (r, _) = run(b.finish(), host);
+    assert_eq!(output(&r, "seen"), Value::str("ZeroDivisionError: division by zero"));
 }

@@ -73,12 +73,37 @@ struct Compiled {
     code: Py<PyAny>,
     /// The file name the code was compiled with (the first state that used this text).
     filename: String,
+    /// `__name__` and `__builtins__`: copied into fresh globals for every run.
+    globals: Py<PyDict>,
+}
+
+/// A script text looked up by its address: the `Arc` is kept, so the address cannot be reused for
+/// another text while the entry exists.
+struct ByAddress(Arc<str>);
+
+impl PartialEq for ByAddress {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Eq for ByAddress {}
+
+impl std::hash::Hash for ByAddress {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        (Arc::as_ptr(&self.0) as *const u8 as usize).hash(h);
+    }
 }
 
 /// Runs `script.py` files in the embedded CPython. One per process is enough; it is shared by every
 /// branch of every engine.
 pub struct PythonHost {
+    /// By script text (states with the same text share the compiled code) and, in front of it, by the
+    /// address of a state's text (no hashing of the text on every run).
     compiled: Mutex<HashMap<Arc<str>, Arc<Compiled>>>,
+    by_address: Mutex<HashMap<ByAddress, Arc<Compiled>>>,
+    /// Port names as Python strings (their hashes are cached, so dict inserts are cheap).
+    names: Mutex<HashMap<String, Py<PyString>>>,
     persistent: Persistent,
     gvm_proxies: Mutex<Vec<(Arc<GlobalVariableManager>, Py<GvmProxy>)>>,
 }
@@ -103,6 +128,8 @@ impl PythonHost {
         init_python()?;
         Ok(PythonHost {
             compiled: Mutex::new(HashMap::new()),
+            by_address: Mutex::new(HashMap::new()),
+            names: Mutex::new(HashMap::new()),
             persistent: Arc::new(Mutex::new(HashMap::new())),
             gvm_proxies: Mutex::new(Vec::new()),
         })
@@ -130,8 +157,14 @@ impl PythonHost {
         file: Option<&Path>,
         state: &State,
     ) -> PyResult<Arc<Compiled>> {
-        if let Some(c) = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source) {
+        let key = ByAddress(source.clone());
+        if let Some(c) = self.by_address.lock().unwrap_or_else(PoisonError::into_inner).get(&key) {
             return Ok(c.clone());
+        }
+        let known = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source).cloned();
+        if let Some(c) = known {
+            self.by_address.lock().unwrap_or_else(PoisonError::into_inner).insert(key, c.clone());
+            return Ok(c);
         }
         let filename = match file {
             Some(f) => f.display().to_string(),
@@ -148,8 +181,13 @@ impl PythonHost {
         }) {
             let _ = cache.bind(py).set_item(&filename, (source.len(), py.None(), lines, &filename));
         }
-        let c = Arc::new(Compiled { code: code.unbind(), filename });
+        let globals = PyDict::new(py);
+        globals.set_item(pyo3::intern!(py, "__name__"), pyo3::intern!(py, "rafcon_script"))?;
+        let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
+        globals.set_item(pyo3::intern!(py, "__builtins__"), builtins.bind(py))?;
+        let c = Arc::new(Compiled { code: code.unbind(), filename, globals: globals.unbind() });
         self.compiled.lock().unwrap_or_else(PoisonError::into_inner).insert(source.clone(), c.clone());
+        self.by_address.lock().unwrap_or_else(PoisonError::into_inner).insert(key, c.clone());
         Ok(c)
     }
 
@@ -162,14 +200,11 @@ impl PythonHost {
     ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
         let compiled = self.compile(py, source, call.script_file, call.state)?;
         // The globals of a fresh module (RAFCON makes a module object; a dict is what its code sees).
-        let dict = PyDict::new(py);
-        dict.set_item(pyo3::intern!(py, "__name__"), pyo3::intern!(py, "rafcon_script"))?;
-        let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
-        dict.set_item("__builtins__", builtins.bind(py))?;
-        dict.set_item(
-            "__file__",
-            call.script_file.map(|f| f.display().to_string()).unwrap_or_else(|| compiled.filename.clone()),
-        )?;
+        let dict = compiled.globals.bind(py).copy()?;
+        match call.script_file.and_then(Path::to_str) {
+            Some(f) => dict.set_item(pyo3::intern!(py, "__file__"), f)?,
+            None => dict.set_item(pyo3::intern!(py, "__file__"), &compiled.filename)?,
+        }
         // SAFETY: code and dict are live objects owned by this thread while the GIL is held; the result is
         // a new reference (or NULL with an exception set), taken over by `from_owned_ptr_or_err`.
         let r = unsafe {
@@ -219,7 +254,7 @@ impl PythonHost {
         let fill = || -> PyResult<()> {
             for (id, v) in &call.inputs.ports {
                 if let Some(p) = state.input_data_ports.get(id) {
-                    inputs.set_item(&p.name, to_py(py, v, true)?)?;
+                    inputs.set_item(self.name(py, &p.name), to_py(py, v, true)?)?;
                 }
             }
             if let Some(e) = &call.inputs.error {
@@ -227,7 +262,7 @@ impl PythonHost {
             }
             for (id, v) in &call.outputs.ports {
                 if let Some(p) = state.output_data_ports.get(id) {
-                    outputs.set_item(&p.name, to_py(py, v, false)?)?;
+                    outputs.set_item(self.name(py, &p.name), to_py(py, v, false)?)?;
                 }
             }
             Ok(())
@@ -302,6 +337,19 @@ impl PythonHost {
             Err(e) if e.is_instance_of::<PreemptedError>(py) => Ok(Some(Value::None)),
             Err(e) => Err(self.script_error(py, &e, Some(&compiled.filename), call.script_file)),
         }
+    }
+
+    /// A port name as a Python string, made once per name.
+    fn name<'py>(&self, py: Python<'py>, name: &str) -> Bound<'py, PyString> {
+        let mut names = self.names.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(n) = names.get(name) {
+            return n.bind(py).clone();
+        }
+        let n = PyString::intern(py, name);
+        if names.len() < 100_000 {
+            names.insert(name.to_string(), n.clone().unbind());
+        }
+        n
     }
 
     /// The `gvm` object for a manager, made once per manager.

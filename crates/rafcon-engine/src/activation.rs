@@ -4,7 +4,7 @@
 use crate::bus::lock;
 use crate::status::StateStatus;
 use rafcon_model::{State, StatePath};
-use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -45,6 +45,10 @@ pub(crate) struct Activation {
     in_script: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
+    /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
+    /// and whether it runs (1) or was interrupted (2).
+    script_thread: AtomicU64,
+    script_state: AtomicU8,
     pub escalations: AtomicU32,
 }
 
@@ -62,6 +66,8 @@ impl Activation {
             in_script: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
+            script_thread: AtomicU64::new(0),
+            script_state: AtomicU8::new(0),
             escalations: AtomicU32::new(0),
         })
     }
@@ -266,6 +272,24 @@ impl Activation {
                 true
             }
             None => false,
+        }
+    }
+
+    pub fn script_started(&self, thread: u64) {
+        self.script_thread.store(thread.wrapping_add(1), Ordering::SeqCst);
+        self.script_state.store(1, Ordering::SeqCst);
+    }
+
+    /// `true` if the script was interrupted while it ran.
+    pub fn script_finished(&self) -> bool {
+        self.script_state.swap(0, Ordering::SeqCst) == 2
+    }
+
+    /// The running script's thread, marking it interrupted; `None` if no script runs.
+    pub fn claim_interrupt(&self) -> Option<u64> {
+        match self.script_state.compare_exchange(1, 2, Ordering::SeqCst, Ordering::SeqCst) {
+            Ok(_) | Err(2) => Some(self.script_thread.load(Ordering::SeqCst).wrapping_sub(1)),
+            Err(_) => None,
         }
     }
 

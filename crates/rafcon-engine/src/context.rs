@@ -162,6 +162,26 @@ impl ScriptContext {
         model.names_of(&self.act.path)
     }
 
+    /// For hosts that implement [`crate::ScriptHost::interrupt`]: the script starts on `thread` (the host's
+    /// own thread identifier). Call it, [`ScriptContext::script_finished`] and
+    /// [`ScriptContext::claim_interrupt`] only while holding the host's interpreter lock, so that an
+    /// interrupt never reaches a script that has already returned.
+    pub fn script_started(&self, thread: u64) {
+        self.act.script_started(thread);
+    }
+
+    /// The script returned; `true` if it was interrupted meanwhile (the host should withdraw a pending
+    /// interrupt).
+    pub fn script_finished(&self) -> bool {
+        self.act.script_finished()
+    }
+
+    /// In [`crate::ScriptHost::interrupt`]: the thread of the running script, now marked interrupted, or
+    /// `None` if no script of this state runs.
+    pub fn claim_interrupt(&self) -> Option<u64> {
+        self.act.claim_interrupt()
+    }
+
     /// Withdraws the interrupt offered by [`ScriptContext::set_interrupt`] (the script returned). A host
     /// must make sure an interrupt requested concurrently has no effect afterwards.
     pub fn clear_interrupt(&self) {

@@ -101,6 +101,13 @@ pub trait ScriptHost: Send + Sync {
         Ok(())
     }
 
+    /// Interrupts the running script of `context`'s state, which ignores its preemption (an asynchronous
+    /// exception for Python). `false` if the host cannot. Hosts may instead offer a closure per run
+    /// through [`ScriptContext::set_interrupt`].
+    fn interrupt(&self, _context: &ScriptContext) -> bool {
+        false
+    }
+
     /// Whether the state has a backward behaviour.
     fn has_backward(&self, _state: &State) -> bool {
         false
@@ -199,6 +206,13 @@ impl ScriptHost for NativeHost {
     fn has_backward(&self, state: &State) -> bool {
         match (self.behaviour_for(state), &self.fallback) {
             (None, Some(h)) => h.has_backward(state),
+            _ => false,
+        }
+    }
+
+    fn interrupt(&self, context: &ScriptContext) -> bool {
+        match (self.behaviour_for(context.state()), &self.fallback) {
+            (None, Some(h)) => h.interrupt(context),
             _ => false,
         }
     }

@@ -251,7 +251,7 @@ impl RunShared {
         }
     }
 
-    fn watch(&self) {
+    fn watch(self: &Arc<Self>) {
         let grace = self.config.escalation_grace;
         let tick = (grace / 4).clamp(Duration::from_millis(5), Duration::from_millis(100));
         let mut done = lock(&self.done);
@@ -277,7 +277,16 @@ impl RunShared {
                     continue;
                 }
                 a.escalations.fetch_add(1, Ordering::Relaxed);
-                let offered = a.interrupt();
+                let offered = a.interrupt() || {
+                    let ctx = ScriptContext {
+                        act: a.clone(),
+                        shared: self.clone(),
+                        decider: None,
+                        parent: None,
+                        previous: None,
+                    };
+                    self.host.interrupt(&ctx)
+                };
                 self.emit(EventKind::Escalated {
                     path: a.path.clone(),
                     after_s: since.as_secs_f64(),

@@ -14,7 +14,6 @@ use rafcon_engine::{GlobalVariableManager, LogLevel, ScriptCall, ScriptError, Sc
 use rafcon_model::{State, Value};
 use std::collections::HashMap;
 use std::path::Path;
-use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Keeps a Python thread state for an engine thread from its first script until the thread ends.
@@ -289,26 +288,13 @@ impl PythonHost {
         // Escalation: the engine may ask to raise PreemptedError in this thread while the script runs.
         // SAFETY: reads the current thread's identifier; no preconditions.
         let tid = unsafe { ffi::PyThread_get_thread_ident() } as std::os::raw::c_long;
-        // 0: running, 1: an interrupt was raised, 2: the script returned.
-        let running = Arc::new(AtomicU8::new(0));
-        let st = running.clone();
-        call.context.set_interrupt(Arc::new(move || {
-            Python::attach(|py| {
-                if st.compare_exchange(0, 1, Ordering::SeqCst, Ordering::SeqCst).is_ok()
-                    || st.load(Ordering::SeqCst) == 1
-                {
-                    // SAFETY: the GIL is held; the exception type is a live type object.
-                    unsafe { ffi::PyThreadState_SetAsyncExc(tid, py.get_type::<PreemptedError>().as_ptr()) };
-                }
-            })
-        }));
+        call.context.script_started(tid as u64);
         let result = f.call1(args);
         // Still holding the GIL: no interrupt can be raised any more, and a pending one is withdrawn.
-        if running.swap(2, Ordering::SeqCst) == 1 {
+        if call.context.script_finished() {
             // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
             unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
         }
-        call.context.clear_interrupt();
 
         for (k, v) in outputs.iter() {
             match k.cast::<PyString>().ok().and_then(|n| n.to_str().ok()) {
@@ -409,6 +395,23 @@ impl ScriptHost for PythonHost {
 
     fn has_backward(&self, state: &State) -> bool {
         state.script().is_some_and(|s| s.contains("def backward_execute"))
+    }
+
+    fn interrupt(&self, context: &rafcon_engine::ScriptContext) -> bool {
+        Python::attach(|py| match context.claim_interrupt() {
+            Some(tid) => {
+                // SAFETY: the GIL is held; the exception type is a live type object; the script of this
+                // state still runs on `tid` (it marks its end while holding the GIL).
+                unsafe {
+                    ffi::PyThreadState_SetAsyncExc(
+                        tid as std::os::raw::c_long,
+                        py.get_type::<PreemptedError>().as_ptr(),
+                    )
+                };
+                true
+            }
+            None => false,
+        })
     }
 
     fn make_error(&self, message: &str) -> Value {

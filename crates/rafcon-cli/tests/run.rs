@@ -213,3 +213,19 @@ fn bench_runs_a_workload_and_checks_it_against_its_manifest() {
     assert_eq!(j["output"], json!(3));
     assert_eq!(j["correct"], json!(true));
 }
+
+#[test]
+fn scripts_import_modules_from_pythonpath() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lib = tmp.path().join("pylib");
+    std::fs::create_dir_all(&lib).unwrap();
+    std::fs::write(lib.join("robot_helpers.py"), "def speed():\n    return 42\n").unwrap();
+    let m = one_state(
+        tmp.path(),
+        "import robot_helpers\n\ndef execute(self, inputs, outputs, gvm):\n    outputs['out'] = robot_helpers.speed()\n    return 0\n",
+        false,
+    );
+    let out = rafcon().env("PYTHONPATH", &lib).arg("run").arg(&m).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(json_of(&out)["outputs"]["out"], json!(42));
+}

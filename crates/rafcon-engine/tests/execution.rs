@@ -762,3 +762,28 @@ fn a_sibling_with_an_input_port_named_error_gets_the_error_through_that_port() {
     let (r, _) = run(b.finish(), host);
     assert_eq!(output(&r, "seen"), Value::str("ZeroDivisionError: division by zero"));
 }
+
+#[test]
+fn preemptive_wait_wakes_within_milliseconds_of_a_stop() {
+    let mut b = Builder::new(StateType::Hierarchy, "prompt");
+    let root = b.root();
+    let w = b.state(&root, StateType::Execution, "Wait").unwrap();
+    b.start(&root, &w).unwrap();
+    b.exit(&w, "success", "success").unwrap();
+    let woke = Arc::new(Mutex::new(None::<Instant>));
+    let wk = woke.clone();
+    let host = NativeHost::new().register("Wait", move |c| {
+        c.context.preemptive_wait(None);
+        *wk.lock().unwrap() = Some(Instant::now());
+        ret(0)
+    });
+    let e = engine(b.finish(), host);
+    e.start(StartOptions::default()).unwrap();
+    std::thread::sleep(Duration::from_millis(50));
+    let stopped = Instant::now();
+    e.stop().unwrap();
+    e.join(Some(Duration::from_secs(5))).unwrap();
+    let latency = woke.lock().unwrap().expect("the wait returned") - stopped;
+    // A millisecond on an idle machine; generous here because test machines are shared.
+    assert!(latency < Duration::from_millis(50), "woke {latency:?} after the stop");
+}

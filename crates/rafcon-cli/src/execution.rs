@@ -15,7 +15,7 @@ use std::time::Duration;
 /// An engine for `machine` with the Python host and the process's global variables.
 pub fn python_engine(
     machine: StateMachine,
-    folders: &HashMap<StatePath, PathBuf>,
+    folders: HashMap<StatePath, PathBuf>,
     config: EngineConfig,
 ) -> Result<Engine, String> {
     let host = rafcon_python::PythonHost::shared().map_err(|e| e.to_string())?;

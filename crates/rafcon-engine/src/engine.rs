@@ -13,7 +13,6 @@ use crate::ports::PortValues;
 use crate::run::{RunSetup, RunShared};
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock};
@@ -47,7 +46,7 @@ impl Default for EngineConfig {
             escalation_grace: Duration::from_secs(2),
             in_memory_history: true,
             log_level: LogLevel::VERBOSE,
-            event_capacity: 1 << 13,
+            event_capacity: 1 << 12,
             branch_stack_size: 8 << 20,
             root_stack_size: 256 << 20,
             wait_recheck: Duration::from_secs(3),
@@ -178,9 +177,16 @@ impl Engine {
         }
     }
 
-    /// Where each state's `script.py` is (from the loader), for tracebacks, `__file__` and breakpoints.
-    pub fn set_state_folders(&self, folders: &HashMap<StatePath, PathBuf>) {
-        let files = folders.iter().map(|(p, f)| (p.clone(), f.join("script.py"))).collect();
+    /// The folder each state was loaded from (the loader's `folders`): its `script.py` is named in
+    /// tracebacks and `__file__`; breakpoints are keyed by folder name.
+    pub fn set_state_folders(&self, folders: impl IntoIterator<Item = (StatePath, PathBuf)>) {
+        let files = folders
+            .into_iter()
+            .map(|(p, mut f)| {
+                f.push("script.py");
+                (p, f)
+            })
+            .collect();
         *self.inner.script_files.write().unwrap_or_else(PoisonError::into_inner) = Arc::new(files);
     }
 

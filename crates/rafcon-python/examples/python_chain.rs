@@ -10,6 +10,17 @@ use rafcon_python::{PythonHost, shared_gvm};
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+unsafe extern "C" {
+    fn mi_collect(force: bool);
+}
+
+fn rss() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmRSS")).map(String::from))
+        .unwrap_or_default()
+}
+
 fn main() {
     let Some(dir) = std::env::args().nth(1) else {
         eprintln!("usage: python_chain WORKLOAD_DIR");
@@ -20,6 +31,9 @@ fn main() {
         eprintln!("cannot load {dir}");
         std::process::exit(3);
     };
+    // SAFETY: mimalloc's collect has no preconditions.
+    unsafe { mi_collect(true) };
+    println!("after load: {}", rss());
     let host = match PythonHost::shared() {
         Ok(h) => h,
         Err(e) => {
@@ -30,7 +44,7 @@ fn main() {
     let config =
         EngineConfig { in_memory_history: std::env::var_os("NO_HISTORY").is_none(), ..EngineConfig::default() };
     let engine = Engine::new(sm, host, shared_gvm(), config);
-    engine.set_state_folders(&loaded.folders);
+    engine.set_state_folders(loaded.folders);
     let runs: usize = std::env::var("RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
     for _ in 0..runs {
         if let Err(e) = engine.start(StartOptions::default()) {

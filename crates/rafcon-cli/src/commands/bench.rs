@@ -127,7 +127,7 @@ fn check(manifest: &J, outcome: &str, output: &J, executed: u64) -> J {
 /// fills in the execution fields of the line.
 fn execute(
     sm: StateMachine,
-    folders: &HashMap<StatePath, PathBuf>,
+    folders: HashMap<StatePath, PathBuf>,
     dir: &Path,
     line: &mut serde_json::Map<String, J>,
 ) -> Result<(), String> {
@@ -141,6 +141,9 @@ fn execute(
     let t = Instant::now();
     let engine = python_engine(sm, folders, EngineConfig::default())?;
     line.insert("import_s".into(), json!(t.elapsed().as_secs_f64()));
+    // Resident memory when the run starts (the machine loaded, Python started): what the run adds is
+    // peak_rss_kib minus this.
+    line.insert("rss_before_exec_kib".into(), json!(proc_status_kib("VmRSS:")));
     let cpu0 = cpu_seconds();
     engine.start(StartOptions::default()).map_err(|e| e.to_string())?;
     let result = engine.join(None).ok_or("the run ended without a result")?;
@@ -170,7 +173,8 @@ pub fn run(args: Args) -> u8 {
     line.insert("base_rss_kib".into(), json!(proc_status_kib("VmHWM:")));
     let cpu0 = cpu_seconds();
     let t0 = Instant::now();
-    let loaded = Loader::default().load(&args.dir);
+    let mut loaded = Loader::default().load(&args.dir);
+    let mut folders = std::mem::take(&mut loaded.folders);
     let load_s = t0.elapsed().as_secs_f64();
     line.insert("load_s".into(), json!(load_s));
     line.insert("load_cpu_s".into(), json!(cpu_seconds() - cpu0));
@@ -191,7 +195,7 @@ pub fn run(args: Args) -> u8 {
                 }
             }
             if !args.no_exec
-                && let Err(e) = execute(sm.clone(), &loaded.folders, &args.dir, &mut line)
+                && let Err(e) = execute(sm.clone(), std::mem::take(&mut folders), &args.dir, &mut line)
             {
                 status = "error";
                 line.insert("error".into(), json!(e));

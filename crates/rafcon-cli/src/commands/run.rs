@@ -66,7 +66,7 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
-    let loaded = setup.load(&args.dir);
+    let mut loaded = setup.load(&args.dir);
     for d in &loaded.diagnostics {
         if d.is_error() || args.log_level <= LogLevel::WARNING {
             eprintln!("{d}");
@@ -92,7 +92,8 @@ pub fn run(args: Args) -> u8 {
         log_level: args.log_level,
         ..EngineConfig::default()
     };
-    let engine = match python_engine(machine, &loaded.folders, config) {
+    let folders = std::mem::take(&mut loaded.folders);
+    let engine = match python_engine(machine, folders, config) {
         Ok(e) => Arc::new(e),
         Err(e) => {
             eprintln!("rafcon run: {e}");

@@ -76,31 +76,11 @@ struct Compiled {
     globals: Py<PyDict>,
 }
 
-/// A script text looked up by its address: the `Arc` is kept, so the address cannot be reused for
-/// another text while the entry exists.
-struct ByAddress(Arc<str>);
-
-impl PartialEq for ByAddress {
-    fn eq(&self, other: &Self) -> bool {
-        Arc::ptr_eq(&self.0, &other.0)
-    }
-}
-
-impl Eq for ByAddress {}
-
-impl std::hash::Hash for ByAddress {
-    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
-        (Arc::as_ptr(&self.0) as *const u8 as usize).hash(h);
-    }
-}
-
 /// Runs `script.py` files in the embedded CPython. One per process is enough; it is shared by every
 /// branch of every engine.
 pub struct PythonHost {
-    /// By script text (states with the same text share the compiled code) and, in front of it, by the
-    /// address of a state's text (no hashing of the text on every run).
+    /// By script text: states with the same text share the compiled code.
     compiled: Mutex<HashMap<Arc<str>, Arc<Compiled>>>,
-    by_address: Mutex<HashMap<ByAddress, Arc<Compiled>>>,
     /// Port names as Python strings (their hashes are cached, so dict inserts are cheap).
     names: Mutex<HashMap<String, Py<PyString>>>,
     persistent: Persistent,
@@ -127,7 +107,6 @@ impl PythonHost {
         init_python()?;
         Ok(PythonHost {
             compiled: Mutex::new(HashMap::new()),
-            by_address: Mutex::new(HashMap::new()),
             names: Mutex::new(HashMap::new()),
             persistent: Arc::new(Mutex::new(HashMap::new())),
             gvm_proxies: Mutex::new(Vec::new()),
@@ -156,14 +135,8 @@ impl PythonHost {
         file: Option<&Path>,
         state: &State,
     ) -> PyResult<Arc<Compiled>> {
-        let key = ByAddress(source.clone());
-        if let Some(c) = self.by_address.lock().unwrap_or_else(PoisonError::into_inner).get(&key) {
+        if let Some(c) = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source) {
             return Ok(c.clone());
-        }
-        let known = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source).cloned();
-        if let Some(c) = known {
-            self.by_address.lock().unwrap_or_else(PoisonError::into_inner).insert(key, c.clone());
-            return Ok(c);
         }
         let filename = match file {
             Some(f) => f.display().to_string(),
@@ -186,7 +159,6 @@ impl PythonHost {
         globals.set_item(pyo3::intern!(py, "__builtins__"), builtins.bind(py))?;
         let c = Arc::new(Compiled { code: code.unbind(), filename, globals: globals.unbind() });
         self.compiled.lock().unwrap_or_else(PoisonError::into_inner).insert(source.clone(), c.clone());
-        self.by_address.lock().unwrap_or_else(PoisonError::into_inner).insert(key, c.clone());
         Ok(c)
     }
 

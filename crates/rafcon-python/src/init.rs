@@ -141,6 +141,10 @@ def _install_rafcon_shim():
     module("rafcon.core.states", __path__=[])
 
 _install_rafcon_shim()
+
+# The interpreter's own objects live as long as the process: keep them out of every future collection.
+import gc
+gc.freeze()
 "#;
 
 fn setup(py: Python<'_>) -> PyResult<()> {

@@ -93,6 +93,7 @@ pub fn run(args: Args) -> u8 {
         ..EngineConfig::default()
     };
     let folders = std::mem::take(&mut loaded.folders);
+    crate::release_freed_memory();
     let engine = match python_engine(machine, folders, config) {
         Ok(e) => Arc::new(e),
         Err(e) => {

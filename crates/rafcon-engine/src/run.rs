@@ -21,7 +21,6 @@ use rafcon_model::{
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc;
 use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock};
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -955,15 +954,14 @@ impl RunShared {
         }
 
         let n = children.len();
-        let mut results: Vec<Option<(Finished, Option<RecordId>)>> = (0..n).map(|_| None).collect();
-        let mut order = Vec::with_capacity(n);
-        let (tx, rx) = mpsc::channel::<(usize, Finished, Option<RecordId>)>();
+        let collector = Arc::new(Collector::new(n));
         for (i, ch) in children.iter().enumerate() {
-            let branch_tx = tx.clone();
+            let slot = Slot { collector: collector.clone(), index: i, first: ch.first, done: false };
             let me = self.clone();
             let parent = act.clone();
             let (cact, cinputs, cstate, first) = (ch.act.clone(), ch.inputs.clone(), ch.state.clone(), ch.first);
             let spawned = self.pool.spawn(move || {
+                let mut slot = slot;
                 let mut cbr = Branch { last: first };
                 let done = catch_unwind(AssertUnwindSafe(|| {
                     me.run_activation(
@@ -983,7 +981,7 @@ impl RunShared {
                     );
                     Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) }
                 });
-                let _ = branch_tx.send((i, done, cbr.last));
+                slot.put(done, cbr.last);
             });
             if let Err(e) = spawned {
                 self.log(
@@ -993,26 +991,18 @@ impl RunShared {
                 );
                 let mut out = Self::output_defaults(&ch.state);
                 out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
-                let _ = tx.send((i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first));
+                collector.put(i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first);
             }
         }
-        drop(tx);
-        // Every branch sends exactly once (a panic included), so this ends when all have finished.
-        let mut preempted_siblings = false;
-        while let Ok((i, done, last)) = rx.recv() {
-            order.push(i);
-            results[i] = Some((done, last));
-            if !barrier && !preempted_siblings {
-                // The first to finish preempts all its siblings (spec 5.6 step 3).
-                preempted_siblings = true;
-                let acts: Vec<Arc<Activation>> = children.iter().map(|c| c.act.clone()).collect();
-                Activation::preempt_all(&acts);
-                self.ensure_watchdog();
-            }
-            if order.len() == n {
-                break;
-            }
+        if !barrier && n > 0 {
+            // The first to finish preempts all its siblings (spec 5.6 step 3).
+            collector.wait_for(1);
+            let acts: Vec<Arc<Activation>> = children.iter().map(|c| c.act.clone()).collect();
+            Activation::preempt_all(&acts);
+            self.ensure_watchdog();
         }
+        // Every branch reports exactly once (a panic, or a job that never ran, included).
+        let (mut results, order) = collector.wait_for(n);
 
         // Join: per child INACTIVE, Return EXECUTE into its sub-history, merge outputs.
         let merge_order: Vec<usize> = if barrier { order.clone() } else { (0..n).collect() };
@@ -1133,6 +1123,77 @@ impl RunShared {
         );
         self.record(br, r);
         (final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone()))
+    }
+}
+
+/// Where the branches of a concurrency state report. The container is woken only when the first and
+/// when the last branch finished (not once per branch: with a hundred branches those wake-ups alone
+/// took longer than the whole preemption).
+/// A branch's result and the last history record it wrote.
+type BranchDone = (Finished, Option<RecordId>);
+
+struct Collector {
+    state: Mutex<(Vec<Option<BranchDone>>, Vec<usize>)>,
+    cond: Condvar,
+    n: usize,
+}
+
+impl Collector {
+    fn new(n: usize) -> Collector {
+        Collector {
+            state: Mutex::new(((0..n).map(|_| None).collect(), Vec::with_capacity(n))),
+            cond: Condvar::new(),
+            n,
+        }
+    }
+
+    fn put(&self, i: usize, done: Finished, last: Option<RecordId>) {
+        let k = {
+            let mut st = lock(&self.state);
+            if st.0[i].is_some() {
+                return;
+            }
+            st.0[i] = Some((done, last));
+            st.1.push(i);
+            st.1.len()
+        };
+        if k == 1 || k == self.n {
+            self.cond.notify_all();
+        }
+    }
+
+    /// Waits until `k` branches have reported; when `k` is all of them, hands over the results (by child
+    /// index) and the order they finished in.
+    fn wait_for(&self, k: usize) -> (Vec<Option<BranchDone>>, Vec<usize>) {
+        let mut st = lock(&self.state);
+        while st.1.len() < k.min(self.n) {
+            st = self.cond.wait(st).unwrap_or_else(PoisonError::into_inner);
+        }
+        if k >= self.n { (std::mem::take(&mut st.0), std::mem::take(&mut st.1)) } else { (Vec::new(), Vec::new()) }
+    }
+}
+
+/// A branch's duty to report: if its job is dropped without running, it reports an abort.
+struct Slot {
+    collector: Arc<Collector>,
+    index: usize,
+    first: Option<RecordId>,
+    done: bool,
+}
+
+impl Slot {
+    fn put(&mut self, done: Finished, last: Option<RecordId>) {
+        self.done = true;
+        self.collector.put(self.index, done, last);
+    }
+}
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        if !self.done {
+            let aborted = Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) };
+            self.collector.put(self.index, aborted, self.first);
+        }
     }
 }
 

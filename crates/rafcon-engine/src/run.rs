@@ -768,7 +768,7 @@ impl RunShared {
     ) -> (OutcomeId, PortValues) {
         let mut seen = self.model_version.load(Ordering::Acquire);
         let mut idx = ContainerIndex::build(&act.state);
-        let mut scoped = ScopedData::new();
+        let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
@@ -908,7 +908,7 @@ impl RunShared {
     ) -> (OutcomeId, PortValues) {
         let mut seen = self.model_version.load(Ordering::Acquire);
         let mut idx = ContainerIndex::build(&act.state);
-        let mut scoped = ScopedData::new();
+        let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
@@ -1195,6 +1195,13 @@ impl Drop for Slot {
             self.collector.put(self.index, aborted, self.first);
         }
     }
+}
+
+/// Roughly how many entries a container run's scoped data gets: its scoped variables and inputs, and the
+/// outputs of each child.
+fn scoped_capacity(state: &State) -> usize {
+    let own = state.input_data_ports.len() + state.scoped_variables().map_or(0, |v| v.len());
+    own + state.children().map(|c| c.output_data_ports.len()).sum::<usize>()
 }
 
 fn short_repr(v: &Value) -> String {

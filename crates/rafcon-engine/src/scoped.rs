@@ -40,6 +40,13 @@ impl ScopedData {
         ScopedData::default()
     }
 
+    /// A table for about `entries` writes (containers with thousands of children grow it once).
+    pub fn with_capacity(entries: usize) -> ScopedData {
+        let mut t = ScopedData::default();
+        t.entries.reserve(entries);
+        t
+    }
+
     /// Writes `value` under `key`; the change is recorded in `delta` if given.
     pub fn write(&mut self, key: ScopedKey, value: Value, writer: &StateId, delta: Option<&mut Vec<ScopedChange>>) {
         self.next_seq += 1;

@@ -74,6 +74,11 @@ struct Compiled {
     filename: String,
     /// `__name__` and `__builtins__`: copied into fresh globals for every run.
     globals: Py<PyDict>,
+    /// The module only imports and defines functions that cannot change its globals (see
+    /// `_rafcon_rs_definitions_only` in init.rs): running it again would give the same globals, so the
+    /// globals of its first run are reused.
+    definitions_only: bool,
+    reusable: Mutex<Option<Py<PyDict>>>,
 }
 
 /// Runs `script.py` files in the embedded CPython. One per process is enough; it is shared by every
@@ -157,7 +162,17 @@ impl PythonHost {
         globals.set_item(pyo3::intern!(py, "__name__"), pyo3::intern!(py, "rafcon_script"))?;
         let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
         globals.set_item(pyo3::intern!(py, "__builtins__"), builtins.bind(py))?;
-        let c = Arc::new(Compiled { code: code.unbind(), filename, globals: globals.unbind() });
+        let definitions_only = py
+            .import("_rafcon_rs")
+            .and_then(|m| m.getattr("definitions_only")?.call1((&**source,))?.is_truthy())
+            .unwrap_or(false);
+        let c = Arc::new(Compiled {
+            code: code.unbind(),
+            filename,
+            globals: globals.unbind(),
+            definitions_only,
+            reusable: Mutex::new(None),
+        });
         self.compiled.lock().unwrap_or_else(PoisonError::into_inner).insert(source.clone(), c.clone());
         Ok(c)
     }
@@ -170,6 +185,11 @@ impl PythonHost {
         source: &Arc<str>,
     ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
         let compiled = self.compile(py, source, call.script_file, call.state)?;
+        if compiled.definitions_only
+            && let Some(d) = compiled.reusable.lock().unwrap_or_else(PoisonError::into_inner).as_ref()
+        {
+            return Ok((d.bind(py).clone(), compiled.clone()));
+        }
         // The globals of a fresh module (RAFCON makes a module object; a dict is what its code sees).
         let dict = compiled.globals.bind(py).copy()?;
         match call.script_file.and_then(Path::to_str) {
@@ -183,6 +203,9 @@ impl PythonHost {
             Bound::from_owned_ptr_or_err(py, res)
         };
         r?;
+        if compiled.definitions_only {
+            *compiled.reusable.lock().unwrap_or_else(PoisonError::into_inner) = Some(dict.clone().unbind());
+        }
         Ok((dict, compiled))
     }
 

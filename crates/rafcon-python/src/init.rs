@@ -108,6 +108,53 @@ logging.captureWarnings(True)
 sys.stdout = _rafcon_rs.OutStream(False)
 sys.stderr = _rafcon_rs.OutStream(True)
 
+_DYNAMIC_NAMES = {"globals", "vars", "locals", "exec", "eval", "__file__", "__builtins__", "__import__",
+                  "setattr", "delattr", "sys"}
+
+
+def _definitions_only(source):
+    """True if running the module again would give the same globals: its body only imports modules and
+    defines undecorated functions with constant defaults, and no code can rebind a global, reach the
+    globals dict, use __file__ or change a function object."""
+    import ast
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return False
+    functions = set()
+    for node in tree.body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            continue
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
+            continue
+        if isinstance(node, ast.FunctionDef) and not node.decorator_list and node.returns is None:
+            a = node.args
+            defaults = list(a.defaults) + [d for d in a.kw_defaults if d is not None]
+            annotated = [x for x in a.posonlyargs + a.args + a.kwonlyargs if x.annotation is not None]
+            if a.vararg is not None and a.vararg.annotation is not None:
+                annotated.append(a.vararg)
+            if a.kwarg is not None and a.kwarg.annotation is not None:
+                annotated.append(a.kwarg)
+            if not annotated and all(isinstance(d, ast.Constant) for d in defaults):
+                functions.add(node.name)
+                continue
+        return False
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Global, ast.Nonlocal)):
+            return False
+        if isinstance(node, ast.Name) and node.id in _DYNAMIC_NAMES:
+            return False
+        if isinstance(node, ast.Attribute) and node.attr.startswith("__"):
+            return False
+        if (isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del))
+                and isinstance(node.value, ast.Name) and node.value.id in functions):
+            return False
+    return True
+
+
+_rafcon_rs.definitions_only = _definitions_only
+
+
 def _install_rafcon_shim():
     """A few of RAFCON's own modules that real state machines import, unless RAFCON itself is installed."""
     import importlib.util

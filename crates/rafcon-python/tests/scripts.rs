@@ -436,3 +436,26 @@ fn self_offers_rafcons_state_api() {
         ])
     );
 }
+
+#[test]
+fn module_globals_are_fresh_for_every_run_unless_the_module_only_defines_functions() {
+    // A module-level list would keep its contents if globals were reused between runs.
+    let (sm, _) = sequence(&[
+        (
+            "Fill",
+            "seen = []\n\ndef execute(self, inputs, outputs, gvm):\n    seen.append(1)\n    outputs['out'] = len(seen)\n    return 0\n",
+        ),
+        (
+            "Pure",
+            "import math\n\ndef helper(x, k=2):\n    return math.floor(x) * k\n\ndef execute(self, inputs, outputs, gvm):\n    outputs['out'] = helper(inputs['x'] + 0.5)\n    return 0\n",
+        ),
+    ]);
+    let e = engine_with(sm, EngineConfig::default());
+    for _ in 0..3 {
+        e.start(StartOptions::default()).unwrap();
+        let r = e.join(Some(Duration::from_secs(10))).unwrap();
+        assert_eq!(r.outcome.name, "success");
+        // Fill: 1 every run (fresh globals); Pure: floor(1.5) * 2.
+        assert_eq!(output(&r, "out"), Value::Int(2));
+    }
+}

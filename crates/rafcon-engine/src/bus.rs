@@ -21,7 +21,8 @@ pub trait Sequenced {
 struct Ring<T> {
     /// Sequence number of the next item published (the first is 1).
     next_seq: u64,
-    items: VecDeque<Arc<T>>,
+    /// Stored by value: publishing allocates nothing; a reader gets its own copy.
+    items: VecDeque<T>,
     capacity: usize,
     waiting: usize,
     lossless: Vec<mpsc::Sender<Arc<T>>>,
@@ -41,7 +42,7 @@ pub struct Lagged {
     pub resume_from: u64,
 }
 
-impl<T: Sequenced + Send + Sync + 'static> Bus<T> {
+impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
     pub fn new(capacity: usize) -> Bus<T> {
         Bus {
             ring: Mutex::new(Ring {
@@ -60,17 +61,18 @@ impl<T: Sequenced + Send + Sync + 'static> Bus<T> {
         let mut r = lock(&self.ring);
         let seq = r.next_seq;
         r.next_seq += 1;
-        let item = Arc::new(make(seq));
-        if r.items.len() >= r.capacity {
-            r.items.pop_front();
-        }
+        let item = make(seq);
+        let evicted = if r.items.len() >= r.capacity { r.items.pop_front() } else { None };
         if !r.lossless.is_empty() {
             // A closed receiver is dropped; sending on an unbounded channel never blocks.
-            r.lossless.retain(|tx| tx.send(item.clone()).is_ok());
+            let shared = Arc::new(item.clone());
+            r.lossless.retain(|tx| tx.send(shared.clone()).is_ok());
         }
         r.items.push_back(item);
         let wake = r.waiting > 0;
         drop(r);
+        // Released outside the lock: dropping an item may free a script's objects.
+        drop(evicted);
         if wake {
             self.cond.notify_all();
         }
@@ -107,7 +109,7 @@ pub struct Subscription<T> {
     next: u64,
 }
 
-impl<T: Sequenced + Send + Sync + 'static> Subscription<T> {
+impl<T: Sequenced + Clone + Send + Sync + 'static> Subscription<T> {
     /// The sequence number this reader will read next.
     pub fn position(&self) -> u64 {
         self.next
@@ -122,7 +124,7 @@ impl<T: Sequenced + Send + Sync + 'static> Subscription<T> {
         if *next >= r.next_seq {
             return Ok(None);
         }
-        let item = r.items[(*next - first) as usize].clone();
+        let item = Arc::new(r.items[(*next - first) as usize].clone());
         *next += 1;
         Ok(Some(item))
     }
@@ -167,7 +169,7 @@ impl<T: Sequenced + Send + Sync + 'static> Subscription<T> {
 mod tests {
     use super::*;
 
-    #[derive(Debug)]
+    #[derive(Debug, Clone)]
     struct Item(u64);
     impl Sequenced for Item {
         fn seq(&self) -> u64 {

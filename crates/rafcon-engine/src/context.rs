@@ -188,6 +188,12 @@ impl ScriptContext {
         self.act.set_interrupt(None);
     }
 
+    /// Stops the machine this state runs in, as the engine's `stop` does (RAFCON scripts call
+    /// `state_machine_execution_engine.stop()`): everything is preempted, preemption handlers run.
+    pub fn stop_machine(&self) {
+        self.shared.request_stop();
+    }
+
     /// A key that identifies the state across runs (for `persistent_variables`): its path.
     pub fn persistence_key(&self) -> String {
         self.act.path.to_string()

@@ -270,6 +270,13 @@ impl Engine {
             pool: inner.pool.clone(),
         });
         shared.create_root(root.clone());
+        // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).
+        let weak_inner = Arc::downgrade(inner);
+        shared.set_stop_hook(Arc::new(move || {
+            if let Some(inner) = weak_inner.upgrade() {
+                let _ = stop_inner(&inner);
+            }
+        }));
         c.current = Some(CurrentRun { id, shared: shared.clone(), thread: None, result: None });
         self.set_mode(&mut c, EngineMode::Started);
         let weak = Arc::downgrade(inner);
@@ -328,18 +335,7 @@ impl Engine {
     /// Stops the run as RAFCON's stop does (spec 5.9, 5.10): preempts the whole tree, so preemption
     /// handlers run; scripts that ignore it are escalated after the grace period.
     pub fn stop(&self) -> Result<(), ControlError> {
-        let mut c = lock(&self.inner.control);
-        let Some(cur) = c.current.as_ref().filter(|r| r.result.is_none()) else {
-            return Err(ControlError::NotRunning);
-        };
-        let shared = cur.shared.clone();
-        self.set_mode(&mut c, EngineMode::Stopped);
-        drop(c);
-        if let Some(root) = lock(&shared.root).clone() {
-            root.preempt();
-        }
-        shared.ensure_watchdog();
-        Ok(())
+        stop_inner(&self.inner)
     }
 
     /// Waits until the current (or last) run has finished, at most `timeout` (forever if `None`).
@@ -441,6 +437,24 @@ impl Engine {
             root.wake();
         }
     }
+}
+
+fn stop_inner(inner: &Inner) -> Result<(), ControlError> {
+    let mut c = lock(&inner.control);
+    let Some((shared, run)) = c.current.as_ref().filter(|r| r.result.is_none()).map(|r| (r.shared.clone(), r.id))
+    else {
+        return Err(ControlError::NotRunning);
+    };
+    if c.mode != EngineMode::Stopped {
+        c.mode = EngineMode::Stopped;
+        events::publish(&inner.events, Some(run), EventKind::ModeChanged { mode: EngineMode::Stopped });
+    }
+    drop(c);
+    if let Some(root) = lock(&shared.root).clone() {
+        root.preempt();
+    }
+    shared.ensure_watchdog();
+    Ok(())
 }
 
 impl Drop for Engine {

@@ -49,6 +49,7 @@ pub(crate) struct RunShared {
     done: Mutex<bool>,
     done_cond: Condvar,
     watchdog_started: AtomicBool,
+    stop_hook: Mutex<Option<Arc<dyn Fn() + Send + Sync>>>,
 }
 
 /// The per-thread position in the history: the last record written by this branch.
@@ -178,6 +179,7 @@ impl RunShared {
             done: Mutex::new(false),
             done_cond: Condvar::new(),
             watchdog_started: AtomicBool::new(false),
+            stop_hook: Mutex::new(None),
         })
     }
 
@@ -499,6 +501,24 @@ impl RunShared {
 
     // ----------------------------------------------------------------------------------------------------
     // Activations
+
+    pub fn set_stop_hook(&self, hook: Arc<dyn Fn() + Send + Sync>) {
+        *lock(&self.stop_hook) = Some(hook);
+    }
+
+    /// Stops the whole run as the engine's `stop` does (asked by a script).
+    pub fn request_stop(self: &Arc<Self>) {
+        let hook = lock(&self.stop_hook).clone();
+        match hook {
+            Some(h) => h(),
+            None => {
+                if let Some(root) = lock(&self.root).clone() {
+                    root.preempt();
+                }
+                self.ensure_watchdog();
+            }
+        }
+    }
 
     /// Creates the root's activation before the run's thread starts, so that a stop right after the start
     /// reaches it.

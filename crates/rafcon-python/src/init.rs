@@ -183,8 +183,15 @@ def _install_rafcon_shim():
     module("rafcon.utils.constants", RAFCON_TEMP_PATH_BASE=__import__("tempfile").gettempdir(),
            BY_EXECUTION_TRIGGERED_OBSERVABLE_STATE_METHODS=[])
     module("rafcon.core", __path__=[])
+    class ExecutionEngine:
+        """What scripts use of RAFCON's execution engine: stopping their own machine."""
+        def stop(self):
+            _rafcon_rs.stop_current_machine()
+        def pause(self):
+            logging.getLogger("rafcon.core.execution.execution_engine").warning(
+                "pause() from a script is not supported by rafcon-rs; the machine keeps running")
     module("rafcon.core.singleton", global_variable_manager=_rafcon_rs.process_gvm(),
-           state_machine_execution_engine=None)
+           state_machine_execution_engine=ExecutionEngine())
     module("rafcon.core.states", __path__=[])
 
 _install_rafcon_shim()
@@ -198,6 +205,7 @@ fn setup(py: Python<'_>) -> PyResult<()> {
     let m = PyModule::new(py, "_rafcon_rs")?;
     m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, &m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(proxy::process_gvm, &m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::stop_current_machine, &m)?)?;
     m.add_class::<OutStream>()?;
     m.add("PreemptedError", py.get_type::<PreemptedError>())?;
     py.import("sys")?.getattr("modules")?.set_item("_rafcon_rs", &m)?;

@@ -142,6 +142,19 @@ pub fn process_gvm() -> GvmProxy {
     GvmProxy { gvm: shared_gvm() }
 }
 
+/// The shim's `rafcon.core.singleton.state_machine_execution_engine.stop()`: stops the machine of the
+/// state running on this thread.
+#[pyfunction]
+pub fn stop_current_machine() -> bool {
+    with_current(|ctx| match ctx {
+        Some(ctx) => {
+            ctx.stop_machine();
+            true
+        }
+        None => false,
+    })
+}
+
 /// An outcome object (`.outcome_id`, `.name`), as the decider queries return them.
 #[pyclass(name = "Outcome", module = "rafcon_rs", frozen, eq, hash)]
 #[derive(Clone, PartialEq, Eq, Hash)]

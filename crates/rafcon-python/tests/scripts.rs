@@ -459,3 +459,18 @@ fn module_globals_are_fresh_for_every_run_unless_the_module_only_defines_functio
         assert_eq!(output(&r, "out"), Value::Int(2));
     }
 }
+
+#[test]
+fn a_script_can_stop_its_machine_through_the_rafcon_shim() {
+    let (sm, _) = sequence(&[
+        (
+            "Stop",
+            "from rafcon.core.singleton import state_machine_execution_engine as smee\n\ndef execute(self, inputs, outputs, gvm):\n    smee.stop()\n    return 'success'\n",
+        ),
+        ("Never", "def execute(self, inputs, outputs, gvm):\n    gvm.set_variable('ran', True)\n    return 0\n"),
+    ]);
+    let (r, e) = run(sm);
+    assert_eq!(r.outcome.id, OutcomeId::PREEMPTED);
+    assert_eq!(e.gvm().get("ran"), None, "the next state does not run");
+    assert_eq!(r.states_executed, 2);
+}

@@ -459,8 +459,11 @@ fn stop_inner(inner: &Inner) -> Result<(), ControlError> {
 
 impl Drop for Engine {
     fn drop(&mut self) {
-        // Nothing may outlive its engine: stop a run that is still going and join its threads.
+        // Stop a run that is still going and join its threads. A script stuck in a call that escalation
+        // cannot interrupt would make this wait forever: after the grace period and ten seconds more the
+        // run is left to end on its own.
         let _ = self.stop();
-        let _ = self.join(None);
+        let patience = self.inner.config.escalation_grace + Duration::from_secs(10);
+        let _ = self.join(Some(patience));
     }
 }

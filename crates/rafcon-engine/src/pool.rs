@@ -12,6 +12,9 @@ use std::time::Duration;
 
 type Job = Box<dyn FnOnce() + Send + 'static>;
 
+/// How long dropping the pool waits for branches that are still running.
+const JOIN_PATIENCE: Duration = Duration::from_secs(10);
+
 struct PoolState {
     jobs: VecDeque<Job>,
     /// Threads waiting for a job.
@@ -113,10 +116,19 @@ impl Drop for BranchPool {
         };
         self.shared.cond.notify_all();
         let me = std::thread::current().id();
+        // A worker never waits for the pool's owner, so joining cannot deadlock; queued jobs run first.
+        // The last owner may be a job on one of the workers: that thread ends on its own. A branch whose
+        // script never returns (a blocking call that even escalation cannot interrupt) is given a while
+        // and then left running, so that dropping an engine cannot hang its owner.
+        let deadline = std::time::Instant::now() + JOIN_PATIENCE;
         for t in threads {
-            // A worker never waits for the pool's owner, so joining cannot deadlock; queued jobs run first.
-            // The last owner may be a job on one of the workers: that thread ends on its own.
-            if t.thread().id() != me {
+            if t.thread().id() == me {
+                continue;
+            }
+            while !t.is_finished() && std::time::Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            if t.is_finished() {
                 let _ = t.join();
             }
         }

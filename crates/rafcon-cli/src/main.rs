@@ -2,6 +2,7 @@
 //! serving RAFCON state machines.
 
 mod commands;
+mod execution;
 mod machine_args;
 mod output;
 
@@ -11,6 +12,17 @@ use clap::{Parser, Subcommand};
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::process::ExitCode;
+
+unsafe extern "C" {
+    /// mimalloc's "return freed memory to the system" (part of the linked allocator).
+    fn mi_collect(force: bool);
+}
+
+/// Returns memory freed by loading to the system before a run, so that it does not count twice.
+pub fn release_freed_memory() {
+    // SAFETY: mimalloc's collect has no preconditions; it only touches the allocator's own state.
+    unsafe { mi_collect(true) }
+}
 
 #[derive(Parser)]
 #[command(name = "rafcon", version, about = "RAFCON state machines: validate, inspect, convert, run, debug, serve")]
@@ -28,6 +40,9 @@ enum Command {
     Tree(commands::tree::Args),
     /// Load a machine (any supported layout) and write it in the current format.
     Save(commands::save::Args),
+    /// Run a state machine to its end with its Python scripts. Exit 0 = ended on an outcome >= 0,
+    /// 1 = aborted, 2 = preempted (also after Ctrl-C), 3 = cannot be loaded or invalid.
+    Run(commands::run::Args),
     /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
     Serve(commands::serve::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
@@ -42,6 +57,7 @@ fn main() -> ExitCode {
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Run(a) => commands::run::run(a),
         Command::Serve(a) => commands::serve::run(a),
     };
     ExitCode::from(code)

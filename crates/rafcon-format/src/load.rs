@@ -429,7 +429,7 @@ impl Loader {
         node: &mut Node,
     ) {
         let own_id = state.id.clone();
-        let mut placed: Vec<(StateId, PathBuf)> = Vec::new();
+        let mut placed: HashMap<StateId, PathBuf> = HashMap::new();
         let Some(c) = state.container_mut() else { return };
         for (child, (d, _)) in children.into_iter().zip(subdirs) {
             node.diags.extend(child.diags);
@@ -446,7 +446,7 @@ impl Loader {
                 );
                 continue;
             }
-            if let Some((_, first)) = placed.iter().find(|(id, _)| *id == cs.id) {
+            if let Some(first) = placed.get(&cs.id) {
                 node.diags.push(
                     Diagnostic::error(
                         "state-id-duplicate",
@@ -462,7 +462,7 @@ impl Loader {
                 );
                 continue;
             }
-            placed.push((cs.id.clone(), d.clone()));
+            placed.insert(cs.id.clone(), d.clone());
             c.states.insert(cs.id.clone(), Arc::new(cs));
         }
         fabricate_missing_library_ports(state);

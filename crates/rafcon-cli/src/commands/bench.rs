@@ -64,7 +64,9 @@ pub fn base_line(dir: &Path) -> serde_json::Map<String, J> {
     line.insert("engine".into(), json!("rafcon-rs"));
     line.insert("engine_version".into(), json!(env!("CARGO_PKG_VERSION")));
     line.insert("workload".into(), json!(name));
-    for k in ["kind", "params", "states_total", "states_expected_executed", "expected_output"] {
+    // The manifest calls the workload kind `workload`.
+    line.insert("kind".into(), m.get("workload").cloned().unwrap_or(J::Null));
+    for k in ["params", "states_total", "states_expected_executed", "expected_output"] {
         line.insert(k.into(), m.get(k).cloned().unwrap_or(J::Null));
     }
     for k in

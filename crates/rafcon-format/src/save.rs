@@ -76,6 +76,19 @@ pub fn folder_name(s: &State, opts: SaveOptions) -> String {
     storage_id(&s.name, s.id.as_str(), opts.with_state_name, opts.max_name_len)
 }
 
+/// Where saving `sm` into `dir` puts each state's folder (library contents not included).
+pub fn folders_of(sm: &StateMachine, dir: &Path, opts: SaveOptions) -> std::collections::HashMap<rafcon_model::StatePath, PathBuf> {
+    fn rec(s: &State, path: rafcon_model::StatePath, dir: PathBuf, opts: SaveOptions, out: &mut std::collections::HashMap<rafcon_model::StatePath, PathBuf>) {
+        for c in s.children() {
+            rec(c, path.child(&c.id), dir.join(folder_name(c, opts)), opts, out);
+        }
+        out.insert(path, dir);
+    }
+    let mut out = std::collections::HashMap::new();
+    rec(&sm.root, sm.root_path(), dir.to_path_buf(), opts, &mut out);
+    out
+}
+
 fn save_state(s: &State, dir: &Path, opts: SaveOptions) -> Result<(), SaveError> {
     write_file(&dir.join("core_data.json"), &json_text::write(&encode_state(s)))?;
     if let StateKind::Execution { script: Some(src) } | StateKind::Decider { script: Some(src) } = &s.kind {

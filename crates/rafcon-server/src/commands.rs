@@ -141,7 +141,9 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
         "undo" | "redo" => {
             let e = entry(server, msg)?;
             let mut g = lock(&e);
-            server.execution.check_live_edit(&g.id, None).map_err(|m| CommandError::new("edit_refused", m))?;
+            // What undo or redo will apply, for the running engine to judge.
+            let next = if cmd == "undo" { g.history.done().last().map(|a| a.inverse.clone()) } else { g.history.undone().last().map(|a| a.edit.clone()) };
+            server.execution.check_live_edit(&g.id, next.as_ref()).map_err(|m| CommandError::new("edit_refused", m))?;
             let r = if cmd == "undo" { machines::undo(&mut g) } else { machines::redo(&mut g) };
             match r.map_err(edit_error)? {
                 None => Err(CommandError::new(
@@ -149,6 +151,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                     format!("nothing to {cmd}"),
                 )),
                 Some(a) => {
+                    server.execution.model_changed(&g.id);
                     let change = if cmd == "undo" { Change::Undo(&a) } else { Change::Redo(&a) };
                     machines::publish_change(&server.hub, &g, change, &caller.name);
                     Ok(json!({"description": a.edit.describe()}))
@@ -170,7 +173,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             root.meta = rafcon_model::Value::None;
             let mut sm = StateMachine::new(root);
             sm.creation_time = rafcon_format::creation_time_now();
-            let id = server.machines.add(&server.hub, sm, None);
+            let id = server.machines.add(&server.hub, sm, None, Default::default());
             Ok(json!({"machine_id": id}))
         }
         "open_machine" => {
@@ -191,7 +194,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                     details: Some(diags),
                 });
             };
-            let id = server.machines.add(&server.hub, sm, Some(path));
+            let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders);
             Ok(json!({"machine_id": id, "diagnostics": diags}))
         }
         "close_machine" => {
@@ -242,6 +245,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let mut g = lock(&e);
             g.saved_root = sm.root.clone();
             g.path = Some(saved_path.clone());
+            g.folders = rafcon_format::folders_of(&sm, &saved_path, opts);
             let dirty = g.dirty();
             server.hub.publish(json!({"kind": "saved", "machine_id": id, "path": saved_path}), |w| {
                 if let Some(v) = w.machines.get_mut(&id) {
@@ -292,6 +296,7 @@ fn apply_edit(server: &Arc<Server>, msg: &J, caller: &Caller, edit: Edit) -> Cmd
     let mut g = lock(&e);
     server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
+    server.execution.model_changed(&g.id);
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), &caller.name);
     Ok(json!({"edit": applied.edit, "scope": applied.scope}))
 }

@@ -12,7 +12,9 @@ pub trait Execution: Send + Sync {
     fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult;
     /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now.
     fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String>;
-    /// Stops the machine if it runs (before closing it).
+    /// The model of `machine_id` changed (containers waiting for a transition re-check it).
+    fn model_changed(&self, machine_id: &str);
+    /// Stops the machine if it runs and forgets its engine (before closing it).
     fn stop(&self, machine_id: &str) -> Result<(), String>;
 }
 
@@ -27,6 +29,8 @@ impl Execution for NoExecution {
     fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), String> {
         Ok(())
     }
+
+    fn model_changed(&self, _: &str) {}
 
     fn stop(&self, _: &str) -> Result<(), String> {
         Ok(())

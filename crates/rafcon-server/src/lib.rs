@@ -10,6 +10,7 @@
 
 pub mod auth;
 pub mod commands;
+pub mod engine_exec;
 pub mod execution;
 mod http;
 pub mod hub;
@@ -154,7 +155,7 @@ pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), Ser
         match loaded.machine {
             Some(sm) => {
                 diagnostics.extend(loaded.diagnostics);
-                server.machines.add(&server.hub, sm, Some(path));
+                server.machines.add(&server.hub, sm, Some(path), loaded.folders);
             }
             None => return Err(ServeError::Load(path, loaded.diagnostics)),
         }

@@ -3,7 +3,7 @@
 
 use crate::hub::{Hub, MachineView};
 use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, RwLock};
@@ -19,6 +19,8 @@ pub struct Entry {
     pub history: EditHistory,
     /// The root as last saved (or loaded): the machine is dirty when its root is another one.
     pub saved_root: Arc<State>,
+    /// The folder of each state on disk (breakpoints are keyed by folder name, scripts named by file).
+    pub folders: HashMap<StatePath, PathBuf>,
 }
 
 impl Entry {
@@ -71,11 +73,11 @@ impl Machines {
     }
 
     /// Registers a machine and announces it.
-    pub fn add(&self, hub: &Hub, sm: StateMachine, path: Option<PathBuf>) -> String {
+    pub fn add(&self, hub: &Hub, sm: StateMachine, path: Option<PathBuf>, folders: HashMap<StatePath, PathBuf>) -> String {
         let id = format!("m{}", self.next.fetch_add(1, Ordering::Relaxed) + 1);
         let saved_root = sm.root.clone();
-        let entry =
-            Entry { id: id.clone(), path, sm: Arc::new(RwLock::new(sm)), history: EditHistory::new(), saved_root };
+        let sm = Arc::new(RwLock::new(sm));
+        let entry = Entry { id: id.clone(), path, sm, history: EditHistory::new(), saved_root, folders };
         let view = entry.view();
         let body = format!(
             "{{\"kind\":\"machine_opened\",\"machine_id\":{},\"machine\":{}}}",

@@ -13,7 +13,8 @@ pub struct Args {
     /// Address to listen on; port 0 picks a free port.
     #[arg(long, default_value = "127.0.0.1:8766")]
     pub bind: SocketAddr,
-    /// Token with the editor role (default: a random one, printed in the URL).
+    /// Token with the editor role, printed in the URL (default: an editor token of --token-file, else a
+    /// random one).
     #[arg(long, value_name = "TOKEN")]
     pub token: Option<String>,
     /// File with `ROLE TOKEN` lines (roles: viewer, operator, editor) for more tokens.
@@ -52,16 +53,11 @@ pub fn run(args: Args) -> u8 {
         }
         tokens.add(t, Role::Editor);
     }
-    if tokens.is_empty() {
+    // The printed URL carries an editor token: --token, else one from the token file, else a random one.
+    if args.token.is_none() && tokens.any_with(Role::Editor).is_none() {
         tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
     }
-    let shown = args
-        .token
-        .clone()
-        .or_else(|| {
-            [Role::Editor, Role::Operator, Role::Viewer].iter().find_map(|r| tokens.any_with(*r).map(String::from))
-        })
-        .unwrap_or_default();
+    let shown = args.token.clone().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
     let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
@@ -69,6 +65,16 @@ pub fn run(args: Args) -> u8 {
             return 1;
         }
     };
+    let host = match rafcon_python::PythonHost::shared() {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("rafcon serve: cannot start Python for the scripts: {e}");
+            return 1;
+        }
+    };
+    let config = rafcon_engine::EngineConfig::default();
+    host.set_log_level(config.log_level);
+    let execution = rafcon_server::engine_exec::EngineExecution::new(host, rafcon_python::shared_gvm(), config);
     let opts = ServeOptions {
         bind: args.bind,
         tokens,
@@ -76,7 +82,7 @@ pub fn run(args: Args) -> u8 {
         workspaces: args.workspace.clone(),
         loader: setup.loader,
         save_options: SaveOptions::from(&setup.config),
-        execution: Box::new(rafcon_server::NoExecution),
+        execution: Box::new(execution),
     };
     rt.block_on(async move {
         let (running, diagnostics) = match rafcon_server::start(opts).await {

@@ -1,0 +1,369 @@
+//! Execution through `rafcon-engine`: one engine per open machine (created on its first run), its events
+//! forwarded into the hub as protocol events, the process's global variables shared by all machines.
+
+use crate::Server;
+use crate::commands::{Caller, CmdResult, CommandError};
+use crate::execution::Execution;
+use crate::hub::{World, to_text};
+use rafcon_engine::{Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost, SetOptions, StartOptions};
+use rafcon_model::{Edit, StatePath, Value};
+use serde_json::{Value as J, json};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, MutexGuard, Weak};
+
+pub struct EngineExecution {
+    host: Arc<dyn ScriptHost>,
+    gvm: Arc<GlobalVariableManager>,
+    config: EngineConfig,
+    engines: Mutex<HashMap<String, Arc<Engine>>>,
+    /// Set on the first command: the forwarders publish into this server's hub.
+    server: Mutex<Option<Weak<Server>>>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A value as the protocol carries it (RAFCON's JSON conventions, docs/protocol.md section 3).
+pub fn value_json(v: &Value) -> J {
+    serde_json::to_value(v).unwrap_or(J::Null)
+}
+
+fn named(values: Vec<(String, Value)>) -> J {
+    J::Object(values.into_iter().map(|(k, v)| (k, value_json(&v))).collect())
+}
+
+fn outcome_json(o: &rafcon_model::Outcome) -> J {
+    json!({"id": o.id.0, "name": o.name})
+}
+
+impl EngineExecution {
+    pub fn new(host: Arc<dyn ScriptHost>, gvm: Arc<GlobalVariableManager>, config: EngineConfig) -> EngineExecution {
+        EngineExecution { host, gvm, config, engines: Mutex::new(HashMap::new()), server: Mutex::new(None) }
+    }
+
+    /// Remembers the server and starts forwarding global-variable changes (once).
+    fn attach(&self, server: &Arc<Server>) {
+        let mut s = lock(&self.server);
+        if s.is_some() {
+            return;
+        }
+        *s = Some(Arc::downgrade(server));
+        let initial: Vec<(String, J)> = self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
+        server.hub.update(|w| w.global_variables = initial.into_iter().collect());
+        let mut sub = self.gvm.changes().subscribe(self.gvm.changes().next_seq());
+        let weak = Arc::downgrade(server);
+        let gvm = self.gvm.clone();
+        std::thread::Builder::new()
+            .name("gvm-events".into())
+            .spawn(move || {
+                loop {
+                    let Some(server) = weak.upgrade() else { return };
+                    let next = sub.next_timeout(std::time::Duration::from_millis(200));
+                    match next {
+                        Ok(Some(change)) => {
+                            let name = change.key.clone();
+                            match change.kind {
+                                GvmChangeKind::Deleted => {
+                                    server.hub.publish(json!({"kind": "global_variable", "name": name, "deleted": true}), |w| {
+                                        w.global_variables.remove(&name);
+                                    });
+                                }
+                                _ => {
+                                    let value = gvm.get(&name).map(|v| value_json(&v)).unwrap_or(J::Null);
+                                    let v2 = value.clone();
+                                    server.hub.publish(json!({"kind": "global_variable", "name": name, "value": value, "deleted": false}), |w| {
+                                        w.global_variables.insert(name.clone(), v2);
+                                    });
+                                }
+                            }
+                        }
+                        Ok(None) => {}
+                        Err(lagged) => {
+                            // Too far behind: publish the whole table as it is now.
+                            sub = gvm.changes().subscribe(lagged.resume_from);
+                            let all: Vec<(String, J)> = gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
+                            for (k, v) in all {
+                                let v2 = v.clone();
+                                server.hub.publish(json!({"kind": "global_variable", "name": k, "value": v, "deleted": false}), |w| {
+                                    w.global_variables.insert(k.clone(), v2);
+                                });
+                            }
+                        }
+                    }
+                }
+            })
+            .ok();
+    }
+
+    /// The engine of a machine, created with the machine's shared model on first use.
+    fn engine(&self, server: &Arc<Server>, machine_id: &str) -> Result<Arc<Engine>, CommandError> {
+        self.attach(server);
+        if let Some(e) = lock(&self.engines).get(machine_id) {
+            return Ok(e.clone());
+        }
+        let entry = server.machines.get(machine_id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+        let (model, folders) = {
+            let g = entry.lock().unwrap_or_else(|e| e.into_inner());
+            (g.sm.clone(), g.folders.clone())
+        };
+        let engine = Arc::new(Engine::with_shared_model(model, self.host.clone(), self.gvm.clone(), self.config.clone()));
+        engine.set_state_folders(folders);
+        let events = engine.subscribe_lossless();
+        let weak_server = Arc::downgrade(server);
+        let weak_engine = Arc::downgrade(&engine);
+        let id = machine_id.to_string();
+        std::thread::Builder::new()
+            .name(format!("events-{id}"))
+            .spawn(move || {
+                while let Ok(ev) = events.recv() {
+                    let Some(server) = weak_server.upgrade() else { return };
+                    forward(&server, &id, &ev, &weak_engine);
+                }
+            })
+            .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+        lock(&self.engines).insert(machine_id.to_string(), engine.clone());
+        Ok(engine)
+    }
+
+    fn existing(&self, machine_id: &str) -> Option<Arc<Engine>> {
+        lock(&self.engines).get(machine_id).cloned()
+    }
+}
+
+fn set_mode(w: &mut World, id: &str, mode: &str, number: u8) {
+    if let Some(m) = w.machines.get_mut(id) {
+        m.execution.mode = mode.to_string();
+        m.execution.mode_number = number;
+    }
+}
+
+/// One engine event as a protocol event, with the view updated in the same step.
+fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
+    let run = ev.run.map(|r| format!("r{}", r.0));
+    let path_str = |p: &StatePath| p.to_string();
+    let id_owned = id.to_string();
+    match &ev.kind {
+        EventKind::ModeChanged { mode } => {
+            let (name, number) = (mode.name(), mode.number());
+            server.hub.publish(json!({"kind": "execution_mode", "machine_id": id, "mode": name, "mode_number": number}), |w| {
+                set_mode(w, &id_owned, name, number);
+                if !mode.is_running() {
+                    if let Some(m) = w.machines.get_mut(&id_owned) {
+                        m.execution.active_states.clear();
+                    }
+                }
+            });
+        }
+        EventKind::RunStarted { root, start_from } => {
+            let r = run.clone();
+            server.hub.publish(
+                json!({"kind": "run_started", "machine_id": id, "run_id": run, "root": root.to_string(), "start_from": start_from.as_ref().map(path_str)}),
+                |w| {
+                    if let Some(m) = w.machines.get_mut(&id_owned) {
+                        m.execution.run_id = r;
+                        m.execution.active_states.clear();
+                    }
+                },
+            );
+        }
+        EventKind::RunFinished { outcome, states_executed, exec_s } => {
+            let outputs = engine.upgrade().and_then(|e| e.join(Some(std::time::Duration::from_millis(200)))).map(|r| named(r.outputs)).unwrap_or(J::Null);
+            server.hub.publish(
+                json!({"kind": "run_finished", "machine_id": id, "run_id": run, "outcome": outcome_json(outcome), "outputs": outputs, "states_executed": states_executed, "exec_s": exec_s}),
+                |w| {
+                    if let Some(m) = w.machines.get_mut(&id_owned) {
+                        m.execution.active_states.clear();
+                    }
+                },
+            );
+        }
+        EventKind::StateEntered { activation, path, state, .. } => {
+            let p = path.to_string();
+            let status = ev.kind.status().map(|s| s.number());
+            let body = json!({
+                "kind": "state_entered", "machine_id": id, "path": p, "name": state.name,
+                "state_type": state.state_type().class_name(), "state_type_number": state.state_type().number(),
+                "status": status, "run_id": run, "activation": activation, "inputs": named(ev.kind.named_values()),
+                "time": ev.time,
+            });
+            server.hub.publish_text(to_text(&body), |w| {
+                if let Some(m) = w.machines.get_mut(&id_owned) {
+                    m.execution.active_states.insert(p);
+                }
+            });
+        }
+        EventKind::StateLeft { activation, path, outcome, .. } => {
+            let p = path.to_string();
+            let body = json!({
+                "kind": "state_left", "machine_id": id, "path": p, "outcome": outcome_json(outcome), "status": 4,
+                "run_id": run, "activation": activation, "outputs": named(ev.kind.named_values()), "time": ev.time,
+            });
+            server.hub.publish_text(to_text(&body), |w| {
+                if let Some(m) = w.machines.get_mut(&id_owned) {
+                    m.execution.active_states.remove(&p);
+                }
+            });
+        }
+        EventKind::StatusChanged { path, status } => {
+            server.hub.publish(json!({"kind": "state_status", "machine_id": id, "path": path.to_string(), "status": status.number(), "status_name": format!("{status:?}")}), |_| {});
+        }
+        EventKind::Log { path, level, logger, message } => {
+            server.hub.publish(
+                json!({"kind": "log", "machine_id": id, "path": path.as_ref().map(|p| p.to_string()), "level": level.name(), "logger": logger, "message": message, "time": ev.time}),
+                |_| {},
+            );
+        }
+        EventKind::Escalated { path, after_s, attempt } => {
+            server.hub.publish(json!({"kind": "escalated", "machine_id": id, "path": path.to_string(), "after_s": after_s, "attempt": attempt}), |_| {});
+        }
+    }
+}
+
+/// A history record as the protocol carries it.
+pub fn record_json(r: &Record) -> J {
+    let mut j = json!({
+        "id": r.id.0,
+        "prev": r.prev.map(|p| p.0),
+        "path": r.path.to_string(),
+        "name": r.state.name,
+        "state_type": r.state.state_type().class_name(),
+        "activation": r.activation,
+        "time": r.time,
+    });
+    match &r.kind {
+        RecordKind::Start => j["kind"] = json!("start"),
+        RecordKind::Call(ct) => {
+            j["kind"] = json!("call");
+            j["call_type"] = json!(ct.name());
+            j["inputs"] = named(r.data.named_inputs(&r.state));
+        }
+        RecordKind::Return(ct, _) => {
+            j["kind"] = json!("return");
+            j["call_type"] = json!(ct.name());
+            j["outputs"] = named(r.data.named_outputs(&r.state));
+            j["outcome"] = r.outcome().map(|o| outcome_json(&o)).unwrap_or(J::Null);
+        }
+        RecordKind::Concurrency(branches) => {
+            j["kind"] = json!("concurrency");
+            j["branches"] = J::Array(branches.iter().map(|(s, first)| json!({"state_id": s.as_str(), "first": first.0})).collect());
+        }
+    }
+    j
+}
+
+fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
+    msg.get(name).and_then(J::as_str).ok_or_else(|| CommandError::new("bad_request", format!("field `{name}` is required (a string)")))
+}
+
+fn path_field(msg: &J, name: &str) -> Result<Option<StatePath>, CommandError> {
+    match msg.get(name) {
+        None | Some(J::Null) => Ok(None),
+        Some(J::String(s)) => StatePath::parse(s).map(Some).ok_or_else(|| CommandError::new("bad_request", format!("field `{name}`: {s:?} is not a state path"))),
+        Some(_) => Err(CommandError::new("bad_request", format!("field `{name}` must be a state path string"))),
+    }
+}
+
+fn control(e: rafcon_engine::ControlError) -> CommandError {
+    let code = match e {
+        rafcon_engine::ControlError::AlreadyRunning(_) => "already_running",
+        rafcon_engine::ControlError::NotRunning => "not_running",
+        rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => "bad_request",
+        _ => "engine_error",
+    };
+    CommandError::new(code, e.to_string())
+}
+
+impl Execution for EngineExecution {
+    fn command(&self, server: &Arc<Server>, _caller: &Caller, cmd: &str, msg: &J) -> CmdResult {
+        match cmd {
+            "list_global_variables" => {
+                self.attach(server);
+                let vars: serde_json::Map<String, J> = self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
+                Ok(json!({"global_variables": vars}))
+            }
+            "set_global_variable" => {
+                self.attach(server);
+                let name = str_field(msg, "name")?;
+                let value: Value = serde_json::from_value(msg.get("value").cloned().unwrap_or(J::Null)).map_err(|e| CommandError::new("bad_request", format!("field `value`: {e}")))?;
+                self.gvm.set_variable(name, value, SetOptions::default()).map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
+                Ok(json!({}))
+            }
+            "delete_global_variable" => {
+                self.attach(server);
+                let name = str_field(msg, "name")?;
+                self.gvm.delete_variable(name).map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
+                Ok(json!({}))
+            }
+            _ => {
+                let machine_id = str_field(msg, "machine_id")?.to_string();
+                match cmd {
+                    "start" => {
+                        let entry = server.machines.get(&machine_id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+                        let sm = entry.lock().unwrap_or_else(|e| e.into_inner()).snapshot();
+                        let errors: Vec<_> = rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
+                        if !errors.is_empty() {
+                            return Err(CommandError {
+                                code: "invalid_machine",
+                                message: format!("the machine has {} error(s): {}", errors.len(), errors[0].message),
+                                details: serde_json::to_value(&errors).ok(),
+                            });
+                        }
+                        let engine = self.engine(server, &machine_id)?;
+                        let start_from = path_field(msg, "start_from")?;
+                        let run = engine.start(StartOptions { start_from, ..StartOptions::default() }).map_err(control)?;
+                        Ok(json!({"run_id": format!("r{}", run.0)}))
+                    }
+                    "stop" => {
+                        let engine = self.existing(&machine_id).ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
+                        engine.stop().map_err(control)?;
+                        Ok(json!({}))
+                    }
+                    "list_runs" => {
+                        let runs: Vec<J> = self
+                            .existing(&machine_id)
+                            .and_then(|e| e.history().map(|h| (e.clone(), h)))
+                            .map(|(e, h)| {
+                                let records = h.records();
+                                let started = records.first().map(|r| r.time);
+                                let finished = records.last().filter(|r| matches!(r.kind, RecordKind::Return(..))).map(|r| r.time);
+                                let outcome = records.last().and_then(Record::outcome).map(|o| outcome_json(&o));
+                                let run = server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
+                                let _ = e;
+                                vec![json!({"run_id": run, "started": started, "finished": finished, "outcome": outcome, "items": records.len()})]
+                            })
+                            .unwrap_or_default();
+                        Ok(json!({"runs": runs}))
+                    }
+                    "get_history" => {
+                        let records = self.existing(&machine_id).and_then(|e| e.history()).map(|h| h.records()).unwrap_or_default();
+                        Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
+                    }
+                    _ => Err(CommandError::new("not_available", format!("{cmd} is not available yet in this build"))),
+                }
+            }
+        }
+    }
+
+    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String> {
+        match (self.existing(machine_id), edit) {
+            (Some(engine), Some(edit)) if engine.mode().is_running() => engine.check_live_edit(edit).map_err(|e| e.to_string()),
+            _ => Ok(()),
+        }
+    }
+
+    fn model_changed(&self, machine_id: &str) {
+        if let Some(engine) = self.existing(machine_id) {
+            engine.notify_model_changed();
+        }
+    }
+
+    fn stop(&self, machine_id: &str) -> Result<(), String> {
+        if let Some(engine) = lock(&self.engines).remove(machine_id) {
+            if engine.mode().is_running() {
+                engine.stop().map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    }
+}

@@ -77,8 +77,18 @@ pub fn folder_name(s: &State, opts: SaveOptions) -> String {
 }
 
 /// Where saving `sm` into `dir` puts each state's folder (library contents not included).
-pub fn folders_of(sm: &StateMachine, dir: &Path, opts: SaveOptions) -> std::collections::HashMap<rafcon_model::StatePath, PathBuf> {
-    fn rec(s: &State, path: rafcon_model::StatePath, dir: PathBuf, opts: SaveOptions, out: &mut std::collections::HashMap<rafcon_model::StatePath, PathBuf>) {
+pub fn folders_of(
+    sm: &StateMachine,
+    dir: &Path,
+    opts: SaveOptions,
+) -> std::collections::HashMap<rafcon_model::StatePath, PathBuf> {
+    fn rec(
+        s: &State,
+        path: rafcon_model::StatePath,
+        dir: PathBuf,
+        opts: SaveOptions,
+        out: &mut std::collections::HashMap<rafcon_model::StatePath, PathBuf>,
+    ) {
         for c in s.children() {
             rec(c, path.child(&c.id), dir.join(folder_name(c, opts)), opts, out);
         }

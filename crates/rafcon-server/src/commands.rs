@@ -2,11 +2,12 @@
 
 use crate::Server;
 use crate::auth::Role;
+use crate::lock;
 use crate::machines::{self, Change, Entry};
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
 use std::path::{Component, Path, PathBuf};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 /// A command's failure, sent as `{"ok": false, "error": {...}}`.
 #[derive(Debug)]
@@ -85,10 +86,6 @@ fn path_field(msg: &J, name: &str) -> Result<StatePath, CommandError> {
     StatePath::parse(s).ok_or_else(|| bad(format!("field `{name}`: {s:?} is not a state path (ids joined by '/')")))
 }
 
-fn lock(m: &Mutex<Entry>) -> MutexGuard<'_, Entry> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
 fn entry(server: &Server, msg: &J) -> Result<Arc<Mutex<Entry>>, CommandError> {
     let id = str_field(msg, "machine_id")?;
     server.machines.get(id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {id:?}")))
@@ -142,7 +139,11 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let e = entry(server, msg)?;
             let mut g = lock(&e);
             // What undo or redo will apply, for the running engine to judge.
-            let next = if cmd == "undo" { g.history.done().last().map(|a| a.inverse.clone()) } else { g.history.undone().last().map(|a| a.edit.clone()) };
+            let next = if cmd == "undo" {
+                g.history.done().last().map(|a| a.inverse.clone())
+            } else {
+                g.history.undone().last().map(|a| a.edit.clone())
+            };
             server.execution.check_live_edit(&g.id, next.as_ref()).map_err(|m| CommandError::new("edit_refused", m))?;
             let r = if cmd == "undo" { machines::undo(&mut g) } else { machines::redo(&mut g) };
             match r.map_err(edit_error)? {

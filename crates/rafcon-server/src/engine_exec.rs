@@ -5,11 +5,15 @@ use crate::Server;
 use crate::commands::{Caller, CmdResult, CommandError};
 use crate::execution::Execution;
 use crate::hub::{World, to_text};
-use rafcon_engine::{Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost, SetOptions, StartOptions};
+use crate::lock;
+use rafcon_engine::{
+    Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost,
+    SetOptions, StartOptions,
+};
 use rafcon_model::{Edit, StatePath, Value};
 use serde_json::{Value as J, json};
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, MutexGuard, Weak};
+use std::sync::{Arc, Mutex, Weak};
 
 pub struct EngineExecution {
     host: Arc<dyn ScriptHost>,
@@ -18,10 +22,40 @@ pub struct EngineExecution {
     engines: Mutex<HashMap<String, Arc<Engine>>>,
     /// Set on the first command: the forwarders publish into this server's hub.
     server: Mutex<Option<Weak<Server>>>,
+    control: ControlThread,
 }
 
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
+type Job = Box<dyn FnOnce() + Send>;
+
+/// A thread at normal priority on which engines are created and started, so that their threads do not
+/// inherit the lower priority of the server's threads (see `priority`).
+struct ControlThread {
+    jobs: Mutex<std::sync::mpsc::Sender<Job>>,
+}
+
+impl ControlThread {
+    fn new() -> ControlThread {
+        let (tx, rx) = std::sync::mpsc::channel::<Job>();
+        // If the thread cannot be started, `rx` is dropped and every `run` reports it.
+        let _ = std::thread::Builder::new().name("engine-control".into()).spawn(move || {
+            while let Ok(job) = rx.recv() {
+                job();
+            }
+        });
+        ControlThread { jobs: Mutex::new(tx) }
+    }
+
+    /// Runs `f` on the control thread and waits for its result.
+    fn run<R: Send + 'static>(&self, f: impl FnOnce() -> R + Send + 'static) -> Result<R, CommandError> {
+        let gone = || CommandError::new("engine_error", "the engine control thread is not running");
+        let (rtx, rrx) = std::sync::mpsc::channel();
+        lock(&self.jobs)
+            .send(Box::new(move || {
+                let _ = rtx.send(f());
+            }))
+            .map_err(|_| gone())?;
+        rrx.recv().map_err(|_| gone())
+    }
 }
 
 /// A value as the protocol carries it (RAFCON's JSON conventions, docs/protocol.md section 3).
@@ -39,7 +73,14 @@ fn outcome_json(o: &rafcon_model::Outcome) -> J {
 
 impl EngineExecution {
     pub fn new(host: Arc<dyn ScriptHost>, gvm: Arc<GlobalVariableManager>, config: EngineConfig) -> EngineExecution {
-        EngineExecution { host, gvm, config, engines: Mutex::new(HashMap::new()), server: Mutex::new(None) }
+        EngineExecution {
+            host,
+            gvm,
+            config,
+            engines: Mutex::new(HashMap::new()),
+            server: Mutex::new(None),
+            control: ControlThread::new(),
+        }
     }
 
     /// Remembers the server and starts forwarding global-variable changes (once).
@@ -57,6 +98,7 @@ impl EngineExecution {
         std::thread::Builder::new()
             .name("gvm-events".into())
             .spawn(move || {
+                crate::priority::lower_this_thread();
                 loop {
                     let Some(server) = weak.upgrade() else { return };
                     let next = sub.next_timeout(std::time::Duration::from_millis(200));
@@ -102,26 +144,35 @@ impl EngineExecution {
         if let Some(e) = lock(&self.engines).get(machine_id) {
             return Ok(e.clone());
         }
-        let entry = server.machines.get(machine_id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+        let entry = server
+            .machines
+            .get(machine_id)
+            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
         let (model, folders) = {
             let g = entry.lock().unwrap_or_else(|e| e.into_inner());
             (g.sm.clone(), g.folders.clone())
         };
-        let engine = Arc::new(Engine::with_shared_model(model, self.host.clone(), self.gvm.clone(), self.config.clone()));
-        engine.set_state_folders(folders);
-        let events = engine.subscribe_lossless();
+        let (host, gvm, config) = (self.host.clone(), self.gvm.clone(), self.config.clone());
         let weak_server = Arc::downgrade(server);
-        let weak_engine = Arc::downgrade(&engine);
         let id = machine_id.to_string();
-        std::thread::Builder::new()
-            .name(format!("events-{id}"))
-            .spawn(move || {
-                while let Ok(ev) = events.recv() {
-                    let Some(server) = weak_server.upgrade() else { return };
-                    forward(&server, &id, &ev, &weak_engine);
-                }
-            })
-            .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+        let engine = self.control.run(move || -> Result<Arc<Engine>, String> {
+            let engine = Arc::new(Engine::with_shared_model(model, host, gvm, config));
+            engine.set_state_folders(folders);
+            let events = engine.subscribe_lossless();
+            let weak_engine = Arc::downgrade(&engine);
+            std::thread::Builder::new()
+                .name(format!("events-{id}"))
+                .spawn(move || {
+                    crate::priority::lower_this_thread();
+                    while let Ok(ev) = events.recv() {
+                        let Some(server) = weak_server.upgrade() else { return };
+                        forward(&server, &id, &ev, &weak_engine);
+                    }
+                })
+                .map_err(|e| e.to_string())?;
+            Ok(engine)
+        });
+        let engine = engine?.map_err(|e| CommandError::new("io_error", e))?;
         lock(&self.engines).insert(machine_id.to_string(), engine.clone());
         Ok(engine)
     }
@@ -146,14 +197,17 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
     match &ev.kind {
         EventKind::ModeChanged { mode } => {
             let (name, number) = (mode.name(), mode.number());
-            server.hub.publish(json!({"kind": "execution_mode", "machine_id": id, "mode": name, "mode_number": number}), |w| {
-                set_mode(w, &id_owned, name, number);
-                if !mode.is_running() {
-                    if let Some(m) = w.machines.get_mut(&id_owned) {
+            server.hub.publish(
+                json!({"kind": "execution_mode", "machine_id": id, "mode": name, "mode_number": number}),
+                |w| {
+                    set_mode(w, &id_owned, name, number);
+                    if !mode.is_running()
+                        && let Some(m) = w.machines.get_mut(&id_owned)
+                    {
                         m.execution.active_states.clear();
                     }
-                }
-            });
+                },
+            );
         }
         EventKind::RunStarted { root, start_from } => {
             let r = run.clone();
@@ -168,7 +222,11 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             );
         }
         EventKind::RunFinished { outcome, states_executed, exec_s } => {
-            let outputs = engine.upgrade().and_then(|e| e.join(Some(std::time::Duration::from_millis(200)))).map(|r| named(r.outputs)).unwrap_or(J::Null);
+            let outputs = engine
+                .upgrade()
+                .and_then(|e| e.join(Some(std::time::Duration::from_millis(200))))
+                .map(|r| named(r.outputs))
+                .unwrap_or(J::Null);
             server.hub.publish(
                 json!({"kind": "run_finished", "machine_id": id, "run_id": run, "outcome": outcome_json(outcome), "outputs": outputs, "states_executed": states_executed, "exec_s": exec_s}),
                 |w| {
@@ -246,20 +304,25 @@ pub fn record_json(r: &Record) -> J {
         }
         RecordKind::Concurrency(branches) => {
             j["kind"] = json!("concurrency");
-            j["branches"] = J::Array(branches.iter().map(|(s, first)| json!({"state_id": s.as_str(), "first": first.0})).collect());
+            j["branches"] =
+                J::Array(branches.iter().map(|(s, first)| json!({"state_id": s.as_str(), "first": first.0})).collect());
         }
     }
     j
 }
 
 fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
-    msg.get(name).and_then(J::as_str).ok_or_else(|| CommandError::new("bad_request", format!("field `{name}` is required (a string)")))
+    msg.get(name)
+        .and_then(J::as_str)
+        .ok_or_else(|| CommandError::new("bad_request", format!("field `{name}` is required (a string)")))
 }
 
 fn path_field(msg: &J, name: &str) -> Result<Option<StatePath>, CommandError> {
     match msg.get(name) {
         None | Some(J::Null) => Ok(None),
-        Some(J::String(s)) => StatePath::parse(s).map(Some).ok_or_else(|| CommandError::new("bad_request", format!("field `{name}`: {s:?} is not a state path"))),
+        Some(J::String(s)) => StatePath::parse(s)
+            .map(Some)
+            .ok_or_else(|| CommandError::new("bad_request", format!("field `{name}`: {s:?} is not a state path"))),
         Some(_) => Err(CommandError::new("bad_request", format!("field `{name}` must be a state path string"))),
     }
 }
@@ -268,7 +331,9 @@ fn control(e: rafcon_engine::ControlError) -> CommandError {
     let code = match e {
         rafcon_engine::ControlError::AlreadyRunning(_) => "already_running",
         rafcon_engine::ControlError::NotRunning => "not_running",
-        rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => "bad_request",
+        rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => {
+            "bad_request"
+        }
         _ => "engine_error",
     };
     CommandError::new(code, e.to_string())
@@ -279,14 +344,18 @@ impl Execution for EngineExecution {
         match cmd {
             "list_global_variables" => {
                 self.attach(server);
-                let vars: serde_json::Map<String, J> = self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
+                let vars: serde_json::Map<String, J> =
+                    self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
                 Ok(json!({"global_variables": vars}))
             }
             "set_global_variable" => {
                 self.attach(server);
                 let name = str_field(msg, "name")?;
-                let value: Value = serde_json::from_value(msg.get("value").cloned().unwrap_or(J::Null)).map_err(|e| CommandError::new("bad_request", format!("field `value`: {e}")))?;
-                self.gvm.set_variable(name, value, SetOptions::default()).map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
+                let value: Value = serde_json::from_value(msg.get("value").cloned().unwrap_or(J::Null))
+                    .map_err(|e| CommandError::new("bad_request", format!("field `value`: {e}")))?;
+                self.gvm
+                    .set_variable(name, value, SetOptions::default())
+                    .map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
                 Ok(json!({}))
             }
             "delete_global_variable" => {
@@ -299,9 +368,13 @@ impl Execution for EngineExecution {
                 let machine_id = str_field(msg, "machine_id")?.to_string();
                 match cmd {
                     "start" => {
-                        let entry = server.machines.get(&machine_id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+                        let entry = server
+                            .machines
+                            .get(&machine_id)
+                            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
                         let sm = entry.lock().unwrap_or_else(|e| e.into_inner()).snapshot();
-                        let errors: Vec<_> = rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
+                        let errors: Vec<_> =
+                            rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
                         if !errors.is_empty() {
                             return Err(CommandError {
                                 code: "invalid_machine",
@@ -311,11 +384,16 @@ impl Execution for EngineExecution {
                         }
                         let engine = self.engine(server, &machine_id)?;
                         let start_from = path_field(msg, "start_from")?;
-                        let run = engine.start(StartOptions { start_from, ..StartOptions::default() }).map_err(control)?;
+                        let run = self
+                            .control
+                            .run(move || engine.start(StartOptions { start_from, ..StartOptions::default() }))?
+                            .map_err(control)?;
                         Ok(json!({"run_id": format!("r{}", run.0)}))
                     }
                     "stop" => {
-                        let engine = self.existing(&machine_id).ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
+                        let engine = self
+                            .existing(&machine_id)
+                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
                         engine.stop().map_err(control)?;
                         Ok(json!({}))
                     }
@@ -336,7 +414,11 @@ impl Execution for EngineExecution {
                         Ok(json!({"runs": runs}))
                     }
                     "get_history" => {
-                        let records = self.existing(&machine_id).and_then(|e| e.history()).map(|h| h.records()).unwrap_or_default();
+                        let records = self
+                            .existing(&machine_id)
+                            .and_then(|e| e.history())
+                            .map(|h| h.records())
+                            .unwrap_or_default();
                         Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
                     }
                     _ => Err(CommandError::new("not_available", format!("{cmd} is not available yet in this build"))),
@@ -347,7 +429,9 @@ impl Execution for EngineExecution {
 
     fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String> {
         match (self.existing(machine_id), edit) {
-            (Some(engine), Some(edit)) if engine.mode().is_running() => engine.check_live_edit(edit).map_err(|e| e.to_string()),
+            (Some(engine), Some(edit)) if engine.mode().is_running() => {
+                engine.check_live_edit(edit).map_err(|e| e.to_string())
+            }
             _ => Ok(()),
         }
     }
@@ -359,10 +443,10 @@ impl Execution for EngineExecution {
     }
 
     fn stop(&self, machine_id: &str) -> Result<(), String> {
-        if let Some(engine) = lock(&self.engines).remove(machine_id) {
-            if engine.mode().is_running() {
-                engine.stop().map_err(|e| e.to_string())?;
-            }
+        if let Some(engine) = lock(&self.engines).remove(machine_id)
+            && engine.mode().is_running()
+        {
+            engine.stop().map_err(|e| e.to_string())?;
         }
         Ok(())
     }

@@ -15,6 +15,7 @@ pub mod execution;
 mod http;
 pub mod hub;
 pub mod machines;
+pub mod priority;
 mod session;
 
 pub use auth::{Role, Tokens};
@@ -26,6 +27,11 @@ use rafcon_model::{Diagnostic, State};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// Locks a mutex; a panic elsewhere while it was held leaves data the server can still use.
+pub(crate) fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 /// Everything the server shares between connections.
 pub struct Server {

@@ -2,11 +2,12 @@
 //! Every change goes through here, so that the hub's view and the events always follow the model.
 
 use crate::hub::{Hub, MachineView};
+use crate::lock;
 use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard, RwLock};
+use std::sync::{Arc, Mutex, RwLock};
 
 /// A model shared with the machine's execution engine.
 pub type SharedMachine = Arc<RwLock<StateMachine>>;
@@ -63,17 +64,19 @@ pub enum Change<'a> {
     Redo(&'a Applied),
 }
 
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
 impl Machines {
     pub fn new() -> Machines {
         Machines::default()
     }
 
     /// Registers a machine and announces it.
-    pub fn add(&self, hub: &Hub, sm: StateMachine, path: Option<PathBuf>, folders: HashMap<StatePath, PathBuf>) -> String {
+    pub fn add(
+        &self,
+        hub: &Hub,
+        sm: StateMachine,
+        path: Option<PathBuf>,
+        folders: HashMap<StatePath, PathBuf>,
+    ) -> String {
         let id = format!("m{}", self.next.fetch_add(1, Ordering::Relaxed) + 1);
         let saved_root = sm.root.clone();
         let sm = Arc::new(RwLock::new(sm));

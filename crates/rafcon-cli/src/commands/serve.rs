@@ -58,7 +58,12 @@ pub fn run(args: Args) -> u8 {
         tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
     }
     let shown = args.token.clone().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
-    let rt = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
+    // The server's threads yield the CPU to the engine's (rafcon_server::priority).
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .on_thread_start(rafcon_server::priority::lower_this_thread)
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("rafcon serve: {e}");

@@ -1,0 +1,129 @@
+//! Load: 50 clients subscribed while a machine runs a chain of 10,000 states — every client receives
+//! every event in order, and the run is not slowed to more than twice its time without clients.
+
+#![allow(clippy::unwrap_used)]
+
+#[path = "common/chain.rs"]
+mod chain;
+mod common;
+
+use chain::{AddOne, chain};
+
+use common::*;
+use futures_util::{SinkExt, StreamExt};
+use rafcon_engine::{EngineConfig, GlobalVariableManager};
+use serde_json::json;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio_tungstenite::tungstenite::Message;
+
+/// The engine side is made here, on the test's own (normal-priority) thread, as `rafcon serve` makes it on
+/// its main thread.
+fn chain_execution() -> rafcon_server::engine_exec::EngineExecution {
+    let gvm = Arc::new(GlobalVariableManager::new());
+    rafcon_server::engine_exec::EngineExecution::new(Arc::new(AddOne(Duration::ZERO)), gvm, EngineConfig::default())
+}
+
+async fn chain_server(
+    dir: &std::path::Path,
+    execution: rafcon_server::engine_exec::EngineExecution,
+) -> rafcon_server::Running {
+    let m = dir.join("chain");
+    rafcon_format::save(&chain(10_000), &m).unwrap();
+    let mut tokens = rafcon_server::Tokens::new();
+    tokens.add(EDITOR, rafcon_server::Role::Editor);
+    let opts = rafcon_server::ServeOptions {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        tokens,
+        machines: vec![m],
+        workspaces: vec![],
+        loader: rafcon_format::Loader::default(),
+        save_options: Default::default(),
+        execution: Box::new(execution),
+    };
+    rafcon_server::start(opts).await.unwrap().0
+}
+
+/// The `exec_s` of the next run, read from the `run_finished` event.
+async fn timed_run(c: &mut Client) -> f64 {
+    let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events.last().is_some_and(|e| e["kind"] == "run_finished")).await;
+    let fin = c.events.last().unwrap().clone();
+    assert_eq!(fin["outputs"]["y"], 10_000);
+    c.wait_for(|c| c.events.last().is_some_and(|e| e["kind"] == "execution_mode" && e["mode"] == "FINISHED")).await;
+    fin["exec_s"].as_f64().unwrap()
+}
+
+/// A light listener: counts events and checks their order without parsing them.
+async fn listen(addr: std::net::SocketAddr, until_seq: Arc<std::sync::atomic::AtomicU64>) -> (u64, u64, usize) {
+    let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws?token={EDITOR}")).await.unwrap();
+    ws.send(Message::Text(r#"{"id":1,"cmd":"hello","protocol":1,"last_seq":null}"#.into())).await.unwrap();
+    let (mut first, mut last, mut count) = (0u64, 0u64, 0usize);
+    while let Some(Ok(Message::Text(t))) = ws.next().await {
+        let t = t.as_str();
+        if let Some(rest) = t.strip_prefix("{\"type\":\"event\",\"seq\":") {
+            let seq: u64 = rest[..rest.find(',').unwrap()].parse().unwrap();
+            assert!(last == 0 || seq == last + 1, "event {seq} after {last}: in order, no gaps");
+            if first == 0 {
+                first = seq;
+            }
+            last = seq;
+            count += 1;
+            let target = until_seq.load(std::sync::atomic::Ordering::Acquire);
+            if target != 0 && seq >= target {
+                break;
+            }
+        } else if t.contains("\"type\":\"snapshot\"") {
+            let v: serde_json::Value = serde_json::from_str(t).unwrap();
+            last = v["seq"].as_u64().unwrap();
+        }
+    }
+    (first, last, count)
+}
+
+#[test]
+fn fifty_clients_see_every_event_of_a_10000_state_run_in_order() {
+    let execution = chain_execution();
+    // The server and the clients run at the server's lower priority, like `rafcon serve`'s runtime.
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .on_thread_start(rafcon_server::priority::lower_this_thread)
+        .build()
+        .unwrap();
+    rt.block_on(fifty_clients(execution));
+}
+
+async fn fifty_clients(execution: rafcon_server::engine_exec::EngineExecution) {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain_server(dir.path(), execution).await;
+    let mut driver = Client::hello(s.addr, EDITOR, None).await;
+    // Without listeners (the driver only), twice: the faster counts.
+    let t0 = std::time::Instant::now();
+    let alone = timed_run(&mut driver).await.min(timed_run(&mut driver).await);
+    eprintln!("alone {alone:.3} s (phase {:?})", t0.elapsed());
+    let until = Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let mut listeners = Vec::new();
+    for _ in 0..50 {
+        listeners.push(tokio::spawn(listen(s.addr, until.clone())));
+    }
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let from = s.server.hub.seq();
+    let t1 = std::time::Instant::now();
+    let with = timed_run(&mut driver).await;
+    let to = s.server.hub.seq();
+    eprintln!("with {with:.3} s (phase {:?}), {} events", t1.elapsed(), to - from);
+    until.store(to, std::sync::atomic::Ordering::Release);
+    // Wake listeners that already saw `to` by a last event.
+    s.server.hub.publish(json!({"kind": "log", "message": "end of test"}), |_| {});
+    let t2 = std::time::Instant::now();
+    for l in listeners {
+        let (first, last, count) = tokio::time::timeout(Duration::from_secs(120), l).await.unwrap().unwrap();
+        assert!(first <= from + 1 && last >= to, "listener saw {first}..{last}, the run was {from}..{to}");
+        assert!(count as u64 >= to - from, "every event of the run arrived ({count} of {})", to - from);
+    }
+    eprintln!("listeners done after {:?}", t2.elapsed());
+    assert!(with <= 2.0 * alone + 0.05, "the run took {with:.3} s with 50 clients, {alone:.3} s without");
+    s.shutdown().await;
+}

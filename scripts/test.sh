@@ -11,6 +11,11 @@ if ! command -v chromium >/dev/null 2>&1; then
   else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi
 fi
 
+if ! python3 -c "import websockets" >/dev/null 2>&1; then
+  echo "== installing the websockets package for the example client"
+  python3 -m pip install --quiet websockets
+fi
+
 echo "== gui: npm ci, type check and build (embedded by the server), unit tests"
 (cd gui && npm ci --no-audit --no-fund --loglevel=error && npm run build && npm test)
 

@@ -3,6 +3,8 @@
 
 #![allow(clippy::unwrap_used)]
 
+#[path = "common/chain.rs"]
+mod chain;
 mod common;
 
 use common::*;
@@ -111,5 +113,59 @@ async fn a_client_behind_a_two_second_link_reconnects_without_a_gap() {
     // Event 1 announced the machine; edit n{i} is event i + 2.
     let expected: Vec<String> = (seen as usize - 1..10).map(|i| format!("n{i}")).collect();
     assert_eq!(names, expected, "exactly the missed events, in order");
+    s.shutdown().await;
+}
+
+/// A chain of 300 states taking 5 ms each, served with a Rust behaviour.
+async fn running_chain_server(dir: &std::path::Path) -> rafcon_server::Running {
+    let m = dir.join("chain");
+    rafcon_format::save(&chain::chain(300), &m).unwrap();
+    let mut tokens = rafcon_server::Tokens::new();
+    tokens.add(EDITOR, rafcon_server::Role::Editor);
+    let gvm = std::sync::Arc::new(rafcon_engine::GlobalVariableManager::new());
+    let execution = rafcon_server::engine_exec::EngineExecution::new(
+        std::sync::Arc::new(chain::AddOne(Duration::from_millis(5))),
+        gvm,
+        rafcon_engine::EngineConfig::default(),
+    );
+    let opts = rafcon_server::ServeOptions {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        tokens,
+        machines: vec![m],
+        workspaces: vec![],
+        loader: rafcon_format::Loader::default(),
+        save_options: Default::default(),
+        execution: Box::new(execution),
+    };
+    rafcon_server::start(opts).await.unwrap().0
+}
+
+#[tokio::test]
+async fn a_client_that_drops_mid_run_and_reconnects_over_a_slow_link_misses_no_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = running_chain_server(dir.path()).await;
+    let (proxy, cut) = delay_proxy(s.addr, Duration::from_secs(2)).await;
+    let mut far = Client::hello(proxy, EDITOR, None).await;
+    let mut driver = Client::hello(s.addr, EDITOR, None).await;
+    assert_eq!(driver.request(json!({"cmd": "start", "machine_id": "m1"})).await["ok"], true);
+    far.wait_for(|c| c.events.iter().filter(|e| e["kind"] == "state_left").count() >= 20).await;
+    let seen = far.last_seq;
+    let got_before: Vec<serde_json::Value> = far.events.clone();
+    cut.send(true).unwrap();
+    drop(far);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let (proxy2, _keep) = delay_proxy(s.addr, Duration::from_secs(2)).await;
+    let mut back = Client::hello(proxy2, EDITOR, Some(seen)).await;
+    back.last_seq = seen;
+    back.wait_for(|c| c.events.last().is_some_and(|e| e["kind"] == "execution_mode" && e["mode"] == "FINISHED")).await;
+    assert!(back.snapshots.is_empty(), "the missed events were replayed, no snapshot needed");
+    // Before and after the break together: every state entered and left exactly once, in order.
+    let all: Vec<&serde_json::Value> = got_before.iter().chain(back.events.iter()).collect();
+    let left: Vec<&str> =
+        all.iter().filter(|e| e["kind"] == "state_left").map(|e| e["path"].as_str().unwrap()).collect();
+    assert_eq!(left.len(), 301, "300 states and the root");
+    for (i, p) in left.iter().take(300).enumerate() {
+        assert_eq!(*p, format!("CHAINR/S{i:05}"), "state {i}");
+    }
     s.shutdown().await;
 }

@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 (cd gui && npm ci --no-audit --no-fund --loglevel=error && npm run build)
 cargo build --release
-exec ./target/release/rafcon serve examples/counting_loop "$@"
+exec ./target/release/rafcon serve examples/bottles examples/explore_until_found "$@"

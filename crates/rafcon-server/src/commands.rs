@@ -54,7 +54,8 @@ pub fn required_role(cmd: &str) -> Option<Role> {
         | "list_global_variables"
         | "list_runs"
         | "get_history"
-        | "list_machines" => Role::Viewer,
+        | "list_machines"
+        | "list_folder" => Role::Viewer,
         "start"
         | "pause"
         | "resume"
@@ -255,6 +256,30 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                 }
             });
             Ok(json!({"path": saved_path}))
+        }
+        "list_folder" => {
+            // Without a path: the folders the server may use.
+            let Some(path) = msg.get("path").and_then(J::as_str) else {
+                let roots: Vec<J> = server
+                    .roots
+                    .iter()
+                    .map(|r| json!({"path": r, "is_machine": r.join("statemachine.json").is_file()}))
+                    .collect();
+                return Ok(json!({"roots": roots}));
+            };
+            let dir = server.confine(Path::new(path), true)?;
+            let rd = std::fs::read_dir(&dir)
+                .map_err(|e| CommandError::new("io_error", format!("{}: {e}", dir.display())))?;
+            let mut entries: Vec<J> = rd
+                .flatten()
+                .filter(|e| e.path().is_dir() && !e.file_name().to_string_lossy().starts_with('.'))
+                .map(|e| {
+                    let p = e.path();
+                    json!({"name": e.file_name().to_string_lossy(), "path": p, "is_machine": p.join("statemachine.json").is_file()})
+                })
+                .collect();
+            entries.sort_by(|a, b| a["name"].as_str().cmp(&b["name"].as_str()));
+            Ok(json!({"path": dir, "is_machine": dir.join("statemachine.json").is_file(), "folders": entries}))
         }
         "list_libraries" => {
             let libs = server.library_list();

@@ -226,6 +226,14 @@ async fn machines_are_saved_opened_and_closed_inside_the_allowed_folders_only() 
     assert_eq!(r["error"]["code"], "forbidden_path");
     let r = c.request(json!({"cmd": "open_machine", "path": "/etc"})).await;
     assert_eq!(r["error"]["code"], "forbidden_path");
+    // The folders a file dialog may show.
+    let r = c.request(json!({"cmd": "list_folder"})).await;
+    assert_eq!(r["result"]["roots"].as_array().map(Vec::len), Some(2), "{r}");
+    let r = c.request(json!({"cmd": "list_folder", "path": ws})).await;
+    let folders = r["result"]["folders"].as_array().unwrap();
+    assert_eq!(folders.len(), 1);
+    assert_eq!((folders[0]["name"].as_str(), folders[0]["is_machine"].as_bool()), (Some("copy"), Some(true)));
+    assert_eq!(c.request(json!({"cmd": "list_folder", "path": "/"})).await["error"]["code"], "forbidden_path");
     let r = c.request(json!({"cmd": "open_machine", "path": copy})).await;
     assert_eq!(r["result"]["already_open"], true, "saving as moves the machine to its new folder: {r}");
     let r = c.request(json!({"cmd": "open_machine", "path": m})).await;

@@ -378,6 +378,59 @@ impl Checker<'_> {
         }
     }
 
+    /// The port at one end of a data flow, or `None` after reporting why there is none. A source is the
+    /// container's input or scoped variable, or a child's output; a target the container's output or scoped
+    /// variable, or a child's input.
+    #[allow(clippy::too_many_arguments)]
+    fn flow_end<'s>(
+        &mut self,
+        s: &'s State,
+        c: &'s crate::Container,
+        el: &Element,
+        what: &str,
+        state: &StateId,
+        key: crate::DataPortId,
+        end: End,
+    ) -> Option<(PortKind, &'s DataPort)> {
+        let (verb, wrong_own, child_kind, code) = match end {
+            End::Source => ("starts", PortKind::Output, PortKind::Output, "data-flow-source-invalid"),
+            End::Target => ("ends", PortKind::Input, PortKind::Input, "data-flow-target-invalid"),
+        };
+        if *state == s.id {
+            return match s.port(key) {
+                Some((k, _)) if k == wrong_own => {
+                    self.err(code, el.clone(), format!("{what} {verb} at the container's own {} {key}", k.label()));
+                    None
+                }
+                Some(found) => Some(found),
+                None => {
+                    self.err(
+                        "data-flow-dangling",
+                        el.clone(),
+                        format!("{what} {verb} at port {key} which {} does not have", quote(s)),
+                    );
+                    None
+                }
+            };
+        }
+        let Some(child) = c.states.get(state) else {
+            self.err("data-flow-dangling", el.clone(), format!("{what} {verb} at {state}, which is not a child"));
+            return None;
+        };
+        match child.ports(child_kind).and_then(|m| m.get(&key)) {
+            Some(p) => Some((child_kind, p)),
+            None => {
+                let code = if child.port(key).is_some() { code } else { "data-flow-dangling" };
+                self.err(
+                    code,
+                    el.clone(),
+                    format!("{what} {verb} at {key} of {}, which is not an {}", quote(child), child_kind.label()),
+                );
+                None
+            }
+        }
+    }
+
     fn data_flows(&mut self, s: &State, c: &crate::Container) {
         let mut seen: HashSet<(StateId, i64, StateId, i64)> = HashSet::new();
         for (id, f) in &c.data_flows {
@@ -390,98 +443,10 @@ impl Checker<'_> {
                     format!("data flow key {id} holds data flow id {}", f.id),
                 );
             }
-            let source = if f.from_state == s.id {
-                match s.port(f.from_key) {
-                    Some((PortKind::Output, _)) => {
-                        self.err(
-                            "data-flow-source-invalid",
-                            el.clone(),
-                            format!("{what} starts at the container's own output port {}", f.from_key),
-                        );
-                        continue;
-                    }
-                    Some((k, p)) => (k, p),
-                    None => {
-                        self.err(
-                            "data-flow-dangling",
-                            el.clone(),
-                            format!("{what} starts at port {} which {} does not have", f.from_key, quote(s)),
-                        );
-                        continue;
-                    }
-                }
-            } else {
-                let Some(child) = c.states.get(&f.from_state) else {
-                    self.err(
-                        "data-flow-dangling",
-                        el.clone(),
-                        format!("{what} starts at {}, which is not a child", f.from_state),
-                    );
-                    continue;
-                };
-                match child.output_data_ports.get(&f.from_key) {
-                    Some(p) => (PortKind::Output, p),
-                    None => {
-                        let code = if child.port(f.from_key).is_some() {
-                            "data-flow-source-invalid"
-                        } else {
-                            "data-flow-dangling"
-                        };
-                        self.err(
-                            code,
-                            el.clone(),
-                            format!("{what} starts at {} of {}, which is not an output port", f.from_key, quote(child)),
-                        );
-                        continue;
-                    }
-                }
+            let Some(source) = self.flow_end(s, c, &el, &what, &f.from_state, f.from_key, End::Source) else {
+                continue;
             };
-            let target = if f.to_state == s.id {
-                match s.port(f.to_key) {
-                    Some((PortKind::Input, _)) => {
-                        self.err(
-                            "data-flow-target-invalid",
-                            el.clone(),
-                            format!("{what} ends at the container's own input port {}", f.to_key),
-                        );
-                        continue;
-                    }
-                    Some((k, p)) => (k, p),
-                    None => {
-                        self.err(
-                            "data-flow-dangling",
-                            el.clone(),
-                            format!("{what} ends at port {} which {} does not have", f.to_key, quote(s)),
-                        );
-                        continue;
-                    }
-                }
-            } else {
-                let Some(child) = c.states.get(&f.to_state) else {
-                    self.err(
-                        "data-flow-dangling",
-                        el.clone(),
-                        format!("{what} ends at {}, which is not a child", f.to_state),
-                    );
-                    continue;
-                };
-                match child.input_data_ports.get(&f.to_key) {
-                    Some(p) => (PortKind::Input, p),
-                    None => {
-                        let code = if child.port(f.to_key).is_some() {
-                            "data-flow-target-invalid"
-                        } else {
-                            "data-flow-dangling"
-                        };
-                        self.err(
-                            code,
-                            el.clone(),
-                            format!("{what} ends at {} of {}, which is not an input port", f.to_key, quote(child)),
-                        );
-                        continue;
-                    }
-                }
-            };
+            let Some(target) = self.flow_end(s, c, &el, &what, &f.to_state, f.to_key, End::Target) else { continue };
             if f.from_state == f.to_state && f.from_key == f.to_key {
                 self.err("data-flow-self", el.clone(), format!("{what} connects a port to itself"));
                 continue;
@@ -511,6 +476,13 @@ impl Checker<'_> {
             }
         }
     }
+}
+
+/// Which end of a data flow is checked.
+#[derive(Clone, Copy)]
+enum End {
+    Source,
+    Target,
 }
 
 /// Diagnostics of `after` that `before` did not have (by code, state path and element).

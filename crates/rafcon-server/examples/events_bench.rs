@@ -8,8 +8,6 @@
 mod chain;
 
 use futures_util::{SinkExt, StreamExt};
-use rafcon_engine::{EngineConfig, GlobalVariableManager};
-use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use tokio_tungstenite::tungstenite::Message;
 
@@ -63,12 +61,7 @@ fn main() {
 
 fn scenario(states: usize, delay: Duration) {
     let dir = std::env::temp_dir().join(format!("rafcon-events-bench-{}-{states}", std::process::id()));
-    rafcon_format::save(&chain::chain(states), &dir.join("chain")).expect("save");
-    let execution = rafcon_server::engine_exec::EngineExecution::new(
-        Arc::new(chain::AddOne(delay)),
-        Arc::new(GlobalVariableManager::new()),
-        EngineConfig::default(),
-    );
+    let execution = chain::execution(delay);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .on_thread_start(rafcon_server::priority::lower_this_thread)
@@ -76,19 +69,7 @@ fn scenario(states: usize, delay: Duration) {
         .expect("runtime");
     let dir2 = dir.clone();
     rt.block_on(async move {
-        let dir = dir2;
-        let mut tokens = rafcon_server::Tokens::new();
-        tokens.add(TOKEN, rafcon_server::Role::Editor);
-        let opts = rafcon_server::ServeOptions {
-            bind: "127.0.0.1:0".parse().expect("addr"),
-            tokens,
-            machines: vec![dir.join("chain")],
-            workspaces: vec![],
-            loader: rafcon_format::Loader::default(),
-            save_options: Default::default(),
-            execution: Box::new(execution),
-        };
-        let (running, _) = rafcon_server::start(opts).await.expect("server");
+        let running = chain::serve_chain(&dir2, states, TOKEN, execution).await;
         let addr = running.addr;
         println!("| clients | events per client | run exec_s | delivery s (first → last event, slowest client) | events/s delivered (all clients) | latency p50 µs | p99 µs | max µs |");
         println!("|---|---|---|---|---|---|---|---|");

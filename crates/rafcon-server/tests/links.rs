@@ -116,34 +116,10 @@ async fn a_client_behind_a_two_second_link_reconnects_without_a_gap() {
     s.shutdown().await;
 }
 
-/// A chain of 300 states taking 5 ms each, served with a Rust behaviour.
-async fn running_chain_server(dir: &std::path::Path) -> rafcon_server::Running {
-    let m = dir.join("chain");
-    rafcon_format::save(&chain::chain(300), &m).unwrap();
-    let mut tokens = rafcon_server::Tokens::new();
-    tokens.add(EDITOR, rafcon_server::Role::Editor);
-    let gvm = std::sync::Arc::new(rafcon_engine::GlobalVariableManager::new());
-    let execution = rafcon_server::engine_exec::EngineExecution::new(
-        std::sync::Arc::new(chain::AddOne(Duration::from_millis(5))),
-        gvm,
-        rafcon_engine::EngineConfig::default(),
-    );
-    let opts = rafcon_server::ServeOptions {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        tokens,
-        machines: vec![m],
-        workspaces: vec![],
-        loader: rafcon_format::Loader::default(),
-        save_options: Default::default(),
-        execution: Box::new(execution),
-    };
-    rafcon_server::start(opts).await.unwrap().0
-}
-
 #[tokio::test]
 async fn a_client_that_drops_mid_run_and_reconnects_over_a_slow_link_misses_no_event() {
     let dir = tempfile::tempdir().unwrap();
-    let s = running_chain_server(dir.path()).await;
+    let s = chain::serve_chain(dir.path(), 300, EDITOR, chain::execution(Duration::from_millis(5))).await;
     let (proxy, cut) = delay_proxy(s.addr, Duration::from_secs(2)).await;
     let mut far = Client::hello(proxy, EDITOR, None).await;
     let mut driver = Client::hello(s.addr, EDITOR, None).await;

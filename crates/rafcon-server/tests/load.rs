@@ -7,48 +7,19 @@
 mod chain;
 mod common;
 
-use chain::{AddOne, chain};
-
 use common::*;
 use futures_util::{SinkExt, StreamExt};
-use rafcon_engine::{EngineConfig, GlobalVariableManager};
 use serde_json::json;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio_tungstenite::tungstenite::Message;
 
-/// The engine side is made here, on the test's own (normal-priority) thread, as `rafcon serve` makes it on
-/// its main thread.
-fn chain_execution() -> rafcon_server::engine_exec::EngineExecution {
-    let gvm = Arc::new(GlobalVariableManager::new());
-    rafcon_server::engine_exec::EngineExecution::new(Arc::new(AddOne(Duration::ZERO)), gvm, EngineConfig::default())
-}
-
-async fn chain_server(
-    dir: &std::path::Path,
-    execution: rafcon_server::engine_exec::EngineExecution,
-) -> rafcon_server::Running {
-    let m = dir.join("chain");
-    rafcon_format::save(&chain(10_000), &m).unwrap();
-    let mut tokens = rafcon_server::Tokens::new();
-    tokens.add(EDITOR, rafcon_server::Role::Editor);
-    let opts = rafcon_server::ServeOptions {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        tokens,
-        machines: vec![m],
-        workspaces: vec![],
-        loader: rafcon_format::Loader::default(),
-        save_options: Default::default(),
-        execution: Box::new(execution),
-    };
-    rafcon_server::start(opts).await.unwrap().0
-}
-
 /// The `exec_s` of the next run, read from the `run_finished` event.
 async fn timed_run(c: &mut Client) -> f64 {
     let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
     assert_eq!(r["ok"], true, "{r}");
-    c.wait_for(|c| c.events.last().is_some_and(|e| e["kind"] == "run_finished")).await;
+    // Generous: the machine is shared, and this client parses every one of the 30,000 events.
+    c.wait_for_within(Duration::from_secs(180), |c| c.events.last().is_some_and(|e| e["kind"] == "run_finished")).await;
     let fin = c.events.last().unwrap().clone();
     assert_eq!(fin["outputs"]["y"], 10_000);
     c.wait_for(|c| c.events.last().is_some_and(|e| e["kind"] == "execution_mode" && e["mode"] == "FINISHED")).await;
@@ -84,7 +55,7 @@ async fn listen(addr: std::net::SocketAddr, until_seq: Arc<std::sync::atomic::At
 
 #[test]
 fn fifty_clients_see_every_event_of_a_10000_state_run_in_order() {
-    let execution = chain_execution();
+    let execution = chain::execution(Duration::ZERO);
     // The server and the clients run at the server's lower priority, like `rafcon serve`'s runtime.
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -97,7 +68,7 @@ fn fifty_clients_see_every_event_of_a_10000_state_run_in_order() {
 
 async fn fifty_clients(execution: rafcon_server::engine_exec::EngineExecution) {
     let dir = tempfile::tempdir().unwrap();
-    let s = chain_server(dir.path(), execution).await;
+    let s = chain::serve_chain(dir.path(), 10_000, EDITOR, execution).await;
     let mut driver = Client::hello(s.addr, EDITOR, None).await;
     // Without listeners (the driver only), twice: the faster counts.
     let t0 = std::time::Instant::now();

@@ -82,3 +82,37 @@ pub fn chain(n: usize) -> StateMachine {
     sm.creation_time = "2024-01-01 00:00:00".into();
     sm
 }
+
+/// The engine side with [`AddOne`]; make it on a normal-priority thread (as `rafcon serve` makes it on its
+/// main thread), since engines inherit the priority of the thread that starts them.
+pub fn execution(delay: std::time::Duration) -> rafcon_server::engine_exec::EngineExecution {
+    let gvm = Arc::new(rafcon_engine::GlobalVariableManager::new());
+    rafcon_server::engine_exec::EngineExecution::new(
+        Arc::new(AddOne(delay)),
+        gvm,
+        rafcon_engine::EngineConfig::default(),
+    )
+}
+
+/// A server with a chain of `n` states saved in `dir`, open as machine `m1`, with an editor `token`.
+pub async fn serve_chain(
+    dir: &std::path::Path,
+    n: usize,
+    token: &str,
+    execution: rafcon_server::engine_exec::EngineExecution,
+) -> rafcon_server::Running {
+    let m = dir.join("chain");
+    rafcon_format::save(&chain(n), &m).expect("save the chain");
+    let mut tokens = rafcon_server::Tokens::new();
+    tokens.add(token, rafcon_server::Role::Editor);
+    let opts = rafcon_server::ServeOptions {
+        bind: "127.0.0.1:0".parse().expect("address"),
+        tokens,
+        machines: vec![m],
+        workspaces: vec![],
+        loader: rafcon_format::Loader::default(),
+        save_options: Default::default(),
+        execution: Box::new(execution),
+    };
+    rafcon_server::start(opts).await.expect("server").0
+}

@@ -131,7 +131,12 @@ impl Client {
 
     /// Reads messages until `cond` holds (10 s at most).
     pub async fn wait_for(&mut self, cond: impl Fn(&Client) -> bool) {
-        let deadline = tokio::time::Instant::now() + Duration::from_secs(10);
+        self.wait_for_within(Duration::from_secs(10), cond).await
+    }
+
+    /// Reads messages until `cond` holds, for at most `limit`.
+    pub async fn wait_for_within(&mut self, limit: Duration, cond: impl Fn(&Client) -> bool) {
+        let deadline = tokio::time::Instant::now() + limit;
         while !cond(self) {
             let left = deadline.saturating_duration_since(tokio::time::Instant::now());
             match tokio::time::timeout(left, self.ws.next()).await {

@@ -6,10 +6,11 @@ use crate::bus::{Subscription, lock};
 use crate::events::{self, Event, EventBus, EventKind, RunId};
 use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
-use crate::history::History;
+use crate::history::{History, RecordConsumer};
 use crate::host::ScriptHost;
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
+use crate::scoped::ScopedKey;
 use crate::run::{RunSetup, RunShared};
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
@@ -27,6 +28,8 @@ pub struct EngineConfig {
     pub escalation_grace: Duration,
     /// Keep the execution history in memory (RAFCON's `IN_MEMORY_EXECUTION_HISTORY_ENABLE`, on by default).
     pub in_memory_history: bool,
+    /// Receives every history record (also with the in-memory history off): the file history.
+    pub record_consumer: Option<RecordConsumer>,
     /// Log lines below this level are not published.
     pub log_level: LogLevel,
     /// Events kept for subscribers that read late.
@@ -45,6 +48,7 @@ impl Default for EngineConfig {
         EngineConfig {
             escalation_grace: Duration::from_secs(2),
             in_memory_history: true,
+            record_consumer: None,
             log_level: LogLevel::VERBOSE,
             event_capacity: 1 << 12,
             branch_stack_size: 8 << 20,
@@ -61,6 +65,19 @@ pub struct StartOptions {
     pub start_from: Option<StatePath>,
     /// Values for the root's inputs by port name, instead of their defaults.
     pub inputs: Vec<(String, Value)>,
+    /// Start from a recorded history point (spec 5.10.2): `start_from` is the recorded state; the run holds
+    /// right before it (mode `RUN_TO_SELECTED_STATE`, then `PAUSED`), its containers' scoped data restored.
+    pub replay: Option<Replay>,
+}
+
+/// The data of a history point to start from (spec 5.10.2).
+#[derive(Clone, Debug, Default)]
+pub struct Replay {
+    /// For each container on the path: the scoped-data entries it had when it called its child on the
+    /// path, written over its freshly initialised scoped data when it starts.
+    pub scoped: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
+    /// Hold right before the selected state (RAFCON's "start from here"); `false` runs on to the end.
+    pub hold: bool,
 }
 
 /// Why a control command was refused.
@@ -372,7 +389,7 @@ impl Engine {
 
     /// The execution history of the current (or last) run, if in-memory history is on.
     pub fn history(&self) -> Option<Arc<History>> {
-        lock(&self.inner.control).current.as_ref().and_then(|r| r.shared.history.clone())
+        lock(&self.inner.control).current.as_ref().and_then(|r| r.shared.history.clone()).filter(|h| h.keeps_records())
     }
 
     fn root_activation(&self) -> Option<Arc<Activation>> {

@@ -6,6 +6,7 @@
 use crate::bus::lock;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
+use crate::events::RunId;
 use crate::status::CallType;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
 use std::sync::{Arc, Mutex};
@@ -69,6 +70,8 @@ const CHUNK: usize = 4096;
 struct Chunks {
     chunks: Vec<Vec<Record>>,
     len: usize,
+    /// Records numbered so far (kept or not).
+    numbered: usize,
 }
 
 impl Chunks {
@@ -95,10 +98,24 @@ impl Chunks {
     }
 }
 
+/// Receives every record of every run in writing order, on the thread that wrote it (RAFCON's execution
+/// history consumers; the file history uses it). It must return quickly: hand the record to a worker.
+#[derive(Clone)]
+pub struct RecordConsumer(pub Arc<dyn Fn(RunId, &Record) + Send + Sync>);
+
+impl std::fmt::Debug for RecordConsumer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("RecordConsumer")
+    }
+}
+
 /// The history of one run. Appending takes a short lock; concurrent branches append to the same history.
 #[derive(Default)]
 pub struct History {
     records: Mutex<Chunks>,
+    /// `false`: records are only numbered and handed to the consumer (in-memory history off).
+    keep: bool,
+    consumer: Option<(RunId, RecordConsumer)>,
 }
 
 /// What a record is about, given when it is written.
@@ -115,13 +132,24 @@ pub(crate) struct NewRecord {
 
 impl History {
     pub fn new() -> History {
-        History::default()
+        History { keep: true, ..History::default() }
+    }
+
+    /// A history that keeps its records (`keep`) and/or hands them to `consumer`.
+    pub(crate) fn with(keep: bool, consumer: Option<(RunId, RecordConsumer)>) -> History {
+        History { keep, consumer, ..History::default() }
+    }
+
+    /// Whether records are kept (backward stepping and `get_previously_executed_state` need them).
+    pub fn keeps_records(&self) -> bool {
+        self.keep
     }
 
     pub(crate) fn push(&self, r: NewRecord) -> RecordId {
         let mut recs = lock(&self.records);
-        let id = RecordId(recs.len as u32);
-        recs.push(Record {
+        let id = RecordId(recs.numbered as u32);
+        recs.numbered += 1;
+        let record = Record {
             id,
             prev: r.prev,
             kind: r.kind,
@@ -132,7 +160,14 @@ impl History {
             data: r.data,
             scope: r.scope,
             changes: r.changes,
-        });
+        };
+        // The consumer is called under the lock, so that it sees records in their numbering order.
+        if let Some((run, c)) = &self.consumer {
+            (c.0)(*run, &record);
+        }
+        if self.keep {
+            recs.push(record);
+        }
         id
     }
 

@@ -28,10 +28,10 @@ mod status;
 pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, ScriptContext};
-pub use engine::{ActiveState, ControlError, Engine, EngineConfig, LiveEditError, RunResult, StartOptions};
+pub use engine::{ActiveState, ControlError, Engine, EngineConfig, LiveEditError, Replay, RunResult, StartOptions};
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};
-pub use history::{History, Record, RecordId, RecordKind};
+pub use history::{History, Record, RecordConsumer, RecordId, RecordKind};
 pub use host::{
     Behaviour, NATIVE_MARKER, NativeHost, ScriptCall, ScriptError, ScriptHost, ScriptOutcome, native_marker,
 };

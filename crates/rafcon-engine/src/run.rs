@@ -159,7 +159,9 @@ impl RunShared {
             Some(p) => (1..=p.len()).map(|i| StatePath(p.ids()[..i].to_vec())).collect(),
             None => Vec::new(),
         };
-        let history = s.config.in_memory_history.then(|| Arc::new(History::new()));
+        let keep = s.config.in_memory_history;
+        let consumer = s.config.record_consumer.clone().map(|c| (s.run, c));
+        let history = (keep || consumer.is_some()).then(|| Arc::new(History::with(keep, consumer)));
         Arc::new(RunShared {
             run: s.run,
             events: s.events,

@@ -127,7 +127,7 @@ pub fn run(args: Args) -> u8 {
         }
     }
 
-    let started = engine.start(StartOptions { start_from, inputs: args.inputs });
+    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay: None });
     if let Err(e) = started {
         printer.finish();
         eprintln!("rafcon run: {e}");

@@ -231,7 +231,6 @@ impl Activation {
     }
 
     /// Sets the pause flag (clears started) on this activation and its descendants (the controller's pause).
-    #[allow(dead_code)] // the debugging controller (pause/resume) uses it
     pub fn set_paused(&self, paused: bool) {
         {
             let mut f = lock(&self.flags);

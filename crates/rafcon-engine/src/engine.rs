@@ -3,15 +3,16 @@
 
 use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
-use crate::events::{self, Event, EventBus, EventKind, RunId};
+use crate::control::{Breakpoint, Controller, Hold};
+use crate::events::{Event, EventBus, EventKind, RunId};
 use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, RecordConsumer};
 use crate::host::ScriptHost;
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
-use crate::scoped::ScopedKey;
 use crate::run::{RunSetup, RunShared};
+use crate::scoped::ScopedKey;
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
 use std::path::PathBuf;
@@ -80,6 +81,17 @@ pub struct Replay {
     pub hold: bool,
 }
 
+/// How a run starts.
+enum How {
+    Run,
+    /// Step mode: hold before the root's first child.
+    Step,
+    /// Hold before the state at this path.
+    RunTo(StatePath),
+    /// Run (only) the selected state, started at it.
+    Selected(StatePath, bool),
+}
+
 /// Why a control command was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ControlError {
@@ -93,6 +105,18 @@ pub enum ControlError {
     UnknownInput(String),
     #[error("cannot start the execution thread: {0}")]
     Thread(String),
+    #[error("{0}: no state has this path")]
+    UnknownState(String),
+    #[error("state {0} was never saved or loaded, so it has no folder to key a breakpoint by")]
+    NoBreakpointKey(String),
+    #[error("there is no breakpoint on {0}")]
+    NoBreakpoint(String),
+    #[error("execution does not hold anywhere; pause or step first")]
+    NotHolding,
+    #[error("{0} needs the state machine to be stopped")]
+    NotStopped(&'static str),
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// Why a live edit was refused.
@@ -134,7 +158,6 @@ struct CurrentRun {
 }
 
 struct Control {
-    mode: EngineMode,
     next_run: u64,
     current: Option<CurrentRun>,
 }
@@ -148,6 +171,7 @@ struct Inner {
     config: EngineConfig,
     script_files: RwLock<Arc<FxHashMap<StatePath, PathBuf>>>,
     control: Mutex<Control>,
+    controller: Arc<Controller>,
     finished: Condvar,
     pool: Arc<BranchPool>,
 }
@@ -176,7 +200,8 @@ impl Engine {
         gvm: Arc<GlobalVariableManager>,
         config: EngineConfig,
     ) -> Engine {
-        let events = Arc::new(EventBus::new(config.event_capacity));
+        let events: Arc<EventBus> = Arc::new(EventBus::new(config.event_capacity));
+        let controller = Arc::new(Controller::new(events.clone()));
         let stack_size = config.branch_stack_size;
         Engine {
             inner: Arc::new(Inner {
@@ -187,7 +212,8 @@ impl Engine {
                 events,
                 config,
                 script_files: RwLock::new(Arc::new(FxHashMap::default())),
-                control: Mutex::new(Control { mode: EngineMode::Stopped, next_run: 1, current: None }),
+                control: Mutex::new(Control { next_run: 1, current: None }),
+                controller,
                 finished: Condvar::new(),
                 pool: Arc::new(BranchPool::new(stack_size)),
             }),
@@ -235,18 +261,28 @@ impl Engine {
     }
 
     pub fn mode(&self) -> EngineMode {
-        lock(&self.inner.control).mode
+        self.inner.controller.mode()
     }
 
-    fn set_mode(&self, c: &mut Control, mode: EngineMode) {
-        if c.mode != mode {
-            c.mode = mode;
-            events::publish(&self.inner.events, c.current.as_ref().map(|r| r.id), EventKind::ModeChanged { mode });
-        }
-    }
-
-    /// Starts a run of the machine to its end (spec 5.2). Refused while a run is alive.
+    /// Starts a run of the machine to its end (spec 5.2). Refused while a run is alive (use
+    /// [`Engine::resume`] to go on with a paused or stepping run).
     pub fn start(&self, opts: StartOptions) -> Result<RunId, ControlError> {
+        let how = match &opts.replay {
+            Some(r) if r.hold => match &opts.start_from {
+                Some(p) => How::RunTo(p.clone()),
+                None => {
+                    return Err(ControlError::BadStartPath {
+                        path: String::new(),
+                        reason: "a replay needs the state to start from".into(),
+                    });
+                }
+            },
+            _ => How::Run,
+        };
+        self.start_as(opts, how)
+    }
+
+    fn start_as(&self, opts: StartOptions, how: How) -> Result<RunId, ControlError> {
         let inner = &self.inner;
         let mut c = lock(&inner.control);
         if let Some(cur) = &c.current
@@ -274,6 +310,7 @@ impl Engine {
         }
         let id = RunId(c.next_run);
         c.next_run += 1;
+        let replay = opts.replay.as_ref().map(|r| r.scoped.clone()).unwrap_or_default();
         let shared = RunShared::new(RunSetup {
             run: id,
             events: inner.events.clone(),
@@ -285,6 +322,8 @@ impl Engine {
             start_from: opts.start_from.clone(),
             script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
             pool: inner.pool.clone(),
+            controller: inner.controller.clone(),
+            replay,
         });
         shared.create_root(root.clone());
         // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).
@@ -295,7 +334,19 @@ impl Engine {
             }
         }));
         c.current = Some(CurrentRun { id, shared: shared.clone(), thread: None, result: None });
-        self.set_mode(&mut c, EngineMode::Started);
+        let ctl = &inner.controller;
+        match how {
+            How::Run => ctl.begin_run(id, EngineMode::Started),
+            How::Step => ctl.begin_run(id, EngineMode::StepMode),
+            How::RunTo(p) => {
+                ctl.begin_run(id, EngineMode::Started);
+                ctl.run_to(p);
+            }
+            How::Selected(p, only) => {
+                ctl.begin_run(id, EngineMode::Started);
+                ctl.select(p, only);
+            }
+        }
         let weak = Arc::downgrade(inner);
         let thread = std::thread::Builder::new()
             .name("rafcon-run".into())
@@ -314,24 +365,26 @@ impl Engine {
                 let exec_time = t0.elapsed();
                 shared.finish();
                 let states_executed = shared.executed.load(Ordering::Relaxed);
-                shared.emit(EventKind::RunFinished {
+                let finished = EventKind::RunFinished {
                     outcome: outcome.clone(),
                     states_executed,
                     exec_s: exec_time.as_secs_f64(),
-                });
+                };
                 let result =
                     RunResult { run: id, outcome, outputs: outputs.named_outputs(&root), states_executed, exec_time };
-                if let Some(inner) = weak.upgrade() {
-                    let mut c = lock(&inner.control);
-                    if let Some(cur) = c.current.as_mut().filter(|r| r.id == id) {
-                        cur.result = Some(result);
+                // The result is stored before the run's end is announced: whoever hears of it can start anew.
+                match weak.upgrade() {
+                    Some(inner) => {
+                        let mut c = lock(&inner.control);
+                        if let Some(cur) = c.current.as_mut().filter(|r| r.id == id) {
+                            cur.result = Some(result);
+                        }
+                        inner.controller.end(EngineMode::Finished);
+                        shared.emit(finished);
+                        drop(c);
+                        inner.finished.notify_all();
                     }
-                    if c.mode != EngineMode::Finished {
-                        c.mode = EngineMode::Finished;
-                        events::publish(&inner.events, Some(id), EventKind::ModeChanged { mode: EngineMode::Finished });
-                    }
-                    drop(c);
-                    inner.finished.notify_all();
+                    None => shared.emit(finished),
                 }
             });
         match thread {
@@ -343,10 +396,208 @@ impl Engine {
             }
             Err(e) => {
                 c.current = None;
-                self.set_mode(&mut c, EngineMode::Stopped);
+                inner.controller.end(EngineMode::Stopped);
                 Err(ControlError::Thread(e.to_string()))
             }
         }
+    }
+
+    /// The shared parts of the run that is alive, if any.
+    fn alive(&self) -> Option<Arc<RunShared>> {
+        lock(&self.inner.control).current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone())
+    }
+
+    fn root_of(shared: &RunShared) -> Option<Arc<Activation>> {
+        lock(&shared.root).clone()
+    }
+
+    /// Pauses the run (spec 5.10): containers hold at their next decision point; scripts see `paused`.
+    pub fn pause(&self) -> Result<(), ControlError> {
+        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        self.inner.controller.pause();
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(true);
+        }
+        Ok(())
+    }
+
+    /// Resumes a paused or stepping run: mode `STARTED`, run-to targets cleared (RAFCON's `start` while
+    /// running).
+    pub fn resume(&self) -> Result<(), ControlError> {
+        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        self.inner.controller.resume();
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(false);
+        }
+        Ok(())
+    }
+
+    /// Step mode: hold at the next decision point; a stopped machine starts and holds before its first
+    /// state. The run id if it started one.
+    pub fn step_mode(&self) -> Result<Option<RunId>, ControlError> {
+        match self.alive() {
+            None => self.start_as(StartOptions::default(), How::Step).map(Some),
+            Some(_) => {
+                self.inner.controller.step_mode();
+                Ok(None)
+            }
+        }
+    }
+
+    /// Step into: exactly one more state runs, at whatever depth; entering a container counts as the
+    /// step. A stopped machine starts in step mode.
+    pub fn step_into(&self) -> Result<Option<RunId>, ControlError> {
+        let Some(shared) = self.alive() else { return self.step_mode() };
+        self.inner.controller.step_into();
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(false);
+        }
+        Ok(None)
+    }
+
+    /// Step over: the holding container runs its next child completely and holds before the one after
+    /// (if it finishes first, its parent holds). A stopped machine starts in step mode.
+    pub fn step_over(&self) -> Result<Option<RunId>, ControlError> {
+        let Some(shared) = self.alive() else { return self.step_mode() };
+        if !self.inner.controller.step_over() {
+            return Err(ControlError::NotHolding);
+        }
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(false);
+        }
+        Ok(None)
+    }
+
+    /// Step out: run until the parent of the holding container holds at its next child (library-aware);
+    /// at the root this runs to the end. A stopped machine starts in step mode.
+    pub fn step_out(&self) -> Result<Option<RunId>, ControlError> {
+        let Some(shared) = self.alive() else { return self.step_mode() };
+        let root = Self::root_of(&shared);
+        let ok = self.inner.controller.step_out(|h| root.as_ref().and_then(|r| parent_container(r, h)));
+        if !ok {
+            return Err(ControlError::NotHolding);
+        }
+        if let Some(root) = root {
+            root.set_paused(false);
+        }
+        Ok(None)
+    }
+
+    /// Backward step (spec 5.12).
+    pub fn step_back(&self) -> Result<(), ControlError> {
+        self.alive().ok_or(ControlError::NotRunning)?;
+        if !self.inner.config.in_memory_history {
+            return Err(ControlError::Unsupported("stepping backwards needs the in-memory execution history".into()));
+        }
+        Err(ControlError::Unsupported("stepping backwards is not implemented yet".into()))
+    }
+
+    fn check_path(&self, path: &StatePath) -> Result<(), ControlError> {
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+        model.state(path).map(|_| ()).map_err(|_| ControlError::UnknownState(path.to_string()))
+    }
+
+    /// Run to the selected state: execution holds right before it starts (mode `PAUSED` then). A stopped
+    /// machine starts.
+    pub fn run_to(&self, path: StatePath) -> Result<Option<RunId>, ControlError> {
+        self.check_path(&path)?;
+        match self.alive() {
+            None => self.start_as(StartOptions::default(), How::RunTo(path)).map(Some),
+            Some(shared) => {
+                self.inner.controller.run_to(path);
+                if let Some(root) = Self::root_of(&shared) {
+                    root.set_paused(false);
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    /// Run the selected state (`only`: and stop afterwards) — spec 5.10 `run_selected_state`: the run
+    /// starts at the state (or at the outermost concurrency state on its path, which then runs whole),
+    /// and afterwards holds before the next sibling.
+    pub fn run_selected(&self, path: StatePath, only: bool) -> Result<RunId, ControlError> {
+        self.check_path(&path)?;
+        if self.alive().is_some() {
+            return Err(ControlError::NotStopped(if only { "run only" } else { "run selected" }));
+        }
+        let start = {
+            let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+            let ids = path.ids();
+            let mut end = ids.len();
+            for i in 1..=ids.len() {
+                let prefix = StatePath(ids[..i].to_vec());
+                if model.state(&prefix).is_ok_and(|s| s.state_type().is_concurrency()) {
+                    end = i;
+                    break;
+                }
+            }
+            StatePath(ids[..end].to_vec())
+        };
+        let opts = StartOptions { start_from: Some(start.clone()), ..StartOptions::default() };
+        self.start_as(opts, How::Selected(start, only))
+    }
+
+    /// Where execution holds now (several places with concurrency).
+    pub fn holds(&self) -> Vec<Hold> {
+        self.inner.controller.holds()
+    }
+
+    /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
+    pub fn breakpoint_key(&self, path: &StatePath) -> Option<String> {
+        let files = self.inner.script_files.read().unwrap_or_else(PoisonError::into_inner);
+        let folder = files.get(path)?.parent()?;
+        Some(folder.file_name()?.to_string_lossy().into_owned())
+    }
+
+    /// Adds an enabled breakpoint on the state at `path` (it fires in every use of the same library state).
+    pub fn add_breakpoint(&self, path: &StatePath) -> Result<Breakpoint, ControlError> {
+        let name = {
+            let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+            model.state(path).map_err(|_| ControlError::UnknownState(path.to_string()))?.name.clone()
+        };
+        let key = self.breakpoint_key(path).ok_or_else(|| ControlError::NoBreakpointKey(path.to_string()))?;
+        self.inner.controller.add_breakpoint(key.clone(), name.clone());
+        Ok(Breakpoint { key, name, enabled: true })
+    }
+
+    pub fn remove_breakpoint(&self, path: &StatePath) -> Result<(), ControlError> {
+        let key = self.breakpoint_key(path).ok_or_else(|| ControlError::NoBreakpoint(path.to_string()))?;
+        if self.inner.controller.remove_breakpoint(&key) {
+            Ok(())
+        } else {
+            Err(ControlError::NoBreakpoint(path.to_string()))
+        }
+    }
+
+    pub fn enable_breakpoint(&self, path: &StatePath, enabled: bool) -> Result<(), ControlError> {
+        let key = self.breakpoint_key(path).ok_or_else(|| ControlError::NoBreakpoint(path.to_string()))?;
+        if self.inner.controller.enable_breakpoint(&key, enabled) {
+            Ok(())
+        } else {
+            Err(ControlError::NoBreakpoint(path.to_string()))
+        }
+    }
+
+    pub fn clear_breakpoints(&self) {
+        self.inner.controller.clear_breakpoints();
+    }
+
+    /// Every breakpoint, by key.
+    pub fn breakpoints(&self) -> Vec<Breakpoint> {
+        self.inner.controller.breakpoints()
+    }
+
+    /// The paths of the states a breakpoint key stands for (several for a library used several times).
+    pub fn breakpoint_paths(&self, key: &str) -> Vec<StatePath> {
+        let files = self.inner.script_files.read().unwrap_or_else(PoisonError::into_inner);
+        let mut paths: Vec<StatePath> = files
+            .iter()
+            .filter(|(_, f)| f.parent().and_then(|d| d.file_name()).is_some_and(|n| n.to_string_lossy() == key))
+            .map(|(p, _)| p.clone())
+            .collect();
+        paths.sort();
+        paths
     }
 
     /// Stops the run as RAFCON's stop does (spec 5.9, 5.10): preempts the whole tree, so preemption
@@ -456,20 +707,40 @@ impl Engine {
     }
 }
 
+/// The activation id of the container above container activation `h` (through a library state to its
+/// parent): step out's target.
+fn parent_container(root: &Arc<Activation>, h: u64) -> Option<u64> {
+    // (activation, its parent's index) in depth-first order
+    let mut nodes: Vec<(Arc<Activation>, Option<usize>)> = vec![(root.clone(), None)];
+    let mut i = 0;
+    while i < nodes.len() {
+        let children = nodes[i].0.children();
+        nodes.extend(children.into_iter().map(|c| (c, Some(i))));
+        i += 1;
+    }
+    let found = nodes.iter().position(|(a, _)| a.id == h && a.state.state_type().is_container())?;
+    let mut p = nodes[found].1;
+    while let Some(pi) = p {
+        let a = &nodes[pi].0;
+        if a.id != h && a.state.state_type().is_container() {
+            return Some(a.id);
+        }
+        p = nodes[pi].1;
+    }
+    None
+}
+
 fn stop_inner(inner: &Inner) -> Result<(), ControlError> {
-    let mut c = lock(&inner.control);
-    let Some((shared, run)) = c.current.as_ref().filter(|r| r.result.is_none()).map(|r| (r.shared.clone(), r.id))
-    else {
+    let c = lock(&inner.control);
+    let Some(shared) = c.current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone()) else {
         return Err(ControlError::NotRunning);
     };
-    if c.mode != EngineMode::Stopped {
-        c.mode = EngineMode::Stopped;
-        events::publish(&inner.events, Some(run), EventKind::ModeChanged { mode: EngineMode::Stopped });
-    }
     drop(c);
+    // Preempted first, so that holders released by the mode change see the stop.
     if let Some(root) = lock(&shared.root).clone() {
         root.preempt();
     }
+    inner.controller.end(EngineMode::Stopped);
     shared.ensure_watchdog();
     Ok(())
 }

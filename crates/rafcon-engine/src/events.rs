@@ -57,6 +57,9 @@ pub enum EventKind {
     /// A state kept running after it was preempted, beyond the grace period; the script host was asked to
     /// interrupt it (`attempt` counts the requests).
     Escalated { path: Arc<StatePath>, after_s: f64, attempt: u32 },
+    /// Execution holds right before state `path` starts: at a container's decision point (pause, step
+    /// mode, a step's end, run-to) or, with `breakpoint`, at an enabled breakpoint of that state.
+    Held { path: Arc<StatePath>, breakpoint: bool },
 }
 
 impl EventKind {
@@ -66,7 +69,8 @@ impl EventKind {
             EventKind::StateEntered { path, .. }
             | EventKind::StateLeft { path, .. }
             | EventKind::StatusChanged { path, .. }
-            | EventKind::Escalated { path, .. } => Some(path),
+            | EventKind::Escalated { path, .. }
+            | EventKind::Held { path, .. } => Some(path),
             EventKind::Log { path, .. } => path.as_ref(),
             EventKind::RunStarted { root, .. } => Some(root),
             _ => None,

@@ -4,9 +4,9 @@
 //! restored forward or backward at the cost of the changes in between.
 
 use crate::bus::lock;
+use crate::events::RunId;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
-use crate::events::RunId;
 use crate::status::CallType;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
 use std::sync::{Arc, Mutex};
@@ -101,7 +101,10 @@ impl Chunks {
 /// Receives every record of every run in writing order, on the thread that wrote it (RAFCON's execution
 /// history consumers; the file history uses it). It must return quickly: hand the record to a worker.
 #[derive(Clone)]
-pub struct RecordConsumer(pub Arc<dyn Fn(RunId, &Record) + Send + Sync>);
+pub struct RecordConsumer(pub Arc<ConsumeRecord>);
+
+/// The function of a [`RecordConsumer`].
+pub type ConsumeRecord = dyn Fn(RunId, &Record) + Send + Sync;
 
 impl std::fmt::Debug for RecordConsumer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

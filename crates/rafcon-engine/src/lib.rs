@@ -12,6 +12,7 @@
 mod activation;
 mod bus;
 mod context;
+mod control;
 mod engine;
 mod events;
 mod fxhash;
@@ -28,6 +29,7 @@ mod status;
 pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, ScriptContext};
+pub use control::{Breakpoint, Hold};
 pub use engine::{ActiveState, ControlError, Engine, EngineConfig, LiveEditError, Replay, RunResult, StartOptions};
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};

@@ -5,6 +5,7 @@ use crate::EngineConfig;
 use crate::activation::{Activation, Join};
 use crate::bus::lock;
 use crate::context::{BranchResult, DeciderInfo, ScriptContext};
+use crate::control::{Controller, Gate};
 use crate::events::{self, EventBus, EventKind, RunId};
 use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
@@ -13,7 +14,7 @@ use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
 use crate::index::{ContainerIndex, Target};
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
-use crate::scoped::{ScopedChange, ScopedData};
+use crate::scoped::{ScopedChange, ScopedData, ScopedKey};
 use crate::status::{CallType, LogLevel, StateStatus};
 use rafcon_model::{
     DataPort, DataPortId, Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value,
@@ -44,6 +45,9 @@ pub(crate) struct RunShared {
     start_path: Mutex<Vec<StatePath>>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pool: Arc<BranchPool>,
+    pub controller: Arc<Controller>,
+    /// Scoped data to restore when the containers on a replayed path start (spec 5.10.2).
+    replay: Mutex<FxHashMap<StatePath, Vec<(ScopedKey, Value)>>>,
     pub root: Mutex<Option<Arc<Activation>>>,
     watchdog: Mutex<Option<JoinHandle<()>>>,
     done: Mutex<bool>,
@@ -81,6 +85,8 @@ pub(crate) struct RunSetup {
     pub start_from: Option<StatePath>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pub pool: Arc<BranchPool>,
+    pub controller: Arc<Controller>,
+    pub replay: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
 }
 
 fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
@@ -176,6 +182,8 @@ impl RunShared {
             start_path: Mutex::new(start_path),
             script_files: s.script_files,
             pool: s.pool,
+            controller: s.controller,
+            replay: Mutex::new(s.replay.into_iter().collect()),
             root: Mutex::new(None),
             watchdog: Mutex::new(None),
             done: Mutex::new(false),
@@ -235,10 +243,26 @@ impl RunShared {
         }
     }
 
-    /// RAFCON's `handle_execution_mode` (spec 5.5 step 2.1): a container is about to choose and run its
-    /// next child. This is where the controller holds execution for pause, stepping, run-to and
-    /// breakpoints; this engine only honours stop (the container's preemption is checked by the caller).
-    fn decision_point(&self, _container: &Activation) {}
+    /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
+    fn breakpoint_key(&self, path: &StatePath) -> Option<String> {
+        let folder = self.script_files.get(path)?.parent()?;
+        Some(folder.file_name()?.to_string_lossy().into_owned())
+    }
+
+    /// Writes the scoped data recorded for a replayed container over its fresh table (spec 5.10.2).
+    fn restore_replayed(&self, path: &StatePath, scoped: &mut ScopedData, mut delta: Option<&mut Vec<ScopedChange>>) {
+        let entries = {
+            let mut r = lock(&self.replay);
+            if r.is_empty() {
+                return;
+            }
+            r.remove(path)
+        };
+        for (key, value) in entries.into_iter().flatten() {
+            let writer = key.0.clone();
+            scoped.write(key, value, &writer, delta.as_deref_mut());
+        }
+    }
 
     /// Starts the escalation watchdog of this run (once): it interrupts scripts that keep running longer
     /// than the grace period after their preemption.
@@ -616,6 +640,8 @@ impl RunShared {
         extras: Extras,
     ) -> Finished {
         let state = act.state.clone();
+        let container = parent.map_or(act.id, |p| p.id);
+        self.controller.breakpoint(act, container, || self.breakpoint_key(&act.path));
         // RAFCON compat (spec 5.8): a library state does not count its own run (its `run` skips the
         // setup that increments the execution counter); its content counts.
         if !matches!(state.kind, StateKind::Library(_)) {
@@ -648,6 +674,10 @@ impl RunShared {
             outcome: outcome_of(&state, outcome),
             outputs: outputs.clone(),
         });
+        if self.controller.finished(act, parent.map(|p| p.id)) {
+            // Run only the selected state: the run stops once it is done.
+            self.request_stop();
+        }
         Finished { outcome, outputs }
     }
 
@@ -793,6 +823,7 @@ impl RunShared {
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        self.restore_replayed(&act.path, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
@@ -801,11 +832,12 @@ impl RunShared {
         let mut last: Option<(Arc<Activation>, OutcomeId)> = None;
         let mut last_error: Option<Value> = None;
         let mut waiting_logged = false;
+        // Set when the controller released this container from a hold: it decides anew.
+        let mut released = false;
         let final_outcome: OutcomeId = loop {
-            self.decision_point(act);
             self.refresh(act, &mut idx, &mut seen);
-            let target = match (custom.take(), &last) {
-                (Some(c), _) => Some(Target::Child(c)),
+            let target = match (&custom, &last) {
+                (Some(c), _) => Some(Target::Child(c.clone())),
                 (None, None) => idx.start().cloned(),
                 (None, Some((prev, oc))) => idx.transition(&prev.state.id, *oc).cloned(),
             };
@@ -857,6 +889,14 @@ impl RunShared {
                 break OutcomeId::ABORTED;
             };
             let child_path = Arc::new(act.path.child(&child_id));
+            // RAFCON's `handle_execution_mode` (spec 5.10): pause, stepping and run-to hold here; after a
+            // hold the successor is chosen anew, so edits made meanwhile take effect.
+            if self.controller.gate(act, &child_path, released) == Gate::Released {
+                released = true;
+                continue;
+            }
+            released = false;
+            custom = None;
             let mut child_inputs = self.child_inputs(&idx, &child, &scoped, &child_path);
             // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
             if let Some(e) = &last_error {
@@ -933,6 +973,7 @@ impl RunShared {
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        self.restore_replayed(&act.path, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);

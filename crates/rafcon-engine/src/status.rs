@@ -52,9 +52,10 @@ impl fmt::Display for StateStatus {
 
 /// The mode of an execution engine (spec 5.10, 5.14). This engine uses `Started`, `Stopped` and
 /// `Finished`; the others are the debugging modes the controller adds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum EngineMode {
     Started,
+    #[default]
     Stopped,
     Paused,
     Finished,

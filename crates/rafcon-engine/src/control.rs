@@ -1,0 +1,371 @@
+//! The execution controller of one engine (spec 5.10, 5.11, 5.14): the engine mode, breakpoints, and
+//! where execution holds. Containers ask it at each decision point ([`Controller::gate`]) and every state
+//! asks it before it starts ([`Controller::breakpoint`]); commands change the mode and release holders.
+//!
+//! Architecture Invariant: only containers at a decision point and states about to start are held; a
+//! running script is never suspended. With the mode `STARTED` and no breakpoints every check is one
+//! atomic load.
+
+use crate::activation::Activation;
+use crate::bus::lock;
+use crate::events::{self, EventBus, EventKind, RunId};
+use crate::status::EngineMode;
+use rafcon_model::StatePath;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::Duration;
+
+/// A breakpoint, keyed by the folder name of its state (spec 5.11).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Breakpoint {
+    /// The folder name (e.g. `Count_bottles_SFZGMH`): the same in every use of a library.
+    pub key: String,
+    /// What to show for it (the state's name).
+    pub name: String,
+    pub enabled: bool,
+}
+
+/// A container (or a starting state) that execution holds at.
+#[derive(Clone, Debug)]
+pub struct Hold {
+    /// The activation that waits: the container at its decision point, or the state about to start.
+    pub(crate) waiter: u64,
+    /// The container whose next child waits (step over and out start from it).
+    pub(crate) container: u64,
+    /// The state that would run next.
+    pub before: Arc<StatePath>,
+    pub breakpoint: bool,
+}
+
+/// The one state the run selected by `run_selected_state` / `run_only_selected_state` is about.
+#[derive(Clone, Debug)]
+struct Selected {
+    path: StatePath,
+    only: bool,
+}
+
+#[derive(Default)]
+struct Ctl {
+    mode: EngineMode,
+    run: Option<RunId>,
+    /// Step over / step out / run selected: the container (activation id) that holds before its next child.
+    target: Option<u64>,
+    /// Run to: hold before the state with this path.
+    run_to: Option<StatePath>,
+    selected: Option<Selected>,
+    /// Steps left in `FORWARD_INTO`.
+    budget: u32,
+    /// Bumped by every command that releases holders.
+    release: u64,
+    breakpoints: BTreeMap<String, Breakpoint>,
+    holds: Vec<Hold>,
+    /// Set when run-only's state finished: the run is to be stopped.
+    stop_requested: bool,
+}
+
+pub(crate) struct Controller {
+    st: Mutex<Ctl>,
+    cond: Condvar,
+    events: Arc<EventBus>,
+    /// `true` while nothing can hold: mode `STARTED`, no breakpoints, no targets.
+    quiet: AtomicBool,
+}
+
+/// What a decision point or a breakpoint check did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Gate {
+    /// Go on without holding.
+    Go,
+    /// Held and released again (the container re-reads the model and decides anew).
+    Released,
+}
+
+/// How often a holder re-checks its preemption (a sibling's or the engine's stop).
+const HOLD_TICK: Duration = Duration::from_millis(5);
+
+impl Controller {
+    pub fn new(events: Arc<EventBus>) -> Controller {
+        Controller { st: Mutex::new(Ctl::default()), cond: Condvar::new(), events, quiet: AtomicBool::new(false) }
+    }
+
+    pub fn mode(&self) -> EngineMode {
+        lock(&self.st).mode
+    }
+
+    fn update_quiet(&self, c: &Ctl) {
+        let quiet = c.mode == EngineMode::Started
+            && c.target.is_none()
+            && c.run_to.is_none()
+            && c.selected.is_none()
+            && !c.breakpoints.values().any(|b| b.enabled);
+        self.quiet.store(quiet, Ordering::Release);
+    }
+
+    fn set_mode_locked(&self, c: &mut Ctl, mode: EngineMode) {
+        if c.mode != mode {
+            c.mode = mode;
+            events::publish(&self.events, c.run, EventKind::ModeChanged { mode });
+        }
+        self.update_quiet(c);
+    }
+
+    /// A new run starts in `mode` (its targets set by the caller through the other methods).
+    pub fn begin_run(&self, run: RunId, mode: EngineMode) {
+        let mut c = lock(&self.st);
+        c.run = Some(run);
+        c.target = None;
+        c.run_to = None;
+        c.selected = None;
+        c.budget = 0;
+        c.holds.clear();
+        c.stop_requested = false;
+        self.set_mode_locked(&mut c, mode);
+    }
+
+    /// The run ended (or was stopped): `mode` is `FINISHED` or `STOPPED`; everything holding is released.
+    pub fn end(&self, mode: EngineMode) {
+        let mut c = lock(&self.st);
+        c.target = None;
+        c.run_to = None;
+        c.selected = None;
+        c.release += 1;
+        self.set_mode_locked(&mut c, mode);
+        drop(c);
+        self.cond.notify_all();
+    }
+
+    /// Releases every holder after changing the controller with `f`.
+    fn command(&self, f: impl FnOnce(&mut Ctl)) {
+        let mut c = lock(&self.st);
+        f(&mut c);
+        c.release += 1;
+        self.update_quiet(&c);
+        drop(c);
+        self.cond.notify_all();
+    }
+
+    /// Resume (`start` while running): clear run-to targets, mode `STARTED`.
+    pub fn resume(&self) {
+        self.command(|c| {
+            c.target = None;
+            c.run_to = None;
+            c.selected = None;
+            self.set_mode_locked(c, EngineMode::Started);
+        });
+    }
+
+    pub fn pause(&self) {
+        let mut c = lock(&self.st);
+        self.set_mode_locked(&mut c, EngineMode::Paused);
+    }
+
+    pub fn step_mode(&self) {
+        let mut c = lock(&self.st);
+        c.target = None;
+        c.run_to = None;
+        self.set_mode_locked(&mut c, EngineMode::StepMode);
+    }
+
+    pub fn step_into(&self) {
+        self.command(|c| {
+            c.target = None;
+            c.run_to = None;
+            c.budget = 1;
+            self.set_mode_locked(c, EngineMode::ForwardInto);
+        });
+    }
+
+    /// Step over: the container holding most recently becomes the target; `false` if nothing holds.
+    pub fn step_over(&self) -> bool {
+        let mut ok = false;
+        self.command(|c| {
+            if let Some(h) = c.holds.last() {
+                c.target = Some(h.container);
+                c.run_to = None;
+                ok = true;
+                self.set_mode_locked(c, EngineMode::ForwardOver);
+            }
+        });
+        ok
+    }
+
+    /// Step out: the parent (`parent_of` the holding container, library-aware) becomes the target; at the
+    /// root this runs to the end. `false` if nothing holds.
+    pub fn step_out(&self, parent_of: impl FnOnce(u64) -> Option<u64>) -> bool {
+        let holding = lock(&self.st).holds.last().map(|h| h.container);
+        let Some(h) = holding else { return false };
+        let parent = parent_of(h);
+        self.command(|c| {
+            c.target = parent;
+            c.run_to = None;
+            self.set_mode_locked(c, EngineMode::ForwardOut);
+        });
+        true
+    }
+
+    pub fn run_to(&self, path: StatePath) {
+        self.command(|c| {
+            c.target = None;
+            c.run_to = Some(path);
+            self.set_mode_locked(c, EngineMode::RunToSelectedState);
+        });
+    }
+
+    /// Run selected / run only: set before the run starts at `path`.
+    pub fn select(&self, path: StatePath, only: bool) {
+        let mut c = lock(&self.st);
+        c.selected = Some(Selected { path, only });
+        let mode = if only { EngineMode::RunOnlySelectedState } else { EngineMode::RunSelectedState };
+        self.set_mode_locked(&mut c, mode);
+    }
+
+    /// Where execution holds now.
+    pub fn holds(&self) -> Vec<Hold> {
+        lock(&self.st).holds.clone()
+    }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Breakpoints
+
+    pub fn breakpoints(&self) -> Vec<Breakpoint> {
+        lock(&self.st).breakpoints.values().cloned().collect()
+    }
+
+    pub fn add_breakpoint(&self, key: String, name: String) {
+        let mut c = lock(&self.st);
+        c.breakpoints.insert(key.clone(), Breakpoint { key, name, enabled: true });
+        self.update_quiet(&c);
+    }
+
+    /// `false` if there was none.
+    pub fn remove_breakpoint(&self, key: &str) -> bool {
+        let mut c = lock(&self.st);
+        let had = c.breakpoints.remove(key).is_some();
+        self.update_quiet(&c);
+        had
+    }
+
+    /// `false` if there is none.
+    pub fn enable_breakpoint(&self, key: &str, enabled: bool) -> bool {
+        let mut c = lock(&self.st);
+        let found = match c.breakpoints.get_mut(key) {
+            Some(b) => {
+                b.enabled = enabled;
+                true
+            }
+            None => false,
+        };
+        self.update_quiet(&c);
+        found
+    }
+
+    pub fn clear_breakpoints(&self) {
+        let mut c = lock(&self.st);
+        c.breakpoints.clear();
+        self.update_quiet(&c);
+    }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Asked by the running states
+
+    /// A container is about to run its child `before` (spec 5.5 step 2.1, RAFCON's `handle_execution_mode`).
+    /// `pass`: the container was just released and decides anew; a step-over target does not hold it again.
+    pub fn gate(&self, container: &Arc<Activation>, before: &Arc<StatePath>, pass: bool) -> Gate {
+        if self.quiet.load(Ordering::Acquire) || container.preempted() {
+            return Gate::Go;
+        }
+        let mut c = lock(&self.st);
+        let hold = match c.mode {
+            EngineMode::Paused | EngineMode::StepMode => true,
+            EngineMode::ForwardInto => {
+                if c.budget > 0 {
+                    c.budget -= 1;
+                    false
+                } else {
+                    true
+                }
+            }
+            EngineMode::ForwardOver | EngineMode::ForwardOut | EngineMode::RunSelectedState => {
+                !pass && c.target == Some(container.id)
+            }
+            EngineMode::RunToSelectedState => {
+                let reached = !pass && c.run_to.as_ref() == Some(&**before);
+                if reached {
+                    c.run_to = None;
+                    self.set_mode_locked(&mut c, EngineMode::Paused);
+                }
+                reached
+            }
+            _ => false,
+        };
+        if !hold {
+            return Gate::Go;
+        }
+        let h = Hold { waiter: container.id, container: container.id, before: before.clone(), breakpoint: false };
+        self.hold(c, container, h)
+    }
+
+    /// A state is about to start (spec 5.11): with an enabled breakpoint on `key` the engine pauses and
+    /// this thread holds until a command. `container`: the activation id of its parent container.
+    pub fn breakpoint(&self, act: &Arc<Activation>, container: u64, key: impl FnOnce() -> Option<String>) -> Gate {
+        if self.quiet.load(Ordering::Acquire) || act.preempted() {
+            return Gate::Go;
+        }
+        let mut c = lock(&self.st);
+        if c.breakpoints.is_empty() {
+            return Gate::Go;
+        }
+        let Some(key) = key() else { return Gate::Go };
+        if !c.breakpoints.get(&key).is_some_and(|b| b.enabled) {
+            return Gate::Go;
+        }
+        self.set_mode_locked(&mut c, EngineMode::Paused);
+        c.target = None;
+        c.run_to = None;
+        let h = Hold { waiter: act.id, container, before: act.path.clone(), breakpoint: true };
+        self.hold(c, act, h)
+    }
+
+    fn hold(&self, mut c: std::sync::MutexGuard<'_, Ctl>, waiter: &Arc<Activation>, h: Hold) -> Gate {
+        let seen = c.release;
+        let breakpoint = h.breakpoint;
+        events::publish(&self.events, c.run, EventKind::Held { path: h.before.clone(), breakpoint });
+        c.holds.push(h);
+        while c.release == seen && !waiter.preempted() {
+            c = self.cond.wait_timeout(c, HOLD_TICK).unwrap_or_else(PoisonError::into_inner).0;
+        }
+        c.holds.retain(|x| x.waiter != waiter.id);
+        // Released from a breakpoint by a step into: starting the held state is the step.
+        if breakpoint && c.mode == EngineMode::ForwardInto && c.budget > 0 {
+            c.budget -= 1;
+        }
+        Gate::Released
+    }
+
+    /// A state finished (`parent`: the activation id of the container or library state it ran in). A
+    /// finished step-over target passes the target to its parent; the state selected by run-selected makes
+    /// its parent hold before the next sibling, by run-only it stops the run (the caller stops it when
+    /// this returns `true`).
+    pub fn finished(&self, act: &Activation, parent: Option<u64>) -> bool {
+        if self.quiet.load(Ordering::Acquire) {
+            return false;
+        }
+        let mut c = lock(&self.st);
+        if c.target == Some(act.id) && c.holds.iter().all(|h| h.container != act.id) {
+            c.target = parent;
+        }
+        let selected = c.selected.as_ref().is_some_and(|s| s.path == *act.path);
+        if !selected {
+            return false;
+        }
+        let only = c.selected.take().is_some_and(|s| s.only);
+        if only {
+            c.stop_requested = true;
+        } else {
+            c.target = parent;
+        }
+        self.update_quiet(&c);
+        only
+    }
+}

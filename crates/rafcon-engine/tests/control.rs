@@ -1,0 +1,286 @@
+//! Execution control of spec 5.10–5.11 and 5.15: pause, step into / over / out, run to, run (only) the
+//! selected state, breakpoints keyed by folder name, and edits while execution holds.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
+
+use rafcon_engine::{
+    Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, NativeHost, ScriptOutcome, StartOptions,
+    Subscription,
+};
+use rafcon_model::builder::Builder;
+use rafcon_model::{Edit, OutcomeId, StateMachine, StatePath, StateType, Value};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Root → A → H (X → Y) → B → success; every state an execution state except the hierarchy H.
+fn nested() -> StateMachine {
+    let mut b = Builder::new(StateType::Hierarchy, "nested");
+    let root = b.root();
+    let a = b.state(&root, StateType::Execution, "A").unwrap();
+    let h = b.state(&root, StateType::Hierarchy, "H").unwrap();
+    let x = b.state(&h, StateType::Execution, "X").unwrap();
+    let y = b.state(&h, StateType::Execution, "Y").unwrap();
+    let bb = b.state(&root, StateType::Execution, "B").unwrap();
+    b.start(&root, &a).unwrap();
+    b.transition(&a, "success", &h).unwrap();
+    b.start(&h, &x).unwrap();
+    b.transition(&x, "success", &y).unwrap();
+    b.exit(&y, "success", "success").unwrap();
+    b.transition(&h, "success", &bb).unwrap();
+    b.exit(&bb, "success", "success").unwrap();
+    b.finish()
+}
+
+fn host() -> NativeHost {
+    let ok = |_: &mut rafcon_engine::ScriptCall<'_>| ScriptOutcome::Returned(Value::Int(0));
+    NativeHost::new().register("A", ok).register("X", ok).register("Y", ok).register("B", ok)
+}
+
+/// The path of the state named `name` (unique in the fixtures).
+fn path_of(sm: &StateMachine, name: &str) -> StatePath {
+    fn find(s: &rafcon_model::State, at: StatePath, name: &str) -> Option<StatePath> {
+        if s.name == name {
+            return Some(at);
+        }
+        s.children().find_map(|c| find(c, at.child(&c.id), name))
+    }
+    find(&sm.root, StatePath::root(sm.root.id.clone()), name).unwrap()
+}
+
+struct Session {
+    engine: Engine,
+    events: Subscription<rafcon_engine::Event>,
+    sm: StateMachine,
+}
+
+impl Session {
+    fn new(sm: StateMachine) -> Session {
+        let engine =
+            Engine::new(sm.clone(), Arc::new(host()), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
+        let events = engine.subscribe(0);
+        Session { engine, events, sm }
+    }
+
+    fn path(&self, name: &str) -> StatePath {
+        path_of(&self.sm, name)
+    }
+
+    /// Waits until execution holds before the state named `name`; returns the names of the states
+    /// entered meanwhile.
+    fn held_before(&mut self, name: &str) -> Vec<String> {
+        let want = self.path(name);
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let mut entered = Vec::new();
+        loop {
+            assert!(Instant::now() < deadline, "no hold before {name}; entered meanwhile: {entered:?}");
+            let Ok(Some(ev)) = self.events.next_timeout(Duration::from_millis(50)) else { continue };
+            match &ev.kind {
+                EventKind::StateEntered { state, .. } => entered.push(state.name.clone()),
+                EventKind::Held { path, .. } if **path == want => return entered,
+                EventKind::RunFinished { .. } => panic!("the run finished instead of holding before {name}"),
+                _ => {}
+            }
+        }
+    }
+
+    /// Waits for the end of the run; returns the names of the states entered meanwhile.
+    fn finished(&mut self) -> Vec<String> {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let mut entered = Vec::new();
+        loop {
+            assert!(Instant::now() < deadline, "the run did not finish; entered meanwhile: {entered:?}");
+            let Ok(Some(ev)) = self.events.next_timeout(Duration::from_millis(50)) else { continue };
+            match &ev.kind {
+                EventKind::StateEntered { state, .. } => entered.push(state.name.clone()),
+                EventKind::RunFinished { .. } => return entered,
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn step_mode_holds_before_the_first_state_and_each_step_into_runs_one_more() {
+    let mut s = Session::new(nested());
+    s.engine.step_into().unwrap();
+    assert_eq!(s.held_before("A"), ["nested"]);
+    assert_eq!(s.engine.mode(), EngineMode::StepMode);
+    s.engine.step_into().unwrap();
+    assert_eq!(s.held_before("H"), ["A"]);
+    assert_eq!(s.engine.mode(), EngineMode::ForwardInto);
+    // entering a container is the step; it then holds before its first child
+    s.engine.step_into().unwrap();
+    assert_eq!(s.held_before("X"), ["H"]);
+    s.engine.step_into().unwrap();
+    assert_eq!(s.held_before("Y"), ["X"]);
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["Y", "B"]);
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
+}
+
+#[test]
+fn step_over_runs_a_container_whole_and_step_out_leaves_the_current_one() {
+    let mut s = Session::new(nested());
+    s.engine.step_into().unwrap();
+    s.held_before("A");
+    s.engine.step_into().unwrap();
+    s.held_before("H");
+    s.engine.step_over().unwrap();
+    assert_eq!(s.held_before("B"), ["H", "X", "Y"]);
+    s.engine.stop().unwrap();
+    s.finished();
+
+    let mut s = Session::new(nested());
+    s.engine.step_into().unwrap();
+    for next in ["A", "H", "X"] {
+        s.held_before(next);
+        s.engine.step_into().unwrap();
+    }
+    assert_eq!(s.held_before("Y"), ["X"]);
+    s.engine.step_out().unwrap();
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOut);
+    assert_eq!(s.held_before("B"), ["Y"]);
+    // at the root, step out runs to the end
+    s.engine.step_out().unwrap();
+    assert_eq!(s.finished(), ["B"]);
+}
+
+#[test]
+fn step_over_at_the_last_child_holds_in_the_parent() {
+    let mut s = Session::new(nested());
+    s.engine.run_to(s.path("Y")).unwrap();
+    s.held_before("Y");
+    s.engine.step_over().unwrap();
+    assert_eq!(s.held_before("B"), ["Y"]);
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["B"]);
+}
+
+#[test]
+fn run_to_holds_before_the_selected_state_in_paused_mode() {
+    let mut s = Session::new(nested());
+    let run = s.engine.run_to(s.path("Y")).unwrap();
+    assert!(run.is_some(), "a stopped machine starts");
+    assert_eq!(s.held_before("Y"), ["nested", "A", "H", "X"]);
+    assert_eq!(s.engine.mode(), EngineMode::Paused);
+    let holds = s.engine.holds();
+    assert_eq!(holds.len(), 1);
+    assert_eq!(*holds[0].before, s.path("Y"));
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["Y", "B"]);
+    assert_eq!(s.engine.mode(), EngineMode::Finished);
+}
+
+#[test]
+fn pause_holds_at_the_next_decision_point_and_resume_goes_on() {
+    let mut s = Session::new(nested());
+    s.engine.step_into().unwrap();
+    s.held_before("A");
+    // from step mode to paused and back to running
+    s.engine.pause().unwrap();
+    assert_eq!(s.engine.mode(), EngineMode::Paused);
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["A", "H", "X", "Y", "B"]);
+    assert_eq!(s.engine.pause(), Err(rafcon_engine::ControlError::NotRunning));
+}
+
+#[test]
+fn stop_ends_a_holding_run_at_once() {
+    let mut s = Session::new(nested());
+    s.engine.run_to(s.path("X")).unwrap();
+    s.held_before("X");
+    let t = Instant::now();
+    s.engine.stop().unwrap();
+    let r = s.engine.join(Some(Duration::from_secs(5))).expect("the run ends");
+    assert!(t.elapsed() < Duration::from_secs(1), "stop took {:?}", t.elapsed());
+    assert_eq!(r.outcome.name, "preempted");
+}
+
+#[test]
+fn run_only_runs_just_the_selected_state_and_stops() {
+    let mut s = Session::new(nested());
+    s.engine.run_selected(s.path("X"), true).unwrap();
+    let entered = s.finished();
+    assert_eq!(entered, ["nested", "H", "X"]);
+}
+
+#[test]
+fn run_selected_runs_the_state_then_holds_before_the_next_sibling() {
+    let mut s = Session::new(nested());
+    s.engine.run_selected(s.path("A"), false).unwrap();
+    assert_eq!(s.held_before("H"), ["nested", "A"]);
+    assert_eq!(s.engine.mode(), EngineMode::RunSelectedState);
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["H", "X", "Y", "B"]);
+}
+
+/// Folders as the loader reports them: X and B share a folder name, as two uses of one library do.
+fn folders(s: &Session) -> Vec<(StatePath, PathBuf)> {
+    ["A", "H", "X", "Y", "B"]
+        .iter()
+        .map(|n| {
+            let folder = if matches!(*n, "X" | "B") { "X_SHARED".to_string() } else { format!("{n}_F") };
+            (s.path(n), PathBuf::from("machine").join(folder))
+        })
+        .collect()
+}
+
+#[test]
+fn a_breakpoint_pauses_before_its_state_wherever_its_folder_is_used() {
+    let mut s = Session::new(nested());
+    s.engine.set_state_folders(folders(&s));
+    let bp = s.engine.add_breakpoint(&s.path("X")).unwrap();
+    assert_eq!(bp.key, "X_SHARED");
+    let mut shared = vec![s.path("X"), s.path("B")];
+    shared.sort();
+    assert_eq!(s.engine.breakpoint_paths("X_SHARED"), shared);
+    s.engine.start(StartOptions::default()).unwrap();
+    assert_eq!(s.held_before("X"), ["nested", "A", "H"]);
+    assert_eq!(s.engine.mode(), EngineMode::Paused);
+    assert!(s.engine.holds()[0].breakpoint);
+    s.engine.resume().unwrap();
+    // X itself runs now; the same key holds again before B
+    assert_eq!(s.held_before("B"), ["X", "Y"]);
+    s.engine.enable_breakpoint(&s.path("B"), false).unwrap();
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["B"]);
+    // a disabled breakpoint does not fire
+    s.engine.start(StartOptions::default()).unwrap();
+    assert_eq!(s.finished(), ["nested", "A", "H", "X", "Y", "B"]);
+    s.engine.remove_breakpoint(&s.path("X")).unwrap();
+    assert!(s.engine.breakpoints().is_empty());
+}
+
+#[test]
+fn breakpoints_need_a_folder_and_an_existing_state() {
+    let s = Session::new(nested());
+    assert!(matches!(s.engine.add_breakpoint(&s.path("X")), Err(rafcon_engine::ControlError::NoBreakpointKey(_))));
+    let bad = StatePath::parse("NOPE/X").unwrap();
+    assert!(matches!(s.engine.add_breakpoint(&bad), Err(rafcon_engine::ControlError::UnknownState(_))));
+    assert!(matches!(s.engine.run_to(bad), Err(rafcon_engine::ControlError::UnknownState(_))));
+}
+
+#[test]
+fn an_edit_while_execution_holds_decides_the_next_state() {
+    let mut s = Session::new(nested());
+    s.engine.run_to(s.path("H")).unwrap();
+    s.held_before("H");
+    // A now leaves the root directly: the held choice of H is made anew
+    let root = StatePath::root(s.sm.root.id.clone());
+    let a = s.path("A");
+    let a_id = a.last().unwrap().clone();
+    let container = s.sm.state(&root).unwrap().container().unwrap();
+    let (tid, _) = container.transitions.iter().find(|(_, t)| t.from_state.as_ref() == Some(&a_id)).unwrap();
+    let edit = Edit::ModifyTransition {
+        container: root.clone(),
+        id: *tid,
+        from_state: Some(a_id),
+        from_outcome: Some(OutcomeId(0)),
+        to_state: root.last().unwrap().clone(),
+        to_outcome: Some(OutcomeId(0)),
+    };
+    s.engine.apply_edit(edit).unwrap();
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), Vec::<String>::new());
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
+}

@@ -20,6 +20,9 @@ async function session(name = 'counter', opts) {
 }
 
 const mode = (page) => page.textContent('[data-testid=engine-mode]');
+/** After a stop the mode is STOPPED until the root has finished, then FINISHED (spec 5.10); the run ended preempted. */
+const stoppedRun = async (page) =>
+  /STOPPED|FINISHED/.test(await mode(page)) && (await storeEval(page, (x) => x.machine.runs.at(-1)?.outcome?.name)) === 'preempted';
 const active = (page) => storeEval(page, (s) => [...s.machine.active]);
 
 test('runs the machine with live highlighting on the canvas and in the tree, then finishes', async () => {
@@ -72,7 +75,7 @@ test('a breakpoint toggled on the canvas holds the execution before the state; r
     await page.click('[data-testid=exec-start]'); // resumes
     await waitFor(async () => (await active(page)).includes('CNTDMO/CHECKC'), { what: 'Check running' });
     await page.click('[data-testid=exec-stop]');
-    await waitFor(async () => (await mode(page)) === 'STOPPED', { what: 'stopped' });
+    await waitFor(() => stoppedRun(page), { what: 'the stopped run' });
     // the toolbar button removes the breakpoint of the selected state again
     await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]');
     await page.click('[data-testid=toggle-breakpoint]');
@@ -98,7 +101,7 @@ test('step mode: each step into runs one more state', async () => {
     assert.ok(seen.size >= 3, `states seen: ${[...seen]}`);
     assert.notEqual(await mode(page), 'FINISHED');
     await page.click('[data-testid=exec-stop]');
-    await waitFor(async () => (await mode(page)) === 'STOPPED', { what: 'stopped' });
+    await waitFor(() => stoppedRun(page), { what: 'the stopped run' });
   } finally {
     await s.close();
   }
@@ -127,7 +130,7 @@ test('two browsers on one server see each other’s edits and the same execution
     await b.page.waitForSelector('[data-testid=tree-row].active[data-path^="CNTDMO/"]', { timeout: 10000 });
     assert.match(await b.page.textContent('[data-testid=engine-mode]'), /STARTED|RUN/);
     await b.page.click('[data-testid=exec-stop]');
-    await waitFor(async () => (await mode(s.page)) === 'STOPPED', { what: 'A sees B’s stop' });
+    await waitFor(() => stoppedRun(s.page), { what: 'A sees B’s stop' });
   } finally {
     await b.context.close();
     await s.close();

@@ -379,8 +379,8 @@ impl Engine {
                         if let Some(cur) = c.current.as_mut().filter(|r| r.id == id) {
                             cur.result = Some(result);
                         }
-                        inner.controller.end(EngineMode::Finished);
                         shared.emit(finished);
+                        inner.controller.end(EngineMode::Finished);
                         drop(c);
                         inner.finished.notify_all();
                     }

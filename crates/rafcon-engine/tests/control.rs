@@ -83,7 +83,7 @@ impl Session {
         }
     }
 
-    /// Waits for the end of the run; returns the names of the states entered meanwhile.
+    /// Waits for the end of the run (mode `FINISHED`); returns the names of the states entered meanwhile.
     fn finished(&mut self) -> Vec<String> {
         let deadline = Instant::now() + Duration::from_secs(10);
         let mut entered = Vec::new();
@@ -92,7 +92,7 @@ impl Session {
             let Ok(Some(ev)) = self.events.next_timeout(Duration::from_millis(50)) else { continue };
             match &ev.kind {
                 EventKind::StateEntered { state, .. } => entered.push(state.name.clone()),
-                EventKind::RunFinished { .. } => return entered,
+                EventKind::ModeChanged { mode: EngineMode::Finished } => return entered,
                 _ => {}
             }
         }

@@ -248,6 +248,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             g.saved_root = sm.root.clone();
             g.path = Some(saved_path.clone());
             g.folders = rafcon_format::folders_of(&sm, &saved_path, opts);
+            server.execution.folders_changed(&id, &g.folders);
             let dirty = g.dirty();
             server.hub.publish(json!({"kind": "saved", "machine_id": id, "path": saved_path}), |w| {
                 if let Some(v) = w.machines.get_mut(&id) {

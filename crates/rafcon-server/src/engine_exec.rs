@@ -4,7 +4,7 @@
 use crate::Server;
 use crate::commands::{Caller, CmdResult, CommandError};
 use crate::execution::Execution;
-use crate::hub::{World, to_text};
+use crate::hub::{BreakpointView, World, to_text};
 use crate::lock;
 use rafcon_engine::{
     Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost,
@@ -177,6 +177,27 @@ impl EngineExecution {
         Ok(engine)
     }
 
+    /// Refuses to run a machine with errors (a running one may be stepped on).
+    fn check_startable(&self, server: &Arc<Server>, machine_id: &str) -> Result<(), CommandError> {
+        if self.existing(machine_id).is_some_and(|e| e.mode().is_running()) {
+            return Ok(());
+        }
+        let entry = server
+            .machines
+            .get(machine_id)
+            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+        let sm = entry.lock().unwrap_or_else(|e| e.into_inner()).snapshot();
+        let errors: Vec<_> = rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
+        if errors.is_empty() {
+            return Ok(());
+        }
+        Err(CommandError {
+            code: "invalid_machine",
+            message: format!("the machine has {} error(s): {}", errors.len(), errors[0].message),
+            details: serde_json::to_value(&errors).ok(),
+        })
+    }
+
     fn existing(&self, machine_id: &str) -> Option<Arc<Engine>> {
         lock(&self.engines).get(machine_id).cloned()
     }
@@ -275,7 +296,29 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
         EventKind::Escalated { path, after_s, attempt } => {
             server.hub.publish(json!({"kind": "escalated", "machine_id": id, "path": path.to_string(), "after_s": after_s, "attempt": attempt}), |_| {});
         }
+        EventKind::Held { path, breakpoint } => {
+            let p = path.to_string();
+            if *breakpoint {
+                server.hub.publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p}), |_| {});
+            }
+            server.hub.publish(
+                json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint}),
+                |_| {},
+            );
+        }
     }
+}
+
+/// The breakpoints of an engine by state path: a breakpoint of a library state stands for each use.
+fn breakpoint_views(engine: &Engine) -> Vec<BreakpointView> {
+    let mut out = Vec::new();
+    for b in engine.breakpoints() {
+        for p in engine.breakpoint_paths(&b.key) {
+            out.push(BreakpointView { path: p.to_string(), enabled: b.enabled });
+        }
+    }
+    out.sort_by(|a, b| a.path.cmp(&b.path));
+    out
 }
 
 /// A history record as the protocol carries it.
@@ -331,6 +374,11 @@ fn control(e: rafcon_engine::ControlError) -> CommandError {
     let code = match e {
         rafcon_engine::ControlError::AlreadyRunning(_) => "already_running",
         rafcon_engine::ControlError::NotRunning => "not_running",
+        rafcon_engine::ControlError::UnknownState(_) | rafcon_engine::ControlError::NoBreakpoint(_) => "not_found",
+        rafcon_engine::ControlError::NoBreakpointKey(_)
+        | rafcon_engine::ControlError::NotHolding
+        | rafcon_engine::ControlError::NotStopped(_) => "refused",
+        rafcon_engine::ControlError::Unsupported(_) => "not_available",
         rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => {
             "bad_request"
         }
@@ -368,20 +416,7 @@ impl Execution for EngineExecution {
                 let machine_id = str_field(msg, "machine_id")?.to_string();
                 match cmd {
                     "start" => {
-                        let entry = server
-                            .machines
-                            .get(&machine_id)
-                            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
-                        let sm = entry.lock().unwrap_or_else(|e| e.into_inner()).snapshot();
-                        let errors: Vec<_> =
-                            rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
-                        if !errors.is_empty() {
-                            return Err(CommandError {
-                                code: "invalid_machine",
-                                message: format!("the machine has {} error(s): {}", errors.len(), errors[0].message),
-                                details: serde_json::to_value(&errors).ok(),
-                            });
-                        }
+                        self.check_startable(server, &machine_id)?;
                         let engine = self.engine(server, &machine_id)?;
                         let start_from = path_field(msg, "start_from")?;
                         let run = self
@@ -395,6 +430,92 @@ impl Execution for EngineExecution {
                             .existing(&machine_id)
                             .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
                         engine.stop().map_err(control)?;
+                        Ok(json!({}))
+                    }
+                    "pause" | "resume" => {
+                        let engine = self
+                            .existing(&machine_id)
+                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
+                        if cmd == "pause" { engine.pause() } else { engine.resume() }.map_err(control)?;
+                        Ok(json!({}))
+                    }
+                    "step_into" | "step_over" | "step_out" | "run_to" | "run_only" | "run_selected" => {
+                        self.check_startable(server, &machine_id)?;
+                        let engine = self.engine(server, &machine_id)?;
+                        let path = if cmd.starts_with("run_") {
+                            Some(
+                                path_field(msg, "path")?
+                                    .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?,
+                            )
+                        } else {
+                            None
+                        };
+                        let cmd = cmd.to_string();
+                        // On the control thread: a command may start a run, whose threads must not inherit
+                        // the server's lower priority.
+                        let started = self.control.run(move || match (cmd.as_str(), path) {
+                            ("step_into", _) => engine.step_into(),
+                            ("step_over", _) => engine.step_over(),
+                            ("step_out", _) => engine.step_out(),
+                            ("run_to", Some(p)) => engine.run_to(p),
+                            ("run_only", Some(p)) => engine.run_selected(p, true).map(Some),
+                            (_, Some(p)) => engine.run_selected(p, false).map(Some),
+                            _ => Err(rafcon_engine::ControlError::NotRunning),
+                        })?;
+                        let run = started.map_err(control)?;
+                        Ok(json!({"run_id": run.map(|r| format!("r{}", r.0))}))
+                    }
+                    "step_back" => {
+                        let engine = self
+                            .existing(&machine_id)
+                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
+                        engine.step_back().map_err(control)?;
+                        Ok(json!({}))
+                    }
+                    "start_from_history" => {
+                        self.check_startable(server, &machine_id)?;
+                        let engine = self.engine(server, &machine_id)?;
+                        let item = msg.get("item").and_then(J::as_u64).ok_or_else(|| {
+                            CommandError::new("bad_request", "field `item` is required (a history item id)")
+                        })?;
+                        let current_run =
+                            server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
+                        if let Some(r) = msg.get("run_id").and_then(J::as_str)
+                            && current_run.as_deref() != Some(r)
+                        {
+                            return Err(CommandError::new(
+                                "not_found",
+                                format!("run {r} is not the machine's last run; only its history is kept"),
+                            ));
+                        }
+                        let history = engine
+                            .history()
+                            .ok_or_else(|| CommandError::new("not_found", "the machine has no execution history"))?;
+                        let _ = (history, item);
+                        Err(CommandError::new("not_available", "TODO(merge history): replay_point"))
+                    }
+                    "add_breakpoint" | "remove_breakpoint" | "enable_breakpoint" => {
+                        let engine = self.engine(server, &machine_id)?;
+                        let path = path_field(msg, "path")?
+                            .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?;
+                        match cmd {
+                            "add_breakpoint" => engine.add_breakpoint(&path).map(|_| ()),
+                            "remove_breakpoint" => engine.remove_breakpoint(&path),
+                            _ => {
+                                let enabled = msg.get("enabled").and_then(J::as_bool).ok_or_else(|| {
+                                    CommandError::new("bad_request", "field `enabled` is required (true or false)")
+                                })?;
+                                engine.enable_breakpoint(&path, enabled)
+                            }
+                        }
+                        .map_err(control)?;
+                        let list = breakpoint_views(&engine);
+                        let body = json!({"kind": "breakpoints", "machine_id": machine_id, "breakpoints": list.iter().map(|b| json!({"path": b.path, "enabled": b.enabled})).collect::<Vec<_>>()});
+                        server.hub.publish(body, |w| {
+                            if let Some(m) = w.machines.get_mut(&machine_id) {
+                                m.breakpoints = list;
+                            }
+                        });
                         Ok(json!({}))
                     }
                     "list_runs" => {
@@ -439,6 +560,12 @@ impl Execution for EngineExecution {
     fn model_changed(&self, machine_id: &str) {
         if let Some(engine) = self.existing(machine_id) {
             engine.notify_model_changed();
+        }
+    }
+
+    fn folders_changed(&self, machine_id: &str, folders: &HashMap<StatePath, std::path::PathBuf>) {
+        if let Some(engine) = self.existing(machine_id) {
+            engine.set_state_folders(folders.iter().map(|(p, f)| (p.clone(), f.clone())));
         }
     }
 

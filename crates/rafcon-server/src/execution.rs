@@ -3,8 +3,10 @@
 
 use crate::Server;
 use crate::commands::{Caller, CmdResult, CommandError};
-use rafcon_model::Edit;
+use rafcon_model::{Edit, StatePath};
 use serde_json::Value as J;
+use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 pub trait Execution: Send + Sync {
@@ -16,6 +18,8 @@ pub trait Execution: Send + Sync {
     fn model_changed(&self, machine_id: &str);
     /// Stops the machine if it runs and forgets its engine (before closing it).
     fn stop(&self, machine_id: &str) -> Result<(), String>;
+    /// The machine was saved: its states' folders (breakpoint keys, script files) are these now.
+    fn folders_changed(&self, _machine_id: &str, _folders: &HashMap<StatePath, PathBuf>) {}
 }
 
 /// A server that only edits: every execution command is refused.

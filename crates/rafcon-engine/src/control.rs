@@ -54,7 +54,7 @@ struct Ctl {
     /// Run to: hold before the state with this path.
     run_to: Option<StatePath>,
     selected: Option<Selected>,
-    /// Steps left in `FORWARD_INTO`.
+    /// Steps left in `FORWARD_INTO` and `BACKWARD`.
     budget: u32,
     /// Bumped by every command that releases holders.
     release: u64,
@@ -79,6 +79,8 @@ pub(crate) enum Gate {
     Go,
     /// Held and released again (the container re-reads the model and decides anew).
     Released,
+    /// Take back the last step (spec 5.12): the container undoes its last child.
+    Back,
 }
 
 /// How often a holder re-checks its preemption (a sibling's or the engine's stop).
@@ -176,6 +178,16 @@ impl Controller {
         });
     }
 
+    /// Step back (spec 5.12): one container holding takes back its last child.
+    pub fn step_back(&self) {
+        self.command(|c| {
+            c.target = None;
+            c.run_to = None;
+            c.budget = 1;
+            self.set_mode_locked(c, EngineMode::Backward);
+        });
+    }
+
     /// Step over: the container holding most recently becomes the target; `false` if nothing holds.
     pub fn step_over(&self) -> bool {
         let mut ok = false;
@@ -218,6 +230,11 @@ impl Controller {
         c.selected = Some(Selected { path, only });
         let mode = if only { EngineMode::RunOnlySelectedState } else { EngineMode::RunSelectedState };
         self.set_mode_locked(&mut c, mode);
+    }
+
+    /// Whether the engine steps backwards (containers then hold also before leaving).
+    pub fn backward(&self) -> bool {
+        !self.quiet.load(Ordering::Acquire) && lock(&self.st).mode == EngineMode::Backward
     }
 
     /// Where execution holds now.
@@ -271,12 +288,21 @@ impl Controller {
 
     /// A container is about to run its child `before` (spec 5.5 step 2.1, RAFCON's `handle_execution_mode`).
     /// `pass`: the container was just released and decides anew; a step-over target does not hold it again.
-    pub fn gate(&self, container: &Arc<Activation>, before: &Arc<StatePath>, pass: bool) -> Gate {
+    /// `before`: `None` if the container is about to leave on an outcome.
+    pub fn gate(&self, container: &Arc<Activation>, before: Option<&Arc<StatePath>>, pass: bool) -> Gate {
+        let before = before.unwrap_or(&container.path);
         if self.quiet.load(Ordering::Acquire) || container.preempted() {
             return Gate::Go;
         }
         let mut c = lock(&self.st);
         let hold = match c.mode {
+            EngineMode::Backward => {
+                if c.budget > 0 {
+                    c.budget -= 1;
+                    return Gate::Back;
+                }
+                true
+            }
             EngineMode::Paused | EngineMode::StepMode => true,
             EngineMode::ForwardInto => {
                 if c.budget > 0 {

@@ -483,13 +483,19 @@ impl Engine {
         Ok(None)
     }
 
-    /// Backward step (spec 5.12).
+    /// Backward step (spec 5.12): the holding container takes back its last child (an execution state
+    /// runs its `backward_execute`, a container is re-entered at its end), restoring the scoped data from
+    /// the history; past the first state the run ends. A forward command afterwards goes on from there.
     pub fn step_back(&self) -> Result<(), ControlError> {
-        self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.alive().ok_or(ControlError::NotRunning)?;
         if !self.inner.config.in_memory_history {
             return Err(ControlError::Unsupported("stepping backwards needs the in-memory execution history".into()));
         }
-        Err(ControlError::Unsupported("stepping backwards is not implemented yet".into()))
+        self.inner.controller.step_back();
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(false);
+        }
+        Ok(())
     }
 
     fn check_path(&self, path: &StatePath) -> Result<(), ControlError> {

@@ -60,6 +60,9 @@ pub enum EventKind {
     /// Execution holds right before state `path` starts: at a container's decision point (pause, step
     /// mode, a step's end, run-to) or, with `breakpoint`, at an enabled breakpoint of that state.
     Held { path: Arc<StatePath>, breakpoint: bool },
+    /// A backward step took back state `path` (spec 5.12): an execution state ran `backward_execute`, a
+    /// container was re-entered (or, stepped back past its first child, left).
+    SteppedBack { path: Arc<StatePath>, state: Arc<State> },
 }
 
 impl EventKind {
@@ -70,7 +73,8 @@ impl EventKind {
             | EventKind::StateLeft { path, .. }
             | EventKind::StatusChanged { path, .. }
             | EventKind::Escalated { path, .. }
-            | EventKind::Held { path, .. } => Some(path),
+            | EventKind::Held { path, .. }
+            | EventKind::SteppedBack { path, .. } => Some(path),
             EventKind::Log { path, .. } => path.as_ref(),
             EventKind::RunStarted { root, .. } => Some(root),
             _ => None,

@@ -48,6 +48,8 @@ pub struct Record {
     pub scope: u64,
     /// What this step wrote into that scoped data, with the entries it replaced.
     pub changes: Vec<ScopedChange>,
+    /// Taken back by a backward step (RAFCON pops such records from its history).
+    pub undone: bool,
 }
 
 impl Record {
@@ -163,6 +165,7 @@ impl History {
             data: r.data,
             scope: r.scope,
             changes: r.changes,
+            undone: false,
         };
         // The consumer is called under the lock, so that it sees records in their numbering order.
         if let Some((run, c)) = &self.consumer {
@@ -204,11 +207,53 @@ impl History {
         let recs = lock(&self.records);
         let mut t = ScopedData::new();
         for r in recs.iter().take(at.0 as usize + 1) {
-            if r.scope == scope {
+            if r.scope == scope && !r.undone {
                 t.apply(&r.changes);
             }
         }
         t
+    }
+
+    /// Marks records as taken back by a backward step.
+    pub(crate) fn mark_undone(&self, ids: &[RecordId]) {
+        let mut recs = lock(&self.records);
+        for id in ids {
+            if let Some(r) = recs.get_mut(id.0 as usize) {
+                r.undone = true;
+            }
+        }
+    }
+
+    /// The children a container run (activation `scope`) executed and that were not taken back, in order:
+    /// each child's `Call EXECUTE` and, if it finished, its `Return EXECUTE`.
+    pub(crate) fn executed_children(&self, scope: u64) -> Vec<(Record, Option<Record>)> {
+        let recs = lock(&self.records);
+        let mut out: Vec<(Record, Option<Record>)> = Vec::new();
+        for r in recs.iter().filter(|r| r.scope == scope && !r.undone) {
+            match r.kind {
+                RecordKind::Call(CallType::Execute) => out.push((r.clone(), None)),
+                RecordKind::Return(CallType::Execute, _) => {
+                    if let Some(pair) =
+                        out.iter_mut().rev().find(|(c, ret)| c.activation == r.activation && ret.is_none())
+                    {
+                        pair.1 = Some(r.clone());
+                    }
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The newest `Return CONTAINER` record of container activation `activation` not taken back.
+    pub(crate) fn container_return(&self, activation: u64) -> Option<Record> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| {
+                r.activation == activation && !r.undone && matches!(r.kind, RecordKind::Return(CallType::Container, _))
+            })
+            .cloned()
     }
 
     /// Steps the table of `scope` back from "after `from`" to "after `to`" (`to` < `from`), undoing the

@@ -137,6 +137,7 @@ pub const NATIVE_MARKER: &str = "# rafcon-native:";
 #[derive(Default, Clone)]
 pub struct NativeHost {
     behaviours: HashMap<String, Behaviour>,
+    backward: HashMap<String, Behaviour>,
     fallback: Option<Arc<dyn ScriptHost>>,
 }
 
@@ -155,6 +156,27 @@ impl NativeHost {
         self
     }
 
+    /// Registers `f` as the `backward_execute` of behaviour `name` (its return value is ignored).
+    pub fn register_backward(
+        mut self,
+        name: impl Into<String>,
+        f: impl Fn(&mut ScriptCall<'_>) -> ScriptOutcome + Send + Sync + 'static,
+    ) -> NativeHost {
+        self.backward.insert(name.into(), Arc::new(f));
+        self
+    }
+
+    /// The name a state's behaviour is registered under, if it has one.
+    fn behaviour_name<'a>(&self, state: &'a State) -> Option<&'a str> {
+        if let Some(script) = state.script()
+            && let Some(name) = native_marker(script)
+            && self.behaviours.contains_key(name)
+        {
+            return Some(name);
+        }
+        self.behaviours.contains_key(&state.name).then_some(state.name.as_str())
+    }
+
     /// States without a native behaviour run on `host`.
     pub fn with_fallback(mut self, host: Arc<dyn ScriptHost>) -> NativeHost {
         self.fallback = Some(host);
@@ -163,13 +185,7 @@ impl NativeHost {
 
     /// The behaviour selected for `state`, if any.
     pub fn behaviour_for(&self, state: &State) -> Option<&Behaviour> {
-        if let Some(script) = state.script()
-            && let Some(name) = native_marker(script)
-            && let Some(b) = self.behaviours.get(name)
-        {
-            return Some(b);
-        }
-        self.behaviours.get(&state.name)
+        self.behaviour_name(state).and_then(|n| self.behaviours.get(n))
     }
 }
 
@@ -197,16 +213,24 @@ impl ScriptHost for NativeHost {
     }
 
     fn backward_execute(&self, call: &mut ScriptCall<'_>) -> Result<(), ScriptError> {
-        match (self.behaviour_for(call.state), &self.fallback) {
+        match (self.behaviour_name(call.state), &self.fallback) {
             (None, Some(h)) => h.backward_execute(call),
-            _ => Ok(()),
+            (Some(name), _) => match self.backward.get(name) {
+                Some(b) => match b(call) {
+                    ScriptOutcome::Failed(e) => Err(e),
+                    _ => Ok(()),
+                },
+                None => Ok(()),
+            },
+            (None, None) => Ok(()),
         }
     }
 
     fn has_backward(&self, state: &State) -> bool {
-        match (self.behaviour_for(state), &self.fallback) {
+        match (self.behaviour_name(state), &self.fallback) {
             (None, Some(h)) => h.has_backward(state),
-            _ => false,
+            (Some(name), _) => self.backward.contains_key(name),
+            (None, None) => false,
         }
     }
 

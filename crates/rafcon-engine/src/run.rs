@@ -65,6 +65,41 @@ pub(crate) struct Branch {
 pub(crate) struct Finished {
     pub outcome: OutcomeId,
     pub outputs: Arc<PortValues>,
+    /// The state left backwards (spec 5.12): stepped back past its first child; no outcome, no outputs.
+    pub backed: bool,
+}
+
+impl Finished {
+    pub fn new(outcome: OutcomeId, outputs: Arc<PortValues>) -> Finished {
+        Finished { outcome, outputs, backed: false }
+    }
+}
+
+/// A child a hierarchy has run (kept while the in-memory history is on, for backward steps).
+struct Done {
+    act: Arc<Activation>,
+    outcome: OutcomeId,
+    call: Option<RecordId>,
+    ret: Option<RecordId>,
+}
+
+/// Where a hierarchy's run stands: what the loop of [`RunShared::hierarchy_loop`] carries.
+struct Hier {
+    idx: ContainerIndex,
+    seen: u64,
+    scoped: ScopedData,
+    custom: Option<StateId>,
+    last: Option<(Arc<Activation>, OutcomeId)>,
+    last_error: Option<Value>,
+    done: Vec<Done>,
+}
+
+/// What stepping a child back did.
+enum Back {
+    /// The child was taken back.
+    Backed,
+    /// A re-entered container went forward again, to its end.
+    Forward(Finished),
 }
 
 /// What a child needs besides its inputs and outputs.
@@ -582,6 +617,9 @@ impl RunShared {
             self.record(&mut br, r);
         }
         let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), Extras::default());
+        if done.backed {
+            self.log(Some(&path), LogLevel::INFO, "stepped back past the first state: the run ends".into());
+        }
         act.set_status(StateStatus::Inactive);
         self.emit(EventKind::StatusChanged { path: path.clone(), status: StateStatus::Inactive });
         let outcome = outcome_of(&root, done.outcome);
@@ -656,14 +694,20 @@ impl RunShared {
             state: state.clone(),
             inputs: inputs.clone(),
         });
-        let (outcome, outputs) = match &state.kind {
+        let ran = match &state.kind {
             StateKind::Execution { .. } | StateKind::Decider { .. } => {
-                self.run_script(act, parent, &inputs, outputs, extras)
+                Some(self.run_script(act, parent, &inputs, outputs, extras))
             }
             StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
-            StateKind::PreemptiveConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, false),
-            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, true),
+            StateKind::PreemptiveConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, false)),
+            StateKind::BarrierConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, true)),
             StateKind::Library(_) => self.run_library(br, act, &inputs, outputs),
+        };
+        let Some((outcome, outputs)) = ran else {
+            // Stepped back past its first child (spec 5.12).
+            act.set_status(StateStatus::Inactive);
+            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: state.clone() });
+            return Finished { outcome: OutcomeId::PREEMPTED, outputs: Arc::new(PortValues::new()), backed: true };
         };
         act.set_status(StateStatus::WaitForNextState);
         let outputs = Arc::new(outputs);
@@ -678,7 +722,7 @@ impl RunShared {
             // Run only the selected state: the run stops once it is done.
             self.request_stop();
         }
-        Finished { outcome, outputs }
+        Finished::new(outcome, outputs)
     }
 
     /// Execution and decider states (spec 4.2, 4.3, 5.3).
@@ -779,7 +823,7 @@ impl RunShared {
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
         mut outputs: PortValues,
-    ) -> (OutcomeId, PortValues) {
+    ) -> Option<(OutcomeId, PortValues)> {
         let Some(content) = act.state.library().and_then(|l| l.content.clone()) else {
             let reference = act.state.library().map(|l| l.reference()).unwrap_or_default();
             self.log(
@@ -788,7 +832,7 @@ impl RunShared {
                 format!("library {reference} of state {:?} is not loaded", act.state.name),
             );
             outputs.error = Some(self.host_error(&format!("library {reference} is not loaded")));
-            return (OutcomeId::ABORTED, outputs);
+            return Some((OutcomeId::ABORTED, outputs));
         };
         let path = Arc::new(act.path.child(&content.id));
         // RAFCON compat (spec 5.8): the content shares the library state's run id.
@@ -797,8 +841,11 @@ impl RunShared {
         let done = self.run_activation(br, &inner, Some(act), inputs.clone(), outputs, Extras::default());
         act.leave_child(&inner);
         inner.set_status(StateStatus::Inactive);
+        if done.backed {
+            return None;
+        }
         let outputs = Arc::try_unwrap(done.outputs).unwrap_or_else(|a| (*a).clone());
-        (done.outcome, outputs)
+        Some((done.outcome, outputs))
     }
 
     fn host_error(&self, message: &str) -> Value {
@@ -810,16 +857,16 @@ impl RunShared {
         self.emit(EventKind::StatusChanged { path: a.path.clone(), status: StateStatus::Inactive });
     }
 
-    /// Hierarchy states (spec 5.5).
+    /// Hierarchy states (spec 5.5). `None`: stepped back past the first child (spec 5.12).
     fn run_hierarchy(
         self: &Arc<Self>,
         br: &mut Branch,
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
-        mut outputs: PortValues,
-    ) -> (OutcomeId, PortValues) {
-        let mut seen = self.model_version.load(Ordering::Acquire);
-        let mut idx = ContainerIndex::build(&act.state);
+        outputs: PortValues,
+    ) -> Option<(OutcomeId, PortValues)> {
+        let seen = self.model_version.load(Ordering::Acquire);
+        let idx = ContainerIndex::build(&act.state);
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
@@ -827,25 +874,64 @@ impl RunShared {
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
+        let custom = self.take_custom_start(&act.path);
+        let h = Hier { idx, seen, scoped, custom, last: None, last_error: None, done: Vec::new() };
+        self.hierarchy_loop(br, act, h, outputs)
+    }
 
-        let mut custom = self.take_custom_start(&act.path);
-        let mut last: Option<(Arc<Activation>, OutcomeId)> = None;
-        let mut last_error: Option<Value> = None;
+    /// Whether the run keeps its history in memory (backward steps need it).
+    fn keeps_history(&self) -> bool {
+        self.history.as_ref().is_some_and(|h| h.keeps_records())
+    }
+
+    /// The decision loop of a hierarchy (spec 5.5 step 2), from wherever `h` stands.
+    fn hierarchy_loop(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        mut h: Hier,
+        mut outputs: PortValues,
+    ) -> Option<(OutcomeId, PortValues)> {
         let mut waiting_logged = false;
         // Set when the controller released this container from a hold: it decides anew.
         let mut released = false;
         let final_outcome: OutcomeId = loop {
-            self.refresh(act, &mut idx, &mut seen);
-            let target = match (&custom, &last) {
+            self.refresh(act, &mut h.idx, &mut h.seen);
+            let target = match (&h.custom, &h.last) {
                 (Some(c), _) => Some(Target::Child(c.clone())),
-                (None, None) => idx.start().cloned(),
-                (None, Some((prev, oc))) => idx.transition(&prev.state.id, *oc).cloned(),
+                (None, None) => h.idx.start().cloned(),
+                (None, Some((prev, oc))) => h.idx.transition(&prev.state.id, *oc).cloned(),
             };
+            // RAFCON's `handle_execution_mode` (spec 5.10): pause, stepping, run-to and backward steps
+            // happen here, before the next child (leaving on an outcome is no step, except backwards);
+            // after a hold the successor is chosen anew, so edits made meanwhile take effect.
+            let before = match &target {
+                Some(Target::Child(c)) => Some(Some(Arc::new(act.path.child(c)))),
+                Some(Target::Outcome(_)) if self.controller.backward() => Some(None),
+                _ => None,
+            };
+            if let Some(before) = before {
+                match self.controller.gate(act, before.as_ref(), released) {
+                    Gate::Released => {
+                        released = true;
+                        continue;
+                    }
+                    Gate::Back => {
+                        released = false;
+                        if !self.step_back(br, act, &mut h) {
+                            return None;
+                        }
+                        continue;
+                    }
+                    Gate::Go => {}
+                }
+            }
+            released = false;
             let child_id = match target {
                 Some(Target::Outcome(o)) => break o,
                 Some(Target::Child(c)) => c,
                 Some(Target::Nowhere) | None => {
-                    match &last {
+                    match &h.last {
                         Some((_, oc)) if act.preempted() || oc.is_reserved() => {
                             break if *oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
                         }
@@ -854,7 +940,7 @@ impl RunShared {
                     }
                     if !waiting_logged {
                         waiting_logged = true;
-                        let what = match &last {
+                        let what = match &h.last {
                             None => "it has no start state".to_string(),
                             Some((prev, oc)) => format!("outcome {oc} of child {:?} is not connected", prev.state.name),
                         };
@@ -873,11 +959,11 @@ impl RunShared {
             waiting_logged = false;
             // Preemption check (spec 5.5 step 2.4): a preempted container only goes on along `-2`
             // transitions (preemption handlers).
-            let handler = last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
+            let handler = h.last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
             if act.preempted() && !handler {
                 break OutcomeId::PREEMPTED;
             }
-            let Some(child) = idx.state.child(&child_id).cloned() else {
+            let Some(child) = h.idx.state.child(&child_id).cloned() else {
                 self.log(
                     Some(&act.path),
                     LogLevel::ERROR,
@@ -889,30 +975,23 @@ impl RunShared {
                 break OutcomeId::ABORTED;
             };
             let child_path = Arc::new(act.path.child(&child_id));
-            // RAFCON's `handle_execution_mode` (spec 5.10): pause, stepping and run-to hold here; after a
-            // hold the successor is chosen anew, so edits made meanwhile take effect.
-            if self.controller.gate(act, &child_path, released) == Gate::Released {
-                released = true;
-                continue;
-            }
-            released = false;
-            custom = None;
-            let mut child_inputs = self.child_inputs(&idx, &child, &scoped, &child_path);
+            h.custom = None;
+            let mut child_inputs = self.child_inputs(&h.idx, &child, &h.scoped, &child_path);
             // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
-            if let Some(e) = &last_error {
+            if let Some(e) = &h.last_error {
                 put_error(&child.input_data_ports, &mut child_inputs, e.clone());
             }
             let child_act = self.new_activation(child_path, child.clone());
             if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
                 break OutcomeId::PREEMPTED;
             }
-            let previous = last.as_ref().map(|(p, _)| p.state.clone());
-            if let Some((prev, _)) = &last {
+            let previous = h.last.as_ref().map(|(p, _)| p.state.clone());
+            if let Some((prev, _)) = &h.last {
                 self.set_inactive(prev);
             }
             let child_inputs = Arc::new(child_inputs);
             let r = self.call_record(br, &child_act, CallType::Execute, child_inputs.clone(), act.id);
-            self.record(br, r);
+            let call = self.record(br, r);
             let done = self.run_activation(
                 br,
                 &child_act,
@@ -922,28 +1001,27 @@ impl RunShared {
                 Extras { decider: None, previous },
             );
             act.leave_child(&child_act);
-            last_error = if done.outcome == OutcomeId::ABORTED { done.outputs.error.clone() } else { None };
-            let mut delta = self.delta();
-            self.merge_outputs(&idx, &child, &done.outputs, &mut scoped, delta.as_mut(), &child_act.path);
-            let r = self.return_record(
-                br,
-                &child_act,
-                CallType::Execute,
-                done.outputs.clone(),
-                outcome_of(&child, done.outcome),
-                act.id,
-                delta.unwrap_or_default(),
-            );
-            self.record(br, r);
-            last = Some((child_act, done.outcome));
+            if done.backed {
+                // The child stepped back past its own first child: this container goes on backwards.
+                if let (Some(hist), Some(c)) = (&self.history, call) {
+                    hist.mark_undone(&[c]);
+                }
+                if h.done.is_empty() {
+                    return None;
+                }
+                h.last = h.done.last().map(|d| (d.act.clone(), d.outcome));
+                h.last_error = None;
+                continue;
+            }
+            self.child_finished(br, act, &mut h, child_act, call, done);
         };
-        if let Some((prev, _)) = &last {
+        if let Some((prev, _)) = &h.last {
             self.set_inactive(prev);
         }
-        if let Some(e) = last_error {
+        if let Some(e) = h.last_error {
             put_error(&act.state.output_data_ports, &mut outputs, e);
         }
-        self.container_outputs(&idx, &scoped, &mut outputs, &act.path);
+        self.container_outputs(&h.idx, &h.scoped, &mut outputs, &act.path);
         let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
         let outputs_arc = Arc::new(outputs);
         let r = self.return_record(
@@ -956,7 +1034,271 @@ impl RunShared {
             Vec::new(),
         );
         self.record(br, r);
-        (final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone()))
+        Some((final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone())))
+    }
+
+    /// A child of a hierarchy finished: its outputs go into the scoped data, its `Return EXECUTE` is
+    /// written, and it becomes the state whose outcome selects the next.
+    fn child_finished(
+        &self,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        h: &mut Hier,
+        child_act: Arc<Activation>,
+        call: Option<RecordId>,
+        done: Finished,
+    ) {
+        let child = child_act.state.clone();
+        h.last_error = if done.outcome == OutcomeId::ABORTED { done.outputs.error.clone() } else { None };
+        let mut delta = self.delta();
+        self.merge_outputs(&h.idx, &child, &done.outputs, &mut h.scoped, delta.as_mut(), &child_act.path);
+        let r = self.return_record(
+            br,
+            &child_act,
+            CallType::Execute,
+            done.outputs.clone(),
+            outcome_of(&child, done.outcome),
+            act.id,
+            delta.unwrap_or_default(),
+        );
+        let ret = self.record(br, r);
+        if self.keeps_history() {
+            h.done.push(Done { act: child_act.clone(), outcome: done.outcome, call, ret });
+        }
+        h.last = Some((child_act, done.outcome));
+    }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Backward steps (spec 5.12)
+
+    /// One backward step of a hierarchy at its decision point: its last child is taken back. `false`: it
+    /// had none left (or took back its first), so it leaves backwards too.
+    fn step_back(self: &Arc<Self>, br: &mut Branch, act: &Arc<Activation>, h: &mut Hier) -> bool {
+        let Some(hist) = self.history.clone().filter(|h| h.keeps_records()) else {
+            self.log(
+                Some(&act.path),
+                LogLevel::ERROR,
+                "stepping backwards needs the in-memory execution history".into(),
+            );
+            return true;
+        };
+        let Some(d) = h.done.pop() else { return false };
+        if let Some((prev, _)) = &h.last {
+            self.set_inactive(prev);
+        }
+        // The scoped data as it was before the child ran.
+        if let Some(ret) = d.ret.and_then(|id| hist.get(id)) {
+            h.scoped.revert(&ret.changes);
+            hist.mark_undone(&[ret.id]);
+        }
+        let outputs = d.ret.and_then(|id| hist.get(id)).map(|r| r.data.clone());
+        match self.run_back(br, act, &h.idx, &h.scoped, &d.act, outputs) {
+            Back::Backed => {
+                if let Some(c) = d.call {
+                    hist.mark_undone(&[c]);
+                }
+                h.last = h.done.last().map(|d| (d.act.clone(), d.outcome));
+                h.last_error = None;
+                h.custom = None;
+                !h.done.is_empty()
+            }
+            Back::Forward(done) => {
+                self.child_finished(br, act, h, d.act.clone(), d.call, done);
+                true
+            }
+        }
+    }
+
+    /// Runs a finished child backwards: an execution state's `backward_execute` (with inputs computed from
+    /// the restored scoped data), a container re-entered to step back through its children.
+    fn run_back(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        parent: &Arc<Activation>,
+        idx: &ContainerIndex,
+        scoped: &ScopedData,
+        child: &Arc<Activation>,
+        outputs: Option<Arc<PortValues>>,
+    ) -> Back {
+        let state = child.state.clone();
+        match &state.kind {
+            StateKind::Execution { .. } | StateKind::Decider { .. } => {
+                let inputs = self.child_inputs(idx, &state, scoped, &child.path);
+                let outputs = outputs.map(|o| (*o).clone()).unwrap_or_else(|| Self::output_defaults(&state));
+                self.backward_script(child, parent, &inputs, outputs);
+                Back::Backed
+            }
+            StateKind::Hierarchy(_) => self.reenter(br, parent, child.clone()),
+            StateKind::Library(lib) => match lib.content.clone() {
+                Some(content) => {
+                    let path = Arc::new(child.path.child(&content.id));
+                    let inner = Activation::new(child.id, path, content.clone());
+                    if content.state_type() == rafcon_model::StateType::Hierarchy {
+                        // The content shares the library state's activation.
+                        match self.reenter(br, parent, inner) {
+                            Back::Backed => {
+                                self.emit(EventKind::SteppedBack { path: child.path.clone(), state: state.clone() });
+                                Back::Backed
+                            }
+                            forward => forward,
+                        }
+                    } else {
+                        self.unwind_state(parent, &inner, outputs);
+                        self.emit(EventKind::SteppedBack { path: child.path.clone(), state: state.clone() });
+                        Back::Backed
+                    }
+                }
+                None => Back::Backed,
+            },
+            StateKind::PreemptiveConcurrency(_) | StateKind::BarrierConcurrency(_) => {
+                self.unwind_state(parent, child, outputs);
+                Back::Backed
+            }
+        }
+    }
+
+    /// `backward_execute` of an execution state, if it has one.
+    fn backward_script(
+        self: &Arc<Self>,
+        act: &Arc<Activation>,
+        parent: &Arc<Activation>,
+        inputs: &PortValues,
+        outputs: PortValues,
+    ) {
+        let state = &act.state;
+        if self.host.has_backward(state) {
+            let ctx = ScriptContext {
+                act: act.clone(),
+                shared: self.clone(),
+                decider: None,
+                parent: Some(parent.clone()),
+                previous: None,
+            };
+            let mut call = ScriptCall {
+                state,
+                path: &act.path,
+                script_file: self.script_files.get(&*act.path).map(PathBuf::as_path),
+                inputs,
+                outputs,
+                unknown_outputs: Vec::new(),
+                context: &ctx,
+            };
+            let result = catch_unwind(AssertUnwindSafe(|| self.host.backward_execute(&mut call)));
+            let failed = match result {
+                Ok(Ok(())) => None,
+                Ok(Err(e)) => Some(e.message),
+                Err(p) => Some(panic_message(&*p)),
+            };
+            if let Some(e) = failed {
+                self.log(
+                    Some(&act.path),
+                    LogLevel::ERROR,
+                    format!("backward_execute of {} [{}] failed: {e}", state.name, act.path),
+                );
+            }
+        }
+        self.emit(EventKind::SteppedBack { path: act.path.clone(), state: state.clone() });
+    }
+
+    /// Re-enters a finished hierarchy backwards: its scoped data and children as they were at its end,
+    /// holding at its decision point, from where it steps back (or, on a forward command, runs on).
+    fn reenter(self: &Arc<Self>, br: &mut Branch, parent: &Arc<Activation>, old: Arc<Activation>) -> Back {
+        let Some(hist) = self.history.clone() else { return Back::Backed };
+        let act = Activation::new(old.id, old.path.clone(), old.state.clone());
+        parent.join_child(&act, Join::Normal);
+        act.set_status(StateStatus::ExecuteChildren);
+        self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+        let scoped = match hist.container_return(act.id) {
+            Some(ret) => {
+                hist.mark_undone(&[ret.id]);
+                hist.scoped_data_at(act.id, ret.id)
+            }
+            None => ScopedData::new(),
+        };
+        let done: Vec<Done> = hist
+            .executed_children(act.id)
+            .into_iter()
+            .filter_map(|(call, ret)| {
+                let ret = ret?;
+                let outcome = ret.outcome()?.id;
+                Some(Done {
+                    act: Activation::new(call.activation, call.path.clone(), call.state.clone()),
+                    outcome,
+                    call: Some(call.id),
+                    ret: Some(ret.id),
+                })
+            })
+            .collect();
+        let last = done.last().map(|d| (d.act.clone(), d.outcome));
+        let h = Hier {
+            idx: ContainerIndex::build(&act.state),
+            seen: self.model_version.load(Ordering::Acquire),
+            scoped,
+            custom: None,
+            last,
+            last_error: None,
+            done,
+        };
+        let result = self.hierarchy_loop(br, &act, h, Self::output_defaults(&act.state));
+        parent.leave_child(&act);
+        match result {
+            None => {
+                act.set_status(StateStatus::Inactive);
+                self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+                Back::Backed
+            }
+            Some((outcome, outputs)) => {
+                act.set_status(StateStatus::WaitForNextState);
+                let outputs = Arc::new(outputs);
+                self.emit(EventKind::StateLeft {
+                    activation: act.id,
+                    path: act.path.clone(),
+                    state: act.state.clone(),
+                    outcome: outcome_of(&act.state, outcome),
+                    outputs: outputs.clone(),
+                });
+                Back::Forward(Finished::new(outcome, outputs))
+            }
+        }
+    }
+
+    /// Takes back a whole finished state without holding: its children last to first (concurrency
+    /// states: every branch), execution states through `backward_execute`.
+    fn unwind_state(
+        self: &Arc<Self>,
+        parent: &Arc<Activation>,
+        act: &Arc<Activation>,
+        outputs: Option<Arc<PortValues>>,
+    ) {
+        let Some(hist) = self.history.clone() else { return };
+        match &act.state.kind {
+            StateKind::Execution { .. } | StateKind::Decider { .. } => {
+                let call = hist.executed_children(parent.id).into_iter().rev().find(|(c, _)| c.activation == act.id);
+                let inputs = call.map(|(c, _)| (*c.data).clone()).unwrap_or_default();
+                let outputs = outputs.map(|o| (*o).clone()).unwrap_or_else(|| Self::output_defaults(&act.state));
+                self.backward_script(act, parent, &inputs, outputs);
+            }
+            StateKind::Library(lib) => {
+                if let Some(content) = lib.content.clone() {
+                    let inner = Activation::new(act.id, Arc::new(act.path.child(&content.id)), content);
+                    self.unwind_state(parent, &inner, outputs);
+                }
+                self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+            }
+            _ => {
+                if let Some(ret) = hist.container_return(act.id) {
+                    hist.mark_undone(&[ret.id]);
+                }
+                for (call, ret) in hist.executed_children(act.id).into_iter().rev() {
+                    let child = Activation::new(call.activation, call.path.clone(), call.state.clone());
+                    let outputs = ret.as_ref().map(|r| r.data.clone());
+                    self.unwind_state(act, &child, outputs);
+                    let ids: Vec<RecordId> = std::iter::once(call.id).chain(ret.map(|r| r.id)).collect();
+                    hist.mark_undone(&ids);
+                }
+                self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+            }
+        }
     }
 
     /// Preemptive (spec 5.6) and barrier (spec 5.7) concurrency states.
@@ -1042,7 +1384,7 @@ impl RunShared {
                         LogLevel::ERROR,
                         format!("internal error in branch: {}", panic_message(&*p)),
                     );
-                    Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) }
+                    Finished::new(OutcomeId::ABORTED, Arc::new(PortValues::new()))
                 });
                 slot.put(done, cbr.last);
             });
@@ -1054,7 +1396,7 @@ impl RunShared {
                 );
                 let mut out = Self::output_defaults(&ch.state);
                 out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
-                collector.put(i, Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(out) }, first);
+                collector.put(i, Finished::new(OutcomeId::ABORTED, Arc::new(out)), first);
             }
         }
         if !barrier && n > 0 {
@@ -1254,7 +1596,7 @@ impl Slot {
 impl Drop for Slot {
     fn drop(&mut self) {
         if !self.done {
-            let aborted = Finished { outcome: OutcomeId::ABORTED, outputs: Arc::new(PortValues::new()) };
+            let aborted = Finished::new(OutcomeId::ABORTED, Arc::new(PortValues::new()));
             self.collector.put(self.index, aborted, self.first);
         }
     }

@@ -284,3 +284,144 @@ fn an_edit_while_execution_holds_decides_the_next_state() {
     assert_eq!(s.finished(), Vec::<String>::new());
     assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
 }
+
+/// Root (scoped `count` = 0) → Inc1 → Inc2 → Inc3 → success; each adds one to `count`, and its
+/// `backward_execute` records the input it gets.
+/// What the `backward_execute` behaviours saw: state name and input `n`.
+type BackwardCalls = Arc<std::sync::Mutex<Vec<(String, Value)>>>;
+
+fn increments() -> (StateMachine, NativeHost, BackwardCalls) {
+    let mut b = Builder::new(StateType::Hierarchy, "increments");
+    let root = b.root();
+    let count = b.scoped_variable(&root, "count", "int", Value::Int(0)).unwrap();
+    let mut prev: Option<StatePath> = None;
+    for name in ["Inc1", "Inc2", "Inc3"] {
+        let s = b.state(&root, StateType::Execution, name).unwrap();
+        let n_in = b.input(&s, "n", "int", Value::Int(-1)).unwrap();
+        let n_out = b.output(&s, "n", "int", Value::Int(-1)).unwrap();
+        b.data_flow(&root, count, &s, n_in).unwrap();
+        b.data_flow(&s, n_out, &root, count).unwrap();
+        match &prev {
+            None => b.start(&root, &s).unwrap(),
+            Some(p) => b.transition(p, "success", &s).unwrap(),
+        }
+        prev = Some(s);
+    }
+    b.exit(prev.as_ref().unwrap(), "success", "success").unwrap();
+    let seen = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let mut host = NativeHost::new();
+    for name in ["Inc1", "Inc2", "Inc3"] {
+        let log = seen.clone();
+        host = host
+            .register(name, |c| {
+                let n = c.input("n").and_then(Value::as_i64).unwrap();
+                c.set_output("n", Value::Int(n + 1));
+                ScriptOutcome::Returned(Value::Int(0))
+            })
+            .register_backward(name, move |c| {
+                log.lock().unwrap().push((c.state.name.clone(), c.input("n").cloned().unwrap_or(Value::None)));
+                ScriptOutcome::Returned(Value::None)
+            });
+    }
+    (b.finish(), host, seen)
+}
+
+/// Waits for the next hold; returns the states stepped back meanwhile.
+fn stepped_back_until_held(events: &mut Subscription<rafcon_engine::Event>) -> Vec<String> {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut back = Vec::new();
+    loop {
+        assert!(Instant::now() < deadline, "no hold; stepped back meanwhile: {back:?}");
+        let Ok(Some(ev)) = events.next_timeout(Duration::from_millis(50)) else { continue };
+        match &ev.kind {
+            EventKind::SteppedBack { state, .. } => back.push(state.name.clone()),
+            EventKind::Held { .. } => return back,
+            EventKind::ModeChanged { mode: EngineMode::Finished } => return back,
+            _ => {}
+        }
+    }
+}
+
+#[test]
+fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scoped_data() {
+    let (sm, host, seen) = increments();
+    let engine =
+        Engine::new(sm.clone(), Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
+    let mut events = engine.subscribe(0);
+    engine.run_to(path_of(&sm, "Inc3")).unwrap();
+    stepped_back_until_held(&mut events);
+    engine.step_back().unwrap();
+    assert_eq!(engine.mode(), EngineMode::Backward);
+    assert_eq!(stepped_back_until_held(&mut events), ["Inc2"]);
+    // Inc2 got count == 1 when it ran; stepping it back restores that
+    assert_eq!(seen.lock().unwrap().as_slice(), [("Inc2".to_string(), Value::Int(1))]);
+    // forward again from here: Inc2 and Inc3 run anew on the restored data
+    engine.resume().unwrap();
+    let r = engine.join(Some(Duration::from_secs(5))).unwrap();
+    assert_eq!(r.outcome.name, "success");
+    let history = engine.history().unwrap();
+    let inc3_input = history
+        .records()
+        .into_iter()
+        .filter(|r| r.state.name == "Inc3" && matches!(r.kind, rafcon_engine::RecordKind::Call(_)))
+        .map(|r| r.data.named_inputs(&r.state))
+        .next_back()
+        .unwrap();
+    assert_eq!(inc3_input, [("n".to_string(), Value::Int(2))]);
+}
+
+#[test]
+fn stepping_back_past_the_first_state_ends_the_run_with_the_scoped_data_at_its_start() {
+    let (sm, host, seen) = increments();
+    let engine =
+        Engine::new(sm.clone(), Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
+    let mut events = engine.subscribe(0);
+    engine.run_to(path_of(&sm, "Inc3")).unwrap();
+    stepped_back_until_held(&mut events);
+    engine.step_back().unwrap();
+    stepped_back_until_held(&mut events);
+    engine.step_back().unwrap();
+    assert_eq!(stepped_back_until_held(&mut events), ["Inc1", "increments"]);
+    let r = engine.join(Some(Duration::from_secs(5))).expect("the run ends");
+    assert_eq!(r.outcome.name, "preempted");
+    let got: Vec<(String, Value)> = seen.lock().unwrap().clone();
+    assert_eq!(got, [("Inc2".to_string(), Value::Int(1)), ("Inc1".to_string(), Value::Int(0))]);
+}
+
+#[test]
+fn a_backward_step_into_a_container_re_enters_it_and_steps_through_its_children() {
+    let mut s = Session::new(nested());
+    s.engine.run_to(s.path("B")).unwrap();
+    s.held_before("B");
+    s.engine.step_back().unwrap();
+    assert_eq!(stepped_back_until_held(&mut s.events), ["H"]);
+    let active: Vec<String> = s.engine.active_states().into_iter().map(|a| a.name).collect();
+    assert!(active.contains(&"H".to_string()), "H is active again: {active:?}");
+    s.engine.step_back().unwrap();
+    assert_eq!(stepped_back_until_held(&mut s.events), ["Y"]);
+    // forward from inside H: Y runs again, then B
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["Y", "B"]);
+
+    // and backwards out of H: the root holds before H again, which then runs anew
+    let mut s = Session::new(nested());
+    s.engine.run_to(s.path("B")).unwrap();
+    s.held_before("B");
+    for expected in [vec!["H"], vec!["Y"], vec!["X", "H"]] {
+        s.engine.step_back().unwrap();
+        assert_eq!(stepped_back_until_held(&mut s.events), expected);
+    }
+    s.engine.step_into().unwrap();
+    assert_eq!(s.held_before("X"), ["H"]);
+    s.engine.resume().unwrap();
+    assert_eq!(s.finished(), ["X", "Y", "B"]);
+}
+
+#[test]
+fn stepping_back_needs_the_in_memory_history() {
+    let config = EngineConfig { in_memory_history: false, ..EngineConfig::default() };
+    let engine = Engine::new(nested(), Arc::new(host()), Arc::new(GlobalVariableManager::new()), config);
+    engine.step_into().unwrap();
+    assert!(matches!(engine.step_back(), Err(rafcon_engine::ControlError::Unsupported(_))));
+    engine.stop().unwrap();
+}

@@ -296,6 +296,9 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
         EventKind::Escalated { path, after_s, attempt } => {
             server.hub.publish(json!({"kind": "escalated", "machine_id": id, "path": path.to_string(), "after_s": after_s, "attempt": attempt}), |_| {});
         }
+        EventKind::SteppedBack { path, state } => {
+            server.hub.publish(json!({"kind": "stepped_back", "machine_id": id, "path": path.to_string(), "name": state.name, "run_id": run}), |_| {});
+        }
         EventKind::Held { path, breakpoint } => {
             let p = path.to_string();
             if *breakpoint {

@@ -1,0 +1,120 @@
+//! Execution control over the protocol (docs/protocol.md "Execution"): breakpoints, holds, steps forward
+//! and back, run to, run only, with the events every client sees.
+#![allow(clippy::unwrap_used)]
+
+#[path = "common/chain.rs"]
+mod chain;
+mod common;
+
+use common::{Client, EDITOR};
+use serde_json::{Value as J, json};
+use std::time::Duration;
+
+fn last_kind(c: &Client, kind: &str) -> Option<J> {
+    c.events.iter().rev().find(|e| e["kind"] == kind).cloned()
+}
+
+fn mode_is(c: &Client, mode: &str) -> bool {
+    last_kind(c, "execution_mode").is_some_and(|e| e["mode"] == mode)
+}
+
+/// Waits for a `held` event after the `n`-th one; returns the path it holds before.
+async fn next_hold(c: &mut Client, n: usize) -> String {
+    c.wait_for(|c| c.events.iter().filter(|e| e["kind"] == "held").count() > n).await;
+    c.events.iter().filter(|e| e["kind"] == "held").nth(n).unwrap()["path"].as_str().unwrap().to_string()
+}
+
+#[tokio::test]
+async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+
+    let r = c.request(json!({"cmd": "add_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| last_kind(c, "breakpoints").is_some()).await;
+    assert_eq!(last_kind(&c, "breakpoints").unwrap()["breakpoints"], json!([{"path": "CHAINR/S00002", "enabled": true}]));
+
+    assert_eq!(c.request(json!({"cmd": "start", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| last_kind(c, "breakpoint_hit").is_some() && mode_is(c, "PAUSED")).await;
+    assert_eq!(last_kind(&c, "breakpoint_hit").unwrap()["path"], "CHAINR/S00002");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00002");
+    let entered = |c: &Client| -> Vec<String> {
+        c.events.iter().filter(|e| e["kind"] == "state_entered").map(|e| e["path"].as_str().unwrap().to_string()).collect()
+    };
+    assert!(!entered(&c).contains(&"CHAINR/S00002".to_string()), "the state did not start");
+
+    // one step: the state at the breakpoint runs, the run holds before the next one
+    assert_eq!(c.request(json!({"cmd": "step_into", "machine_id": "m1"})).await["ok"], true);
+    assert_eq!(next_hold(&mut c, 1).await, "CHAINR/S00003");
+    assert_eq!(entered(&c).last().unwrap(), "CHAINR/S00002");
+
+    // one step back: it is taken back
+    assert_eq!(c.request(json!({"cmd": "step_back", "machine_id": "m1"})).await["ok"], true);
+    assert_eq!(next_hold(&mut c, 2).await, "CHAINR/S00002");
+    assert_eq!(last_kind(&c, "stepped_back").unwrap()["path"], "CHAINR/S00002");
+
+    // disabled, the breakpoint no longer holds; resume runs to the end with the right data
+    let r = c.request(json!({"cmd": "enable_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002", "enabled": false})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(c.request(json!({"cmd": "resume", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+    let finished = last_kind(&c, "run_finished").unwrap();
+    assert_eq!(finished["outcome"]["name"], "success");
+    assert_eq!(finished["outputs"]["y"], 5);
+    s.shutdown().await;
+}
+
+#[tokio::test]
+async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1", "path": "CHAINR/S00003"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00003");
+    c.wait_for(|c| mode_is(c, "PAUSED")).await;
+    assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+
+    let from = c.events.len();
+    let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "run_finished")).await;
+    let ran: Vec<&str> = c.events[from..]
+        .iter()
+        .filter(|e| e["kind"] == "state_entered")
+        .map(|e| e["path"].as_str().unwrap())
+        .collect();
+    assert_eq!(ran, ["CHAINR", "CHAINR/S00001"]);
+    s.shutdown().await;
+}
+
+#[tokio::test]
+async fn control_commands_name_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 3, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let r = c.request(json!({"cmd": "pause", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], "not_running", "{r}");
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1", "path": "CHAINR/NOPE"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "{r}");
+    let r = c.request(json!({"cmd": "add_breakpoint", "machine_id": "m1", "path": 7})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "{r}");
+    let r = c.request(json!({"cmd": "remove_breakpoint", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "step_into", "machine_id": "nope"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    // a step on a stopped machine starts it in step mode, holding before the first state
+    let r = c.request(json!({"cmd": "step_over", "machine_id": "m1"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00000");
+    c.wait_for(|c| mode_is(c, "STEP_MODE")).await;
+    let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["error"]["code"], "refused", "run only needs a stopped machine: {r}");
+    assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
+    s.shutdown().await;
+}

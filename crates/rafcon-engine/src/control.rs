@@ -127,13 +127,23 @@ impl Controller {
 
     /// The run ended (or was stopped): `mode` is `FINISHED` or `STOPPED`; everything holding is released.
     pub fn end(&self, mode: EngineMode) {
+        self.stopping(mode);
+        self.release();
+    }
+
+    /// Sets the final mode and forgets the targets, without releasing holders yet (a stop preempts the
+    /// tree in between, so that released holders see it).
+    pub fn stopping(&self, mode: EngineMode) {
         let mut c = lock(&self.st);
         c.target = None;
         c.run_to = None;
         c.selected = None;
-        c.release += 1;
         self.set_mode_locked(&mut c, mode);
-        drop(c);
+    }
+
+    /// Releases every holder.
+    pub fn release(&self) {
+        lock(&self.st).release += 1;
         self.cond.notify_all();
     }
 

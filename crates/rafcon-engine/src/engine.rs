@@ -741,12 +741,14 @@ fn stop_inner(inner: &Inner) -> Result<(), ControlError> {
     let Some(shared) = c.current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone()) else {
         return Err(ControlError::NotRunning);
     };
+    // The mode first (the run's end, which sets FINISHED, can only follow the preemption), then the
+    // preemption, then the release of holders, so that they see it.
+    inner.controller.stopping(EngineMode::Stopped);
     drop(c);
-    // Preempted first, so that holders released by the mode change see the stop.
     if let Some(root) = lock(&shared.root).clone() {
         root.preempt();
     }
-    inner.controller.end(EngineMode::Stopped);
+    inner.controller.release();
     shared.ensure_watchdog();
     Ok(())
 }

@@ -419,6 +419,11 @@ impl Execution for EngineExecution {
                 let machine_id = str_field(msg, "machine_id")?.to_string();
                 match cmd {
                     "start" => {
+                        // RAFCON's start on a running machine resumes it (spec 5.10).
+                        if let Some(engine) = self.existing(&machine_id).filter(|e| e.mode().is_running()) {
+                            engine.resume().map_err(control)?;
+                            return Ok(json!({"run_id": null, "resumed": true}));
+                        }
                         self.check_startable(server, &machine_id)?;
                         let engine = self.engine(server, &machine_id)?;
                         let start_from = path_field(msg, "start_from")?;

@@ -33,14 +33,21 @@ async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
     let r = c.request(json!({"cmd": "add_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002"})).await;
     assert_eq!(r["ok"], true, "{r}");
     c.wait_for(|c| last_kind(c, "breakpoints").is_some()).await;
-    assert_eq!(last_kind(&c, "breakpoints").unwrap()["breakpoints"], json!([{"path": "CHAINR/S00002", "enabled": true}]));
+    assert_eq!(
+        last_kind(&c, "breakpoints").unwrap()["breakpoints"],
+        json!([{"path": "CHAINR/S00002", "enabled": true}])
+    );
 
     assert_eq!(c.request(json!({"cmd": "start", "machine_id": "m1"})).await["ok"], true);
     c.wait_for(|c| last_kind(c, "breakpoint_hit").is_some() && mode_is(c, "PAUSED")).await;
     assert_eq!(last_kind(&c, "breakpoint_hit").unwrap()["path"], "CHAINR/S00002");
     assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00002");
     let entered = |c: &Client| -> Vec<String> {
-        c.events.iter().filter(|e| e["kind"] == "state_entered").map(|e| e["path"].as_str().unwrap().to_string()).collect()
+        c.events
+            .iter()
+            .filter(|e| e["kind"] == "state_entered")
+            .map(|e| e["path"].as_str().unwrap().to_string())
+            .collect()
     };
     assert!(!entered(&c).contains(&"CHAINR/S00002".to_string()), "the state did not start");
 
@@ -55,7 +62,9 @@ async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
     assert_eq!(last_kind(&c, "stepped_back").unwrap()["path"], "CHAINR/S00002");
 
     // disabled, the breakpoint no longer holds; resume runs to the end with the right data
-    let r = c.request(json!({"cmd": "enable_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002", "enabled": false})).await;
+    let r = c
+        .request(json!({"cmd": "enable_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002", "enabled": false}))
+        .await;
     assert_eq!(r["ok"], true, "{r}");
     assert_eq!(c.request(json!({"cmd": "resume", "machine_id": "m1"})).await["ok"], true);
     c.wait_for(|c| mode_is(c, "FINISHED")).await;
@@ -82,11 +91,8 @@ async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
     let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
     assert_eq!(r["ok"], true, "{r}");
     c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "run_finished")).await;
-    let ran: Vec<&str> = c.events[from..]
-        .iter()
-        .filter(|e| e["kind"] == "state_entered")
-        .map(|e| e["path"].as_str().unwrap())
-        .collect();
+    let ran: Vec<&str> =
+        c.events[from..].iter().filter(|e| e["kind"] == "state_entered").map(|e| e["path"].as_str().unwrap()).collect();
     assert_eq!(ran, ["CHAINR", "CHAINR/S00001"]);
     s.shutdown().await;
 }

@@ -6,7 +6,8 @@ event it saw, so nothing is missed.
     pip install websockets
     python3 monitor.py 'http://127.0.0.1:8766/?token=…' [--machine m1] [--start] [--exit-when-finished]
 
-While it runs, type `start`, `pause`, `resume`, `stop` (and Enter) to control the machine.
+While it runs, type `start`, `pause`, `resume`, `stop`, `step_into`, `step_over`, `step_out` or
+`step_back` (and Enter) to control the machine.
 """
 import argparse
 import asyncio
@@ -79,14 +80,19 @@ async def session(args, state, commands):
     return False
 
 
+CONTROLS = ("start", "pause", "resume", "stop", "step_into", "step_over", "step_out", "step_back")
+
+
 async def read_stdin(commands):
     loop = asyncio.get_running_loop()
     while True:
         line = await loop.run_in_executor(None, sys.stdin.readline)
         if not line:
             return
-        if line.strip() in ("start", "pause", "resume", "stop"):
+        if line.strip() in CONTROLS:
             await commands.put(line.strip())
+        elif line.strip():
+            print(f"unknown command {line.strip()!r}; use one of {', '.join(CONTROLS)}", file=sys.stderr)
 
 
 async def main():

@@ -56,19 +56,7 @@ pub fn value_json(v: &Value) -> J {
 
 /// `<YYYY-mm-dd HH:MM:SS>` in UTC.
 fn timestamp(t: f64) -> String {
-    let secs = t as i64;
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + (month <= 2) as i64;
-    format!("{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}", rem / 3600, rem / 60 % 60, rem % 60)
+    rafcon_format::utc_time(t as i64)
 }
 
 /// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until stopped.
@@ -143,11 +131,5 @@ mod tests {
         assert_eq!(value_json(&Value::Dict(d)), json!({"1": [2], "a": null}));
         assert_eq!(value_json(&Value::Float(f64::NAN)), json!("nan"));
         assert_eq!(value_json(&Value::Set(vec![Value::Int(1)])), json!("{1}"));
-    }
-
-    #[test]
-    fn timestamps_are_utc_calendar_dates() {
-        assert_eq!(timestamp(0.0), "1970-01-01 00:00:00");
-        assert_eq!(timestamp(1_700_000_000.0), "2023-11-14 22:13:20");
     }
 }

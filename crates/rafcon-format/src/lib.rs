@@ -14,5 +14,5 @@ mod storage_id;
 
 pub use library::{Config, ConfigError, LibraryEntry, LibraryPaths};
 pub use load::{Layout, Loaded, Loader, load};
-pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with};
+pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with, utc_time};
 pub use storage_id::{sanitize, storage_id};

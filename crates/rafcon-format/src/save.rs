@@ -138,6 +138,11 @@ fn remove_obsolete_children(dir: &Path, children: &[(PathBuf, &State)]) -> Resul
 /// The current time as RAFCON writes `creation_time`: `"%Y-%m-%d %H:%M:%S"`, UTC.
 pub fn creation_time_now() -> String {
     let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
+    utc_time(secs)
+}
+
+/// Seconds since the Unix epoch as `"%Y-%m-%d %H:%M:%S"`, UTC.
+pub fn utc_time(secs: i64) -> String {
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
     // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
     let z = days + 719_468;
@@ -161,5 +166,12 @@ mod tests {
         assert_eq!(&t[4..5], "-");
         assert_eq!(&t[13..14], ":");
         assert!(t.as_str() > "2024-01-01 00:00:00");
+    }
+
+    #[test]
+    fn utc_time_is_the_civil_date() {
+        assert_eq!(super::utc_time(0), "1970-01-01 00:00:00");
+        assert_eq!(super::utc_time(951_782_400), "2000-02-29 00:00:00");
+        assert_eq!(super::utc_time(1_700_000_000), "2023-11-14 22:13:20");
     }
 }

@@ -54,8 +54,6 @@ struct Ctl {
     /// Run to: hold before the state with this path.
     run_to: Option<StatePath>,
     selected: Option<Selected>,
-    /// Steps left in `FORWARD_INTO` and `BACKWARD`.
-    budget: u32,
     /// Bumped by every command that releases holders.
     release: u64,
     breakpoints: BTreeMap<String, Breakpoint>,
@@ -119,7 +117,6 @@ impl Controller {
         c.target = None;
         c.run_to = None;
         c.selected = None;
-        c.budget = 0;
         c.holds.clear();
         c.stop_requested = false;
         self.set_mode_locked(&mut c, mode);
@@ -179,21 +176,21 @@ impl Controller {
         self.set_mode_locked(&mut c, EngineMode::StepMode);
     }
 
+    /// Step into: every holder goes one state on (concurrent branches each one); all others hold at
+    /// their next decision point.
     pub fn step_into(&self) {
         self.command(|c| {
             c.target = None;
             c.run_to = None;
-            c.budget = 1;
             self.set_mode_locked(c, EngineMode::ForwardInto);
         });
     }
 
-    /// Step back (spec 5.12): one container holding takes back its last child.
+    /// Step back (spec 5.12): every container holding takes back its last child.
     pub fn step_back(&self) {
         self.command(|c| {
             c.target = None;
             c.run_to = None;
-            c.budget = 1;
             self.set_mode_locked(c, EngineMode::Backward);
         });
     }
@@ -297,7 +294,8 @@ impl Controller {
     // Asked by the running states
 
     /// A container is about to run its child `before` (spec 5.5 step 2.1, RAFCON's `handle_execution_mode`).
-    /// `pass`: the container was just released and decides anew; a step-over target does not hold it again.
+    /// `pass`: the container was just released by a command and decides anew: a step (into, back) is
+    /// its one step, a step-over target or run-to does not hold it again.
     /// `before`: `None` if the container is about to leave on an outcome.
     pub fn gate(&self, container: &Arc<Activation>, before: Option<&Arc<StatePath>>, pass: bool) -> Gate {
         let before = before.unwrap_or(&container.path);
@@ -307,21 +305,13 @@ impl Controller {
         let mut c = lock(&self.st);
         let hold = match c.mode {
             EngineMode::Backward => {
-                if c.budget > 0 {
-                    c.budget -= 1;
+                if pass {
                     return Gate::Back;
                 }
                 true
             }
             EngineMode::Paused | EngineMode::StepMode => true,
-            EngineMode::ForwardInto => {
-                if c.budget > 0 {
-                    c.budget -= 1;
-                    false
-                } else {
-                    true
-                }
-            }
+            EngineMode::ForwardInto => !pass,
             EngineMode::ForwardOver | EngineMode::ForwardOut | EngineMode::RunSelectedState => {
                 !pass && c.target == Some(container.id)
             }
@@ -372,10 +362,6 @@ impl Controller {
             c = self.cond.wait_timeout(c, HOLD_TICK).unwrap_or_else(PoisonError::into_inner).0;
         }
         c.holds.retain(|x| x.waiter != waiter.id);
-        // Released from a breakpoint by a step into: starting the held state is the step.
-        if breakpoint && c.mode == EngineMode::ForwardInto && c.budget > 0 {
-            c.budget -= 1;
-        }
         Gate::Released
     }
 

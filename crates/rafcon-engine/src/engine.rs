@@ -113,6 +113,8 @@ pub enum ControlError {
     NoBreakpoint(String),
     #[error("execution does not hold anywhere; pause or step first")]
     NotHolding,
+    #[error("the state machine runs freely; pause it first")]
+    RunsFreely,
     #[error("{0} needs the state machine to be stopped")]
     NotStopped(&'static str),
     #[error("{0}")]
@@ -448,6 +450,9 @@ impl Engine {
     /// step. A stopped machine starts in step mode.
     pub fn step_into(&self) -> Result<Option<RunId>, ControlError> {
         let Some(shared) = self.alive() else { return self.step_mode() };
+        if self.mode() == EngineMode::Started && self.holds().is_empty() {
+            return Err(ControlError::RunsFreely);
+        }
         self.inner.controller.step_into();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(false);

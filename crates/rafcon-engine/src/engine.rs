@@ -10,8 +10,8 @@ use crate::history::{History, RecordConsumer};
 use crate::host::ScriptHost;
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
-use crate::scoped::ScopedKey;
 use crate::run::{RunSetup, RunShared};
+use crate::scoped::ScopedKey;
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
 use std::path::PathBuf;
@@ -285,6 +285,7 @@ impl Engine {
             start_from: opts.start_from.clone(),
             script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
             pool: inner.pool.clone(),
+            replay: opts.replay.clone().map(|r| r.scoped).unwrap_or_default(),
         });
         shared.create_root(root.clone());
         // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).

@@ -21,6 +21,7 @@ mod host;
 mod index;
 mod pool;
 mod ports;
+mod replay;
 mod run;
 mod scoped;
 mod status;
@@ -36,6 +37,7 @@ pub use host::{
     Behaviour, NATIVE_MARKER, NativeHost, ScriptCall, ScriptError, ScriptHost, ScriptOutcome, native_marker,
 };
 pub use ports::PortValues;
+pub use replay::{ReplayError, ReplayItem, ReplayKind, replay_point};
 pub use run::outcome_for_value;
 pub use scoped::{ScopedChange, ScopedData, ScopedEntry, ScopedKey};
 pub use status::{CallType, EngineMode, LogLevel, StateStatus};

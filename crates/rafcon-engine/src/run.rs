@@ -13,7 +13,7 @@ use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
 use crate::index::{ContainerIndex, Target};
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
-use crate::scoped::{ScopedChange, ScopedData};
+use crate::scoped::{ScopedChange, ScopedData, ScopedKey};
 use crate::status::{CallType, LogLevel, StateStatus};
 use rafcon_model::{
     DataPort, DataPortId, Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value,
@@ -44,6 +44,8 @@ pub(crate) struct RunShared {
     start_path: Mutex<Vec<StatePath>>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pool: Arc<BranchPool>,
+    /// Scoped data to restore when the containers on a replayed path start (spec 5.10.2).
+    replay: Mutex<FxHashMap<StatePath, Vec<(ScopedKey, Value)>>>,
     pub root: Mutex<Option<Arc<Activation>>>,
     watchdog: Mutex<Option<JoinHandle<()>>>,
     done: Mutex<bool>,
@@ -81,6 +83,7 @@ pub(crate) struct RunSetup {
     pub start_from: Option<StatePath>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pub pool: Arc<BranchPool>,
+    pub replay: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
 }
 
 fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
@@ -176,6 +179,7 @@ impl RunShared {
             start_path: Mutex::new(start_path),
             script_files: s.script_files,
             pool: s.pool,
+            replay: Mutex::new(s.replay.into_iter().collect()),
             root: Mutex::new(None),
             watchdog: Mutex::new(None),
             done: Mutex::new(false),
@@ -232,6 +236,21 @@ impl RunShared {
             && current.state_type() == idx.state.state_type()
         {
             *idx = ContainerIndex::build(current);
+        }
+    }
+
+    /// Writes the scoped data recorded for a replayed container over its fresh table (spec 5.10.2).
+    fn restore_replayed(&self, path: &StatePath, scoped: &mut ScopedData, mut delta: Option<&mut Vec<ScopedChange>>) {
+        let entries = {
+            let mut r = lock(&self.replay);
+            if r.is_empty() {
+                return;
+            }
+            r.remove(path)
+        };
+        for (key, value) in entries.into_iter().flatten() {
+            let writer = key.0.clone();
+            scoped.write(key, value, &writer, delta.as_deref_mut());
         }
     }
 
@@ -793,6 +812,7 @@ impl RunShared {
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        self.restore_replayed(&act.path, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
@@ -933,6 +953,7 @@ impl RunShared {
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
+        self.restore_replayed(&act.path, &mut scoped, delta.as_mut());
         let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);

@@ -121,7 +121,10 @@ impl Chunks {
 /// Receives every record of every run in writing order, on the thread that wrote it (RAFCON's execution
 /// history consumers; the file history uses it). It must return quickly: hand the record to a worker.
 #[derive(Clone)]
-pub struct RecordConsumer(pub Arc<dyn Fn(RunId, &Record) + Send + Sync>);
+pub struct RecordConsumer(pub Arc<ConsumeRecord>);
+
+/// The function of a [`RecordConsumer`].
+pub type ConsumeRecord = dyn Fn(RunId, &Record) + Send + Sync;
 
 impl std::fmt::Debug for RecordConsumer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

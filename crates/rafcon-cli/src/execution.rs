@@ -55,7 +55,7 @@ pub fn value_json(v: &Value) -> J {
 }
 
 /// `<YYYY-mm-dd HH:MM:SS>` in UTC.
-fn timestamp(t: f64) -> String {
+pub fn timestamp(t: f64) -> String {
     let secs = t as i64;
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
     // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).

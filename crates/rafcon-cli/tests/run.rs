@@ -1,26 +1,15 @@
 //! `rafcon run` and the execution part of `rafcon bench`, through the binary.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
+mod common;
+
+use common::{json_of, rafcon, repo, save};
 use rafcon_model::builder::Builder;
-use rafcon_model::{StateMachine, StateType, Value};
-use serde_json::{Value as J, json};
+use rafcon_model::{StateType, Value};
+use serde_json::json;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn rafcon() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rafcon"))
-}
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn json_of(out: &Output) -> J {
-    let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.trim())
-        .unwrap_or_else(|e| panic!("{e}: {text:?} / {}", String::from_utf8_lossy(&out.stderr)))
-}
 
 /// A machine saved in RAFCON's format: root hierarchy with one execution state running `script`.
 fn one_state(dir: &Path, script: &str, connect_aborted: bool) -> PathBuf {
@@ -37,12 +26,6 @@ fn one_state(dir: &Path, script: &str, connect_aborted: bool) -> PathBuf {
     }
     b.data_flow(&s, so, &root, out).unwrap();
     save(b.finish(), dir)
-}
-
-fn save(sm: StateMachine, dir: &Path) -> PathBuf {
-    let path = dir.join("machine");
-    rafcon_format::save(&sm, &path).unwrap();
-    path
 }
 
 #[test]

@@ -18,7 +18,12 @@ pub struct Config {
     pub load_sm_with_checks: bool,
     pub script_recompilation_on_state_execution: bool,
     pub in_memory_execution_history_enable: bool,
-    pub file_system_execution_history_enable: bool,
+    /// `FILE_SYSTEM_EXECUTION_HISTORY_ENABLE` if the file sets it (RAFCON's default is False; `rafcon run`
+    /// writes its history unless this is explicitly False).
+    pub file_system_execution_history_enable: Option<bool>,
+    /// `EXECUTION_LOG_PATH` if the file sets it, `$`-variables expanded; RAFCON's `%RAFCON_TEMP_PATH_BASE`
+    /// is left for the caller to replace.
+    pub execution_log_path: Option<String>,
 }
 
 impl Default for Config {
@@ -32,7 +37,8 @@ impl Default for Config {
             load_sm_with_checks: true,
             script_recompilation_on_state_execution: true,
             in_memory_execution_history_enable: true,
-            file_system_execution_history_enable: false,
+            file_system_execution_history_enable: None,
+            execution_log_path: None,
         }
     }
 }
@@ -164,7 +170,14 @@ impl Config {
         c.load_sm_with_checks = flag("LOAD_SM_WITH_CHECKS", true, &mut diags);
         c.script_recompilation_on_state_execution = flag("SCRIPT_RECOMPILATION_ON_STATE_EXECUTION", true, &mut diags);
         c.in_memory_execution_history_enable = flag("IN_MEMORY_EXECUTION_HISTORY_ENABLE", true, &mut diags);
-        c.file_system_execution_history_enable = flag("FILE_SYSTEM_EXECUTION_HISTORY_ENABLE", false, &mut diags);
+        c.file_system_execution_history_enable = match &doc["FILE_SYSTEM_EXECUTION_HISTORY_ENABLE"] {
+            Yaml::BadValue | Yaml::Null => None,
+            _ => Some(flag("FILE_SYSTEM_EXECUTION_HISTORY_ENABLE", false, &mut diags)),
+        };
+        c.execution_log_path = match &doc["EXECUTION_LOG_PATH"] {
+            Yaml::String(s) if !s.trim().is_empty() => Some(expand(s, dir.as_deref())),
+            _ => None,
+        };
         c.max_length_for_state_name_in_storage_path = match &doc["MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH"] {
             Yaml::Integer(i) if *i > 0 => Some(*i as usize),
             Yaml::String(s) => s.trim().parse().ok(),
@@ -361,6 +374,16 @@ mod tests {
         );
         assert!(!c.storage_path_with_state_name);
         assert_eq!(c.max_length_for_state_name_in_storage_path, Some(10));
+    }
+
+    #[test]
+    fn the_file_history_settings_are_known_only_when_the_config_sets_them() {
+        let (c, _) = Config::parse("TYPE: SM_CONFIG\n", Path::new("/c/config.yaml")).unwrap();
+        assert_eq!((c.file_system_execution_history_enable, c.execution_log_path), (None, None));
+        let text = "TYPE: SM_CONFIG\nFILE_SYSTEM_EXECUTION_HISTORY_ENABLE: False\nEXECUTION_LOG_PATH: '%RAFCON_TEMP_PATH_BASE/execution_logs'\n";
+        let (c, _) = Config::parse(text, Path::new("/c/config.yaml")).unwrap();
+        assert_eq!(c.file_system_execution_history_enable, Some(false));
+        assert_eq!(c.execution_log_path.as_deref(), Some("%RAFCON_TEMP_PATH_BASE/execution_logs"));
     }
 
     #[test]

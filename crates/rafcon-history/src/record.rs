@@ -208,13 +208,14 @@ pub(crate) struct Encoder {
 }
 
 /// The name of scoped-data entry `(owner, port)` of `container`: its scoped variable or input (owner =
-/// the container), or the output of the child that wrote it.
+/// the container), or `<child name>.<output name>` for the output of a child.
 fn entry_name(container: &State, owner: &StateId, port: DataPortId) -> Option<String> {
     if *owner == container.id {
         let scoped = container.scoped_variables().and_then(|s| s.get(&port));
         return scoped.or_else(|| container.input_data_ports.get(&port)).map(|p| p.name.clone());
     }
-    container.child(owner)?.output_data_ports.get(&port).map(|p| p.name.clone())
+    let child = container.child(owner)?;
+    child.output_data_ports.get(&port).map(|p| format!("{}.{}", child.name, p.name))
 }
 
 impl Encoder {

@@ -91,7 +91,10 @@ fn a_run_is_written_in_rafcons_recording_order_with_names_data_and_outcomes() {
     let ret_produce = &h.records()[3];
     assert_eq!(ret_produce.outcome, Some((0, "success".to_string())));
     // RAFCON's scoped data holds the child's output and the scoped variable it flows into.
-    assert_eq!(ret_produce.named_changes(), [("y".to_string(), &Value::Int(5)), ("carry".to_string(), &Value::Int(5))]);
+    assert_eq!(
+        ret_produce.named_changes(),
+        [("Produce.y".to_string(), &Value::Int(5)), ("carry".to_string(), &Value::Int(5))]
+    );
     // Filters: by id path and by name path, the state and everything below it.
     let consume_path = call_consume.path.to_string();
     assert_eq!(h.records_under(&consume_path).count(), 2);

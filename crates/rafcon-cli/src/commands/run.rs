@@ -41,6 +41,8 @@ pub struct Args {
     /// Seconds a preempted script may keep running before it is interrupted.
     #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
     pub preemption_grace: f64,
+    #[command(flatten)]
+    pub history: crate::commands::history::RunHistoryArgs,
 }
 
 fn parse_assignment(s: &str) -> Result<(String, Value), String> {
@@ -86,7 +88,23 @@ pub fn run(args: Args) -> u8 {
             }
         },
     };
+    let (start_from, replay) = match args.history.replay() {
+        Ok(Some((path, replay))) => (Some(path), Some(replay)),
+        Ok(None) => (start_from, None),
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
+    let writer = match args.history.writer_for_run(&setup.config, &args.dir, &machine.root.name) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
     let config = EngineConfig {
+        record_consumer: writer.as_ref().map(|w| w.consumer()),
         escalation_grace: Duration::from_secs_f64(args.preemption_grace.clamp(0.0, 1e6)),
         in_memory_history: setup.config.in_memory_execution_history_enable,
         log_level: args.log_level,
@@ -127,7 +145,7 @@ pub fn run(args: Args) -> u8 {
         }
     }
 
-    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay: None });
+    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay });
     if let Err(e) = started {
         printer.finish();
         eprintln!("rafcon run: {e}");
@@ -135,6 +153,9 @@ pub fn run(args: Args) -> u8 {
     }
     let result = engine.join(None);
     printer.finish();
+    if let Some(Err(e)) = writer.map(|w| w.finish()) {
+        eprintln!("rafcon run: {e}");
+    }
     let Some(result) = result else {
         eprintln!("rafcon run: the run ended without a result");
         return EXIT_ABORTED;

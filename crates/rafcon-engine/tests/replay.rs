@@ -148,3 +148,71 @@ fn only_a_call_execute_record_is_a_history_point() {
     assert!(err.contains("Return EXECUTE"), "{err}");
     assert!(history.replay_point(rafcon_engine::RecordId(10_000)).unwrap_err().contains("no record 10000"));
 }
+
+/// Root → barrier concurrency "Both" with the branches "Left" (a hierarchy: L1 writes 7 into its scoped
+/// `w`, L2 reads it) and "Right" (an execution state); the decider ends the barrier with success.
+fn branches() -> StateMachine {
+    let mut b = Builder::new(StateType::Hierarchy, "branches");
+    let root = b.root();
+    let both = b.state(&root, StateType::BarrierConcurrency, "Both").unwrap();
+    let left = b.state(&both, StateType::Hierarchy, "Left").unwrap();
+    let w = b.scoped_variable(&left, "w", "int", Value::Int(0)).unwrap();
+    let l1 = b.state(&left, StateType::Execution, "L1").unwrap();
+    let l1_out = b.output(&l1, "w", "int", Value::Int(0)).unwrap();
+    let l2 = b.state(&left, StateType::Execution, "L2").unwrap();
+    let l2_in = b.input(&l2, "w", "int", Value::Int(-1)).unwrap();
+    b.start(&left, &l1).unwrap();
+    b.transition(&l1, "success", &l2).unwrap();
+    b.exit(&l2, "success", "success").unwrap();
+    b.data_flow(&l1, l1_out, &left, w).unwrap();
+    b.data_flow(&left, w, &l2, l2_in).unwrap();
+    b.state(&both, StateType::Execution, "Right").unwrap();
+    let decider = both.child(&rafcon_model::StateId::decider());
+    b.exit(&decider, "success", "success").unwrap();
+    b.start(&root, &both).unwrap();
+    b.exit(&both, "success", "success").unwrap();
+    b.finish()
+}
+
+#[test]
+fn a_history_point_inside_a_concurrency_branch_restores_its_branch_containers_data() {
+    let l2_saw = Arc::new(Mutex::new(Vec::new()));
+    let l1_runs = Arc::new(Mutex::new(0));
+    let (saw, runs) = (l2_saw.clone(), l1_runs.clone());
+    let ok = || ScriptOutcome::Returned(Value::Int(0));
+    let host = NativeHost::new()
+        .register("L1", move |c| {
+            *runs.lock().unwrap() += 1;
+            c.set_output("w", Value::Int(7));
+            ok()
+        })
+        .register("L2", move |c| {
+            saw.lock().unwrap().push(c.input("w").cloned().unwrap());
+            ok()
+        })
+        .register("Right", move |_| ok())
+        .register("Decider", move |_| ok());
+    let e = Engine::new(branches(), Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
+    e.start(StartOptions::default()).unwrap();
+    assert_eq!(e.join(Some(Duration::from_secs(10))).unwrap().outcome.name, "success");
+    let history = e.history().unwrap();
+    let records = history.records();
+    assert!(records.iter().any(|r| matches!(r.kind, RecordKind::Concurrency(_))));
+    let call_l2 =
+        records.iter().find(|r| matches!(r.kind, RecordKind::Call(CallType::Execute)) && r.state.name == "L2").unwrap();
+    let (path, replay) = history.replay_point(call_l2.id).unwrap();
+    // Root, the barrier and Left, each with the table it had when it called its child on the path.
+    let containers: Vec<usize> = replay.scoped.iter().map(|(p, _)| p.len()).collect();
+    assert_eq!(containers, [1, 2, 3]);
+    assert!(replay.scoped[2].1.iter().any(|(_, v)| *v == Value::Int(7)), "{replay:?}");
+    l2_saw.lock().unwrap().clear();
+    e.start(StartOptions {
+        start_from: Some(path),
+        replay: Some(Replay { hold: false, ..replay }),
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(e.join(Some(Duration::from_secs(10))).unwrap().outcome.name, "success");
+    assert_eq!(*l2_saw.lock().unwrap(), [Value::Int(7)]);
+    assert_eq!(*l1_runs.lock().unwrap(), 1, "L1 ran in the first run only");
+}

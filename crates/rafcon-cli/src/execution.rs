@@ -55,7 +55,7 @@ pub fn value_json(v: &Value) -> J {
 }
 
 /// `<YYYY-mm-dd HH:MM:SS>` in UTC.
-fn timestamp(t: f64) -> String {
+pub fn timestamp(t: f64) -> String {
     rafcon_format::utc_time(t as i64)
 }
 

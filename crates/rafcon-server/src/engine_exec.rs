@@ -500,8 +500,14 @@ impl Execution for EngineExecution {
                         let history = engine
                             .history()
                             .ok_or_else(|| CommandError::new("not_found", "the machine has no execution history"))?;
-                        let _ = (history, item);
-                        Err(CommandError::new("not_available", "TODO(merge history): replay_point"))
+                        let (path, mut replay) = history
+                            .replay_point(rafcon_engine::RecordId(item.min(u64::from(u32::MAX)) as u32))
+                            .map_err(|e| CommandError::new("bad_request", e))?;
+                        replay.hold = true;
+                        let opts =
+                            StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };
+                        let run = self.control.run(move || engine.start(opts))?.map_err(control)?;
+                        Ok(json!({"run_id": format!("r{}", run.0)}))
                     }
                     "add_breakpoint" | "remove_breakpoint" | "enable_breakpoint" => {
                         let engine = self.engine(server, &machine_id)?;

@@ -124,3 +124,43 @@ async fn control_commands_name_what_is_wrong() {
     assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
     s.shutdown().await;
 }
+
+#[tokio::test]
+async fn start_from_history_replays_the_data_of_that_moment_and_holds_before_the_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let run = c.request(json!({"cmd": "start", "machine_id": "m1"})).await["result"]["run_id"].clone();
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+    let h = c.request(json!({"cmd": "get_history", "machine_id": "m1"})).await;
+    let items = h["result"]["items"].as_array().unwrap().clone();
+    let call = items
+        .iter()
+        .find(|it| it["kind"] == "call" && it["call_type"] == "EXECUTE" && it["path"] == "CHAINR/S00003")
+        .unwrap();
+    assert_eq!(call["inputs"]["x"], 3);
+
+    let from = c.events.len();
+    let r =
+        c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "run_id": run, "item": call["id"]})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "held")).await;
+    let held = c.events[from..].iter().find(|e| e["kind"] == "held").unwrap().clone();
+    assert_eq!(held["path"], "CHAINR/S00003");
+    assert_eq!(c.request(json!({"cmd": "resume", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "run_finished")).await;
+    let entered: Vec<(String, J)> = c.events[from..]
+        .iter()
+        .filter(|e| e["kind"] == "state_entered")
+        .map(|e| (e["path"].as_str().unwrap().to_string(), e["inputs"]["x"].clone()))
+        .collect();
+    assert_eq!(entered[1..], [("CHAINR/S00003".to_string(), json!(3)), ("CHAINR/S00004".to_string(), json!(4))]);
+    assert_eq!(last_kind(&c, "run_finished").unwrap()["outputs"]["y"], 5);
+
+    // only a call of the last run can be started from
+    let r = c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "run_id": "r99", "item": 3})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "item": 0})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "the start record is no call: {r}");
+    s.shutdown().await;
+}

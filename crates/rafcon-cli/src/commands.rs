@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod debug;
 pub mod run;
 pub mod save;
 pub mod serve;

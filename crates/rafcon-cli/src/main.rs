@@ -43,6 +43,8 @@ enum Command {
     /// Run a state machine to its end with its Python scripts. Exit 0 = ended on an outcome >= 0,
     /// 1 = aborted, 2 = preempted (also after Ctrl-C), 3 = cannot be loaded or invalid.
     Run(commands::run::Args),
+    /// Debug a state machine like gdb: commands on stdin (`help` lists them), events on stdout.
+    Debug(commands::debug::Args),
     /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
     Serve(commands::serve::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => commands::bench::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Serve(a) => commands::serve::run(a),
+        Command::Debug(a) => commands::debug::run(a),
     };
     ExitCode::from(code)
 }

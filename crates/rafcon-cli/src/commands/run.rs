@@ -43,7 +43,7 @@ pub struct Args {
     pub preemption_grace: f64,
 }
 
-fn parse_assignment(s: &str) -> Result<(String, Value), String> {
+pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
     if name.is_empty() {
         return Err(format!("expected NAME=JSON, got {s:?}"));
@@ -54,7 +54,7 @@ fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     Ok((name.to_string(), value))
 }
 
-fn parse_level(s: &str) -> Result<LogLevel, String> {
+pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
     LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
 }
 

@@ -694,9 +694,10 @@ struct Session {
     grace: Duration,
 }
 
-/// Whether a run is alive (started and not yet finished or stopped).
+/// Whether a run is alive (started and not yet finished or stopped). The engine announces a run's end
+/// before its mode becomes `FINISHED`; a run whose result is there counts as ended.
 fn alive(engine: &Engine) -> bool {
-    !matches!(engine.mode(), EngineMode::Stopped | EngineMode::Finished)
+    !matches!(engine.mode(), EngineMode::Stopped | EngineMode::Finished) && engine.join(Some(Duration::ZERO)).is_none()
 }
 
 impl Session {
@@ -996,6 +997,10 @@ impl Session {
             seen = self.tracker.changed.wait_timeout(seen, tick).unwrap_or_else(PoisonError::into_inner).0;
         };
         drop(seen);
+        if matches!(stop, Stop::Finished { .. }) {
+            // The run's thread sets the mode `FINISHED` right after announcing the end.
+            let _ = self.engine.join(Some(self.grace + Duration::from_secs(5)));
+        }
         let mode = self.engine.mode();
         let mut f = match mode_json(mode) {
             J::Object(m) => m,

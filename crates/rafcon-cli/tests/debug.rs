@@ -222,6 +222,7 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
     );
     assert_eq!(result_of(&lines, "inputs", 1)["inputs"], json!({"n": 0}));
     assert_eq!(result_of(&lines, "inputs", 1)["running"], json!(false));
+    assert_eq!(result_of(&lines, "inputs", 1)["held_before"], json!(false));
     assert_eq!(result_of(&lines, "inputs", 2)["inputs"], json!({"n": 2, "limit": 2}));
     let end = result_of(&lines, "wait", 4);
     assert_eq!(end["outcome"], json!({"id": 0, "name": "success"}));
@@ -324,14 +325,23 @@ fn a_step_while_running_freely_is_refused_and_end_of_input_stops_the_machine() {
 fn text_mode_prints_readable_lines() {
     let tmp = tempfile::tempdir().unwrap();
     let m = machine(tmp.path());
-    let out =
-        session(&m, &[], "break Check\nstart\nwait 20\nstatus\ncontinue\nwait 20\ncontinue\nwait 20\nnope\nhelp\n");
+    let out = session(
+        &m,
+        &[],
+        "break Check\nstart\nwait 20\nstatus\ncontinue\nwait 20\ninputs Check\ncontinue\nwait 20\nnope\nhelp\n",
+    );
     let text = out.join("\n");
     let check = out.iter().find(|l| l.starts_with("■ holding before Check [")).unwrap_or_else(|| panic!("{text}"));
     assert!(check.ends_with("] (breakpoint)"), "{check}");
     assert!(out.iter().any(|l| l.starts_with("→ entered Count [") && l.ends_with("] inputs {n: 0}")), "{text}");
     assert!(out.iter().any(|l| l == "← left Check: outcome again outputs {n: 1}"), "{text}");
     assert!(out.iter().any(|l| l == "◆ mode PAUSED"), "{text}");
+    // held before Check's second run: `inputs` shows its first run's
+    let inputs = out.iter().find(|l| l.starts_with("Check [")).unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        inputs.ends_with("] (last activation; execution holds before its next one) inputs {n: 1, limit: 2}"),
+        "{inputs}"
+    );
     assert!(
         out.iter().any(|l| l.starts_with("holds before Check [") && l.ends_with("(mode PAUSED, breakpoint)")),
         "{text}"

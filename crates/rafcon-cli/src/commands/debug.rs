@@ -91,7 +91,9 @@ pub fn run(args: Args) -> u8 {
     };
     let index = Arc::new(StateIndex::new(&machine));
     let config = EngineConfig {
-        escalation_grace: Duration::from_secs_f64(args.preemption_grace.clamp(0.0, 1e6)),
+        // `NaN` and the like fall back to the default rather than panicking.
+        escalation_grace: Duration::try_from_secs_f64(args.preemption_grace.clamp(0.0, 1e6))
+            .unwrap_or(Duration::from_secs(2)),
         in_memory_history: setup.config.in_memory_execution_history_enable,
         log_level: args.log_level,
         ..EngineConfig::default()
@@ -932,7 +934,14 @@ impl Session {
         f.insert("names".into(), json!(self.index.names(&path)));
         f.insert("running".into(), json!(running));
         f.insert("inputs".into(), values_json(&inputs));
-        let when = if running { "running" } else { "last activation" };
+        // At a hold before the state, its new inputs are not known yet (they come with its start).
+        let held_before = self.engine.holds().iter().any(|h| *h.before == path);
+        f.insert("held_before".into(), json!(held_before));
+        let when = match (running, held_before) {
+            (true, _) => "running",
+            (false, true) => "last activation; execution holds before its next one",
+            (false, false) => "last activation",
+        };
         Ok((f, format!("{label} ({when}) inputs {}", values_text(&inputs))))
     }
 

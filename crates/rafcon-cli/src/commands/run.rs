@@ -39,13 +39,13 @@ pub struct Args {
     #[arg(long, default_value = "info", value_parser = parse_level)]
     pub log_level: LogLevel,
     /// Seconds a preempted script may keep running before it is interrupted.
-    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
-    pub preemption_grace: f64,
+    #[arg(long, default_value = "2", value_name = "SECONDS", value_parser = parse_seconds)]
+    pub preemption_grace: Duration,
     #[command(flatten)]
     pub history: crate::commands::history::RunHistoryArgs,
 }
 
-fn parse_assignment(s: &str) -> Result<(String, Value), String> {
+pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
     if name.is_empty() {
         return Err(format!("expected NAME=JSON, got {s:?}"));
@@ -56,7 +56,16 @@ fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     Ok((name.to_string(), value))
 }
 
-fn parse_level(s: &str) -> Result<LogLevel, String> {
+/// A duration in seconds (`0.5`, `2`), at most a day.
+pub(crate) fn parse_seconds(s: &str) -> Result<Duration, String> {
+    let secs: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if !(0.0..=86_400.0).contains(&secs) {
+        return Err(format!("{s} s is not between 0 and 86400 seconds"));
+    }
+    Ok(Duration::from_secs_f64(secs))
+}
+
+pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
     LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
 }
 
@@ -105,7 +114,7 @@ pub fn run(args: Args) -> u8 {
     };
     let config = EngineConfig {
         record_consumer: writer.as_ref().map(|w| w.consumer()),
-        escalation_grace: Duration::from_secs_f64(args.preemption_grace.clamp(0.0, 1e6)),
+        escalation_grace: args.preemption_grace,
         in_memory_history: setup.config.in_memory_execution_history_enable,
         log_level: args.log_level,
         ..EngineConfig::default()

@@ -75,7 +75,7 @@ impl Finished {
     }
 }
 
-/// A child a hierarchy has run (kept while the in-memory history is on, for backward steps).
+/// A child a hierarchy has run, for backward steps (built from the in-memory history at the first one).
 struct Done {
     act: Arc<Activation>,
     outcome: OutcomeId,
@@ -91,7 +91,8 @@ struct Hier {
     custom: Option<StateId>,
     last: Option<(Arc<Activation>, OutcomeId)>,
     last_error: Option<Value>,
-    done: Vec<Done>,
+    /// The children run and not taken back: `None` until the first backward step needs them.
+    done: Option<Vec<Done>>,
 }
 
 /// What stepping a child back did.
@@ -875,13 +876,32 @@ impl RunShared {
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
         let custom = self.take_custom_start(&act.path);
-        let h = Hier { idx, seen, scoped, custom, last: None, last_error: None, done: Vec::new() };
+        let h = Hier { idx, seen, scoped, custom, last: None, last_error: None, done: None };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
-    /// Whether the run keeps its history in memory (backward steps need it).
-    fn keeps_history(&self) -> bool {
-        self.history.as_ref().is_some_and(|h| h.keeps_records())
+    /// The children a hierarchy run has run and not taken back, built from the history when first needed.
+    fn done_list<'h>(&self, h: &'h mut Hier, scope: u64) -> &'h mut Vec<Done> {
+        h.done.get_or_insert_with(|| match &self.history {
+            Some(hist) => Self::done_from_history(hist, scope),
+            None => Vec::new(),
+        })
+    }
+
+    fn done_from_history(hist: &History, scope: u64) -> Vec<Done> {
+        hist.executed_children(scope)
+            .into_iter()
+            .filter_map(|(call, ret)| {
+                let ret = ret?;
+                let outcome = ret.outcome()?.id;
+                Some(Done {
+                    act: Activation::new(call.activation, call.path.clone(), call.state.clone()),
+                    outcome,
+                    call: Some(call.id),
+                    ret: Some(ret.id),
+                })
+            })
+            .collect()
     }
 
     /// The decision loop of a hierarchy (spec 5.5 step 2), from wherever `h` stands.
@@ -1006,10 +1026,9 @@ impl RunShared {
                 if let (Some(hist), Some(c)) = (&self.history, call) {
                     hist.mark_undone(&[c]);
                 }
-                if h.done.is_empty() {
-                    return None;
-                }
-                h.last = h.done.last().map(|d| (d.act.clone(), d.outcome));
+                let done = self.done_list(&mut h, act.id);
+                let Some(prev) = done.last().map(|d| (d.act.clone(), d.outcome)) else { return None };
+                h.last = Some(prev);
                 h.last_error = None;
                 continue;
             }
@@ -1062,8 +1081,8 @@ impl RunShared {
             delta.unwrap_or_default(),
         );
         let ret = self.record(br, r);
-        if self.keeps_history() {
-            h.done.push(Done { act: child_act.clone(), outcome: done.outcome, call, ret });
+        if let Some(list) = h.done.as_mut() {
+            list.push(Done { act: child_act.clone(), outcome: done.outcome, call, ret });
         }
         h.last = Some((child_act, done.outcome));
     }
@@ -1082,7 +1101,7 @@ impl RunShared {
             );
             return true;
         };
-        let Some(d) = h.done.pop() else { return false };
+        let Some(d) = self.done_list(h, act.id).pop() else { return false };
         if let Some((prev, _)) = &h.last {
             self.set_inactive(prev);
         }
@@ -1097,10 +1116,12 @@ impl RunShared {
                 if let Some(c) = d.call {
                     hist.mark_undone(&[c]);
                 }
-                h.last = h.done.last().map(|d| (d.act.clone(), d.outcome));
+                let list = self.done_list(h, act.id);
+                let last = list.last().map(|d| (d.act.clone(), d.outcome));
+                h.last = last;
                 h.last_error = None;
                 h.custom = None;
-                !h.done.is_empty()
+                h.last.is_some()
             }
             Back::Forward(done) => {
                 self.child_finished(br, act, h, d.act.clone(), d.call, done);
@@ -1215,20 +1236,7 @@ impl RunShared {
             }
             None => ScopedData::new(),
         };
-        let done: Vec<Done> = hist
-            .executed_children(act.id)
-            .into_iter()
-            .filter_map(|(call, ret)| {
-                let ret = ret?;
-                let outcome = ret.outcome()?.id;
-                Some(Done {
-                    act: Activation::new(call.activation, call.path.clone(), call.state.clone()),
-                    outcome,
-                    call: Some(call.id),
-                    ret: Some(ret.id),
-                })
-            })
-            .collect();
+        let done = Self::done_from_history(&hist, act.id);
         let last = done.last().map(|d| (d.act.clone(), d.outcome));
         let h = Hier {
             idx: ContainerIndex::build(&act.state),
@@ -1237,7 +1245,7 @@ impl RunShared {
             custom: None,
             last,
             last_error: None,
-            done,
+            done: Some(done),
         };
         let result = self.hierarchy_loop(br, &act, h, Self::output_defaults(&act.state));
         parent.leave_child(&act);

@@ -925,13 +925,14 @@ impl RunShared {
             // RAFCON's `handle_execution_mode` (spec 5.10): pause, stepping, run-to and backward steps
             // happen here, before the next child (leaving on an outcome is no step, except backwards);
             // after a hold the successor is chosen anew, so edits made meanwhile take effect.
-            let before = match &target {
-                Some(Target::Child(c)) => Some(Some(Arc::new(act.path.child(c)))),
-                Some(Target::Outcome(_)) if self.controller.backward() => Some(None),
+            let child_path = match &target {
+                Some(Target::Child(c)) => Some(Arc::new(act.path.child(c))),
                 _ => None,
             };
-            if let Some(before) = before {
-                match self.controller.gate(act, before.as_ref(), released) {
+            let decide = child_path.is_some()
+                || (matches!(target, Some(Target::Outcome(_))) && self.controller.backward());
+            if decide {
+                match self.controller.gate(act, child_path.as_ref(), released) {
                     Gate::Released => {
                         released = true;
                         continue;
@@ -994,7 +995,7 @@ impl RunShared {
                 );
                 break OutcomeId::ABORTED;
             };
-            let child_path = Arc::new(act.path.child(&child_id));
+            let child_path = child_path.unwrap_or_else(|| Arc::new(act.path.child(&child_id)));
             h.custom = None;
             let mut child_inputs = self.child_inputs(&h.idx, &child, &h.scoped, &child_path);
             // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.

@@ -69,6 +69,23 @@ pub struct StartOptions {
     /// Start from a recorded history point (spec 5.10.2): `start_from` is the recorded state; the run holds
     /// right before it (mode `RUN_TO_SELECTED_STATE`, then `PAUSED`), its containers' scoped data restored.
     pub replay: Option<Replay>,
+    /// How the run goes: to its end, or holding (step mode, run to, run the selected state).
+    pub mode: StartMode,
+}
+
+/// How a run starts (spec 5.10): the commands that start a stopped machine.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum StartMode {
+    /// Run to the end.
+    #[default]
+    Run,
+    /// Step mode: hold before the first state.
+    Step,
+    /// Hold right before the state at this path.
+    RunTo(StatePath),
+    /// Start at the state (or the outermost concurrency state on its path), run it, then hold before its
+    /// next sibling (`only`: stop instead).
+    RunSelected { path: StatePath, only: bool },
 }
 
 /// The data of a history point to start from (spec 5.10.2).
@@ -269,8 +286,8 @@ impl Engine {
     /// Starts a run of the machine to its end (spec 5.2). Refused while a run is alive (use
     /// [`Engine::resume`] to go on with a paused or stepping run).
     pub fn start(&self, opts: StartOptions) -> Result<RunId, ControlError> {
-        let how = match &opts.replay {
-            Some(r) if r.hold => match &opts.start_from {
+        let how = match (&opts.mode, &opts.replay) {
+            (StartMode::Run, Some(r)) if r.hold => match &opts.start_from {
                 Some(p) => How::RunTo(p.clone()),
                 None => {
                     return Err(ControlError::BadStartPath {
@@ -279,8 +296,21 @@ impl Engine {
                     });
                 }
             },
-            _ => How::Run,
+            (StartMode::Run, _) => How::Run,
+            (StartMode::Step, _) => How::Step,
+            (StartMode::RunTo(p), _) => {
+                self.check_path(p)?;
+                How::RunTo(p.clone())
+            }
+            (StartMode::RunSelected { path, only }, _) => {
+                self.check_path(path)?;
+                How::Selected(self.selected_start(path), *only)
+            }
         };
+        let mut opts = opts;
+        if let How::Selected(start, _) = &how {
+            opts.start_from = Some(start.clone());
+        }
         self.start_as(opts, how)
     }
 
@@ -438,7 +468,7 @@ impl Engine {
     /// state. The run id if it started one.
     pub fn step_mode(&self) -> Result<Option<RunId>, ControlError> {
         match self.alive() {
-            None => self.start_as(StartOptions::default(), How::Step).map(Some),
+            None => self.start(StartOptions { mode: StartMode::Step, ..StartOptions::default() }).map(Some),
             Some(_) => {
                 self.inner.controller.step_mode();
                 Ok(None)
@@ -513,7 +543,7 @@ impl Engine {
     pub fn run_to(&self, path: StatePath) -> Result<Option<RunId>, ControlError> {
         self.check_path(&path)?;
         match self.alive() {
-            None => self.start_as(StartOptions::default(), How::RunTo(path)).map(Some),
+            None => self.start(StartOptions { mode: StartMode::RunTo(path), ..StartOptions::default() }).map(Some),
             Some(shared) => {
                 self.inner.controller.run_to(path);
                 if let Some(root) = Self::root_of(&shared) {
@@ -528,25 +558,20 @@ impl Engine {
     /// starts at the state (or at the outermost concurrency state on its path, which then runs whole),
     /// and afterwards holds before the next sibling.
     pub fn run_selected(&self, path: StatePath, only: bool) -> Result<RunId, ControlError> {
-        self.check_path(&path)?;
         if self.alive().is_some() {
             return Err(ControlError::NotStopped(if only { "run only" } else { "run selected" }));
         }
-        let start = {
-            let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
-            let ids = path.ids();
-            let mut end = ids.len();
-            for i in 1..=ids.len() {
-                let prefix = StatePath(ids[..i].to_vec());
-                if model.state(&prefix).is_ok_and(|s| s.state_type().is_concurrency()) {
-                    end = i;
-                    break;
-                }
-            }
-            StatePath(ids[..end].to_vec())
-        };
-        let opts = StartOptions { start_from: Some(start.clone()), ..StartOptions::default() };
-        self.start_as(opts, How::Selected(start, only))
+        self.start(StartOptions { mode: StartMode::RunSelected { path, only }, ..StartOptions::default() })
+    }
+
+    /// Where run-selected starts: the state, or the outermost concurrency state on its path.
+    fn selected_start(&self, path: &StatePath) -> StatePath {
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+        let ids = path.ids();
+        let end = (1..=ids.len())
+            .find(|&i| model.state(&StatePath(ids[..i].to_vec())).is_ok_and(|s| s.state_type().is_concurrency()))
+            .unwrap_or(ids.len());
+        StatePath(ids[..end].to_vec())
     }
 
     /// Where execution holds now (several places with concurrency).

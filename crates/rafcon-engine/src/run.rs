@@ -929,8 +929,8 @@ impl RunShared {
                 Some(Target::Child(c)) => Some(Arc::new(act.path.child(c))),
                 _ => None,
             };
-            let decide = child_path.is_some()
-                || (matches!(target, Some(Target::Outcome(_))) && self.controller.backward());
+            let decide =
+                child_path.is_some() || (matches!(target, Some(Target::Outcome(_))) && self.controller.backward());
             if decide {
                 match self.controller.gate(act, child_path.as_ref(), released) {
                     Gate::Released => {

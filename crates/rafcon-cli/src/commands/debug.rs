@@ -9,7 +9,9 @@
 use crate::execution::{LogPrinter, python_engine, value_json};
 use crate::machine_args::LibraryArgs;
 use crate::output;
-use rafcon_engine::{ControlError, Engine, EngineConfig, EngineMode, Event, EventKind, LogLevel, RunId, StartOptions};
+use rafcon_engine::{
+    ControlError, Engine, EngineConfig, EngineMode, Event, EventKind, LogLevel, RunId, StartMode, StartOptions,
+};
 use rafcon_model::{Outcome, StateId, StateKind, StateMachine, StatePath, Value};
 use serde_json::{Map, Value as J, json};
 use std::collections::{BTreeSet, HashMap};
@@ -29,7 +31,7 @@ pub struct Args {
     pub dir: PathBuf,
     #[command(flatten)]
     pub libs: LibraryArgs,
-    /// A value for an input of the root state, as JSON (repeatable), used by `start` and `start-from`.
+    /// A value for an input of the root state, as JSON (repeatable), for every command that starts a run.
     #[arg(long = "input", value_name = "NAME=JSON", value_parser = parse_assignment)]
     pub inputs: Vec<(String, Value)>,
     /// A global variable set before the session, as JSON (repeatable).
@@ -780,6 +782,13 @@ impl Session {
                 self.release(|e| e.stop())?;
                 Ok((Map::new(), "stopping".into()))
             }
+            Command::Step | Command::Next | Command::Finish if !alive(&engine) => {
+                // A stopped machine starts in step mode, with the session's inputs.
+                let opts =
+                    StartOptions { inputs: self.inputs.clone(), mode: StartMode::Step, ..StartOptions::default() };
+                let run = self.release(|e| e.start(opts))?;
+                Ok(self.started(Some(run), "started in step mode"))
+            }
             Command::Step => {
                 self.check_step()?;
                 let run = self.release(|e| e.step_into())?;
@@ -802,7 +811,16 @@ impl Session {
             }
             Command::RunTo(p) => {
                 let path = self.index.resolve(&p)?;
-                let run = self.release(|e| e.run_to(path.clone()))?;
+                let run = if alive(&engine) {
+                    self.release(|e| e.run_to(path.clone()))?
+                } else {
+                    let opts = StartOptions {
+                        inputs: self.inputs.clone(),
+                        mode: StartMode::RunTo(path.clone()),
+                        ..StartOptions::default()
+                    };
+                    Some(self.release(|e| e.start(opts))?)
+                };
                 let (mut f, t) = self.started(run, &format!("running to {}", self.index.label(&path)));
                 f.insert("path".into(), json!(path.to_string()));
                 Ok((f, t))
@@ -811,7 +829,11 @@ impl Session {
             Command::RunSelected(p) => self.run_selected(&p, false),
             Command::StartFrom(p) => {
                 let path = self.index.resolve(&p)?;
-                let opts = StartOptions { start_from: Some(path.clone()), inputs: self.inputs.clone(), replay: None };
+                let opts = StartOptions {
+                    start_from: Some(path.clone()),
+                    inputs: self.inputs.clone(),
+                    ..StartOptions::default()
+                };
                 let run = self.release(|e| e.start(opts))?;
                 let (mut f, t) = self.started(Some(run), &format!("started at {}", self.index.label(&path)));
                 f.insert("path".into(), json!(path.to_string()));
@@ -866,7 +888,15 @@ impl Session {
 
     fn run_selected(&mut self, p: &str, only: bool) -> Result<(Map<String, J>, String), CommandError> {
         let path = self.index.resolve(p)?;
-        let run = self.release(|e| e.run_selected(path.clone(), only))?;
+        if alive(&self.engine) {
+            return Err(ControlError::NotStopped(if only { "run only" } else { "run selected" }).into());
+        }
+        let opts = StartOptions {
+            inputs: self.inputs.clone(),
+            mode: StartMode::RunSelected { path: path.clone(), only },
+            ..StartOptions::default()
+        };
+        let run = self.release(|e| e.start(opts))?;
         let what = if only { "running only" } else { "running" };
         let (mut f, t) = self.started(Some(run), &format!("{what} {}", self.index.label(&path)));
         f.insert("path".into(), json!(path.to_string()));

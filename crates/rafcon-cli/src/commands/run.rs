@@ -154,7 +154,7 @@ pub fn run(args: Args) -> u8 {
         }
     }
 
-    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay });
+    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay, ..StartOptions::default() });
     if let Err(e) = started {
         printer.finish();
         eprintln!("rafcon run: {e}");

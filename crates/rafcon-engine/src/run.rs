@@ -1028,7 +1028,7 @@ impl RunShared {
                     hist.mark_undone(&[c]);
                 }
                 let done = self.done_list(&mut h, act.id);
-                let Some(prev) = done.last().map(|d| (d.act.clone(), d.outcome)) else { return None };
+                let prev = done.last().map(|d| (d.act.clone(), d.outcome))?;
                 h.last = Some(prev);
                 h.last_error = None;
                 continue;

@@ -132,6 +132,8 @@ pub enum ControlError {
     NotHolding,
     #[error("the state machine runs freely; pause it first")]
     RunsFreely,
+    #[error("the state machine is stopping")]
+    Stopping,
     #[error("{0} needs the state machine to be stopped")]
     NotStopped(&'static str),
     #[error("{0}")]
@@ -439,13 +441,21 @@ impl Engine {
         lock(&self.inner.control).current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone())
     }
 
+    /// The run that commands may control: `None` if no run is alive; refused while a stopped run ends.
+    fn controlled(&self) -> Result<Option<Arc<RunShared>>, ControlError> {
+        match self.alive() {
+            Some(_) if self.mode() == EngineMode::Stopped => Err(ControlError::Stopping),
+            alive => Ok(alive),
+        }
+    }
+
     fn root_of(shared: &RunShared) -> Option<Arc<Activation>> {
         lock(&shared.root).clone()
     }
 
     /// Pauses the run (spec 5.10): containers hold at their next decision point; scripts see `paused`.
     pub fn pause(&self) -> Result<(), ControlError> {
-        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         self.inner.controller.pause();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(true);
@@ -456,7 +466,7 @@ impl Engine {
     /// Resumes a paused or stepping run: mode `STARTED`, run-to targets cleared (RAFCON's `start` while
     /// running).
     pub fn resume(&self) -> Result<(), ControlError> {
-        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         self.inner.controller.resume();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(false);
@@ -467,7 +477,7 @@ impl Engine {
     /// Step mode: hold at the next decision point; a stopped machine starts and holds before its first
     /// state. The run id if it started one.
     pub fn step_mode(&self) -> Result<Option<RunId>, ControlError> {
-        match self.alive() {
+        match self.controlled()? {
             None => self.start(StartOptions { mode: StartMode::Step, ..StartOptions::default() }).map(Some),
             Some(_) => {
                 self.inner.controller.step_mode();
@@ -479,7 +489,7 @@ impl Engine {
     /// Step into: exactly one more state runs, at whatever depth; entering a container counts as the
     /// step. A stopped machine starts in step mode.
     pub fn step_into(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
         if self.mode() == EngineMode::Started && self.holds().is_empty() {
             return Err(ControlError::RunsFreely);
         }
@@ -493,7 +503,7 @@ impl Engine {
     /// Step over: the holding container runs its next child completely and holds before the one after
     /// (if it finishes first, its parent holds). A stopped machine starts in step mode.
     pub fn step_over(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
         if !self.inner.controller.step_over() {
             return Err(ControlError::NotHolding);
         }
@@ -506,7 +516,7 @@ impl Engine {
     /// Step out: run until the parent of the holding container holds at its next child (library-aware);
     /// at the root this runs to the end. A stopped machine starts in step mode.
     pub fn step_out(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
         let root = Self::root_of(&shared);
         let ok = self.inner.controller.step_out(|h| root.as_ref().and_then(|r| parent_container(r, h)));
         if !ok {
@@ -522,7 +532,7 @@ impl Engine {
     /// runs its `backward_execute`, a container is re-entered at its end), restoring the scoped data from
     /// the history; past the first state the run ends. A forward command afterwards goes on from there.
     pub fn step_back(&self) -> Result<(), ControlError> {
-        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         if !self.inner.config.in_memory_history {
             return Err(ControlError::Unsupported("stepping backwards needs the in-memory execution history".into()));
         }
@@ -542,7 +552,7 @@ impl Engine {
     /// machine starts.
     pub fn run_to(&self, path: StatePath) -> Result<Option<RunId>, ControlError> {
         self.check_path(&path)?;
-        match self.alive() {
+        match self.controlled()? {
             None => self.start(StartOptions { mode: StartMode::RunTo(path), ..StartOptions::default() }).map(Some),
             Some(shared) => {
                 self.inner.controller.run_to(path);

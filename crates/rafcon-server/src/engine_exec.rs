@@ -381,6 +381,7 @@ fn control(e: rafcon_engine::ControlError) -> CommandError {
         rafcon_engine::ControlError::NoBreakpointKey(_)
         | rafcon_engine::ControlError::NotHolding
         | rafcon_engine::ControlError::RunsFreely
+        | rafcon_engine::ControlError::Stopping
         | rafcon_engine::ControlError::NotStopped(_) => "refused",
         rafcon_engine::ControlError::Unsupported(_) => "not_available",
         rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => {

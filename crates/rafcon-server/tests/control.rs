@@ -164,3 +164,81 @@ async fn start_from_history_replays_the_data_of_that_moment_and_holds_before_the
     assert_eq!(r["error"]["code"], "bad_request", "the start record is no call: {r}");
     s.shutdown().await;
 }
+
+/// Random control commands, in any order and with any fields, while the machine runs and holds.
+fn random_control(rng: &mut fastrand::Rng, i: usize) -> J {
+    const CMDS: [&str; 16] = [
+        "start",
+        "stop",
+        "pause",
+        "resume",
+        "step_into",
+        "step_over",
+        "step_out",
+        "step_back",
+        "run_to",
+        "run_only",
+        "run_selected",
+        "start_from_history",
+        "add_breakpoint",
+        "remove_breakpoint",
+        "enable_breakpoint",
+        "get_history",
+    ];
+    let paths = [
+        json!("CHAINR"),
+        json!("CHAINR/S00001"),
+        json!("CHAINR/S00003"),
+        json!("CHAINR/NOPE"),
+        json!(""),
+        json!(7),
+        J::Null,
+    ];
+    let mut m = json!({"id": i, "cmd": CMDS[rng.usize(..CMDS.len())], "machine_id": "m1"});
+    if rng.bool() {
+        m["path"] = paths[rng.usize(..paths.len())].clone();
+    }
+    if rng.u8(..4) == 0 {
+        m["machine_id"] = json!(["m2", "", "m1"][rng.usize(..3)]);
+    }
+    m["enabled"] = json!(rng.bool());
+    m["item"] = [json!(rng.u64(..40)), json!(-1), json!("x"), json!(u64::MAX)][rng.usize(..4)].clone();
+    m
+}
+
+#[tokio::test]
+async fn random_control_commands_never_break_the_server_or_the_engine() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 20, EDITOR, chain::execution(Duration::from_millis(1))).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let mut rng = fastrand::Rng::with_seed(4);
+    for i in 0..400 {
+        let r = c.request(random_control(&mut rng, i)).await;
+        assert!(r["ok"] == true || r["error"]["code"].is_string(), "every command gets a result or an error: {r}");
+        if i % 50 == 0 {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+    // afterwards the machine still stops, and a fresh run goes to its end with the right result
+    for p in ["CHAINR", "CHAINR/S00001", "CHAINR/S00003"] {
+        let _ = c.request(json!({"cmd": "remove_breakpoint", "machine_id": "m1", "path": p})).await;
+    }
+    let mut run = None;
+    for _ in 0..100 {
+        let _ = c.request(json!({"cmd": "stop", "machine_id": "m1"})).await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
+        if r["ok"] == true && r["result"]["run_id"].is_string() {
+            run = Some(r["result"]["run_id"].clone());
+            break;
+        }
+    }
+    let run = run.expect("a fresh run starts once the old one has ended");
+    let finished =
+        move |c: &Client| c.events.iter().find(|e| e["kind"] == "run_finished" && e["run_id"] == run).cloned();
+    c.wait_for_within(Duration::from_secs(20), |c| finished(c).is_some()).await;
+    let done = finished(&c).unwrap();
+    assert_eq!(done["outputs"]["y"], 20, "{done}");
+    assert_eq!(done["outcome"]["name"], "success", "{done}");
+    s.shutdown().await;
+}

@@ -226,6 +226,7 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
                         && let Some(m) = w.machines.get_mut(&id_owned)
                     {
                         m.execution.active_states.clear();
+                        m.execution.held = None;
                     }
                 },
             );
@@ -269,6 +270,7 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             server.hub.publish_text(to_text(&body), |w| {
                 if let Some(m) = w.machines.get_mut(&id_owned) {
                     m.execution.active_states.insert(p);
+                    m.execution.held = None;
                 }
             });
         }
@@ -304,9 +306,14 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             if *breakpoint {
                 server.hub.publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p}), |_| {});
             }
+            let held = crate::hub::HeldView { path: path.to_string(), breakpoint: *breakpoint };
             server.hub.publish(
                 json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint}),
-                |_| {},
+                |w| {
+                    if let Some(m) = w.machines.get_mut(&id_owned) {
+                        m.execution.held = Some(held);
+                    }
+                },
             );
         }
     }

@@ -39,11 +39,25 @@ pub struct ExecutionView {
     pub mode_number: u8,
     pub active_states: BTreeSet<String>,
     pub run_id: Option<String>,
+    /// Where execution holds (the last `held` event), until a state runs again or the run ends.
+    pub held: Option<HeldView>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct HeldView {
+    pub path: String,
+    pub breakpoint: bool,
 }
 
 impl Default for ExecutionView {
     fn default() -> Self {
-        ExecutionView { mode: "STOPPED".into(), mode_number: 2, active_states: BTreeSet::new(), run_id: None }
+        ExecutionView {
+            mode: "STOPPED".into(),
+            mode_number: 2,
+            active_states: BTreeSet::new(),
+            run_id: None,
+            held: None,
+        }
     }
 }
 

@@ -84,6 +84,10 @@ async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
     assert_eq!(r["ok"], true, "{r}");
     assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00003");
     c.wait_for(|c| mode_is(c, "PAUSED")).await;
+    // a client connecting now learns from its snapshot where execution holds
+    let late = Client::hello(s.addr, EDITOR, None).await;
+    let m = &late.snapshots[0]["machines"][0];
+    assert_eq!(m["execution"]["held"], json!({"path": "CHAINR/S00003", "breakpoint": false}), "{m}");
     assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
     c.wait_for(|c| mode_is(c, "FINISHED")).await;
 

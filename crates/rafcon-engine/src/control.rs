@@ -218,7 +218,9 @@ impl Controller {
         self.command(|c| {
             c.target = parent;
             c.run_to = None;
-            self.set_mode_locked(c, EngineMode::ForwardOut);
+            // At the root, step out is a start: RAFCON then shows STARTED.
+            let mode = if parent.is_some() { EngineMode::ForwardOut } else { EngineMode::Started };
+            self.set_mode_locked(c, mode);
         });
         true
     }

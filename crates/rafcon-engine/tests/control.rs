@@ -140,8 +140,9 @@ fn step_over_runs_a_container_whole_and_step_out_leaves_the_current_one() {
     s.engine.step_out().unwrap();
     assert_eq!(s.engine.mode(), EngineMode::ForwardOut);
     assert_eq!(s.held_before("B"), ["Y"]);
-    // at the root, step out runs to the end
+    // at the root, step out runs to the end, as a start does
     s.engine.step_out().unwrap();
+    assert!(matches!(s.engine.mode(), EngineMode::Started | EngineMode::Finished), "{}", s.engine.mode());
     assert_eq!(s.finished(), ["B"]);
 }
 

@@ -249,7 +249,7 @@ fn run_to_start_from_and_run_only_and_errors_let_the_session_go_on() {
     let entered = entered_per_wait(&lines);
     // run-to holds before Report, which has not run
     let w = result_of(&lines, "wait", 0);
-    assert_eq!((w["name"].clone(), w["mode"].clone()), (json!("Report"), json!("PAUSED")));
+    assert_eq!((w["name"].clone(), w["mode"].clone()), (json!("Report"), json!("RUN_TO_SELECTED_STATE")));
     assert_eq!(entered[0], ["debugged", "Init", "Counter", "Counter", "Count", "Check", "Count", "Check"]);
     assert_eq!(entered[1], ["Report"]);
     // start-from skips everything before the entry point; Report gets its input's default

@@ -53,6 +53,9 @@ struct Ctl {
     target: Option<u64>,
     /// Run to: hold before the state with this path.
     run_to: Option<StatePath>,
+    /// The run-to state was reached: everything holds until the next command (the mode stays
+    /// `RUN_TO_SELECTED_STATE`, as in RAFCON).
+    reached: bool,
     selected: Option<Selected>,
     /// Bumped by every command that releases holders.
     release: u64,
@@ -117,6 +120,7 @@ impl Controller {
         c.target = None;
         c.run_to = None;
         c.selected = None;
+        c.reached = false;
         c.holds.clear();
         c.stop_requested = false;
         self.set_mode_locked(&mut c, mode);
@@ -147,6 +151,7 @@ impl Controller {
     /// Releases every holder after changing the controller with `f`.
     fn command(&self, f: impl FnOnce(&mut Ctl)) {
         let mut c = lock(&self.st);
+        c.reached = false;
         f(&mut c);
         c.release += 1;
         self.update_quiet(&c);
@@ -318,12 +323,10 @@ impl Controller {
                 !pass && c.target == Some(container.id)
             }
             EngineMode::RunToSelectedState => {
-                let reached = !pass && c.run_to.as_ref() == Some(&**before);
-                if reached {
-                    c.run_to = None;
-                    self.set_mode_locked(&mut c, EngineMode::Paused);
+                if !c.reached && !pass && c.run_to.as_ref() == Some(&**before) {
+                    c.reached = true;
                 }
-                reached
+                c.reached
             }
             _ => false,
         };

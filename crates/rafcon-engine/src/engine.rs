@@ -67,7 +67,7 @@ pub struct StartOptions {
     /// Values for the root's inputs by port name, instead of their defaults.
     pub inputs: Vec<(String, Value)>,
     /// Start from a recorded history point (spec 5.10.2): `start_from` is the recorded state; the run holds
-    /// right before it (mode `RUN_TO_SELECTED_STATE`, then `PAUSED`), its containers' scoped data restored.
+    /// right before it (mode `RUN_TO_SELECTED_STATE`), its containers' scoped data restored.
     pub replay: Option<Replay>,
     /// How the run goes: to its end, or holding (step mode, run to, run the selected state).
     pub mode: StartMode,
@@ -548,7 +548,8 @@ impl Engine {
         model.state(path).map(|_| ()).map_err(|_| ControlError::UnknownState(path.to_string()))
     }
 
-    /// Run to the selected state: execution holds right before it starts (mode `PAUSED` then). A stopped
+    /// Run to the selected state: execution holds right before it starts, and everything
+    /// else at its next decision point (the mode stays `RUN_TO_SELECTED_STATE`, as in RAFCON). A stopped
     /// machine starts.
     pub fn run_to(&self, path: StatePath) -> Result<Option<RunId>, ControlError> {
         self.check_path(&path)?;

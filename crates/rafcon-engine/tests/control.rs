@@ -158,12 +158,12 @@ fn step_over_at_the_last_child_holds_in_the_parent() {
 }
 
 #[test]
-fn run_to_holds_before_the_selected_state_in_paused_mode() {
+fn run_to_holds_before_the_selected_state_and_keeps_its_mode() {
     let mut s = Session::new(nested());
     let run = s.engine.run_to(s.path("Y")).unwrap();
     assert!(run.is_some(), "a stopped machine starts");
     assert_eq!(s.held_before("Y"), ["nested", "A", "H", "X"]);
-    assert_eq!(s.engine.mode(), EngineMode::Paused);
+    assert_eq!(s.engine.mode(), EngineMode::RunToSelectedState);
     let holds = s.engine.holds();
     assert_eq!(holds.len(), 1);
     assert_eq!(*holds[0].before, s.path("Y"));

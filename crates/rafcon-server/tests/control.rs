@@ -83,7 +83,7 @@ async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
     let r = c.request(json!({"cmd": "run_to", "machine_id": "m1", "path": "CHAINR/S00003"})).await;
     assert_eq!(r["ok"], true, "{r}");
     assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00003");
-    c.wait_for(|c| mode_is(c, "PAUSED")).await;
+    c.wait_for(|c| mode_is(c, "RUN_TO_SELECTED_STATE")).await;
     // a client connecting now learns from its snapshot where execution holds
     let late = Client::hello(s.addr, EDITOR, None).await;
     let m = &late.snapshots[0]["machines"][0];

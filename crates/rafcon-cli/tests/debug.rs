@@ -189,9 +189,14 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
     // The library state runs with the limit Init gave it; Count has not run yet.
     let inputs = result_of(&lines, "inputs", 0);
     assert_eq!((inputs["inputs"].clone(), inputs["running"].clone()), (json!({"limit": 2}), json!(true)));
-    let not_yet = replies(&lines)[5];
-    assert_eq!((not_yet["type"].clone(), not_yet["command"].clone()), (json!("error"), json!("inputs")));
-    assert!(not_yet["message"].as_str().unwrap().contains("has not run yet"), "{not_yet}");
+    // Held at its breakpoint, Count shows the inputs it is about to start with.
+    let upcoming = replies(&lines)[5];
+    assert_eq!((upcoming["type"].clone(), upcoming["command"].clone()), (json!("result"), json!("inputs")));
+    assert_eq!(
+        (upcoming["inputs"].clone(), upcoming["running"].clone(), upcoming["held_before"].clone()),
+        (json!({"n": 0}), json!(false), json!(true))
+    );
+    assert_eq!(held["inputs"], json!({"n": 0}), "the hold carries them too");
 
     // step: the held state runs and is the step; next: Check runs whole; finish: out of the library's
     // content through the library state, holding in the root before Report; continue: to the end.
@@ -220,10 +225,11 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
             ("-", "FINISHED")
         ]
     );
-    assert_eq!(result_of(&lines, "inputs", 1)["inputs"], json!({"n": 0}));
-    assert_eq!(result_of(&lines, "inputs", 1)["running"], json!(false));
-    assert_eq!(result_of(&lines, "inputs", 1)["held_before"], json!(false));
-    assert_eq!(result_of(&lines, "inputs", 2)["inputs"], json!({"n": 2, "limit": 2}));
+    // (`inputs` 1 was Count's upcoming inputs at the breakpoint)
+    assert_eq!(result_of(&lines, "inputs", 2)["inputs"], json!({"n": 0}));
+    assert_eq!(result_of(&lines, "inputs", 2)["running"], json!(false));
+    assert_eq!(result_of(&lines, "inputs", 2)["held_before"], json!(false));
+    assert_eq!(result_of(&lines, "inputs", 3)["inputs"], json!({"n": 2, "limit": 2}));
     let end = result_of(&lines, "wait", 4);
     assert_eq!(end["outcome"], json!({"id": 0, "name": "success"}));
     assert_eq!(result_of(&lines, "gvm", 0)["value"], json!(2));
@@ -332,16 +338,13 @@ fn text_mode_prints_readable_lines() {
     );
     let text = out.join("\n");
     let check = out.iter().find(|l| l.starts_with("■ holding before Check [")).unwrap_or_else(|| panic!("{text}"));
-    assert!(check.ends_with("] (breakpoint)"), "{check}");
+    assert!(check.ends_with("] (breakpoint) inputs {n: 1, limit: 2}"), "{check}");
     assert!(out.iter().any(|l| l.starts_with("→ entered Count [") && l.ends_with("] inputs {n: 0}")), "{text}");
     assert!(out.iter().any(|l| l == "← left Check: outcome again outputs {n: 1}"), "{text}");
     assert!(out.iter().any(|l| l == "◆ mode PAUSED"), "{text}");
-    // held before Check's second run: `inputs` shows its first run's
+    // held at the breakpoint before Check's second run: `inputs` shows what it starts with
     let inputs = out.iter().find(|l| l.starts_with("Check [")).unwrap_or_else(|| panic!("{text}"));
-    assert!(
-        inputs.ends_with("] (last activation; execution holds before its next one) inputs {n: 1, limit: 2}"),
-        "{inputs}"
-    );
+    assert!(inputs.ends_with("] (about to start; held at its breakpoint) inputs {n: 2, limit: 2}"), "{inputs}");
     assert!(
         out.iter().any(|l| l.starts_with("holds before Check [") && l.ends_with("(mode PAUSED, breakpoint)")),
         "{text}"

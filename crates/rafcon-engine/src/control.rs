@@ -9,8 +9,9 @@
 use crate::activation::Activation;
 use crate::bus::lock;
 use crate::events::{self, EventBus, EventKind, RunId};
+use crate::ports::PortValues;
 use crate::status::EngineMode;
-use rafcon_model::StatePath;
+use rafcon_model::{State, StatePath};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
@@ -36,6 +37,8 @@ pub struct Hold {
     /// The state that would run next.
     pub before: Arc<StatePath>,
     pub breakpoint: bool,
+    /// At a breakpoint: the state and the inputs it starts with.
+    pub starting: Option<(Arc<State>, Arc<PortValues>)>,
 }
 
 /// The one state the run selected by `run_selected_state` / `run_only_selected_state` is about.
@@ -333,13 +336,25 @@ impl Controller {
         if !hold {
             return Gate::Go;
         }
-        let h = Hold { waiter: container.id, container: container.id, before: before.clone(), breakpoint: false };
+        let h = Hold {
+            waiter: container.id,
+            container: container.id,
+            before: before.clone(),
+            breakpoint: false,
+            starting: None,
+        };
         self.hold(c, container, h)
     }
 
     /// A state is about to start (spec 5.11): with an enabled breakpoint on `key` the engine pauses and
     /// this thread holds until a command. `container`: the activation id of its parent container.
-    pub fn breakpoint(&self, act: &Arc<Activation>, container: u64, key: impl FnOnce() -> Option<String>) -> Gate {
+    pub fn breakpoint(
+        &self,
+        act: &Arc<Activation>,
+        container: u64,
+        key: impl FnOnce() -> Option<String>,
+        inputs: &Arc<PortValues>,
+    ) -> Gate {
         if self.quiet.load(Ordering::Acquire) || act.preempted() {
             return Gate::Go;
         }
@@ -354,14 +369,19 @@ impl Controller {
         self.set_mode_locked(&mut c, EngineMode::Paused);
         c.target = None;
         c.run_to = None;
-        let h = Hold { waiter: act.id, container, before: act.path.clone(), breakpoint: true };
+        let starting = Some((act.state.clone(), inputs.clone()));
+        let h = Hold { waiter: act.id, container, before: act.path.clone(), breakpoint: true, starting };
         self.hold(c, act, h)
     }
 
     fn hold(&self, mut c: std::sync::MutexGuard<'_, Ctl>, waiter: &Arc<Activation>, h: Hold) -> Gate {
         let seen = c.release;
         let breakpoint = h.breakpoint;
-        events::publish(&self.events, c.run, EventKind::Held { path: h.before.clone(), breakpoint });
+        let (state, inputs) = match &h.starting {
+            Some((s, i)) => (Some(s.clone()), Some(i.clone())),
+            None => (None, None),
+        };
+        events::publish(&self.events, c.run, EventKind::Held { path: h.before.clone(), breakpoint, state, inputs });
         c.holds.push(h);
         while c.release == seen && !waiter.preempted() {
             c = self.cond.wait_timeout(c, HOLD_TICK).unwrap_or_else(PoisonError::into_inner).0;

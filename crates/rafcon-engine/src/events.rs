@@ -59,7 +59,8 @@ pub enum EventKind {
     Escalated { path: Arc<StatePath>, after_s: f64, attempt: u32 },
     /// Execution holds right before state `path` starts: at a container's decision point (pause, step
     /// mode, a step's end, run-to) or, with `breakpoint`, at an enabled breakpoint of that state.
-    Held { path: Arc<StatePath>, breakpoint: bool },
+    /// At a breakpoint, `state` and `inputs` are the held state and the inputs it will start with.
+    Held { path: Arc<StatePath>, breakpoint: bool, state: Option<Arc<State>>, inputs: Option<Arc<PortValues>> },
     /// A backward step took back state `path` (spec 5.12): an execution state ran `backward_execute`, a
     /// container was re-entered (or, stepped back past its first child, left).
     SteppedBack { path: Arc<StatePath>, state: Arc<State> },
@@ -106,6 +107,7 @@ impl EventKind {
         match self {
             EventKind::StateEntered { state, inputs, .. } => inputs.named_inputs(state),
             EventKind::StateLeft { state, outputs, .. } => outputs.named_outputs(state),
+            EventKind::Held { state: Some(state), inputs: Some(inputs), .. } => inputs.named_inputs(state),
             _ => Vec::new(),
         }
     }

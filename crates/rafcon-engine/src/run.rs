@@ -680,7 +680,7 @@ impl RunShared {
     ) -> Finished {
         let state = act.state.clone();
         let container = parent.map_or(act.id, |p| p.id);
-        self.controller.breakpoint(act, container, || self.breakpoint_key(&act.path));
+        self.controller.breakpoint(act, container, || self.breakpoint_key(&act.path), &inputs);
         // RAFCON compat (spec 5.8): a library state does not count its own run (its `run` skips the
         // setup that increments the execution counter); its content counts.
         if !matches!(state.kind, StateKind::Library(_)) {

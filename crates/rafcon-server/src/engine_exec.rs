@@ -301,14 +301,17 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
         EventKind::SteppedBack { path, state } => {
             server.hub.publish(json!({"kind": "stepped_back", "machine_id": id, "path": path.to_string(), "name": state.name, "run_id": run}), |_| {});
         }
-        EventKind::Held { path, breakpoint } => {
+        EventKind::Held { path, breakpoint, inputs, .. } => {
             let p = path.to_string();
+            let values = inputs.as_ref().map(|_| named(ev.kind.named_values()));
             if *breakpoint {
-                server.hub.publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p}), |_| {});
+                server
+                    .hub
+                    .publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p, "inputs": values}), |_| {});
             }
             let held = crate::hub::HeldView { path: path.to_string(), breakpoint: *breakpoint };
             server.hub.publish(
-                json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint}),
+                json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint, "inputs": values}),
                 |w| {
                     if let Some(m) = w.machines.get_mut(&id_owned) {
                         m.execution.held = Some(held);

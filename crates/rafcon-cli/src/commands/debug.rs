@@ -516,6 +516,8 @@ enum Stop {
 struct Seen {
     /// The inputs of every state's last activation, and whether it is still running.
     inputs: HashMap<StatePath, (Vec<(String, Value)>, bool)>,
+    /// The inputs of states held at a breakpoint, which they will start with.
+    upcoming: HashMap<StatePath, Vec<(String, Value)>>,
     /// The last hold or end of a run, with its event number.
     stop: Option<(u64, Stop)>,
     /// Counts Ctrl-Cs: a `wait` ends on one.
@@ -632,6 +634,7 @@ fn print_event(ev: &Event, out: Out, index: &StateIndex, tracker: &Tracker) {
                 &text,
             );
             tracker.update(|s| {
+                s.upcoming.remove(&**path);
                 s.inputs.insert((**path).clone(), (inputs, true));
             });
         }
@@ -653,14 +656,26 @@ fn print_event(ev: &Event, out: Out, index: &StateIndex, tracker: &Tracker) {
                 }
             });
         }
-        EventKind::Held { path, breakpoint } => {
+        EventKind::Held { path, breakpoint, inputs, .. } => {
             let why = if *breakpoint { " (breakpoint)" } else { "" };
-            out.line(
-                json!({"type": "held", "run": run, "path": path.to_string(), "names": index.names(path),
-                    "name": index.name(path), "breakpoint": breakpoint}),
-                &format!("■ holding before {}{why}", index.label(path)),
-            );
-            tracker.update(|s| s.stop = Some((ev.seq, Stop::Held { path: path.clone(), breakpoint: *breakpoint })));
+            // At a breakpoint the held state's inputs are known already.
+            let starting = inputs.as_ref().map(|_| ev.kind.named_values());
+            let mut line = json!({"type": "held", "run": run, "path": path.to_string(), "names": index.names(path),
+                "name": index.name(path), "breakpoint": breakpoint});
+            let mut text = format!("■ holding before {}{why}", index.label(path));
+            if let Some(values) = &starting {
+                line["inputs"] = values_json(values);
+                if !values.is_empty() {
+                    text.push_str(&format!(" inputs {}", values_text(values)));
+                }
+            }
+            out.line(line, &text);
+            tracker.update(|s| {
+                s.stop = Some((ev.seq, Stop::Held { path: path.clone(), breakpoint: *breakpoint }));
+                if let Some(values) = starting {
+                    s.upcoming.insert((**path).clone(), values);
+                }
+            });
         }
         EventKind::SteppedBack { path, state } => {
             out.line(
@@ -961,22 +976,27 @@ impl Session {
     fn inputs(&self, p: &str) -> Result<(Map<String, J>, String), CommandError> {
         let path = self.index.resolve(p)?;
         let label = self.index.label(&path);
-        let Some((inputs, running)) = self.tracker.lock().inputs.get(&path).cloned() else {
-            return Err(CommandError::NotRunYet(label));
+        let held_before = self.engine.holds().iter().any(|h| *h.before == path);
+        let (inputs, running, when) = {
+            let seen = self.tracker.lock();
+            match (seen.upcoming.get(&path).filter(|_| held_before), seen.inputs.get(&path)) {
+                // Held at a breakpoint: the inputs it is about to start with.
+                (Some(next), _) => (next.clone(), false, "about to start; held at its breakpoint"),
+                (None, Some((inputs, true))) => (inputs.clone(), true, "running"),
+                // At a hold before the state (not a breakpoint), its new inputs come with its start.
+                (None, Some((inputs, false))) if held_before => {
+                    (inputs.clone(), false, "last activation; execution holds before its next one")
+                }
+                (None, Some((inputs, false))) => (inputs.clone(), false, "last activation"),
+                (None, None) => return Err(CommandError::NotRunYet(label)),
+            }
         };
         let mut f = Map::new();
         f.insert("path".into(), json!(path.to_string()));
         f.insert("names".into(), json!(self.index.names(&path)));
         f.insert("running".into(), json!(running));
         f.insert("inputs".into(), values_json(&inputs));
-        // At a hold before the state, its new inputs are not known yet (they come with its start).
-        let held_before = self.engine.holds().iter().any(|h| *h.before == path);
         f.insert("held_before".into(), json!(held_before));
-        let when = match (running, held_before) {
-            (true, _) => "running",
-            (false, true) => "last activation; execution holds before its next one",
-            (false, false) => "last activation",
-        };
         Ok((f, format!("{label} ({when}) inputs {}", values_text(&inputs))))
     }
 

@@ -70,3 +70,28 @@ impl Setup {
         loaded
     }
 }
+
+/// A machine loaded to be run, with the setup it was loaded with.
+pub struct Runnable {
+    pub setup: Setup,
+    pub loaded: Loaded,
+    pub machine: rafcon_model::StateMachine,
+}
+
+impl LibraryArgs {
+    /// Loads `dir` to run it (`rafcon run`, `rafcon debug`): diagnostics on stderr (warnings only when
+    /// `warnings`), and refused (the message says why, prefixed with `command`) if it has errors.
+    pub fn load_runnable(&self, dir: &std::path::Path, warnings: bool, command: &str) -> Result<Runnable, String> {
+        let setup = self.setup().map_err(|e| format!("{command}: {e}"))?;
+        let loaded = setup.load(dir);
+        for d in &loaded.diagnostics {
+            if d.is_error() || warnings {
+                eprintln!("{d}");
+            }
+        }
+        match loaded.machine.clone().filter(|_| !loaded.has_errors()) {
+            Some(machine) => Ok(Runnable { setup, loaded, machine }),
+            None => Err(format!("{command}: {} cannot be run: it has errors", dir.display())),
+        }
+    }
+}

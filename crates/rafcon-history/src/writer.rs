@@ -42,27 +42,11 @@ pub struct HistoryWriter {
 /// the root name replaced by `-`. The time is UTC (RAFCON uses local time; see docs/compatibility.md).
 pub fn log_file_name(root_name: &str, time: SystemTime) -> String {
     let d = time.duration_since(UNIX_EPOCH).unwrap_or_default();
-    let secs = d.as_secs() as i64;
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + (month <= 2) as i64;
+    // "YYYY-MM-DD HH:MM:SS" → "YYYY-MM-DD_HH-MM-SS"
+    let when = rafcon_format::utc_time(d.as_secs() as i64).replace(' ', "_").replace(':', "-");
     let name: String =
         root_name.chars().map(|c| if c == ' ' || c == '/' || c == '\\' || c == '\0' { '-' } else { c }).collect();
-    format!(
-        "{year:04}-{month:02}-{day:02}_{:02}-{:02}-{:02}.{:06}_rafcon_execution_log_{name}.sqlite",
-        rem / 3600,
-        rem / 60 % 60,
-        rem % 60,
-        d.subsec_micros()
-    )
+    format!("{when}.{:06}_rafcon_execution_log_{name}.sqlite", d.subsec_micros())
 }
 
 fn sql_err(file: &Path) -> impl Fn(rusqlite::Error) -> HistoryError + '_ {

@@ -7,7 +7,7 @@
 //! engine never waits for either of them (its lossless event channel is read at the printer's pace).
 
 use crate::execution::{LogPrinter, python_engine, value_json};
-use crate::machine_args::LibraryArgs;
+use crate::machine_args::{LibraryArgs, Runnable};
 use crate::output;
 use rafcon_engine::{
     ControlError, Engine, EngineConfig, EngineMode, Event, EventKind, LogLevel, RunId, StartMode, StartOptions,
@@ -74,23 +74,14 @@ a library's content may be left out of a path of names; a single name is looked 
 Steps, `start`, `run-to` and the like return at once: a script waits for their effect with `wait`.";
 
 pub fn run(args: Args) -> u8 {
-    let setup = match args.libs.setup() {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("rafcon debug: {e}");
-            return EXIT_INVALID;
-        }
-    };
-    let mut loaded = setup.load(&args.dir);
-    for d in &loaded.diagnostics {
-        if d.is_error() || args.log_level <= LogLevel::WARNING {
-            eprintln!("{d}");
-        }
-    }
-    let Some(machine) = loaded.machine.clone().filter(|_| !loaded.has_errors()) else {
-        eprintln!("rafcon debug: {} cannot be run: it has errors", args.dir.display());
-        return EXIT_INVALID;
-    };
+    let Runnable { setup, mut loaded, machine } =
+        match args.libs.load_runnable(&args.dir, args.log_level <= LogLevel::WARNING, "rafcon debug") {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("{e}");
+                return EXIT_INVALID;
+            }
+        };
     let index = Arc::new(StateIndex::new(&machine));
     let config = EngineConfig {
         escalation_grace: args.preemption_grace,

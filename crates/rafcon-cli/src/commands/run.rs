@@ -3,7 +3,7 @@
 //! stop does (preemption handlers run); a second Ctrl-C exits at once.
 
 use crate::execution::{LogPrinter, python_engine, value_json};
-use crate::machine_args::LibraryArgs;
+use crate::machine_args::{LibraryArgs, Runnable};
 use rafcon_engine::{EngineConfig, LogLevel, StartOptions};
 use rafcon_model::{StatePath, Value};
 use serde_json::{Value as J, json};
@@ -70,23 +70,14 @@ pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
 }
 
 pub fn run(args: Args) -> u8 {
-    let setup = match args.libs.setup() {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("rafcon run: {e}");
-            return EXIT_INVALID;
-        }
-    };
-    let mut loaded = setup.load(&args.dir);
-    for d in &loaded.diagnostics {
-        if d.is_error() || args.log_level <= LogLevel::WARNING {
-            eprintln!("{d}");
-        }
-    }
-    let Some(machine) = loaded.machine.clone().filter(|_| !loaded.has_errors()) else {
-        eprintln!("rafcon run: {} cannot be run: it has errors", args.dir.display());
-        return EXIT_INVALID;
-    };
+    let Runnable { setup, mut loaded, machine } =
+        match args.libs.load_runnable(&args.dir, args.log_level <= LogLevel::WARNING, "rafcon run") {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("{e}");
+                return EXIT_INVALID;
+            }
+        };
     let start_from = match &args.start_from {
         None => None,
         Some(p) => match StatePath::parse(p) {

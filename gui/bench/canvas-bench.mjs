@@ -1,5 +1,6 @@
 // Benchmark (not a test): open-and-paint time and pan/zoom frame rate of big machines in headless Chromium.
 // Usage: node bench/canvas-bench.mjs [big-1000 big-5000 …]   (workloads from ../shared/bench/gen_workloads.py)
+// BENCH_WORKLOADS=DIR takes (or generates) the workload folders there instead of a fresh temp dir; BENCH_RUNS=N runs.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -8,7 +9,8 @@ import { GUI, REAL, launchBrowser, startServer } from '../e2e/harness.mjs';
 
 const GEN = process.env.GEN_WORKLOADS ?? join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
 const names = process.argv.slice(2).length ? process.argv.slice(2) : ['big-1000', 'big-5000'];
-const out = mkdtempSync(join(tmpdir(), 'rafcon-bench-'));
+const out = process.env.BENCH_WORKLOADS ?? mkdtempSync(join(tmpdir(), 'rafcon-bench-'));
+const RUNS = Number(process.env.BENCH_RUNS ?? 3);
 
 function workload(name) {
   const [kind, ...params] = name.split('-');
@@ -17,7 +19,7 @@ function workload(name) {
   return dir;
 }
 
-async function measure(name, runs = 3) {
+async function measure(name, runs = RUNS) {
   const dir = workload(name);
   const results = [];
   for (let r = 0; r < runs; r++) {

@@ -4,7 +4,7 @@
 // MACHINE is a model JSON file ({"root": STATE, …}, e.g. from `rafcon tree --json`) or a RAFCON machine folder.
 // Prints "rafcon serve: listening on http://127.0.0.1:PORT/?token=TOKEN" as its first line, like the real server.
 import { createServer } from 'node:http';
-import { existsSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { extname, join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { randomBytes } from 'node:crypto';
@@ -464,7 +464,9 @@ function applyEdit(m, root, e) {
       const s = need(root, e.path);
       if (s.kind.type !== 'library') refuse('only library states have runtime values');
       const k = e.kind === 'input' ? 'input' : 'output';
-      s.kind[`${k}_data_port_runtime_values`][e.id] = e.value;
+      const port = s[`${k}_data_ports`][e.id];
+      if (!port) refuse(`library state ${e.path} has no ${k} port ${e.id}`);
+      s.kind[`${k}_data_port_runtime_values`][e.id] = convert(e.value, port.data_type);
       s.kind[`use_runtime_value_${k}_data_ports`][e.id] = !!e.use_runtime_value;
       return [e.path, `runtime value of ${s.name}`];
     }
@@ -551,10 +553,12 @@ async function gate(m, run, path) {
       run.runTo = null;
       run.hold = true;
       setMode(m, 'PAUSED');
+      emit({ kind: 'held', machine_id: m.id, path, breakpoint: false });
     } else if (bp && run.lastHeld !== path) {
       run.hold = true;
       setMode(m, 'PAUSED');
       emit({ kind: 'breakpoint_hit', machine_id: m.id, path });
+      emit({ kind: 'held', machine_id: m.id, path, breakpoint: true });
     }
     if (!run.hold && !(run.stepMode && !run.stepAllowed)) break;
     run.lastHeld = path;
@@ -726,6 +730,20 @@ function handle(client, msg) {
       if (!s || !('script' in s.kind)) throw new CmdError('not_found', `no script at ${msg.path}`);
       return { script: s.kind.script ?? '' };
     }
+    case 'list_folder': {
+      // the folders of the machines given on the command line, as `rafcon serve` allows them
+      const roots = [...new Set(files.map((f) => dirname(resolve(f))))];
+      const isMachine = (d) => existsSync(join(d, 'statemachine.json'));
+      if (typeof msg.path !== 'string') return { roots: roots.map((r) => ({ path: r, is_machine: isMachine(r) })) };
+      const dir = resolve(msg.path);
+      if (!roots.some((r) => dir === r || dir.startsWith(r + '/'))) throw new CmdError('forbidden_path', `${dir} is outside the server's folders`);
+      if (!existsSync(dir)) throw new CmdError('io_error', `${dir}: no such folder`);
+      const folders = readdirSync(dir, { withFileTypes: true })
+        .filter((e) => e.isDirectory() && !e.name.startsWith('.'))
+        .map((e) => ({ name: e.name, path: join(dir, e.name), is_machine: isMachine(join(dir, e.name)) }))
+        .sort((a, b) => a.name.localeCompare(b.name));
+      return { path: dir, is_machine: isMachine(dir), folders };
+    }
     case 'list_libraries':
       return { libraries: LIBRARIES.map(({ library_path, library_name }) => ({ library_path, library_name })), roots: [{ name: 'mock', folder: '/mock/libraries' }] };
     case 'get_library_content': {
@@ -868,9 +886,8 @@ function handle(client, msg) {
     case 'step_back': {
       const m = machineOf(msg);
       if (!m.run) throw new CmdError('not_running', `machine ${m.id} is not running`);
-      setMode(m, 'BACKWARD');
-      setTimeout(() => m.run && setMode(m, 'STEP_MODE'), 50);
-      return {};
+      // as the real server for now
+      throw new CmdError('not_available', 'step back is not available yet');
     }
     case 'run_to': {
       const m = machineOf(msg);

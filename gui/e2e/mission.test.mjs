@@ -85,12 +85,123 @@ test('a breakpoint toggled on the canvas holds the execution before the state; r
   }
 });
 
+test('breakpoints are disabled and enabled from the canvas and the tree; the held state is shown and cleared on resume', async () => {
+  const s = await session();
+  const { page } = s;
+  const bp = () => storeEval(page, (x) => x.machine.breakpoints.find((b) => b.path === 'CNTDMO/CHECKC') ?? null);
+  const menu = async (label) => {
+    const g = await nodeGeom(page, 'CNTDMO/CHECKC');
+    const at = await canvasPoint(page, { x: g.x + g.w / 2, y: g.y + g.h * 0.7 });
+    await page.mouse.click(at.x, at.y, { button: 'right' });
+    await page.click(`[data-testid=context-menu] >> text=${label}`);
+  };
+  try {
+    await menu('Set breakpoint');
+    await waitFor(async () => (await bp())?.enabled === true, { what: 'the breakpoint' });
+    // disabled from the canvas: it stays, drawn as a ring in the tree
+    await menu('Disable breakpoint');
+    await waitFor(async () => (await bp())?.enabled === false, { what: 'the disabled breakpoint' });
+    await page.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=bp].off');
+    // enabled again by clicking its mark in the tree
+    await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=bp]');
+    await waitFor(async () => (await bp())?.enabled === true, { what: 'the enabled breakpoint' });
+    await page.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=bp].on');
+
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'PAUSED', { timeout: 15000, what: 'the pause at the breakpoint' });
+    // the toolbar and the tree show which state the execution holds before
+    await page.waitForSelector('[data-testid=held-info] >> text=holds before Check (breakpoint)', { timeout: 5000 });
+    await page.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=held-mark]');
+    assert.equal(await storeEval(page, (x) => x.machine.held), 'CNTDMO/CHECKC');
+
+    // step back: the server's answer appears as a message
+    await page.click('[data-testid=exec-step-back]');
+    await page.waitForSelector('.toast >> text=/^step back: /', { timeout: 5000 });
+
+    // a disabled breakpoint no longer holds: disable it, resume, and the run goes to its end
+    await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=bp]');
+    await waitFor(async () => (await bp())?.enabled === false, { what: 'disabled while held' });
+    await page.click('[data-testid=exec-start]'); // resumes
+    await page.waitForSelector('[data-testid=held-info]', { state: 'detached', timeout: 5000 });
+    await page.waitForSelector('[data-testid=held-mark]', { state: 'detached' });
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run past the disabled breakpoint' });
+    const checks = await storeEval(page, (x) => x.machine.runs.at(-1).items.filter((i) => i.type === 'call' && i.path === 'CNTDMO/CHECKC').length);
+    assert.ok(checks >= 2, `Check ran ${checks} times`);
+  } finally {
+    await s.close();
+  }
+});
+
+test('state status colours: a finished state waits (yellow) until its successor is chosen, running states are green', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    // record every status the client shows for Init while the machine runs
+    await page.evaluate(() => {
+      const st = window.__rafcon.store;
+      window.__seen = [];
+      st.subscribe(() => {
+        const m = st.machine;
+        const k = m.active.has('CNTDMO/INITAA') ? 'active' : m.waiting.has('CNTDMO/INITAA') ? 'waiting' : 'inactive';
+        if (window.__seen.at(-1) !== k) window.__seen.push(k);
+      });
+    });
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    const seen = await page.evaluate(() => window.__seen);
+    assert.ok(seen.includes('active'), seen.join());
+    assert.equal(seen.at(-1), 'inactive', `nothing stays coloured after the run: ${seen}`);
+    assert.equal(await storeEval(page, (x) => x.machine.active.size + x.machine.waiting.size), 0);
+    // the tree row class follows the same state
+    await page.waitForSelector('[data-testid=tree-row].active', { state: 'detached' });
+  } finally {
+    await s.close();
+  }
+});
+
+test('execution history: “from here” sends start_from_history with the item and shows the server’s answer', async () => {
+  const s = await session();
+  const { page } = s;
+  const sent = [];
+  page.on('websocket', (ws) => ws.on('framesent', (f) => typeof f.payload === 'string' && f.payload.includes('start_from_history') && sent.push(JSON.parse(f.payload))));
+  try {
+    // the websocket opened before the listener: reconnect so that its frames are seen
+    await page.reload();
+    await page.waitForSelector('[data-testid=link].link-connected', { timeout: 15000 });
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    await page.click('[data-tab=execution]');
+    const check = '[data-testid=history-item]:has-text("Check") [data-testid=history-start-from]';
+    await page.waitForSelector(check, { timeout: 10000 });
+    const runs = await storeEval(page, (x) => x.machine.runs.length);
+    await page.click(`${check} >> nth=0`);
+    await waitFor(() => sent.length > 0, { what: 'the command' });
+    assert.equal(sent[0].machine_id, await storeEval(page, (x) => x.machine.id));
+    assert.equal(typeof sent[0].item, 'number', 'the history item id is sent as the server gave it');
+    assert.equal(typeof sent[0].run_id, 'string');
+    // either a new run starts from Check (Init is not run again) or the server's refusal is shown
+    const outcome = await waitFor(
+      async () => ((await storeEval(page, (x, n) => x.machine.runs.length > n, runs)) ? 'run' : (await page.$('.toast >> text=/^start from history: /')) ? 'refused' : null),
+      { timeout: 15000, what: 'a new run or the server’s answer' },
+    );
+    if (outcome === 'run') {
+      await waitFor(async () => (await storeEval(page, (x) => x.machine.runs.at(-1).items.length)) > 0, { what: 'the new run' });
+      const paths = await storeEval(page, (x) => x.machine.runs.at(-1).items.map((i) => i.path));
+      assert.ok(!paths.includes('CNTDMO/INITAA'), paths.join());
+    }
+  } finally {
+    await s.close();
+  }
+});
+
 test('step mode: each step into runs one more state', async () => {
   const s = await session();
   const { page } = s;
   try {
     await page.click('[data-testid=exec-step-into]');
     await waitFor(async () => /STEP|FORWARD|PAUSED/.test(await mode(page)), { what: 'step mode' });
+    // the toolbar names the state the step holds before
+    await page.waitForSelector('[data-testid=held-info] >> text=holds before', { timeout: 5000 });
     const seen = new Set();
     for (let i = 0; i < 4; i++) {
       await page.click('[data-testid=exec-step-into]');

@@ -1,9 +1,10 @@
 // End-to-end: clipboard, grouping, state types, the state editor, libraries, global variables, logs and tabs.
 import assert from 'node:assert/strict';
 import { existsSync } from 'node:fs';
-import { join } from 'node:path';
+import { dirname, join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, startServer, storeEval, waitFor } from './harness.mjs';
+import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, REAL, startServer, storeEval, waitFor } from './harness.mjs';
+import { libraryFolder } from './library-fixture.mjs';
 
 let browser;
 before(async () => {
@@ -13,9 +14,12 @@ after(async () => {
   await browser?.close();
 });
 
-async function session(name = 'counter') {
+async function session(name = 'counter', { libraries = false, workspace = false } = {}) {
   const dir = fixtureFolder(name);
-  const srv = await startServer([dir]);
+  // the real server gets a library folder written here (the mock has its own libraries built in), and the folder
+  // around the machine as a workspace (the mock allows the folders around its machines anyway)
+  const extraArgs = REAL ? [...(libraries ? ['--library-path', `lib=${libraryFolder()}`] : []), ...(workspace ? ['--workspace', dirname(dir)] : [])] : [];
+  const srv = await startServer([dir], { extraArgs });
   const gui = await openGui(browser, srv.url);
   await waitFor(() => storeEval(gui.page, (s) => !!s.machine), { what: 'the machine' });
   return { dir, srv, ...gui, close: async () => (await gui.context.close(), await srv.stop()) };
@@ -122,18 +126,19 @@ test('state editor: outcomes, data ports and scoped variables are added, renamed
   }
 });
 
-test('library manager: the library tree, and a library dragged into the machine becomes a library state', async (t) => {
-  const s = await session();
+test('library manager: the library tree, and a library dragged into the machine becomes a library state', async () => {
+  const s = await session('counter', { libraries: true });
   const { page } = s;
   try {
     await page.click('[data-tab=libraries]');
-    const items = await page.$$('[data-testid=library-item]');
-    if (!items.length) return t.skip('the server has no libraries configured');
+    await page.waitForSelector('[data-testid=library-item][data-name=patrol]');
+    await page.waitForSelector('[data-testid=library-item][data-name=wait]');
     const g = await nodeGeom(page, 'CNTDMO');
     const target = await canvasPoint(page, { x: g.x + g.w * 0.45, y: g.y + g.h * 0.85 });
     const box = await page.$eval('[data-testid=editor-canvas]', (c) => c.getBoundingClientRect().toJSON());
-    await page.dragAndDrop('[data-testid=library-item] >> nth=0', '[data-testid=editor-canvas]', { targetPosition: { x: target.x - box.x, y: target.y - box.y } });
+    await page.dragAndDrop('[data-testid=library-item][data-name=patrol]', '[data-testid=editor-canvas]', { targetPosition: { x: target.x - box.x, y: target.y - box.y } });
     const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library')), { what: 'the library state' });
+    assert.equal(lib.kind.library_name, 'patrol');
     const rel = lib.meta?.gui?.editor_gaphas?.rel_pos?.items;
     assert.ok(rel && rel[1] > g.h * 0.5, `dropped where the pointer was: ${rel}`);
     // "Show library content" from the context menu draws the library's states inside the library state
@@ -143,7 +148,42 @@ test('library manager: the library tree, and a library dragged into the machine 
     await page.click('[data-testid=context-menu] >> text=Show library content');
     await waitFor(() => storeEval(page, (x, id) => x.machine.model.root.kind.states[id].meta?.gui?.show_content === true, lib.id), { what: 'show_content in the meta data' });
     const inner = () => storeEval(page, (x, id) => x.layout(x.machine).byPath.get(`CNTDMO/${id}`).children.map((c) => c.path), lib.id);
-    if (lib.kind.library_name === 'patrol') await waitFor(async () => (await inner()).length === 2, { what: 'the library content' });
+    await waitFor(async () => (await inner()).length === 2, { what: 'the library content' });
+  } finally {
+    await s.close();
+  }
+});
+
+test('library state: the state editor shows and edits the runtime values of its inputs and their use flags', async () => {
+  const s = await session('counter', { libraries: true });
+  const { page } = s;
+  try {
+    await page.click('[data-tab=libraries]');
+    await page.waitForSelector('[data-testid=library-item][data-name=wait]');
+    // double-click inserts into the selected container (the root)
+    await page.dblclick('[data-testid=library-item][data-name=wait]');
+    const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library' && c.kind.library_name === 'wait')), { what: 'the inserted library state' });
+    await page.click('[data-tab=tree]');
+    await page.click(`[data-testid=tree-row][data-path="CNTDMO/${lib.id}"]`);
+    const row = '[data-testid=runtime-input] [data-testid=runtime-row][data-port=duration]';
+    await page.waitForSelector(row);
+    assert.equal(await page.inputValue(`${row} [data-testid=runtime-value]`), '0.1', 'the library default is shown');
+    const kind = () => storeEval(page, (x, id) => x.machine.model.root.kind.states[id].kind, lib.id);
+    // the checkbox shows the flag the server set on insertion
+    assert.equal(await page.isChecked(`${row} [data-testid=runtime-use]`), (await kind()).use_runtime_value_input_data_ports?.['0'] === true);
+    if (await page.isChecked(`${row} [data-testid=runtime-use]`)) {
+      await page.click(`${row} [data-testid=runtime-use]`);
+      await waitFor(async () => (await kind()).use_runtime_value_input_data_ports?.['0'] === false, { what: 'the use flag off' });
+    }
+    await page.click(`${row} [data-testid=runtime-use]`);
+    await waitFor(async () => (await kind()).use_runtime_value_input_data_ports?.['0'] === true, { what: 'the use flag' });
+    await page.fill(`${row} [data-testid=runtime-value]`, '2.5');
+    await page.press(`${row} [data-testid=runtime-value]`, 'Enter');
+    await waitFor(async () => (await kind()).input_data_port_runtime_values?.['0'] === 2.5, { what: 'the runtime value, converted to float' });
+    await page.click(`${row} [data-testid=runtime-use]`);
+    await waitFor(async () => (await kind()).use_runtime_value_input_data_ports?.['0'] === false, { what: 'the use flag off' });
+    assert.equal((await kind()).input_data_port_runtime_values['0'], 2.5, 'the value is kept');
+    assert.equal(await page.inputValue(`${row} [data-testid=runtime-value]`), '2.5');
   } finally {
     await s.close();
   }
@@ -194,21 +234,37 @@ test('logging view: filters by level and by the selected state', async () => {
   }
 });
 
-test('tabs: save as writes the machine to a new folder and the tab loses its unsaved mark', async () => {
-  const s = await session();
+test('tabs: save as writes the machine to a new folder chosen in the folder dialog; open finds it there', async () => {
+  const s = await session('counter', { workspace: true });
   const { page, dir } = s;
-  const target = join(dir, 'saved_copy');
-  page.on('dialog', (d) => d.accept(target));
+  const target = join(dirname(dir), 'saved_copy');
   try {
     await clickTree(page, 'CNTDMO/INITAA');
     await page.fill('[data-testid=state-name]', 'Init again');
     await page.press('[data-testid=state-name]', 'Enter');
     await page.waitForSelector('[data-testid=dirty]');
+    // the folder dialog lists the server's folders (list_folder): it starts next to the machine's own folder
     await page.click('[data-testid=save-as]');
+    await page.waitForSelector('[data-testid=file-dialog]');
+    await page.waitForSelector(`[data-testid=fd-where]:has-text("${dirname(dir)}")`);
+    await page.waitForSelector('[data-testid=fd-entry][data-name=counter]');
+    await page.fill('[data-testid=fd-name]', 'saved_copy');
+    assert.equal(await page.textContent('[data-testid=fd-target]'), target);
+    await page.click('[data-testid=fd-ok]');
     await page.waitForSelector('[data-testid=dirty]', { state: 'detached', timeout: 10000 });
     assert.ok(existsSync(join(target, 'statemachine.json')));
     assert.ok(existsSync(join(target, 'core_data.json')));
     assert.equal(await storeEval(page, (x) => x.machine.path?.endsWith('saved_copy')), true);
+    // the tab now stands for the copy; open the original folder again through the dialog, browsing from the
+    // server's folders into the workspace, where both are listed as state machines
+    await page.click('[data-testid=open-machine]');
+    await page.waitForSelector('[data-testid=file-dialog]');
+    await page.click(`[data-testid=fd-entry][data-name="${dirname(dir)}"]`);
+    await page.waitForSelector('[data-testid=fd-entry][data-name=saved_copy]');
+    await page.dblclick('[data-testid=fd-entry][data-name=counter]');
+    await page.waitForSelector('[data-testid=file-dialog]', { state: 'detached' });
+    await waitFor(() => storeEval(page, (x) => x.order.length === 2), { what: 'the original machine in a second tab' });
+    assert.equal(await storeEval(page, (x) => x.machine.path), dir);
   } finally {
     await s.close();
   }

@@ -4,6 +4,7 @@ import type { Actions } from './actions';
 import { CanvasView } from './canvas/CanvasView';
 import { useStore } from './hooks';
 import type { Store } from './model/store';
+import { FileDialog } from './panels/FileDialog';
 import { ExecutionHistory } from './panels/ExecutionHistory';
 import { GlobalVariables } from './panels/GlobalVariables';
 import { LibraryManager } from './panels/LibraryManager';
@@ -59,6 +60,17 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
       <div className="bottom panel">
         <LogView store={store} />
       </div>
+      {store.dialog && (
+        <FileDialog
+          key={store.dialog.mode + (store.dialog.start ?? '')}
+          store={store}
+          req={store.dialog}
+          close={() => {
+            store.dialog = null;
+            store.changed();
+          }}
+        />
+      )}
       <div className="toasts">
         {store.toasts.map((t) => (
           <div key={t.id} className={`toast ${t.kind}`} role={t.kind === 'error' ? 'alert' : 'status'}>

@@ -3,6 +3,7 @@ import { addStateEdit, copySelection, freeId, groupEdit, pasteEdits, removeEdits
 import { parentPath, type LNode } from './model/layout';
 import type { Pt } from './model/meta';
 import type { Store } from './model/store';
+import { parentFolder } from './panels/FileDialog';
 import { isContainer, type ContainerType, type Json } from './model/types';
 
 export interface CanvasControl {
@@ -143,6 +144,13 @@ export class Actions {
     this.s.cmd(has ? 'remove_breakpoint' : 'add_breakpoint', { machine_id: m.id, path });
   }
 
+  /** Enables or disables the breakpoint of a state (it stays set; a disabled one does not hold the execution). */
+  enableBreakpoint(path: string, enabled: boolean) {
+    const m = this.m();
+    if (!m) return;
+    this.s.cmd('enable_breakpoint', { machine_id: m.id, path, enabled });
+  }
+
   /** Writes gui.show_content of a library state (RAFCON's "Show library content"). */
   toggleLibraryContent(n: LNode) {
     const m = this.m();
@@ -173,8 +181,13 @@ export class Actions {
   saveAs(path?: string | null) {
     const m = this.m();
     if (!m) return;
-    path = path ?? prompt('Save the state machine as (folder path on the server):', m.path ?? '');
-    if (!path) return;
+    if (!path) {
+      // a folder dialog fed by the server's list_folder
+      const base = m.path ? m.path.replace(/[\\/]+$/, '').split(/[\\/]/).pop() ?? '' : m.model.root.name.replace(/\W+/g, '_');
+      this.s.dialog = { mode: 'save', start: m.path ? parentFolder(m.path) : null, name: m.path ? `${base}_copy` : base, done: (p) => this.saveAs(p) };
+      this.s.changed();
+      return;
+    }
     this.s.cmd('save_machine_as', { machine_id: m.id, path }).then((r) => r && this.s.toast('info', `saved to ${r.path ?? path}`));
   }
 
@@ -189,6 +202,43 @@ export class Actions {
       else fields.path = p;
     }
     this.s.cmd(cmd, fields);
+  }
+
+  /** Opens a machine: the path given, or one chosen in the folder dialog. */
+  open(path?: string) {
+    if (!path) {
+      this.s.dialog = { mode: 'open', start: null, done: (p) => this.open(p) };
+      this.s.changed();
+      return;
+    }
+    this.s.cmd('open_machine', { path });
+  }
+
+  /** Step back: the server's answer (done, or why not) is shown as a message. */
+  async stepBack() {
+    const m = this.m();
+    if (!m) return;
+    try {
+      await this.s.send('step_back', { machine_id: m.id });
+      this.s.toast('info', 'step back: stepped back one state');
+    } catch (err: any) {
+      this.s.toast('info', `step back: ${err?.message ?? err}`);
+    }
+    this.s.changed();
+  }
+
+  /** Starts a new run from a record of the execution history (RAFCON's "run from here" in the history). */
+  async startFromHistory(runId: string, item: string | number) {
+    const m = this.m();
+    if (!m) return;
+    const id = typeof item === 'string' && /^\d+$/.test(item) ? Number(item) : item;
+    try {
+      await this.s.send('start_from_history', { machine_id: m.id, run_id: runId, item: id });
+      this.s.toast('info', 'started from the history item');
+    } catch (err: any) {
+      this.s.toast('error', `start from history: ${err?.message ?? err}`);
+    }
+    this.s.changed();
   }
 
   renameSelected() {

@@ -102,6 +102,54 @@ describe('execution events', () => {
     expect(s.machine!.held).toBeNull();
   });
 
+  it('colours by state status: a finished state waits for its successor until its parent sets it inactive', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'run_started', run_id: 'r1' }));
+    s.handleMessage(ev(12, { kind: 'state_entered', path: 'GLSUJY', status: 3, run_id: 'r1', inputs: {} }));
+    s.handleMessage(ev(13, { kind: 'state_entered', path: 'GLSUJY/PXTKIH', status: 2, run_id: 'r1', inputs: {} }));
+    s.handleMessage(ev(14, { kind: 'state_left', path: 'GLSUJY/PXTKIH', status: 4, outcome: { id: 0, name: 'done' }, outputs: {} }));
+    const m = () => s.machine!;
+    expect([...m().active]).toEqual(['GLSUJY']);
+    expect([...m().waiting]).toEqual(['GLSUJY/PXTKIH']);
+    s.handleMessage(ev(15, { kind: 'state_status', path: 'GLSUJY/PXTKIH', status: 1, status_name: 'Inactive' }));
+    expect(m().waiting.size).toBe(0);
+    s.handleMessage(ev(16, { kind: 'state_status', path: 'GLSUJY/PXTKIH', status: 3, status_name: 'ExecuteChildren' }));
+    expect(m().active.has('GLSUJY/PXTKIH')).toBe(true);
+    // a parent that is no longer running takes its children's colours with it
+    s.handleMessage(ev(17, { kind: 'state_left', path: 'GLSUJY', status: 4, outcome: { id: 0, name: 'x' }, outputs: {} }));
+    expect([...m().active]).toEqual([]);
+    expect([...m().waiting]).toEqual(['GLSUJY']);
+    s.handleMessage(ev(18, { kind: 'execution_mode', mode: 'FINISHED', mode_number: 4 }));
+    expect(m().waiting.size + m().active.size).toBe(0);
+  });
+
+  it('a stopped run keeps its active states until the root has finished', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'run_started', run_id: 'r1' }));
+    s.handleMessage(ev(12, { kind: 'state_entered', path: 'GLSUJY', status: 3, run_id: 'r1', inputs: {} }));
+    s.handleMessage(ev(13, { kind: 'execution_mode', mode: 'STOPPED', mode_number: 2 }));
+    expect(s.machine!.active.has('GLSUJY')).toBe(true);
+    s.handleMessage(ev(14, { kind: 'run_finished', run_id: 'r1', outcome: { id: -2, name: 'preempted' }, outputs: {} }));
+    expect(s.machine!.active.size).toBe(0);
+  });
+
+  it('held: the state the execution holds before, by a step or a breakpoint; cleared on resume', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'execution_mode', mode: 'STEP_MODE', mode_number: 5 }));
+    s.handleMessage(ev(12, { kind: 'held', path: 'GLSUJY/PXTKIH', breakpoint: false }));
+    expect(s.machine!.held).toBe('GLSUJY/PXTKIH');
+    expect(s.machine!.heldAtBreakpoint).toBe(false);
+    s.handleMessage(ev(13, { kind: 'state_entered', path: 'GLSUJY/PXTKIH', status: 2, inputs: {} }));
+    expect(s.machine!.held).toBeNull();
+    s.handleMessage(ev(14, { kind: 'execution_mode', mode: 'PAUSED', mode_number: 3 }));
+    s.handleMessage(ev(15, { kind: 'breakpoint_hit', path: 'GLSUJY/NDIVLD' }));
+    s.handleMessage(ev(16, { kind: 'held', path: 'GLSUJY/NDIVLD', breakpoint: true }));
+    expect(s.machine!.held).toBe('GLSUJY/NDIVLD');
+    expect(s.machine!.heldAtBreakpoint).toBe(true);
+    s.handleMessage(ev(17, { kind: 'execution_mode', mode: 'STARTED', mode_number: 1 }));
+    expect(s.machine!.held).toBeNull();
+  });
+
   it('collects log lines and global variable changes', () => {
     const s = storeWith();
     s.handleMessage(ev(11, { kind: 'log', path: 'GLSUJY/PXTKIH', level: 'INFO', logger: 'Sing', message: '3 bottles', time: 't' }));

@@ -32,7 +32,8 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
       {label}
     </button>
   );
-  const isBp = node && m?.breakpoints.some((b) => b.path === node.path);
+  const bp = node ? m?.breakpoints.find((b) => b.path === node.path) : undefined;
+  const isBp = !!bp;
   const at = menu?.world ?? null;
   return (
     <div className="canvaswrap" onContextMenu={(e) => e.preventDefault()}>
@@ -64,6 +65,7 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
           )}
           <hr />
           {item(isBp ? 'Remove breakpoint' : 'Set breakpoint', () => actions.toggleBreakpoint(node!.path), !!node)}
+          {isBp && item(bp!.enabled === false ? 'Enable breakpoint' : 'Disable breakpoint', () => actions.enableBreakpoint(node!.path, bp!.enabled === false))}
           {item('Run to here', () => actions.exec('run_to', true), !!node)}
           {item('Run only this state', () => actions.exec('run_only', true), !!node)}
           {item('Start from here', () => actions.exec('start', true), !!node)}

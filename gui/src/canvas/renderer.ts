@@ -39,8 +39,13 @@ export interface DrawOptions {
   selectedStates: Set<string>;
   selectedConn: string | null; // `${ownerPath}|${key}`
   active: Set<string>;
+  /** states waiting for their successor (WAIT_FOR_NEXT_STATE) */
+  waiting?: Set<string>;
   held: string | null;
+  /** enabled breakpoints (red dots) */
   breakpoints: Set<string>;
+  /** disabled breakpoints (red rings) */
+  disabledBreakpoints?: Set<string>;
   showTransitions: boolean;
   showDataFlows: boolean;
   onlySelectedDataFlows: boolean;
@@ -233,9 +238,11 @@ export class Renderer {
     if (this.collect) this.drawn.push(n.path);
     this.world();
     const active = o.active.has(n.path);
+    const waiting = !!o.waiting?.has(n.path);
     const held = o.held === n.path;
     const sel = o.selectedStates.has(n.path);
-    const [border, outline] = held
+    // RAFCON's priority (4.3): waiting > active > selected > normal
+    const [border, outline] = waiting
       ? [COLORS.waitBorder, COLORS.waitOutline]
       : active
         ? [COLORS.activeBorder, COLORS.activeOutline]
@@ -261,13 +268,30 @@ export class Renderer {
     }
     if (n.state.kind.type === 'library') this.drawGlyph(n, n.showsContent ? 0.1 : 0.25);
     if (nameVisible(n, this.cam.zoom)) this.drawName(n, n.showsContent ? 0.5 : 1);
-    if (o.breakpoints.has(n.path)) {
+    if (held) {
+      // the state the execution holds before: a dashed frame around it in the waiting colour
       this.world();
-      ctx.fillStyle = COLORS.breakpoint;
+      const lw = Math.max(bw / 3, 2 / this.cam.zoom);
+      ctx.lineWidth = lw;
+      ctx.strokeStyle = COLORS.waitBorder;
+      ctx.setLineDash([4 * lw, 2 * lw]);
+      ctx.strokeRect(n.x - lw, n.y - lw, n.w + 2 * lw, n.h + 2 * lw);
+      ctx.setLineDash([]);
+    }
+    const bpOn = o.breakpoints.has(n.path);
+    if (bpOn || o.disabledBreakpoints?.has(n.path)) {
+      this.world();
       const r = Math.max(bw * 1.2, 4 / this.cam.zoom);
       ctx.beginPath();
       ctx.arc(n.x + n.w - 2 * r, n.y + n.h - 2 * r, r, 0, Math.PI * 2);
-      ctx.fill();
+      if (bpOn) {
+        ctx.fillStyle = COLORS.breakpoint;
+        ctx.fill();
+      } else {
+        ctx.lineWidth = r / 3;
+        ctx.strokeStyle = COLORS.breakpoint;
+        ctx.stroke();
+      }
     }
     if (n.container || n.showsContent) {
       const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));

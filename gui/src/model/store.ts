@@ -51,9 +51,14 @@ export interface MachineState {
   breakpoints: Breakpoint[];
   undo: string[];
   redo: string[];
+  /** states running (status ACTIVE or EXECUTE_CHILDREN) */
   active: Set<string>;
-  /** the state the engine holds before (breakpoint / step) */
+  /** states that finished and wait for their successor to be chosen (status WAIT_FOR_NEXT_STATE) */
+  waiting: Set<string>;
+  /** the state the engine holds before (breakpoint, step, run to) */
   held: string | null;
+  /** the hold is a breakpoint's (else a step or run to) */
+  heldAtBreakpoint: boolean;
   /** latest port values by state path */
   values: Map<string, { inputs?: Record<string, Json>; outputs?: Record<string, Json>; outcome?: { id: number; name: string } }>;
   runs: Run[];
@@ -105,6 +110,8 @@ export class Store {
   /** a drag was committed: drop its preview once the server's edit event arrives */
   clearPreviewOnEdit = false;
   lastSeq = 0;
+  /** the open / save-as dialog being shown */
+  dialog: import('../panels/FileDialog').DialogRequest | null = null;
   /** a second client's identity that made the latest edit */
   private listeners = new Set<() => void>();
   private layoutCache = new Map<string, { v: number; pv: Map<string, MetaPatch> | null; auto: unknown; layout: Layout }>();
@@ -170,7 +177,9 @@ export class Store {
       undo: info.undo ?? [],
       redo: info.redo ?? [],
       active: new Set(info.execution?.active_states ?? []),
+      waiting: new Set(),
       held: null,
+      heldAtBreakpoint: false,
       values: prev?.values ?? new Map(),
       runs: prev?.runs ?? [],
       mods: prev?.mods ?? (info.undo ?? []).map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),
@@ -233,23 +242,19 @@ export class Store {
         break;
       case 'execution_mode':
         m.execution = { ...m.execution, mode: e.mode, mode_number: e.mode_number };
-        if (e.mode === 'STOPPED' || e.mode === 'FINISHED') {
-          m.active = new Set();
-          m.held = null;
-        }
+        if (e.mode === 'FINISHED') clearStatus(m);
+        // a resumed (or stopped) execution no longer holds anywhere
         if (e.mode !== 'PAUSED' && e.mode !== 'STEP_MODE') m.held = null;
         break;
       case 'run_started': {
         m.execution = { ...m.execution, run_id: e.run_id };
         for (const v of m.values.values()) delete v.outcome;
-        m.active = new Set();
-        m.held = null;
+        clearStatus(m);
         m.runs = [...m.runs, { run_id: e.run_id, started: Date.now(), finished: null, outcome: null, items: [] }];
         break;
       }
       case 'run_finished': {
-        m.active = new Set();
-        m.held = null;
+        clearStatus(m);
         const r = m.runs.find((x) => x.run_id === e.run_id);
         if (r) {
           r.finished = Date.now();
@@ -259,26 +264,30 @@ export class Store {
         break;
       }
       case 'state_entered': {
-        const a = new Set(m.active);
-        a.add(e.path);
-        m.active = a;
+        setStatus(m, e.path, typeof e.status === 'number' ? e.status : 2);
         if (m.held === e.path) m.held = null;
         m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), inputs: e.inputs ?? {} });
         this.pushRunItem(m, { seq, type: 'call', path: e.path, name: e.name ?? e.path, data: e.inputs ?? null, time: Date.now() }, e.run_id);
         break;
       }
       case 'state_left': {
-        const a = new Set(m.active);
-        a.delete(e.path);
-        m.active = a;
+        setStatus(m, e.path, 4);
         m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), outputs: e.outputs ?? {}, outcome: e.outcome });
         const st = stateAt(m.model.root, e.path);
         this.pushRunItem(m, { seq, type: 'return', path: e.path, name: st?.name ?? e.path, data: e.outputs ?? null, outcome: e.outcome ?? null, time: Date.now() });
         break;
       }
+      case 'state_status':
+        if (typeof e.status === 'number') setStatus(m, e.path, e.status);
+        break;
       case 'breakpoint_hit':
         m.held = e.path;
+        m.heldAtBreakpoint = true;
         this.toast('info', `breakpoint: execution holds before ${this.stateName(m, e.path)}`);
+        break;
+      case 'held':
+        m.held = e.path;
+        m.heldAtBreakpoint = !!e.breakpoint;
         break;
       case 'breakpoints':
         m.breakpoints = e.breakpoints ?? [];
@@ -527,6 +536,31 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** RAFCON's state status (spec 5.14): 1 INACTIVE, 2 ACTIVE, 3 EXECUTE_CHILDREN, 4 WAIT_FOR_NEXT_STATE. */
+export function setStatus(m: MachineState, path: string, status: number) {
+  const a = new Set(m.active);
+  const w = new Set(m.waiting);
+  a.delete(path);
+  w.delete(path);
+  if (status === 2 || status === 3) a.add(path);
+  else if (status === 4) w.add(path);
+  if (status !== 2 && status !== 3) {
+    // a state that is not running any more has no running or waiting descendants either
+    const pre = `${path}/`;
+    for (const p of a) if (p.startsWith(pre)) a.delete(p);
+    for (const p of w) if (p.startsWith(pre)) w.delete(p);
+  }
+  m.active = a;
+  m.waiting = w;
+}
+
+function clearStatus(m: MachineState) {
+  m.active = new Set();
+  m.waiting = new Set();
+  m.held = null;
+  m.heldAtBreakpoint = false;
 }
 
 function computeLayoutLight(m: MachineState) {

@@ -26,6 +26,12 @@ function normaliseItem(x: any, i: number): RunItem {
   };
 }
 
+/** The panel lists calls and returns; start and concurrency records only link them. */
+function isCallOrReturn(x: any): boolean {
+  const k = String(x?.kind ?? x?.type ?? 'call');
+  return k !== 'start' && k !== 'concurrency';
+}
+
 export function ExecutionHistory({ store, actions }: { store: Store; actions: Actions }) {
   const m = store.machine;
   const [server, setServer] = useState<ServerRun[]>([]);
@@ -36,6 +42,14 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
     if (!m || store.status !== 'connected') return;
     store.send('list_runs', { machine_id: m.id }).then((r) => setServer(r?.runs ?? []), () => setServer([]));
   }, [m?.id, nRuns, store.status]);
+  const last = m?.runs.at(-1);
+  const lastDone = !!last?.finished;
+  // the newest finished run is read from the server at once: its items carry the ids "from here" needs
+  useEffect(() => {
+    if (!m || store.status !== 'connected' || !last || !lastDone) return;
+    const id = last.run_id;
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
+  }, [m?.id, last?.run_id, lastDone, store.status]);
   if (!m) return <div className="muted">no machine</div>;
   const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
   const ids = [...new Set([...server.map((r) => r.run_id), ...m.runs.map((r) => r.run_id)])];
@@ -43,7 +57,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
     setOpen(open === id ? null : id);
     const lr = live.get(id);
     if (items[id] || (lr && !lr.finished)) return;
-    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems({ ...items, [id]: (r?.items ?? []).map(normaliseItem) }), () => {});
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
   };
   return (
     <div className="exechist">
@@ -80,11 +94,12 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                       {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
                       {it.id && it.type === 'call' && (
                         <button
+                          data-testid="history-start-from"
                           className="small"
                           title="start a new run from this point of the history"
                           onClick={(e) => {
                             e.stopPropagation();
-                            store.cmd('start_from_history', { machine_id: m.id, run_id: id, item: it.id });
+                            actions.startFromHistory(id, it.id!);
                           }}
                         >
                           ▶ from here

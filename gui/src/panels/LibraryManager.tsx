@@ -56,6 +56,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
           style={{ paddingLeft: 4 + depth * 12 }}
           draggable
           data-testid="library-item"
+          data-name={l.library_name}
           title="drag into a container state, or double-click to insert into the selected container"
           onDragStart={(e) => e.dataTransfer.setData('application/x-rafcon', JSON.stringify({ kind: 'library', ...l }))}
           onDoubleClick={() => insert(l)}

@@ -5,7 +5,7 @@ import { STATE_TYPE_LABEL } from '../model/edits';
 import { editText, showValue } from '../format';
 import { stateAt } from '../model/layout';
 import type { Store } from '../model/store';
-import { isContainer, isExecution, type DataPort, type Edit, type State } from '../model/types';
+import { isContainer, isExecution, type DataPort, type Edit, type Json, type State } from '../model/types';
 
 const ScriptEditor = lazy(() => import('./ScriptEditor'));
 
@@ -74,6 +74,46 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
       </tbody>
     </table>
   );
+  // a library state's ports: the library's defaults, or the runtime values set on this use of it
+  const runtimeTable = (kind: 'input' | 'output', ports: Record<string, DataPort>) => {
+    if (s.kind.type !== 'library') return null;
+    const k = s.kind;
+    const values = (kind === 'input' ? k.input_data_port_runtime_values : k.output_data_port_runtime_values) ?? {};
+    const flags = (kind === 'input' ? k.use_runtime_value_input_data_ports : k.use_runtime_value_output_data_ports) ?? {};
+    return (
+      <table className="ports" data-testid={`runtime-${kind}`}>
+        <thead>
+          <tr className="muted">
+            <td>port</td>
+            <td>type</td>
+            <td title="use the runtime value instead of the library's default">use</td>
+            <td>runtime value</td>
+          </tr>
+        </thead>
+        <tbody>
+          {Object.values(ports).map((p) => {
+            const id = String(p.id);
+            const use = flags[id] === true;
+            const has = Object.prototype.hasOwnProperty.call(values, id);
+            const value = has ? values[id] : p.default_value;
+            const set = (v: Json, u: boolean) => edit({ op: 'set_runtime_value', path, kind, id: p.id, value: v, use_runtime_value: u });
+            return (
+              <tr key={p.id} data-testid="runtime-row" data-port={p.name}>
+                <td>{p.name}</td>
+                <td className="muted">{p.data_type}</td>
+                <td>
+                  <input type="checkbox" checked={use} data-testid="runtime-use" onChange={(e) => set(value ?? null, e.target.checked)} />
+                </td>
+                <td className={use ? '' : 'muted'}>
+                  <Field value={editText(value)} testid="runtime-value" onCommit={(t) => set(t, true)} />
+                </td>
+              </tr>
+            );
+          })}
+        </tbody>
+      </table>
+    );
+  };
   const scriptText = isExecution(s) ? (s.kind.script ?? (script?.path === path ? script.text : null)) : null;
   return (
     <div className="stateeditor" data-testid="state-editor">
@@ -140,11 +180,11 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
       <div className="subhead">
         input ports {!lib && <button onClick={() => actions.addPort('input', store.layout(m).byPath.get(path))} data-testid="add-input">+</button>}
       </div>
-      {portTable('input', s.input_data_ports)}
+      {lib ? runtimeTable('input', s.input_data_ports) : portTable('input', s.input_data_ports)}
       <div className="subhead">
         output ports {!lib && <button onClick={() => actions.addPort('output', store.layout(m).byPath.get(path))} data-testid="add-output">+</button>}
       </div>
-      {portTable('output', s.output_data_ports)}
+      {lib ? runtimeTable('output', s.output_data_ports) : portTable('output', s.output_data_ports)}
       {isContainer(s) && (
         <>
           <div className="subhead">

@@ -28,11 +28,12 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
   const row = (s: State, path: string, depth: number): React.ReactNode => {
     const kids = isContainer(s) ? Object.values(s.kind.states) : [];
     const expanded = depth === 0 || open.has(path) || forced.has(path);
-    const bp = m.breakpoints.some((b) => b.path === path);
+    const bp = m.breakpoints.find((b) => b.path === path);
+    const status = m.active.has(path) ? 'active' : m.waiting.has(path) ? 'waiting' : '';
     return (
       <div key={path}>
         <div
-          className={`treerow ${sel.has(path) ? 'sel' : ''} ${m.active.has(path) ? 'active' : ''}`}
+          className={`treerow ${sel.has(path) ? 'sel' : ''} ${status} ${m.held === path ? 'held' : ''}`}
           style={{ paddingLeft: 4 + depth * 12 }}
           data-path={path}
           data-testid="tree-row"
@@ -56,7 +57,24 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
           </span>
           <span className={`ticon t-${s.kind.type}`}>{TYPE_ICON[s.kind.type]}</span>
           <span className="tname">{s.name}</span>
-          {bp && <span className="bp" title="breakpoint">●</span>}
+          {m.held === path && (
+            <span className="heldmark" data-testid="held-mark" title={m.heldAtBreakpoint ? 'the execution holds before this state (breakpoint)' : 'the execution holds before this state'}>
+              ⏸
+            </span>
+          )}
+          {bp && (
+            <span
+              className={`bp ${bp.enabled === false ? 'off' : 'on'}`}
+              data-testid="bp"
+              title={bp.enabled === false ? 'disabled breakpoint (click to enable)' : 'breakpoint (click to disable)'}
+              onClick={(e) => {
+                e.stopPropagation();
+                actions.enableBreakpoint(path, bp.enabled === false);
+              }}
+            >
+              {bp.enabled === false ? '○' : '●'}
+            </span>
+          )}
           <span className="tid">{s.id}</span>
         </div>
         {expanded && kids.map((c) => row(c, childPath(path, c.id), depth + 1))}

@@ -32,10 +32,7 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
           const name = prompt('Name of the new state machine:', 'new state machine');
           if (name) store.cmd('new_machine', { name, state_type: 'hierarchy' });
         }, 'new-machine')}
-        {b('Open', 'open a state machine folder on the server', () => {
-          const path = prompt('Folder of the state machine (on the server):');
-          if (path) store.cmd('open_machine', { path });
-        }, 'open-machine')}
+        {b('Open', 'open a state machine folder on the server', () => a.open(), 'open-machine', ed)}
         {b('Save', 'save (Ctrl-S)', () => a.save(), 'save', !!m && ed)}
         {b('Save as', 'save as (Ctrl-Shift-S)', () => a.saveAs(), 'save-as', !!m && ed)}
       </span>
@@ -88,7 +85,7 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
         {b('↓', 'step into (F6)', () => a.exec('step_into'), 'exec-step-into', !!m && op)}
         {b('→', 'step over (F4)', () => a.exec('step_over'), 'exec-step-over', !!m && op)}
         {b('↑', 'step out', () => a.exec('step_out'), 'exec-step-out', !!m && op)}
-        {b('←', 'step back (F9)', () => a.exec('step_back'), 'exec-step-back', !!m && op)}
+        {b('←', 'step back (F9)', () => a.stepBack(), 'exec-step-back', !!m && op)}
         {b('⇥', 'run to the selected state (Ctrl-Shift-R)', () => a.exec('run_to', true), 'exec-run-to', hasSel && op)}
         {b('◉', 'run only the selected state (Ctrl-Shift-K)', () => a.exec('run_only', true), 'exec-run-only', hasSel && op)}
         {b('⤷', 'start from the selected state (Ctrl-R)', () => a.exec('start', true), 'exec-start-from', hasSel && op)}
@@ -97,6 +94,12 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
       <span className={`mode mode-${mode}`} data-testid="engine-mode" title="engine mode">
         {mode}
       </span>
+      {m?.held && (
+        <span className="held-info" data-testid="held-info" title="the state the execution holds before">
+          ⏸ holds before {store.stateName(m, m.held)}
+          {m.heldAtBreakpoint ? ' (breakpoint)' : ''}
+        </span>
+      )}
       {store.role && store.role !== 'editor' && (
         <span className="role" data-testid="role" title="this token's role: viewers only watch, operators also control the execution">
           {store.role}

@@ -37,15 +37,16 @@ try {
       await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
     });
     await shot(fixtureFolder('counter'), 'running', async (page) => {
+      // a breakpoint on Report: the run holds before it, with the loop's states run and their values shown
       await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
       await page.click('[data-testid=toggle-breakpoint]');
       await page.click('[data-testid=exec-start]');
-      await page.waitForSelector('[data-testid=tree-row].active[data-path="CNTDMO/INCRBB"]', { timeout: 20000 });
-      await page.click('[data-testid=tree-row][data-path="CNTDMO/INCRBB"]');
+      await page.waitForSelector('[data-testid=held-info]', { timeout: 30000 });
+      await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]');
       await page.click('[data-tab=execution]');
       await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
-      await page.waitForTimeout(150);
-    }, { stepMs: 2500 });
+      await page.waitForTimeout(300);
+    }, { stepMs: 400 });
     const wl = mkdtempSync(join(tmpdir(), 'rafcon-shots-'));
     const gen = join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
     if (existsSync(gen)) {

@@ -178,8 +178,9 @@ export class Store {
       redo: info.redo ?? [],
       active: new Set(info.execution?.active_states ?? []),
       waiting: new Set(),
-      held: null,
-      heldAtBreakpoint: false,
+      // not in protocol.md's snapshot yet: read when a server sends it (execution.held = {path, breakpoint})
+      held: (info.execution as any)?.held?.path ?? null,
+      heldAtBreakpoint: !!(info.execution as any)?.held?.breakpoint,
       values: prev?.values ?? new Map(),
       runs: prev?.runs ?? [],
       mods: prev?.mods ?? (info.undo ?? []).map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),

@@ -36,7 +36,9 @@ async function measure(name, runs = RUNS) {
       const wall = Date.now() - t0;
       const fp = await page.evaluate(() => ({ ...window.__rafconFirstPaint, nav: performance.getEntriesByType('navigation')[0]?.startTime ?? 0 }));
       // ELK result (runs in the worker after the first paint)
-      const elk = await page.waitForFunction(() => window.__rafconElkMs, null, { timeout: 120000, polling: 100 }).then((h) => h.jsonValue()).catch(() => null);
+      // (only for machines without stored layout: a laid-out machine is drawn as stored)
+      const auto = await page.evaluate(() => !!window.__rafcon.store.machine.autoWins);
+      const elk = auto ? await page.waitForFunction(() => window.__rafconElkMs, null, { timeout: 120000, polling: 100 }).then((h) => h.jsonValue()).catch(() => null) : null;
       // the automatic layout is written into the machine (one batch edit) before navigation is measured
       await page.waitForFunction(() => !window.__rafcon.store.machine.autoWins, null, { timeout: 120000, polling: 100 }).catch(() => {});
       await page.waitForTimeout(500);
@@ -100,7 +102,7 @@ async function measure(name, runs = RUNS) {
         return { selectMs: t1 - t0, dragStepMs: steps[10], states: lay.nodes.length };
       });
       const layoutMs = await page.evaluate(() => window.__rafconLayoutMs ?? null);
-      results.push({ wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });
+      results.push({ auto, wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });
       await context.close();
     } finally {
       await browser.close();

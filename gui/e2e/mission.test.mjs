@@ -110,7 +110,7 @@ test('breakpoints are disabled and enabled from the canvas and the tree; the hel
     await page.click('[data-testid=exec-start]');
     await waitFor(async () => (await mode(page)) === 'PAUSED', { timeout: 15000, what: 'the pause at the breakpoint' });
     // the toolbar and the tree show which state the execution holds before
-    await page.waitForSelector('[data-testid=held-info] >> text=holds before Check (breakpoint)', { timeout: 5000 });
+    await page.waitForSelector('[data-testid=held-info][data-breakpoint=yes] >> text=before Check', { timeout: 5000 });
     await page.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=held-mark]');
     assert.equal(await storeEval(page, (x) => x.machine.held), 'CNTDMO/CHECKC');
 
@@ -201,7 +201,7 @@ test('step mode: each step into runs one more state', async () => {
     await page.click('[data-testid=exec-step-into]');
     await waitFor(async () => /STEP|FORWARD|PAUSED/.test(await mode(page)), { what: 'step mode' });
     // the toolbar names the state the step holds before
-    await page.waitForSelector('[data-testid=held-info] >> text=holds before', { timeout: 5000 });
+    await page.waitForSelector('[data-testid=held-info][data-breakpoint=no] >> text=before', { timeout: 5000 });
     const seen = new Set();
     for (let i = 0; i < 4; i++) {
       await page.click('[data-testid=exec-step-into]');

@@ -91,7 +91,7 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
         <div className="fd-list" data-testid="fd-list">
           {dir !== null && (
             <div className="treerow fd-entry" data-testid="fd-up" onClick={() => browse(up)}>
-              ⬑ ..
+              ↑ ..
             </div>
           )}
           {list.map((f) => (
@@ -104,7 +104,8 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
               onClick={() => (req.mode === 'open' && f.is_machine ? setChosen(f.path) : browse(f.path))}
               onDoubleClick={() => (req.mode === 'open' && f.is_machine ? accept(f.path) : browse(f.path))}
             >
-              {f.is_machine ? '📦' : '📁'} {dir === null ? f.path : f.name}
+              <span className={f.is_machine ? 'fd-machine' : 'fd-folder'}>{f.is_machine ? '◆' : '▸'}</span> {dir === null ? f.path : f.name}
+              {f.is_machine && <span className="muted"> — state machine</span>}
             </div>
           ))}
           {list.length === 0 && <div className="muted">no sub-folders</div>}
@@ -122,7 +123,7 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
         )}
         <div className="fd-buttons">
           <span className="muted fd-target" data-testid="fd-target">
-            {target ?? (req.mode === 'open' ? 'choose a state machine (📦)' : 'choose a folder and a name')}
+            {target ?? (req.mode === 'open' ? 'choose a state machine (◆)' : 'choose a folder and a name')}
           </span>
           <button onClick={close} data-testid="fd-cancel">
             Cancel

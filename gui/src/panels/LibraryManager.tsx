@@ -45,7 +45,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
     <div key={prefix}>
       {[...f.folders.values()].map((c) => (
         <div key={prefix + '/' + c.name}>
-          <div className="treerow folder" style={{ paddingLeft: 4 + depth * 12 }}>📁 {c.name}</div>
+          <div className="treerow folder" style={{ paddingLeft: 4 + depth * 12 }}>▾ {c.name}</div>
           {render(c, depth + 1, prefix + '/' + c.name)}
         </div>
       ))}
@@ -61,7 +61,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
           onDragStart={(e) => e.dataTransfer.setData('application/x-rafcon', JSON.stringify({ kind: 'library', ...l }))}
           onDoubleClick={() => insert(l)}
         >
-          📖 {l.library_name}
+          ◇ {l.library_name}
         </div>
       ))}
     </div>

@@ -59,7 +59,7 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
           <span className="tname">{s.name}</span>
           {m.held === path && (
             <span className="heldmark" data-testid="held-mark" title={m.heldAtBreakpoint ? 'the execution holds before this state (breakpoint)' : 'the execution holds before this state'}>
-              ⏸
+              ❚❚
             </span>
           )}
           {bp && (

@@ -95,9 +95,14 @@ export function Toolbar({ store, actions: a }: { store: Store; actions: Actions 
         {mode}
       </span>
       {m?.held && (
-        <span className="held-info" data-testid="held-info" title="the state the execution holds before">
-          ⏸ holds before {store.stateName(m, m.held)}
-          {m.heldAtBreakpoint ? ' (breakpoint)' : ''}
+        <span
+          className="held-info"
+          data-testid="held-info"
+          data-breakpoint={m.heldAtBreakpoint ? 'yes' : 'no'}
+          title={`the execution holds before ${store.stateName(m, m.held)}${m.heldAtBreakpoint ? ' (at its breakpoint)' : ''}`}
+        >
+          before {store.stateName(m, m.held)}
+          {m.heldAtBreakpoint && <span className="bp"> ●</span>}
         </span>
       )}
       {store.role && store.role !== 'editor' && (

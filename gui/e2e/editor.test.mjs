@@ -194,7 +194,7 @@ test('undo and redo with Ctrl-Z / Ctrl-Y; the modification history lists the edi
     await page.click('[data-tab=history]');
     const items = await page.$$eval('[data-testid=undo-list] li', (l) => l.length);
     assert.ok(items >= 1);
-    assert.ok(await page.$('[data-testid=dirty]'), 'the tab is marked as modified');
+    await page.waitForSelector('[data-testid=dirty]', { timeout: 5000 }); // the tab is marked as modified
   } finally {
     await s.close();
   }

@@ -49,7 +49,8 @@ test('copy and paste a state, also into another machine; group and ungroup; chan
     await clickTree(page, root2);
     await page.keyboard.press('Control+v');
     await waitFor(async () => (await children(page)).some((c) => c.name === 'Init'), { what: 'the paste into the second machine' });
-    assert.ok(await page.$(`[data-testid=tab-${second}] [data-testid=dirty]`), 'the new machine is marked as modified');
+    // (the page renders the store's change on the next animation frame)
+    await page.waitForSelector(`[data-testid=tab-${second}] [data-testid=dirty]`, { timeout: 5000 });
 
     // back to the first machine: group Init and Increment, then ungroup
     await page.click('[data-testid^=tab-] >> nth=0');

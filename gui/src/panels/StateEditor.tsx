@@ -1,5 +1,5 @@
 // State editor: name, description, type, outcomes, data ports, scoped variables, live port values and the script.
-import { lazy, Suspense, useEffect, useState } from 'react';
+import { lazy, Suspense, useEffect, useRef, useState } from 'react';
 import type { Actions } from '../actions';
 import { STATE_TYPE_LABEL } from '../model/edits';
 import { editText, showValue } from '../format';
@@ -9,25 +9,40 @@ import { isContainer, isExecution, type DataPort, type Edit, type Json, type Sta
 
 const ScriptEditor = lazy(() => import('./ScriptEditor'));
 
-/** A text field that sends its value when Enter is pressed or it loses the focus. */
+/**
+ * A text field that sends its value when Enter is pressed or it loses the focus. While the user is typing, changes
+ * of the value from the server (e.g. a default converted after a type change) do not overwrite the typed text.
+ */
 function Field({ value, onCommit, testid, multiline }: { value: string; onCommit(v: string): unknown; testid?: string; multiline?: boolean }) {
   const [v, setV] = useState(value);
-  useEffect(() => setV(value), [value]);
+  const typing = useRef(false);
+  useEffect(() => {
+    if (!typing.current) setV(value);
+  }, [value]);
+  const change = (t: string) => {
+    typing.current = true;
+    setV(t);
+  };
   // a refused edit puts the server's value back
   const commit = async () => {
+    typing.current = false;
     if (v !== value && (await onCommit(v)) === false) setV(value);
   };
+  const reset = () => {
+    typing.current = false;
+    setV(value);
+  };
   if (multiline)
-    return <textarea value={v} data-testid={testid} onChange={(e) => setV(e.target.value)} onBlur={commit} rows={2} />;
+    return <textarea value={v} data-testid={testid} onChange={(e) => change(e.target.value)} onBlur={commit} rows={2} />;
   return (
     <input
       value={v}
       data-testid={testid}
-      onChange={(e) => setV(e.target.value)}
+      onChange={(e) => change(e.target.value)}
       onBlur={commit}
       onKeyDown={(e) => {
         if (e.key === 'Enter') commit();
-        if (e.key === 'Escape') setV(value);
+        if (e.key === 'Escape') reset();
       }}
     />
   );

@@ -23,6 +23,9 @@ const opt = (name, def) => {
 const PORT = Number(opt('--port', '0'));
 const TOKEN = opt('--token', randomBytes(12).toString('hex'));
 const DIST = resolve(opt('--dist', join(here, '..', 'dist')));
+// --library-path NAME=DIR (repeatable), as rafcon serve: every machine folder below DIR is a library
+const LIB_PATHS = [];
+for (let v = opt('--library-path', null); v !== null; v = opt('--library-path', null)) LIB_PATHS.push(v);
 const STEP_MS = Number(opt('--step-ms', process.env.MOCK_STEP_MS ?? '350'));
 // --token-file F: lines "ROLE TOKEN" (viewer, operator, editor), as rafcon serve reads them
 const TOKENS = new Map([[TOKEN, 'editor']]);
@@ -45,7 +48,22 @@ const clients = new Set();
 const machines = new Map();
 let nextMachine = 1;
 const globals = {};
-const LIBRARIES = makeLibraries();
+const LIBRARIES = LIB_PATHS.length ? readLibraries() : makeLibraries();
+const LIB_ROOTS = LIB_PATHS.length ? LIB_PATHS.map((v) => ({ name: v.split('=')[0], folder: resolve(v.slice(v.indexOf('=') + 1)) })) : [{ name: 'mock', folder: '/mock/libraries' }];
+
+function readLibraries() {
+  const out = [];
+  const walk = (dir, rel) => {
+    if (existsSync(join(dir, 'statemachine.json'))) {
+      const parts = rel.split('/');
+      out.push({ library_path: parts.slice(0, -1).join('/'), library_name: parts.at(-1), root: readMachineFolder(dir).root });
+      return;
+    }
+    for (const e of readdirSync(dir, { withFileTypes: true })) if (e.isDirectory() && !e.name.startsWith('.')) walk(join(dir, e.name), `${rel}/${e.name}`);
+  };
+  for (const v of LIB_PATHS) walk(resolve(v.slice(v.indexOf('=') + 1)), v.split('=')[0]);
+  return out;
+}
 
 function emit(event) {
   seq++;
@@ -561,6 +579,7 @@ async function gate(m, run, path) {
       emit({ kind: 'held', machine_id: m.id, path, breakpoint: true });
     }
     if (!run.hold && !(run.stepMode && !run.stepAllowed)) break;
+    if (!run.hold) emit({ kind: 'held', machine_id: m.id, path, breakpoint: false });
     run.lastHeld = path;
     await new Promise((r) => (run.wake = r));
     run.wake = null;
@@ -576,7 +595,7 @@ async function runState(m, run, s, path, inputs) {
   await gate(m, run, path);
   m.active.add(path);
   emit({ kind: 'state_entered', machine_id: m.id, path, name: s.name, state_type: s.kind.type, run_id: run.id, inputs });
-  run.items.push({ id: `h${run.items.length}`, type: 'call', path, name: s.name, data: inputs, time: Date.now() });
+  run.items.push({ id: run.items.length + 1, kind: 'call', call_type: 'EXECUTE', path, name: s.name, inputs, time: Date.now() / 1000 });
   let outcome;
   const outputs = {};
   for (const p of Object.values(s.output_data_ports)) outputs[p.name] = p.default_value;
@@ -658,7 +677,7 @@ async function runState(m, run, s, path, inputs) {
   m.active.delete(path);
   run.lastOutputs = outputs;
   emit({ kind: 'state_left', machine_id: m.id, path, outcome: { id: outcome.id, name: outcome.name }, outputs });
-  run.items.push({ id: `h${run.items.length}`, type: 'return', path, name: s.name, data: outputs, outcome: { id: outcome.id, name: outcome.name }, time: Date.now() });
+  run.items.push({ id: run.items.length + 1, kind: 'return', call_type: 'EXECUTE', path, name: s.name, outputs, outcome: { id: outcome.id, name: outcome.name }, time: Date.now() / 1000 });
   if (run.stopped && !run.finishing) throw new Stopped();
   return outcome;
 }
@@ -683,10 +702,10 @@ async function startRun(m, opts = {}) {
   }
   m.active.clear();
   run.finished = new Date().toISOString();
-  run.outcome = outcome ? { id: outcome.id, name: outcome.name } : null;
+  run.outcome = run.stopped ? { id: -2, name: 'preempted' } : outcome ? { id: outcome.id, name: outcome.name } : null;
   emit({ kind: 'run_finished', machine_id: m.id, run_id: run.id, outcome: run.outcome, outputs: {} });
   m.run = null;
-  setMode(m, run.stopped ? 'STOPPED' : 'FINISHED');
+  setMode(m, 'FINISHED');
 }
 
 function ancestors(path) {
@@ -745,7 +764,7 @@ function handle(client, msg) {
       return { path: dir, is_machine: isMachine(dir), folders };
     }
     case 'list_libraries':
-      return { libraries: LIBRARIES.map(({ library_path, library_name }) => ({ library_path, library_name })), roots: [{ name: 'mock', folder: '/mock/libraries' }] };
+      return { libraries: LIBRARIES.map(({ library_path, library_name }) => ({ library_path, library_name })), roots: LIB_ROOTS };
     case 'get_library_content': {
       const l = LIBRARIES.find((x) => x.library_path === msg.library_path && x.library_name === msg.library_name);
       if (!l) throw new CmdError('not_found', 'no such library');
@@ -848,6 +867,11 @@ function handle(client, msg) {
       setMode(m, 'PAUSED');
       return {};
     }
+    case 'start_from_history': {
+      const m = machineOf(msg);
+      if (typeof msg.item !== 'number') throw new CmdError('bad_request', 'field `item` is required (a history item id)');
+      throw new CmdError('not_available', `start from history is not available in the mock server (run ${msg.run_id}, item ${msg.item}, machine ${m.id})`);
+    }
     case 'resume': {
       const m = machineOf(msg);
       if (!m.run) throw new CmdError('not_running', `machine ${m.id} is not running`);
@@ -864,6 +888,7 @@ function handle(client, msg) {
         return {};
       }
       m.run.stopped = true;
+      setMode(m, 'STOPPED');
       wake(m.run);
       return {};
     }

@@ -121,12 +121,19 @@ test('breakpoints are disabled and enabled from the canvas and the tree; the hel
     // a disabled breakpoint no longer holds: disable it, resume, and the run goes to its end
     await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=bp]');
     await waitFor(async () => (await bp())?.enabled === false, { what: 'disabled while held' });
+    await page.evaluate(() => {
+      const st = window.__rafcon.store;
+      window.__modes = [];
+      st.subscribe(() => window.__modes.at(-1) !== st.machine.execution.mode && window.__modes.push(st.machine.execution.mode));
+    });
     await page.click('[data-testid=exec-start]'); // resumes
     await page.waitForSelector('[data-testid=held-info]', { state: 'detached', timeout: 5000 });
     await page.waitForSelector('[data-testid=held-mark]', { state: 'detached' });
     await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run past the disabled breakpoint' });
+    const modes = await page.evaluate(() => window.__modes);
+    assert.ok(!modes.includes('PAUSED'), `no more holds: ${modes}`);
     const checks = await storeEval(page, (x) => x.machine.runs.at(-1).items.filter((i) => i.type === 'call' && i.path === 'CNTDMO/CHECKC').length);
-    assert.ok(checks >= 2, `Check ran ${checks} times`);
+    assert.ok(checks >= 1, `Check ran after the resume (${checks} times)`);
   } finally {
     await s.close();
   }

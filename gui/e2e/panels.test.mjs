@@ -16,9 +16,9 @@ after(async () => {
 
 async function session(name = 'counter', { libraries = false, workspace = false } = {}) {
   const dir = fixtureFolder(name);
-  // the real server gets a library folder written here (the mock has its own libraries built in), and the folder
-  // around the machine as a workspace (the mock allows the folders around its machines anyway)
-  const extraArgs = REAL ? [...(libraries ? ['--library-path', `lib=${libraryFolder()}`] : []), ...(workspace ? ['--workspace', dirname(dir)] : [])] : [];
+  // the server gets a library folder written here, and the folder around the machine as a workspace (the mock
+  // allows the folders around its machines anyway)
+  const extraArgs = [...(libraries ? ['--library-path', `lib=${libraryFolder()}`] : []), ...(workspace && REAL ? ['--workspace', dirname(dir)] : [])];
   const srv = await startServer([dir], { extraArgs });
   const gui = await openGui(browser, srv.url);
   await waitFor(() => storeEval(gui.page, (s) => !!s.machine), { what: 'the machine' });

@@ -63,10 +63,9 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
       (r) => {
         const rs: FolderEntry[] = (r.roots ?? []).map((x: any) => ({ name: x.path, path: x.path, is_machine: !!x.is_machine }));
         setRoots(rs);
-        // start next to the current machine when the server lets us look there, else at the list of roots
+        // start next to the current machine when the server lets us look there, else at the list of its folders
         const start = req.start ?? null;
         if (start) browse(start, true);
-        else if (rs.length === 1 && !rs[0].is_machine) browse(rs[0].path);
       },
       (e: any) => setError(e?.message ?? String(e)),
     );

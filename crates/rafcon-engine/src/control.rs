@@ -54,8 +54,6 @@ struct Ctl {
     /// Run to: hold before the state with this path.
     run_to: Option<StatePath>,
     selected: Option<Selected>,
-    /// Steps left in `FORWARD_INTO`.
-    budget: u32,
     /// Bumped by every command that releases holders.
     release: u64,
     breakpoints: BTreeMap<String, Breakpoint>,
@@ -79,6 +77,8 @@ pub(crate) enum Gate {
     Go,
     /// Held and released again (the container re-reads the model and decides anew).
     Released,
+    /// Take back the last step (spec 5.12): the container undoes its last child.
+    Back,
 }
 
 /// How often a holder re-checks its preemption (a sibling's or the engine's stop).
@@ -117,7 +117,6 @@ impl Controller {
         c.target = None;
         c.run_to = None;
         c.selected = None;
-        c.budget = 0;
         c.holds.clear();
         c.stop_requested = false;
         self.set_mode_locked(&mut c, mode);
@@ -125,13 +124,23 @@ impl Controller {
 
     /// The run ended (or was stopped): `mode` is `FINISHED` or `STOPPED`; everything holding is released.
     pub fn end(&self, mode: EngineMode) {
+        self.stopping(mode);
+        self.release();
+    }
+
+    /// Sets the final mode and forgets the targets, without releasing holders yet (a stop preempts the
+    /// tree in between, so that released holders see it).
+    pub fn stopping(&self, mode: EngineMode) {
         let mut c = lock(&self.st);
         c.target = None;
         c.run_to = None;
         c.selected = None;
-        c.release += 1;
         self.set_mode_locked(&mut c, mode);
-        drop(c);
+    }
+
+    /// Releases every holder.
+    pub fn release(&self) {
+        lock(&self.st).release += 1;
         self.cond.notify_all();
     }
 
@@ -167,12 +176,22 @@ impl Controller {
         self.set_mode_locked(&mut c, EngineMode::StepMode);
     }
 
+    /// Step into: every holder goes one state on (concurrent branches each one); all others hold at
+    /// their next decision point.
     pub fn step_into(&self) {
         self.command(|c| {
             c.target = None;
             c.run_to = None;
-            c.budget = 1;
             self.set_mode_locked(c, EngineMode::ForwardInto);
+        });
+    }
+
+    /// Step back (spec 5.12): every container holding takes back its last child.
+    pub fn step_back(&self) {
+        self.command(|c| {
+            c.target = None;
+            c.run_to = None;
+            self.set_mode_locked(c, EngineMode::Backward);
         });
     }
 
@@ -218,6 +237,11 @@ impl Controller {
         c.selected = Some(Selected { path, only });
         let mode = if only { EngineMode::RunOnlySelectedState } else { EngineMode::RunSelectedState };
         self.set_mode_locked(&mut c, mode);
+    }
+
+    /// Whether the engine steps backwards (containers then hold also before leaving).
+    pub fn backward(&self) -> bool {
+        !self.quiet.load(Ordering::Acquire) && lock(&self.st).mode == EngineMode::Backward
     }
 
     /// Where execution holds now.
@@ -270,22 +294,24 @@ impl Controller {
     // Asked by the running states
 
     /// A container is about to run its child `before` (spec 5.5 step 2.1, RAFCON's `handle_execution_mode`).
-    /// `pass`: the container was just released and decides anew; a step-over target does not hold it again.
-    pub fn gate(&self, container: &Arc<Activation>, before: &Arc<StatePath>, pass: bool) -> Gate {
+    /// `pass`: the container was just released by a command and decides anew: a step (into, back) is
+    /// its one step, a step-over target or run-to does not hold it again.
+    /// `before`: `None` if the container is about to leave on an outcome.
+    pub fn gate(&self, container: &Arc<Activation>, before: Option<&Arc<StatePath>>, pass: bool) -> Gate {
+        let before = before.unwrap_or(&container.path);
         if self.quiet.load(Ordering::Acquire) || container.preempted() {
             return Gate::Go;
         }
         let mut c = lock(&self.st);
         let hold = match c.mode {
-            EngineMode::Paused | EngineMode::StepMode => true,
-            EngineMode::ForwardInto => {
-                if c.budget > 0 {
-                    c.budget -= 1;
-                    false
-                } else {
-                    true
+            EngineMode::Backward => {
+                if pass {
+                    return Gate::Back;
                 }
+                true
             }
+            EngineMode::Paused | EngineMode::StepMode => true,
+            EngineMode::ForwardInto => !pass,
             EngineMode::ForwardOver | EngineMode::ForwardOut | EngineMode::RunSelectedState => {
                 !pass && c.target == Some(container.id)
             }
@@ -336,10 +362,6 @@ impl Controller {
             c = self.cond.wait_timeout(c, HOLD_TICK).unwrap_or_else(PoisonError::into_inner).0;
         }
         c.holds.retain(|x| x.waiter != waiter.id);
-        // Released from a breakpoint by a step into: starting the held state is the step.
-        if breakpoint && c.mode == EngineMode::ForwardInto && c.budget > 0 {
-            c.budget -= 1;
-        }
         Gate::Released
     }
 

@@ -69,6 +69,23 @@ pub struct StartOptions {
     /// Start from a recorded history point (spec 5.10.2): `start_from` is the recorded state; the run holds
     /// right before it (mode `RUN_TO_SELECTED_STATE`, then `PAUSED`), its containers' scoped data restored.
     pub replay: Option<Replay>,
+    /// How the run goes: to its end, or holding (step mode, run to, run the selected state).
+    pub mode: StartMode,
+}
+
+/// How a run starts (spec 5.10): the commands that start a stopped machine.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum StartMode {
+    /// Run to the end.
+    #[default]
+    Run,
+    /// Step mode: hold before the first state.
+    Step,
+    /// Hold right before the state at this path.
+    RunTo(StatePath),
+    /// Start at the state (or the outermost concurrency state on its path), run it, then hold before its
+    /// next sibling (`only`: stop instead).
+    RunSelected { path: StatePath, only: bool },
 }
 
 /// The data of a history point to start from (spec 5.10.2).
@@ -113,6 +130,10 @@ pub enum ControlError {
     NoBreakpoint(String),
     #[error("execution does not hold anywhere; pause or step first")]
     NotHolding,
+    #[error("the state machine runs freely; pause it first")]
+    RunsFreely,
+    #[error("the state machine is stopping")]
+    Stopping,
     #[error("{0} needs the state machine to be stopped")]
     NotStopped(&'static str),
     #[error("{0}")]
@@ -267,8 +288,8 @@ impl Engine {
     /// Starts a run of the machine to its end (spec 5.2). Refused while a run is alive (use
     /// [`Engine::resume`] to go on with a paused or stepping run).
     pub fn start(&self, opts: StartOptions) -> Result<RunId, ControlError> {
-        let how = match &opts.replay {
-            Some(r) if r.hold => match &opts.start_from {
+        let how = match (&opts.mode, &opts.replay) {
+            (StartMode::Run, Some(r)) if r.hold => match &opts.start_from {
                 Some(p) => How::RunTo(p.clone()),
                 None => {
                     return Err(ControlError::BadStartPath {
@@ -277,8 +298,21 @@ impl Engine {
                     });
                 }
             },
-            _ => How::Run,
+            (StartMode::Run, _) => How::Run,
+            (StartMode::Step, _) => How::Step,
+            (StartMode::RunTo(p), _) => {
+                self.check_path(p)?;
+                How::RunTo(p.clone())
+            }
+            (StartMode::RunSelected { path, only }, _) => {
+                self.check_path(path)?;
+                How::Selected(self.selected_start(path), *only)
+            }
         };
+        let mut opts = opts;
+        if let How::Selected(start, _) = &how {
+            opts.start_from = Some(start.clone());
+        }
         self.start_as(opts, how)
     }
 
@@ -407,13 +441,21 @@ impl Engine {
         lock(&self.inner.control).current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone())
     }
 
+    /// The run that commands may control: `None` if no run is alive; refused while a stopped run ends.
+    fn controlled(&self) -> Result<Option<Arc<RunShared>>, ControlError> {
+        match self.alive() {
+            Some(_) if self.mode() == EngineMode::Stopped => Err(ControlError::Stopping),
+            alive => Ok(alive),
+        }
+    }
+
     fn root_of(shared: &RunShared) -> Option<Arc<Activation>> {
         lock(&shared.root).clone()
     }
 
     /// Pauses the run (spec 5.10): containers hold at their next decision point; scripts see `paused`.
     pub fn pause(&self) -> Result<(), ControlError> {
-        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         self.inner.controller.pause();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(true);
@@ -424,7 +466,7 @@ impl Engine {
     /// Resumes a paused or stepping run: mode `STARTED`, run-to targets cleared (RAFCON's `start` while
     /// running).
     pub fn resume(&self) -> Result<(), ControlError> {
-        let shared = self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         self.inner.controller.resume();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(false);
@@ -435,8 +477,8 @@ impl Engine {
     /// Step mode: hold at the next decision point; a stopped machine starts and holds before its first
     /// state. The run id if it started one.
     pub fn step_mode(&self) -> Result<Option<RunId>, ControlError> {
-        match self.alive() {
-            None => self.start_as(StartOptions::default(), How::Step).map(Some),
+        match self.controlled()? {
+            None => self.start(StartOptions { mode: StartMode::Step, ..StartOptions::default() }).map(Some),
             Some(_) => {
                 self.inner.controller.step_mode();
                 Ok(None)
@@ -447,7 +489,10 @@ impl Engine {
     /// Step into: exactly one more state runs, at whatever depth; entering a container counts as the
     /// step. A stopped machine starts in step mode.
     pub fn step_into(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
+        if self.mode() == EngineMode::Started && self.holds().is_empty() {
+            return Err(ControlError::RunsFreely);
+        }
         self.inner.controller.step_into();
         if let Some(root) = Self::root_of(&shared) {
             root.set_paused(false);
@@ -458,7 +503,7 @@ impl Engine {
     /// Step over: the holding container runs its next child completely and holds before the one after
     /// (if it finishes first, its parent holds). A stopped machine starts in step mode.
     pub fn step_over(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
         if !self.inner.controller.step_over() {
             return Err(ControlError::NotHolding);
         }
@@ -471,7 +516,7 @@ impl Engine {
     /// Step out: run until the parent of the holding container holds at its next child (library-aware);
     /// at the root this runs to the end. A stopped machine starts in step mode.
     pub fn step_out(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.alive() else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.step_mode() };
         let root = Self::root_of(&shared);
         let ok = self.inner.controller.step_out(|h| root.as_ref().and_then(|r| parent_container(r, h)));
         if !ok {
@@ -483,13 +528,19 @@ impl Engine {
         Ok(None)
     }
 
-    /// Backward step (spec 5.12).
+    /// Backward step (spec 5.12): the holding container takes back its last child (an execution state
+    /// runs its `backward_execute`, a container is re-entered at its end), restoring the scoped data from
+    /// the history; past the first state the run ends. A forward command afterwards goes on from there.
     pub fn step_back(&self) -> Result<(), ControlError> {
-        self.alive().ok_or(ControlError::NotRunning)?;
+        let shared = self.controlled()?.ok_or(ControlError::NotRunning)?;
         if !self.inner.config.in_memory_history {
             return Err(ControlError::Unsupported("stepping backwards needs the in-memory execution history".into()));
         }
-        Err(ControlError::Unsupported("stepping backwards is not implemented yet".into()))
+        self.inner.controller.step_back();
+        if let Some(root) = Self::root_of(&shared) {
+            root.set_paused(false);
+        }
+        Ok(())
     }
 
     fn check_path(&self, path: &StatePath) -> Result<(), ControlError> {
@@ -501,8 +552,8 @@ impl Engine {
     /// machine starts.
     pub fn run_to(&self, path: StatePath) -> Result<Option<RunId>, ControlError> {
         self.check_path(&path)?;
-        match self.alive() {
-            None => self.start_as(StartOptions::default(), How::RunTo(path)).map(Some),
+        match self.controlled()? {
+            None => self.start(StartOptions { mode: StartMode::RunTo(path), ..StartOptions::default() }).map(Some),
             Some(shared) => {
                 self.inner.controller.run_to(path);
                 if let Some(root) = Self::root_of(&shared) {
@@ -517,25 +568,20 @@ impl Engine {
     /// starts at the state (or at the outermost concurrency state on its path, which then runs whole),
     /// and afterwards holds before the next sibling.
     pub fn run_selected(&self, path: StatePath, only: bool) -> Result<RunId, ControlError> {
-        self.check_path(&path)?;
         if self.alive().is_some() {
             return Err(ControlError::NotStopped(if only { "run only" } else { "run selected" }));
         }
-        let start = {
-            let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
-            let ids = path.ids();
-            let mut end = ids.len();
-            for i in 1..=ids.len() {
-                let prefix = StatePath(ids[..i].to_vec());
-                if model.state(&prefix).is_ok_and(|s| s.state_type().is_concurrency()) {
-                    end = i;
-                    break;
-                }
-            }
-            StatePath(ids[..end].to_vec())
-        };
-        let opts = StartOptions { start_from: Some(start.clone()), ..StartOptions::default() };
-        self.start_as(opts, How::Selected(start, only))
+        self.start(StartOptions { mode: StartMode::RunSelected { path, only }, ..StartOptions::default() })
+    }
+
+    /// Where run-selected starts: the state, or the outermost concurrency state on its path.
+    fn selected_start(&self, path: &StatePath) -> StatePath {
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+        let ids = path.ids();
+        let end = (1..=ids.len())
+            .find(|&i| model.state(&StatePath(ids[..i].to_vec())).is_ok_and(|s| s.state_type().is_concurrency()))
+            .unwrap_or(ids.len());
+        StatePath(ids[..end].to_vec())
     }
 
     /// Where execution holds now (several places with concurrency).
@@ -735,12 +781,14 @@ fn stop_inner(inner: &Inner) -> Result<(), ControlError> {
     let Some(shared) = c.current.as_ref().filter(|r| r.result.is_none()).map(|r| r.shared.clone()) else {
         return Err(ControlError::NotRunning);
     };
+    // The mode first (the run's end, which sets FINISHED, can only follow the preemption), then the
+    // preemption, then the release of holders, so that they see it.
+    inner.controller.stopping(EngineMode::Stopped);
     drop(c);
-    // Preempted first, so that holders released by the mode change see the stop.
     if let Some(root) = lock(&shared.root).clone() {
         root.preempt();
     }
-    inner.controller.end(EngineMode::Stopped);
+    inner.controller.release();
     shared.ensure_watchdog();
     Ok(())
 }

@@ -22,6 +22,7 @@ mod host;
 mod index;
 mod pool;
 mod ports;
+mod replay;
 mod run;
 mod scoped;
 mod status;
@@ -30,7 +31,9 @@ pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, ScriptContext};
 pub use control::{Breakpoint, Hold};
-pub use engine::{ActiveState, ControlError, Engine, EngineConfig, LiveEditError, Replay, RunResult, StartOptions};
+pub use engine::{
+    ActiveState, ControlError, Engine, EngineConfig, LiveEditError, Replay, RunResult, StartMode, StartOptions,
+};
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};
 pub use history::{History, Record, RecordConsumer, RecordId, RecordKind};
@@ -38,6 +41,7 @@ pub use host::{
     Behaviour, NATIVE_MARKER, NativeHost, ScriptCall, ScriptError, ScriptHost, ScriptOutcome, native_marker,
 };
 pub use ports::PortValues;
+pub use replay::{ReplayError, ReplayItem, ReplayKind, replay_point};
 pub use run::outcome_for_value;
 pub use scoped::{ScopedChange, ScopedData, ScopedEntry, ScopedKey};
 pub use status::{CallType, EngineMode, LogLevel, StateStatus};

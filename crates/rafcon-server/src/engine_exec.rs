@@ -226,6 +226,7 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
                         && let Some(m) = w.machines.get_mut(&id_owned)
                     {
                         m.execution.active_states.clear();
+                        m.execution.held = None;
                     }
                 },
             );
@@ -269,6 +270,7 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             server.hub.publish_text(to_text(&body), |w| {
                 if let Some(m) = w.machines.get_mut(&id_owned) {
                     m.execution.active_states.insert(p);
+                    m.execution.held = None;
                 }
             });
         }
@@ -296,14 +298,22 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
         EventKind::Escalated { path, after_s, attempt } => {
             server.hub.publish(json!({"kind": "escalated", "machine_id": id, "path": path.to_string(), "after_s": after_s, "attempt": attempt}), |_| {});
         }
+        EventKind::SteppedBack { path, state } => {
+            server.hub.publish(json!({"kind": "stepped_back", "machine_id": id, "path": path.to_string(), "name": state.name, "run_id": run}), |_| {});
+        }
         EventKind::Held { path, breakpoint } => {
             let p = path.to_string();
             if *breakpoint {
                 server.hub.publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p}), |_| {});
             }
+            let held = crate::hub::HeldView { path: path.to_string(), breakpoint: *breakpoint };
             server.hub.publish(
                 json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint}),
-                |_| {},
+                |w| {
+                    if let Some(m) = w.machines.get_mut(&id_owned) {
+                        m.execution.held = Some(held);
+                    }
+                },
             );
         }
     }
@@ -377,6 +387,8 @@ fn control(e: rafcon_engine::ControlError) -> CommandError {
         rafcon_engine::ControlError::UnknownState(_) | rafcon_engine::ControlError::NoBreakpoint(_) => "not_found",
         rafcon_engine::ControlError::NoBreakpointKey(_)
         | rafcon_engine::ControlError::NotHolding
+        | rafcon_engine::ControlError::RunsFreely
+        | rafcon_engine::ControlError::Stopping
         | rafcon_engine::ControlError::NotStopped(_) => "refused",
         rafcon_engine::ControlError::Unsupported(_) => "not_available",
         rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => {
@@ -416,6 +428,11 @@ impl Execution for EngineExecution {
                 let machine_id = str_field(msg, "machine_id")?.to_string();
                 match cmd {
                     "start" => {
+                        // RAFCON's start on a running machine resumes it (spec 5.10).
+                        if let Some(engine) = self.existing(&machine_id).filter(|e| e.mode().is_running()) {
+                            engine.resume().map_err(control)?;
+                            return Ok(json!({"run_id": null, "resumed": true}));
+                        }
                         self.check_startable(server, &machine_id)?;
                         let engine = self.engine(server, &machine_id)?;
                         let start_from = path_field(msg, "start_from")?;
@@ -491,8 +508,14 @@ impl Execution for EngineExecution {
                         let history = engine
                             .history()
                             .ok_or_else(|| CommandError::new("not_found", "the machine has no execution history"))?;
-                        let _ = (history, item);
-                        Err(CommandError::new("not_available", "TODO(merge history): replay_point"))
+                        let (path, mut replay) = history
+                            .replay_point(rafcon_engine::RecordId(item.min(u64::from(u32::MAX)) as u32))
+                            .map_err(|e| CommandError::new("bad_request", e))?;
+                        replay.hold = true;
+                        let opts =
+                            StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };
+                        let run = self.control.run(move || engine.start(opts))?.map_err(control)?;
+                        Ok(json!({"run_id": format!("r{}", run.0)}))
                     }
                     "add_breakpoint" | "remove_breakpoint" | "enable_breakpoint" => {
                         let engine = self.engine(server, &machine_id)?;

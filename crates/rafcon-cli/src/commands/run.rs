@@ -39,11 +39,13 @@ pub struct Args {
     #[arg(long, default_value = "info", value_parser = parse_level)]
     pub log_level: LogLevel,
     /// Seconds a preempted script may keep running before it is interrupted.
-    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
-    pub preemption_grace: f64,
+    #[arg(long, default_value = "2", value_name = "SECONDS", value_parser = parse_seconds)]
+    pub preemption_grace: Duration,
+    #[command(flatten)]
+    pub history: crate::commands::history::RunHistoryArgs,
 }
 
-fn parse_assignment(s: &str) -> Result<(String, Value), String> {
+pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
     if name.is_empty() {
         return Err(format!("expected NAME=JSON, got {s:?}"));
@@ -54,7 +56,16 @@ fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     Ok((name.to_string(), value))
 }
 
-fn parse_level(s: &str) -> Result<LogLevel, String> {
+/// A duration in seconds (`0.5`, `2`), at most a day.
+pub(crate) fn parse_seconds(s: &str) -> Result<Duration, String> {
+    let secs: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if !(0.0..=86_400.0).contains(&secs) {
+        return Err(format!("{s} s is not between 0 and 86400 seconds"));
+    }
+    Ok(Duration::from_secs_f64(secs))
+}
+
+pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
     LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
 }
 
@@ -86,8 +97,24 @@ pub fn run(args: Args) -> u8 {
             }
         },
     };
+    let (start_from, replay) = match args.history.replay() {
+        Ok(Some((path, replay))) => (Some(path), Some(replay)),
+        Ok(None) => (start_from, None),
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
+    let writer = match args.history.writer_for_run(&setup.config, &args.dir, &machine.root.name) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("rafcon run: {e}");
+            return EXIT_INVALID;
+        }
+    };
     let config = EngineConfig {
-        escalation_grace: Duration::from_secs_f64(args.preemption_grace.clamp(0.0, 1e6)),
+        record_consumer: writer.as_ref().map(|w| w.consumer()),
+        escalation_grace: args.preemption_grace,
         in_memory_history: setup.config.in_memory_execution_history_enable,
         log_level: args.log_level,
         ..EngineConfig::default()
@@ -127,7 +154,7 @@ pub fn run(args: Args) -> u8 {
         }
     }
 
-    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay: None });
+    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay, ..StartOptions::default() });
     if let Err(e) = started {
         printer.finish();
         eprintln!("rafcon run: {e}");
@@ -135,6 +162,9 @@ pub fn run(args: Args) -> u8 {
     }
     let result = engine.join(None);
     printer.finish();
+    if let Some(Err(e)) = writer.map(|w| w.finish()) {
+        eprintln!("rafcon run: {e}");
+    }
     let Some(result) = result else {
         eprintln!("rafcon run: the run ended without a result");
         return EXIT_ABORTED;

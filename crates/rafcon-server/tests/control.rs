@@ -1,0 +1,248 @@
+//! Execution control over the protocol (docs/protocol.md "Execution"): breakpoints, holds, steps forward
+//! and back, run to, run only, with the events every client sees.
+#![allow(clippy::unwrap_used)]
+
+#[path = "common/chain.rs"]
+mod chain;
+mod common;
+
+use common::{Client, EDITOR};
+use serde_json::{Value as J, json};
+use std::time::Duration;
+
+fn last_kind(c: &Client, kind: &str) -> Option<J> {
+    c.events.iter().rev().find(|e| e["kind"] == kind).cloned()
+}
+
+fn mode_is(c: &Client, mode: &str) -> bool {
+    last_kind(c, "execution_mode").is_some_and(|e| e["mode"] == mode)
+}
+
+/// Waits for a `held` event after the `n`-th one; returns the path it holds before.
+async fn next_hold(c: &mut Client, n: usize) -> String {
+    c.wait_for(|c| c.events.iter().filter(|e| e["kind"] == "held").count() > n).await;
+    c.events.iter().filter(|e| e["kind"] == "held").nth(n).unwrap()["path"].as_str().unwrap().to_string()
+}
+
+#[tokio::test]
+async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+
+    let r = c.request(json!({"cmd": "add_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| last_kind(c, "breakpoints").is_some()).await;
+    assert_eq!(
+        last_kind(&c, "breakpoints").unwrap()["breakpoints"],
+        json!([{"path": "CHAINR/S00002", "enabled": true}])
+    );
+
+    assert_eq!(c.request(json!({"cmd": "start", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| last_kind(c, "breakpoint_hit").is_some() && mode_is(c, "PAUSED")).await;
+    assert_eq!(last_kind(&c, "breakpoint_hit").unwrap()["path"], "CHAINR/S00002");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00002");
+    let entered = |c: &Client| -> Vec<String> {
+        c.events
+            .iter()
+            .filter(|e| e["kind"] == "state_entered")
+            .map(|e| e["path"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert!(!entered(&c).contains(&"CHAINR/S00002".to_string()), "the state did not start");
+
+    // one step: the state at the breakpoint runs, the run holds before the next one
+    assert_eq!(c.request(json!({"cmd": "step_into", "machine_id": "m1"})).await["ok"], true);
+    assert_eq!(next_hold(&mut c, 1).await, "CHAINR/S00003");
+    assert_eq!(entered(&c).last().unwrap(), "CHAINR/S00002");
+
+    // one step back: it is taken back
+    assert_eq!(c.request(json!({"cmd": "step_back", "machine_id": "m1"})).await["ok"], true);
+    assert_eq!(next_hold(&mut c, 2).await, "CHAINR/S00002");
+    assert_eq!(last_kind(&c, "stepped_back").unwrap()["path"], "CHAINR/S00002");
+
+    // disabled, the breakpoint no longer holds; resume runs to the end with the right data
+    let r = c
+        .request(json!({"cmd": "enable_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002", "enabled": false}))
+        .await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(c.request(json!({"cmd": "resume", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+    let finished = last_kind(&c, "run_finished").unwrap();
+    assert_eq!(finished["outcome"]["name"], "success");
+    assert_eq!(finished["outputs"]["y"], 5);
+    s.shutdown().await;
+}
+
+#[tokio::test]
+async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1", "path": "CHAINR/S00003"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00003");
+    c.wait_for(|c| mode_is(c, "PAUSED")).await;
+    // a client connecting now learns from its snapshot where execution holds
+    let late = Client::hello(s.addr, EDITOR, None).await;
+    let m = &late.snapshots[0]["machines"][0];
+    assert_eq!(m["execution"]["held"], json!({"path": "CHAINR/S00003", "breakpoint": false}), "{m}");
+    assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+
+    let from = c.events.len();
+    let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "run_finished")).await;
+    let ran: Vec<&str> =
+        c.events[from..].iter().filter(|e| e["kind"] == "state_entered").map(|e| e["path"].as_str().unwrap()).collect();
+    assert_eq!(ran, ["CHAINR", "CHAINR/S00001"]);
+    s.shutdown().await;
+}
+
+#[tokio::test]
+async fn control_commands_name_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 3, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let r = c.request(json!({"cmd": "pause", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], "not_running", "{r}");
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1", "path": "CHAINR/NOPE"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "run_to", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "{r}");
+    let r = c.request(json!({"cmd": "add_breakpoint", "machine_id": "m1", "path": 7})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "{r}");
+    let r = c.request(json!({"cmd": "remove_breakpoint", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "step_into", "machine_id": "nope"})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    // a step on a stopped machine starts it in step mode, holding before the first state
+    let r = c.request(json!({"cmd": "step_over", "machine_id": "m1"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00000");
+    c.wait_for(|c| mode_is(c, "STEP_MODE")).await;
+    let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["error"]["code"], "refused", "run only needs a stopped machine: {r}");
+    assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
+    s.shutdown().await;
+}
+
+#[tokio::test]
+async fn start_from_history_replays_the_data_of_that_moment_and_holds_before_the_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 5, EDITOR, chain::execution(Duration::ZERO)).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let run = c.request(json!({"cmd": "start", "machine_id": "m1"})).await["result"]["run_id"].clone();
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+    let h = c.request(json!({"cmd": "get_history", "machine_id": "m1"})).await;
+    let items = h["result"]["items"].as_array().unwrap().clone();
+    let call = items
+        .iter()
+        .find(|it| it["kind"] == "call" && it["call_type"] == "EXECUTE" && it["path"] == "CHAINR/S00003")
+        .unwrap();
+    assert_eq!(call["inputs"]["x"], 3);
+
+    let from = c.events.len();
+    let r =
+        c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "run_id": run, "item": call["id"]})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "held")).await;
+    let held = c.events[from..].iter().find(|e| e["kind"] == "held").unwrap().clone();
+    assert_eq!(held["path"], "CHAINR/S00003");
+    assert_eq!(c.request(json!({"cmd": "resume", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "run_finished")).await;
+    let entered: Vec<(String, J)> = c.events[from..]
+        .iter()
+        .filter(|e| e["kind"] == "state_entered")
+        .map(|e| (e["path"].as_str().unwrap().to_string(), e["inputs"]["x"].clone()))
+        .collect();
+    assert_eq!(entered[1..], [("CHAINR/S00003".to_string(), json!(3)), ("CHAINR/S00004".to_string(), json!(4))]);
+    assert_eq!(last_kind(&c, "run_finished").unwrap()["outputs"]["y"], 5);
+
+    // only a call of the last run can be started from
+    let r = c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "run_id": "r99", "item": 3})).await;
+    assert_eq!(r["error"]["code"], "not_found", "{r}");
+    let r = c.request(json!({"cmd": "start_from_history", "machine_id": "m1", "item": 0})).await;
+    assert_eq!(r["error"]["code"], "bad_request", "the start record is no call: {r}");
+    s.shutdown().await;
+}
+
+/// Random control commands, in any order and with any fields, while the machine runs and holds.
+fn random_control(rng: &mut fastrand::Rng, i: usize) -> J {
+    const CMDS: [&str; 16] = [
+        "start",
+        "stop",
+        "pause",
+        "resume",
+        "step_into",
+        "step_over",
+        "step_out",
+        "step_back",
+        "run_to",
+        "run_only",
+        "run_selected",
+        "start_from_history",
+        "add_breakpoint",
+        "remove_breakpoint",
+        "enable_breakpoint",
+        "get_history",
+    ];
+    let paths = [
+        json!("CHAINR"),
+        json!("CHAINR/S00001"),
+        json!("CHAINR/S00003"),
+        json!("CHAINR/NOPE"),
+        json!(""),
+        json!(7),
+        J::Null,
+    ];
+    let mut m = json!({"id": i, "cmd": CMDS[rng.usize(..CMDS.len())], "machine_id": "m1"});
+    if rng.bool() {
+        m["path"] = paths[rng.usize(..paths.len())].clone();
+    }
+    if rng.u8(..4) == 0 {
+        m["machine_id"] = json!(["m2", "", "m1"][rng.usize(..3)]);
+    }
+    m["enabled"] = json!(rng.bool());
+    m["item"] = [json!(rng.u64(..40)), json!(-1), json!("x"), json!(u64::MAX)][rng.usize(..4)].clone();
+    m
+}
+
+#[tokio::test]
+async fn random_control_commands_never_break_the_server_or_the_engine() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = chain::serve_chain(dir.path(), 20, EDITOR, chain::execution(Duration::from_millis(1))).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let mut rng = fastrand::Rng::with_seed(4);
+    for i in 0..400 {
+        let r = c.request(random_control(&mut rng, i)).await;
+        assert!(r["ok"] == true || r["error"]["code"].is_string(), "every command gets a result or an error: {r}");
+        if i % 50 == 0 {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+    // afterwards the machine still stops, and a fresh run goes to its end with the right result
+    for p in ["CHAINR", "CHAINR/S00001", "CHAINR/S00003"] {
+        let _ = c.request(json!({"cmd": "remove_breakpoint", "machine_id": "m1", "path": p})).await;
+    }
+    let mut run = None;
+    for _ in 0..100 {
+        let _ = c.request(json!({"cmd": "stop", "machine_id": "m1"})).await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
+        if r["ok"] == true && r["result"]["run_id"].is_string() {
+            run = Some(r["result"]["run_id"].clone());
+            break;
+        }
+    }
+    let run = run.expect("a fresh run starts once the old one has ended");
+    let finished =
+        move |c: &Client| c.events.iter().find(|e| e["kind"] == "run_finished" && e["run_id"] == run).cloned();
+    c.wait_for_within(Duration::from_secs(20), |c| finished(c).is_some()).await;
+    let done = finished(&c).unwrap();
+    assert_eq!(done["outputs"]["y"], 20, "{done}");
+    assert_eq!(done["outcome"]["name"], "success", "{done}");
+    s.shutdown().await;
+}

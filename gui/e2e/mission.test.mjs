@@ -192,9 +192,12 @@ test('execution history: “from here” sends start_from_history with the item 
       { timeout: 15000, what: 'a new run or the server’s answer' },
     );
     if (outcome === 'run') {
-      await waitFor(async () => (await storeEval(page, (x) => x.machine.runs.at(-1).items.length)) > 0, { what: 'the new run' });
+      // the new run holds right before Check (protocol.md); resumed, it runs on to the end without Init
+      await page.waitForSelector('[data-testid=held-info] >> text=before Check', { timeout: 15000 });
+      await page.click('[data-testid=exec-start]');
+      await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run from the history' });
       const paths = await storeEval(page, (x) => x.machine.runs.at(-1).items.map((i) => i.path));
-      assert.ok(!paths.includes('CNTDMO/INITAA'), paths.join());
+      assert.ok(paths.includes('CNTDMO/CHECKC') && !paths.includes('CNTDMO/INITAA'), paths.join());
     }
   } finally {
     await s.close();

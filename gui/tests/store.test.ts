@@ -150,6 +150,15 @@ describe('execution events', () => {
     expect(s.machine!.held).toBeNull();
   });
 
+  it('a snapshot taken while execution holds says where (execution.held)', () => {
+    const info = machine();
+    (info.execution as any) = { mode: 'PAUSED', mode_number: 3, active_states: ['GLSUJY'], run_id: 'r1', held: { path: 'GLSUJY/NDIVLD', breakpoint: true } };
+    const s = storeWith(info);
+    expect(s.machine!.held).toBe('GLSUJY/NDIVLD');
+    expect(s.machine!.heldAtBreakpoint).toBe(true);
+    expect(storeWith(machine()).machine!.held).toBeNull();
+  });
+
   it('collects log lines and global variable changes', () => {
     const s = storeWith();
     s.handleMessage(ev(11, { kind: 'log', path: 'GLSUJY/PXTKIH', level: 'INFO', logger: 'Sing', message: '3 bottles', time: 't' }));

@@ -15,6 +15,8 @@ export interface RunItem {
   data: Record<string, Json> | null;
   outcome?: { id: number; name: string } | null;
   time: number;
+  /** a start_from_history point (a call the server can start from) */
+  startable?: boolean;
 }
 
 export interface Run {
@@ -178,7 +180,7 @@ export class Store {
       redo: info.redo ?? [],
       active: new Set(info.execution?.active_states ?? []),
       waiting: new Set(),
-      // not in protocol.md's snapshot yet: read when a server sends it (execution.held = {path, breakpoint})
+      // where execution holds (protocol.md: execution.held = {path, breakpoint} or null)
       held: (info.execution as any)?.held?.path ?? null,
       heldAtBreakpoint: !!(info.execution as any)?.held?.breakpoint,
       values: prev?.values ?? new Map(),

@@ -23,6 +23,8 @@ function normaliseItem(x: any, i: number): RunItem {
     data: x.data ?? (type === 'call' ? x.inputs ?? x.input_data : x.outputs ?? x.output_data) ?? null,
     outcome: x.outcome ?? null,
     time: x.time ?? x.timestamp ?? 0,
+    // start_from_history takes calls of type EXECUTE (protocol.md); servers without call_type: any call
+    startable: type === 'call' && (x.call_type === undefined || x.call_type === 'EXECUTE'),
   };
 }
 
@@ -92,7 +94,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                     >
                       <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
                       {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
-                      {it.id && it.type === 'call' && (
+                      {it.id && it.startable && (
                         <button
                           data-testid="history-start-from"
                           className="small"

@@ -1,5 +1,6 @@
 // Benchmark (not a test): open-and-paint time and pan/zoom frame rate of big machines in headless Chromium.
 // Usage: node bench/canvas-bench.mjs [big-1000 big-5000 …]   (workloads from ../shared/bench/gen_workloads.py)
+// BENCH_WORKLOADS=DIR takes (or generates) the workload folders there instead of a fresh temp dir; BENCH_RUNS=N runs.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -8,7 +9,8 @@ import { GUI, REAL, launchBrowser, startServer } from '../e2e/harness.mjs';
 
 const GEN = process.env.GEN_WORKLOADS ?? join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
 const names = process.argv.slice(2).length ? process.argv.slice(2) : ['big-1000', 'big-5000'];
-const out = mkdtempSync(join(tmpdir(), 'rafcon-bench-'));
+const out = process.env.BENCH_WORKLOADS ?? mkdtempSync(join(tmpdir(), 'rafcon-bench-'));
+const RUNS = Number(process.env.BENCH_RUNS ?? 3);
 
 function workload(name) {
   const [kind, ...params] = name.split('-');
@@ -17,7 +19,7 @@ function workload(name) {
   return dir;
 }
 
-async function measure(name, runs = 3) {
+async function measure(name, runs = RUNS) {
   const dir = workload(name);
   const results = [];
   for (let r = 0; r < runs; r++) {
@@ -34,7 +36,9 @@ async function measure(name, runs = 3) {
       const wall = Date.now() - t0;
       const fp = await page.evaluate(() => ({ ...window.__rafconFirstPaint, nav: performance.getEntriesByType('navigation')[0]?.startTime ?? 0 }));
       // ELK result (runs in the worker after the first paint)
-      const elk = await page.waitForFunction(() => window.__rafconElkMs, null, { timeout: 120000, polling: 100 }).then((h) => h.jsonValue()).catch(() => null);
+      // (only for machines without stored layout: a laid-out machine is drawn as stored)
+      const auto = await page.evaluate(() => !!window.__rafcon.store.machine.autoWins);
+      const elk = auto ? await page.waitForFunction(() => window.__rafconElkMs, null, { timeout: 120000, polling: 100 }).then((h) => h.jsonValue()).catch(() => null) : null;
       // the automatic layout is written into the machine (one batch edit) before navigation is measured
       await page.waitForFunction(() => !window.__rafcon.store.machine.autoWins, null, { timeout: 120000, polling: 100 }).catch(() => {});
       await page.waitForTimeout(500);
@@ -98,7 +102,7 @@ async function measure(name, runs = 3) {
         return { selectMs: t1 - t0, dragStepMs: steps[10], states: lay.nodes.length };
       });
       const layoutMs = await page.evaluate(() => window.__rafconLayoutMs ?? null);
-      results.push({ wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });
+      results.push({ auto, wall, firstPaint: fp.at, drawMs: fp.drawMs, states: fp.states, elk, ...nav, ...inter, layoutMs });
       await context.close();
     } finally {
       await browser.close();

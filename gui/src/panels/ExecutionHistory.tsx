@@ -23,7 +23,15 @@ function normaliseItem(x: any, i: number): RunItem {
     data: x.data ?? (type === 'call' ? x.inputs ?? x.input_data : x.outputs ?? x.output_data) ?? null,
     outcome: x.outcome ?? null,
     time: x.time ?? x.timestamp ?? 0,
+    // start_from_history takes calls of type EXECUTE (protocol.md); servers without call_type: any call
+    startable: type === 'call' && (x.call_type === undefined || x.call_type === 'EXECUTE'),
   };
+}
+
+/** The panel lists calls and returns; start and concurrency records only link them. */
+function isCallOrReturn(x: any): boolean {
+  const k = String(x?.kind ?? x?.type ?? 'call');
+  return k !== 'start' && k !== 'concurrency';
 }
 
 export function ExecutionHistory({ store, actions }: { store: Store; actions: Actions }) {
@@ -36,6 +44,14 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
     if (!m || store.status !== 'connected') return;
     store.send('list_runs', { machine_id: m.id }).then((r) => setServer(r?.runs ?? []), () => setServer([]));
   }, [m?.id, nRuns, store.status]);
+  const last = m?.runs.at(-1);
+  const lastDone = !!last?.finished;
+  // the newest finished run is read from the server at once: its items carry the ids "from here" needs
+  useEffect(() => {
+    if (!m || store.status !== 'connected' || !last || !lastDone) return;
+    const id = last.run_id;
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
+  }, [m?.id, last?.run_id, lastDone, store.status]);
   if (!m) return <div className="muted">no machine</div>;
   const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
   const ids = [...new Set([...server.map((r) => r.run_id), ...m.runs.map((r) => r.run_id)])];
@@ -43,7 +59,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
     setOpen(open === id ? null : id);
     const lr = live.get(id);
     if (items[id] || (lr && !lr.finished)) return;
-    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems({ ...items, [id]: (r?.items ?? []).map(normaliseItem) }), () => {});
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
   };
   return (
     <div className="exechist">
@@ -78,13 +94,14 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                     >
                       <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
                       {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
-                      {it.id && it.type === 'call' && (
+                      {it.id && it.startable && (
                         <button
+                          data-testid="history-start-from"
                           className="small"
                           title="start a new run from this point of the history"
                           onClick={(e) => {
                             e.stopPropagation();
-                            store.cmd('start_from_history', { machine_id: m.id, run_id: id, item: it.id });
+                            actions.startFromHistory(id, it.id!);
                           }}
                         >
                           ▶ from here

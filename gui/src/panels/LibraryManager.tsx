@@ -45,7 +45,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
     <div key={prefix}>
       {[...f.folders.values()].map((c) => (
         <div key={prefix + '/' + c.name}>
-          <div className="treerow folder" style={{ paddingLeft: 4 + depth * 12 }}>📁 {c.name}</div>
+          <div className="treerow folder" style={{ paddingLeft: 4 + depth * 12 }}>▾ {c.name}</div>
           {render(c, depth + 1, prefix + '/' + c.name)}
         </div>
       ))}
@@ -56,11 +56,12 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
           style={{ paddingLeft: 4 + depth * 12 }}
           draggable
           data-testid="library-item"
+          data-name={l.library_name}
           title="drag into a container state, or double-click to insert into the selected container"
           onDragStart={(e) => e.dataTransfer.setData('application/x-rafcon', JSON.stringify({ kind: 'library', ...l }))}
           onDoubleClick={() => insert(l)}
         >
-          📖 {l.library_name}
+          ◇ {l.library_name}
         </div>
       ))}
     </div>

@@ -568,9 +568,9 @@ async function gate(m, run, path) {
     if (run.stopped) throw new Stopped();
     const bp = m.breakpoints.find((b) => b.path === path && b.enabled !== false);
     if (run.runTo === path) {
+      // as the real server (and RAFCON): the mode stays RUN_TO_SELECTED_STATE while it holds
       run.runTo = null;
       run.hold = true;
-      setMode(m, 'PAUSED');
       emit({ kind: 'held', machine_id: m.id, path, breakpoint: false });
     } else if (bp && run.lastHeld !== path) {
       run.hold = true;

@@ -296,7 +296,11 @@ test('run to, run only and start from the selected state', async () => {
     // run to: execution holds before Report
     await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
     await page.click('[data-testid=exec-run-to]');
-    await waitFor(async () => (await mode(page)) === 'PAUSED', { timeout: 20000, what: 'the hold before Report' });
+    // as in RAFCON, the mode stays RUN_TO_SELECTED_STATE while it holds
+    await waitFor(async () => (await mode(page)).includes('RUN_TO_SELECTED_STATE') && (await storeEval(page, (x) => x.machine.held)) === 'CNTDMO/REPORT', {
+      timeout: 20000,
+      what: 'the hold before Report',
+    });
     let paths = await runPaths(page);
     assert.ok(paths.includes('CNTDMO/CHECKC'), paths.join());
     assert.ok(!paths.includes('CNTDMO/REPORT'), 'Report has not started');

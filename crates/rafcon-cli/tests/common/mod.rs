@@ -7,8 +7,12 @@ use serde_json::Value as J;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The binary, with its temporary folder (where `rafcon run` writes its execution histories by default)
+/// inside the build's target folder rather than the system's.
 pub fn rafcon() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rafcon"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rafcon"));
+    c.env("TMPDIR", env!("CARGO_TARGET_TMPDIR"));
+    c
 }
 
 pub fn repo() -> PathBuf {

@@ -379,3 +379,61 @@ fn back_steps_into_the_library_and_the_state_stepped_back_runs_again_on_the_rest
     assert_eq!(entered[4], ["Report"]);
     assert_eq!(result_of(&lines, "wait", 4)["stopped"], json!("finished"));
 }
+
+#[test]
+fn any_input_line_gets_an_answer_and_never_ends_the_session() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = machine(tmp.path());
+    let words = [
+        "start",
+        "pause",
+        "continue",
+        "stop",
+        "step",
+        "next",
+        "finish",
+        "back",
+        "run-to",
+        "run-only",
+        "start-from",
+        "break",
+        "delete",
+        "disable",
+        "enable",
+        "status",
+        "inputs",
+        "gvm",
+        "wait",
+        "help",
+        "Counter",
+        "Count",
+        "Counter/Check",
+        "=",
+        "{",
+        "[1,",
+        "\"",
+        "0.01",
+        "-1",
+        "ÿ",
+        "//",
+        "/",
+        "debugged/Init",
+        "x = 3",
+    ];
+    let mut rng = fastrand::Rng::with_seed(11);
+    let mut script = String::new();
+    for _ in 0..300 {
+        let n = rng.usize(0..4);
+        let line: Vec<&str> = (0..n).map(|_| words[rng.usize(..words.len())]).collect();
+        // `wait` without a limit could wait for a long-running state; give it one
+        let line = line.join(" ").replace("wait", "wait 0.05");
+        script.push_str(&line);
+        script.push('\n');
+    }
+    script.push_str("stop\nwait 5\nstatus\n");
+    let lines = json_session(&m, &script);
+    let answered = replies(&lines).len();
+    let commands = script.lines().filter(|l| !l.trim().is_empty()).count();
+    assert!(answered >= commands, "every command is answered: {answered} replies to {commands} commands");
+    assert_eq!(lines.last().unwrap()["command"], json!("quit"), "the session ends only with the input");
+}

@@ -70,6 +70,17 @@ impl ScriptContext {
         self.act.id
     }
 
+    /// Identifies the run of the machine this state belongs to, unique in the process.
+    pub fn machine_run(&self) -> u64 {
+        self.shared.uid
+    }
+
+    /// Whether every run of a state gets fresh script globals (RAFCON's
+    /// `SCRIPT_RECOMPILATION_ON_STATE_EXECUTION`); if not, they persist for the machine's run.
+    pub fn recompile_scripts(&self) -> bool {
+        self.shared.config.recompile_scripts
+    }
+
     /// The state's preempted flag.
     pub fn preempted(&self) -> bool {
         self.act.preempted()

@@ -31,6 +31,10 @@ pub struct EngineConfig {
     pub in_memory_history: bool,
     /// Receives every history record (also with the in-memory history off): the file history.
     pub record_consumer: Option<RecordConsumer>,
+    /// RAFCON's `SCRIPT_RECOMPILATION_ON_STATE_EXECUTION` (on by default): each run of a state gets fresh
+    /// script module globals. Off: a state's module is made once per run of the machine and its globals
+    /// persist between the state's runs.
+    pub recompile_scripts: bool,
     /// Log lines below this level are not published.
     pub log_level: LogLevel,
     /// Events kept for subscribers that read late.
@@ -50,6 +54,7 @@ impl Default for EngineConfig {
             escalation_grace: Duration::from_secs(2),
             in_memory_history: true,
             record_consumer: None,
+            recompile_scripts: true,
             log_level: LogLevel::VERBOSE,
             event_capacity: 1 << 12,
             branch_stack_size: 8 << 20,

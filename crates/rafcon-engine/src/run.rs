@@ -32,6 +32,8 @@ pub(crate) const ENGINE_LOGGER: &str = "rafcon.engine";
 /// Everything one run shares between its threads.
 pub(crate) struct RunShared {
     pub run: RunId,
+    /// Unique among all runs of all engines of the process (script hosts key per-run data by it).
+    pub uid: u64,
     pub events: Arc<EventBus>,
     pub gvm: Arc<GlobalVariableManager>,
     pub host: Arc<dyn ScriptHost>,
@@ -204,8 +206,10 @@ impl RunShared {
         let keep = s.config.in_memory_history;
         let consumer = s.config.record_consumer.clone().map(|c| (s.run, c));
         let history = (keep || consumer.is_some()).then(|| Arc::new(History::with(keep, consumer)));
+        static RUNS: AtomicU64 = AtomicU64::new(1);
         Arc::new(RunShared {
             run: s.run,
+            uid: RUNS.fetch_add(1, Ordering::Relaxed),
             events: s.events,
             gvm: s.gvm,
             host: s.host,

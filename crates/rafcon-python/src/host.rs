@@ -11,7 +11,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyModule, PyString};
 
 use rafcon_engine::{GlobalVariableManager, LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
-use rafcon_model::{State, Value};
+use rafcon_model::{State, StatePath, Value};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
@@ -90,7 +90,19 @@ pub struct PythonHost {
     names: Mutex<HashMap<String, Py<PyString>>>,
     persistent: Persistent,
     gvm_proxies: Mutex<Vec<(Arc<GlobalVariableManager>, Py<GvmProxy>)>>,
+    /// Without recompilation: each state's module globals, by machine run and state path.
+    kept: Mutex<KeptModules>,
 }
+
+/// The modules kept for runs without recompilation; only the newest runs' are kept.
+#[derive(Default)]
+struct KeptModules {
+    modules: HashMap<(u64, StatePath), Py<PyDict>>,
+    runs: std::collections::VecDeque<u64>,
+}
+
+/// How many machine runs' modules are kept at once (several engines may run in one process).
+const KEPT_RUNS: usize = 16;
 
 static BUILTINS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
 static COMPILE: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
@@ -115,6 +127,7 @@ impl PythonHost {
             names: Mutex::new(HashMap::new()),
             persistent: Arc::new(Mutex::new(HashMap::new())),
             gvm_proxies: Mutex::new(Vec::new()),
+            kept: Mutex::new(KeptModules::default()),
         })
     }
 
@@ -185,6 +198,11 @@ impl PythonHost {
         source: &Arc<str>,
     ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
         let compiled = self.compile(py, source, call.script_file, call.state)?;
+        let keep = !call.context.recompile_scripts();
+        let key = (call.context.machine_run(), call.path.clone());
+        if keep && let Some(d) = self.kept.lock().unwrap_or_else(PoisonError::into_inner).modules.get(&key) {
+            return Ok((d.bind(py).clone(), compiled.clone()));
+        }
         if compiled.definitions_only
             && let Some(d) = compiled.reusable.lock().unwrap_or_else(PoisonError::into_inner).as_ref()
         {
@@ -205,6 +223,18 @@ impl PythonHost {
         r?;
         if compiled.definitions_only {
             *compiled.reusable.lock().unwrap_or_else(PoisonError::into_inner) = Some(dict.clone().unbind());
+        }
+        if keep {
+            let mut kept = self.kept.lock().unwrap_or_else(PoisonError::into_inner);
+            if !kept.runs.contains(&key.0) {
+                kept.runs.push_back(key.0);
+                if kept.runs.len() > KEPT_RUNS
+                    && let Some(old) = kept.runs.pop_front()
+                {
+                    kept.modules.retain(|(run, _), _| *run != old);
+                }
+            }
+            kept.modules.insert(key, dict.clone().unbind());
         }
         Ok((dict, compiled))
     }

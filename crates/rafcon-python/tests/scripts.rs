@@ -474,3 +474,40 @@ fn a_script_can_stop_its_machine_through_the_rafcon_shim() {
     assert_eq!(e.gvm().get("ran"), None, "the next state does not run");
     assert_eq!(r.states_executed, 2);
 }
+
+/// A state that loops three times, counting its runs in a module global and in a global variable.
+fn ticking() -> StateMachine {
+    let mut b = Builder::new(StateType::Hierarchy, "ticking");
+    let root = b.root();
+    let tick = b.state(&root, StateType::Execution, "Tick").unwrap();
+    b.rename_outcome(&tick, "success", "done").unwrap();
+    b.outcome(&tick, "again").unwrap();
+    b.script(
+        &tick,
+        "count = 0\n\ndef execute(self, inputs, outputs, gvm):\n    global count\n    count += 1\n    \
+         runs = (gvm.get_variable('runs') if gvm.variable_exists('runs') else 0) + 1\n    \
+         gvm.set_variable('runs', runs)\n    gvm.set_variable('count', count)\n    \
+         return 'again' if runs < 3 else 'done'\n",
+    )
+    .unwrap();
+    b.start(&root, &tick).unwrap();
+    b.transition(&tick, "again", &tick).unwrap();
+    b.exit(&tick, "done", "success").unwrap();
+    b.finish()
+}
+
+#[test]
+fn without_recompilation_module_globals_persist_between_runs_of_a_state_within_a_machine_run() {
+    for (recompile, counts) in [(true, 1), (false, 3)] {
+        let config = EngineConfig { recompile_scripts: recompile, ..EngineConfig::default() };
+        let e = engine_with(ticking(), config);
+        for _ in 0..2 {
+            e.gvm().set("runs", Value::Int(0));
+            e.start(StartOptions::default()).unwrap();
+            let r = e.join(Some(Duration::from_secs(30))).expect("the run finishes");
+            assert_eq!(r.outcome.name, "success");
+            // each machine run starts with a fresh module (RAFCON compiles all scripts at start)
+            assert_eq!(e.gvm().get("count"), Some(Value::Int(counts)), "recompile = {recompile}");
+        }
+    }
+}

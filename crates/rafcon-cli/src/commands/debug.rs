@@ -86,6 +86,7 @@ pub fn run(args: Args) -> u8 {
     let config = EngineConfig {
         escalation_grace: args.preemption_grace,
         in_memory_history: setup.config.in_memory_execution_history_enable,
+        recompile_scripts: setup.config.script_recompilation_on_state_execution,
         log_level: args.log_level,
         ..EngineConfig::default()
     };

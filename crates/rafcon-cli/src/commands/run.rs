@@ -107,6 +107,7 @@ pub fn run(args: Args) -> u8 {
         record_consumer: writer.as_ref().map(|w| w.consumer()),
         escalation_grace: args.preemption_grace,
         in_memory_history: setup.config.in_memory_execution_history_enable,
+        recompile_scripts: setup.config.script_recompilation_on_state_execution,
         log_level: args.log_level,
         ..EngineConfig::default()
     };

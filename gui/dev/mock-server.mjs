@@ -522,7 +522,8 @@ function convert(v, type) {
   }
 }
 
-function doEdit(m, edit, by) {
+function doEdit(m, edit, by, layout = false) {
+  const wasClean = !m.dirty;
   const before = clone(m.model.root);
   const root = clone(m.model.root);
   const e = clone(edit);
@@ -530,7 +531,8 @@ function doEdit(m, edit, by) {
   m.model.root = root;
   m.undo.push({ description, before, after: null, scope });
   m.redo = [];
-  m.dirty = true;
+  // the automatic layout of a machine opened without one keeps a clean machine clean (as the real server)
+  m.dirty = !(layout && wasClean);
   publishEdit(m, e, scope, description, by);
   return { edit: e, scope };
 }
@@ -785,7 +787,7 @@ function handle(client, msg) {
       const edit = msg.cmd === 'set_script' ? { op: 'set_script', path: msg.path, script: msg.script } : msg.edit;
       if (!edit || typeof edit.op !== 'string') throw new CmdError('bad_request', 'edit needs an op');
       try {
-        return doEdit(m, edit, client.name);
+        return doEdit(m, edit, client.name, msg.layout === true);
       } catch (err) {
         if (err instanceof Refused) throw Object.assign(new CmdError('edit_refused', err.message), { diagnostics: [] });
         throw new CmdError('edit_refused', String(err?.message ?? err));

@@ -322,7 +322,13 @@ fn apply_edit(server: &Arc<Server>, msg: &J, caller: &Caller, edit: Edit) -> Cmd
     let e = entry(server, msg)?;
     let mut g = lock(&e);
     server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
+    let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
+    // The automatic layout of a machine opened without one leaves it unsaved as it was (RAFCON does
+    // not mark a machine changed for the layout it makes up on opening).
+    if was_clean && msg.get("layout").and_then(J::as_bool) == Some(true) {
+        g.saved_root = g.snapshot().root.clone();
+    }
     server.execution.model_changed(&g.id);
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), &caller.name);
     Ok(json!({"edit": applied.edit, "scope": applied.scope}))

@@ -247,3 +247,26 @@ async fn machines_are_saved_opened_and_closed_inside_the_allowed_folders_only() 
     c.wait_for(|c| c.events.iter().any(|e| e["kind"] == "machine_closed")).await;
     s.shutdown().await;
 }
+
+#[tokio::test]
+async fn the_automatic_layout_of_a_machine_opened_without_one_keeps_it_saved() {
+    let s = server(vec![testdata("rafcon_saved/counting_loop")], vec![]).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let meta =
+        json!({"gui": {"editor_gaphas": {"rel_pos": {"__jsonqualname__": "builtins.tuple", "items": [10.0, 20.0]}}}});
+    let layout = json!({"cmd": "edit", "machine_id": "m1", "layout": true,
+        "edit": {"op": "set_meta", "path": "LOOPRT/INITST", "meta": meta}});
+    assert_eq!(c.request(layout.clone()).await["ok"], true);
+    c.wait_for(|c| c.events.iter().any(|e| e["kind"] == "edit")).await;
+    let last_edit = |c: &Client| c.events.iter().rev().find(|e| e["kind"] == "edit").cloned().unwrap();
+    assert_eq!(last_edit(&c)["dirty"], false, "the layout alone leaves the machine saved");
+    assert_eq!(last_edit(&c)["undo_count"], 1, "and it can be undone");
+    // an ordinary edit makes it unsaved; a layout edit then does not make it saved again
+    let rename =
+        json!({"cmd": "edit", "machine_id": "m1", "edit": {"op": "set_name", "path": "LOOPRT/INITST", "name": "x"}});
+    assert_eq!(c.request(rename).await["ok"], true);
+    assert_eq!(c.request(layout).await["ok"], true);
+    c.wait_for(|c| c.events.iter().filter(|e| e["kind"] == "edit").count() == 3).await;
+    assert_eq!(last_edit(&c)["dirty"], true);
+    s.shutdown().await;
+}

@@ -386,7 +386,7 @@ export class Store {
     m.auto = patches;
     m.modelVersion++;
     this.changed();
-    if (this.role === 'editor') this.writeAutoLayout(m);
+    if (this.role === 'editor') this.writeAutoLayout(m, patches, true);
   }
 
   /** Lays out the current machine anew with ELK (RAFCON's "Auto Layout"), as one undoable edit. */
@@ -402,7 +402,7 @@ export class Store {
    * One undoable batch of set_meta edits that stores an automatic layout as RAFCON would (meta_data.json): frames,
    * name boxes, the ports at RAFCON's default places for the new size, and the routed waypoints (others cleared).
    */
-  writeAutoLayout(m: MachineState, patches: Map<string, MetaPatch> | null = m.auto) {
+  writeAutoLayout(m: MachineState, patches: Map<string, MetaPatch> | null = m.auto, onOpen = false) {
     if (!patches) return;
     const edits: Edit[] = [];
     const walk = (s: State, path: string) => {
@@ -420,7 +420,7 @@ export class Store {
     };
     walk(m.model.root, m.model.root.id);
     if (!edits.length) return;
-    this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }).then((ok) => {
+    this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }, onOpen).then((ok) => {
       if (ok) this.toast('info', `laid out ${edits.length} states automatically (ELK)`);
     });
   }
@@ -514,14 +514,15 @@ export class Store {
   }
 
   /** Sends an edit; a refusal is shown with the server's reason. Resolves true when applied. */
-  async edit(machineId: string, edit: Edit): Promise<boolean> {
+  /** `layout`: the automatic layout of a machine opened without one (the server keeps a clean machine clean). */
+  async edit(machineId: string, edit: Edit, layout = false): Promise<boolean> {
     if (!this.canEdit) {
       this.toast('error', `read-only: the role ${this.role} cannot change the machine`);
       this.changed();
       return false;
     }
     try {
-      await this.send('edit', { machine_id: machineId, edit });
+      await this.send('edit', layout ? { machine_id: machineId, edit, layout: true } : { machine_id: machineId, edit });
       return true;
     } catch (err: any) {
       this.toast('error', `${describeEdit(edit)} refused: ${err?.message ?? err}`);

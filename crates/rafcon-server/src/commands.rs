@@ -66,6 +66,7 @@ pub fn required_role(cmd: &str) -> Option<Role> {
         | "step_back"
         | "run_to"
         | "run_only"
+        | "run_selected"
         | "start_from_history"
         | "add_breakpoint"
         | "remove_breakpoint"

@@ -568,7 +568,7 @@ impl Execution for EngineExecution {
                             .unwrap_or_default();
                         Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
                     }
-                    _ => Err(CommandError::new("not_available", format!("{cmd} is not available yet in this build"))),
+                    _ => Err(CommandError::new("unknown_command", format!("{cmd} is no execution command"))),
                 }
             }
         }

@@ -98,6 +98,16 @@ async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
     let ran: Vec<&str> =
         c.events[from..].iter().filter(|e| e["kind"] == "state_entered").map(|e| e["path"].as_str().unwrap()).collect();
     assert_eq!(ran, ["CHAINR", "CHAINR/S00001"]);
+
+    // run selected: the state runs, then execution holds before its next sibling
+    let from = c.events.len();
+    let r = c.request(json!({"cmd": "run_selected", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["ok"], true, "{r}");
+    c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "held")).await;
+    let held = c.events[from..].iter().find(|e| e["kind"] == "held").unwrap();
+    assert_eq!(held["path"], "CHAINR/S00002");
+    assert!(mode_is(&c, "RUN_SELECTED_STATE"));
+    assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
     s.shutdown().await;
 }
 
@@ -125,6 +135,8 @@ async fn control_commands_name_what_is_wrong() {
     c.wait_for(|c| mode_is(c, "STEP_MODE")).await;
     let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
     assert_eq!(r["error"]["code"], "refused", "run only needs a stopped machine: {r}");
+    let r = c.request(json!({"cmd": "run_selected", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
+    assert_eq!(r["error"]["code"], "refused", "and so does run selected: {r}");
     assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
     s.shutdown().await;
 }

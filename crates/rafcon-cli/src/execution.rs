@@ -1,7 +1,9 @@
 //! Wiring for the commands that run machines: the Python script host, the engine, log lines on stderr,
 //! and values as JSON.
 
+use crate::machine_args::{LibraryArgs, Runnable};
 use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LogLevel};
+use rafcon_format::Config;
 use rafcon_model::{Key, StateMachine, StatePath, Value};
 use serde_json::{Value as J, json};
 use std::collections::HashMap;
@@ -11,6 +13,72 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
+
+/// The options of the commands that run a machine (`run`, `debug`).
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The state machine folder.
+    pub dir: PathBuf,
+    #[command(flatten)]
+    pub libs: LibraryArgs,
+    /// A value for an input of the root state, as JSON (repeatable), e.g. --input limit=5.
+    #[arg(long = "input", value_name = "NAME=JSON", value_parser = parse_assignment)]
+    pub inputs: Vec<(String, Value)>,
+    /// A global variable set before the machine runs, as JSON (repeatable).
+    #[arg(long = "gvm", value_name = "NAME=JSON", value_parser = parse_assignment)]
+    pub gvm: Vec<(String, Value)>,
+    /// Lowest level of log lines printed on stderr: verbose, debug, info, warning, error.
+    #[arg(long, default_value = "info", value_parser = parse_level)]
+    pub log_level: LogLevel,
+    /// Seconds a preempted script may keep running before it is interrupted.
+    #[arg(long, default_value = "2", value_name = "SECONDS", value_parser = parse_seconds)]
+    pub preemption_grace: Duration,
+}
+
+impl RunArgs {
+    /// Loads the machine to run it, diagnostics on stderr (warnings from `--log-level warning` down).
+    pub fn load(&self, command: &str) -> Result<Runnable, String> {
+        self.libs.load_runnable(&self.dir, self.log_level <= LogLevel::WARNING, command)
+    }
+
+    /// The engine's settings: these options and what RAFCON's config decides.
+    pub fn engine_config(&self, rafcon: &Config) -> EngineConfig {
+        EngineConfig { escalation_grace: self.preemption_grace, log_level: self.log_level, ..engine_config(rafcon) }
+    }
+}
+
+/// The engine settings RAFCON's config decides: the in-memory history and script recompilation.
+pub fn engine_config(rafcon: &Config) -> EngineConfig {
+    EngineConfig {
+        in_memory_history: rafcon.in_memory_execution_history_enable,
+        recompile_scripts: rafcon.script_recompilation_on_state_execution,
+        ..EngineConfig::default()
+    }
+}
+
+pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
+    let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
+    if name.is_empty() {
+        return Err(format!("expected NAME=JSON, got {s:?}"));
+    }
+    // A bare word that is not JSON is taken as a string (`--input mode=fast`).
+    let json: J = serde_json::from_str(text).unwrap_or_else(|_| J::String(text.to_string()));
+    let value = serde_json::from_value::<Value>(json).map_err(|e| e.to_string())?;
+    Ok((name.to_string(), value))
+}
+
+/// A duration in seconds (`0.5`, `2`), at most a day.
+pub(crate) fn parse_seconds(s: &str) -> Result<Duration, String> {
+    let secs: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if !(0.0..=86_400.0).contains(&secs) {
+        return Err(format!("{s} s is not between 0 and 86400 seconds"));
+    }
+    Ok(Duration::from_secs_f64(secs))
+}
+
+pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
+    LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
+}
 
 /// An engine for `machine` with the Python host and the process's global variables.
 pub fn python_engine(

@@ -43,7 +43,8 @@ enum Command {
     /// Run a state machine to its end with its Python scripts. Exit 0 = ended on an outcome >= 0,
     /// 1 = aborted, 2 = preempted (also after Ctrl-C), 3 = cannot be loaded or invalid.
     Run(commands::run::Args),
-    /// Debug a state machine like gdb: commands on stdin (`help` lists them), events on stdout.
+    /// Debug a state machine like gdb: commands on stdin (`help` lists them), events on stdout. `--input`
+    /// values go to every command that starts a run.
     Debug(commands::debug::Args),
     /// List the records of an execution history file (`rafcon run` writes one). Exit 0 = listed, 2 = not
     /// a readable history.

@@ -27,6 +27,11 @@ pub struct Breakpoint {
     pub enabled: bool,
 }
 
+/// The breakpoint key of the state whose `script.py` is `script_file`: the name of its folder.
+pub(crate) fn breakpoint_key(script_file: &std::path::Path) -> Option<String> {
+    Some(script_file.parent()?.file_name()?.to_string_lossy().into_owned())
+}
+
 /// A container (or a starting state) that execution holds at.
 #[derive(Clone, Debug)]
 pub struct Hold {

@@ -103,17 +103,6 @@ pub struct Replay {
     pub hold: bool,
 }
 
-/// How a run starts.
-enum How {
-    Run,
-    /// Step mode: hold before the root's first child.
-    Step,
-    /// Hold before the state at this path.
-    RunTo(StatePath),
-    /// Run (only) the selected state, started at it.
-    Selected(StatePath, bool),
-}
-
 /// Why a control command was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ControlError {
@@ -292,36 +281,31 @@ impl Engine {
 
     /// Starts a run of the machine to its end (spec 5.2). Refused while a run is alive (use
     /// [`Engine::resume`] to go on with a paused or stepping run).
-    pub fn start(&self, opts: StartOptions) -> Result<RunId, ControlError> {
-        let how = match (&opts.mode, &opts.replay) {
-            (StartMode::Run, Some(r)) if r.hold => match &opts.start_from {
-                Some(p) => How::RunTo(p.clone()),
-                None => {
-                    return Err(ControlError::BadStartPath {
-                        path: String::new(),
-                        reason: "a replay needs the state to start from".into(),
-                    });
-                }
-            },
-            (StartMode::Run, _) => How::Run,
-            (StartMode::Step, _) => How::Step,
-            (StartMode::RunTo(p), _) => {
-                self.check_path(p)?;
-                How::RunTo(p.clone())
-            }
-            (StartMode::RunSelected { path, only }, _) => {
-                self.check_path(path)?;
-                How::Selected(self.selected_start(path), *only)
-            }
-        };
-        let mut opts = opts;
-        if let How::Selected(start, _) = &how {
-            opts.start_from = Some(start.clone());
+    pub fn start(&self, mut opts: StartOptions) -> Result<RunId, ControlError> {
+        // A replay that holds is a run to its state; run-selected starts where it may (spec 5.10).
+        if opts.mode == StartMode::Run && opts.replay.as_ref().is_some_and(|r| r.hold) {
+            let Some(p) = opts.start_from.clone() else {
+                return Err(ControlError::BadStartPath {
+                    path: String::new(),
+                    reason: "a replay needs the state to start from".into(),
+                });
+            };
+            opts.mode = StartMode::RunTo(p);
         }
-        self.start_as(opts, how)
+        match &mut opts.mode {
+            StartMode::Run | StartMode::Step => {}
+            StartMode::RunTo(p) => self.check_path(p)?,
+            StartMode::RunSelected { path, .. } => {
+                self.check_path(path)?;
+                *path = self.selected_start(path);
+                opts.start_from = Some(path.clone());
+            }
+        }
+        self.launch(opts)
     }
 
-    fn start_as(&self, opts: StartOptions, how: How) -> Result<RunId, ControlError> {
+    /// Starts a run whose mode is resolved (`start` checks and completes it).
+    fn launch(&self, opts: StartOptions) -> Result<RunId, ControlError> {
         let inner = &self.inner;
         let mut c = lock(&inner.control);
         if let Some(cur) = &c.current
@@ -374,16 +358,16 @@ impl Engine {
         }));
         c.current = Some(CurrentRun { id, shared: shared.clone(), thread: None, result: None });
         let ctl = &inner.controller;
-        match how {
-            How::Run => ctl.begin_run(id, EngineMode::Started),
-            How::Step => ctl.begin_run(id, EngineMode::StepMode),
-            How::RunTo(p) => {
+        match opts.mode.clone() {
+            StartMode::Run => ctl.begin_run(id, EngineMode::Started),
+            StartMode::Step => ctl.begin_run(id, EngineMode::StepMode),
+            StartMode::RunTo(p) => {
                 ctl.begin_run(id, EngineMode::Started);
                 ctl.run_to(p);
             }
-            How::Selected(p, only) => {
+            StartMode::RunSelected { path, only } => {
                 ctl.begin_run(id, EngineMode::Started);
-                ctl.select(p, only);
+                ctl.select(path, only);
             }
         }
         let weak = Arc::downgrade(inner);
@@ -598,8 +582,7 @@ impl Engine {
     /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
     pub fn breakpoint_key(&self, path: &StatePath) -> Option<String> {
         let files = self.inner.script_files.read().unwrap_or_else(PoisonError::into_inner);
-        let folder = files.get(path)?.parent()?;
-        Some(folder.file_name()?.to_string_lossy().into_owned())
+        crate::control::breakpoint_key(files.get(path)?)
     }
 
     /// Adds an enabled breakpoint on the state at `path` (it fires in every use of the same library state).
@@ -645,7 +628,7 @@ impl Engine {
         let files = self.inner.script_files.read().unwrap_or_else(PoisonError::into_inner);
         let mut paths: Vec<StatePath> = files
             .iter()
-            .filter(|(_, f)| f.parent().and_then(|d| d.file_name()).is_some_and(|n| n.to_string_lossy() == key))
+            .filter(|(_, f)| crate::control::breakpoint_key(f).is_some_and(|k| k == key))
             .map(|(p, _)| p.clone())
             .collect();
         paths.sort();

@@ -285,8 +285,7 @@ impl RunShared {
 
     /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
     fn breakpoint_key(&self, path: &StatePath) -> Option<String> {
-        let folder = self.script_files.get(path)?.parent()?;
-        Some(folder.file_name()?.to_string_lossy().into_owned())
+        crate::control::breakpoint_key(self.script_files.get(path)?)
     }
 
     /// Writes the scoped data recorded for a replayed container over its fresh table (spec 5.10.2).
@@ -730,6 +729,24 @@ impl RunShared {
         Finished::new(outcome, outputs)
     }
 
+    /// One call of the behaviour of `ctx`'s state.
+    fn script_call<'a>(
+        &'a self,
+        ctx: &'a ScriptContext,
+        inputs: &'a PortValues,
+        outputs: PortValues,
+    ) -> ScriptCall<'a> {
+        ScriptCall {
+            state: &ctx.act.state,
+            path: &ctx.act.path,
+            script_file: self.script_files.get(&*ctx.act.path).map(PathBuf::as_path),
+            inputs,
+            outputs,
+            unknown_outputs: Vec::new(),
+            context: ctx,
+        }
+    }
+
     /// Execution and decider states (spec 4.2, 4.3, 5.3).
     fn run_script(
         self: &Arc<Self>,
@@ -747,15 +764,7 @@ impl RunShared {
             parent: parent.cloned(),
             previous: extras.previous,
         };
-        let mut call = ScriptCall {
-            state,
-            path: &act.path,
-            script_file: self.script_files.get(&*act.path).map(PathBuf::as_path),
-            inputs,
-            outputs,
-            unknown_outputs: Vec::new(),
-            context: &ctx,
-        };
+        let mut call = self.script_call(&ctx, inputs, outputs);
         act.set_in_script(true);
         let result = catch_unwind(AssertUnwindSafe(|| self.host.execute(&mut call)));
         act.set_in_script(false);
@@ -1200,15 +1209,7 @@ impl RunShared {
                 parent: Some(parent.clone()),
                 previous: None,
             };
-            let mut call = ScriptCall {
-                state,
-                path: &act.path,
-                script_file: self.script_files.get(&*act.path).map(PathBuf::as_path),
-                inputs,
-                outputs,
-                unknown_outputs: Vec::new(),
-                context: &ctx,
-            };
+            let mut call = self.script_call(&ctx, inputs, outputs);
             let result = catch_unwind(AssertUnwindSafe(|| self.host.backward_execute(&mut call)));
             let failed = match result {
                 Ok(Ok(())) => None,

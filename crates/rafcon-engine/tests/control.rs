@@ -55,8 +55,11 @@ struct Session {
 
 impl Session {
     fn new(sm: StateMachine) -> Session {
-        let engine =
-            Engine::new(sm.clone(), Arc::new(host()), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
+        Session::with(sm, host(), EngineConfig::default())
+    }
+
+    fn with(sm: StateMachine, host: NativeHost, config: EngineConfig) -> Session {
+        let engine = Engine::new(sm.clone(), Arc::new(host), Arc::new(GlobalVariableManager::new()), config);
         let events = engine.subscribe(0);
         Session { engine, events, sm }
     }
@@ -346,9 +349,7 @@ fn stepped_back_until_held(events: &mut Subscription<rafcon_engine::Event>) -> V
 #[test]
 fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scoped_data() {
     let (sm, host, seen) = increments();
-    let engine =
-        Engine::new(sm.clone(), Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
-    let mut events = engine.subscribe(0);
+    let Session { engine, mut events, sm } = Session::with(sm, host, EngineConfig::default());
     engine.run_to(path_of(&sm, "Inc3")).unwrap();
     stepped_back_until_held(&mut events);
     engine.step_back().unwrap();
@@ -374,9 +375,7 @@ fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scope
 #[test]
 fn stepping_back_past_the_first_state_ends_the_run_with_the_scoped_data_at_its_start() {
     let (sm, host, seen) = increments();
-    let engine =
-        Engine::new(sm.clone(), Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default());
-    let mut events = engine.subscribe(0);
+    let Session { engine, mut events, sm } = Session::with(sm, host, EngineConfig::default());
     engine.run_to(path_of(&sm, "Inc3")).unwrap();
     stepped_back_until_held(&mut events);
     engine.step_back().unwrap();
@@ -421,7 +420,7 @@ fn a_backward_step_into_a_container_re_enters_it_and_steps_through_its_children(
 #[test]
 fn stepping_back_needs_the_in_memory_history() {
     let config = EngineConfig { in_memory_history: false, ..EngineConfig::default() };
-    let engine = Engine::new(nested(), Arc::new(host()), Arc::new(GlobalVariableManager::new()), config);
+    let engine = Session::with(nested(), host(), config).engine;
     engine.step_into().unwrap();
     assert!(matches!(engine.step_back(), Err(rafcon_engine::ControlError::Unsupported(_))));
     engine.stop().unwrap();

@@ -309,15 +309,13 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
                     .hub
                     .publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p, "inputs": values}), |_| {});
             }
-            let held = crate::hub::HeldView { path: path.to_string(), breakpoint: *breakpoint };
-            server.hub.publish(
-                json!({"kind": "held", "machine_id": id, "path": path.to_string(), "breakpoint": breakpoint, "inputs": values}),
-                |w| {
-                    if let Some(m) = w.machines.get_mut(&id_owned) {
-                        m.execution.held = Some(held);
-                    }
-                },
-            );
+            let body = json!({"kind": "held", "machine_id": id, "path": p, "breakpoint": breakpoint, "inputs": values});
+            let held = crate::hub::HeldView { path: p, breakpoint: *breakpoint };
+            server.hub.publish(body, |w| {
+                if let Some(m) = w.machines.get_mut(&id_owned) {
+                    m.execution.held = Some(held);
+                }
+            });
         }
     }
 }

@@ -6,46 +6,29 @@
 //! events into lines (and remembers what `inputs` and `wait` need), and the engine runs the machine. The
 //! engine never waits for either of them (its lossless event channel is read at the printer's pace).
 
-use crate::execution::{LogPrinter, python_engine, value_json};
-use crate::machine_args::{LibraryArgs, Runnable};
+use crate::execution::{LogPrinter, RunArgs, python_engine, value_json};
+use crate::machine_args::Runnable;
 use crate::output;
-use rafcon_engine::{
-    ControlError, Engine, EngineConfig, EngineMode, Event, EventKind, LogLevel, RunId, StartMode, StartOptions,
-};
+use rafcon_engine::{ControlError, Engine, EngineMode, Event, EventKind, RunId, StartMode, StartOptions};
 use rafcon_model::{Outcome, StateId, StateKind, StateMachine, StatePath, Value};
 use serde_json::{Map, Value as J, json};
 use std::collections::{BTreeSet, HashMap};
 use std::io::{BufRead, IsTerminal};
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::run::{EXIT_INVALID, parse_assignment, parse_level, parse_seconds};
+use super::run::EXIT_INVALID;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The state machine folder.
-    pub dir: PathBuf,
     #[command(flatten)]
-    pub libs: LibraryArgs,
-    /// A value for an input of the root state, as JSON (repeatable), for every command that starts a run.
-    #[arg(long = "input", value_name = "NAME=JSON", value_parser = parse_assignment)]
-    pub inputs: Vec<(String, Value)>,
-    /// A global variable set before the session, as JSON (repeatable).
-    #[arg(long = "gvm", value_name = "NAME=JSON", value_parser = parse_assignment)]
-    pub gvm: Vec<(String, Value)>,
+    pub run: RunArgs,
     /// Print one JSON object per line on stdout for every event and every command's result.
     #[arg(long)]
     pub json: bool,
-    /// Lowest level of log lines shown: verbose, debug, info, warning, error.
-    #[arg(long, default_value = "info", value_parser = parse_level)]
-    pub log_level: LogLevel,
-    /// Seconds a preempted script may keep running before it is interrupted.
-    #[arg(long, default_value = "2", value_name = "SECONDS", value_parser = parse_seconds)]
-    pub preemption_grace: Duration,
 }
 
 const HELP: &str = "\
@@ -74,22 +57,15 @@ a library's content may be left out of a path of names; a single name is looked 
 Steps, `start`, `run-to` and the like return at once: a script waits for their effect with `wait`.";
 
 pub fn run(args: Args) -> u8 {
-    let Runnable { setup, mut loaded, machine } =
-        match args.libs.load_runnable(&args.dir, args.log_level <= LogLevel::WARNING, "rafcon debug") {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("{e}");
-                return EXIT_INVALID;
-            }
-        };
-    let index = Arc::new(StateIndex::new(&machine));
-    let config = EngineConfig {
-        escalation_grace: args.preemption_grace,
-        in_memory_history: setup.config.in_memory_execution_history_enable,
-        recompile_scripts: setup.config.script_recompilation_on_state_execution,
-        log_level: args.log_level,
-        ..EngineConfig::default()
+    let Runnable { setup, mut loaded, machine } = match args.run.load("rafcon debug") {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("{e}");
+            return EXIT_INVALID;
+        }
     };
+    let index = Arc::new(StateIndex::new(&machine));
+    let config = args.run.engine_config(&setup.config);
     let grace = config.escalation_grace;
     let folders = std::mem::take(&mut loaded.folders);
     let engine = match python_engine(machine, folders, config) {
@@ -99,17 +75,17 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
-    for (name, v) in args.gvm {
+    for (name, v) in args.run.gvm {
         engine.gvm().set(&name, v);
     }
     let out = Out { json: args.json };
     let tracker = Arc::new(Tracker::default());
     let printer = Printer::start(engine.subscribe_lossless(), out, index.clone(), tracker.clone());
     // Text mode shows log lines as `rafcon run` does (stderr, RAFCON's format); JSON mode as events.
-    let logs = (!args.json).then(|| LogPrinter::start(&engine, args.log_level));
+    let logs = (!args.json).then(|| LogPrinter::start(&engine, args.run.log_level));
     install_ctrl_c(&engine, &tracker, grace);
 
-    let mut session = Session { engine, index, out, tracker, mark: None, inputs: args.inputs, grace };
+    let mut session = Session { engine, index, out, tracker, mark: None, inputs: args.run.inputs, grace };
     let prompt = !args.json && std::io::stdin().is_terminal();
     let stdin = std::io::stdin();
     let mut input = stdin.lock();

@@ -2,15 +2,13 @@
 //! Logs go to stderr; `--json` prints one result object on stdout. Ctrl-C stops the machine as RAFCON's
 //! stop does (preemption handlers run); a second Ctrl-C exits at once.
 
-use crate::execution::{LogPrinter, python_engine, value_json};
-use crate::machine_args::{LibraryArgs, Runnable};
-use rafcon_engine::{EngineConfig, LogLevel, StartOptions};
-use rafcon_model::{StatePath, Value};
+use crate::execution::{LogPrinter, RunArgs, python_engine, value_json};
+use crate::machine_args::Runnable;
+use rafcon_engine::{EngineConfig, StartOptions};
+use rafcon_model::StatePath;
 use serde_json::{Value as J, json};
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
-use std::time::Duration;
 
 /// Exit codes.
 pub const EXIT_ABORTED: u8 = 1;
@@ -19,65 +17,26 @@ pub const EXIT_INVALID: u8 = 3;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The state machine folder.
-    pub dir: PathBuf,
     #[command(flatten)]
-    pub libs: LibraryArgs,
-    /// A value for an input of the root state, as JSON (repeatable), e.g. --input limit=5.
-    #[arg(long = "input", value_name = "NAME=JSON", value_parser = parse_assignment)]
-    pub inputs: Vec<(String, Value)>,
-    /// A global variable set before the run, as JSON (repeatable).
-    #[arg(long = "gvm", value_name = "NAME=JSON", value_parser = parse_assignment)]
-    pub gvm: Vec<(String, Value)>,
+    pub run: RunArgs,
     /// Start at this state instead of the start state: a path of state ids from the root (ROOT/A/B).
     #[arg(long, value_name = "STATE_PATH")]
     pub start_from: Option<String>,
     /// Print one JSON object with outcome, outputs, global variables, states executed and time on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Lowest level of log lines printed on stderr: verbose, debug, info, warning, error.
-    #[arg(long, default_value = "info", value_parser = parse_level)]
-    pub log_level: LogLevel,
-    /// Seconds a preempted script may keep running before it is interrupted.
-    #[arg(long, default_value = "2", value_name = "SECONDS", value_parser = parse_seconds)]
-    pub preemption_grace: Duration,
     #[command(flatten)]
     pub history: crate::commands::history::RunHistoryArgs,
 }
 
-pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
-    let (name, text) = s.split_once('=').ok_or_else(|| format!("expected NAME=JSON, got {s:?}"))?;
-    if name.is_empty() {
-        return Err(format!("expected NAME=JSON, got {s:?}"));
-    }
-    // A bare word that is not JSON is taken as a string (`--input mode=fast`).
-    let json: J = serde_json::from_str(text).unwrap_or_else(|_| J::String(text.to_string()));
-    let value = serde_json::from_value::<Value>(json).map_err(|e| e.to_string())?;
-    Ok((name.to_string(), value))
-}
-
-/// A duration in seconds (`0.5`, `2`), at most a day.
-pub(crate) fn parse_seconds(s: &str) -> Result<Duration, String> {
-    let secs: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of seconds"))?;
-    if !(0.0..=86_400.0).contains(&secs) {
-        return Err(format!("{s} s is not between 0 and 86400 seconds"));
-    }
-    Ok(Duration::from_secs_f64(secs))
-}
-
-pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
-    LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
-}
-
 pub fn run(args: Args) -> u8 {
-    let Runnable { setup, mut loaded, machine } =
-        match args.libs.load_runnable(&args.dir, args.log_level <= LogLevel::WARNING, "rafcon run") {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("{e}");
-                return EXIT_INVALID;
-            }
-        };
+    let Runnable { setup, mut loaded, machine } = match args.run.load("rafcon run") {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("{e}");
+            return EXIT_INVALID;
+        }
+    };
     let start_from = match &args.start_from {
         None => None,
         Some(p) => match StatePath::parse(p) {
@@ -96,7 +55,7 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
-    let writer = match args.history.writer_for_run(&setup.config, &args.dir, &machine.root.name) {
+    let writer = match args.history.writer_for_run(&setup.config, &args.run.dir, &machine.root.name) {
         Ok(w) => w,
         Err(e) => {
             eprintln!("rafcon run: {e}");
@@ -105,11 +64,7 @@ pub fn run(args: Args) -> u8 {
     };
     let config = EngineConfig {
         record_consumer: writer.as_ref().map(|w| w.consumer()),
-        escalation_grace: args.preemption_grace,
-        in_memory_history: setup.config.in_memory_execution_history_enable,
-        recompile_scripts: setup.config.script_recompilation_on_state_execution,
-        log_level: args.log_level,
-        ..EngineConfig::default()
+        ..args.run.engine_config(&setup.config)
     };
     let folders = std::mem::take(&mut loaded.folders);
     crate::release_freed_memory();
@@ -120,10 +75,10 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
-    for (name, v) in args.gvm {
+    for (name, v) in args.run.gvm {
         engine.gvm().set(&name, v);
     }
-    let printer = LogPrinter::start(&engine, args.log_level);
+    let printer = LogPrinter::start(&engine, args.run.log_level);
 
     // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once.
     let signals = Arc::new(AtomicU32::new(0));
@@ -146,7 +101,7 @@ pub fn run(args: Args) -> u8 {
         }
     }
 
-    let started = engine.start(StartOptions { start_from, inputs: args.inputs, replay, ..StartOptions::default() });
+    let started = engine.start(StartOptions { start_from, inputs: args.run.inputs, replay, ..StartOptions::default() });
     if let Err(e) = started {
         printer.finish();
         eprintln!("rafcon run: {e}");

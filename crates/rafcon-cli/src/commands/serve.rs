@@ -77,11 +77,7 @@ pub fn run(args: Args) -> u8 {
             return 1;
         }
     };
-    let config = rafcon_engine::EngineConfig {
-        in_memory_history: setup.config.in_memory_execution_history_enable,
-        recompile_scripts: setup.config.script_recompilation_on_state_execution,
-        ..rafcon_engine::EngineConfig::default()
-    };
+    let config = crate::execution::engine_config(&setup.config);
     host.set_log_level(config.log_level);
     let execution = rafcon_server::engine_exec::EngineExecution::new(host, rafcon_python::shared_gvm(), config);
     let opts = ServeOptions {

@@ -14,14 +14,16 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::process::ExitCode;
 
 unsafe extern "C" {
-    /// mimalloc's "return freed memory to the system" (part of the linked allocator).
+    /// mimalloc's "collect freed memory" (part of the linked allocator).
     fn mi_collect(force: bool);
 }
 
-/// Returns memory freed by loading to the system before a run, so that it does not count twice.
+/// Tidies the memory loading freed before a run. Not forced: a forced collect hands the freed pages back
+/// to the system, and the run then faults fresh ones in (2,200 page faults on chain-10000, about 20 % of
+/// its time); unforced, the run reuses them and the peak grows by a few MB.
 pub fn release_freed_memory() {
     // SAFETY: mimalloc's collect has no preconditions; it only touches the allocator's own state.
-    unsafe { mi_collect(true) }
+    unsafe { mi_collect(false) }
 }
 
 #[derive(Parser)]

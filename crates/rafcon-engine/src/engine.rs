@@ -5,15 +5,16 @@ use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
 use crate::control::{Breakpoint, Controller, Hold};
 use crate::events::{Event, EventBus, EventKind, RunId};
-use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, RecordConsumer};
 use crate::host::ScriptHost;
+use crate::index::IndexCache;
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::run::{RunSetup, RunShared};
 use crate::scoped::ScopedKey;
 use crate::status::{EngineMode, LogLevel, StateStatus};
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -189,6 +190,7 @@ struct Inner {
     controller: Arc<Controller>,
     finished: Condvar,
     pool: Arc<BranchPool>,
+    indices: Arc<IndexCache>,
 }
 
 /// The engine of one state machine.
@@ -218,6 +220,9 @@ impl Engine {
         let events: Arc<EventBus> = Arc::new(EventBus::new(config.event_capacity));
         let controller = Arc::new(Controller::new(events.clone()));
         let stack_size = config.branch_stack_size;
+        // The containers' lookup tables are made now, not when the first run needs them.
+        let indices = Arc::new(IndexCache::default());
+        indices.fill(&model.read().unwrap_or_else(PoisonError::into_inner).root);
         Engine {
             inner: Arc::new(Inner {
                 model,
@@ -231,6 +236,7 @@ impl Engine {
                 controller,
                 finished: Condvar::new(),
                 pool: Arc::new(BranchPool::new(stack_size)),
+                indices,
             }),
         }
     }
@@ -345,6 +351,7 @@ impl Engine {
             start_from: opts.start_from.clone(),
             script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
             pool: inner.pool.clone(),
+            indices: inner.indices.clone(),
             controller: inner.controller.clone(),
             replay,
         });
@@ -736,6 +743,7 @@ impl Engine {
     /// waiting for a transition.
     pub fn notify_model_changed(&self) {
         self.inner.model_version.fetch_add(1, Ordering::AcqRel);
+        self.inner.indices.prune();
         if let Some(root) = self.root_activation() {
             root.wake();
         }

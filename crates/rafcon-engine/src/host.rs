@@ -3,17 +3,18 @@
 
 use crate::context::ScriptContext;
 use crate::ports::PortValues;
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, OutcomeId, State, StatePath, Value};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// One call of a state's behaviour.
 pub struct ScriptCall<'a> {
     pub state: &'a Arc<State>,
     pub path: &'a StatePath,
-    /// The `script.py` the state was loaded from, if known (for tracebacks and `__file__`).
-    pub script_file: Option<&'a Path>,
+    /// The `script.py` file of each state loaded from disk: see [`ScriptCall::script_file`].
+    pub(crate) script_files: &'a FxHashMap<StatePath, PathBuf>,
     /// Inputs by port id; `inputs.error` is the `error` key handed over from an aborted predecessor.
     pub inputs: &'a PortValues,
     /// Outputs, pre-filled with the defaults; the behaviour overwrites them.
@@ -24,7 +25,13 @@ pub struct ScriptCall<'a> {
     pub context: &'a ScriptContext,
 }
 
-impl ScriptCall<'_> {
+impl<'a> ScriptCall<'a> {
+    /// The `script.py` the state was loaded from, if known (for tracebacks and `__file__`). Looked up
+    /// only when asked: most calls never need it.
+    pub fn script_file(&self) -> Option<&'a Path> {
+        self.script_files.get(self.path).map(PathBuf::as_path)
+    }
+
     /// The input named `name` (`error` included).
     pub fn input(&self, name: &str) -> Option<&Value> {
         if name == "error" && self.state.input_data_ports.values().all(|p| p.name != "error") {

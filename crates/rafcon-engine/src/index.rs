@@ -1,10 +1,12 @@
 //! Per-container lookup tables, built once per version of a container: transitions by (child, outcome),
 //! the start transition, and the data flows ending at each port. A live edit that changes the container
-//! gives it a new version (a new `Arc`), and only then is the index rebuilt.
+//! gives it a new version (a new `Arc`), and only then is the index rebuilt. The engine keeps the tables
+//! of the machine's containers between runs ([`IndexCache`]), built when the machine is attached.
 
-use crate::fxhash::FxHashMap;
+use crate::bus::lock;
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, OutcomeId, State, StateId, Transition};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// Where a transition leads.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,5 +114,90 @@ impl ContainerIndex {
 
     pub fn scoped_targets(&self, from: &StateId, port: DataPortId) -> &[DataPortId] {
         self.to_scoped.get(&(from.clone(), port)).map_or(&[], Vec::as_slice)
+    }
+}
+
+/// The indices of the containers of one machine, by container version (the address of its `Arc`, which
+/// the entry keeps alive, so the address cannot be reused while it is cached).
+#[derive(Default)]
+pub(crate) struct IndexCache {
+    map: Mutex<FxHashMap<usize, Arc<ContainerIndex>>>,
+}
+
+impl IndexCache {
+    /// The index of this version of a container.
+    pub fn get(&self, state: &Arc<State>) -> Arc<ContainerIndex> {
+        let key = Arc::as_ptr(state) as usize;
+        if let Some(idx) = lock(&self.map).get(&key) {
+            return idx.clone();
+        }
+        let idx = Arc::new(ContainerIndex::build(state));
+        lock(&self.map).insert(key, idx.clone());
+        idx
+    }
+
+    /// Builds the indices of every container under `root` (library contents included).
+    pub fn fill(&self, root: &Arc<State>) {
+        if root.container().is_some() {
+            self.get(root);
+        }
+        for child in root.children() {
+            self.fill(child);
+        }
+        if let Some(content) = root.library().and_then(|l| l.content.as_ref()) {
+            self.fill(content);
+        }
+    }
+
+    /// Forgets the versions nobody else holds any more (replaced by edits). A stale container's entry
+    /// holds its children: they are seen to be stale once it is gone, hence the repetition.
+    pub fn prune(&self) {
+        let mut map = lock(&self.map);
+        loop {
+            let before = map.len();
+            map.retain(|_, idx| Arc::strong_count(&idx.state) > 1);
+            if map.len() == before {
+                return;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rafcon_model::StateType;
+
+    fn nested() -> Arc<State> {
+        let mut root = State::new(StateType::Hierarchy, "root");
+        let inner = State::new(StateType::Hierarchy, "inner");
+        root.container_mut().unwrap().states.insert(inner.id.clone(), Arc::new(inner));
+        Arc::new(root)
+    }
+
+    #[test]
+    fn a_container_version_is_indexed_once_and_a_new_version_anew() {
+        let cache = IndexCache::default();
+        let root = nested();
+        cache.fill(&root);
+        assert_eq!(lock(&cache.map).len(), 2, "both containers are indexed when the machine is attached");
+        assert!(Arc::ptr_eq(&cache.get(&root), &cache.get(&root)));
+        let edited = Arc::new((*root).clone());
+        assert!(!Arc::ptr_eq(&cache.get(&edited), &cache.get(&root)));
+    }
+
+    #[test]
+    fn pruning_forgets_versions_replaced_by_edits_with_their_children() {
+        let cache = IndexCache::default();
+        let root = nested();
+        cache.fill(&root);
+        let kept = State::new(StateType::Hierarchy, "kept");
+        let kept = Arc::new(kept);
+        cache.get(&kept);
+        drop(root);
+        cache.prune();
+        let map = lock(&cache.map);
+        assert_eq!(map.len(), 1, "the replaced root and its child are gone, the live container stays");
+        assert!(map.values().all(|i| Arc::ptr_eq(&i.state, &kept)));
     }
 }

@@ -15,7 +15,6 @@ mod context;
 mod control;
 mod engine;
 mod events;
-mod fxhash;
 mod gvm;
 mod history;
 mod host;

@@ -1,7 +1,7 @@
 //! The data a state activation receives and produces: values by data port id, plus RAFCON's `error` key.
 
+use rafcon_model::IdMap;
 use rafcon_model::{DataPort, DataPortId, State, Value};
-use std::collections::BTreeMap;
 
 /// Input or output values of one activation, by port id, in port order. `error` is RAFCON's reserved key
 /// (spec 5.9): the exception of an aborted state, or handed to the next sibling as input.
@@ -17,7 +17,7 @@ impl PortValues {
     }
 
     /// Every port with the given value function, in port order.
-    pub fn from_ports(ports: &BTreeMap<DataPortId, DataPort>, mut value: impl FnMut(&DataPort) -> Value) -> PortValues {
+    pub fn from_ports(ports: &IdMap<DataPortId, DataPort>, mut value: impl FnMut(&DataPort) -> Value) -> PortValues {
         PortValues { ports: ports.values().map(|p| (p.id, value(p))).collect(), error: None }
     }
 
@@ -44,13 +44,13 @@ impl PortValues {
     /// `(name, value)` pairs, names taken from the given ports (inputs or outputs of `state`).
     pub fn named<'a>(
         &'a self,
-        ports: &'a BTreeMap<DataPortId, DataPort>,
+        ports: &'a IdMap<DataPortId, DataPort>,
     ) -> impl Iterator<Item = (&'a str, &'a Value)> + 'a {
         self.ports.iter().filter_map(move |(id, v)| ports.get(id).map(|p| (p.name.as_str(), v)))
     }
 
     /// The value of the port named `name` among `ports`.
-    pub fn get_named(&self, ports: &BTreeMap<DataPortId, DataPort>, name: &str) -> Option<&Value> {
+    pub fn get_named(&self, ports: &IdMap<DataPortId, DataPort>, name: &str) -> Option<&Value> {
         let id = ports.values().find(|p| p.name == name)?.id;
         self.get(id)
     }

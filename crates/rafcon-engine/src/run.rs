@@ -7,15 +7,15 @@ use crate::bus::lock;
 use crate::context::{BranchResult, DeciderInfo, ScriptContext};
 use crate::control::{Controller, Gate};
 use crate::events::{self, EventBus, EventKind, RunId};
-use crate::fxhash::FxHashMap;
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, NewRecord, RecordId, RecordKind};
 use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
-use crate::index::{ContainerIndex, Target};
+use crate::index::{ContainerIndex, IndexCache, Target};
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData, ScopedKey};
 use crate::status::{CallType, LogLevel, StateStatus};
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{
     DataPort, DataPortId, Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value,
 };
@@ -47,6 +47,7 @@ pub(crate) struct RunShared {
     start_path: Mutex<Vec<StatePath>>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pool: Arc<BranchPool>,
+    indices: Arc<IndexCache>,
     pub controller: Arc<Controller>,
     /// Scoped data to restore when the containers on a replayed path start (spec 5.10.2).
     replay: Mutex<FxHashMap<StatePath, Vec<(ScopedKey, Value)>>>,
@@ -87,7 +88,7 @@ struct Done {
 
 /// Where a hierarchy's run stands: what the loop of [`RunShared::hierarchy_loop`] carries.
 struct Hier {
-    idx: ContainerIndex,
+    idx: Arc<ContainerIndex>,
     seen: u64,
     scoped: ScopedData,
     custom: Option<StateId>,
@@ -123,6 +124,7 @@ pub(crate) struct RunSetup {
     pub start_from: Option<StatePath>,
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pub pool: Arc<BranchPool>,
+    pub indices: Arc<IndexCache>,
     pub controller: Arc<Controller>,
     pub replay: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
 }
@@ -160,7 +162,7 @@ pub fn outcome_for_value(state: &State, v: &Value) -> Option<OutcomeId> {
 
 /// RAFCON compat (spec 5.9): RAFCON stores an error under the key `error` of a state's input or output
 /// data; if the state has a port named `error`, that port gets it.
-fn put_error(ports: &std::collections::BTreeMap<DataPortId, DataPort>, values: &mut PortValues, error: Value) {
+fn put_error(ports: &rafcon_model::IdMap<DataPortId, DataPort>, values: &mut PortValues, error: Value) {
     match ports.values().find(|p| p.name == "error") {
         Some(p) => {
             values.set(p.id, error.clone());
@@ -222,6 +224,7 @@ impl RunShared {
             start_path: Mutex::new(start_path),
             script_files: s.script_files,
             pool: s.pool,
+            indices: s.indices,
             controller: s.controller,
             replay: Mutex::new(s.replay.into_iter().collect()),
             root: Mutex::new(None),
@@ -268,7 +271,7 @@ impl RunShared {
     }
 
     /// The current version of the container an activation runs, if the model changed since `seen`.
-    fn refresh(&self, act: &Activation, idx: &mut ContainerIndex, seen: &mut u64) {
+    fn refresh(&self, act: &Activation, idx: &mut Arc<ContainerIndex>, seen: &mut u64) {
         let v = self.model_version.load(Ordering::Acquire);
         if v == *seen {
             return;
@@ -279,7 +282,7 @@ impl RunShared {
             && !Arc::ptr_eq(current, &idx.state)
             && current.state_type() == idx.state.state_type()
         {
-            *idx = ContainerIndex::build(current);
+            *idx = self.indices.get(current);
         }
     }
 
@@ -539,7 +542,7 @@ impl RunShared {
     fn check_types(
         &self,
         state: &State,
-        ports: &std::collections::BTreeMap<DataPortId, DataPort>,
+        ports: &rafcon_model::IdMap<DataPortId, DataPort>,
         values: &PortValues,
         what: &str,
         path: &Arc<StatePath>,
@@ -739,7 +742,7 @@ impl RunShared {
         ScriptCall {
             state: &ctx.act.state,
             path: &ctx.act.path,
-            script_file: self.script_files.get(&*ctx.act.path).map(PathBuf::as_path),
+            script_files: &self.script_files,
             inputs,
             outputs,
             unknown_outputs: Vec::new(),
@@ -880,7 +883,7 @@ impl RunShared {
         outputs: PortValues,
     ) -> Option<(OutcomeId, PortValues)> {
         let seen = self.model_version.load(Ordering::Acquire);
-        let idx = ContainerIndex::build(&act.state);
+        let idx = self.indices.get(&act.state);
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
@@ -1245,7 +1248,7 @@ impl RunShared {
         let done = Self::done_from_history(&hist, act.id);
         let last = done.last().map(|d| (d.act.clone(), d.outcome));
         let h = Hier {
-            idx: ContainerIndex::build(&act.state),
+            idx: self.indices.get(&act.state),
             seen: self.model_version.load(Ordering::Acquire),
             scoped,
             custom: None,
@@ -1325,7 +1328,7 @@ impl RunShared {
         barrier: bool,
     ) -> (OutcomeId, PortValues) {
         let mut seen = self.model_version.load(Ordering::Acquire);
-        let mut idx = ContainerIndex::build(&act.state);
+        let mut idx = self.indices.get(&act.state);
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());

@@ -1,7 +1,7 @@
 //! The scoped data table of one container run (spec 5.4): the newest value written to each port, with
 //! the order of writes, so that fan-in resolves to the most recently produced value.
 
-use crate::fxhash::FxHashMap;
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, StateId, Value};
 
 /// Entry key: the port's owner (a child or the container itself) and the port id (RAFCON:

@@ -1,7 +1,7 @@
 //! `core_data.json` ⇄ [`State`] (spec 2.3, 2.5), including the legacy spellings RAFCON still reads.
 
 use rafcon_model::{
-    Container, DataFlow, DataFlowId, DataPort, DataPortId, DataType, Diagnostic, Json, LibraryState, Outcome,
+    Container, DataFlow, DataFlowId, DataPort, DataPortId, DataType, Diagnostic, IdMap, Json, LibraryState, Outcome,
     OutcomeId, State, StateId, StateKind, StateType, Transition, TransitionId, Value, reserved_outcomes,
     value::{convert_default, parse_python_int},
 };
@@ -113,11 +113,11 @@ impl Reader<'_> {
 
     /// Checks that an element's id agrees with its key and is not used twice in the map; returns whether the
     /// element may be inserted.
-    fn check_id<V>(&mut self, map: &BTreeMap<impl Ord + From<i64> + Copy, V>, key: &str, id: i64, what: &str) -> bool {
+    fn check_id(&mut self, taken: bool, key: &str, id: i64, what: &str) -> bool {
         if parse_python_int(key) != Some(id) {
             self.warn("id-key-mismatch", format!("{what} is stored under key {key:?} but has id {id}; the id is used"));
         }
-        if map.contains_key(&id.into()) {
+        if taken {
             self.error("id-duplicate", format!("{what}: id {id} is used twice; the second element is ignored"));
             return false;
         }
@@ -135,8 +135,8 @@ impl Reader<'_> {
         }
     }
 
-    fn outcomes(&mut self, j: Option<&Json>, state_name: &str) -> BTreeMap<OutcomeId, Outcome> {
-        let mut out = BTreeMap::new();
+    fn outcomes(&mut self, j: Option<&Json>, state_name: &str) -> IdMap<OutcomeId, Outcome> {
+        let mut out = IdMap::new();
         for (key, o) in self.entries(j, "outcomes") {
             let what = format!("outcome {key:?} of state {state_name:?}");
             if !self.element_class(o, &what, &["Outcome"]) {
@@ -146,7 +146,7 @@ impl Reader<'_> {
             let name = o.get("name").and_then(Json::as_str);
             match (id, name) {
                 (Some(id), Some(name)) => {
-                    if self.check_id(&out, &key, id, &what) {
+                    if self.check_id(out.contains_key(&OutcomeId(id)), &key, id, &what) {
                         out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.to_string() });
                     }
                 }
@@ -184,8 +184,8 @@ impl Reader<'_> {
         group: &str,
         classes: &[&str],
         state_name: &str,
-    ) -> BTreeMap<DataPortId, DataPort> {
-        let mut out = BTreeMap::new();
+    ) -> IdMap<DataPortId, DataPort> {
+        let mut out = IdMap::new();
         for (key, p) in self.entries(j, group) {
             let what = format!("{group} {key:?} of state {state_name:?}");
             if !self.element_class(p, &what, classes) {
@@ -216,7 +216,7 @@ impl Reader<'_> {
                 },
                 v => v,
             };
-            if self.check_id(&out, &key, id, &what) {
+            if self.check_id(out.contains_key(&DataPortId(id)), &key, id, &what) {
                 out.insert(
                     DataPortId(id),
                     DataPort { id: DataPortId(id), name: name.to_string(), data_type, default_value },
@@ -247,7 +247,7 @@ impl Reader<'_> {
                     if from_state.as_ref() == Some(own) && fo.is_none() {
                         from_state = None;
                     }
-                    if !self.check_id(&out, &key, id, &what) {
+                    if !self.check_id(out.contains_key(&TransitionId(id)), &key, id, &what) {
                         continue;
                     }
                     let id = TransitionId(id);
@@ -279,7 +279,7 @@ impl Reader<'_> {
             let tk = f.get("to_key").and_then(int_of);
             match (id, fs, fk, ts, tk) {
                 (Some(id), Some(fs), Some(fk), Some(ts), Some(tk)) => {
-                    if !self.check_id(&out, &key, id, &what) {
+                    if !self.check_id(out.contains_key(&DataFlowId(id)), &key, id, &what) {
                         continue;
                     }
                     let id = DataFlowId(id);
@@ -305,8 +305,8 @@ impl Reader<'_> {
         out
     }
 
-    fn runtime_values(&mut self, j: Option<&Json>, what: &str) -> BTreeMap<DataPortId, Value> {
-        let mut out = BTreeMap::new();
+    fn runtime_values(&mut self, j: Option<&Json>, what: &str) -> IdMap<DataPortId, Value> {
+        let mut out = IdMap::new();
         for (key, v) in self.entries(j, what) {
             match parse_python_int(&key) {
                 Some(id) => {
@@ -318,8 +318,8 @@ impl Reader<'_> {
         out
     }
 
-    fn flags(&mut self, j: Option<&Json>, what: &str) -> BTreeMap<DataPortId, bool> {
-        let mut out = BTreeMap::new();
+    fn flags(&mut self, j: Option<&Json>, what: &str) -> IdMap<DataPortId, bool> {
+        let mut out = IdMap::new();
         for (key, v) in self.entries(j, what) {
             match (parse_python_int(&key), v) {
                 (Some(id), Json::Bool(b)) => {
@@ -408,8 +408,8 @@ pub(crate) fn decode_state(j: &Json, r: &mut Reader) -> Option<State> {
         name: name.clone(),
         description,
         outcomes,
-        input_data_ports: BTreeMap::new(),
-        output_data_ports: BTreeMap::new(),
+        input_data_ports: IdMap::new(),
+        output_data_ports: IdMap::new(),
         semantic_data: Value::empty_dict(),
         meta: Value::None,
         kind: StateKind::Execution { script: None },
@@ -497,9 +497,12 @@ fn q(name: &str) -> (String, Json) {
     (QUALNAME.to_string(), Json::Str(name.to_string()))
 }
 
-fn id_map<K: Copy + Into<i64>, V>(m: &BTreeMap<K, V>, f: impl Fn(&V) -> Json) -> Json {
-    // BTreeMap order over the integer ids is RAFCON's numeric key order.
-    Json::Object(m.iter().map(|(k, v)| ((*k).into().to_string(), f(v))).collect())
+fn id_map<'m, K: Copy + Into<i64> + 'm, V: 'm>(
+    m: impl IntoIterator<Item = (&'m K, &'m V)>,
+    f: impl Fn(&V) -> Json,
+) -> Json {
+    // Both maps keep the integer ids in order, which is RAFCON's numeric key order.
+    Json::Object(m.into_iter().map(|(k, v)| ((*k).into().to_string(), f(v))).collect())
 }
 
 fn opt_state(s: &Option<StateId>) -> Json {
@@ -536,8 +539,8 @@ pub(crate) fn encode_state(s: &State) -> Json {
         ("state_id".into(), Json::Str(s.id.as_str().to_string())),
     ];
     if let StateKind::Library(l) = &s.kind {
-        let values = |m: &BTreeMap<DataPortId, Value>| id_map(m, Value::to_json);
-        let flags = |m: &BTreeMap<DataPortId, bool>| id_map(m, |b: &bool| Json::Bool(*b));
+        let values = |m: &IdMap<DataPortId, Value>| id_map(m, Value::to_json);
+        let flags = |m: &IdMap<DataPortId, bool>| id_map(m, |b: &bool| Json::Bool(*b));
         e.extend([
             ("library_path".into(), Json::Str(l.library_path.clone())),
             ("library_name".into(), Json::Str(l.library_name.clone())),

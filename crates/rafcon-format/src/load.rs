@@ -465,6 +465,7 @@ impl Loader {
             placed.insert(cs.id.clone(), d.clone());
             c.states.insert(cs.id.clone(), Arc::new(cs));
         }
+        c.share_ids(&own_id);
         fabricate_missing_library_ports(state);
     }
 

@@ -7,6 +7,8 @@
 pub mod builder;
 mod diagnostic;
 pub mod edit;
+pub mod fxhash;
+mod id_map;
 mod ids;
 mod lint;
 mod machine;
@@ -16,6 +18,7 @@ pub mod value;
 
 pub use diagnostic::{Diagnostic, Element, Severity};
 pub use edit::{Applied, Edit, EditError, EditHistory, apply};
+pub use id_map::IdMap;
 pub use ids::{DataFlowId, DataPortId, OutcomeId, StateId, StatePath, TransitionId};
 pub use lint::{check_machine, script_defines_execute};
 pub use machine::{PathError, RAFCON_FORMAT_VERSION, StateMachine};

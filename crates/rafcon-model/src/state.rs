@@ -1,5 +1,7 @@
 //! States and their elements (spec 1.2–1.8): outcomes, data ports, scoped variables, transitions, data flows.
 
+use crate::fxhash::FxBuildHasher;
+use crate::id_map::IdMap;
 use crate::ids::{DataFlowId, DataPortId, OutcomeId, StateId, TransitionId};
 use crate::value::{DataType, Value};
 use indexmap::IndexMap;
@@ -161,10 +163,10 @@ impl StateType {
 pub struct Container {
     /// Children in insertion (for loaded machines: directory-listing) order. Shared, so that a snapshot of
     /// the machine costs nothing and an edit copies only the states on its path.
-    pub states: IndexMap<StateId, Arc<State>>,
+    pub states: IndexMap<StateId, Arc<State>, FxBuildHasher>,
     pub transitions: BTreeMap<TransitionId, Transition>,
     pub data_flows: BTreeMap<DataFlowId, DataFlow>,
-    pub scoped_variables: BTreeMap<DataPortId, DataPort>,
+    pub scoped_variables: IdMap<DataPortId, DataPort>,
 }
 
 impl Container {
@@ -180,6 +182,26 @@ impl Container {
 
     /// A new transition id: one above the highest in use (RAFCON draws from an increasing counter, so ids of
     /// removed transitions, whose layout may linger in `meta_data.json`, are not reused right away).
+    /// Lets transitions and data flows share the id allocations of the states they name (`own`: the
+    /// container's id): less memory, and id comparisons that stop at the pointer.
+    pub fn share_ids(&mut self, own: &StateId) {
+        let states = &self.states;
+        let shared = |id: &mut StateId| {
+            if id == own {
+                *id = own.clone();
+            } else if let Some((k, _)) = states.get_key_value(id) {
+                *id = k.clone();
+            }
+        };
+        for t in self.transitions.values_mut() {
+            t.from_state.iter_mut().chain(t.to_state.iter_mut()).for_each(shared);
+        }
+        for f in self.data_flows.values_mut() {
+            shared(&mut f.from_state);
+            shared(&mut f.to_state);
+        }
+    }
+
     pub fn new_transition_id(&self) -> TransitionId {
         TransitionId(self.transitions.keys().next_back().map_or(1, |k| k.0.max(0) + 1))
     }
@@ -199,10 +221,10 @@ pub struct LibraryState {
     pub library_name: String,
     /// The library machine's version at insertion time (a string in files; `None` for null).
     pub version: Option<String>,
-    pub input_data_port_runtime_values: BTreeMap<DataPortId, Value>,
-    pub use_runtime_value_input_data_ports: BTreeMap<DataPortId, bool>,
-    pub output_data_port_runtime_values: BTreeMap<DataPortId, Value>,
-    pub use_runtime_value_output_data_ports: BTreeMap<DataPortId, bool>,
+    pub input_data_port_runtime_values: IdMap<DataPortId, Value>,
+    pub use_runtime_value_input_data_ports: IdMap<DataPortId, bool>,
+    pub output_data_port_runtime_values: IdMap<DataPortId, Value>,
+    pub use_runtime_value_output_data_ports: IdMap<DataPortId, bool>,
     /// The library's root state, shared by every use of the library. `None` when the library was not found;
     /// the reference is kept so that saving loses nothing.
     #[serde(skip)]
@@ -215,10 +237,10 @@ impl LibraryState {
             library_path: library_path.into(),
             library_name: library_name.into(),
             version: None,
-            input_data_port_runtime_values: BTreeMap::new(),
-            use_runtime_value_input_data_ports: BTreeMap::new(),
-            output_data_port_runtime_values: BTreeMap::new(),
-            use_runtime_value_output_data_ports: BTreeMap::new(),
+            input_data_port_runtime_values: IdMap::new(),
+            use_runtime_value_input_data_ports: IdMap::new(),
+            output_data_port_runtime_values: IdMap::new(),
+            use_runtime_value_output_data_ports: IdMap::new(),
             content: None,
         }
     }
@@ -241,8 +263,8 @@ impl LibraryState {
 }
 
 fn effective<'a>(
-    values: &'a BTreeMap<DataPortId, Value>,
-    flags: &BTreeMap<DataPortId, bool>,
+    values: &'a IdMap<DataPortId, Value>,
+    flags: &IdMap<DataPortId, bool>,
     port: &'a DataPort,
 ) -> &'a Value {
     if flags.get(&port.id).copied().unwrap_or(true)
@@ -277,9 +299,9 @@ pub struct State {
     pub id: StateId,
     pub name: String,
     pub description: Option<String>,
-    pub outcomes: BTreeMap<OutcomeId, Outcome>,
-    pub input_data_ports: BTreeMap<DataPortId, DataPort>,
-    pub output_data_ports: BTreeMap<DataPortId, DataPort>,
+    pub outcomes: IdMap<OutcomeId, Outcome>,
+    pub input_data_ports: IdMap<DataPortId, DataPort>,
+    pub output_data_ports: IdMap<DataPortId, DataPort>,
     /// `semantic_data.json`: a string-keyed map, `{}` when absent.
     pub semantic_data: Value,
     /// `meta_data.json` (GUI layout of the state and its elements), kept verbatim; `None` when the state has
@@ -293,15 +315,15 @@ pub const DEFAULT_SCRIPT: &str =
     "\ndef execute(self, inputs, outputs, gvm):\n    self.logger.debug(\"Hello world\")\n    return \"success\"\n";
 
 /// `{0: success, -1: aborted, -2: preempted}`.
-pub fn default_outcomes() -> BTreeMap<OutcomeId, Outcome> {
+pub fn default_outcomes() -> IdMap<OutcomeId, Outcome> {
     let mut m = reserved_outcomes();
     m.insert(OutcomeId::SUCCESS, Outcome { id: OutcomeId::SUCCESS, name: "success".into() });
     m
 }
 
 /// Only `-1 aborted` and `-2 preempted`.
-pub fn reserved_outcomes() -> BTreeMap<OutcomeId, Outcome> {
-    let mut m = BTreeMap::new();
+pub fn reserved_outcomes() -> IdMap<OutcomeId, Outcome> {
+    let mut m = IdMap::new();
     m.insert(OutcomeId::ABORTED, Outcome { id: OutcomeId::ABORTED, name: "aborted".into() });
     m.insert(OutcomeId::PREEMPTED, Outcome { id: OutcomeId::PREEMPTED, name: "preempted".into() });
     m
@@ -345,8 +367,8 @@ impl State {
             name: name.into(),
             description: None,
             outcomes: default_outcomes(),
-            input_data_ports: BTreeMap::new(),
-            output_data_ports: BTreeMap::new(),
+            input_data_ports: IdMap::new(),
+            output_data_ports: IdMap::new(),
             semantic_data: Value::empty_dict(),
             meta: Value::None,
             kind,
@@ -416,11 +438,11 @@ impl State {
         self.container().and_then(|c| c.states.get(id))
     }
 
-    pub fn scoped_variables(&self) -> Option<&BTreeMap<DataPortId, DataPort>> {
+    pub fn scoped_variables(&self) -> Option<&IdMap<DataPortId, DataPort>> {
         self.container().map(|c| &c.scoped_variables)
     }
 
-    pub fn ports(&self, kind: PortKind) -> Option<&BTreeMap<DataPortId, DataPort>> {
+    pub fn ports(&self, kind: PortKind) -> Option<&IdMap<DataPortId, DataPort>> {
         match kind {
             PortKind::Input => Some(&self.input_data_ports),
             PortKind::Output => Some(&self.output_data_ports),
@@ -428,7 +450,7 @@ impl State {
         }
     }
 
-    pub fn ports_mut(&mut self, kind: PortKind) -> Option<&mut BTreeMap<DataPortId, DataPort>> {
+    pub fn ports_mut(&mut self, kind: PortKind) -> Option<&mut IdMap<DataPortId, DataPort>> {
         match kind {
             PortKind::Input => Some(&mut self.input_data_ports),
             PortKind::Output => Some(&mut self.output_data_ports),

@@ -11,6 +11,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyModule, PyString};
 
 use rafcon_engine::{GlobalVariableManager, LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{State, StatePath, Value};
 use std::collections::HashMap;
 use std::path::Path;
@@ -85,9 +86,9 @@ struct Compiled {
 /// branch of every engine.
 pub struct PythonHost {
     /// By script text: states with the same text share the compiled code.
-    compiled: Mutex<HashMap<Arc<str>, Arc<Compiled>>>,
+    compiled: Mutex<FxHashMap<Arc<str>, Arc<Compiled>>>,
     /// Port names as Python strings (their hashes are cached, so dict inserts are cheap).
-    names: Mutex<HashMap<String, Py<PyString>>>,
+    names: Mutex<FxHashMap<String, Py<PyString>>>,
     persistent: Persistent,
     gvm_proxies: Mutex<Vec<(Arc<GlobalVariableManager>, Py<GvmProxy>)>>,
     /// Without recompilation: each state's module globals, by machine run and state path.
@@ -123,8 +124,8 @@ impl PythonHost {
     pub fn new() -> Result<PythonHost, InitError> {
         init_python()?;
         Ok(PythonHost {
-            compiled: Mutex::new(HashMap::new()),
-            names: Mutex::new(HashMap::new()),
+            compiled: Mutex::new(FxHashMap::default()),
+            names: Mutex::new(FxHashMap::default()),
             persistent: Arc::new(Mutex::new(HashMap::new())),
             gvm_proxies: Mutex::new(Vec::new()),
             kept: Mutex::new(KeptModules::default()),
@@ -146,16 +147,28 @@ impl PythonHost {
         });
     }
 
-    fn compile<'py>(
+    fn compile<'f>(
         &self,
-        py: Python<'py>,
+        py: Python<'_>,
+        source: &Arc<str>,
+        file: impl FnOnce() -> Option<&'f Path>,
+        state: &State,
+    ) -> PyResult<Arc<Compiled>> {
+        // Fx-hashed: the text is hashed and compared on every run.
+        let known = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source).cloned();
+        match known {
+            Some(c) => Ok(c),
+            None => self.compile_new(py, source, file(), state),
+        }
+    }
+
+    fn compile_new(
+        &self,
+        py: Python<'_>,
         source: &Arc<str>,
         file: Option<&Path>,
         state: &State,
     ) -> PyResult<Arc<Compiled>> {
-        if let Some(c) = self.compiled.lock().unwrap_or_else(PoisonError::into_inner).get(&**source) {
-            return Ok(c.clone());
-        }
         let filename = match file {
             Some(f) => f.display().to_string(),
             None => format!("<script of state {} ({})>", state.name, state.id),
@@ -197,7 +210,7 @@ impl PythonHost {
         call: &ScriptCall<'_>,
         source: &Arc<str>,
     ) -> PyResult<(Bound<'py, PyDict>, Arc<Compiled>)> {
-        let compiled = self.compile(py, source, call.script_file, call.state)?;
+        let compiled = self.compile(py, source, || call.script_file(), call.state)?;
         let keep = !call.context.recompile_scripts();
         let key = (call.context.machine_run(), call.path.clone());
         if keep && let Some(d) = self.kept.lock().unwrap_or_else(PoisonError::into_inner).modules.get(&key) {
@@ -210,7 +223,7 @@ impl PythonHost {
         }
         // The globals of a fresh module (RAFCON makes a module object; a dict is what its code sees).
         let dict = compiled.globals.bind(py).copy()?;
-        match call.script_file.and_then(Path::to_str) {
+        match call.script_file().and_then(Path::to_str) {
             Some(f) => dict.set_item(pyo3::intern!(py, "__file__"), f)?,
             None => dict.set_item(pyo3::intern!(py, "__file__"), &compiled.filename)?,
         }
@@ -269,7 +282,7 @@ impl PythonHost {
     ) -> Result<Option<Value>, ScriptError> {
         let (module, compiled) = match self.module(py, call, source) {
             Ok(m) => m,
-            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
         let Ok(Some(f)) = module.get_item(function) else { return Ok(None) };
         let state = call.state;
@@ -292,7 +305,7 @@ impl PythonHost {
             Ok(())
         };
         if let Err(e) = fill() {
-            return Err(self.script_error(py, &e, None, call.script_file));
+            return Err(self.script_error(py, &e, None, call.script_file()));
         }
         let proxy = StateProxy {
             ctx: call.context.clone(),
@@ -303,11 +316,11 @@ impl PythonHost {
         };
         let gvm = match self.gvm_proxy(py, call.context.gvm()) {
             Ok(g) => g,
-            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
         let args = match Py::new(py, proxy) {
             Ok(p) => (p, inputs.clone(), outputs.clone(), gvm),
-            Err(e) => return Err(self.script_error(py, &e, None, call.script_file)),
+            Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
 
         // Escalation: the engine may ask to raise PreemptedError in this thread while the script runs.
@@ -346,7 +359,7 @@ impl PythonHost {
                 Ok(Some(v))
             }
             Err(e) if e.is_instance_of::<PreemptedError>(py) => Ok(Some(Value::None)),
-            Err(e) => Err(self.script_error(py, &e, Some(&compiled.filename), call.script_file)),
+            Err(e) => Err(self.script_error(py, &e, Some(&compiled.filename), call.script_file())),
         }
     }
 
@@ -402,7 +415,7 @@ impl ScriptHost for PythonHost {
                 Ok(Some(v)) => ScriptOutcome::Returned(v),
                 Ok(None) => {
                     let e = pyo3::exceptions::PyAttributeError::new_err("the script defines no function 'execute'");
-                    ScriptOutcome::Failed(self.script_error(py, &e, None, call.script_file))
+                    ScriptOutcome::Failed(self.script_error(py, &e, None, call.script_file()))
                 }
                 Err(e) => ScriptOutcome::Failed(e),
             }
@@ -445,7 +458,7 @@ impl ScriptHost for PythonHost {
 
     fn prepare(&self, state: &State, script_file: Option<&Path>) -> Result<(), ScriptError> {
         let Some(source) = state.script().cloned() else { return Ok(()) };
-        Python::attach(|py| match self.compile(py, &source, script_file, state) {
+        Python::attach(|py| match self.compile(py, &source, || script_file, state) {
             Ok(_) => Ok(()),
             Err(e) => Err(self.script_error(py, &e, None, script_file)),
         })

@@ -267,7 +267,7 @@ pub struct StateProxy {
 
 fn ports_dict<'py>(
     py: Python<'py>,
-    ports: &std::collections::BTreeMap<rafcon_model::DataPortId, rafcon_model::DataPort>,
+    ports: &rafcon_model::IdMap<rafcon_model::DataPortId, rafcon_model::DataPort>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for p in ports.values() {

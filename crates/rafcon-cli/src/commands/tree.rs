@@ -2,7 +2,6 @@
 
 use crate::machine_args::LibraryArgs;
 use rafcon_model::{DataPort, State, StateKind, StateType};
-use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -77,7 +76,7 @@ fn stats(s: &State, level: usize) -> (usize, usize) {
     (count, depth)
 }
 
-fn ports(label: &str, ports: &BTreeMap<rafcon_model::DataPortId, DataPort>, out: &mut String) {
+fn ports(label: &str, ports: &rafcon_model::IdMap<rafcon_model::DataPortId, DataPort>, out: &mut String) {
     if ports.is_empty() {
         return;
     }

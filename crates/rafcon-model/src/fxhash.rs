@@ -1,12 +1,12 @@
-//! A fast, non-cryptographic hasher for the engine's internal tables (the Firefox/rustc "Fx" hash):
-//! keys are state ids and port ids from the machine, not from an attacker, and these tables are looked
-//! up several times per state activation.
+//! A fast, non-cryptographic hasher (the Firefox/rustc "Fx" hash) for tables keyed by state and port ids:
+//! a container's children, the engine's per-container tables. They are looked up several times per state
+//! activation, where SipHash's cost showed in profiles.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 #[derive(Default, Clone, Copy)]
-pub(crate) struct FxHasher {
+pub struct FxHasher {
     hash: u64,
 }
 
@@ -62,4 +62,5 @@ impl Hasher for FxHasher {
     }
 }
 
-pub(crate) type FxHashMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+pub type FxBuildHasher = BuildHasherDefault<FxHasher>;
+pub type FxHashMap<K, V> = HashMap<K, V, FxBuildHasher>;

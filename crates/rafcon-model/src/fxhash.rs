@@ -58,7 +58,32 @@ impl Hasher for FxHasher {
 
     #[inline]
     fn finish(&self) -> u64 {
-        self.hash
+        // The multiply of `add` only carries low bits upwards: ids that differ in their last letters (the
+        // high bytes of a word) would share the low bits hash tables index by, and collide by the thousand.
+        // A final mix spreads the high bits down.
+        let h = self.hash ^ (self.hash >> 32);
+        let h = h.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h ^ (h >> 29)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::hash::BuildHasher;
+
+    #[test]
+    fn ids_differing_only_in_their_last_letter_spread_over_the_low_bits() {
+        // Generated ids count up in their last letters, like the bench workloads' AAAAAB, AAAAAC, …
+        let build = FxBuildHasher::default();
+        let mut buckets = std::collections::HashSet::new();
+        let letter = |n: u32| char::from(b'A' + (n % 26) as u8);
+        for i in 0..26 * 26 * 26 {
+            let id = format!("AAA{}{}{}", letter(i / 676), letter(i / 26), letter(i));
+            buckets.insert(build.hash_one(id.as_str()) & 4095);
+        }
+        // Random hashes would hit about 4040 of the 4096 buckets.
+        assert!(buckets.len() > 3900, "17,576 distinct ids hit only {} of 4096 buckets", buckets.len());
     }
 }
 

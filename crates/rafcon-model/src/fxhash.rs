@@ -67,6 +67,9 @@ impl Hasher for FxHasher {
     }
 }
 
+pub type FxBuildHasher = BuildHasherDefault<FxHasher>;
+pub type FxHashMap<K, V> = HashMap<K, V, FxBuildHasher>;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +89,3 @@ mod tests {
         assert!(buckets.len() > 3900, "17,576 distinct ids hit only {} of 4096 buckets", buckets.len());
     }
 }
-
-pub type FxBuildHasher = BuildHasherDefault<FxHasher>;
-pub type FxHashMap<K, V> = HashMap<K, V, FxBuildHasher>;

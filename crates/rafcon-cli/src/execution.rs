@@ -2,7 +2,7 @@
 //! and values as JSON.
 
 use crate::machine_args::{LibraryArgs, Runnable};
-use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LogLevel};
+use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LibraryResolver, LogLevel};
 use rafcon_format::Config;
 use rafcon_model::{Key, StateMachine, StatePath, Value};
 use serde_json::{Value as J, json};
@@ -91,6 +91,23 @@ pub fn python_engine(
     let engine = Engine::new(machine, host, rafcon_python::shared_gvm(), config);
     engine.set_state_folders(folders);
     Ok(engine)
+}
+
+/// Where library states that scripts make (`self.parent.add_state(LibraryState(...))`) come from: the
+/// library roots the machine was loaded with.
+pub fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
+    let loader = Arc::new(loader);
+    Arc::new(move |library_path: &str, library_name: &str| {
+        let folder = loader.libraries().resolve(library_path, library_name)?;
+        let loaded = loader.load(&folder);
+        match loaded.machine {
+            Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
+            _ => {
+                let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
+                Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
+            }
+        }
+    })
 }
 
 /// A value as JSON, the way Python's `json.dumps(value, default=repr)` would write it: tuples as arrays,

@@ -212,3 +212,51 @@ fn scripts_import_modules_from_pythonpath() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(json_of(&out)["outputs"]["out"], json!(42));
 }
+
+#[test]
+fn a_script_inserts_a_library_state_from_the_library_path_and_it_runs() {
+    // The script's state has no successor: it inserts the library after itself, wires it to the root's
+    // outcome and output, and the hierarchy goes on into it.
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    b.output(&root, "out", "object", Value::None).unwrap();
+    let s = b.state(&root, StateType::Execution, "Inserter").unwrap();
+    b.script(
+        &s,
+        r#"
+from rafcon.core.states.library_state import LibraryState
+
+def execute(self, inputs, outputs, gvm):
+    lib = LibraryState("fixtures", "counting_loop", state_name="inserted")
+    lid = self.parent.add_state(lib)
+    self.parent.add_transition(self.state_id, 0, lid, None)
+    self.parent.add_transition(lid, 0, self.parent.state_id, 0)
+    self.parent.add_data_flow(lid, 1, self.parent.state_id, 0)  # the library's output "result"
+    return 0
+"#,
+    )
+    .unwrap();
+    b.start(&root, &s).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let m = save(b.finish(), dir.path());
+    let out = rafcon()
+        .arg("run")
+        .arg(&m)
+        .arg("--library-path")
+        .arg(format!("fixtures={}", repo().join("testdata/rafcon_saved").display()))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"]["name"], json!("success"));
+    let alone =
+        rafcon().arg("run").arg(repo().join("testdata/rafcon_saved/counting_loop")).arg("--json").output().unwrap();
+    let alone = json_of(&alone);
+    assert_eq!(j["outputs"]["out"], alone["outputs"]["result"], "the inserted library computed its result");
+    assert_eq!(
+        j["states_executed"].as_u64().unwrap(),
+        2 + alone["states_executed"].as_u64().unwrap(),
+        "root and inserter, and the library's content as it counts alone (the library state itself does not count)"
+    );
+}

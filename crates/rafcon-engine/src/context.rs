@@ -6,7 +6,7 @@ use crate::events::EventKind;
 use crate::gvm::GlobalVariableManager;
 use crate::run::RunShared;
 use crate::status::LogLevel;
-use rafcon_model::{Outcome, State, StateId, StatePath, Value};
+use rafcon_model::{Applied, Edit, Outcome, State, StateId, StatePath, Value};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -203,6 +203,23 @@ impl ScriptContext {
     /// `state_machine_execution_engine.stop()`): everything is preempted, preemption handlers run.
     pub fn stop_machine(&self) {
         self.shared.request_stop();
+    }
+
+    /// The state at `path` in the machine as it is now (edits included).
+    pub fn state_at(&self, path: &StatePath) -> Option<Arc<State>> {
+        let model = self.shared.model.read().unwrap_or_else(std::sync::PoisonError::into_inner);
+        model.state(path).ok().cloned()
+    }
+
+    /// Changes the machine this state runs in (`self.parent.add_state(...)` and friends, spec 4.4): applied
+    /// live, as every other edit of a running machine, by the engine's [`crate::MachineEditor`].
+    pub fn edit_machine(&self, edit: Edit) -> Result<Applied, String> {
+        self.shared.editor.apply(edit)
+    }
+
+    /// The content and version of a library, for a library state a script makes.
+    pub fn library(&self, library_path: &str, library_name: &str) -> Result<(Arc<State>, Option<String>), String> {
+        self.shared.editor.library(library_path, library_name)
     }
 
     /// A key that identifies the state across runs (for `persistent_variables`): its path.

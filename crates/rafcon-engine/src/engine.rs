@@ -15,10 +15,10 @@ use crate::run::{RunSetup, RunShared};
 use crate::scoped::ScopedKey;
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::fxhash::FxHashMap;
-use rafcon_model::{Applied, Edit, Outcome, StateMachine, StatePath, StateType, Value, apply};
+use rafcon_model::{Applied, Edit, Outcome, State, StateMachine, StatePath, StateType, Value, apply};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock};
+use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock, Weak};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -191,6 +191,8 @@ struct Inner {
     finished: Condvar,
     pool: Arc<BranchPool>,
     indices: Arc<IndexCache>,
+    edit_handler: RwLock<Option<EditHandler>>,
+    library_resolver: RwLock<Option<LibraryResolver>>,
 }
 
 /// The engine of one state machine.
@@ -237,6 +239,8 @@ impl Engine {
                 finished: Condvar::new(),
                 pool: Arc::new(BranchPool::new(stack_size)),
                 indices,
+                edit_handler: RwLock::new(None),
+                library_resolver: RwLock::new(None),
             }),
         }
     }
@@ -352,6 +356,11 @@ impl Engine {
             script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
             pool: inner.pool.clone(),
             indices: inner.indices.clone(),
+            editor: Arc::new(ScriptEditor {
+                engine: Arc::downgrade(inner),
+                handler: inner.edit_handler.read().unwrap_or_else(PoisonError::into_inner).clone(),
+                resolver: inner.library_resolver.read().unwrap_or_else(PoisonError::into_inner).clone(),
+            }),
             controller: inner.controller.clone(),
             replay,
         });
@@ -685,14 +694,60 @@ impl Engine {
         lock(&self.inner.control).current.as_ref().and_then(|r| r.shared.history.clone()).filter(|h| h.keeps_records())
     }
 
+    /// Every state currently running (depth first), with its status.
+    pub fn active_states(&self) -> Vec<ActiveState> {
+        self.inner.active_states()
+    }
+
+    /// Whether `edit` may be applied while the machine runs: it must be valid, and every running state must
+    /// still exist afterwards with the same type (spec 5.15).
+    pub fn check_live_edit(&self, edit: &Edit) -> Result<(), LiveEditError> {
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
+        let mut trial = model.clone();
+        drop(model);
+        apply(&mut trial, edit.clone()).map_err(|e| LiveEditError::Invalid(e.to_string()))?;
+        self.inner.check_running_states(&trial)
+    }
+
+    /// Applies an edit to the (possibly running) machine: checked as [`Engine::check_live_edit`], then
+    /// applied; running containers pick it up at their next decision point.
+    pub fn apply_edit(&self, edit: Edit) -> Result<Applied, LiveEditError> {
+        self.inner.apply_edit(edit)
+    }
+
+    /// Tells running containers that the model changed: they re-read their current version and wake from
+    /// waiting for a transition.
+    pub fn notify_model_changed(&self) {
+        self.inner.notify_model_changed();
+    }
+
+    /// How edits that scripts make (`self.parent.add_state(...)`) are applied, instead of
+    /// [`Engine::apply_edit`]: the server routes them through its edit history, so that its clients see
+    /// them. Takes effect for runs started afterwards.
+    pub fn set_script_edit_handler(&self, handler: EditHandler) {
+        *self.inner.edit_handler.write().unwrap_or_else(PoisonError::into_inner) = Some(handler);
+    }
+
+    /// Where library states that scripts make get their content from (by library path and name).
+    pub fn set_library_resolver(&self, resolver: LibraryResolver) {
+        *self.inner.library_resolver.write().unwrap_or_else(PoisonError::into_inner) = Some(resolver);
+    }
+}
+
+/// Applies an edit a script makes (see [`Engine::set_script_edit_handler`]).
+pub type EditHandler = Arc<dyn Fn(Edit) -> Result<Applied, String> + Send + Sync>;
+
+/// Loads a library's content and version (see [`Engine::set_library_resolver`]).
+pub type LibraryResolver = Arc<dyn Fn(&str, &str) -> Result<(Arc<State>, Option<String>), String> + Send + Sync>;
+
+impl Inner {
     fn root_activation(&self) -> Option<Arc<Activation>> {
-        let c = lock(&self.inner.control);
+        let c = lock(&self.control);
         let cur = c.current.as_ref().filter(|r| r.result.is_none())?;
         lock(&cur.shared.root).clone()
     }
 
-    /// Every state currently running (depth first), with its status.
-    pub fn active_states(&self) -> Vec<ActiveState> {
+    fn active_states(&self) -> Vec<ActiveState> {
         let Some(root) = self.root_activation() else { return Vec::new() };
         let mut all = Vec::new();
         root.walk(&mut all);
@@ -706,16 +761,6 @@ impl Engine {
             .collect()
     }
 
-    /// Whether `edit` may be applied while the machine runs: it must be valid, and every running state must
-    /// still exist afterwards with the same type (spec 5.15).
-    pub fn check_live_edit(&self, edit: &Edit) -> Result<(), LiveEditError> {
-        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
-        let mut trial = model.clone();
-        drop(model);
-        apply(&mut trial, edit.clone()).map_err(|e| LiveEditError::Invalid(e.to_string()))?;
-        self.check_running_states(&trial)
-    }
-
     fn check_running_states(&self, after: &StateMachine) -> Result<(), LiveEditError> {
         for a in self.active_states() {
             match after.state(&a.path) {
@@ -726,10 +771,8 @@ impl Engine {
         Ok(())
     }
 
-    /// Applies an edit to the (possibly running) machine: checked as [`Engine::check_live_edit`], then
-    /// applied; running containers pick it up at their next decision point.
-    pub fn apply_edit(&self, edit: Edit) -> Result<Applied, LiveEditError> {
-        let mut model = self.inner.model.write().unwrap_or_else(PoisonError::into_inner);
+    fn apply_edit(&self, edit: Edit) -> Result<Applied, LiveEditError> {
+        let mut model = self.model.write().unwrap_or_else(PoisonError::into_inner);
         let mut trial = model.clone();
         let applied = apply(&mut trial, edit).map_err(|e| LiveEditError::Invalid(e.to_string()))?;
         self.check_running_states(&trial)?;
@@ -739,13 +782,36 @@ impl Engine {
         Ok(applied)
     }
 
-    /// Tells running containers that the model changed: they re-read their current version and wake from
-    /// waiting for a transition.
-    pub fn notify_model_changed(&self) {
-        self.inner.model_version.fetch_add(1, Ordering::AcqRel);
-        self.inner.indices.prune();
+    fn notify_model_changed(&self) {
+        self.model_version.fetch_add(1, Ordering::AcqRel);
+        self.indices.prune();
         if let Some(root) = self.root_activation() {
             root.wake();
+        }
+    }
+}
+
+/// How one run applies the edits its scripts make: the engine's handler if one is set, else the engine's
+/// own [`Engine::apply_edit`].
+pub(crate) struct ScriptEditor {
+    engine: Weak<Inner>,
+    handler: Option<EditHandler>,
+    resolver: Option<LibraryResolver>,
+}
+
+impl ScriptEditor {
+    pub fn apply(&self, edit: Edit) -> Result<Applied, String> {
+        if let Some(h) = &self.handler {
+            return h(edit);
+        }
+        let inner = self.engine.upgrade().ok_or("the engine of this run is gone")?;
+        inner.apply_edit(edit).map_err(|e| e.to_string())
+    }
+
+    pub fn library(&self, library_path: &str, library_name: &str) -> Result<(Arc<State>, Option<String>), String> {
+        match &self.resolver {
+            Some(r) => r(library_path, library_name),
+            None => Err(format!("library {library_path}/{library_name}: this engine was given no library paths")),
         }
     }
 }

@@ -31,7 +31,8 @@ pub use bus::{Bus, Lagged, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, ScriptContext};
 pub use control::{Breakpoint, Hold};
 pub use engine::{
-    ActiveState, ControlError, Engine, EngineConfig, LiveEditError, Replay, RunResult, StartMode, StartOptions,
+    ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,
+    StartMode, StartOptions,
 };
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};

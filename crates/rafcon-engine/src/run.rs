@@ -6,6 +6,7 @@ use crate::activation::{Activation, Join};
 use crate::bus::lock;
 use crate::context::{BranchResult, DeciderInfo, ScriptContext};
 use crate::control::{Controller, Gate};
+use crate::engine::ScriptEditor;
 use crate::events::{self, EventBus, EventKind, RunId};
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, NewRecord, RecordId, RecordKind};
@@ -48,6 +49,7 @@ pub(crate) struct RunShared {
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pool: Arc<BranchPool>,
     indices: Arc<IndexCache>,
+    pub(crate) editor: Arc<ScriptEditor>,
     pub controller: Arc<Controller>,
     /// Scoped data to restore when the containers on a replayed path start (spec 5.10.2).
     replay: Mutex<FxHashMap<StatePath, Vec<(ScopedKey, Value)>>>,
@@ -125,6 +127,7 @@ pub(crate) struct RunSetup {
     pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pub pool: Arc<BranchPool>,
     pub indices: Arc<IndexCache>,
+    pub editor: Arc<ScriptEditor>,
     pub controller: Arc<Controller>,
     pub replay: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
 }
@@ -225,6 +228,7 @@ impl RunShared {
             script_files: s.script_files,
             pool: s.pool,
             indices: s.indices,
+            editor: s.editor,
             controller: s.controller,
             replay: Mutex::new(s.replay.into_iter().collect()),
             root: Mutex::new(None),

@@ -73,7 +73,6 @@ fn main() {
     drop(folders);
     println!("of which the folder table: {:.1} MiB", (b2 - BYTES.load(Ordering::Relaxed)) as f64 / 1048576.0);
 }
-#[allow(dead_code)]
 fn sizes() {
     use rafcon_model::*;
     println!(

@@ -77,8 +77,9 @@ fn main() -> PyResult<()> {
     let k: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(99);
     Python::initialize();
     let script = c"def execute(me):\n    me.sleep()\n    return 0\n";
-    let execute: Py<PyAny> =
-        Python::attach(|py| PyModule::from_code(py, script, c"floor.py", c"floor")?.getattr("execute").map(Bound::unbind))?;
+    let execute: Py<PyAny> = Python::attach(|py| {
+        PyModule::from_code(py, script, c"floor.py", c"floor")?.getattr("execute").map(Bound::unbind)
+    })?;
     let execute = Arc::new(execute);
     for _ in 0..5 {
         let rust = wake_all(k, |f| f.wait());

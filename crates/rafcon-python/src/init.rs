@@ -193,6 +193,66 @@ def _install_rafcon_shim():
     module("rafcon.core.singleton", global_variable_manager=_rafcon_rs.process_gvm(),
            state_machine_execution_engine=ExecutionEngine())
     module("rafcon.core.states", __path__=[])
+    # States a script makes and adds to its parent (`self.parent.add_state(ExecutionState("x"))`): plain
+    # descriptions, turned into a state of the machine by add_state.
+    import random, string
+    class State:
+        _rafcon_rs_type = None
+        def __init__(self, name=None, state_id=None, input_data_ports=None, output_data_ports=None,
+                     income=None, outcomes=None, **ignored):
+            self.name = name if name is not None else "new state"
+            self.state_id = state_id or "".join(random.choice(string.ascii_uppercase) for _ in range(6))
+            self.outcomes = {-2: "preempted", -1: "aborted", 0: "success"}
+            if outcomes:
+                self.outcomes = {-2: "preempted", -1: "aborted"}
+                for o in (outcomes.values() if isinstance(outcomes, dict) else outcomes):
+                    self.outcomes[o.outcome_id] = o.name
+            self.input_data_ports = {}
+            self.output_data_ports = {}
+            self.script_text = None
+        def add_outcome(self, name, outcome_id=None):
+            if outcome_id is None:
+                outcome_id = max([o for o in self.outcomes if o >= 0], default=-1) + 1
+            self.outcomes[outcome_id] = name
+            return outcome_id
+        def _port_id(self, data_port_id):
+            if data_port_id is not None:
+                return data_port_id
+            used = list(self.input_data_ports) + list(self.output_data_ports)
+            return max(used, default=-1) + 1
+        def add_input_data_port(self, name, data_type=None, default_value=None, data_port_id=None):
+            pid = self._port_id(data_port_id)
+            self.input_data_ports[pid] = (name, _type_name(data_type), default_value)
+            return pid
+        def add_output_data_port(self, name, data_type=None, default_value=None, data_port_id=None):
+            pid = self._port_id(data_port_id)
+            self.output_data_ports[pid] = (name, _type_name(data_type), default_value)
+            return pid
+    def _type_name(t):
+        if t is None:
+            return "object"
+        return t if isinstance(t, str) else getattr(t, "__name__", str(t))
+    class ExecutionState(State):
+        _rafcon_rs_type = "ExecutionState"
+    class HierarchyState(State):
+        _rafcon_rs_type = "HierarchyState"
+    class BarrierConcurrencyState(State):
+        _rafcon_rs_type = "BarrierConcurrencyState"
+    class PreemptiveConcurrencyState(State):
+        _rafcon_rs_type = "PreemptiveConcurrencyState"
+    class LibraryState(State):
+        _rafcon_rs_type = "LibraryState"
+        def __init__(self, library_path=None, library_name=None, version=None, state_name=None, state_id=None,
+                     **ignored):
+            State.__init__(self, state_name or library_name, state_id)
+            self.library_path = library_path
+            self.library_name = library_name
+    module("rafcon.core.states.state", State=State)
+    module("rafcon.core.states.execution_state", ExecutionState=ExecutionState)
+    module("rafcon.core.states.hierarchy_state", HierarchyState=HierarchyState)
+    module("rafcon.core.states.barrier_concurrency_state", BarrierConcurrencyState=BarrierConcurrencyState)
+    module("rafcon.core.states.preemptive_concurrency_state", PreemptiveConcurrencyState=PreemptiveConcurrencyState)
+    module("rafcon.core.states.library_state", LibraryState=LibraryState)
 
 _install_rafcon_shim()
 

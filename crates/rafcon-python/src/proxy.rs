@@ -6,7 +6,10 @@ use pyo3::exceptions::{PyAttributeError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyType};
 use rafcon_engine::{GlobalVariableManager, GvmError, LogLevel, ScriptContext, SetOptions};
-use rafcon_model::{DataType, Outcome, State, Value};
+use rafcon_model::{
+    DataPort, DataPortId, DataType, Edit, IdMap, Outcome, OutcomeId, State, StateId, StateKind, StatePath, StateType,
+    Value,
+};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -206,13 +209,109 @@ impl PortProxy {
     }
 }
 
-/// A state other than the running one (`self.parent`, `get_previously_executed_state()`).
+/// A state other than the running one (`self.parent`, `get_previously_executed_state()`). A container
+/// reached through `self.parent` can be changed by the script (spec 4.4): each change is an edit of the
+/// running machine, applied as the engine applies live edits.
 #[pyclass(name = "StateInfo", module = "rafcon_rs", frozen)]
 pub struct StateInfo {
     state: Arc<State>,
-    path: String,
-    /// The running child whose parent this is (for the live preempted flag).
-    child: Option<ScriptContext>,
+    /// Where the state is in the machine (not known for `get_previously_executed_state()`).
+    path: Option<StatePath>,
+    /// The running script's context: for reading the machine as it is now and for edits.
+    ctx: Option<ScriptContext>,
+    /// The running state's parent: its preempted flag is live.
+    is_parent: bool,
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    pyo3::exceptions::PyValueError::new_err(e.to_string())
+}
+
+impl StateInfo {
+    /// The parent of the running state.
+    pub fn parent_of(ctx: &ScriptContext) -> Option<StateInfo> {
+        let state = ctx.parent_state()?.clone();
+        let path = ctx.parent_path().map(|p| (**p).clone());
+        Some(StateInfo { state, path, ctx: Some(ctx.clone()), is_parent: true })
+    }
+
+    /// A state known only by its object (no path).
+    pub fn detached(state: Arc<State>) -> StateInfo {
+        StateInfo { state, path: None, ctx: None, is_parent: false }
+    }
+
+    fn at(&self, path: StatePath) -> Option<StateInfo> {
+        let ctx = self.ctx.as_ref()?;
+        let state = ctx.state_at(&path)?;
+        Some(StateInfo { state, path: Some(path), ctx: Some(ctx.clone()), is_parent: false })
+    }
+
+    /// Applies an edit to the running machine (the interpreter lock released meanwhile).
+    fn edit(&self, py: Python<'_>, make: impl FnOnce(&StatePath) -> Edit) -> PyResult<Edit> {
+        let (Some(ctx), Some(path)) = (&self.ctx, &self.path) else {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
+                "state {:?} cannot be changed from a script (only containers reached through self.parent can)",
+                self.state.name
+            )));
+        };
+        let edit = make(path);
+        let ctx = ctx.clone();
+        let applied = py.detach(move || ctx.edit_machine(edit)).map_err(value_error)?;
+        Ok(applied.edit)
+    }
+
+    /// The state a script described with the shim's `ExecutionState(...)`, `LibraryState(...)`, …
+    fn new_state(&self, py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<State> {
+        let kind: String = spec
+            .getattr("_rafcon_rs_type")
+            .and_then(|t| t.extract())
+            .map_err(|_| value_error("add_state needs a state made with RAFCON's state classes"))?;
+        let name: String = spec.getattr("name")?.extract()?;
+        let id: String = spec.getattr("state_id")?.extract()?;
+        let mut state = if kind == "LibraryState" {
+            let lp: String = spec.getattr("library_path")?.extract()?;
+            let ln: String = spec.getattr("library_name")?.extract()?;
+            let ctx = self.ctx.clone().ok_or_else(|| value_error("no machine to add a library to"))?;
+            let (lp2, ln2) = (lp.clone(), ln.clone());
+            let (content, version) = py.detach(move || ctx.library(&lp2, &ln2)).map_err(value_error)?;
+            let mut lib = rafcon_model::LibraryState::new(lp, ln);
+            lib.version = version;
+            rafcon_model::edit::library_state(name, lib, content)
+        } else {
+            let ty = StateType::parse(&kind).ok_or_else(|| value_error(format!("unknown state class {kind}")))?;
+            let mut state = State::new(ty, name);
+            let outcomes = spec.getattr("outcomes")?.cast_into::<PyDict>()?;
+            state.outcomes = IdMap::new();
+            for (k, v) in outcomes.iter() {
+                let oid = OutcomeId(k.extract()?);
+                state.outcomes.insert(oid, rafcon_model::Outcome { id: oid, name: v.extract()? });
+            }
+            for (attr, ports) in
+                [("input_data_ports", &mut state.input_data_ports), ("output_data_ports", &mut state.output_data_ports)]
+            {
+                for (k, v) in spec.getattr(attr)?.cast_into::<PyDict>()?.iter() {
+                    let (pname, ty, default): (String, String, Bound<'_, PyAny>) = v.extract()?;
+                    let pid = DataPortId(k.extract()?);
+                    let port = DataPort {
+                        id: pid,
+                        name: pname,
+                        data_type: DataType::new(&ty),
+                        default_value: from_py(&default),
+                    };
+                    ports.insert(pid, port);
+                }
+            }
+            let script = spec.getattr("script_text")?;
+            if !script.is_none()
+                && let StateKind::Execution { script: s } = &mut state.kind
+            {
+                *s = Some(Arc::from(script.extract::<String>()?.as_str()));
+            }
+            state
+        };
+        state.id = StateId::new(id);
+        Ok(state)
+    }
 }
 
 #[pymethods]
@@ -234,13 +333,123 @@ impl StateInfo {
 
     #[getter]
     fn preempted(&self) -> bool {
-        self.child.as_ref().is_some_and(|c| c.parent_preempted())
+        self.is_parent && self.ctx.as_ref().is_some_and(|c| c.parent_preempted())
     }
 
     #[pyo3(signature = (by_name = false))]
     fn get_path(&self, by_name: bool) -> String {
         let _ = by_name;
-        self.path.clone()
+        self.path.as_ref().map(|p| p.to_string()).unwrap_or_default()
+    }
+
+    /// The container around this state, as it is now.
+    #[getter]
+    fn parent(&self) -> Option<StateInfo> {
+        self.at(self.path.as_ref()?.parent()?)
+    }
+
+    /// The children by id, as they are now (edits included).
+    #[getter]
+    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let Some(path) = &self.path else { return Ok(d) };
+        let current = self.ctx.as_ref().and_then(|c| c.state_at(path)).unwrap_or_else(|| self.state.clone());
+        for child in current.children() {
+            if let Some(info) = self.at(path.child(&child.id)) {
+                d.set_item(child.id.as_str(), Py::new(py, info)?)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Adds a state made with RAFCON's classes (`ExecutionState`, `HierarchyState`, `LibraryState`, …);
+    /// returns its id.
+    #[pyo3(signature = (state, storage_load = false))]
+    fn add_state(&self, py: Python<'_>, state: &Bound<'_, PyAny>, storage_load: bool) -> PyResult<String> {
+        let _ = storage_load;
+        let new = self.new_state(py, state)?;
+        match self.edit(py, |p| Edit::AddState { parent: p.clone(), state: Box::new(new), index: None })? {
+            Edit::AddState { state, .. } => Ok(state.id.as_str().to_string()),
+            _ => Err(value_error("add_state: unexpected result")),
+        }
+    }
+
+    #[pyo3(signature = (state_id, recursive = true, force = false, destroy = true))]
+    fn remove_state(
+        &self,
+        py: Python<'_>,
+        state_id: &str,
+        recursive: bool,
+        force: bool,
+        destroy: bool,
+    ) -> PyResult<()> {
+        let _ = (recursive, force, destroy);
+        self.edit(py, |p| Edit::RemoveState { path: p.child(&StateId::new(state_id)) }).map(|_| ())
+    }
+
+    /// Adds a transition; `from_state_id` and `from_outcome` None make it the start transition,
+    /// `to_state_id` None (or this container's id) leads to this container's outcome `to_outcome`.
+    #[pyo3(signature = (from_state_id, from_outcome, to_state_id, to_outcome, transition_id = None))]
+    fn add_transition(
+        &self,
+        py: Python<'_>,
+        from_state_id: Option<&str>,
+        from_outcome: Option<i64>,
+        to_state_id: Option<&str>,
+        to_outcome: Option<i64>,
+        transition_id: Option<i64>,
+    ) -> PyResult<i64> {
+        let own = self.state.id.clone();
+        let edit = self.edit(py, |p| Edit::AddTransition {
+            container: p.clone(),
+            id: transition_id.map(rafcon_model::TransitionId),
+            from_state: from_state_id.map(StateId::new),
+            from_outcome: from_outcome.map(OutcomeId),
+            to_state: to_state_id.map_or(own, StateId::new),
+            to_outcome: to_outcome.map(OutcomeId),
+        })?;
+        match edit {
+            Edit::AddTransition { id: Some(id), .. } => Ok(id.0),
+            _ => Err(value_error("add_transition: no id was assigned")),
+        }
+    }
+
+    #[pyo3(signature = (transition_id, destroy = true))]
+    fn remove_transition(&self, py: Python<'_>, transition_id: i64, destroy: bool) -> PyResult<()> {
+        let _ = destroy;
+        let id = rafcon_model::TransitionId(transition_id);
+        self.edit(py, |p| Edit::RemoveTransition { container: p.clone(), id }).map(|_| ())
+    }
+
+    #[pyo3(signature = (from_state_id, from_data_port_id, to_state_id, to_data_port_id, data_flow_id = None))]
+    fn add_data_flow(
+        &self,
+        py: Python<'_>,
+        from_state_id: &str,
+        from_data_port_id: i64,
+        to_state_id: &str,
+        to_data_port_id: i64,
+        data_flow_id: Option<i64>,
+    ) -> PyResult<i64> {
+        let edit = self.edit(py, |p| Edit::AddDataFlow {
+            container: p.clone(),
+            id: data_flow_id.map(rafcon_model::DataFlowId),
+            from_state: StateId::new(from_state_id),
+            from_key: DataPortId(from_data_port_id),
+            to_state: StateId::new(to_state_id),
+            to_key: DataPortId(to_data_port_id),
+        })?;
+        match edit {
+            Edit::AddDataFlow { id: Some(id), .. } => Ok(id.0),
+            _ => Err(value_error("add_data_flow: no id was assigned")),
+        }
+    }
+
+    #[pyo3(signature = (data_flow_id, destroy = true))]
+    fn remove_data_flow(&self, py: Python<'_>, data_flow_id: i64, destroy: bool) -> PyResult<()> {
+        let _ = destroy;
+        let id = rafcon_model::DataFlowId(data_flow_id);
+        self.edit(py, |p| Edit::RemoveDataFlow { container: p.clone(), id }).map(|_| ())
     }
 
     fn __repr__(&self) -> String {
@@ -392,9 +601,7 @@ impl StateProxy {
 
     #[getter]
     fn parent(&self) -> Option<StateInfo> {
-        let state = self.ctx.parent_state()?.clone();
-        let path = self.ctx.parent_path().map(|p| p.to_string()).unwrap_or_default();
-        Some(StateInfo { state, path, child: Some(self.ctx.clone()) })
+        StateInfo::parent_of(&self.ctx)
     }
 
     #[pyo3(signature = (by_name = false))]
@@ -404,7 +611,7 @@ impl StateProxy {
 
     fn get_previously_executed_state(&self) -> Option<StateInfo> {
         let state = self.ctx.previously_executed_state()?.clone();
-        Some(StateInfo { state, path: String::new(), child: None })
+        Some(StateInfo::detached(state))
     }
 
     // Decider extras (spec 4.4).

@@ -511,3 +511,119 @@ fn without_recompilation_module_globals_persist_between_runs_of_a_state_within_a
         }
     }
 }
+
+#[test]
+fn a_script_can_add_states_transitions_and_data_flows_to_its_parent_while_it_runs() {
+    // As RAFCON's dynamic insertion assets do: the inserter adds a state after itself and wires it up; the
+    // hierarchy chooses the inserter's successor afterwards, so the new state runs in this very run.
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    let out = b.output(&root, "out", "int", Value::None).unwrap();
+    let inserter = b.state(&root, StateType::Execution, "inserter").unwrap();
+    let io = b.output(&inserter, "n", "int", Value::Int(0)).unwrap();
+    b.script(
+        &inserter,
+        r#"
+from rafcon.core.states.execution_state import ExecutionState
+
+def execute(self, inputs, outputs, gvm):
+    added = ExecutionState("added")
+    x = added.add_input_data_port("x", int, 0)
+    y = added.add_output_data_port("y", "int", 0)
+    added.script_text = "def execute(self, inputs, outputs, gvm):\n    outputs['y'] = inputs['x'] * 10\n    return 0\n"
+    parent = self.parent
+    new_id = parent.add_state(added)
+    assert new_id == added.state_id and new_id in parent.states, (new_id, list(parent.states))
+    parent.add_transition(self.state_id, 0, new_id, None)
+    parent.add_transition(new_id, 0, None, 0)
+    parent.add_data_flow(self.state_id, 0, new_id, x)
+    parent.add_data_flow(new_id, y, parent.state_id, 0)
+    outputs["n"] = 4
+    return 0
+"#,
+    )
+    .unwrap();
+    assert_eq!(io, rafcon_model::DataPortId(0));
+    assert_eq!(out, rafcon_model::DataPortId(0));
+    b.start(&root, &inserter).unwrap();
+    let (r, e) = run(b.finish());
+    assert_eq!(r.outcome.name, "success", "{:?}", logs(&e));
+    assert_eq!(output(&r, "out"), Value::Int(40));
+    assert_eq!(r.states_executed, 3, "root, inserter and the added state ran");
+    let model = e.model().read().unwrap().clone();
+    let names: Vec<String> = model.root.children().map(|c| c.name.clone()).collect();
+    assert_eq!(names, vec!["inserter", "added"], "the edit stays in the machine");
+}
+
+#[test]
+fn edits_a_script_makes_are_checked_like_every_edit_and_fail_as_python_exceptions() {
+    let (sm, _) = sequence(&[(
+        "bad",
+        r#"
+def execute(self, inputs, outputs, gvm):
+    errors = []
+    for call in (lambda: self.parent.add_transition(self.state_id, 7, "NOSUCH", None),
+                 lambda: self.parent.remove_state("NOSUCH"),
+                 lambda: self.parent.add_state(object()),
+                 lambda: self.get_previously_executed_state().add_transition(None, None, "X", None)):
+        try:
+            call()
+            errors.append("accepted")
+        except (ValueError, RuntimeError) as e:
+            errors.append(type(e).__name__)
+    outputs["out"] = errors
+    return 0
+"#,
+    )]);
+    let (r, e) = run(sm);
+    assert_eq!(r.outcome.name, "success", "{:?}", logs(&e));
+    assert_eq!(
+        plain(&output(&r, "out")),
+        Value::List(vec![
+            Value::str("ValueError"),
+            Value::str("ValueError"),
+            Value::str("ValueError"),
+            Value::str("RuntimeError")
+        ])
+    );
+}
+
+#[test]
+fn a_script_can_insert_a_library_state_resolved_by_the_engines_library_resolver() {
+    let mut lib = Builder::new(StateType::Execution, "times_two");
+    let lroot = lib.root();
+    lib.input(&lroot, "x", "int", Value::Int(0)).unwrap();
+    lib.output(&lroot, "y", "int", Value::Int(0)).unwrap();
+    lib.script(&lroot, "def execute(self, inputs, outputs, gvm):\n    outputs['y'] = inputs['x'] * 2\n    return 0\n")
+        .unwrap();
+    let content = lib.finish().root;
+    let (sm, _) = sequence(&[(
+        "inserter",
+        r#"
+from rafcon.core.states.library_state import LibraryState
+
+def execute(self, inputs, outputs, gvm):
+    lib = LibraryState("generic", "times_two", state_name="doubler")
+    lid = self.parent.add_state(lib)
+    self.parent.add_transition(self.state_id, -1, lid, None)
+    gvm.set_variable("inserted", [s.name for s in self.parent.states.values()])
+    return 0
+"#,
+    )]);
+    let e = engine_with(sm, EngineConfig::default());
+    e.set_library_resolver(Arc::new(move |path: &str, name: &str| {
+        if (path, name) == ("generic", "times_two") {
+            Ok((content.clone(), Some("1.0".into())))
+        } else {
+            Err(format!("no library {path}/{name}"))
+        }
+    }));
+    e.start(StartOptions::default()).unwrap();
+    let r = e.join(Some(Duration::from_secs(30))).expect("the run finishes");
+    assert_eq!(r.outcome.name, "success", "{:?}", logs(&e));
+    let names = plain(&e.gvm().get("inserted").unwrap());
+    assert_eq!(names, Value::List(vec![Value::str("inserter"), Value::str("doubler")]));
+    let lib_state = e.model().read().unwrap().root.children().find(|c| c.name == "doubler").cloned().unwrap();
+    assert_eq!(lib_state.library().map(|l| l.library_name.clone()), Some("times_two".into()));
+    assert!(lib_state.input_data_ports.values().any(|p| p.name == "x"), "the library's ports are the state's");
+}

@@ -321,18 +321,39 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
 
 fn apply_edit(server: &Arc<Server>, msg: &J, caller: &Caller, edit: Edit) -> CmdResult {
     let e = entry(server, msg)?;
-    let mut g = lock(&e);
+    let layout = msg.get("layout").and_then(J::as_bool) == Some(true);
+    let applied = edit_entry(server, &e, edit, &caller.name, layout)?;
+    Ok(json!({"edit": applied.edit, "scope": applied.scope}))
+}
+
+/// Applies an edit to an open machine as a client's edit is: checked against the running execution, kept
+/// in the undo history, announced to every client.
+fn edit_entry(
+    server: &Arc<Server>,
+    e: &Arc<Mutex<Entry>>,
+    edit: Edit,
+    by: &str,
+    layout: bool,
+) -> Result<rafcon_model::Applied, CommandError> {
+    let mut g = lock(e);
     server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
     let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
     // The automatic layout of a machine opened without one leaves it unsaved as it was (RAFCON does
     // not mark a machine changed for the layout it makes up on opening).
-    if was_clean && msg.get("layout").and_then(J::as_bool) == Some(true) {
+    if was_clean && layout {
         g.saved_root = g.snapshot().root.clone();
     }
     server.execution.model_changed(&g.id);
-    machines::publish_change(&server.hub, &g, Change::Edit(&applied), &caller.name);
-    Ok(json!({"edit": applied.edit, "scope": applied.scope}))
+    machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
+    Ok(applied)
+}
+
+/// An edit made by a script of the running machine (`self.parent.add_state(...)`): the same path as a
+/// client's edit, announced as made by `script`.
+pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result<rafcon_model::Applied, String> {
+    let e = server.machines.get(machine_id).ok_or_else(|| format!("no open machine {machine_id:?}"))?;
+    edit_entry(server, &e, edit, "script", false).map_err(|e| e.message)
 }
 
 /// Resolves `path` inside the allowed folders; `must_exist` for reading. A path that does not exist yet

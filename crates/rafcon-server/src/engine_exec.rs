@@ -158,6 +158,17 @@ impl EngineExecution {
         let engine = self.control.run(move || -> Result<Arc<Engine>, String> {
             let engine = Arc::new(Engine::with_shared_model(model, host, gvm, config));
             engine.set_state_folders(folders);
+            // Edits made by the machine's scripts go through the server like every client's edit.
+            let (edits_server, edits_id) = (weak_server.clone(), id.clone());
+            engine.set_script_edit_handler(Arc::new(move |edit| {
+                let server = edits_server.upgrade().ok_or("the server is shutting down")?;
+                crate::commands::script_edit(&server, &edits_id, edit)
+            }));
+            let libs_server = weak_server.clone();
+            engine.set_library_resolver(Arc::new(move |path: &str, name: &str| {
+                let server = libs_server.upgrade().ok_or("the server is shutting down")?;
+                server.load_library_now(path, name).map_err(|e| e.message)
+            }));
             let events = engine.subscribe_lossless();
             let weak_engine = Arc::downgrade(&engine);
             std::thread::Builder::new()

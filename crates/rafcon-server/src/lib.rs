@@ -66,15 +66,24 @@ impl Server {
         library_path: &str,
         library_name: &str,
     ) -> Result<(Arc<State>, Option<String>), CommandError> {
+        let (s, lp, ln) = (self.clone(), library_path.to_string(), library_name.to_string());
+        tokio::task::spawn_blocking(move || s.load_library_now(&lp, &ln))
+            .await
+            .map_err(|e| CommandError::new("io_error", e.to_string()))?
+    }
+
+    /// [`Server::load_library`] on the calling thread.
+    pub fn load_library_now(
+        &self,
+        library_path: &str,
+        library_name: &str,
+    ) -> Result<(Arc<State>, Option<String>), CommandError> {
         let folder = self
             .loader
             .libraries()
             .resolve(library_path, library_name)
             .map_err(|e| CommandError::new("not_found", e))?;
-        let s = self.clone();
-        let loaded = tokio::task::spawn_blocking(move || s.loader.load(&folder))
-            .await
-            .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+        let loaded = self.loader.load(&folder);
         match loaded.machine {
             Some(sm) => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             None => Err(CommandError {

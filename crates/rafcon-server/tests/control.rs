@@ -258,3 +258,53 @@ async fn random_control_commands_never_break_the_server_or_the_engine() {
     assert_eq!(done["outcome"]["name"], "success", "{done}");
     s.shutdown().await;
 }
+
+/// The first state of the chain adds a state to its parent while it runs (as `self.parent.add_state`).
+struct Inserter;
+
+impl rafcon_engine::ScriptHost for Inserter {
+    fn name(&self) -> &str {
+        "inserter"
+    }
+
+    fn execute(&self, call: &mut rafcon_engine::ScriptCall<'_>) -> rafcon_engine::ScriptOutcome {
+        if call.state.name == "step 0" {
+            let mut added = rafcon_model::State::new(rafcon_model::StateType::Execution, "added by a script");
+            added.id = rafcon_model::StateId::new("ADDED1");
+            let parent = call.path.parent().unwrap();
+            let r =
+                call.context.edit_machine(rafcon_model::Edit::AddState { parent, state: Box::new(added), index: None });
+            call.context
+                .log(rafcon_engine::LogLevel::INFO, format!("insert: {}", r.map(|_| "ok").unwrap_or("refused")));
+        }
+        let x = call.input("x").and_then(rafcon_model::Value::as_i64).unwrap_or(0);
+        call.set_output("y", rafcon_model::Value::Int(x + 1));
+        rafcon_engine::ScriptOutcome::Returned(rafcon_model::Value::Int(0))
+    }
+}
+
+#[tokio::test]
+async fn edits_made_by_a_running_script_reach_every_client_and_can_be_undone() {
+    let dir = tempfile::tempdir().unwrap();
+    let execution = rafcon_server::engine_exec::EngineExecution::new(
+        std::sync::Arc::new(Inserter),
+        std::sync::Arc::new(rafcon_engine::GlobalVariableManager::new()),
+        rafcon_engine::EngineConfig::default(),
+    );
+    let s = chain::serve_chain(dir.path(), 3, EDITOR, execution).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    assert_eq!(c.request(json!({"cmd": "start", "machine_id": "m1"})).await["ok"], true);
+    c.wait_for(|c| mode_is(c, "FINISHED")).await;
+    c.wait_for(|c| last_kind(c, "edit").is_some()).await;
+    let edit = last_kind(&c, "edit").unwrap();
+    assert_eq!(edit["by"], "script", "{edit}");
+    assert_eq!(edit["dirty"], true);
+    assert_eq!(last_kind(&c, "run_finished").unwrap()["outputs"]["y"], 3, "the run went on as before");
+    let snap = c.request(json!({"cmd": "get_script", "machine_id": "m1", "path": "CHAINR/ADDED1"})).await;
+    assert_eq!(snap["ok"], true, "the added state is in the server's machine: {snap}");
+    let undo = c.request(json!({"cmd": "undo", "machine_id": "m1"})).await;
+    assert_eq!(undo["ok"], true, "{undo}");
+    let gone = c.request(json!({"cmd": "get_script", "machine_id": "m1", "path": "CHAINR/ADDED1"})).await;
+    assert_eq!(gone["ok"], false, "undone like a client's edit: {gone}");
+    s.shutdown().await;
+}

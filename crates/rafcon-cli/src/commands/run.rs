@@ -75,6 +75,7 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
+    engine.set_library_resolver(crate::execution::library_resolver(setup.loader));
     for (name, v) in args.run.gvm {
         engine.gvm().set(&name, v);
     }

@@ -1,5 +1,6 @@
-//! Per-container lookup tables, built once per version of a container: transitions by (child, outcome),
-//! the start transition, and the data flows ending at each port. A live edit that changes the container
+//! Per-container lookup tables, built once per version of a container: for each child (by its position)
+//! its transitions by outcome and the data flows ending at its ports; the start transition; the flows
+//! ending at the container's own ports. A live edit that changes the container
 //! gives it a new version (a new `Arc`), and only then is the index rebuilt. The engine keeps the tables
 //! of the machine's containers between runs ([`IndexCache`]), built when the machine is attached.
 
@@ -11,9 +12,12 @@ use std::sync::{Arc, Mutex};
 /// Where a transition leads.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Target {
-    Child(StateId),
+    /// A child, by its position in [`ContainerIndex::child_at`].
+    Child(u32),
     /// One of the container's own outcomes.
     Outcome(OutcomeId),
+    /// A state that is not a child (RAFCON's rules reject it; the run aborts there).
+    Stranger(StateId),
     /// A broken transition (no target); treated as missing.
     Nowhere,
 }
@@ -40,62 +44,100 @@ impl Sources {
     }
 }
 
-pub(crate) struct ContainerIndex {
-    pub state: Arc<State>,
-    start: Option<Target>,
-    transitions: FxHashMap<(StateId, OutcomeId), Target>,
-    /// Target port (a child input, a container output or scoped variable) → source ports.
-    into: FxHashMap<(StateId, DataPortId), Sources>,
-    /// Child output port → scoped variables of the container it flows into.
-    to_scoped: FxHashMap<(StateId, DataPortId), Vec<DataPortId>>,
+/// What the container's loop needs of one child, found by position: no hashing on the way from a child
+/// to its successor (in a container of 100,000 children the hash tables' cache misses dominated).
+#[derive(Default)]
+struct ChildPlan {
+    /// By outcome of this child.
+    transitions: Vec<(OutcomeId, Target)>,
+    /// By input port of this child: where its values come from.
+    inputs: Vec<(DataPortId, Sources)>,
+    /// By output port of this child: the container's scoped variables it flows into.
+    to_scoped: Vec<(DataPortId, Vec<DataPortId>)>,
 }
 
-fn target(container: &StateId, t: &Transition) -> Target {
-    match (&t.to_state, t.to_outcome) {
-        (Some(s), Some(o)) if s == container => Target::Outcome(o),
-        (Some(s), None) if s != container => Target::Child(s.clone()),
-        // `to_state` = a child with an outcome, or the container without one: RAFCON's rules reject these;
-        // follow the state if it is a child, else the outcome.
-        (Some(s), Some(_)) => Target::Child(s.clone()),
-        (None, Some(o)) => Target::Outcome(o),
-        _ => Target::Nowhere,
-    }
+pub(crate) struct ContainerIndex {
+    pub state: Arc<State>,
+    /// The children in the container's order.
+    children: Vec<Arc<State>>,
+    plans: Vec<ChildPlan>,
+    position: FxHashMap<StateId, u32>,
+    start: Option<Target>,
+    /// The container's own ports (outputs, scoped variables) → source ports.
+    own_into: FxHashMap<DataPortId, Sources>,
 }
 
 impl ContainerIndex {
     pub fn build(state: &Arc<State>) -> ContainerIndex {
         let mut idx = ContainerIndex {
             state: state.clone(),
+            children: Vec::new(),
+            plans: Vec::new(),
+            position: FxHashMap::default(),
             start: None,
-            transitions: FxHashMap::default(),
-            into: FxHashMap::default(),
-            to_scoped: FxHashMap::default(),
+            own_into: FxHashMap::default(),
         };
         let Some(c) = state.container() else { return idx };
         let me = &state.id;
-        idx.transitions.reserve(c.transitions.len());
+        idx.children = c.states.values().cloned().collect();
+        idx.plans = (0..idx.children.len()).map(|_| ChildPlan::default()).collect();
+        idx.position = c.states.keys().enumerate().map(|(i, id)| (id.clone(), i as u32)).collect();
+        let target = |t: &Transition| match (&t.to_state, t.to_outcome) {
+            (Some(s), Some(o)) if s == me => Target::Outcome(o),
+            // `to_state` = a child with an outcome: RAFCON's rules reject it; follow the state.
+            (Some(s), _) if s != me => match idx.position.get(s) {
+                Some(&p) => Target::Child(p),
+                None => Target::Stranger(s.clone()),
+            },
+            // The container without an outcome: treated as missing.
+            (Some(_), None) => Target::Nowhere,
+            (None, Some(o)) => Target::Outcome(o),
+            _ => Target::Nowhere,
+        };
+        let mut plans = std::mem::take(&mut idx.plans);
         for t in c.transitions.values() {
             match (&t.from_state, t.from_outcome) {
-                (None, None) => idx.start = Some(target(me, t)),
+                (None, None) => idx.start = Some(target(t)),
                 (Some(from), Some(o)) => {
-                    idx.transitions.entry((from.clone(), o)).or_insert_with(|| target(me, t));
+                    if let Some(&p) = idx.position.get(from) {
+                        let plan = &mut plans[p as usize];
+                        // The first transition of an outcome counts (as the map did).
+                        if !plan.transitions.iter().any(|(oc, _)| *oc == o) {
+                            plan.transitions.push((o, target(t)));
+                        }
+                    }
                 }
                 _ => {}
             }
         }
-        idx.into.reserve(c.data_flows.len());
         for f in c.data_flows.values() {
             let src = (f.from_state.clone(), f.from_key);
-            match idx.into.entry((f.to_state.clone(), f.to_key)) {
-                std::collections::hash_map::Entry::Occupied(mut e) => e.get_mut().push(src),
-                std::collections::hash_map::Entry::Vacant(e) => {
-                    e.insert(Sources::One([src]));
+            if f.to_state == *me {
+                match idx.own_into.entry(f.to_key) {
+                    std::collections::hash_map::Entry::Occupied(mut e) => e.get_mut().push(src),
+                    std::collections::hash_map::Entry::Vacant(e) => {
+                        e.insert(Sources::One([src]));
+                    }
+                }
+                if f.from_state != *me
+                    && c.scoped_variables.contains_key(&f.to_key)
+                    && let Some(&p) = idx.position.get(&f.from_state)
+                {
+                    let plan = &mut plans[p as usize];
+                    match plan.to_scoped.iter_mut().find(|(port, _)| *port == f.from_key) {
+                        Some((_, svs)) => svs.push(f.to_key),
+                        None => plan.to_scoped.push((f.from_key, vec![f.to_key])),
+                    }
+                }
+            } else if let Some(&p) = idx.position.get(&f.to_state) {
+                let plan = &mut plans[p as usize];
+                match plan.inputs.iter_mut().find(|(port, _)| *port == f.to_key) {
+                    Some((_, sources)) => sources.push(src),
+                    None => plan.inputs.push((f.to_key, Sources::One([src]))),
                 }
             }
-            if f.to_state == *me && f.from_state != *me && c.scoped_variables.contains_key(&f.to_key) {
-                idx.to_scoped.entry((f.from_state.clone(), f.from_key)).or_default().push(f.to_key);
-            }
         }
+        idx.plans = plans;
         idx
     }
 
@@ -103,17 +145,45 @@ impl ContainerIndex {
         self.start.as_ref()
     }
 
+    /// The position of a child.
+    pub fn position(&self, child: &StateId) -> Option<u32> {
+        self.position.get(child).copied()
+    }
+
+    pub fn child_at(&self, pos: u32) -> &Arc<State> {
+        &self.children[pos as usize]
+    }
+
+    /// The children in the container's order.
+    pub fn children(&self) -> &[Arc<State>] {
+        &self.children
+    }
+
+    /// Where outcome `outcome` of the child at `pos` leads.
+    pub fn transition_at(&self, pos: u32, outcome: OutcomeId) -> Option<&Target> {
+        let plan = self.plans.get(pos as usize)?;
+        plan.transitions.iter().find(|(o, _)| *o == outcome).map(|(_, t)| t)
+    }
+
     pub fn transition(&self, from: &StateId, outcome: OutcomeId) -> Option<&Target> {
-        // The tuple key needs an owned id; cloning it is one reference count.
-        self.transitions.get(&(from.clone(), outcome))
+        self.transition_at(self.position(from)?, outcome)
     }
 
-    pub fn sources(&self, to: &StateId, port: DataPortId) -> &[(StateId, DataPortId)] {
-        self.into.get(&(to.clone(), port)).map_or(&[], Sources::as_slice)
+    /// The sources of input `port` of the child at `pos`.
+    pub fn sources_at(&self, pos: u32, port: DataPortId) -> &[(StateId, DataPortId)] {
+        let Some(plan) = self.plans.get(pos as usize) else { return &[] };
+        plan.inputs.iter().find(|(p, _)| *p == port).map_or(&[], |(_, s)| s.as_slice())
     }
 
-    pub fn scoped_targets(&self, from: &StateId, port: DataPortId) -> &[DataPortId] {
-        self.to_scoped.get(&(from.clone(), port)).map_or(&[], Vec::as_slice)
+    /// The sources of the container's own port `port` (an output or a scoped variable).
+    pub fn own_sources(&self, port: DataPortId) -> &[(StateId, DataPortId)] {
+        self.own_into.get(&port).map_or(&[], Sources::as_slice)
+    }
+
+    /// The scoped variables output `port` of the child at `pos` flows into.
+    pub fn scoped_targets_at(&self, pos: u32, port: DataPortId) -> &[DataPortId] {
+        let Some(plan) = self.plans.get(pos as usize) else { return &[] };
+        plan.to_scoped.iter().find(|(p, _)| *p == port).map_or(&[], |(_, v)| v.as_slice())
     }
 }
 

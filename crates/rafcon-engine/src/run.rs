@@ -95,6 +95,8 @@ struct Hier {
     scoped: ScopedData,
     custom: Option<StateId>,
     last: Option<(Arc<Activation>, OutcomeId)>,
+    /// The position of `last`'s state in `idx`, if it is a child of this version.
+    last_pos: Option<u32>,
     last_error: Option<Value>,
     /// The children run and not taken back: `None` until the first backward step needs them.
     done: Option<Vec<Done>>,
@@ -274,11 +276,12 @@ impl RunShared {
         Some(child)
     }
 
-    /// The current version of the container an activation runs, if the model changed since `seen`.
-    fn refresh(&self, act: &Activation, idx: &mut Arc<ContainerIndex>, seen: &mut u64) {
+    /// The current version of the container an activation runs, if the model changed since `seen`; `true` if
+    /// `idx` was replaced.
+    fn refresh(&self, act: &Activation, idx: &mut Arc<ContainerIndex>, seen: &mut u64) -> bool {
         let v = self.model_version.load(Ordering::Acquire);
         if v == *seen {
-            return;
+            return false;
         }
         *seen = v;
         let model = self.model.read().unwrap_or_else(PoisonError::into_inner);
@@ -287,7 +290,9 @@ impl RunShared {
             && current.state_type() == idx.state.state_type()
         {
             *idx = self.indices.get(current);
+            return true;
         }
+        false
     }
 
     /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
@@ -431,17 +436,19 @@ impl RunShared {
         PortValues::from_ports(&root.input_data_ports, |p| self.input_default(root, p, path))
     }
 
-    /// A child's inputs: defaults, overridden by the newest value flowing in (spec 5.4).
+    /// A child's inputs: defaults, overridden by the newest value flowing in (spec 5.4). `pos`: the child's
+    /// position in the index.
     fn child_inputs(
         &self,
         idx: &ContainerIndex,
+        pos: Option<u32>,
         child: &State,
         scoped: &ScopedData,
         path: &Arc<StatePath>,
     ) -> PortValues {
         PortValues::from_ports(&child.input_data_ports, |p| {
-            let newest = idx
-                .sources(&child.id, p.id)
+            let sources = pos.map_or(&[][..], |pos| idx.sources_at(pos, p.id));
+            let newest = sources
                 .iter()
                 .filter_map(|(s, k)| scoped.get_port(s, *k))
                 .max_by_key(|e| e.seq)
@@ -481,10 +488,13 @@ impl RunShared {
         }
     }
 
-    /// Writes a finished child's outputs into the scoped data (spec 5.4 "after a child finished").
+    /// Writes a finished child's outputs into the scoped data (spec 5.4 "after a child finished"). `pos`: the
+    /// child's position in the index.
+    #[allow(clippy::too_many_arguments)]
     fn merge_outputs(
         &self,
         idx: &ContainerIndex,
+        pos: Option<u32>,
         child: &State,
         outputs: &PortValues,
         scoped: &mut ScopedData,
@@ -515,7 +525,7 @@ impl RunShared {
                 );
             }
             scoped.write((child.id.clone(), *id), v.clone(), &child.id, delta.as_deref_mut());
-            for sv in idx.scoped_targets(&child.id, *id) {
+            for sv in pos.map_or(&[][..], |pos| idx.scoped_targets_at(pos, *id)) {
                 scoped.write((me.clone(), *sv), v.clone(), &child.id, delta.as_deref_mut());
             }
         }
@@ -531,11 +541,8 @@ impl RunShared {
     ) {
         let state = &idx.state;
         for port in state.output_data_ports.values() {
-            let newest = idx
-                .sources(&state.id, port.id)
-                .iter()
-                .filter_map(|(s, k)| scoped.get_port(s, *k))
-                .max_by_key(|e| e.seq);
+            let newest =
+                idx.own_sources(port.id).iter().filter_map(|(s, k)| scoped.get_port(s, *k)).max_by_key(|e| e.seq);
             if let Some(e) = newest {
                 outputs.set(port.id, e.value.clone());
             }
@@ -896,7 +903,7 @@ impl RunShared {
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
         let custom = self.take_custom_start(&act.path);
-        let h = Hier { idx, seen, scoped, custom, last: None, last_error: None, done: None };
+        let h = Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
@@ -936,17 +943,24 @@ impl RunShared {
         // Set when the controller released this container from a hold: it decides anew.
         let mut released = false;
         let final_outcome: OutcomeId = loop {
-            self.refresh(act, &mut h.idx, &mut h.seen);
+            if self.refresh(act, &mut h.idx, &mut h.seen) {
+                // Positions are those of the index they came from.
+                h.last_pos = h.last.as_ref().and_then(|(prev, _)| h.idx.position(&prev.state.id));
+            }
             let target = match (&h.custom, &h.last) {
-                (Some(c), _) => Some(Target::Child(c.clone())),
+                (Some(c), _) => Some(h.idx.position(c).map_or_else(|| Target::Stranger(c.clone()), Target::Child)),
                 (None, None) => h.idx.start().cloned(),
-                (None, Some((prev, oc))) => h.idx.transition(&prev.state.id, *oc).cloned(),
+                (None, Some((prev, oc))) => match h.last_pos {
+                    Some(pos) => h.idx.transition_at(pos, *oc).cloned(),
+                    None => h.idx.transition(&prev.state.id, *oc).cloned(),
+                },
             };
             // RAFCON's `handle_execution_mode` (spec 5.10): pause, stepping, run-to and backward steps
             // happen here, before the next child (leaving on an outcome is no step, except backwards);
             // after a hold the successor is chosen anew, so edits made meanwhile take effect.
             let child_path = match &target {
-                Some(Target::Child(c)) => Some(Arc::new(act.path.child(c))),
+                Some(Target::Child(pos)) => Some(Arc::new(act.path.child(&h.idx.child_at(*pos).id))),
+                Some(Target::Stranger(id)) => Some(Arc::new(act.path.child(id))),
                 _ => None,
             };
             let decide =
@@ -968,9 +982,10 @@ impl RunShared {
                 }
             }
             released = false;
-            let child_id = match target {
+            let (child_pos, child_id) = match target {
                 Some(Target::Outcome(o)) => break o,
-                Some(Target::Child(c)) => c,
+                Some(Target::Child(pos)) => (Some(pos), h.idx.child_at(pos).id.clone()),
+                Some(Target::Stranger(id)) => (None, id),
                 Some(Target::Nowhere) | None => {
                     match &h.last {
                         Some((_, oc)) if act.preempted() || oc.is_reserved() => {
@@ -1004,7 +1019,7 @@ impl RunShared {
             if act.preempted() && !handler {
                 break OutcomeId::PREEMPTED;
             }
-            let Some(child) = h.idx.state.child(&child_id).cloned() else {
+            let Some(child) = child_pos.map(|pos| h.idx.child_at(pos).clone()) else {
                 self.log(
                     Some(&act.path),
                     LogLevel::ERROR,
@@ -1017,7 +1032,7 @@ impl RunShared {
             };
             let child_path = child_path.unwrap_or_else(|| Arc::new(act.path.child(&child_id)));
             h.custom = None;
-            let mut child_inputs = self.child_inputs(&h.idx, &child, &h.scoped, &child_path);
+            let mut child_inputs = self.child_inputs(&h.idx, child_pos, &child, &h.scoped, &child_path);
             // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
             if let Some(e) = &h.last_error {
                 put_error(&child.input_data_ports, &mut child_inputs, e.clone());
@@ -1049,11 +1064,12 @@ impl RunShared {
                 }
                 let done = self.done_list(&mut h, act.id);
                 let prev = done.last().map(|d| (d.act.clone(), d.outcome))?;
+                h.last_pos = h.idx.position(&prev.0.state.id);
                 h.last = Some(prev);
                 h.last_error = None;
                 continue;
             }
-            self.child_finished(br, act, &mut h, child_act, call, done);
+            self.child_finished(br, act, &mut h, child_act, child_pos, call, done);
         };
         if let Some((prev, _)) = &h.last {
             self.set_inactive(prev);
@@ -1079,19 +1095,21 @@ impl RunShared {
 
     /// A child of a hierarchy finished: its outputs go into the scoped data, its `Return EXECUTE` is
     /// written, and it becomes the state whose outcome selects the next.
+    #[allow(clippy::too_many_arguments)]
     fn child_finished(
         &self,
         br: &mut Branch,
         act: &Arc<Activation>,
         h: &mut Hier,
         child_act: Arc<Activation>,
+        pos: Option<u32>,
         call: Option<RecordId>,
         done: Finished,
     ) {
         let child = child_act.state.clone();
         h.last_error = if done.outcome == OutcomeId::ABORTED { done.outputs.error.clone() } else { None };
         let mut delta = self.delta();
-        self.merge_outputs(&h.idx, &child, &done.outputs, &mut h.scoped, delta.as_mut(), &child_act.path);
+        self.merge_outputs(&h.idx, pos, &child, &done.outputs, &mut h.scoped, delta.as_mut(), &child_act.path);
         let r = self.return_record(
             br,
             &child_act,
@@ -1106,6 +1124,7 @@ impl RunShared {
             list.push(Done { act: child_act.clone(), outcome: done.outcome, call, ret });
         }
         h.last = Some((child_act, done.outcome));
+        h.last_pos = pos;
     }
 
     // ----------------------------------------------------------------------------------------------------
@@ -1139,13 +1158,15 @@ impl RunShared {
                 }
                 let list = self.done_list(h, act.id);
                 let last = list.last().map(|d| (d.act.clone(), d.outcome));
+                h.last_pos = last.as_ref().and_then(|(a, _)| h.idx.position(&a.state.id));
                 h.last = last;
                 h.last_error = None;
                 h.custom = None;
                 h.last.is_some()
             }
             Back::Forward(done) => {
-                self.child_finished(br, act, h, d.act.clone(), d.call, done);
+                let pos = h.idx.position(&d.act.state.id);
+                self.child_finished(br, act, h, d.act.clone(), pos, d.call, done);
                 true
             }
         }
@@ -1165,7 +1186,7 @@ impl RunShared {
         let state = child.state.clone();
         match &state.kind {
             StateKind::Execution { .. } | StateKind::Decider { .. } => {
-                let inputs = self.child_inputs(idx, &state, scoped, &child.path);
+                let inputs = self.child_inputs(idx, idx.position(&state.id), &state, scoped, &child.path);
                 let outputs = outputs.map(|o| (*o).clone()).unwrap_or_else(|| Self::output_defaults(&state));
                 self.backward_script(child, parent, &inputs, outputs);
                 Back::Backed
@@ -1251,12 +1272,15 @@ impl RunShared {
         };
         let done = Self::done_from_history(&hist, act.id);
         let last = done.last().map(|d| (d.act.clone(), d.outcome));
+        let idx = self.indices.get(&act.state);
+        let last_pos = last.as_ref().and_then(|(a, _)| idx.position(&a.state.id));
         let h = Hier {
-            idx: self.indices.get(&act.state),
+            idx,
             seen: self.model_version.load(Ordering::Acquire),
             scoped,
             custom: None,
             last,
+            last_pos,
             last_error: None,
             done: Some(done),
         };
@@ -1357,23 +1381,25 @@ impl RunShared {
         // Start every child (the decider waits), each on its own thread.
         struct Child {
             state: Arc<State>,
+            pos: u32,
             act: Arc<Activation>,
             inputs: Arc<PortValues>,
             first: Option<RecordId>,
         }
         let mut children = Vec::new();
-        for child in idx.state.children() {
+        for (pos, child) in idx.children().iter().enumerate() {
             if barrier && child.id.is_decider() {
                 continue;
             }
+            let pos = pos as u32;
             let path = Arc::new(act.path.child(&child.id));
-            let child_inputs = Arc::new(self.child_inputs(&idx, child, &scoped, &path));
+            let child_inputs = Arc::new(self.child_inputs(&idx, Some(pos), child, &scoped, &path));
             let child_act = self.new_activation(path, child.clone());
             act.join_child(&child_act, Join::Inherit);
             let mut cbr = Branch { last: conc };
             let r = self.call_record(&cbr, &child_act, CallType::Execute, child_inputs.clone(), act.id);
             self.record(&mut cbr, r);
-            children.push(Child { state: child.clone(), act: child_act, inputs: child_inputs, first: cbr.last });
+            children.push(Child { state: child.clone(), pos, act: child_act, inputs: child_inputs, first: cbr.last });
         }
         if let (Some(h), Some(c)) = (&self.history, conc) {
             h.set_branches(c, children.iter().filter_map(|ch| Some((ch.state.id.clone(), ch.first?))).collect());
@@ -1440,7 +1466,7 @@ impl RunShared {
             act.leave_child(&ch.act);
             self.set_inactive(&ch.act);
             let mut d = self.delta();
-            self.merge_outputs(&idx, &ch.state, &done.outputs, &mut scoped, d.as_mut(), &ch.act.path);
+            self.merge_outputs(&idx, Some(ch.pos), &ch.state, &done.outputs, &mut scoped, d.as_mut(), &ch.act.path);
             let mut cbr = Branch { last };
             let r = self.return_record(
                 &cbr,
@@ -1471,7 +1497,7 @@ impl RunShared {
                 let path = Arc::new(act.path.child(&decider.id));
                 // Order of the decider's view: the order the children finished in.
                 let info = Arc::new(DeciderInfo { results: branch_results });
-                let dinputs = Arc::new(self.child_inputs(&idx, &decider, &scoped, &path));
+                let dinputs = Arc::new(self.child_inputs(&idx, idx.position(&decider.id), &decider, &scoped, &path));
                 let dact = self.new_activation(path, decider.clone());
                 if act.join_child(&dact, Join::Normal) {
                     let done = self.run_activation(
@@ -1483,7 +1509,15 @@ impl RunShared {
                         Extras { decider: Some(info), previous: None },
                     );
                     act.leave_child(&dact);
-                    self.merge_outputs(&idx, &decider, &done.outputs, &mut scoped, delta.as_mut(), &dact.path);
+                    self.merge_outputs(
+                        &idx,
+                        idx.position(&decider.id),
+                        &decider,
+                        &done.outputs,
+                        &mut scoped,
+                        delta.as_mut(),
+                        &dact.path,
+                    );
                     self.set_inactive(&dact);
                     Some((decider.id.clone(), done.outcome, done.outputs.error.clone()))
                 } else {
@@ -1502,7 +1536,15 @@ impl RunShared {
                 let done = finished[i].as_ref()?;
                 let ch = &children[i];
                 // The finisher's values are merged once more, so that they are the newest.
-                self.merge_outputs(&idx, &ch.state, &done.outputs, &mut scoped, delta.as_mut(), &ch.act.path);
+                self.merge_outputs(
+                    &idx,
+                    Some(ch.pos),
+                    &ch.state,
+                    &done.outputs,
+                    &mut scoped,
+                    delta.as_mut(),
+                    &ch.act.path,
+                );
                 Some((ch.state.id.clone(), done.outcome, done.outputs.error.clone()))
             })
         };

@@ -2,7 +2,9 @@
 //! but a thread is reused for a later branch once its branch has finished: creating and destroying a
 //! thread (its stack mapping, the TLB shootdown of unmapping it, the script host's per-thread state) cost
 //! more than a small branch itself, and preemption latency was dominated by 99 threads exiting at once.
-//! Idle threads beyond a small number end; all threads are joined when the pool is dropped.
+//! Idle threads wait for work until an idle timeout (ten seconds), up to 1,024 of them: a thread that ends
+//! while others run costs them (unmapping its stack interrupts every core), so the threads of a wide
+//! concurrency state stay until it is over. All threads are joined when the pool is dropped.
 
 use crate::bus::lock;
 use std::collections::VecDeque;
@@ -43,7 +45,7 @@ impl BranchPool {
                 state: Mutex::new(PoolState { jobs: VecDeque::new(), idle: 0, threads: Vec::new(), shutdown: false }),
                 cond: Condvar::new(),
                 stack_size,
-                keep_idle: 64,
+                keep_idle: 1024,
                 idle_timeout: Duration::from_secs(10),
             }),
         }

@@ -1406,6 +1406,11 @@ impl RunShared {
         }
 
         let n = children.len();
+        if !barrier {
+            // The siblings will be preempted: the watchdog that escalates ignored preemptions is started
+            // now, so that starting its thread does not delay them.
+            self.ensure_watchdog();
+        }
         let collector = Arc::new(Collector::new(n));
         for (i, ch) in children.iter().enumerate() {
             let slot = Slot { collector: collector.clone(), index: i, first: ch.first, done: false };

@@ -1,7 +1,8 @@
 //! The floor under preemption latency on this machine, without the engine: K threads sleep in a condition
 //! variable (as concurrency branches sleep in `preemptive_wait`), all are woken at once, and the time until
 //! the last has run is printed, once for plain Rust threads and once for threads that must then return
-//! into a Python function (take the GIL, as every preempted script does).
+//! into a Python function (take the GIL, as every preempted script does). Every thread keeps a Python
+//! thread state for its life, as the engine's threads do.
 //!
 //! `cargo run --release -p rafcon-python --example wake_floor -- 99`
 
@@ -43,20 +44,55 @@ impl Sleeper {
     }
 }
 
+/// A Python thread state for the current thread, from creation until drop.
+struct KeptThreadState(Option<(pyo3::ffi::PyGILState_STATE, *mut pyo3::ffi::PyThreadState)>);
+
+impl KeptThreadState {
+    fn new() -> KeptThreadState {
+        // SAFETY: checks first that the interpreter runs; this thread does not hold the GIL, Ensure takes it
+        // (making the state) and SaveThread releases it, keeping the state.
+        unsafe {
+            if pyo3::ffi::Py_IsInitialized() == 0 {
+                return KeptThreadState(None);
+            }
+            let g = pyo3::ffi::PyGILState_Ensure();
+            KeptThreadState(Some((g, pyo3::ffi::PyEval_SaveThread())))
+        }
+    }
+}
+
+impl Drop for KeptThreadState {
+    fn drop(&mut self) {
+        if let Some((g, t)) = self.0.take() {
+            // SAFETY: undoes `new` on the same thread, in reverse order.
+            unsafe {
+                pyo3::ffi::PyEval_RestoreThread(t);
+                pyo3::ffi::PyGILState_Release(g);
+            }
+        }
+    }
+}
+
 /// Starts `k` threads that each run `body` with their own flag, waits until they sleep, raises every flag
 /// and returns the time until all bodies have returned.
 fn wake_all(k: usize, body: impl Fn(Arc<Flag>) + Send + Sync + Clone + 'static) -> Duration {
     let flags: Vec<Arc<Flag>> = (0..k).map(|_| Arc::new(Flag::default())).collect();
     let done = Arc::new((AtomicUsize::new(0), Flag::default()));
+    let end = Arc::new(Flag::default());
     let threads: Vec<_> = flags
         .iter()
         .map(|f| {
-            let (f, done, body) = (f.clone(), done.clone(), body.clone());
+            let (f, done, body, end) = (f.clone(), done.clone(), body.clone(), end.clone());
             std::thread::spawn(move || {
+                // As the engine's threads do: a Python thread state kept for the thread's life (if Python is
+                // running), so that returning from a script does not destroy one under the GIL.
+                let kept = KeptThreadState::new();
                 body(f);
                 if done.0.fetch_add(1, Ordering::SeqCst) + 1 == k {
                     done.1.raise();
                 }
+                end.wait();
+                drop(kept);
             })
         })
         .collect();
@@ -67,6 +103,7 @@ fn wake_all(k: usize, body: impl Fn(Arc<Flag>) + Send + Sync + Clone + 'static) 
     }
     done.1.wait();
     let took = t0.elapsed();
+    end.raise();
     for t in threads {
         let _ = t.join();
     }

@@ -40,20 +40,14 @@ impl Drop for ThreadStateKeeper {
 
 thread_local! {
     static KEEPER: std::cell::RefCell<Option<ThreadStateKeeper>> = const { std::cell::RefCell::new(None) };
-    static SCRIPTS_ON_THREAD: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
 }
 
-/// Gives this thread a lasting Python thread state (GIL released) from its second script on: a thread
-/// that runs one script only (a typical concurrency branch) should not pay for taking the GIL once more
-/// when it ends. Must not be called with the GIL held.
+/// Gives this thread a lasting Python thread state (GIL released) from its first script on. Without it,
+/// a branch's script would destroy its thread state when it returns, under the GIL (freeing its frame
+/// stack unmaps memory, which interrupts every core): 99 preempted branches returning at once took twice
+/// as long. The state goes when the thread ends (pool threads end after an idle timeout). Must not be
+/// called with the GIL held.
 fn keep_thread_state() {
-    let n = SCRIPTS_ON_THREAD.with(|c| {
-        c.set(c.get().saturating_add(1));
-        c.get()
-    });
-    if n < 2 {
-        return;
-    }
     KEEPER.with(|k| {
         let mut k = k.borrow_mut();
         if k.is_none() {

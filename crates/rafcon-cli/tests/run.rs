@@ -91,11 +91,11 @@ fn exit_codes_tell_aborted_preempted_and_invalid_machines_apart() {
     assert_eq!(bad_start.status.code(), Some(3));
 }
 
-#[test]
-fn library_machines_run_with_a_library_path() {
+/// `rafcon run DIR --json` with the test fixtures as library root `fixtures`; it must succeed.
+fn run_with_fixture_libraries(dir: &Path) -> serde_json::Value {
     let out = rafcon()
         .arg("run")
-        .arg(repo().join("testdata/rafcon_saved/library_user"))
+        .arg(dir)
         .arg("--library-path")
         .arg(format!("fixtures={}", repo().join("testdata/rafcon_saved").display()))
         .arg("--json")
@@ -104,6 +104,12 @@ fn library_machines_run_with_a_library_path() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let j = json_of(&out);
     assert_eq!(j["outcome"]["name"], json!("success"));
+    j
+}
+
+#[test]
+fn library_machines_run_with_a_library_path() {
+    let j = run_with_fixture_libraries(&repo().join("testdata/rafcon_saved/library_user"));
     // As RAFCON counts: the library state itself does not count, its content's states do.
     assert_eq!(j["states_executed"], json!(13));
 }
@@ -238,18 +244,7 @@ def execute(self, inputs, outputs, gvm):
     .unwrap();
     b.start(&root, &s).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let m = save(b.finish(), dir.path());
-    let out = rafcon()
-        .arg("run")
-        .arg(&m)
-        .arg("--library-path")
-        .arg(format!("fixtures={}", repo().join("testdata/rafcon_saved").display()))
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    let j = json_of(&out);
-    assert_eq!(j["outcome"]["name"], json!("success"));
+    let j = run_with_fixture_libraries(&save(b.finish(), dir.path()));
     let alone =
         rafcon().arg("run").arg(repo().join("testdata/rafcon_saved/counting_loop")).arg("--json").output().unwrap();
     let alone = json_of(&alone);

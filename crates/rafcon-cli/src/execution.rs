@@ -90,6 +90,7 @@ pub fn python_engine(
     host.set_log_level(config.log_level);
     let engine = Engine::new(machine, host, rafcon_python::shared_gvm(), config);
     engine.set_state_folders(folders);
+    engine.prepare_scripts();
     Ok(engine)
 }
 

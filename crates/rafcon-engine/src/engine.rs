@@ -721,6 +721,20 @@ impl Engine {
         self.inner.notify_model_changed();
     }
 
+    /// Compiles every script of the machine now, as RAFCON does when it loads a machine, so that no state's
+    /// first run pays for it (compiling and checking a script text costs about half a millisecond, which
+    /// showed in preemption latency). Call it after [`Engine::set_state_folders`], so that tracebacks name
+    /// the files. A script that does not compile is not reported here: it fails when its state runs.
+    pub fn prepare_scripts(&self) {
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner).clone();
+        let files = self.inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone();
+        model.walk(true, &mut |path, state| {
+            if state.script().is_some() {
+                let _ = self.inner.host.prepare(state, files.get(path).map(PathBuf::as_path));
+            }
+        });
+    }
+
     /// How edits that scripts make (`self.parent.add_state(...)`) are applied, instead of
     /// [`Engine::apply_edit`]: the server routes them through its edit history, so that its clients see
     /// them. Takes effect for runs started afterwards.

@@ -45,6 +45,7 @@ fn main() {
         EngineConfig { in_memory_history: std::env::var_os("NO_HISTORY").is_none(), ..EngineConfig::default() };
     let engine = Engine::new(sm, host, shared_gvm(), config);
     engine.set_state_folders(loaded.folders);
+    engine.prepare_scripts();
     let runs: usize = std::env::var("RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
     for _ in 0..runs {
         if let Err(e) = engine.start(StartOptions::default()) {

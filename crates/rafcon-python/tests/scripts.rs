@@ -121,18 +121,27 @@ fn an_exception_logs_its_traceback_and_hands_the_exception_to_the_next_state() {
 
 #[test]
 fn scripts_that_do_not_compile_or_are_missing_abort_their_state() {
-    for script in
-        ["def execute(self, inputs, outputs, gvm)\n    return 0\n", "x = 1\n", "raise ImportError('at import')\n"]
-    {
-        let mut b = Builder::new(StateType::Hierarchy, "root");
-        let root = b.root();
-        let s = b.state(&root, StateType::Execution, "Broken").unwrap();
-        b.script(&s, script).unwrap();
-        b.start(&root, &s).unwrap();
-        b.exit(&s, "success", "success").unwrap();
-        let (r, _) = run(b.finish());
-        assert_eq!(r.outcome.id, OutcomeId::ABORTED, "{script}");
-        assert!(r.outputs.iter().any(|(n, _)| n == "error"), "{script}");
+    // Compiled when the state runs, or beforehand (`prepare_scripts`, as `rafcon run` does): either way the
+    // broken script fails its state, not the engine.
+    for prepared in [false, true] {
+        for script in
+            ["def execute(self, inputs, outputs, gvm)\n    return 0\n", "x = 1\n", "raise ImportError('at import')\n"]
+        {
+            let mut b = Builder::new(StateType::Hierarchy, "root");
+            let root = b.root();
+            let s = b.state(&root, StateType::Execution, "Broken").unwrap();
+            b.script(&s, script).unwrap();
+            b.start(&root, &s).unwrap();
+            b.exit(&s, "success", "success").unwrap();
+            let e = engine_with(b.finish(), EngineConfig::default());
+            if prepared {
+                e.prepare_scripts();
+            }
+            e.start(StartOptions::default()).unwrap();
+            let r = e.join(Some(Duration::from_secs(30))).expect("the run finishes");
+            assert_eq!(r.outcome.id, OutcomeId::ABORTED, "{script} (prepared: {prepared})");
+            assert!(r.outputs.iter().any(|(n, _)| n == "error"), "{script}");
+        }
     }
     let mut b = Builder::new(StateType::Hierarchy, "root");
     let root = b.root();

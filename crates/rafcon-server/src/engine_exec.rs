@@ -158,6 +158,7 @@ impl EngineExecution {
         let engine = self.control.run(move || -> Result<Arc<Engine>, String> {
             let engine = Arc::new(Engine::with_shared_model(model, host, gvm, config));
             engine.set_state_folders(folders);
+            engine.prepare_scripts();
             // Edits made by the machine's scripts go through the server like every client's edit.
             let (edits_server, edits_id) = (weak_server.clone(), id.clone());
             engine.set_script_edit_handler(Arc::new(move |edit| {

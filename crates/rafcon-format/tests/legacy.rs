@@ -61,7 +61,11 @@ fn a_machine_with_root_state_storage_id_and_old_class_names_loads() {
     assert_eq!(sm.version.as_deref(), Some("None"), "the legacy `version` key is read");
     assert_eq!(sm.root.state_type(), StateType::Hierarchy);
     assert!(sm.root.outcomes.contains_key(&OutcomeId::ABORTED), "reserved outcomes are added");
-    assert_eq!(sm.root.input_data_ports[&DataPortId(0)].default_value, Value::Int(7), "string defaults are converted");
+    assert_eq!(
+        sm.root.input_data_ports.get(&DataPortId(0)).unwrap().default_value,
+        Value::Int(7),
+        "string defaults are converted"
+    );
     assert_eq!(sm.root.port(DataPortId(1)).map(|(k, p)| (k, p.name.as_str())), Some((PortKind::Scoped, "acc")));
     let c = sm.root.container().unwrap();
     assert!(

@@ -48,10 +48,6 @@ impl<K: Ord, V> IdMap<K, V> {
         self.position(key).ok().map(|i| &mut self.entries[i].1)
     }
 
-    pub fn get_key_value(&self, key: &K) -> Option<(&K, &V)> {
-        self.position(key).ok().map(|i| (&self.entries[i].0, &self.entries[i].1))
-    }
-
     pub fn contains_key(&self, key: &K) -> bool {
         self.position(key).is_ok()
     }
@@ -74,10 +70,6 @@ impl<K: Ord, V> IdMap<K, V> {
     /// The entry for `key`, as `BTreeMap::entry` (only the insert-if-missing part).
     pub fn entry(&mut self, key: K) -> Entry<'_, K, V> {
         Entry { map: self, key }
-    }
-
-    pub fn retain(&mut self, mut keep: impl FnMut(&K, &mut V) -> bool) {
-        self.entries.retain_mut(|(k, v)| keep(k, v));
     }
 }
 
@@ -113,16 +105,8 @@ impl<K, V> IdMap<K, V> {
         self.entries.is_empty()
     }
 
-    pub fn clear(&mut self) {
-        self.entries.clear();
-    }
-
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = (&K, &V)> + ExactSizeIterator + Clone {
         self.entries.iter().map(|(k, v)| (k, v))
-    }
-
-    pub fn iter_mut(&mut self) -> impl DoubleEndedIterator<Item = (&K, &mut V)> + ExactSizeIterator {
-        self.entries.iter_mut().map(|(k, v)| (&*k, v))
     }
 
     pub fn keys(&self) -> impl DoubleEndedIterator<Item = &K> + ExactSizeIterator + Clone {
@@ -131,18 +115,6 @@ impl<K, V> IdMap<K, V> {
 
     pub fn values(&self) -> impl DoubleEndedIterator<Item = &V> + ExactSizeIterator + Clone {
         self.entries.iter().map(|(_, v)| v)
-    }
-
-    pub fn values_mut(&mut self) -> impl DoubleEndedIterator<Item = &mut V> + ExactSizeIterator {
-        self.entries.iter_mut().map(|(_, v)| v)
-    }
-
-    pub fn first_key_value(&self) -> Option<(&K, &V)> {
-        self.entries.first().map(|(k, v)| (k, v))
-    }
-
-    pub fn last_key_value(&self) -> Option<(&K, &V)> {
-        self.entries.last().map(|(k, v)| (k, v))
     }
 }
 
@@ -184,13 +156,6 @@ impl<'a, K, V> IntoIterator for &'a IdMap<K, V> {
     type IntoIter = std::iter::Map<std::slice::Iter<'a, (K, V)>, fn(&'a (K, V)) -> (&'a K, &'a V)>;
     fn into_iter(self) -> Self::IntoIter {
         self.entries.iter().map(|(k, v)| (k, v))
-    }
-}
-
-impl<K: Ord, V> std::ops::Index<&K> for IdMap<K, V> {
-    type Output = V;
-    fn index(&self, key: &K) -> &V {
-        self.get(key).expect("no entry for the key in IdMap")
     }
 }
 

@@ -58,7 +58,20 @@ enum Command {
     Bench(commands::bench::Args),
 }
 
+/// No transparent huge pages for this process. mimalloc asks for them on its arena, and the kernel then
+/// zeroes (or first compacts) 2 MiB at the first touch of each: runs stalled for milliseconds at random
+/// points (chain-1000 took 3 or 10 ms, preempt-100's latency reached 9 ms, barrier-500 90 ms) and peak
+/// memory grew (barrier-500 130 MiB instead of 40, big-20000 111 instead of 83). See docs/benchmarks.md.
+fn no_huge_pages() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: a process-wide flag read by the kernel at page faults; no memory is passed.
+    unsafe {
+        libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+    }
+}
+
 fn main() -> ExitCode {
+    no_huge_pages();
     let cli = Cli::parse();
     let code = match cli.command {
         Command::Validate(a) => commands::validate::run(a),

@@ -36,6 +36,23 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
+    /// The engine `rafcon run` and `rafcon debug` run `machine` with: [`python_engine`], library states that
+    /// scripts make resolved from the machine's `loader`, the `--gvm` values set.
+    pub fn engine(
+        &self,
+        machine: StateMachine,
+        folders: HashMap<StatePath, PathBuf>,
+        config: EngineConfig,
+        loader: rafcon_format::Loader,
+    ) -> Result<Arc<Engine>, String> {
+        let engine = python_engine(machine, folders, config)?;
+        engine.set_library_resolver(library_resolver(loader));
+        for (name, v) in &self.gvm {
+            engine.gvm().set(name, v.clone());
+        }
+        Ok(Arc::new(engine))
+    }
+
     /// Loads the machine to run it, diagnostics on stderr (warnings from `--log-level warning` down).
     pub fn load(&self, command: &str) -> Result<Runnable, String> {
         self.libs.load_runnable(&self.dir, self.log_level <= LogLevel::WARNING, command)
@@ -96,7 +113,7 @@ pub fn python_engine(
 
 /// Where library states that scripts make (`self.parent.add_state(LibraryState(...))`) come from: the
 /// library roots the machine was loaded with.
-pub fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
+fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
     let loader = Arc::new(loader);
     Arc::new(move |library_path: &str, library_name: &str| {
         let folder = loader.libraries().resolve(library_path, library_name)?;

@@ -702,11 +702,8 @@ impl Engine {
     /// Whether `edit` may be applied while the machine runs: it must be valid, and every running state must
     /// still exist afterwards with the same type (spec 5.15).
     pub fn check_live_edit(&self, edit: &Edit) -> Result<(), LiveEditError> {
-        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner);
-        let mut trial = model.clone();
-        drop(model);
-        apply(&mut trial, edit.clone()).map_err(|e| LiveEditError::Invalid(e.to_string()))?;
-        self.inner.check_running_states(&trial)
+        let model = self.inner.model.read().unwrap_or_else(PoisonError::into_inner).clone();
+        self.inner.try_edit(&model, edit.clone()).map(|_| ())
     }
 
     /// Applies an edit to the (possibly running) machine: checked as [`Engine::check_live_edit`], then
@@ -785,11 +782,17 @@ impl Inner {
         Ok(())
     }
 
-    fn apply_edit(&self, edit: Edit) -> Result<Applied, LiveEditError> {
-        let mut model = self.model.write().unwrap_or_else(PoisonError::into_inner);
+    /// `model` with `edit` applied, if it is valid and keeps every running state (spec 5.15).
+    fn try_edit(&self, model: &StateMachine, edit: Edit) -> Result<(StateMachine, Applied), LiveEditError> {
         let mut trial = model.clone();
         let applied = apply(&mut trial, edit).map_err(|e| LiveEditError::Invalid(e.to_string()))?;
         self.check_running_states(&trial)?;
+        Ok((trial, applied))
+    }
+
+    fn apply_edit(&self, edit: Edit) -> Result<Applied, LiveEditError> {
+        let mut model = self.model.write().unwrap_or_else(PoisonError::into_inner);
+        let (trial, applied) = self.try_edit(&model, edit)?;
         *model = trial;
         drop(model);
         self.notify_model_changed();

@@ -1456,7 +1456,6 @@ impl RunShared {
             collector.wait_for(1);
             let acts: Vec<Arc<Activation>> = children.iter().map(|c| c.act.clone()).collect();
             Activation::preempt_all(&acts);
-            self.ensure_watchdog();
         }
         // Every branch reports exactly once (a panic, or a job that never ran, included).
         let (mut results, order) = collector.wait_for(n);

@@ -6,7 +6,7 @@
 //! events into lines (and remembers what `inputs` and `wait` need), and the engine runs the machine. The
 //! engine never waits for either of them (its lossless event channel is read at the printer's pace).
 
-use crate::execution::{LogPrinter, RunArgs, python_engine, value_json};
+use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use crate::output;
 use rafcon_engine::{ControlError, Engine, EngineMode, Event, EventKind, RunId, StartMode, StartOptions};
@@ -68,17 +68,13 @@ pub fn run(args: Args) -> u8 {
     let config = args.run.engine_config(&setup.config);
     let grace = config.escalation_grace;
     let folders = std::mem::take(&mut loaded.folders);
-    let engine = match python_engine(machine, folders, config) {
-        Ok(e) => Arc::new(e),
+    let engine = match args.run.engine(machine, folders, config, setup.loader) {
+        Ok(e) => e,
         Err(e) => {
             eprintln!("rafcon debug: {e}");
             return EXIT_INVALID;
         }
     };
-    engine.set_library_resolver(crate::execution::library_resolver(setup.loader));
-    for (name, v) in args.run.gvm {
-        engine.gvm().set(&name, v);
-    }
     let out = Out { json: args.json };
     let tracker = Arc::new(Tracker::default());
     let printer = Printer::start(engine.subscribe_lossless(), out, index.clone(), tracker.clone());

@@ -2,7 +2,7 @@
 //! Logs go to stderr; `--json` prints one result object on stdout. Ctrl-C stops the machine as RAFCON's
 //! stop does (preemption handlers run); a second Ctrl-C exits at once.
 
-use crate::execution::{LogPrinter, RunArgs, python_engine, value_json};
+use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use rafcon_engine::{EngineConfig, StartOptions};
 use rafcon_model::StatePath;
@@ -68,17 +68,13 @@ pub fn run(args: Args) -> u8 {
     };
     let folders = std::mem::take(&mut loaded.folders);
     crate::release_freed_memory();
-    let engine = match python_engine(machine, folders, config) {
-        Ok(e) => Arc::new(e),
+    let engine = match args.run.engine(machine, folders, config, setup.loader) {
+        Ok(e) => e,
         Err(e) => {
             eprintln!("rafcon run: {e}");
             return EXIT_INVALID;
         }
     };
-    engine.set_library_resolver(crate::execution::library_resolver(setup.loader));
-    for (name, v) in args.run.gvm {
-        engine.gvm().set(&name, v);
-    }
     let printer = LogPrinter::start(&engine, args.run.log_level);
 
     // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once.

@@ -27,7 +27,11 @@ async fn timed_run(c: &mut Client) -> f64 {
 }
 
 /// A light listener: counts events and checks their order without parsing them.
-async fn listen(addr: std::net::SocketAddr, until_seq: Arc<std::sync::atomic::AtomicU64>) -> (u64, u64, usize) {
+async fn listen(
+    addr: std::net::SocketAddr,
+    until_seq: Arc<std::sync::atomic::AtomicU64>,
+    ready: Arc<std::sync::atomic::AtomicUsize>,
+) -> (u64, u64, usize) {
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws?token={EDITOR}")).await.unwrap();
     ws.send(Message::Text(r#"{"id":1,"cmd":"hello","protocol":1,"last_seq":null}"#.into())).await.unwrap();
     let (mut first, mut last, mut count) = (0u64, 0u64, 0usize);
@@ -48,6 +52,7 @@ async fn listen(addr: std::net::SocketAddr, until_seq: Arc<std::sync::atomic::At
         } else if t.contains("\"type\":\"snapshot\"") {
             let v: serde_json::Value = serde_json::from_str(t).unwrap();
             last = v["seq"].as_u64().unwrap();
+            ready.fetch_add(1, std::sync::atomic::Ordering::AcqRel);
         }
     }
     (first, last, count)
@@ -75,11 +80,17 @@ async fn fifty_clients(execution: rafcon_server::engine_exec::EngineExecution) {
     let alone = timed_run(&mut driver).await.min(timed_run(&mut driver).await);
     eprintln!("alone {alone:.3} s (phase {:?})", t0.elapsed());
     let until = Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let ready = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let mut listeners = Vec::new();
     for _ in 0..50 {
-        listeners.push(tokio::spawn(listen(s.addr, until.clone())));
+        listeners.push(tokio::spawn(listen(s.addr, until.clone(), ready.clone())));
     }
-    tokio::time::sleep(Duration::from_millis(500)).await;
+    // Every listener has its snapshot before the run starts (on a loaded machine connecting 50 takes a while).
+    let waiting = std::time::Instant::now();
+    while ready.load(std::sync::atomic::Ordering::Acquire) < 50 {
+        assert!(waiting.elapsed() < Duration::from_secs(60), "50 listeners did not connect within 60 s");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     let from = s.server.hub.seq();
     let t1 = std::time::Instant::now();
     let with = timed_run(&mut driver).await;

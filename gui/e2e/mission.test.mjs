@@ -360,3 +360,28 @@ test('roles: a viewer watches but can neither edit nor control the execution', a
     await srv.stop();
   }
 });
+
+test('a script that adds a state to its machine while it runs: the tree, the canvas and the history show it, and undo takes it back', async () => {
+  const s = await session('self_editing');
+  const { page } = s;
+  try {
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    assert.equal(await storeEval(page, (x) => x.machine.runs.at(-1)?.outcome?.name), 'success', 'the added state led to the outcome');
+    const row = await page.waitForSelector('[data-testid=tree-row]:has-text("Added")', { timeout: 5000 });
+    const path = await row.getAttribute('data-path');
+    assert.match(path, /^SELFED\/\w+$/);
+    assert.ok(await nodeGeom(page, path), 'the added state is drawn on the canvas');
+    assert.ok(await storeEval(page, (x) => x.logs.some((l) => /the added state ran/.test(l.message))), 'the added state ran in this run');
+    await page.waitForSelector('[data-testid=dirty]', { timeout: 5000 });
+    await page.click('[data-tab=history]');
+    await page.waitForSelector('text=— script', { timeout: 5000 });
+    const edits = await storeEval(page, (x) => x.machine.undo.length);
+    assert.equal(edits, 3, 'add_state and two add_transition calls');
+    for (let i = 0; i < edits; i++) await page.click('[data-testid=hist-undo]');
+    await waitFor(async () => !(await page.$('[data-testid=tree-row]:has-text("Added")')), { what: 'the undo of the script edits' });
+    assert.deepEqual(await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states)), ['INSERT']);
+  } finally {
+    await s.close();
+  }
+});

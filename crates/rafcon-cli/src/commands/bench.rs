@@ -165,6 +165,8 @@ fn execute(
         .unwrap_or(J::Null);
     line.insert("correct".into(), check(&manifest(dir), &result.outcome.name, &output, n));
     line.insert("output".into(), output);
+    // "After the run and engine shutdown": dropping the engine joins its idle branch threads.
+    drop(engine);
     line.insert("threads_alive_after".into(), json!(proc_status_kib("Threads:")));
     Ok(())
 }

@@ -13,6 +13,6 @@ mod save;
 mod storage_id;
 
 pub use library::{Config, ConfigError, LibraryEntry, LibraryPaths};
-pub use load::{Layout, Loaded, Loader, load};
+pub use load::{Layout, Loaded, Loader, checked, load};
 pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with, utc_time};
 pub use storage_id::{sanitize, storage_id};

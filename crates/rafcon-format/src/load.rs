@@ -276,13 +276,7 @@ impl Loader {
                 Value::empty_dict()
             };
             let sm = StateMachine { root: Arc::new(root), creation_time, version, used_rafcon_version, meta };
-            for mut d in check_machine(&sm) {
-                if let Some(folder) = d.state_path.as_ref().and_then(|p| loaded.folders.get(p)) {
-                    let file = if d.code.starts_with("script-") { "script.py" } else { "core_data.json" };
-                    d.file = Some(folder.join(file));
-                }
-                diags.push(d);
-            }
+            diags.extend(checked(&sm, &loaded.folders));
             for d in &mut diags {
                 if let (Some(p), None) = (&d.state_path, &d.state_names)
                     && sm.state(p).is_ok()
@@ -752,4 +746,17 @@ fn dedup(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
 /// Loads a machine without library roots.
 pub fn load(path: &Path) -> Loaded {
     Loader::default().load(path)
+}
+
+/// The checks of a machine's model (`check_machine`), each naming the file of its state in `folders`: the
+/// script for script problems, `core_data.json` for the others.
+pub fn checked(sm: &StateMachine, folders: &HashMap<StatePath, PathBuf>) -> Vec<Diagnostic> {
+    let mut out = check_machine(sm);
+    for d in &mut out {
+        if let Some(folder) = d.state_path.as_ref().and_then(|p| folders.get(p)) {
+            let file = if d.code.starts_with("script-") { "script.py" } else { "core_data.json" };
+            d.file = Some(folder.join(file));
+        }
+    }
+    out
 }

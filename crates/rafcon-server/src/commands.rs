@@ -157,6 +157,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                     server.execution.model_changed(&g.id);
                     let change = if cmd == "undo" { Change::Undo(&a) } else { Change::Redo(&a) };
                     machines::publish_change(&server.hub, &g, change, &caller.name);
+                    crate::problems::schedule(server, &g);
                     Ok(json!({"description": a.edit.describe()}))
                 }
             }
@@ -176,7 +177,8 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             root.meta = rafcon_model::Value::None;
             let mut sm = StateMachine::new(root);
             sm.creation_time = rafcon_format::creation_time_now();
-            let id = server.machines.add(&server.hub, sm, None, Default::default());
+            let problems = crate::problems::Problems::of_new(&sm);
+            let id = server.machines.add(&server.hub, sm, None, Default::default(), problems);
             Ok(json!({"machine_id": id}))
         }
         "open_machine" => {
@@ -186,18 +188,18 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             }
             let s = server.clone();
             let p = path.clone();
-            let loaded = tokio::task::spawn_blocking(move || s.loader.load(&p))
+            let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
                 .await
                 .map_err(|e| CommandError::new("io_error", e.to_string()))?;
             let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
-            let Some(sm) = loaded.machine else {
+            let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
                 return Err(CommandError {
                     code: "load_failed",
                     message: format!("{} could not be loaded", path.display()),
                     details: Some(diags),
                 });
             };
-            let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders);
+            let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders, problems);
             Ok(json!({"machine_id": id, "diagnostics": diags}))
         }
         "close_machine" => {
@@ -346,6 +348,7 @@ fn edit_entry(
     }
     server.execution.model_changed(&g.id);
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
+    crate::problems::schedule(server, &g);
     Ok(applied)
 }
 

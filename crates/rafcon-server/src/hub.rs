@@ -80,6 +80,7 @@ pub struct MachineView {
     pub breakpoints: Vec<BreakpointView>,
     pub undo: Vec<String>,
     pub redo: Vec<String>,
+    pub problems: crate::problems::Problems,
 }
 
 impl MachineView {
@@ -94,6 +95,7 @@ impl MachineView {
             breakpoints: Vec::new(),
             undo: Vec::new(),
             redo: Vec::new(),
+            problems: Default::default(),
         }
     }
 
@@ -124,6 +126,7 @@ impl MachineView {
             breakpoints: &'a [BreakpointView],
             undo: &'a [String],
             redo: &'a [String],
+            problems: &'a [rafcon_model::Diagnostic],
         }
         serde_json::to_string(&M {
             machine_id: &self.machine_id,
@@ -134,6 +137,7 @@ impl MachineView {
             breakpoints: &self.breakpoints,
             undo: &self.undo,
             redo: &self.redo,
+            problems: &self.problems.now,
         })
         .unwrap_or_else(|_| "null".into())
     }

@@ -16,6 +16,7 @@ mod http;
 pub mod hub;
 pub mod machines;
 pub mod priority;
+pub mod problems;
 mod session;
 
 pub use auth::{Role, Tokens};
@@ -43,6 +44,7 @@ pub struct Server {
     pub roots: Vec<PathBuf>,
     pub save_options: SaveOptions,
     pub execution: Box<dyn Execution>,
+    pub problems: problems::Checker,
 }
 
 impl Server {
@@ -58,6 +60,16 @@ impl Server {
             .into_iter()
             .map(|l| serde_json::json!({"library_path": l.library_path, "library_name": l.library_name}))
             .collect()
+    }
+
+    /// Loads a machine folder, with its problems if it could be built.
+    pub fn load_machine(&self, folder: &Path) -> (rafcon_format::Loaded, Option<problems::Problems>) {
+        let loaded = self.loader.load(folder);
+        let problems = loaded
+            .machine
+            .as_ref()
+            .map(|sm| problems::Problems::of_load(sm, loaded.diagnostics.clone(), &loaded.folders));
+        (loaded, problems)
     }
 
     /// Loads a library's root state (cached by the loader).
@@ -156,6 +168,7 @@ pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), Ser
         roots,
         save_options: opts.save_options,
         execution: opts.execution,
+        problems: problems::Checker::new(tokio::runtime::Handle::current()),
     });
     let libraries = server.library_list();
     server.hub.update(|w| w.libraries = libraries);
@@ -164,15 +177,15 @@ pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), Ser
         let path = std::fs::canonicalize(m).map_err(|e| ServeError::Folder(m.clone(), e))?;
         let s = server.clone();
         let p = path.clone();
-        let loaded = tokio::task::spawn_blocking(move || s.loader.load(&p))
+        let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
             .await
             .map_err(|e| ServeError::Folder(path.clone(), std::io::Error::other(e)))?;
-        match loaded.machine {
-            Some(sm) => {
+        match (loaded.machine, problems) {
+            (Some(sm), Some(problems)) => {
                 diagnostics.extend(loaded.diagnostics);
-                server.machines.add(&server.hub, sm, Some(path), loaded.folders);
+                server.machines.add(&server.hub, sm, Some(path), loaded.folders, problems);
             }
-            None => return Err(ServeError::Load(path, loaded.diagnostics)),
+            _ => return Err(ServeError::Load(path, loaded.diagnostics)),
         }
     }
     let listener = tokio::net::TcpListener::bind(opts.bind).await.map_err(|e| ServeError::Bind(opts.bind, e))?;

@@ -3,6 +3,7 @@
 
 use crate::hub::{Hub, MachineView};
 use crate::lock;
+use crate::problems::Problems;
 use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -22,6 +23,8 @@ pub struct Entry {
     pub saved_root: Arc<State>,
     /// The folder of each state on disk (breakpoints are keyed by folder name, scripts named by file).
     pub folders: HashMap<StatePath, PathBuf>,
+    /// A check of the machine's problems is on its way (`problems::schedule`).
+    pub problems_due: crate::problems::Due,
 }
 
 impl Entry {
@@ -76,12 +79,22 @@ impl Machines {
         sm: StateMachine,
         path: Option<PathBuf>,
         folders: HashMap<StatePath, PathBuf>,
+        problems: Problems,
     ) -> String {
         let id = format!("m{}", self.next.fetch_add(1, Ordering::Relaxed) + 1);
         let saved_root = sm.root.clone();
         let sm = Arc::new(RwLock::new(sm));
-        let entry = Entry { id: id.clone(), path, sm, history: EditHistory::new(), saved_root, folders };
-        let view = entry.view();
+        let entry = Entry {
+            id: id.clone(),
+            path,
+            sm,
+            history: EditHistory::new(),
+            saved_root,
+            folders,
+            problems_due: Default::default(),
+        };
+        let mut view = entry.view();
+        view.problems = problems;
         let body = format!(
             "{{\"kind\":\"machine_opened\",\"machine_id\":{},\"machine\":{}}}",
             crate::hub::to_text(&id),

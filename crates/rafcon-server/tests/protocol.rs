@@ -270,3 +270,40 @@ async fn the_automatic_layout_of_a_machine_opened_without_one_keeps_it_saved() {
     assert_eq!(last_edit(&c)["dirty"], true);
     s.shutdown().await;
 }
+
+#[tokio::test]
+async fn the_snapshot_lists_each_machines_problems_and_edits_keep_them_current() {
+    let s = server(vec![testdata("rafcon_saved/library_user"), testdata("rafcon_saved/counting_loop")], vec![]).await;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let machines = c.snapshots[0]["machines"].as_array().unwrap().clone();
+    let problems = |name: &str| {
+        let m = machines.iter().find(|m| m["model"]["root"]["name"] == name).unwrap();
+        (m["machine_id"].as_str().unwrap().to_string(), m["problems"].as_array().unwrap().clone())
+    };
+    // What the files showed: this server mounts no library roots.
+    let (_, user) = problems("uses a library");
+    assert_eq!(user.len(), 1, "{user:?}");
+    assert_eq!(user[0]["code"], "library-missing");
+    assert_eq!(user[0]["severity"], "error");
+    assert_eq!(user[0]["state_path"], "LIBUSR/LIBINS");
+    let (id, counting) = problems("counting loop");
+    assert_eq!(counting, Vec::<J>::new());
+    // A new outcome nothing leads on from: a warning, in a `problems` event.
+    let add = json!({"cmd": "edit", "machine_id": id, "edit": {"op": "add_outcome", "path": "LOOPRT/CHECKS", "name": "later"}});
+    assert_eq!(c.request(add).await["ok"], true);
+    let last_problems =
+        |c: &Client| c.events.iter().rev().find(|e| e["kind"] == "problems" && e["machine_id"] == id).cloned();
+    c.wait_for(|c| last_problems(c).is_some()).await;
+    let p = last_problems(&c).unwrap()["problems"].as_array().unwrap().clone();
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!((p[0]["code"].as_str(), p[0]["severity"].as_str()), (Some("outcome-unconnected"), Some("warning")));
+    assert_eq!(p[0]["state_path"], "LOOPRT/CHECKS");
+    assert!(p[0]["message"].as_str().unwrap().contains("later"), "{}", p[0]["message"]);
+    // Undone, the list is empty again; a client connecting now finds it so in its snapshot.
+    assert_eq!(c.request(json!({"cmd": "undo", "machine_id": id})).await["ok"], true);
+    c.wait_for(|c| last_problems(c).is_some_and(|e| e["problems"] == json!([]))).await;
+    let late = Client::hello(s.addr, VIEWER, None).await;
+    let m = late.snapshots[0]["machines"].as_array().unwrap().iter().find(|m| m["machine_id"] == id).unwrap().clone();
+    assert_eq!(m["problems"], json!([]));
+    s.shutdown().await;
+}

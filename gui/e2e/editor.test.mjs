@@ -373,3 +373,33 @@ test('re-targets a selected transition by dragging its end to another income', a
     await s.close();
   }
 });
+
+test('problems: an outcome nothing leads on from shows in the Problems tab and on the tree row; undo clears it', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await page.click('[data-tab=problems]');
+    await page.waitForSelector('[data-testid=no-problems]');
+    assert.equal(await page.$('[data-testid=problem-count]'), null, 'no count while there are none');
+    await page.click('[data-tab=tree]');
+    await clickTree(page, 'CNTDMO/CHECKC');
+    await page.click('[data-testid=add-outcome]');
+    await page.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"] [data-testid=problem-mark]', { timeout: 5000 });
+    assert.equal(await page.textContent('[data-testid=problem-count]'), '1');
+    assert.deepEqual(await storeEval(page, (x) => x.machine.problems.map((p) => [p.severity, p.code])), [['warning', 'outcome-unconnected']]);
+    await clickTree(page, 'CNTDMO/INITAA');
+    // the Problems tab lists it with the state's names; clicking it selects the state
+    await page.click('[data-tab=problems]');
+    const item = await page.waitForSelector('[data-testid=problem][data-code=outcome-unconnected]');
+    assert.equal(await item.getAttribute('data-path'), 'CNTDMO/CHECKC');
+    assert.match(await item.textContent(), /Check/, 'names the state');
+    await item.click();
+    assert.deepEqual(await storeEval(page, (x) => x.selectedStatePaths()), ['CNTDMO/CHECKC']);
+    await page.click('[data-testid=editor-canvas]', { position: { x: 5, y: 5 } });
+    await page.keyboard.press('Control+z');
+    await page.waitForSelector('[data-testid=no-problems]', { timeout: 5000 });
+    assert.equal(await page.$('[data-testid=problem-count]'), null);
+  } finally {
+    await s.close();
+  }
+});

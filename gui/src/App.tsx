@@ -10,13 +10,14 @@ import { GlobalVariables } from './panels/GlobalVariables';
 import { LibraryManager } from './panels/LibraryManager';
 import { LogView } from './panels/LogView';
 import { ModificationHistory } from './panels/ModificationHistory';
+import { Problems } from './panels/Problems';
 import { StateEditor } from './panels/StateEditor';
 import { StateTree } from './panels/StateTree';
 import { Tabs } from './panels/Tabs';
 import { Toolbar } from './panels/Toolbar';
 import { installShortcuts } from './shortcuts';
 
-type LeftTab = 'tree' | 'libraries' | 'globals' | 'history' | 'execution';
+type LeftTab = 'tree' | 'libraries' | 'globals' | 'history' | 'execution' | 'problems';
 
 export function App({ store, actions }: { store: Store; actions: Actions }) {
   useStore(store);
@@ -28,7 +29,10 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
     ['globals', 'Global variables'],
     ['history', 'History'],
     ['execution', 'Execution'],
+    ['problems', 'Problems'],
   ];
+  const problems = store.machine?.problems ?? [];
+  const errors = problems.filter((p) => p.severity === 'error').length;
   return (
     <div className="app">
       <Toolbar store={store} actions={actions} />
@@ -39,6 +43,11 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
             {tabs.map(([k, label]) => (
               <button key={k} className={left === k ? 'on' : ''} data-tab={k} onClick={() => setLeft(k)}>
                 {label}
+                {k === 'problems' && problems.length > 0 && (
+                  <span className={`count ${errors ? 'error' : 'warning'}`} data-testid="problem-count">
+                    {problems.length}
+                  </span>
+                )}
               </button>
             ))}
           </div>
@@ -48,6 +57,7 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
             {left === 'globals' && <GlobalVariables store={store} />}
             {left === 'history' && <ModificationHistory store={store} actions={actions} />}
             {left === 'execution' && <ExecutionHistory store={store} actions={actions} />}
+            {left === 'problems' && <Problems store={store} actions={actions} />}
           </div>
         </div>
         <div className="centre">

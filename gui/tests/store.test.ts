@@ -1,7 +1,7 @@
 // Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
 import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
-import { Store } from '../src/model/store';
+import { problemMarks, Store } from '../src/model/store';
 import type { MachineInfo } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
 
@@ -166,6 +166,25 @@ describe('execution events', () => {
     s.handleMessage({ type: 'event', seq: 13, event: { kind: 'global_variable', name: 'g', deleted: true } });
     expect(s.logs.map((l) => l.message)).toEqual(['3 bottles']);
     expect(s.globals).toEqual({ count: 3 });
+  });
+});
+
+describe('problems', () => {
+  const problem = (severity: 'error' | 'warning', state_path: string | null, code = 'x') => ({ severity, code, message: `${code} here`, file: null, state_path, state_names: null });
+
+  it('come with the snapshot, are replaced by a problems event and mark each state by its worst severity', () => {
+    const s = storeWith({ ...machine(), problems: [problem('warning', 'GLSUJY/PXTKIH', 'outcome-unconnected')] });
+    expect(s.machine!.problems.map((p) => p.code)).toEqual(['outcome-unconnected']);
+    expect([...problemMarks(s.machine!.problems)]).toEqual([['GLSUJY/PXTKIH', 'warning']]);
+    s.handleMessage(ev(11, { kind: 'problems', problems: [problem('warning', 'GLSUJY/PXTKIH'), problem('error', 'GLSUJY/PXTKIH'), problem('warning', 'GLSUJY/PXTKIH'), problem('error', null)] }));
+    expect(s.machine!.problems).toHaveLength(4);
+    expect([...problemMarks(s.machine!.problems)]).toEqual([['GLSUJY/PXTKIH', 'error']]);
+    s.handleMessage(ev(12, { kind: 'problems', problems: [] }));
+    expect(s.machine!.problems).toEqual([]);
+  });
+
+  it('a server that sends none means none', () => {
+    expect(storeWith().machine!.problems).toEqual([]);
   });
 });
 

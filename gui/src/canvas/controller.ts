@@ -4,7 +4,7 @@ import { clampedMove, connectEdit, moveEdit, snapMove, portMoveEdit, portMovePos
 import { containerAt, cornerAt, hitTest, portAt, type Hit } from '../model/hittest';
 import type { LConn, LNode, LPort, Layout } from '../model/layout';
 import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
-import type { MachineState, Store } from '../model/store';
+import { problemMarks, type MachineState, type Store } from '../model/store';
 import { fitRect, pan, toWorld, wheelFactor, zoomAt, type Camera } from '../model/view';
 import { Renderer } from './renderer';
 
@@ -135,6 +135,7 @@ export class CanvasController {
       held: m?.held ?? null,
       breakpoints: new Set((m?.breakpoints ?? []).filter((b) => b.enabled !== false).map((b) => b.path)),
       disabledBreakpoints: new Set((m?.breakpoints ?? []).filter((b) => b.enabled === false).map((b) => b.path)),
+      problems: m ? problemMarks(m.problems) : undefined,
       showTransitions: this.store.view.showTransitions,
       showDataFlows: this.store.view.showDataFlows,
       onlySelectedDataFlows: this.store.view.onlySelectedDataFlows,

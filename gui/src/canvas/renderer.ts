@@ -31,6 +31,8 @@ export const COLORS = {
   wpFill: '#c9ced8',
   valueBg: '#ced3dc',
   breakpoint: '#e0302a',
+  problemError: '#e0302a',
+  problemWarning: '#e8a317',
 };
 
 export const FONT = '"Source Sans Pro", "DejaVu Sans", Arial, sans-serif';
@@ -46,6 +48,8 @@ export interface DrawOptions {
   breakpoints: Set<string>;
   /** disabled breakpoints (red rings) */
   disabledBreakpoints?: Set<string>;
+  /** states with problems (a triangle in the lower left corner), by the worst severity */
+  problems?: Map<string, 'error' | 'warning'>;
   showTransitions: boolean;
   showDataFlows: boolean;
   onlySelectedDataFlows: boolean;
@@ -292,6 +296,20 @@ export class Renderer {
         ctx.strokeStyle = COLORS.breakpoint;
         ctx.stroke();
       }
+    }
+    const problem = o.problems?.get(n.path);
+    if (problem) {
+      this.world();
+      const r = Math.max(bw * 1.4, 5 / this.cam.zoom);
+      const x = n.x + bw + r * 0.4;
+      const y = n.y + n.h - bw - r * 0.4;
+      ctx.beginPath();
+      ctx.moveTo(x, y);
+      ctx.lineTo(x + 2 * r, y);
+      ctx.lineTo(x + r, y - 1.75 * r);
+      ctx.closePath();
+      ctx.fillStyle = problem === 'error' ? COLORS.problemError : COLORS.problemWarning;
+      ctx.fill();
     }
     if (n.container || n.showsContent) {
       const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));

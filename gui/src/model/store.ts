@@ -3,7 +3,7 @@ import { quickLayout } from './autolayout';
 import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
 import type { Camera } from './view';
-import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type ServerEvent, type Snapshot, type State } from './types';
+import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type Problem, type ServerEvent, type Snapshot, type State } from './types';
 
 export interface RunItem {
   seq: number;
@@ -44,6 +44,19 @@ export interface ModRecord {
   scope: string | null;
 }
 
+const marks = new WeakMap<Problem[], Map<string, Problem['severity']>>();
+
+/** The worst severity of each state's problems, by state path (shared while the list is the same). */
+export function problemMarks(problems: Problem[]): Map<string, Problem['severity']> {
+  let m = marks.get(problems);
+  if (!m) {
+    m = new Map();
+    for (const p of problems) if (p.state_path && m.get(p.state_path) !== 'error') m.set(p.state_path, p.severity);
+    marks.set(problems, m);
+  }
+  return m;
+}
+
 export interface MachineState {
   id: string;
   path: string | null;
@@ -53,6 +66,8 @@ export interface MachineState {
   breakpoints: Breakpoint[];
   undo: string[];
   redo: string[];
+  /** what the server's checks find in the machine, kept current while it is edited */
+  problems: Problem[];
   /** states running (status ACTIVE or EXECUTE_CHILDREN) */
   active: Set<string>;
   /** states that finished and wait for their successor to be chosen (status WAIT_FOR_NEXT_STATE) */
@@ -178,6 +193,7 @@ export class Store {
       breakpoints: info.breakpoints ?? [],
       undo: info.undo ?? [],
       redo: info.redo ?? [],
+      problems: info.problems ?? [],
       active: new Set(info.execution?.active_states ?? []),
       waiting: new Set(),
       // where execution holds (protocol.md: execution.held = {path, breakpoint} or null)
@@ -294,6 +310,9 @@ export class Store {
         break;
       case 'breakpoints':
         m.breakpoints = e.breakpoints ?? [];
+        break;
+      case 'problems':
+        m.problems = e.problems ?? [];
         break;
       case 'log':
         this.logs.push({ seq, machine_id: e.machine_id ?? null, path: e.path ?? null, level: e.level, logger: e.logger ?? '', message: e.message, time: e.time ?? null });

@@ -92,6 +92,16 @@ export interface Breakpoint {
   enabled: boolean;
 }
 
+/** What `rafcon validate` finds in a machine (protocol.md: PROBLEM). */
+export interface Problem {
+  severity: 'error' | 'warning';
+  code: string;
+  message: string;
+  file: string | null;
+  state_path: string | null;
+  state_names: string | null;
+}
+
 export interface MachineInfo {
   machine_id: string;
   path: string | null;
@@ -101,6 +111,7 @@ export interface MachineInfo {
   breakpoints: Breakpoint[];
   undo: string[];
   redo: string[];
+  problems?: Problem[];
 }
 
 export interface LibraryRef {

@@ -2,7 +2,7 @@
 import { useState } from 'react';
 import type { Actions } from '../actions';
 import { childPath } from '../model/layout';
-import type { Store } from '../model/store';
+import { problemMarks, type Store } from '../model/store';
 import { isContainer, type State } from '../model/types';
 
 const TYPE_ICON: Record<string, string> = {
@@ -19,6 +19,7 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
   const m = store.machine;
   if (!m) return <div className="muted">no machine</div>;
   const sel = new Set(store.selectedStatePaths());
+  const problems = problemMarks(m.problems);
   // ancestors of selected and active states are always expanded
   const forced = new Set<string>();
   for (const p of [...sel, ...m.active]) {
@@ -57,6 +58,11 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
           </span>
           <span className={`ticon t-${s.kind.type}`}>{TYPE_ICON[s.kind.type]}</span>
           <span className="tname">{s.name}</span>
+          {problems.has(path) && (
+            <span className={`pmark ${problems.get(path)}`} data-testid="problem-mark" title={m.problems.filter((p) => p.state_path === path).map((p) => p.message).join('\n')}>
+              {problems.get(path) === 'error' ? '✖' : '⚠'}
+            </span>
+          )}
           {m.held === path && (
             <span className="heldmark" data-testid="held-mark" title={m.heldAtBreakpoint ? 'the execution holds before this state (breakpoint)' : 'the execution holds before this state'}>
               ❚❚

@@ -385,3 +385,46 @@ test('a script that adds a state to its machine while it runs: the tree, the can
     await s.close();
   }
 });
+
+test('replays a finished run on the canvas item by item: the states active then light up, with their values then', async () => {
+  const s = await session();
+  const { page } = s;
+  try {
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    await page.click('[data-tab=execution]');
+    await page.click('[data-testid=replay-start]');
+    await page.waitForSelector('[data-testid=replay-bar]');
+    const n = await storeEval(page, (x) => x.replay.items.length);
+    assert.ok(n >= 8, `${n} items`);
+    assert.match(await page.textContent('[data-testid=replay-position]'), new RegExp(`^1 / ${n}: → counter demo`));
+    assert.deepEqual(await storeEval(page, (x) => [...x.shown(x.machine).active]), ['CNTDMO'], 'at the first item only the root runs');
+    // forward to the first call of Increment: it is active in the tree, selected, and shows the inputs it had
+    for (let i = 0; i < n; i++) {
+      const it = await storeEval(page, (x) => x.replay.items[x.replay.index]);
+      if (it.type === 'call' && it.path === 'CNTDMO/INCRBB') break;
+      await page.click('[data-testid=replay-next]');
+    }
+    await page.waitForSelector('[data-testid=history-item].current');
+    await page.click('[data-tab=tree]');
+    await page.waitForSelector('[data-testid=tree-row].active[data-path="CNTDMO/INCRBB"]');
+    assert.deepEqual(await storeEval(page, (x) => x.selectedStatePaths()), ['CNTDMO/INCRBB']);
+    assert.deepEqual(await storeEval(page, (x) => x.shown(x.machine).values.get('CNTDMO/INCRBB').inputs), { n: 0 });
+    // the slider's end: the run is over, nothing is active
+    await page.fill('[data-testid=replay-slider]', String(n - 1));
+    await waitFor(async () => (await storeEval(page, (x) => x.replay.index)) === n - 1, { what: 'the last item' });
+    assert.deepEqual(await storeEval(page, (x) => [...x.shown(x.machine).active]), []);
+    assert.equal(await page.$('[data-testid=tree-row].active'), null);
+    // ending the replay shows the live execution again; a new run ends a replay by itself
+    await page.click('[data-testid=replay-end]');
+    await page.waitForSelector('[data-testid=replay-bar]', { state: 'detached' });
+    await page.click('[data-tab=execution]');
+    await page.click('[data-testid=replay-start]');
+    await page.waitForSelector('[data-testid=replay-bar]');
+    await page.click('[data-testid=exec-start]');
+    await page.waitForSelector('[data-testid=replay-bar]', { state: 'detached', timeout: 10000 });
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the second run' });
+  } finally {
+    await s.close();
+  }
+});

@@ -11,6 +11,7 @@ import { LibraryManager } from './panels/LibraryManager';
 import { LogView } from './panels/LogView';
 import { ModificationHistory } from './panels/ModificationHistory';
 import { Problems } from './panels/Problems';
+import { ReplayBar } from './panels/ReplayBar';
 import { StateEditor } from './panels/StateEditor';
 import { StateTree } from './panels/StateTree';
 import { Tabs } from './panels/Tabs';
@@ -61,6 +62,7 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
           </div>
         </div>
         <div className="centre">
+          <ReplayBar store={store} />
           <CanvasView store={store} actions={actions} />
         </div>
         <div className="right panel">

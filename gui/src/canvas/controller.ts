@@ -126,13 +126,14 @@ export class CanvasController {
     const sel = new Set(this.store.selectedStatePaths());
     const sc = this.store.selection.find((s) => s.type === 'conn') as any;
     const d = this.drag;
+    const shown = m ? this.store.shown(m) : null;
     this.renderer.collect = !!(window as any).__rafconCollect;
     this.renderer.draw(lay, this.camera(), this.vw, this.vh, {
       selectedStates: sel,
       selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
-      active: m?.active ?? new Set(),
-      waiting: m?.waiting ?? new Set(),
-      held: m?.held ?? null,
+      active: shown?.active ?? new Set(),
+      waiting: shown?.waiting ?? new Set(),
+      held: shown?.held ?? null,
       breakpoints: new Set((m?.breakpoints ?? []).filter((b) => b.enabled !== false).map((b) => b.path)),
       disabledBreakpoints: new Set((m?.breakpoints ?? []).filter((b) => b.enabled === false).map((b) => b.path)),
       problems: m ? problemMarks(m.problems) : undefined,
@@ -148,7 +149,7 @@ export class CanvasController {
           : d && d.type === 'retarget' && d.moved
             ? { from: d.end === 'to' ? { x: d.conn.from.x, y: d.conn.from.y } : { x: d.conn.to.x, y: d.conn.to.y }, to: d.to, kind: d.conn.kind }
             : null,
-      values: m?.values,
+      values: shown?.values,
       dpr: this.dpr,
     });
     const ms = performance.now() - t0;

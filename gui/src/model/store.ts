@@ -2,6 +2,7 @@
 import { quickLayout } from './autolayout';
 import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
+import { replayAt, type Replay, type Shown } from './replay';
 import type { Camera } from './view';
 import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type Problem, type ServerEvent, type Snapshot, type State } from './types';
 
@@ -17,6 +18,8 @@ export interface RunItem {
   time: number;
   /** a start_from_history point (a call the server can start from) */
   startable?: boolean;
+  /** a container's record of running its children (RAFCON's call type CONTAINER), besides its parent's EXECUTE record */
+  container?: boolean;
 }
 
 export interface Run {
@@ -127,6 +130,8 @@ export class Store {
   /** a drag was committed: drop its preview once the server's edit event arrives */
   clearPreviewOnEdit = false;
   lastSeq = 0;
+  /** a finished run replayed on the canvas (instead of the live execution) */
+  replay: Replay | null = null;
   /** the open / save-as dialog being shown */
   dialog: import('../panels/FileDialog').DialogRequest | null = null;
   /** a second client's identity that made the latest edit */
@@ -248,6 +253,7 @@ export class Store {
     if (!m) return;
     switch (e.kind) {
       case 'machine_closed':
+        if (this.replay?.machine === m.id) this.replay = null;
         this.machines.delete(m.id);
         this.order = this.order.filter((id) => id !== m.id);
         if (this.current === m.id) this.current = this.order[0] ?? null;
@@ -266,6 +272,8 @@ export class Store {
         if (e.mode !== 'PAUSED' && e.mode !== 'STEP_MODE') m.held = null;
         break;
       case 'run_started': {
+        // a live run is shown live
+        if (this.replay?.machine === m.id) this.replay = null;
         m.execution = { ...m.execution, run_id: e.run_id };
         for (const v of m.values.values()) delete v.outcome;
         clearStatus(m);
@@ -486,6 +494,39 @@ export class Store {
 
   get machine(): MachineState | null {
     return this.current ? this.machines.get(this.current) ?? null : null;
+  }
+
+  // ---------------------------------------------------------------- replay
+
+  /** What the canvas, the tree and the state editor show of a machine's execution: live, or the replayed point. */
+  shown(m: MachineState): Shown {
+    const r = this.replay;
+    if (r && r.machine === m.id) return replayAt(r.items, r.index);
+    return m;
+  }
+
+  /** Replays a finished run from its history items, starting at its first item. */
+  startReplay(machine: string, run: string, label: string, items: RunItem[]) {
+    if (!items.length) return;
+    this.replay = { machine, run, label, items, index: 0 };
+    this.replayTo(0);
+  }
+
+  /** Shows the replayed run at item `index` (clamped) and selects that item's state. */
+  replayTo(index: number) {
+    const r = this.replay;
+    if (!r) return;
+    r.index = Math.max(0, Math.min(index, r.items.length - 1));
+    this.replay = { ...r };
+    const path = r.items[r.index].path;
+    const m = this.machines.get(r.machine);
+    this.selection = m && stateAt(m.model.root, path) ? [{ type: 'state', path }] : [];
+    this.changed();
+  }
+
+  endReplay() {
+    this.replay = null;
+    this.changed();
   }
 
   select(items: SelItem[]) {

@@ -25,6 +25,7 @@ function normaliseItem(x: any, i: number): RunItem {
     time: x.time ?? x.timestamp ?? 0,
     // start_from_history takes calls of type EXECUTE (protocol.md); servers without call_type: any call
     startable: type === 'call' && (x.call_type === undefined || x.call_type === 'EXECUTE'),
+    container: x.call_type === 'CONTAINER',
   };
 }
 
@@ -74,10 +75,27 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
           // the server's record (with item ids) once loaded, else what the events showed live
           const list = items[id]?.length ? items[id] : lr?.items ?? [];
           const isOpen = open === id || (open === null && k === 0);
+          const label = `run ${ids.length - k}`;
+          const replaying = store.replay?.machine === m.id && store.replay.run === id;
+          const finished = lr ? !!lr.finished : true;
           return (
             <div key={id} className="run" data-testid="run">
               <div className="runhead" onClick={() => load(id)}>
-                {isOpen ? '▾' : '▸'} run {ids.length - k} {outcome ? `→ ${outcome.name}` : lr && !lr.finished ? '(running)' : ''}
+                {isOpen ? '▾' : '▸'} {label} {outcome ? `→ ${outcome.name}` : lr && !lr.finished ? '(running)' : ''}
+                {finished && list.length > 0 && !replaying && (
+                  <button
+                    className="small"
+                    data-testid="replay-start"
+                    title="replay this run on the canvas, item by item"
+                    onClick={(e) => {
+                      e.stopPropagation();
+                      setOpen(id);
+                      store.startReplay(m.id, id, label, list);
+                    }}
+                  >
+                    ⏵ replay
+                  </button>
+                )}
               </div>
               {isOpen && (
                 <ol className="list small">
@@ -85,14 +103,17 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                   {list.slice(-500).map((it, i) => (
                     <li
                       key={i}
-                      className={`hitem ${it.type}`}
+                      className={`hitem ${it.type} ${replaying && store.replay!.index === list.length - Math.min(list.length, 500) + i ? 'current' : ''}`}
                       data-testid="history-item"
                       onClick={() => {
-                        store.select([{ type: 'state', path: it.path }]);
+                        // while this run is replayed, an item is a point to replay it at
+                        if (replaying) store.replayTo(list.length - Math.min(list.length, 500) + i);
+                        else store.select([{ type: 'state', path: it.path }]);
                         actions.canvas?.centre(it.path);
                       }}
                     >
                       <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
+                      {it.container ? <span className="muted"> (children)</span> : null}
                       {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
                       {it.id && it.startable && (
                         <button

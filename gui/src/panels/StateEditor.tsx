@@ -60,8 +60,9 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
   }, [needFetch, m?.id, path]);
   if (!m || !s || !path) return <div className="muted">select a state</div>;
   const edit = (e: Edit) => store.edit(m.id, e);
-  const values = m.values.get(path);
-  const running = m.active.has(path);
+  const shown = store.shown(m);
+  const values = shown.values.get(path);
+  const running = shown.active.has(path);
   const lib = s.kind.type === 'library';
   const portTable = (kind: 'input' | 'output' | 'scoped', ports: Record<string, DataPort>) => (
     <table className="ports" data-testid={`ports-${kind}`}>

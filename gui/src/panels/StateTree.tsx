@@ -19,10 +19,11 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
   const m = store.machine;
   if (!m) return <div className="muted">no machine</div>;
   const sel = new Set(store.selectedStatePaths());
+  const shown = store.shown(m);
   const problems = problemMarks(m.problems);
   // ancestors of selected and active states are always expanded
   const forced = new Set<string>();
-  for (const p of [...sel, ...m.active]) {
+  for (const p of [...sel, ...shown.active]) {
     const ids = p.split('/');
     for (let i = 1; i < ids.length; i++) forced.add(ids.slice(0, i).join('/'));
   }
@@ -30,11 +31,11 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
     const kids = isContainer(s) ? Object.values(s.kind.states) : [];
     const expanded = depth === 0 || open.has(path) || forced.has(path);
     const bp = m.breakpoints.find((b) => b.path === path);
-    const status = m.active.has(path) ? 'active' : m.waiting.has(path) ? 'waiting' : '';
+    const status = shown.active.has(path) ? 'active' : shown.waiting.has(path) ? 'waiting' : '';
     return (
       <div key={path}>
         <div
-          className={`treerow ${sel.has(path) ? 'sel' : ''} ${status} ${m.held === path ? 'held' : ''}`}
+          className={`treerow ${sel.has(path) ? 'sel' : ''} ${status} ${shown.held === path ? 'held' : ''}`}
           style={{ paddingLeft: 4 + depth * 12 }}
           data-path={path}
           data-testid="tree-row"
@@ -63,7 +64,7 @@ export function StateTree({ store, actions }: { store: Store; actions: Actions }
               {problems.get(path) === 'error' ? '✖' : '⚠'}
             </span>
           )}
-          {m.held === path && (
+          {shown.held === path && (
             <span className="heldmark" data-testid="held-mark" title={m.heldAtBreakpoint ? 'the execution holds before this state (breakpoint)' : 'the execution holds before this state'}>
               ❚❚
             </span>

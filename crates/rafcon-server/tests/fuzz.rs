@@ -142,7 +142,9 @@ async fn arbitrary_messages_never_break_the_server() {
     let s = server(vec![m], vec![]).await;
     let mut attacker = Client::hello(s.addr, EDITOR, None).await;
     let mut bystander = Client::hello(s.addr, VIEWER, None).await;
-    let mut rng = fastrand::Rng::with_seed(7);
+    // Another seed explores other sequences: RAFCON_FUZZ_SEED=N cargo test -p rafcon-server --test fuzz
+    let seed = std::env::var("RAFCON_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(7);
+    let mut rng = fastrand::Rng::with_seed(seed);
     let mut applied = 0;
     for i in 0..1500 {
         let text = command(&mut rng, i);

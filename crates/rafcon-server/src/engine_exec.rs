@@ -194,12 +194,8 @@ impl EngineExecution {
         if self.existing(machine_id).is_some_and(|e| e.mode().is_running()) {
             return Ok(());
         }
-        let entry = server
-            .machines
-            .get(machine_id)
+        let errors = crate::problems::errors_now(server, machine_id)
             .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
-        let sm = entry.lock().unwrap_or_else(|e| e.into_inner()).snapshot();
-        let errors: Vec<_> = rafcon_model::check_machine(&sm).into_iter().filter(|d| d.is_error()).collect();
         if errors.is_empty() {
             return Ok(());
         }

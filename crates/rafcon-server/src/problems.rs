@@ -63,6 +63,18 @@ fn still_there(sm: &StateMachine, path: &StatePath) -> bool {
         .is_some_and(|(n, s)| n == ids.len() || s.state_type() == StateType::Library)
 }
 
+/// The errors of an open machine as it is now, checked afresh (not the last list published): what refuses a
+/// start. `None`: no such machine.
+pub fn errors_now(server: &Server, machine_id: &str) -> Option<Vec<Diagnostic>> {
+    let e = server.machines.get(machine_id)?;
+    let (sm, folders) = {
+        let g = crate::lock(&e);
+        (g.snapshot(), g.folders.clone())
+    };
+    let known = server.hub.update(|w| w.machines.get(machine_id).map(|v| v.problems.clone())).unwrap_or_default();
+    Some(known.recheck(&sm, &folders).into_iter().filter(Diagnostic::is_error).collect())
+}
+
 /// Runs the checks of changed machines in the background, one at a time, so that a later check always sees
 /// a later model than an earlier one.
 pub struct Checker {

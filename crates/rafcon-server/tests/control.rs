@@ -308,3 +308,31 @@ async fn edits_made_by_a_running_script_reach_every_client_and_can_be_undone() {
     assert_eq!(gone["ok"], false, "undone like a client's edit: {gone}");
     s.shutdown().await;
 }
+
+#[tokio::test]
+async fn a_machine_whose_library_is_not_mounted_is_refused_at_start_as_rafcon_run_refuses_it() {
+    let mut tokens = rafcon_server::Tokens::new();
+    tokens.add(EDITOR, rafcon_server::Role::Editor);
+    let opts = rafcon_server::ServeOptions {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        tokens,
+        machines: vec![common::testdata("rafcon_saved/library_user")],
+        workspaces: vec![],
+        loader: rafcon_format::Loader::default(),
+        save_options: Default::default(),
+        execution: Box::new(chain::execution(Duration::ZERO)),
+    };
+    let s = rafcon_server::start(opts).await.unwrap().0;
+    let mut c = Client::hello(s.addr, EDITOR, None).await;
+    let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], "invalid_machine", "{r}");
+    assert!(r["error"]["message"].as_str().unwrap().contains("fixtures/counting_loop"), "{r}");
+    assert_eq!(r["error"]["diagnostics"][0]["code"], "library-missing", "{r}");
+    assert!(!c.events.iter().any(|e| e["kind"] == "run_started"), "nothing ran");
+    // Without the library state the machine is fine again.
+    let edit = json!({"cmd": "edit", "machine_id": "m1", "edit": {"op": "remove_state", "path": "LIBUSR/LIBINS"}});
+    assert_eq!(c.request(edit).await["ok"], true);
+    let r = c.request(json!({"cmd": "start", "machine_id": "m1"})).await;
+    assert_eq!(r["error"]["code"], J::Null, "{r}");
+    s.shutdown().await;
+}

@@ -1,0 +1,13 @@
+import { chromium } from 'playwright-core';
+const [url, out, w = 1400, h = 900] = process.argv.slice(2);
+const b = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu'] });
+const p = await (await b.newContext({ viewport: { width: +w, height: +h } })).newPage();
+const errs = [];
+p.on('pageerror', (e) => errs.push(String(e)));
+p.on('console', (m) => m.type() === 'error' && errs.push(m.text()));
+await p.goto(url);
+await p.waitForSelector('[data-testid=link].link-connected', { timeout: 15000 });
+await p.waitForTimeout(1500);
+await p.screenshot({ path: out });
+console.log('errors:', errs);
+await b.close();

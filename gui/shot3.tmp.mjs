@@ -1,0 +1,14 @@
+import { chromium } from 'playwright-core';
+const [url, out] = process.argv.slice(2);
+const b = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu'] });
+const p = await (await b.newContext({ viewport: { width: 1400, height: 900 } })).newPage();
+await p.goto(url);
+await p.waitForSelector('[data-testid=link].link-connected', { timeout: 15000 });
+await p.click('[data-testid=exec-start]');
+await p.waitForFunction(() => document.querySelector('[data-testid=engine-mode]')?.textContent === 'FINISHED', null, { timeout: 30000 });
+await p.click('[data-tab=execution]');
+await p.click('[data-testid=replay-start]');
+for (let i = 0; i < 6; i++) await p.click('[data-testid=replay-next]');
+await p.waitForTimeout(300);
+await p.screenshot({ path: out });
+await b.close();

@@ -146,8 +146,9 @@ fn read_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Json> {
     }
 }
 
-/// Reads an optional JSON file that exists; problems are only warnings (RAFCON ignores them).
-fn read_optional_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Value> {
+/// Reads an optional JSON file that exists, decoded by `decode`; problems are only warnings (RAFCON ignores
+/// them).
+fn read_optional_json(file: &Path, diags: &mut Vec<Diagnostic>, decode: fn(Json) -> Value) -> Option<Value> {
     let mut local = Vec::new();
     let j = read_json(file, &mut local);
     for mut d in local {
@@ -155,7 +156,7 @@ fn read_optional_json(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<Value>
         d.message.push_str("; the file is ignored");
         diags.push(d);
     }
-    j.map(Value::from_json)
+    j.map(decode)
 }
 
 fn header_string(j: &Json, key: &str) -> Option<Option<String>> {
@@ -271,7 +272,7 @@ impl Loader {
         if let Some(root) = node.state {
             let sm_meta = dir.join("sm_meta_data.json");
             let meta = if layout == Layout::Flat && sm_meta.is_file() {
-                read_optional_json(&sm_meta, &mut diags).unwrap_or_else(Value::empty_dict)
+                read_optional_json(&sm_meta, &mut diags, Value::from_meta_json).unwrap_or_else(Value::empty_dict)
             } else {
                 Value::empty_dict()
             };
@@ -351,7 +352,7 @@ impl Loader {
             }
         }
         if listing.has("semantic_data.json")
-            && let Some(sem) = read_optional_json(&dir.join("semantic_data.json"), &mut node.diags)
+            && let Some(sem) = read_optional_json(&dir.join("semantic_data.json"), &mut node.diags, Value::from_json)
         {
             if matches!(sem, Value::Dict(_)) {
                 state.semantic_data = sem;
@@ -364,7 +365,7 @@ impl Loader {
             }
         }
         if listing.has("meta_data.json")
-            && let Some(meta) = read_optional_json(&dir.join("meta_data.json"), &mut node.diags)
+            && let Some(meta) = read_optional_json(&dir.join("meta_data.json"), &mut node.diags, Value::from_meta_json)
         {
             state.meta = meta;
         }

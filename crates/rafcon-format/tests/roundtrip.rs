@@ -45,6 +45,33 @@ fn meta_data_is_written_back_unchanged() {
 }
 
 #[test]
+fn number_keys_in_meta_data_stay_strings_in_the_order_rafcons_editor_writes_them() {
+    // RAFCON's editor keys outcome positions by the outcome id as a string and writes them sorted as
+    // strings: -1, -2, 0, 10, 2 (core data sorts its int keys numerically instead).
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m");
+    copy_dir(&rafcon_saved("counting_loop"), &m);
+    let pos = |x: i32| {
+        format!(
+            "{{\n                    \"__jsonqualname__\": \"__builtin__.tuple\", \n                    \"items\": [\n                        {x}.5, \n                        0\n                    ]\n                }}"
+        )
+    };
+    let keys = ["-1", "-2", "0", "10", "2"];
+    let entries: Vec<String> =
+        keys.iter().enumerate().map(|(i, k)| format!("                \"{k}\": {}", pos(i as i32))).collect();
+    let meta = format!(
+        "{{\n    \"gui\": {{\n        \"editor_gaphas\": {{\n            \"outcome_pos\": {{\n{}\n            }}\n        }}\n    }}\n}}",
+        entries.join(", \n")
+    );
+    std::fs::write(m.join("meta_data.json"), &meta).unwrap();
+    let loaded = rafcon_format::load(&m);
+    let out = dir.path().join("out");
+    rafcon_format::save(loaded.machine.as_ref().unwrap(), &out).unwrap();
+    assert_eq!(std::fs::read_to_string(out.join("meta_data.json")).unwrap(), meta);
+    assert_same_tree(&m, &out);
+}
+
+#[test]
 fn saving_into_an_existing_machine_removes_folders_of_states_that_are_gone() {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m");

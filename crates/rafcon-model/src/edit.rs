@@ -66,10 +66,12 @@ pub enum Edit {
     /// The state's `meta_data.json` content (GUI layout), replaced as a whole.
     SetMeta {
         path: StatePath,
+        #[serde(deserialize_with = "crate::value::deserialize_meta")]
         meta: Value,
     },
     /// `sm_meta_data.json` of the machine.
     SetMachineMeta {
+        #[serde(deserialize_with = "crate::value::deserialize_meta")]
         meta: Value,
     },
     AddOutcome {

@@ -20,6 +20,7 @@ pub struct StateMachine {
     /// The RAFCON version that wrote the files; kept as loaded (see docs/compatibility.md).
     pub used_rafcon_version: Option<String>,
     /// `sm_meta_data.json`; written only when it is a non-empty map.
+    #[serde(deserialize_with = "crate::value::deserialize_meta")]
     pub meta: Value,
 }
 

@@ -306,6 +306,7 @@ pub struct State {
     pub semantic_data: Value,
     /// `meta_data.json` (GUI layout of the state and its elements), kept verbatim; `None` when the state has
     /// no such file.
+    #[serde(deserialize_with = "crate::value::deserialize_meta")]
     pub meta: Value,
     pub kind: StateKind,
 }

@@ -312,6 +312,12 @@ impl Value {
     pub fn from_json(j: Json) -> Value {
         json::decode(j)
     }
+
+    /// Decodes GUI meta data (`meta_data.json`, `sm_meta_data.json`): tags resolved, keys kept as written, so
+    /// that unchanged meta data is written back byte for byte.
+    pub fn from_meta_json(j: Json) -> Value {
+        json::decode_meta(j)
+    }
 }
 
 impl From<i64> for Value {
@@ -354,6 +360,12 @@ impl<'de> serde::Deserialize<'de> for Value {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         Ok(Value::from_json(Json::deserialize(d)?))
     }
+}
+
+/// Deserialises a meta data field as [`Value::from_meta_json`] decodes it (`#[serde(deserialize_with)]`).
+pub fn deserialize_meta<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Value, D::Error> {
+    use serde::Deserialize;
+    Ok(Value::from_meta_json(Json::deserialize(d)?))
 }
 
 /// The data type of a data port or scoped variable: a Python type given by name.

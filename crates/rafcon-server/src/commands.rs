@@ -305,7 +305,9 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let name = msg.get("name").and_then(J::as_str).unwrap_or(ln).to_string();
             let mut state = rafcon_model::edit::library_state(name, lib, content);
             if let Some(meta) = msg.get("meta") {
-                state.meta = serde_json::from_value(meta.clone()).map_err(|e| bad(format!("field `meta`: {e}")))?;
+                state.meta = rafcon_model::Value::from_meta_json(
+                    serde_json::from_value(meta.clone()).map_err(|e| bad(format!("field `meta`: {e}")))?,
+                );
             }
             let reply = apply_edit(
                 server,

@@ -106,6 +106,23 @@ fn tagged(qualname: &str, items: &[Value]) -> Json {
 /// jsonconversion's decoding (spec 2.3): `__jsonqualname__` objects, `__type__` objects, else a dict whose
 /// int-like keys become ints.
 pub fn decode(j: Json) -> Value {
+    decode_with(j, Keys::Python)
+}
+
+/// [`decode`] for GUI meta data: dict keys stay the strings they were written as. RAFCON's editor keeps them
+/// as strings, and so sorts them as strings when it writes them (`outcome_pos`: `"-1"`, `"-2"`, `"0"`).
+pub fn decode_meta(j: Json) -> Value {
+    decode_with(j, Keys::AsWritten)
+}
+
+#[derive(Clone, Copy)]
+enum Keys {
+    /// Int-like keys become ints (spec 2.3, rule 3).
+    Python,
+    AsWritten,
+}
+
+fn decode_with(j: Json, keys: Keys) -> Value {
     match j {
         Json::Null => Value::None,
         Json::Bool(b) => Value::Bool(b),
@@ -113,19 +130,19 @@ pub fn decode(j: Json) -> Value {
         Json::BigInt(s) => Value::BigInt(Arc::from(s.as_str())),
         Json::Float(f) => Value::Float(f),
         Json::Str(s) => Value::Str(s),
-        Json::Array(items) => Value::List(items.into_iter().map(decode).collect()),
-        Json::Object(entries) => decode_object(entries),
+        Json::Array(items) => Value::List(items.into_iter().map(|v| decode_with(v, keys)).collect()),
+        Json::Object(entries) => decode_object(entries, keys),
     }
 }
 
-fn decode_object(entries: Vec<(String, Json)>) -> Value {
+fn decode_object(entries: Vec<(String, Json)>, keys: Keys) -> Value {
     let qualname = entries.iter().rev().find(|(k, _)| k == QUALNAME).and_then(|(_, v)| v.as_str().map(String::from));
     if let Some(q) = qualname {
         let mut fields: Vec<(String, Value)> = Vec::with_capacity(entries.len());
         for (k, v) in entries {
             if k != QUALNAME {
                 fields.retain(|(f, _)| *f != k);
-                fields.push((k, decode(v)));
+                fields.push((k, decode_with(v, keys)));
             }
         }
         fields.sort_by(|a, b| a.0.cmp(&b.0));
@@ -151,11 +168,11 @@ fn decode_object(entries: Vec<(String, Json)>) -> Value {
     let d: Vec<(Key, Value)> = entries
         .into_iter()
         .map(|(k, v)| {
-            let key = match parse_python_int(&k) {
-                Some(i) => Key::Int(i),
-                None => Key::Str(k),
+            let key = match (keys, parse_python_int(&k)) {
+                (Keys::Python, Some(i)) => Key::Int(i),
+                _ => Key::Str(k),
             };
-            (key, decode(v))
+            (key, decode_with(v, keys))
         })
         .collect();
     Value::Dict(Dict::from_entries(d))

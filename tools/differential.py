@@ -1,0 +1,316 @@
+#!/usr/bin/env python3
+"""Differential test against the real RAFCON: random machines made with RAFCON's own API, run by RAFCON and by
+`rafcon run`, must end the same (root outcome, root outputs, global variables, number of states executed).
+
+Needs RAFCON's core (`../shared/bench/install_rafcon.sh`); run it with that environment's Python:
+
+    ../.venv-rafcon/bin/python tools/differential.py --count 200 [--seed 1] [--rafcon target/release/rafcon]
+
+Machines that differ are kept in --out (default: a temporary folder) and listed with both results. The machines
+are deterministic: hierarchies with forward transitions only (every ordinary outcome connected, errors and
+unknown return values on purpose), barrier states whose decider sums its children, and preemptive states in
+which exactly one branch finishes at once while the others wait to be preempted.
+"""
+
+import argparse
+import json
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+# RAFCON's own logging is not what is compared: its quiet configuration from the shared bench
+QUIET = os.path.join(HERE, "..", "..", "shared", "bench", "rafcon_logging_quiet.json")
+if os.path.exists(QUIET):
+    os.environ.setdefault("RAFCON_LOGGING_CONF", QUIET)
+
+# ------------------------------------------------------------------------------------------------ generation
+
+
+class Gen:
+    def __init__(self, rng):
+        self.rng = rng
+        self.n = 0
+
+    def sid(self):
+        self.n += 1
+        return "S%05d" % self.n
+
+    def execution(self, kind="plain"):
+        from rafcon.core.states.execution_state import ExecutionState
+
+        r = self.rng
+        sid = self.sid()
+        s = ExecutionState("e" + sid, state_id=sid)
+        s.add_input_data_port("x", "int", r.randint(-3, 9))
+        s.add_output_data_port("y", "int", r.randint(0, 5))
+        extra = r.randint(0, 2)
+        for i in range(extra):
+            s.add_outcome("o%d" % (i + 1))
+        k, c = r.randint(-2, 3), r.randint(-5, 5)
+        lines = [
+            "def execute(self, inputs, outputs, gvm):",
+            "    key = 'c_' + self.name",
+            "    gvm.set_variable(key, (gvm.get_variable(key) if gvm.variable_exists(key) else 0) + 1)",
+        ]
+        if kind == "waits":
+            lines += ["    self.preemptive_wait()", "    return 0"]
+        elif kind == "fast":
+            lines += ["    outputs['y'] = inputs['x'] + %d" % c, "    return 0"]
+        else:
+            lines.append("    x = inputs['x'] if inputs['x'] is not None else 0")
+            if r.random() < 0.7:
+                lines.append("    outputs['y'] = x * %d + %d" % (k, c))
+            choice = r.random()
+            if choice < 0.08:
+                lines.append("    raise ValueError('planned failure %d' % x)")
+            elif choice < 0.12:
+                lines.append("    return 'no such outcome'")
+            elif choice < 0.16:
+                lines.append("    return None")
+            elif extra and choice < 0.6:
+                lines.append("    return x %% %d" % (extra + 1))
+            elif extra:
+                lines.append("    return 'o1' if x % 2 else 'success'")
+            else:
+                lines.append("    return 0")
+        s.script_text = "\n".join(lines) + "\n"
+        return s
+
+    def container(self, depth):
+        r = self.rng
+        roll = r.random()
+        if depth >= 3 or roll < 0.6:
+            return self.hierarchy(depth)
+        if roll < 0.8:
+            return self.barrier(depth)
+        return self.preemptive()
+
+    def child(self, depth):
+        if depth < 3 and self.rng.random() < 0.35:
+            return self.container(depth + 1)
+        return self.execution()
+
+    def hierarchy(self, depth):
+        from rafcon.core.states.hierarchy_state import HierarchyState
+
+        r = self.rng
+        sid = self.sid()
+        h = HierarchyState("h" + sid, state_id=sid)
+        h.add_input_data_port("x", "int", r.randint(0, 4))
+        h.add_output_data_port("y", "int", 0)
+        acc = h.add_scoped_variable("acc", "int", r.randint(0, 3))
+        kids = [self.child(depth) for _ in range(r.randint(2, 5))]
+        for k in kids:
+            h.add_state(k)
+        h.set_start_state(kids[0])
+        xin = h.get_io_data_port_id_from_name_and_type("x", _input())
+        yout = h.get_io_data_port_id_from_name_and_type("y", _output())
+        for i, k in enumerate(kids):
+            kx = k.get_io_data_port_id_from_name_and_type("x", _input())
+            ky = k.get_io_data_port_id_from_name_and_type("y", _output())
+            # inputs from the container, the scoped variable or an earlier sibling
+            src = r.random()
+            if i > 0 and src < 0.5:
+                p = kids[r.randrange(i)]
+                h.add_data_flow(p.state_id, p.get_io_data_port_id_from_name_and_type("y", _output()), k.state_id, kx)
+            elif src < 0.75:
+                h.add_data_flow(h.state_id, acc, k.state_id, kx)
+            else:
+                h.add_data_flow(h.state_id, xin, k.state_id, kx)
+            if r.random() < 0.4:
+                h.add_data_flow(k.state_id, ky, h.state_id, acc)
+            # forward transitions only; every ordinary outcome connected
+            for oid in sorted(k.outcomes):
+                if oid == -2:
+                    continue
+                if oid == -1 and r.random() < 0.5:
+                    continue  # unconnected: propagates up
+                later = kids[i + 1:]
+                if later and r.random() < 0.85:
+                    h.add_transition(k.state_id, oid, r.choice(later).state_id, None)
+                else:
+                    h.add_transition(k.state_id, oid, h.state_id, r.choice([0, 0, 0, -1]))
+        last = kids[-1]
+        src = r.choice([(last.state_id, last.get_io_data_port_id_from_name_and_type("y", _output())), (h.state_id, acc)])
+        h.add_data_flow(src[0], src[1], h.state_id, yout)
+        return h
+
+    def barrier(self, depth):
+        from rafcon.core.states.barrier_concurrency_state import BarrierConcurrencyState, UNIQUE_DECIDER_STATE_ID
+
+        r = self.rng
+        sid = self.sid()
+        b = BarrierConcurrencyState("b" + sid, state_id=sid)
+        b.add_input_data_port("x", "int", r.randint(0, 4))
+        b.add_output_data_port("y", "int", 0)
+        xin = b.get_io_data_port_id_from_name_and_type("x", _input())
+        yout = b.get_io_data_port_id_from_name_and_type("y", _output())
+        decider = b.states[UNIQUE_DECIDER_STATE_ID]
+        kids = [self.execution() if r.random() < 0.8 or depth >= 3 else self.hierarchy(depth + 1) for _ in range(r.randint(1, 3))]
+        names = []
+        for i, k in enumerate(kids):
+            b.add_state(k)
+            b.add_data_flow(b.state_id, xin, k.state_id, k.get_io_data_port_id_from_name_and_type("x", _input()))
+            port = decider.add_input_data_port("in%d" % i, "int", 0)
+            b.add_data_flow(k.state_id, k.get_io_data_port_id_from_name_and_type("y", _output()), decider.state_id, port)
+            names.append(k.name)
+        dy = decider.add_output_data_port("sum", "int", 0)
+        decider.add_outcome("failed", 1)
+        decider.script_text = "\n".join([
+            "def execute(self, inputs, outputs, gvm):",
+            "    outputs['sum'] = sum(v for v in inputs.values() if isinstance(v, int))",
+            "    errors = [n for n in %r if self.get_errors_for_state_name(n) is not None]" % names,
+            "    gvm.set_variable('d_' + self.parent.name, [self.get_outcome_for_state_name(n).name for n in %r])" % names,
+            "    return 1 if errors else 0",
+        ]) + "\n"
+        b.add_data_flow(decider.state_id, dy, b.state_id, yout)
+        b.add_transition(decider.state_id, 0, b.state_id, 0)
+        b.add_transition(decider.state_id, 1, b.state_id, r.choice([0, -1]))
+        return b
+
+    def preemptive(self):
+        from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
+
+        r = self.rng
+        sid = self.sid()
+        p = PreemptiveConcurrencyState("p" + sid, state_id=sid)
+        p.add_input_data_port("x", "int", r.randint(0, 4))
+        p.add_output_data_port("y", "int", 0)
+        xin = p.get_io_data_port_id_from_name_and_type("x", _input())
+        fast = self.execution("fast")
+        p.add_state(fast)
+        p.add_data_flow(p.state_id, xin, fast.state_id, fast.get_io_data_port_id_from_name_and_type("x", _input()))
+        p.add_data_flow(fast.state_id, fast.get_io_data_port_id_from_name_and_type("y", _output()), p.state_id,
+                        p.get_io_data_port_id_from_name_and_type("y", _output()))
+        p.add_transition(fast.state_id, 0, p.state_id, 0)
+        for _ in range(r.randint(1, 3)):
+            w = self.execution("waits")
+            p.add_state(w)
+        return p
+
+
+def _input():
+    from rafcon.core.state_elements.data_port import InputDataPort
+    return InputDataPort
+
+
+def _output():
+    from rafcon.core.state_elements.data_port import OutputDataPort
+    return OutputDataPort
+
+
+def generate(seed, folder):
+    from rafcon.core.state_machine import StateMachine
+    from rafcon.core.storage import storage
+
+    g = Gen(random.Random(seed))
+    root = g.hierarchy(0)
+    storage.save_state_machine_to_path(StateMachine(root), folder, delete_old_state_machine=True, as_copy=True)
+
+
+# ------------------------------------------------------------------------------------------------ running
+
+
+def plain(v):
+    """Values as both sides report them in JSON (an exception: its type name)."""
+    if isinstance(v, BaseException):
+        return type(v).__name__
+    if isinstance(v, dict):
+        return {str(k): plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [plain(x) for x in v]
+    return v
+
+
+def run_rafcon(folder):
+    """In a fresh process (RAFCON's singletons): load, run to the end, report."""
+    import builtins
+    builtins.__dict__.setdefault("_", lambda s: s)
+    import rafcon.core.singleton as core
+    from rafcon.core.storage import storage
+
+    sm = storage.load_state_machine_from_path(folder)
+    core.state_machine_manager.add_state_machine(sm)
+    core.state_machine_execution_engine.start(sm.state_machine_id)
+    if not core.state_machine_execution_engine.join(30):
+        return {"error": "timeout"}
+    root = sm.root_state
+    gvm = core.global_variable_manager
+    return {
+        "outcome": root.final_outcome.name if root.final_outcome else None,
+        "outputs": plain({k: v for k, v in root.output_data.items()}),
+        "gvm": plain({k: gvm.get_variable(k) for k in gvm.get_all_keys()}),
+        "executed": count(root),
+    }
+
+
+def count(state):
+    return getattr(state, "_execution_counter", 0) + sum(count(c) for c in getattr(state, "states", {}).values())
+
+
+def run_ours(binary, folder):
+    p = subprocess.run([binary, "run", folder, "--json", "--no-history", "--log-level", "error"],
+                       capture_output=True, text=True, timeout=60)
+    try:
+        r = json.loads(p.stdout)
+    except ValueError:
+        return {"error": "exit %d: %s" % (p.returncode, p.stderr[-500:])}
+    return {
+        "outcome": r["outcome"]["name"],
+        "outputs": plain(r["outputs"]),
+        "gvm": plain(r["global_variables"]),
+        "executed": r["states_executed"],
+    }
+
+
+def normalise(r):
+    # `rafcon run --json` renders objects it cannot show as JSON as their repr: compare exceptions by type name
+    out = dict(r)
+    for key in ("outputs", "gvm"):
+        if key in out:
+            out[key] = {k: (v.split("(")[0] if isinstance(v, str) and v.endswith(")") and "Error(" in v else v)
+                        for k, v in out[key].items()}
+    return out
+
+
+def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--rafcon-run":
+        print(json.dumps(run_rafcon(sys.argv[2])))
+        return 0
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--count", type=int, default=50)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--rafcon", default=os.path.join(HERE, "..", "target", "release", "rafcon"))
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--show", action="store_true", help="print both results of every machine")
+    a = ap.parse_args()
+    out = a.out or tempfile.mkdtemp(prefix="rafcon-differential-")
+    differ = 0
+    for i in range(a.count):
+        seed = a.seed + i
+        folder = os.path.join(out, "m%05d" % seed)
+        generate(seed, folder)
+        p = subprocess.run([sys.executable, os.path.abspath(__file__), "--rafcon-run", folder],
+                           capture_output=True, text=True, timeout=120)
+        try:
+            theirs = json.loads(p.stdout.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            theirs = {"error": p.stderr[-500:]}
+        ours = run_ours(a.rafcon, folder)
+        if a.show:
+            print("%s\n  RAFCON: %s\n  ours:   %s" % (folder, json.dumps(theirs), json.dumps(ours)))
+        if normalise(theirs) != normalise(ours):
+            differ += 1
+            print("DIFFER %s\n  RAFCON: %s\n  ours:   %s" % (folder, json.dumps(theirs), json.dumps(ours)))
+        elif a.out is None:
+            import shutil
+            shutil.rmtree(folder, ignore_errors=True)
+    print("%d machines, %d differ (kept in %s)" % (a.count, differ, out))
+    return 1 if differ else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

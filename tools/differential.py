@@ -29,10 +29,15 @@ if os.path.exists(QUIET):
 # ------------------------------------------------------------------------------------------------ generation
 
 
+LIBRARY_ROOT = "difflib"
+
+
 class Gen:
-    def __init__(self, rng):
+    def __init__(self, rng, libraries=()):
         self.rng = rng
         self.n = 0
+        # names of the library machines under LIBRARY_ROOT that library states may use
+        self.libraries = list(libraries)
 
     def sid(self):
         self.n += 1
@@ -91,7 +96,22 @@ class Gen:
     def child(self, depth):
         if depth < 3 and self.rng.random() < 0.35:
             return self.container(depth + 1)
+        if self.libraries and self.rng.random() < 0.15:
+            return self.library()
         return self.execution()
+
+    def library(self):
+        """A library state using one of the library machines, its input sometimes set by a runtime value."""
+        from rafcon.core.states.library_state import LibraryState
+
+        r = self.rng
+        sid = self.sid()
+        lib = LibraryState(LIBRARY_ROOT, r.choice(self.libraries), name="l" + sid, state_id=sid)
+        x = lib.get_io_data_port_id_from_name_and_type("x", _input())
+        if r.random() < 0.6:
+            lib.input_data_port_runtime_values[x] = r.randint(-4, 9)
+            lib.use_runtime_value_input_data_ports[x] = r.random() < 0.7
+        return lib
 
     def hierarchy(self, depth):
         from rafcon.core.states.hierarchy_state import HierarchyState
@@ -202,13 +222,39 @@ def _output():
     return OutputDataPort
 
 
-def generate(seed, folder):
+def generate(seed, folder, libraries=()):
     from rafcon.core.state_machine import StateMachine
     from rafcon.core.storage import storage
 
-    g = Gen(random.Random(seed))
+    g = Gen(random.Random(seed), libraries)
     root = g.hierarchy(0)
     storage.save_state_machine_to_path(StateMachine(root), folder, delete_old_state_machine=True, as_copy=True)
+
+
+def generate_libraries(folder, n=3):
+    """Library machines under folder/: a hierarchy each, with input x and output y like every generated state."""
+    from rafcon.core.state_machine import StateMachine
+    from rafcon.core.storage import storage
+
+    names = []
+    for i in range(n):
+        g = Gen(random.Random(-1 - i))
+        g.n = 90000 + 100 * i
+        root = g.hierarchy(2)
+        name = "lib%d" % i
+        storage.save_state_machine_to_path(StateMachine(root), os.path.join(folder, name),
+                                           delete_old_state_machine=True, as_copy=True)
+        names.append(name)
+    return names
+
+
+def mount(libraries):
+    """Makes RAFCON find LIBRARY_ROOT in `libraries` (a folder)."""
+    from rafcon.core.config import global_config
+    import rafcon.core.singleton as core
+
+    global_config.set_config_value("LIBRARY_PATHS", {LIBRARY_ROOT: libraries})
+    core.library_manager.initialize()
 
 
 # ------------------------------------------------------------------------------------------------ running
@@ -225,13 +271,14 @@ def plain(v):
     return v
 
 
-def run_rafcon(folder):
+def run_rafcon(folder, libraries):
     """In a fresh process (RAFCON's singletons): load, run to the end, report."""
     import builtins
     builtins.__dict__.setdefault("_", lambda s: s)
     import rafcon.core.singleton as core
     from rafcon.core.storage import storage
 
+    mount(libraries)
     sm = storage.load_state_machine_from_path(folder)
     core.state_machine_manager.add_state_machine(sm)
     core.state_machine_execution_engine.start(sm.state_machine_id)
@@ -248,11 +295,15 @@ def run_rafcon(folder):
 
 
 def count(state):
-    return getattr(state, "_execution_counter", 0) + sum(count(c) for c in getattr(state, "states", {}).values())
+    """RAFCON counts every forward run in `_execution_counter`; a library state's content is its `state_copy`."""
+    n = getattr(state, "_execution_counter", 0) + sum(count(c) for c in getattr(state, "states", {}).values())
+    copy = getattr(state, "state_copy", None)
+    return n + (count(copy) if copy is not None else 0)
 
 
-def run_ours(binary, folder):
-    p = subprocess.run([binary, "run", folder, "--json", "--no-history", "--log-level", "error"],
+def run_ours(binary, folder, libraries):
+    p = subprocess.run([binary, "run", folder, "--json", "--no-history", "--log-level", "error",
+                        "--library-path", "%s=%s" % (LIBRARY_ROOT, libraries)],
                        capture_output=True, text=True, timeout=60)
     try:
         r = json.loads(p.stdout)
@@ -277,8 +328,8 @@ def normalise(r):
 
 
 def main():
-    if len(sys.argv) == 3 and sys.argv[1] == "--rafcon-run":
-        print(json.dumps(run_rafcon(sys.argv[2])))
+    if len(sys.argv) == 4 and sys.argv[1] == "--rafcon-run":
+        print(json.dumps(run_rafcon(sys.argv[2], sys.argv[3])))
         return 0
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--count", type=int, default=50)
@@ -288,18 +339,21 @@ def main():
     ap.add_argument("--show", action="store_true", help="print both results of every machine")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="rafcon-differential-")
+    libraries = os.path.join(out, "libraries")
+    names = generate_libraries(libraries)
+    mount(libraries)
     differ = 0
     for i in range(a.count):
         seed = a.seed + i
         folder = os.path.join(out, "m%05d" % seed)
-        generate(seed, folder)
-        p = subprocess.run([sys.executable, os.path.abspath(__file__), "--rafcon-run", folder],
+        generate(seed, folder, names)
+        p = subprocess.run([sys.executable, os.path.abspath(__file__), "--rafcon-run", folder, libraries],
                            capture_output=True, text=True, timeout=120)
         try:
             theirs = json.loads(p.stdout.strip().splitlines()[-1])
         except (ValueError, IndexError):
             theirs = {"error": p.stderr[-500:]}
-        ours = run_ours(a.rafcon, folder)
+        ours = run_ours(a.rafcon, folder, libraries)
         if a.show:
             print("%s\n  RAFCON: %s\n  ours:   %s" % (folder, json.dumps(theirs), json.dumps(ours)))
         if normalise(theirs) != normalise(ours):

@@ -66,13 +66,20 @@ fn still_there(sm: &StateMachine, path: &StatePath) -> bool {
 /// The errors of an open machine as it is now, checked afresh (not the last list published): what refuses a
 /// start. `None`: no such machine.
 pub fn errors_now(server: &Server, machine_id: &str) -> Option<Vec<Diagnostic>> {
+    let (_, now) = checked_now(server, machine_id)?;
+    Some(now.into_iter().filter(Diagnostic::is_error).collect())
+}
+
+/// The problems of an open machine as the view has them, and as they are now.
+fn checked_now(server: &Server, machine_id: &str) -> Option<(Problems, Vec<Diagnostic>)> {
     let e = server.machines.get(machine_id)?;
     let (sm, folders) = {
         let g = crate::lock(&e);
         (g.snapshot(), g.folders.clone())
     };
-    let known = server.hub.update(|w| w.machines.get(machine_id).map(|v| v.problems.clone())).unwrap_or_default();
-    Some(known.recheck(&sm, &folders).into_iter().filter(Diagnostic::is_error).collect())
+    let known = server.hub.update(|w| w.machines.get(machine_id).map(|v| v.problems.clone()))?;
+    let now = known.recheck(&sm, &folders);
+    Some((known, now))
 }
 
 /// Runs the checks of changed machines in the background, one at a time, so that a later check always sees
@@ -106,17 +113,10 @@ pub fn schedule(server: &Arc<Server>, entry: &Entry) {
         let _one = serial.lock().await;
         // Changes from here on schedule a check of their own.
         due.store(false, Ordering::Release);
-        let Some(e) = server.machines.get(&id) else { return };
-        let (sm, folders) = {
-            let g = crate::lock(&e);
-            (g.snapshot(), g.folders.clone())
-        };
-        let s = server.clone();
-        let id2 = id.clone();
+        let (s, id2) = (server.clone(), id.clone());
         let Ok(Some(problems)) = tokio::task::spawn_blocking(move || {
-            let old = s.hub.update(|w| w.machines.get(&id2).map(|v| v.problems.clone()))?;
-            let now = old.recheck(&sm, &folders);
-            (now != old.now).then_some(now)
+            let (known, now) = checked_now(&s, &id2)?;
+            (now != known.now).then_some(now)
         })
         .await
         else {

@@ -8,8 +8,9 @@ Needs RAFCON's core (`../shared/bench/install_rafcon.sh`); run it with that envi
 
 Machines that differ are kept in --out (default: a temporary folder) and listed with both results. The machines
 are deterministic: hierarchies with forward transitions only (every ordinary outcome connected, errors and
-unknown return values on purpose), barrier states whose decider sums its children, and preemptive states in
-which exactly one branch finishes at once while the others wait to be preempted.
+unknown return values on purpose), barrier states whose decider sums its children, preemptive states in
+which exactly one branch finishes at once while the others wait to be preempted, and library states (three
+generated library machines, mounted as `difflib`) with runtime values.
 """
 
 import argparse

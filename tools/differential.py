@@ -63,7 +63,11 @@ class Gen:
         ]
         if kind == "waits":
             lines += ["    self.preemptive_wait()", "    return 0"]
-        elif kind == "fast":
+        elif kind in ("fast", "first"):
+            if kind == "first":
+                # RAFCON misses a preemption of a state that starts after it (it clears the flag when it starts):
+                # the first branch finishes once its siblings wait
+                lines.append("    self.wait_for_interruption(0.3)")
             lines += ["    outputs['y'] = inputs['x'] + %d" % c, "    return 0"]
         else:
             lines.append("    x = inputs['x'] if inputs['x'] is not None else 0")
@@ -201,16 +205,39 @@ class Gen:
         p.add_input_data_port("x", "int", r.randint(0, 4))
         p.add_output_data_port("y", "int", 0)
         xin = p.get_io_data_port_id_from_name_and_type("x", _input())
-        fast = self.execution("fast")
+        fast = self.execution("first")
         p.add_state(fast)
         p.add_data_flow(p.state_id, xin, fast.state_id, fast.get_io_data_port_id_from_name_and_type("x", _input()))
         p.add_data_flow(fast.state_id, fast.get_io_data_port_id_from_name_and_type("y", _output()), p.state_id,
                         p.get_io_data_port_id_from_name_and_type("y", _output()))
         p.add_transition(fast.state_id, 0, p.state_id, 0)
         for _ in range(r.randint(1, 3)):
-            w = self.execution("waits")
-            p.add_state(w)
+            p.add_state(self.handling() if r.random() < 0.5 else self.execution("waits"))
         return p
+
+    def handling(self):
+        """A hierarchy whose child waits to be preempted, with a preemption handler behind its `-2` outcome."""
+        from rafcon.core.states.hierarchy_state import HierarchyState
+
+        r = self.rng
+        sid = self.sid()
+        h = HierarchyState("h" + sid, state_id=sid)
+        h.add_input_data_port("x", "int", 0)
+        h.add_output_data_port("y", "int", 0)
+        w = self.execution("waits")
+        handler = self.execution("fast")
+        h.add_state(w)
+        h.add_state(handler)
+        h.set_start_state(w)
+        h.add_transition(w.state_id, 0, h.state_id, 0)
+        h.add_transition(w.state_id, -2, handler.state_id, None)
+        h.add_transition(handler.state_id, 0, h.state_id, r.choice([0, -2]))
+        if r.random() < 0.5:
+            second = self.execution("fast")
+            h.add_state(second)
+            h.add_transition(handler.state_id, -2, second.state_id, None)
+            h.add_transition(second.state_id, 0, h.state_id, -2)
+        return h
 
 
 def _input():

@@ -10,7 +10,8 @@ Machines that differ are kept in --out (default: a temporary folder) and listed 
 are deterministic: hierarchies with forward transitions only (every ordinary outcome connected, errors and
 unknown return values on purpose), barrier states whose decider sums its children, preemptive states in
 which exactly one branch finishes at once while the others wait to be preempted, and library states (three
-generated library machines, mounted as `difflib`) with runtime values.
+generated library machines, mounted as `difflib`) with runtime values; preemption handlers behind `-2`
+outcomes; `$name` input defaults that read the run counters the scripts keep in global variables.
 """
 
 import argparse
@@ -39,6 +40,8 @@ class Gen:
         self.n = 0
         # names of the library machines under LIBRARY_ROOT that library states may use
         self.libraries = list(libraries)
+        # names of the execution states made so far (their run counters are global variables `c_<name>`)
+        self.names = []
 
     def sid(self):
         self.n += 1
@@ -50,7 +53,10 @@ class Gen:
         r = self.rng
         sid = self.sid()
         s = ExecutionState("e" + sid, state_id=sid)
-        s.add_input_data_port("x", "int", r.randint(-3, 9))
+        # a `$name` default reads a global variable (spec 4.5), maybe one no state has set yet
+        default = "$c_" + r.choice(self.names) if self.names and r.random() < 0.2 else r.randint(-3, 9)
+        s.add_input_data_port("x", "int", default)
+        self.names.append(s.name)
         s.add_output_data_port("y", "int", r.randint(0, 5))
         extra = r.randint(0, 2)
         for i in range(extra):
@@ -138,7 +144,9 @@ class Gen:
             ky = k.get_io_data_port_id_from_name_and_type("y", _output())
             # inputs from the container, the scoped variable or an earlier sibling
             src = r.random()
-            if i > 0 and src < 0.5:
+            if src < 0.15:
+                pass  # the input's default
+            elif i > 0 and src < 0.5:
                 p = kids[r.randrange(i)]
                 h.add_data_flow(p.state_id, p.get_io_data_port_id_from_name_and_type("y", _output()), k.state_id, kx)
             elif src < 0.75:

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Differential test against the real RAFCON: random machines made with RAFCON's own API, run by RAFCON and by
-`rafcon run`, must end the same (root outcome, root outputs, global variables, number of states executed).
+`rafcon run`, must end the same (root outcome, root outputs, global variables, number of states executed), and
+`rafcon save` must write RAFCON's files back byte for byte.
 
 Needs RAFCON's core (`../shared/bench/install_rafcon.sh`); run it with that environment's Python:
 
@@ -353,6 +354,31 @@ def run_ours(binary, folder, libraries):
     }
 
 
+def saved_alike(binary, folder, libraries):
+    """`rafcon save` of the machine RAFCON wrote gives the same files, byte for byte (None), or what differs."""
+    import filecmp
+    import shutil
+
+    copy = folder + ".saved"
+    shutil.rmtree(copy, ignore_errors=True)
+    p = subprocess.run([binary, "save", folder, copy, "--library-path", "%s=%s" % (LIBRARY_ROOT, libraries)],
+                       capture_output=True, text=True, timeout=60)
+    if p.returncode != 0:
+        return "rafcon save failed: " + p.stderr[-300:]
+
+    def differ(a, b):
+        c = filecmp.dircmp(a, b, ignore=["__pycache__"])
+        out = [os.path.join(a, n) for n in c.left_only + c.right_only + c.diff_files + c.funny_files]
+        for sub in c.common_dirs:
+            out += differ(os.path.join(a, sub), os.path.join(b, sub))
+        return out
+
+    filecmp.clear_cache()
+    bad = differ(folder, copy)
+    shutil.rmtree(copy, ignore_errors=True)
+    return ", ".join(bad) if bad else None
+
+
 def normalise(r):
     # `rafcon run --json` renders objects it cannot show as JSON as their repr: compare exceptions by type name
     out = dict(r)
@@ -390,6 +416,9 @@ def main():
         except (ValueError, IndexError):
             theirs = {"error": p.stderr[-500:]}
         ours = run_ours(a.rafcon, folder, libraries)
+        files = saved_alike(a.rafcon, folder, libraries)
+        if files:
+            ours["saved differently"] = files
         if a.show:
             print("%s\n  RAFCON: %s\n  ours:   %s" % (folder, json.dumps(theirs), json.dumps(ours)))
         if normalise(theirs) != normalise(ours):

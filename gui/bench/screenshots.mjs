@@ -1,5 +1,7 @@
 // Takes the README screenshots (gui/screenshots/*.png) against the mock or the real server (RAFCON_BIN).
-// Usage: node bench/screenshots.mjs            → editor.png, running.png, big-1000.png, big-1000-zoom.png
+// Usage: node bench/screenshots.mjs            → editor.png, running.png, replay.png, problems.png, big-1000.png,
+//                                                big-1000-zoom.png
+//        node bench/screenshots.mjs --only NAME… → just those of the above
 //        node bench/screenshots.mjs DIR NAME   → NAME.png of any machine folder or model JSON
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync } from 'node:fs';
@@ -28,15 +30,18 @@ async function shot(machine, name, prepare, opts = {}) {
   }
 }
 
+const only = process.argv[2] === '--only' ? new Set(process.argv.slice(3)) : null;
+const wanted = (name) => !only || only.has(name);
+
 try {
-  if (process.argv[2]) await shot(process.argv[2], process.argv[3] ?? 'shot');
+  if (process.argv[2] && !only) await shot(process.argv[2], process.argv[3] ?? 'shot');
   else {
-    await shot(fixtureFolder('counter'), 'editor', async (page) => {
+    if (wanted('editor')) await shot(fixtureFolder('counter'), 'editor', async (page) => {
       await page.click('[data-testid=tree-row][data-path="CNTDMO/INCRBB"]');
       await page.waitForSelector('[data-testid=script-editor] .cm-content');
       await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
     });
-    await shot(fixtureFolder('counter'), 'running', async (page) => {
+    if (wanted('running')) await shot(fixtureFolder('counter'), 'running', async (page) => {
       // a breakpoint on Report: the run holds before it, with the loop's states run and their values shown
       await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
       await page.click('[data-testid=toggle-breakpoint]');
@@ -47,12 +52,29 @@ try {
       await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
       await page.waitForTimeout(300);
     }, { stepMs: 400 });
+    if (wanted('replay')) await shot(fixtureFolder('counter'), 'replay', async (page) => {
+      // a finished run replayed: item 7 of its history, Check has just returned "again"
+      await page.click('[data-testid=exec-start]');
+      await page.waitForFunction(() => window.__rafcon.store.machine.execution.mode === 'FINISHED', null, { timeout: 30000 });
+      await page.click('[data-tab=execution]');
+      await page.click('[data-testid=replay-start]');
+      for (let i = 0; i < 6; i++) await page.click('[data-testid=replay-next]');
+      await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+    });
+    if (wanted('problems')) await shot(fixtureFolder('counter'), 'problems', async (page) => {
+      // an outcome added to Check that nothing leads on from: a warning in the Problems tab and on the canvas
+      await page.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]');
+      await page.click('[data-testid=add-outcome]');
+      await page.waitForSelector('[data-testid=problem-count]', { timeout: 5000 });
+      await page.click('[data-tab=problems]');
+      await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+    });
     const wl = mkdtempSync(join(tmpdir(), 'rafcon-shots-'));
     const gen = join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
-    if (existsSync(gen)) {
+    if (existsSync(gen) && (wanted('big-1000') || wanted('big-1000-zoom'))) {
       execFileSync('python3', [gen, '--out', wl, 'big', '1000'], { stdio: 'ignore' });
-      await shot(join(wl, 'big-1000'), 'big-1000');
-      await shot(join(wl, 'big-1000'), 'big-1000-zoom', async (page) => {
+      if (wanted('big-1000')) await shot(join(wl, 'big-1000'), 'big-1000');
+      if (wanted('big-1000-zoom')) await shot(join(wl, 'big-1000'), 'big-1000-zoom', async (page) => {
         await page.evaluate(() => {
           const s = window.__rafcon.store;
           const lay = s.layout(s.machine);

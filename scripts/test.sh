@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project, installing what it needs: formatting and lints, the Rust tests, the
-# GUI's type check and unit tests, and the GUI's end-to-end tests in headless Chromium against the real
-# `rafcon serve`.
+# GUI's type check and unit tests, the GUI's end-to-end tests in headless Chromium against the real
+# `rafcon serve`, and the differential test against the real RAFCON (its core installed from PyPI).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,4 +29,17 @@ cargo test --workspace
 echo "== gui: end-to-end tests against rafcon serve"
 cargo build -p rafcon-cli
 (cd gui && RAFCON_BIN="$PWD/../target/debug/rafcon" RAFCON_GUI_FROM_SERVER=1 npm run e2e)
+
+echo "== differential test against the real RAFCON: random machines run by both and saved back"
+install_rafcon=../shared/bench/install_rafcon.sh
+if [ -f "$install_rafcon" ]; then
+  venv=target/rafcon-venv
+  if ! [ -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import rafcon" >/dev/null 2>&1; then
+    echo "   installing RAFCON's core into $venv"
+    bash "$install_rafcon" "$venv" >target/rafcon-install.log 2>&1 || { cat target/rafcon-install.log; exit 1; }
+  fi
+  "$venv/bin/python" tools/differential.py --count 40 --seed 30000 --rafcon target/debug/rafcon
+else
+  echo "   skipped: $install_rafcon is not there (RAFCON is installed from ../shared)"
+fi
 echo "== all tests passed"

@@ -33,6 +33,9 @@ if os.path.exists(QUIET):
 
 
 LIBRARY_ROOT = "difflib"
+# Seconds RAFCON gets to run one machine. It can hang on its own race (a state that starts after its container
+# was preempted misses the preemption, docs/compatibility.md): such a machine is reported and skipped.
+RAFCON_PATIENCE = 20
 
 
 class Gen:
@@ -319,7 +322,7 @@ def run_rafcon(folder, libraries):
     sm = storage.load_state_machine_from_path(folder)
     core.state_machine_manager.add_state_machine(sm)
     core.state_machine_execution_engine.start(sm.state_machine_id)
-    if not core.state_machine_execution_engine.join(30):
+    if not core.state_machine_execution_engine.join(RAFCON_PATIENCE):
         return {"error": "timeout"}
     root = sm.root_state
     gvm = core.global_variable_manager
@@ -391,8 +394,8 @@ def normalise(r):
 
 def main():
     if len(sys.argv) == 4 and sys.argv[1] == "--rafcon-run":
-        print(json.dumps(run_rafcon(sys.argv[2], sys.argv[3])))
-        return 0
+        print(json.dumps(run_rafcon(sys.argv[2], sys.argv[3])), flush=True)
+        os._exit(0)  # a hung RAFCON leaves threads behind that would keep the process alive
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--count", type=int, default=50)
     ap.add_argument("--seed", type=int, default=1)
@@ -404,17 +407,21 @@ def main():
     libraries = os.path.join(out, "libraries")
     names = generate_libraries(libraries)
     mount(libraries)
-    differ = 0
+    differ = hung = 0
     for i in range(a.count):
         seed = a.seed + i
         folder = os.path.join(out, "m%05d" % seed)
         generate(seed, folder, names)
         p = subprocess.run([sys.executable, os.path.abspath(__file__), "--rafcon-run", folder, libraries],
-                           capture_output=True, text=True, timeout=120)
+                           capture_output=True, text=True, timeout=RAFCON_PATIENCE + 60)
         try:
             theirs = json.loads(p.stdout.strip().splitlines()[-1])
         except (ValueError, IndexError):
             theirs = {"error": p.stderr[-500:]}
+        if theirs.get("error") == "timeout":
+            hung += 1
+            print("RAFCON HUNG on %s (skipped)" % folder)
+            continue
         ours = run_ours(a.rafcon, folder, libraries)
         files = saved_alike(a.rafcon, folder, libraries)
         if files:
@@ -427,7 +434,11 @@ def main():
         elif a.out is None:
             import shutil
             shutil.rmtree(folder, ignore_errors=True)
-    print("%d machines, %d differ (kept in %s)" % (a.count, differ, out))
+    if a.out is None and not differ:
+        import shutil
+        shutil.rmtree(out, ignore_errors=True)
+        out = "nothing kept"
+    print("%d machines, %d differ, %d skipped because RAFCON hung (%s)" % (a.count, differ, hung, out))
     return 1 if differ else 0
 
 

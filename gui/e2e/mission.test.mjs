@@ -379,8 +379,10 @@ test('a script that adds a state to its machine while it runs: the tree, the can
     const edits = await storeEval(page, (x) => x.machine.undo.length);
     assert.equal(edits, 3, 'add_state and two add_transition calls');
     for (let i = 0; i < edits; i++) await page.click('[data-testid=hist-undo]');
-    await waitFor(async () => !(await page.$('[data-testid=tree-row]:has-text("Added")')), { what: 'the undo of the script edits' });
-    assert.deepEqual(await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states)), ['INSERT']);
+    await waitFor(async () => (await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states).join())) === 'INSERT', { what: 'the undo of the script edits' });
+    await page.click('[data-tab=tree]');
+    await page.waitForSelector('[data-testid=tree-row][data-path="SELFED/INSERT"]');
+    assert.equal(await page.$('[data-testid=tree-row]:has-text("Added")'), null, 'the added state is gone from the tree');
   } finally {
     await s.close();
   }

@@ -12,7 +12,9 @@ are deterministic: hierarchies with forward transitions only (every ordinary out
 unknown return values on purpose), barrier states whose decider sums its children, preemptive states in
 which exactly one branch finishes at once while the others wait to be preempted, and library states (three
 generated library machines, mounted as `difflib`) with runtime values; preemption handlers behind `-2`
-outcomes; `$name` input defaults that read the run counters the scripts keep in global variables.
+outcomes; `$name` input defaults that read the run counters the scripts keep in global variables; values of
+every type passed on as `object` to states that expect another type (RAFCON only logs the mismatch), their
+repr kept in global variables.
 """
 
 import argparse
@@ -71,6 +73,15 @@ class Gen:
             "    key = 'c_' + self.name",
             "    gvm.set_variable(key, (gvm.get_variable(key) if gvm.variable_exists(key) else 0) + 1)",
         ]
+        if kind == "plain" and r.random() < 0.6:
+            # a value of some type passed on as `object`: the next state may expect another type (only logged)
+            t, default = r.choice([("float", 1.5), ("str", "s"), ("list", [1, "a"]), ("dict", {1: 2}),
+                                   ("tuple", (1, 2)), ("bool", True), ("int", 7)])
+            s.add_input_data_port("v", t, default)
+            s.add_output_data_port("w", "object", None)
+            expr = r.choice(["inputs['v']", "[inputs['v']]", "str(inputs['v'])", "(inputs['v'], 1)",
+                             "{1: inputs['v'], 'k': None}", "None", "2.5 * len(str(inputs['v']))"])
+            lines += ["    gvm.set_variable('v_' + self.name, repr(inputs['v']))", "    outputs['w'] = " + expr]
         if kind == "waits":
             lines += ["    self.preemptive_wait()", "    return 0"]
         elif kind in ("fast", "first"):
@@ -159,6 +170,13 @@ class Gen:
                 h.add_data_flow(h.state_id, xin, k.state_id, kx)
             if r.random() < 0.4:
                 h.add_data_flow(k.state_id, ky, h.state_id, acc)
+            # typed values from an earlier sibling's `w`
+            v = [q.data_port_id for q in getattr(k, "input_data_ports", {}).values() if q.name == "v"]
+            senders = [(p, q.data_port_id) for p in kids[:i] for q in getattr(p, "output_data_ports", {}).values()
+                       if q.name == "w"]
+            if v and senders and r.random() < 0.7:
+                p, w = r.choice(senders)
+                h.add_data_flow(p.state_id, w, k.state_id, v[0])
             # forward transitions only; every ordinary outcome connected
             for oid in sorted(k.outcomes):
                 if oid == -2:

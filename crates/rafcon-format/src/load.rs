@@ -31,7 +31,10 @@ pub enum Layout {
 #[derive(Debug, Clone)]
 pub struct Loaded {
     pub machine: Option<StateMachine>,
+    /// What reading the files showed, then the checks of the model ([`checked`]).
     pub diagnostics: Vec<Diagnostic>,
+    /// How many of `diagnostics`, at their end, are checks of the model.
+    pub checks: usize,
     /// The folder each state was read from (library contents included, under their paths in the library).
     pub folders: HashMap<StatePath, PathBuf>,
     pub layout: Layout,
@@ -42,6 +45,12 @@ pub struct Loaded {
 impl Loaded {
     pub fn has_errors(&self) -> bool {
         self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+
+    /// The diagnostics of reading the files (a missing library, an unreadable file), without the checks of the
+    /// model, which can be made again on the model alone.
+    pub fn file_diagnostics(&self) -> &[Diagnostic] {
+        &self.diagnostics[..self.diagnostics.len() - self.checks]
     }
 
     /// The machine, if it loaded without errors.
@@ -201,6 +210,7 @@ impl Loader {
         let mut loaded = Loaded {
             machine: None,
             diagnostics: Vec::new(),
+            checks: 0,
             folders: HashMap::new(),
             layout: Layout::Flat,
             dir: dir.clone(),
@@ -268,6 +278,8 @@ impl Loader {
         let canonical = std::fs::canonicalize(&root_dir).unwrap_or_else(|_| root_dir.clone());
         let node = self.load_state_dir(&root_dir, None, &[canonical], library_chain);
         diags.extend(node.diags);
+        // How many diagnostics the files gave (without a machine there are no checks).
+        let mut of_files = None;
         loaded.folders = node.folders.into_iter().collect();
         if let Some(root) = node.state {
             let sm_meta = dir.join("sm_meta_data.json");
@@ -277,6 +289,9 @@ impl Loader {
                 Value::empty_dict()
             };
             let sm = StateMachine { root: Arc::new(root), creation_time, version, used_rafcon_version, meta };
+            // The files' diagnostics without duplicates first, so that removing duplicates later drops checks only.
+            diags = dedup(diags);
+            of_files = Some(diags.len());
             diags.extend(checked(&sm, &loaded.folders));
             for d in &mut diags {
                 if let (Some(p), None) = (&d.state_path, &d.state_names)
@@ -288,6 +303,7 @@ impl Loader {
             loaded.machine = Some(sm);
         }
         loaded.diagnostics = dedup(diags);
+        loaded.checks = of_files.map_or(0, |n| loaded.diagnostics.len() - n);
         loaded
     }
 

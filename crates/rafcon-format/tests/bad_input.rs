@@ -259,3 +259,21 @@ fn runtime_values_of_ports_the_library_no_longer_has_are_dropped_with_a_warning(
     let lib = l.machine.as_ref().unwrap().root.children().next().unwrap().library().unwrap().clone();
     assert!(!lib.input_data_port_runtime_values.contains_key(&rafcon_model::DataPortId(42)));
 }
+
+#[test]
+fn the_diagnostics_of_reading_the_files_are_told_apart_from_the_checks_of_the_model() {
+    // A broken meta_data.json is the files' problem; a script without `execute` is the model's.
+    let (_dir, m) = counting_loop_copy();
+    std::fs::write(m.join("Init_INITST/meta_data.json"), "{ not json").unwrap();
+    std::fs::write(m.join("Init_INITST/script.py"), "x = 1\n").unwrap();
+    let loaded = rafcon_format::load(&m);
+    let sm = loaded.machine.as_ref().unwrap();
+    let files = loaded.file_diagnostics();
+    let checks = &loaded.diagnostics[files.len()..];
+    assert_eq!(checks.len(), loaded.checks);
+    assert!(files.iter().any(|d| d.file.as_ref().is_some_and(|f| f.ends_with("meta_data.json"))), "{files:#?}");
+    assert!(checks.iter().any(|d| d.code == "script-no-execute"), "{checks:#?}");
+    let again = rafcon_format::checked(sm, &loaded.folders);
+    assert_eq!(checks, &again[..], "the rest are the model's checks");
+    assert!(files.iter().all(|d| !again.contains(d)), "none of the files' diagnostics is a check: {files:#?}");
+}

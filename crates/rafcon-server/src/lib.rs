@@ -65,10 +65,7 @@ impl Server {
     /// Loads a machine folder, with its problems if it could be built.
     pub fn load_machine(&self, folder: &Path) -> (rafcon_format::Loaded, Option<problems::Problems>) {
         let loaded = self.loader.load(folder);
-        let problems = loaded
-            .machine
-            .as_ref()
-            .map(|sm| problems::Problems::of_load(sm, loaded.diagnostics.clone(), &loaded.folders));
+        let problems = loaded.machine.is_some().then(|| problems::Problems::of_load(&loaded));
         (loaded, problems)
     }
 

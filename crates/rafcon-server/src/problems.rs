@@ -25,10 +25,8 @@ pub struct Problems {
 
 impl Problems {
     /// The problems of a machine as loaded: everything the load reported.
-    pub fn of_load(sm: &StateMachine, diagnostics: Vec<Diagnostic>, folders: &HashMap<StatePath, PathBuf>) -> Problems {
-        let checks = rafcon_format::checked(sm, folders);
-        let of_files = diagnostics.iter().filter(|d| !checks.iter().any(|c| same(c, d))).cloned().collect();
-        Problems { of_files, now: diagnostics }
+    pub fn of_load(loaded: &rafcon_format::Loaded) -> Problems {
+        Problems { of_files: loaded.file_diagnostics().to_vec(), now: loaded.diagnostics.clone() }
     }
 
     /// The problems of a machine made in the editor.
@@ -47,10 +45,6 @@ impl Problems {
         now.extend(rafcon_format::checked(sm, folders));
         now
     }
-}
-
-fn same(a: &Diagnostic, b: &Diagnostic) -> bool {
-    a.code == b.code && a.state_path == b.state_path && a.message == b.message
 }
 
 /// Whether the state at `path` is still in the machine; a path into a library's contents counts as long as
@@ -151,8 +145,7 @@ mod tests {
         let sm = b.finish();
         let mut missing = Diagnostic::new(Severity::Error, "library-missing", "not mounted");
         missing.state_path = Some(lib.child(&rafcon_model::StateId::new("INSIDE")));
-        let p = Problems::of_load(&sm, vec![missing.clone()], &HashMap::new());
-        assert_eq!(p.of_files, vec![missing.clone()], "not a check of the model");
+        let p = Problems { of_files: vec![missing.clone()], now: vec![missing.clone()] };
         assert!(p.recheck(&sm, &HashMap::new()).contains(&missing), "inside a library that is still there");
         let mut without = sm.clone();
         let edit = rafcon_model::Edit::RemoveState { path: lib.clone() };

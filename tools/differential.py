@@ -53,6 +53,14 @@ class Gen:
         self.n += 1
         return "S%05d" % self.n
 
+    def new(self, cls, prefix, x_default):
+        """A new state of `cls` with the ports every generated state has: input `x`, output `y` (both int)."""
+        sid = self.sid()
+        s = cls(prefix + sid, state_id=sid)
+        s.add_input_data_port("x", "int", x_default)
+        s.add_output_data_port("y", "int", 0)
+        return s
+
     def execution(self, kind="plain"):
         from rafcon.core.states.execution_state import ExecutionState
 
@@ -133,7 +141,7 @@ class Gen:
         r = self.rng
         sid = self.sid()
         lib = LibraryState(LIBRARY_ROOT, r.choice(self.libraries), name="l" + sid, state_id=sid)
-        x = lib.get_io_data_port_id_from_name_and_type("x", _input())
+        x = x_of(lib)
         if r.random() < 0.6:
             lib.input_data_port_runtime_values[x] = r.randint(-4, 9)
             lib.use_runtime_value_input_data_ports[x] = r.random() < 0.7
@@ -143,27 +151,24 @@ class Gen:
         from rafcon.core.states.hierarchy_state import HierarchyState
 
         r = self.rng
-        sid = self.sid()
-        h = HierarchyState("h" + sid, state_id=sid)
-        h.add_input_data_port("x", "int", r.randint(0, 4))
-        h.add_output_data_port("y", "int", 0)
+        h = self.new(HierarchyState, "h", r.randint(0, 4))
         acc = h.add_scoped_variable("acc", "int", r.randint(0, 3))
         kids = [self.child(depth) for _ in range(r.randint(2, 5))]
         for k in kids:
             h.add_state(k)
         h.set_start_state(kids[0])
-        xin = h.get_io_data_port_id_from_name_and_type("x", _input())
-        yout = h.get_io_data_port_id_from_name_and_type("y", _output())
+        xin = x_of(h)
+        yout = y_of(h)
         for i, k in enumerate(kids):
-            kx = k.get_io_data_port_id_from_name_and_type("x", _input())
-            ky = k.get_io_data_port_id_from_name_and_type("y", _output())
+            kx = x_of(k)
+            ky = y_of(k)
             # inputs from the container, the scoped variable or an earlier sibling
             src = r.random()
             if src < 0.15:
                 pass  # the input's default
             elif i > 0 and src < 0.5:
                 p = kids[r.randrange(i)]
-                h.add_data_flow(p.state_id, p.get_io_data_port_id_from_name_and_type("y", _output()), k.state_id, kx)
+                h.add_data_flow(p.state_id, y_of(p), k.state_id, kx)
             elif src < 0.75:
                 h.add_data_flow(h.state_id, acc, k.state_id, kx)
             else:
@@ -189,7 +194,7 @@ class Gen:
                 else:
                     h.add_transition(k.state_id, oid, h.state_id, r.choice([0, 0, 0, -1]))
         last = kids[-1]
-        src = r.choice([(last.state_id, last.get_io_data_port_id_from_name_and_type("y", _output())), (h.state_id, acc)])
+        src = r.choice([(last.state_id, y_of(last)), (h.state_id, acc)])
         h.add_data_flow(src[0], src[1], h.state_id, yout)
         return h
 
@@ -197,20 +202,17 @@ class Gen:
         from rafcon.core.states.barrier_concurrency_state import BarrierConcurrencyState, UNIQUE_DECIDER_STATE_ID
 
         r = self.rng
-        sid = self.sid()
-        b = BarrierConcurrencyState("b" + sid, state_id=sid)
-        b.add_input_data_port("x", "int", r.randint(0, 4))
-        b.add_output_data_port("y", "int", 0)
-        xin = b.get_io_data_port_id_from_name_and_type("x", _input())
-        yout = b.get_io_data_port_id_from_name_and_type("y", _output())
+        b = self.new(BarrierConcurrencyState, "b", r.randint(0, 4))
+        xin = x_of(b)
+        yout = y_of(b)
         decider = b.states[UNIQUE_DECIDER_STATE_ID]
         kids = [self.execution() if r.random() < 0.8 or depth >= 3 else self.hierarchy(depth + 1) for _ in range(r.randint(1, 3))]
         names = []
         for i, k in enumerate(kids):
             b.add_state(k)
-            b.add_data_flow(b.state_id, xin, k.state_id, k.get_io_data_port_id_from_name_and_type("x", _input()))
+            b.add_data_flow(b.state_id, xin, k.state_id, x_of(k))
             port = decider.add_input_data_port("in%d" % i, "int", 0)
-            b.add_data_flow(k.state_id, k.get_io_data_port_id_from_name_and_type("y", _output()), decider.state_id, port)
+            b.add_data_flow(k.state_id, y_of(k), decider.state_id, port)
             names.append(k.name)
         dy = decider.add_output_data_port("sum", "int", 0)
         decider.add_outcome("failed", 1)
@@ -230,16 +232,12 @@ class Gen:
         from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
 
         r = self.rng
-        sid = self.sid()
-        p = PreemptiveConcurrencyState("p" + sid, state_id=sid)
-        p.add_input_data_port("x", "int", r.randint(0, 4))
-        p.add_output_data_port("y", "int", 0)
-        xin = p.get_io_data_port_id_from_name_and_type("x", _input())
+        p = self.new(PreemptiveConcurrencyState, "p", r.randint(0, 4))
+        xin = x_of(p)
         fast = self.execution("first")
         p.add_state(fast)
-        p.add_data_flow(p.state_id, xin, fast.state_id, fast.get_io_data_port_id_from_name_and_type("x", _input()))
-        p.add_data_flow(fast.state_id, fast.get_io_data_port_id_from_name_and_type("y", _output()), p.state_id,
-                        p.get_io_data_port_id_from_name_and_type("y", _output()))
+        p.add_data_flow(p.state_id, xin, fast.state_id, x_of(fast))
+        p.add_data_flow(fast.state_id, y_of(fast), p.state_id, y_of(p))
         p.add_transition(fast.state_id, 0, p.state_id, 0)
         for _ in range(r.randint(1, 3)):
             p.add_state(self.handling() if r.random() < 0.5 else self.execution("waits"))
@@ -250,10 +248,7 @@ class Gen:
         from rafcon.core.states.hierarchy_state import HierarchyState
 
         r = self.rng
-        sid = self.sid()
-        h = HierarchyState("h" + sid, state_id=sid)
-        h.add_input_data_port("x", "int", 0)
-        h.add_output_data_port("y", "int", 0)
+        h = self.new(HierarchyState, "h", 0)
         w = self.execution("waits")
         handler = self.execution("fast")
         h.add_state(w)
@@ -268,6 +263,16 @@ class Gen:
             h.add_transition(handler.state_id, -2, second.state_id, None)
             h.add_transition(second.state_id, 0, h.state_id, -2)
         return h
+
+
+def x_of(state):
+    """The id of a generated state's input `x`."""
+    return state.get_io_data_port_id_from_name_and_type("x", _input())
+
+
+def y_of(state):
+    """The id of a generated state's output `y`."""
+    return state.get_io_data_port_id_from_name_and_type("y", _output())
 
 
 def _input():

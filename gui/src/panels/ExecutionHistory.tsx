@@ -29,6 +29,9 @@ function normaliseItem(x: any, i: number): RunItem {
   };
 }
 
+/** How many items of a run the panel lists (the newest). */
+const SHOWN = 500;
+
 /** The panel lists calls and returns; start and concurrency records only link them. */
 function isCallOrReturn(x: any): boolean {
   const k = String(x?.kind ?? x?.type ?? 'call');
@@ -78,6 +81,8 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
           const label = `run ${ids.length - k}`;
           const replaying = store.replay?.machine === m.id && store.replay.run === id;
           const finished = lr ? !!lr.finished : true;
+          // the panel lists the newest SHOWN items; `shownFrom` is the index of the first in `list`
+          const shownFrom = Math.max(0, list.length - SHOWN);
           return (
             <div key={id} className="run" data-testid="run">
               <div className="runhead" onClick={() => load(id)}>
@@ -99,15 +104,15 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
               </div>
               {isOpen && (
                 <ol className="list small">
-                  {list.length > 500 && <li className="muted">… {list.length - 500} earlier items</li>}
-                  {list.slice(-500).map((it, i) => (
+                  {shownFrom > 0 && <li className="muted">… {shownFrom} earlier items</li>}
+                  {list.slice(shownFrom).map((it, i) => (
                     <li
                       key={i}
-                      className={`hitem ${it.type} ${replaying && store.replay!.index === list.length - Math.min(list.length, 500) + i ? 'current' : ''}`}
+                      className={`hitem ${it.type} ${replaying && store.replay!.index === shownFrom + i ? 'current' : ''}`}
                       data-testid="history-item"
                       onClick={() => {
                         // while this run is replayed, an item is a point to replay it at
-                        if (replaying) store.replayTo(list.length - Math.min(list.length, 500) + i);
+                        if (replaying) store.replayTo(shownFrom + i);
                         else store.select([{ type: 'state', path: it.path }]);
                         actions.canvas?.centre(it.path);
                       }}

@@ -287,7 +287,42 @@ def execute(self, inputs, outputs, gvm):
     return StateMachine(root)
 
 
+def ask_the_operator():
+    """RAFCON's generic libraries in use: print_info, a dialog with two options, wait. Built against RAFCON's
+    own generic libraries; runs with rafcon-rs's (libraries/generic) mounted under the same key."""
+    import rafcon
+    from rafcon.core.config import global_config
+    from rafcon.core.singleton import library_manager
+    from rafcon.core.states.library_state import LibraryState
+    generic = os.path.join(os.path.dirname(rafcon.__file__), "share", "rafcon", "libraries", "generic")
+    global_config.set_config_value("LIBRARY_PATHS", {"generic": generic})
+    library_manager.initialize()
+
+    root = HierarchyState("ask the operator", state_id="ASKOPR",
+                          outcomes={0: Outcome(0, "went on"), 1: Outcome(1, "stopped")})
+    root.add_input_data_port("pause", "float", 0.1, data_port_id=0)
+    hello = LibraryState("generic", "print_info", state_id="HELLOS", name="Say hello")
+    ask = LibraryState("generic/dialog", "Dialog [2 options]", state_id="ASKDLG", name="Go on?")
+    wait = LibraryState("generic", "wait", state_id="WAITAB", name="Wait a bit")
+    for s in (hello, ask, wait):
+        root.add_state(s)
+    hello.input_data_port_runtime_values[0] = "Hello from a generic library"
+    hello.use_runtime_value_input_data_ports[0] = True
+    for port_id, value in ((1, "Go on?"), (2, "The robot waits for your decision"), (3, "go on"), (4, "stop")):
+        ask.input_data_port_runtime_values[port_id] = value
+        ask.use_runtime_value_input_data_ports[port_id] = True
+    root.set_start_state(hello)
+    root.add_transition("HELLOS", 0, "ASKDLG", None)
+    root.add_transition("ASKDLG", 0, "WAITAB", None)
+    root.add_transition("ASKDLG", 1, "ASKOPR", 1)
+    root.add_transition("ASKDLG", -1, "ASKOPR", 1)
+    root.add_transition("WAITAB", 0, "ASKOPR", 0)
+    root.add_data_flow("ASKOPR", 0, "WAITAB", 27)
+    return StateMachine(root)
+
+
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "examples"
     print(save(bottles(), out, "bottles"))
     print(save(explore_until_found(), out, "explore_until_found"))
+    print(save(ask_the_operator(), out, "ask_the_operator"))

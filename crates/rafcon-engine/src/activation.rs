@@ -196,6 +196,11 @@ impl Activation {
         }
     }
 
+    /// Waits until `done` (checked again at every [`Activation::wake`]) or preemption. `true` either way.
+    pub fn wait_for(&self, done: impl Fn() -> bool) -> bool {
+        self.wait_until(None, |_| done())
+    }
+
     /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
     pub fn wait_for_change(&self, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;

@@ -222,6 +222,23 @@ impl ScriptContext {
         self.shared.editor.library(library_path, library_name)
     }
 
+    /// Puts a question to the operator (the generic dialog libraries) and waits for the answer: `None` if
+    /// the state is preempted first. Blocks the calling thread: a host must release its interpreter lock
+    /// around it. The request's id and state are filled in here.
+    pub fn ask(&self, mut request: crate::DialogRequest) -> Option<crate::DialogAnswer> {
+        request.state_path = self.act.path.to_string();
+        request.state_name = self.act.state.name.clone();
+        crate::dialog::ask(self.shared.editor.dialogs.as_ref(), &self.act, request, |r| {
+            self.log(
+                LogLevel::WARNING,
+                format!(
+                    "dialog {:?}: no one to answer it (no terminal, no GUI connected); closed without an answer",
+                    if r.title.is_empty() { &r.text } else { &r.title }
+                ),
+            )
+        })
+    }
+
     /// A key that identifies the state across runs (for `persistent_variables`): its path.
     pub fn persistence_key(&self) -> String {
         self.act.path.to_string()

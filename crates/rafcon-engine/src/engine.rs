@@ -4,6 +4,7 @@
 use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
 use crate::control::{Breakpoint, Controller, Hold};
+use crate::dialog::Dialogs;
 use crate::events::{Event, EventBus, EventKind, RunId};
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, RecordConsumer};
@@ -193,6 +194,7 @@ struct Inner {
     indices: Arc<IndexCache>,
     edit_handler: RwLock<Option<EditHandler>>,
     library_resolver: RwLock<Option<LibraryResolver>>,
+    dialogs: RwLock<Option<Arc<dyn Dialogs>>>,
 }
 
 /// The engine of one state machine.
@@ -241,6 +243,7 @@ impl Engine {
                 indices,
                 edit_handler: RwLock::new(None),
                 library_resolver: RwLock::new(None),
+                dialogs: RwLock::new(None),
             }),
         }
     }
@@ -360,6 +363,7 @@ impl Engine {
                 engine: Arc::downgrade(inner),
                 handler: inner.edit_handler.read().unwrap_or_else(PoisonError::into_inner).clone(),
                 resolver: inner.library_resolver.read().unwrap_or_else(PoisonError::into_inner).clone(),
+                dialogs: inner.dialogs.read().unwrap_or_else(PoisonError::into_inner).clone(),
             }),
             controller: inner.controller.clone(),
             replay,
@@ -739,6 +743,12 @@ impl Engine {
         *self.inner.edit_handler.write().unwrap_or_else(PoisonError::into_inner) = Some(handler);
     }
 
+    /// Who answers the dialogs scripts open (the generic dialog libraries); without it, a dialog is closed
+    /// unanswered with a warning in the log. Takes effect for runs started afterwards.
+    pub fn set_dialogs(&self, dialogs: Arc<dyn Dialogs>) {
+        *self.inner.dialogs.write().unwrap_or_else(PoisonError::into_inner) = Some(dialogs);
+    }
+
     /// Where library states that scripts make get their content from (by library path and name).
     pub fn set_library_resolver(&self, resolver: LibraryResolver) {
         *self.inner.library_resolver.write().unwrap_or_else(PoisonError::into_inner) = Some(resolver);
@@ -814,6 +824,7 @@ pub(crate) struct ScriptEditor {
     engine: Weak<Inner>,
     handler: Option<EditHandler>,
     resolver: Option<LibraryResolver>,
+    pub(crate) dialogs: Option<Arc<dyn Dialogs>>,
 }
 
 impl ScriptEditor {

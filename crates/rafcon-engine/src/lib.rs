@@ -13,6 +13,7 @@ mod activation;
 mod bus;
 mod context;
 mod control;
+mod dialog;
 mod engine;
 mod events;
 mod gvm;
@@ -30,6 +31,7 @@ pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, ScriptContext};
 pub use control::{Breakpoint, Hold};
+pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
 pub use engine::{
     ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,
     StartMode, StartOptions,

@@ -11,8 +11,12 @@ mod library;
 mod load;
 mod save;
 mod storage_id;
+pub mod yaml;
 
-pub use library::{Config, ConfigError, LibraryEntry, LibraryPaths};
+pub use library::{
+    Config, ConfigError, DEFAULT_LIBRARY_PATHS, LibraryEntry, LibraryPaths, LibraryRoot, rafcon_lib_path,
+    shipped_libraries,
+};
 pub use load::{Layout, Loaded, Loader, checked, load};
 pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with, utc_time};
 pub use storage_id::{sanitize, storage_id};

@@ -1,17 +1,20 @@
-//! Library roots (spec 2.9): `LIBRARY_PATHS` of a RAFCON `config.yaml`, `RAFCON_LIBRARY_PATH` and
-//! `--library-path NAME=DIR`; how `library_path`/`library_name` resolve to folders; the library tree.
+//! Library roots (spec 2.9): `LIBRARY_PATHS` of a RAFCON `config.yaml` (read as PyYAML reads it, see
+//! `yaml.rs`), `RAFCON_LIBRARY_PATH` and `--library-path NAME=DIR`; the built-in default root `generic`
+//! (rafcon-rs's own generic libraries, through `RAFCON_LIB_PATH`); how `library_path`/`library_name`
+//! resolve to folders; the library tree.
 
+use crate::yaml::{self, YamlValue};
 use rafcon_model::Diagnostic;
 use std::path::{Path, PathBuf};
-use yaml_rust2::{Yaml, YamlLoader};
 
 /// The keys of RAFCON's core `config.yaml` that this implementation uses.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     /// The file it was read from.
     pub file: Option<PathBuf>,
-    /// `LIBRARY_PATHS`, in file order, values expanded (not yet checked for existence).
-    pub library_paths: Vec<(String, PathBuf)>,
+    /// `LIBRARY_PATHS`, in file order, values expanded (not yet checked for existence); `None` if the file
+    /// does not set it (then the built-in default applies, as in RAFCON).
+    pub library_paths: Option<Vec<LibraryRoot>>,
     pub storage_path_with_state_name: bool,
     pub max_length_for_state_name_in_storage_path: Option<usize>,
     pub library_recovery_mode: bool,
@@ -26,11 +29,25 @@ pub struct Config {
     pub execution_log_path: Option<String>,
 }
 
+/// One entry of `LIBRARY_PATHS`: the root key, the value as written and the folder it names.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LibraryRoot {
+    pub key: String,
+    pub written: String,
+    pub folder: PathBuf,
+    /// Environment variables the value uses that are not set (kept as written, as Python's
+    /// `os.path.expandvars` does).
+    pub unset: Vec<String>,
+    /// Whether the value used `RAFCON_LIB_PATH` while the environment does not set it (then it is the
+    /// folder of rafcon-rs's own libraries).
+    pub default_lib_path: bool,
+}
+
 impl Default for Config {
     fn default() -> Self {
         Config {
             file: None,
-            library_paths: Vec::new(),
+            library_paths: None,
             storage_path_with_state_name: true,
             max_length_for_state_name_in_storage_path: None,
             library_recovery_mode: false,
@@ -53,9 +70,43 @@ pub enum ConfigError {
     WrongType(PathBuf),
 }
 
-/// `~`, `$X` and `${X}` expansion, and RAFCON's `$RELATIVE_PATH{x}` (relative to the config's folder).
-fn expand(value: &str, config_dir: Option<&Path>) -> String {
-    let mut s = value.trim().trim_matches(|c| c == '"' || c == '\'').to_string();
+/// The `LIBRARY_PATHS` of the built-in config: RAFCON's lists `generic` and the folders of RAFCON's own
+/// examples; rafcon-rs ships `generic` only.
+pub const DEFAULT_LIBRARY_PATHS: &[(&str, &str)] = &[("generic", "${RAFCON_LIB_PATH}/generic")];
+
+/// The folder of the libraries that ship with rafcon-rs (it holds `generic`): next to an installed binary
+/// (`<prefix>/bin/rafcon` → `<prefix>/share/rafcon-rs/libraries`), else in the source tree it was built from.
+pub fn shipped_libraries() -> Option<PathBuf> {
+    let beside_binary = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent()?.parent().map(|prefix| prefix.join("share/rafcon-rs/libraries")));
+    let source_tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../libraries");
+    [beside_binary, Some(source_tree)]
+        .into_iter()
+        .flatten()
+        .find(|d| d.join("generic").is_dir())
+        .and_then(|d| std::fs::canonicalize(d).ok())
+}
+
+/// `RAFCON_LIB_PATH`: the environment's if set (RAFCON's start-up sets it to its own libraries), else
+/// [`shipped_libraries`].
+pub fn rafcon_lib_path() -> Option<String> {
+    match std::env::var("RAFCON_LIB_PATH") {
+        Ok(v) if !v.is_empty() => Some(v),
+        _ => shipped_libraries().map(|d| d.to_string_lossy().into_owned()),
+    }
+}
+
+/// A path value expanded as RAFCON's library manager does (`_clean_path`): every quote removed, `~`, then
+/// `$X`/`${X}` (an unset variable is kept as written), `$RELATIVE_PATH{x}` = `<config folder>/x`.
+struct Expanded {
+    text: String,
+    unset: Vec<String>,
+    default_lib_path: bool,
+}
+
+fn expand(value: &str, config_dir: Option<&Path>) -> Expanded {
+    let mut s = value.trim().replace(['"', '\''], "");
     while let Some(start) = s.find("$RELATIVE_PATH{") {
         let Some(end) = s[start..].find('}') else { break };
         let inner = s[start + "$RELATIVE_PATH{".len()..start + end].to_string();
@@ -67,10 +118,10 @@ fn expand(value: &str, config_dir: Option<&Path>) -> String {
     {
         s = format!("{}{}", home.to_string_lossy(), &s[1..]);
     }
-    let mut out = String::new();
+    let mut out = Expanded { text: String::new(), unset: Vec::new(), default_lib_path: false };
     let mut rest = s.as_str();
     while let Some(pos) = rest.find('$') {
-        out.push_str(&rest[..pos]);
+        out.text.push_str(&rest[..pos]);
         let after = &rest[pos + 1..];
         let (name, tail) = if let Some(braced) = after.strip_prefix('{') {
             match braced.find('}') {
@@ -82,25 +133,72 @@ fn expand(value: &str, config_dir: Option<&Path>) -> String {
             (&after[..end], &after[end..])
         };
         if name.is_empty() {
-            out.push('$');
+            out.text.push('$');
             rest = after;
-        } else {
-            // Unset variables expand to nothing would silently point elsewhere; keep them as written.
-            match std::env::var(name) {
-                Ok(v) => out.push_str(&v),
-                Err(_) => out.push_str(&rest[pos..rest.len() - tail.len()]),
-            }
-            rest = tail;
+            continue;
         }
+        let value = match std::env::var(name) {
+            Ok(v) if name != "RAFCON_LIB_PATH" || !v.is_empty() => Some(v),
+            _ if name == "RAFCON_LIB_PATH" => {
+                out.default_lib_path = true;
+                rafcon_lib_path()
+            }
+            _ => None,
+        };
+        match value {
+            Some(v) => out.text.push_str(&v),
+            None => {
+                // RAFCON compat: spec 2.9 (os.path.expandvars keeps an unset variable as written).
+                out.text.push_str(&rest[pos..rest.len() - tail.len()]);
+                out.unset.push(name.to_string());
+            }
+        }
+        rest = tail;
     }
-    out.push_str(rest);
+    out.text.push_str(rest);
     out
 }
 
-fn yaml_bool(y: &Yaml) -> Option<bool> {
+impl LibraryRoot {
+    /// An entry of `LIBRARY_PATHS`, a relative folder taken relative to `config_dir`.
+    pub fn new(key: &str, written: &str, config_dir: Option<&Path>) -> LibraryRoot {
+        let e = expand(written, config_dir);
+        let mut folder = PathBuf::from(&e.text);
+        if folder.is_relative()
+            && let Some(d) = config_dir
+        {
+            folder = d.join(folder);
+        }
+        LibraryRoot {
+            key: key.to_string(),
+            written: written.to_string(),
+            folder,
+            unset: e.unset,
+            default_lib_path: e.default_lib_path,
+        }
+    }
+
+    /// What to tell a user whose root is missing: which variable to set.
+    fn hint(&self) -> String {
+        let mut hints = Vec::new();
+        for v in &self.unset {
+            hints.push(format!("${v} is not set: set it, or change this entry"));
+        }
+        if self.default_lib_path {
+            hints.push(
+                "RAFCON_LIB_PATH is not set, so it is rafcon-rs's own libraries folder; set RAFCON_LIB_PATH to \
+                 RAFCON's share/rafcon/libraries folder to use RAFCON's libraries"
+                    .to_string(),
+            );
+        }
+        if hints.is_empty() { String::new() } else { format!(" ({})", hints.join("; ")) }
+    }
+}
+
+fn yaml_bool(y: &YamlValue) -> Option<bool> {
     match y {
-        Yaml::Boolean(b) => Some(*b),
-        Yaml::String(s) => match s.to_ascii_lowercase().as_str() {
+        YamlValue::Bool(b) => Some(*b),
+        YamlValue::Str(s) => match s.to_ascii_lowercase().as_str() {
             "true" => Some(true),
             "false" => Some(false),
             _ => None,
@@ -118,45 +216,45 @@ impl Config {
     }
 
     pub fn parse(text: &str, file: &Path) -> Result<(Config, Vec<Diagnostic>), ConfigError> {
-        let docs =
-            YamlLoader::load_from_str(text).map_err(|e| ConfigError::Syntax(file.to_path_buf(), e.to_string()))?;
-        let doc = docs.into_iter().next().unwrap_or(Yaml::Null);
-        if doc["TYPE"].as_str() != Some("SM_CONFIG") {
+        let doc = yaml::load(text).map_err(|e| ConfigError::Syntax(file.to_path_buf(), e.to_string()))?;
+        if doc.get("TYPE").and_then(YamlValue::as_str) != Some("SM_CONFIG") {
             return Err(ConfigError::WrongType(file.to_path_buf()));
         }
         let dir = file.parent().map(Path::to_path_buf);
         let mut diags = Vec::new();
         let mut c = Config { file: Some(file.to_path_buf()), ..Config::default() };
-        if let Yaml::Hash(h) = &doc["LIBRARY_PATHS"] {
-            for (k, v) in h {
-                let key = match k {
-                    Yaml::String(s) => s.clone(),
-                    Yaml::Integer(i) => i.to_string(),
-                    _ => continue,
-                };
-                let Some(v) = v.as_str() else {
-                    diags.push(
-                        Diagnostic::warning(
-                            "config-invalid",
-                            format!("LIBRARY_PATHS entry {key:?} is not a path; ignored"),
-                        )
-                        .in_file(file),
-                    );
-                    continue;
-                };
-                let mut p = PathBuf::from(expand(v, dir.as_deref()));
-                if p.is_relative()
-                    && let Some(d) = &dir
-                {
-                    p = d.join(p);
+        match doc.get("LIBRARY_PATHS") {
+            None | Some(YamlValue::Null) => {}
+            Some(YamlValue::Map(entries)) => {
+                let mut roots = Vec::new();
+                for (k, v) in entries {
+                    let Some(key) = k.python_str() else { continue };
+                    let Some(v) = v.as_str() else {
+                        diags.push(
+                            Diagnostic::warning(
+                                "config-invalid",
+                                format!("LIBRARY_PATHS entry {key:?} is not a path; ignored"),
+                            )
+                            .in_file(file),
+                        );
+                        continue;
+                    };
+                    roots.push(LibraryRoot::new(&key, v, dir.as_deref()));
                 }
-                c.library_paths.push((key, p));
+                c.library_paths = Some(roots);
             }
+            Some(_) => diags.push(
+                Diagnostic::warning(
+                    "config-invalid",
+                    "LIBRARY_PATHS must be a mapping of root keys to folders; ignored",
+                )
+                .in_file(file),
+            ),
         }
         let flag = |name: &str, default: bool, diags: &mut Vec<Diagnostic>| -> bool {
-            match &doc[name] {
-                Yaml::BadValue | Yaml::Null => default,
-                y => yaml_bool(y).unwrap_or_else(|| {
+            match doc.get(name) {
+                None | Some(YamlValue::Null) => default,
+                Some(y) => yaml_bool(y).unwrap_or_else(|| {
                     diags.push(
                         Diagnostic::warning("config-invalid", format!("{name} must be true or false; using {default}"))
                             .in_file(file),
@@ -170,17 +268,17 @@ impl Config {
         c.load_sm_with_checks = flag("LOAD_SM_WITH_CHECKS", true, &mut diags);
         c.script_recompilation_on_state_execution = flag("SCRIPT_RECOMPILATION_ON_STATE_EXECUTION", true, &mut diags);
         c.in_memory_execution_history_enable = flag("IN_MEMORY_EXECUTION_HISTORY_ENABLE", true, &mut diags);
-        c.file_system_execution_history_enable = match &doc["FILE_SYSTEM_EXECUTION_HISTORY_ENABLE"] {
-            Yaml::BadValue | Yaml::Null => None,
-            _ => Some(flag("FILE_SYSTEM_EXECUTION_HISTORY_ENABLE", false, &mut diags)),
+        c.file_system_execution_history_enable = match doc.get("FILE_SYSTEM_EXECUTION_HISTORY_ENABLE") {
+            None | Some(YamlValue::Null) => None,
+            Some(_) => Some(flag("FILE_SYSTEM_EXECUTION_HISTORY_ENABLE", false, &mut diags)),
         };
-        c.execution_log_path = match &doc["EXECUTION_LOG_PATH"] {
-            Yaml::String(s) if !s.trim().is_empty() => Some(expand(s, dir.as_deref())),
+        c.execution_log_path = match doc.get("EXECUTION_LOG_PATH") {
+            Some(YamlValue::Str(s)) if !s.trim().is_empty() => Some(expand(s, dir.as_deref()).text),
             _ => None,
         };
-        c.max_length_for_state_name_in_storage_path = match &doc["MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH"] {
-            Yaml::Integer(i) if *i > 0 => Some(*i as usize),
-            Yaml::String(s) => s.trim().parse().ok(),
+        c.max_length_for_state_name_in_storage_path = match doc.get("MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH") {
+            Some(YamlValue::Int(i)) if *i > 0 => usize::try_from(*i).ok(),
+            Some(YamlValue::Str(s)) => s.trim().parse().ok(),
             _ => None,
         };
         Ok((c, diags))
@@ -191,6 +289,20 @@ impl Config {
         let home = std::env::var_os("HOME")?;
         let p = PathBuf::from(home).join(".config/rafcon/config.yaml");
         p.is_file().then_some(p)
+    }
+
+    /// The folder relative paths are taken from: the config's, or RAFCON's default config folder.
+    fn folder(&self) -> Option<PathBuf> {
+        match &self.file {
+            Some(f) => f.parent().map(Path::to_path_buf),
+            None => std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/rafcon")),
+        }
+    }
+
+    /// The built-in default `LIBRARY_PATHS` ([`DEFAULT_LIBRARY_PATHS`]).
+    pub fn default_library_paths(&self) -> Vec<LibraryRoot> {
+        let dir = self.folder();
+        DEFAULT_LIBRARY_PATHS.iter().map(|(k, v)| LibraryRoot::new(k, v, dir.as_deref())).collect()
     }
 }
 
@@ -215,9 +327,10 @@ impl LibraryPaths {
         LibraryPaths::default()
     }
 
-    /// Builds the roots as RAFCON does: config `LIBRARY_PATHS`, then `RAFCON_LIBRARY_PATH` (`:`-separated,
-    /// key = last path component), then explicit `NAME=DIR` pairs; later sources override earlier keys.
-    /// Missing folders are skipped with a warning.
+    /// Builds the roots as RAFCON does: config `LIBRARY_PATHS` (the built-in default if the config does not
+    /// set it, and also if none of its folders exists), then `RAFCON_LIBRARY_PATH` (`:`-separated, key =
+    /// last path component), then explicit `NAME=DIR` pairs; later sources override earlier keys. Missing
+    /// folders are skipped with a warning that says what to set. `None`: no config roots at all.
     pub fn from_sources(
         config: Option<&Config>,
         env: Option<&str>,
@@ -225,29 +338,62 @@ impl LibraryPaths {
     ) -> (LibraryPaths, Vec<Diagnostic>) {
         let mut lp = LibraryPaths::new();
         let mut diags = Vec::new();
-        let mut add =
-            |key: &str, dir: &Path, origin: &str, diags: &mut Vec<Diagnostic>| match std::fs::canonicalize(dir) {
-                Ok(abs) if abs.is_dir() => lp.mount(key, abs),
-                _ => diags.push(Diagnostic::warning(
-                    "library-root-missing",
-                    format!("library root {key:?} from {origin} does not exist: {}; skipped", dir.display()),
-                )),
-            };
+        let missing = |key: &str, origin: &str, dir: &Path, hint: &str| {
+            Diagnostic::warning(
+                "library-root-missing",
+                format!("library root {key:?} from {origin} does not exist: {}{hint}; skipped", dir.display()),
+            )
+        };
         if let Some(c) = config {
-            let origin = c.file.as_ref().map_or("the config".to_string(), |f| f.display().to_string());
-            for (k, d) in &c.library_paths {
-                add(k, d, &origin, &mut diags);
+            let origin = c.file.as_ref().map_or("the built-in config".to_string(), |f| f.display().to_string());
+            let configured = c.library_paths.clone().unwrap_or_else(|| c.default_library_paths());
+            let mut mounted = 0;
+            let mut skipped = Vec::new();
+            for root in &configured {
+                match existing_dir(&root.folder) {
+                    Some(abs) => {
+                        lp.mount(&root.key, abs);
+                        mounted += 1;
+                    }
+                    None => skipped.push(missing(&root.key, &origin, &root.folder, &root.hint())),
+                }
+            }
+            diags.extend(skipped);
+            // RAFCON compat: spec 2.9 (all configured folders missing: the built-in default is used).
+            if mounted == 0 && !configured.is_empty() && c.library_paths.is_some() {
+                let defaults = c.default_library_paths();
+                let names: Vec<String> = defaults.iter().map(|r| format!("{}: {}", r.key, r.written)).collect();
+                diags.push(Diagnostic::warning(
+                    "library-root-missing",
+                    format!(
+                        "none of the LIBRARY_PATHS of {origin} exists; using the built-in default ({})",
+                        names.join(", ")
+                    ),
+                ));
+                for root in &defaults {
+                    match existing_dir(&root.folder) {
+                        Some(abs) => lp.mount(&root.key, abs),
+                        None => diags.push(missing(&root.key, "the built-in config", &root.folder, &root.hint())),
+                    }
+                }
             }
         }
         if let Some(env) = env {
+            let dir_of_config = config.and_then(Config::folder);
             for part in env.split(':').filter(|p| !p.trim().is_empty()) {
-                let dir = PathBuf::from(expand(part, None));
-                let key = dir.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-                add(&key, &dir, "RAFCON_LIBRARY_PATH", &mut diags);
+                let root = LibraryRoot::new("", part, dir_of_config.as_deref());
+                let key = root.folder.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+                match existing_dir(&root.folder) {
+                    Some(abs) => lp.mount(&key, abs),
+                    None => diags.push(missing(&key, "RAFCON_LIBRARY_PATH", &root.folder, &root.hint())),
+                }
             }
         }
         for (k, d) in explicit {
-            add(k, d, "--library-path", &mut diags);
+            match existing_dir(d) {
+                Some(abs) => lp.mount(k, abs),
+                None => diags.push(missing(k, "--library-path", d, "")),
+            }
         }
         (lp, diags)
     }
@@ -335,6 +481,11 @@ impl LibraryPaths {
     }
 }
 
+/// The folder made absolute with symlinks resolved, if it is one.
+fn existing_dir(dir: &Path) -> Option<PathBuf> {
+    std::fs::canonicalize(dir).ok().filter(|d| d.is_dir())
+}
+
 fn walk(dir: &Path, library_path: &str, out: &mut Vec<LibraryEntry>, depth: usize) {
     if depth > 32 {
         return;
@@ -359,21 +510,62 @@ fn walk(dir: &Path, library_path: &str, out: &mut Vec<LibraryEntry>, depth: usiz
 mod tests {
     use super::*;
 
+    fn folders(c: &Config) -> Vec<(String, PathBuf)> {
+        c.library_paths.iter().flatten().map(|r| (r.key.clone(), r.folder.clone())).collect()
+    }
+
     #[test]
     fn config_library_paths_are_expanded_relative_to_the_config() {
-        let text = "TYPE: SM_CONFIG\nLIBRARY_PATHS:\n  generic: libs/generic\n  mine: \"$RELATIVE_PATH{other}\"\n  abs: /opt/x\nSTORAGE_PATH_WITH_STATE_NAME: 'False'\nMAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH: 10\n";
+        let text = "TYPE: SM_CONFIG\nLIBRARY_PATHS:\n  generic: libs/generic\n  mine: \"$RELATIVE_PATH{other}\"\n  abs: /opt/x\n  q: \"'/opt/\\\"y\\\"'\"\nSTORAGE_PATH_WITH_STATE_NAME: 'False'\nMAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH: 10\n";
         let (c, diags) = Config::parse(text, Path::new("/etc/rafcon/config.yaml")).unwrap();
         assert!(diags.is_empty());
         assert_eq!(
-            c.library_paths,
+            folders(&c),
             vec![
                 ("generic".to_string(), PathBuf::from("/etc/rafcon/libs/generic")),
                 ("mine".to_string(), PathBuf::from("/etc/rafcon/other")),
                 ("abs".to_string(), PathBuf::from("/opt/x")),
+                ("q".to_string(), PathBuf::from("/opt/y")),
             ]
         );
         assert!(!c.storage_path_with_state_name);
         assert_eq!(c.max_length_for_state_name_in_storage_path, Some(10));
+    }
+
+    #[test]
+    fn rafcons_own_config_with_its_flow_mapping_is_read() {
+        let text = "TYPE: SM_CONFIG\n\nLIBRARY_PATHS: {\n\"generic\": \"${RAFCON_LIB_PATH}/generic\",\n\"tutorials\": \"${RAFCON_LIB_PATH}/../examples/tutorials\"\n}\nLIBRARY_RECOVERY_MODE: False\nMAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH: None\nLOAD_SM_WITH_CHECKS: yes\n";
+        let (c, diags) = Config::parse(text, Path::new("/c/config.yaml")).unwrap();
+        assert!(diags.is_empty(), "{diags:?}");
+        let roots = c.library_paths.unwrap();
+        assert_eq!(roots.iter().map(|r| r.key.as_str()).collect::<Vec<_>>(), ["generic", "tutorials"]);
+        assert_eq!(roots[0].written, "${RAFCON_LIB_PATH}/generic");
+        assert!(c.load_sm_with_checks && !c.library_recovery_mode);
+        assert_eq!(c.max_length_for_state_name_in_storage_path, None);
+    }
+
+    #[test]
+    fn an_unset_variable_is_kept_as_written_and_named_in_the_warning() {
+        let text = "TYPE: SM_CONFIG\nLIBRARY_PATHS:\n  mine: ${RAFCON_RS_TEST_SURELY_UNSET}/libs\n";
+        let (c, _) = Config::parse(text, Path::new("/nonexistent-dir/config.yaml")).unwrap();
+        let root = &c.library_paths.as_ref().unwrap()[0];
+        assert_eq!(root.folder, PathBuf::from("/nonexistent-dir/${RAFCON_RS_TEST_SURELY_UNSET}/libs"));
+        assert_eq!(root.unset, ["RAFCON_RS_TEST_SURELY_UNSET"]);
+        let (_, diags) = LibraryPaths::from_sources(Some(&c), None, &[]);
+        assert!(diags[0].message.contains("$RAFCON_RS_TEST_SURELY_UNSET is not set"), "{diags:?}");
+    }
+
+    #[test]
+    fn without_library_paths_and_when_none_exists_the_shipped_generic_libraries_are_mounted() {
+        let shipped = shipped_libraries().expect("the source tree has libraries/generic");
+        for text in ["TYPE: SM_CONFIG\n", "TYPE: SM_CONFIG\nLIBRARY_PATHS: {gone: /nonexistent-root}\n"] {
+            let (c, _) = Config::parse(text, Path::new("/c/config.yaml")).unwrap();
+            let (lp, diags) = LibraryPaths::from_sources(Some(&c), None, &[]);
+            if std::env::var_os("RAFCON_LIB_PATH").is_none() {
+                assert_eq!(lp.roots(), [("generic".to_string(), shipped.join("generic"))], "{text}: {diags:?}");
+            }
+            assert_eq!(diags.len(), usize::from(c.library_paths.is_some()) * 2, "{text}: {diags:?}");
+        }
     }
 
     #[test]

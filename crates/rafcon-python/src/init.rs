@@ -266,6 +266,7 @@ fn setup(py: Python<'_>) -> PyResult<()> {
     m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, &m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(proxy::process_gvm, &m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(proxy::stop_current_machine, &m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::ask_dialog, &m)?)?;
     m.add_class::<OutStream>()?;
     m.add("PreemptedError", py.get_type::<PreemptedError>())?;
     py.import("sys")?.getattr("modules")?.set_item("_rafcon_rs", &m)?;

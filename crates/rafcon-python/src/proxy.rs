@@ -158,6 +158,40 @@ pub fn stop_current_machine() -> bool {
     })
 }
 
+/// `_rafcon_rs.ask_dialog(title, text, options, entry=None, checkboxes=())`, for the generic dialog
+/// libraries: asks the operator (terminal or GUI) and waits without the GIL. Returns `None` if the state
+/// was preempted, else `{"option": index or None (closed), "text": str or None, "checked": [bool]}`.
+#[pyfunction]
+#[pyo3(signature = (title, text, options, entry = None, checkboxes = Vec::new()))]
+pub fn ask_dialog<'py>(
+    py: Python<'py>,
+    title: String,
+    text: String,
+    options: Vec<String>,
+    entry: Option<String>,
+    checkboxes: Vec<String>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(ctx) = with_current(|c| c.cloned()) else {
+        return Err(PyRuntimeError::new_err("ask_dialog: no state runs on this thread"));
+    };
+    let request = rafcon_engine::DialogRequest {
+        id: 0,
+        state_path: String::new(),
+        state_name: String::new(),
+        title,
+        text,
+        options,
+        entry,
+        checkboxes,
+    };
+    let Some(answer) = py.detach(move || ctx.ask(request)) else { return Ok(None) };
+    let d = PyDict::new(py);
+    d.set_item("option", answer.option)?;
+    d.set_item("text", answer.text)?;
+    d.set_item("checked", answer.checked)?;
+    Ok(Some(d))
+}
+
 /// An outcome object (`.outcome_id`, `.name`), as the decider queries return them.
 #[pyclass(name = "Outcome", module = "rafcon_rs", frozen, eq, hash)]
 #[derive(Clone, PartialEq, Eq, Hash)]

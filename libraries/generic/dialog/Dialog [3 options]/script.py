@@ -1,0 +1,19 @@
+def ask(self, title, text, options, entry=None, checkboxes=()):
+    """The operator's answer (rafcon-rs: the terminal or the GUI of `rafcon serve`); None if preempted."""
+    try:
+        from _rafcon_rs import ask_dialog
+    except ImportError:
+        self.logger.error("this dialog library needs rafcon-rs; under RAFCON use RAFCON's generic libraries")
+        return {"option": None, "text": None, "checked": [False] * len(checkboxes)}
+    return ask_dialog(str(title or ""), str(text or ""), [str(o) for o in options], entry,
+                      [str(c) for c in checkboxes])
+
+
+def execute(self, inputs, outputs, gvm):
+    options = [inputs["option %d" % (i + 1)] for i in range(3)]
+    answer = ask(self, inputs["text"], inputs["subtext"] or inputs["text"], options)
+    if answer is None:
+        return "preempted"
+    if answer["option"] is None:
+        return "aborted"
+    return answer["option"]

@@ -10,6 +10,7 @@ import { GlobalVariables } from './panels/GlobalVariables';
 import { LibraryManager } from './panels/LibraryManager';
 import { LogView } from './panels/LogView';
 import { ModificationHistory } from './panels/ModificationHistory';
+import { OperatorDialog } from './panels/OperatorDialog';
 import { Problems } from './panels/Problems';
 import { ReplayBar } from './panels/ReplayBar';
 import { StateEditor } from './panels/StateEditor';
@@ -83,6 +84,7 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
           }}
         />
       )}
+      {store.questions.length > 0 && <OperatorDialog key={store.questions[0].id} store={store} q={store.questions[0]} />}
       <div className="toasts">
         {store.toasts.map((t) => (
           <div key={t.id} className={`toast ${t.kind}`} role={t.kind === 'error' ? 'alert' : 'status'}>

@@ -78,8 +78,14 @@ pub(crate) fn parse_assignment(s: &str) -> Result<(String, Value), String> {
     if name.is_empty() {
         return Err(format!("expected NAME=JSON, got {s:?}"));
     }
-    // A bare word that is not JSON is taken as a string (`--input mode=fast`).
-    let json: J = serde_json::from_str(text).unwrap_or_else(|_| J::String(text.to_string()));
+    // A value that is not JSON is refused rather than guessed at (`True`, `5x`, `fast` would all have
+    // become strings): the message shows how to quote a string for the shell.
+    let json: J = serde_json::from_str(text).map_err(|_| {
+        let quoted = serde_json::to_string(text).unwrap_or_default();
+        format!(
+            "{name}={text}: {text:?} is not JSON; a string needs JSON's double quotes inside the shell's quotes: '{name}={quoted}' (numbers: 5, 0.5; booleans: true, false; none: null; lists: [1, 2])"
+        )
+    })?;
     let value = serde_json::from_value::<Value>(json).map_err(|e| e.to_string())?;
     Ok((name.to_string(), value))
 }

@@ -2,6 +2,7 @@
 //! serving RAFCON state machines.
 
 mod commands;
+mod dialogs;
 mod execution;
 mod machine_args;
 mod output;

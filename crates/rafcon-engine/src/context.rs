@@ -226,8 +226,13 @@ impl ScriptContext {
     /// the state is preempted first. Blocks the calling thread: a host must release its interpreter lock
     /// around it. The request's id and state are filled in here.
     pub fn ask(&self, mut request: crate::DialogRequest) -> Option<crate::DialogAnswer> {
-        request.state_path = self.act.path.to_string();
-        request.state_name = self.act.state.name.clone();
+        // A library's content asks in the name of the library state (the name the machine gave it).
+        let asking = match self.parent.as_ref().filter(|p| p.state.library().is_some()) {
+            Some(library_state) => library_state,
+            None => &self.act,
+        };
+        request.state_path = asking.path.to_string();
+        request.state_name = asking.state.name.clone();
         crate::dialog::ask(self.shared.editor.dialogs.as_ref(), &self.act, request, |r| {
             self.log(
                 LogLevel::WARNING,

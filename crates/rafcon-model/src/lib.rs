@@ -11,6 +11,7 @@ pub mod fxhash;
 mod id_map;
 mod ids;
 mod lint;
+pub mod lookup;
 mod machine;
 pub mod rules;
 mod state;
@@ -21,6 +22,7 @@ pub use edit::{Applied, Edit, EditError, EditHistory, apply};
 pub use id_map::IdMap;
 pub use ids::{DataFlowId, DataPortId, OutcomeId, StateId, StatePath, TransitionId};
 pub use lint::{check_machine, script_defines_execute};
+pub use lookup::{LookupError, StateLookup};
 pub use machine::{PathError, RAFCON_FORMAT_VERSION, StateMachine};
 pub use state::{
     Container, DEFAULT_SCRIPT, DataFlow, DataPort, LibraryState, Outcome, PortKind, State, StateKind, StateType,

@@ -72,7 +72,8 @@ pub fn required_role(cmd: &str) -> Option<Role> {
         | "remove_breakpoint"
         | "enable_breakpoint"
         | "set_global_variable"
-        | "delete_global_variable" => Role::Operator,
+        | "delete_global_variable"
+        | "answer_dialog" => Role::Operator,
         "edit" | "undo" | "redo" | "set_script" | "insert_library" | "new_machine" | "open_machine"
         | "close_machine" | "save_machine" | "save_machine_as" => Role::Editor,
         _ => return None,

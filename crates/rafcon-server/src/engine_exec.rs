@@ -10,7 +10,7 @@ use rafcon_engine::{
     Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost,
     SetOptions, StartOptions,
 };
-use rafcon_model::{Edit, StatePath, Value};
+use rafcon_model::{Edit, LookupError, StateLookup, StatePath, Value};
 use serde_json::{Value as J, json};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, Weak};
@@ -165,6 +165,7 @@ impl EngineExecution {
                 let server = edits_server.upgrade().ok_or("the server is shutting down")?;
                 crate::commands::script_edit(&server, &edits_id, edit)
             }));
+            engine.set_dialogs(Arc::new(crate::dialogs::ServerDialogs::new(weak_server.clone(), &id)));
             let libs_server = weak_server.clone();
             engine.set_library_resolver(Arc::new(move |path: &str, name: &str| {
                 let server = libs_server.upgrade().ok_or("the server is shutting down")?;
@@ -379,12 +380,26 @@ fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
         .ok_or_else(|| CommandError::new("bad_request", format!("field `{name}` is required (a string)")))
 }
 
-fn path_field(msg: &J, name: &str) -> Result<Option<StatePath>, CommandError> {
+/// A state path field of an execution command, resolved against the machine as every command resolves
+/// typed paths (`rafcon_model::StateLookup`: ids, names or a mix; a wrong one gets the closest suggested).
+fn path_field(server: &Server, machine_id: &str, msg: &J, name: &str) -> Result<Option<StatePath>, CommandError> {
     match msg.get(name) {
         None | Some(J::Null) => Ok(None),
-        Some(J::String(s)) => StatePath::parse(s)
-            .map(Some)
-            .ok_or_else(|| CommandError::new("bad_request", format!("field `{name}`: {s:?} is not a state path"))),
+        Some(J::String(s)) => {
+            let entry = server
+                .machines
+                .get(machine_id)
+                .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+            let lookup = {
+                let g = entry.lock().unwrap_or_else(|e| e.into_inner());
+                let sm = g.sm.read().unwrap_or_else(|e| e.into_inner());
+                StateLookup::new(&sm)
+            };
+            lookup.resolve(s).map(Some).map_err(|e| match e {
+                LookupError::NotFound { .. } => CommandError::new("not_found", format!("field `{name}`: {e}")),
+                _ => CommandError::new("bad_request", format!("field `{name}`: {e}")),
+            })
+        }
         Some(_) => Err(CommandError::new("bad_request", format!("field `{name}` must be a state path string"))),
     }
 }
@@ -409,7 +424,7 @@ fn control(e: rafcon_engine::ControlError) -> CommandError {
 }
 
 impl Execution for EngineExecution {
-    fn command(&self, server: &Arc<Server>, _caller: &Caller, cmd: &str, msg: &J) -> CmdResult {
+    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult {
         match cmd {
             "list_global_variables" => {
                 self.attach(server);
@@ -427,6 +442,7 @@ impl Execution for EngineExecution {
                     .map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
                 Ok(json!({}))
             }
+            "answer_dialog" => crate::dialogs::answer(server, caller, msg),
             "delete_global_variable" => {
                 self.attach(server);
                 let name = str_field(msg, "name")?;
@@ -444,7 +460,7 @@ impl Execution for EngineExecution {
                         }
                         self.check_startable(server, &machine_id)?;
                         let engine = self.engine(server, &machine_id)?;
-                        let start_from = path_field(msg, "start_from")?;
+                        let start_from = path_field(server, &machine_id, msg, "start_from")?;
                         let run = self
                             .control
                             .run(move || engine.start(StartOptions { start_from, ..StartOptions::default() }))?
@@ -470,7 +486,7 @@ impl Execution for EngineExecution {
                         let engine = self.engine(server, &machine_id)?;
                         let path = if cmd.starts_with("run_") {
                             Some(
-                                path_field(msg, "path")?
+                                path_field(server, &machine_id, msg, "path")?
                                     .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?,
                             )
                         } else {
@@ -528,7 +544,7 @@ impl Execution for EngineExecution {
                     }
                     "add_breakpoint" | "remove_breakpoint" | "enable_breakpoint" => {
                         let engine = self.engine(server, &machine_id)?;
-                        let path = path_field(msg, "path")?
+                        let path = path_field(server, &machine_id, msg, "path")?
                             .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?;
                         match cmd {
                             "add_breakpoint" => engine.add_breakpoint(&path).map(|_| ()),

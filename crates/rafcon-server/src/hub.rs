@@ -149,6 +149,8 @@ pub struct World {
     pub machines: BTreeMap<String, MachineView>,
     pub global_variables: BTreeMap<String, serde_json::Value>,
     pub libraries: Vec<serde_json::Value>,
+    /// The dialogs waiting for an answer, by id (`dialog` events).
+    pub dialogs: BTreeMap<u64, serde_json::Value>,
 }
 
 struct Inner {
@@ -252,10 +254,11 @@ impl Hub {
         let (seq, world) = self.view();
         let machines: Vec<String> = world.machines.values().map(MachineView::to_json_text).collect();
         let text = format!(
-            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"machines\":[{}],\"global_variables\":{},\"libraries\":{}}}",
+            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"machines\":[{}],\"global_variables\":{},\"libraries\":{},\"dialogs\":{}}}",
             machines.join(","),
             to_text(&world.global_variables),
             to_text(&world.libraries),
+            to_text(&world.dialogs.values().collect::<Vec<_>>()),
         );
         (seq, Utf8Bytes::from(text))
     }

@@ -10,6 +10,7 @@
 
 pub mod auth;
 pub mod commands;
+pub mod dialogs;
 pub mod engine_exec;
 pub mod execution;
 mod http;

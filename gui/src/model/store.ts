@@ -124,6 +124,8 @@ export class Store {
   view: ViewModes = { showTransitions: true, showDataFlows: true, onlySelectedDataFlows: false };
   globals: Record<string, Json> = {};
   libraries: LibraryRef[] = [];
+  /** questions of running states waiting for an answer, oldest first */
+  questions: import('./types').OperatorDialog[] = [];
   logs: LogLine[] = [];
   toasts: Toast[] = [];
   preview: Map<string, MetaPatch> | null = null;
@@ -225,6 +227,7 @@ export class Store {
     if (!this.current || !next.has(this.current)) this.current = this.order[0] ?? null;
     this.globals = { ...(s.global_variables ?? {}) };
     this.libraries = s.libraries ?? [];
+    this.questions = [...(s.dialogs ?? [])];
     this.pruneSelection();
     for (const m of next.values()) this.checkAutoLayout(m);
   }
@@ -243,6 +246,14 @@ export class Store {
       if (!this.order.includes(m.id)) this.order.push(m.id);
       this.current = m.id;
       this.checkAutoLayout(m);
+      return;
+    }
+    if (e.kind === 'dialog') {
+      this.questions = [...this.questions.filter((q) => q.id !== e.dialog.id), e.dialog];
+      return;
+    }
+    if (e.kind === 'dialog_closed') {
+      this.questions = this.questions.filter((q) => q.id !== e.id);
       return;
     }
     if (e.kind === 'libraries') {

@@ -126,6 +126,22 @@ export interface Snapshot {
   machines: MachineInfo[];
   global_variables: Record<string, Json>;
   libraries: LibraryRef[];
+  /** questions of running states waiting for an answer (protocol section 4) */
+  dialogs?: OperatorDialog[];
+}
+
+/** A question a running state puts to the operator (the generic dialog libraries): `dialog` events. */
+export interface OperatorDialog {
+  id: number;
+  machine_id: string;
+  state_path: string;
+  state_name: string;
+  title: string;
+  text: string;
+  options: string[];
+  /** a text entry with this initial text, or null */
+  entry: string | null;
+  checkboxes: string[];
 }
 
 /** An EDIT of protocol section 6: an object with an `op` and its fields. */

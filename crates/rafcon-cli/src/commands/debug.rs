@@ -10,9 +10,9 @@ use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use crate::output;
 use rafcon_engine::{ControlError, Engine, EngineMode, Event, EventKind, RunId, StartMode, StartOptions};
-use rafcon_model::{Outcome, StateId, StateKind, StateMachine, StatePath, Value};
+use rafcon_model::{LookupError, Outcome, StateLookup, StateMachine, StatePath, Value};
 use serde_json::{Map, Value as J, json};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 use std::io::{BufRead, IsTerminal};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
@@ -189,8 +189,7 @@ enum CommandError {
     Unknown(String),
     Usage(&'static str),
     BadArgument(String),
-    NoState(String),
-    Ambiguous(String, Vec<String>),
+    Path(LookupError),
     Control(ControlError),
     /// A step was asked for while execution does not hold.
     NotHolding(EngineMode),
@@ -208,10 +207,7 @@ impl std::fmt::Display for CommandError {
             CommandError::Unknown(c) => write!(f, "unknown command {c:?}; `help` lists the commands"),
             CommandError::Usage(u) => write!(f, "usage: {u}"),
             CommandError::BadArgument(m) => f.write_str(m),
-            CommandError::NoState(p) => write!(f, "no state matches {p:?} (by ids from the root, ids, or names)"),
-            CommandError::Ambiguous(p, all) => {
-                write!(f, "{p:?} matches several states: {}; give a longer path", all.join(", "))
-            }
+            CommandError::Path(e) => write!(f, "{e}"),
             CommandError::Control(e) => write!(f, "{e}"),
             CommandError::NotHolding(mode) => write!(
                 f,
@@ -311,45 +307,16 @@ fn parse_json_value(text: &str) -> Result<Value, CommandError> {
 /// Every state of the machine (library contents included) with its path of names, for resolving the
 /// PATH arguments and naming states in the output.
 struct StateIndex {
-    root: StateId,
-    /// `(path, names)`: each name with `true` if it is a library's content root, which a path of names
-    /// may leave out (`Counter/Check` for the library state `Counter` whose content holds `Check`).
-    entries: Vec<(StatePath, Vec<(String, bool)>)>,
     /// Path → (name, names joined by `/`).
     names: HashMap<StatePath, (String, String)>,
+    lookup: StateLookup,
 }
 
 impl StateIndex {
     fn new(sm: &StateMachine) -> StateIndex {
-        let mut entries = Vec::new();
-        // An explicit stack: no recursion depth limit on deep machines.
-        let mut stack =
-            vec![(sm.root.clone(), StatePath::root(sm.root.id.clone()), vec![(sm.root.name.clone(), false)])];
-        while let Some((state, path, names)) = stack.pop() {
-            let mut push = |child: &Arc<rafcon_model::State>, content: bool| {
-                let mut n = names.clone();
-                n.push((child.name.clone(), content));
-                stack.push((child.clone(), path.child(&child.id), n));
-            };
-            match &state.kind {
-                StateKind::Library(l) => {
-                    if let Some(c) = &l.content {
-                        push(c, true);
-                    }
-                }
-                _ => state.children().for_each(|c| push(c, false)),
-            }
-            entries.push((path, names));
-        }
-        entries.sort_by(|a, b| a.0.cmp(&b.0));
-        let names = entries
-            .iter()
-            .map(|(p, n)| {
-                let joined = n.iter().map(|(s, _)| s.as_str()).collect::<Vec<_>>().join("/");
-                (p.clone(), (n.last().map(|(s, _)| s.clone()).unwrap_or_default(), joined))
-            })
-            .collect();
-        StateIndex { root: sm.root.id.clone(), entries, names }
+        let lookup = StateLookup::new(sm);
+        let names = lookup.states().map(|(p, name, joined)| (p.clone(), (name.to_string(), joined))).collect();
+        StateIndex { names, lookup }
     }
 
     fn name(&self, path: &StatePath) -> &str {
@@ -365,55 +332,10 @@ impl StateIndex {
         format!("{} [{path}]", self.name(path))
     }
 
-    /// Resolves a PATH argument: ids from the root, ids below the root, names from the root (with or
-    /// without the root's name); failing those, a unique path of names ending anywhere in the machine.
+    /// Resolves a PATH argument as every command does ([`StateLookup`]).
     fn resolve(&self, text: &str) -> Result<StatePath, CommandError> {
-        let text = text.trim().trim_end_matches('/');
-        let comps: Vec<&str> = text.split('/').map(str::trim).collect();
-        if text.is_empty() || comps.iter().any(|c| c.is_empty()) {
-            return Err(CommandError::NoState(text.to_string()));
-        }
-        let mut found = BTreeSet::new();
-        let ids = StatePath(comps.iter().map(StateId::new).collect());
-        if self.names.contains_key(&ids) {
-            found.insert(ids.clone());
-        }
-        let mut below = vec![self.root.clone()];
-        below.extend(ids.0);
-        let below = StatePath(below);
-        if self.names.contains_key(&below) {
-            found.insert(below);
-        }
-        for (path, names) in &self.entries {
-            if names_match(names, &comps) || names_match(&names[1..], &comps) {
-                found.insert(path.clone());
-            }
-        }
-        if found.is_empty() {
-            for (path, names) in &self.entries {
-                if (1..names.len()).any(|i| names_match(&names[i..], &comps)) {
-                    found.insert(path.clone());
-                }
-            }
-        }
-        let mut found = found.into_iter();
-        match (found.next(), found.next()) {
-            (None, _) => Err(CommandError::NoState(text.to_string())),
-            (Some(p), None) => Ok(p),
-            (Some(a), Some(b)) => {
-                let all = [a, b].into_iter().chain(found).map(|p| format!("{} [{p}]", self.names(&p))).collect();
-                Err(CommandError::Ambiguous(text.to_string(), all))
-            }
-        }
+        self.lookup.resolve(text).map_err(CommandError::Path)
     }
-}
-
-/// Whether a path of names (`names`, the state itself last) is spelled by `comps`; library content roots
-/// may be left out, the state itself never.
-fn names_match(names: &[(String, bool)], comps: &[&str]) -> bool {
-    let Some(((name, content), rest)) = names.split_first() else { return comps.is_empty() };
-    (*content && !rest.is_empty() && names_match(rest, comps))
-        || comps.split_first().is_some_and(|(c, more)| c == name && names_match(rest, more))
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -1135,7 +1057,7 @@ mod tests {
         let idx = StateIndex::new(&sm);
         let e = idx.resolve("Counter/Nope").err().map(|e| e.to_string()).unwrap_or_default();
         assert!(e.contains("no state matches \"Counter/Nope\""), "{e}");
-        assert!(matches!(idx.resolve("a//b"), Err(CommandError::NoState(_))));
+        assert!(matches!(idx.resolve("a//b"), Err(CommandError::Path(LookupError::Empty))));
         let mut b = Builder::from_machine(sm);
         let root = b.root();
         let _ = b.state(&root, StateType::Execution, "Init");

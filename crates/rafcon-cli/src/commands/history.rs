@@ -5,7 +5,7 @@ use crate::execution::{timestamp, value_json};
 use rafcon_engine::Replay;
 use rafcon_format::Config;
 use rafcon_history::{HistoryFile, HistoryPoint, HistoryRecord, HistoryWriter, ItemType, log_file_name};
-use rafcon_model::{StatePath, Value};
+use rafcon_model::{StateLookup, StatePath, Value};
 use serde_json::{Value as J, json};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,8 +17,8 @@ pub const EXIT_UNREADABLE: u8 = 2;
 pub struct Args {
     /// The history file (`rafcon run` prints where it wrote it).
     pub file: PathBuf,
-    /// Only the records of this state and of the states inside it: a path of state ids (ROOT/A) or of
-    /// state names (root/Child A).
+    /// Only the records of this state and of the states inside it: a path of state ids (ROOT/A, A) or
+    /// of state names (root/Child A, Child A), or a mix, as every command takes state paths.
     #[arg(long, value_name = "STATE_PATH")]
     pub state: Option<String>,
     /// One JSON object per record (RAFCON's record keys) instead of text.
@@ -35,7 +35,17 @@ pub fn run(args: Args) -> u8 {
         }
     };
     let records: Vec<&HistoryRecord> = match &args.state {
-        Some(s) => file.records_under(s).collect(),
+        Some(s) => {
+            let lookup =
+                StateLookup::from_paths(file.records().iter().map(|r| (r.path.clone(), r.path_by_name.clone())));
+            match lookup.resolve(s) {
+                Ok(path) => file.records_under(&path.to_string()).collect(),
+                Err(e) => {
+                    eprintln!("rafcon history: --state: {e} in {}", args.file.display());
+                    return EXIT_UNREADABLE;
+                }
+            }
+        }
         None => file.records().iter().collect(),
     };
     let stdout = std::io::stdout();
@@ -139,12 +149,34 @@ pub struct RunHistoryArgs {
     pub start_from_history: Option<String>,
 }
 
-/// RAFCON's `getpass.getuser()`: the first of these variables that is set.
+/// RAFCON's `getpass.getuser()`: the first of these variables that is set, else the name of the process's
+/// user in the password database, else its uid (a container user may have neither).
 fn user_name() -> String {
     ["LOGNAME", "USER", "LNAME", "USERNAME"]
         .iter()
         .find_map(|v| std::env::var(v).ok().filter(|s| !s.is_empty()))
-        .unwrap_or_else(|| "unknown".into())
+        .or_else(password_name)
+        .unwrap_or_else(|| format!("uid{}", current_uid()))
+}
+
+fn current_uid() -> libc::uid_t {
+    // SAFETY: getuid has no preconditions and cannot fail.
+    unsafe { libc::getuid() }
+}
+
+/// The login name of the process's user (`getpwuid_r`).
+fn password_name() -> Option<String> {
+    let mut buf = vec![0 as libc::c_char; 4096];
+    let mut pwd = std::mem::MaybeUninit::<libc::passwd>::uninit();
+    let mut result: *mut libc::passwd = std::ptr::null_mut();
+    // SAFETY: every pointer is valid for the call and `buf` outlives the read of `pw_name` below.
+    let rc = unsafe { libc::getpwuid_r(current_uid(), pwd.as_mut_ptr(), buf.as_mut_ptr(), buf.len(), &mut result) };
+    if rc != 0 || result.is_null() {
+        return None;
+    }
+    // SAFETY: on success `result` points to `pwd`, whose `pw_name` is a NUL-terminated string in `buf`.
+    let name = unsafe { std::ffi::CStr::from_ptr((*result).pw_name) };
+    Some(name.to_string_lossy().into_owned()).filter(|n| !n.is_empty())
 }
 
 /// `<system temp>/rafcon-<user>`: RAFCON's `%RAFCON_TEMP_PATH_BASE` without its per-process folder, so

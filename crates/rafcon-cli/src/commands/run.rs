@@ -5,7 +5,7 @@
 use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use rafcon_engine::{EngineConfig, StartOptions};
-use rafcon_model::StatePath;
+use rafcon_model::StateLookup;
 use serde_json::{Value as J, json};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -19,7 +19,8 @@ pub const EXIT_INVALID: u8 = 3;
 pub struct Args {
     #[command(flatten)]
     pub run: RunArgs,
-    /// Start at this state instead of the start state: a path of state ids from the root (ROOT/A/B).
+    /// Start at this state instead of the start state: a path of state ids or names (ROOT/A/B, A/B,
+    /// root/Child A, a unique name alone).
     #[arg(long, value_name = "STATE_PATH")]
     pub start_from: Option<String>,
     /// Print one JSON object with outcome, outputs, global variables, states executed and time on stdout.
@@ -39,10 +40,10 @@ pub fn run(args: Args) -> u8 {
     };
     let start_from = match &args.start_from {
         None => None,
-        Some(p) => match StatePath::parse(p) {
-            Some(p) => Some(p),
-            None => {
-                eprintln!("rafcon run: --start-from {p:?} is not a state path");
+        Some(p) => match StateLookup::new(&machine).resolve(p) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("rafcon run: --start-from: {e}");
                 return EXIT_INVALID;
             }
         },
@@ -75,6 +76,10 @@ pub fn run(args: Args) -> u8 {
             return EXIT_INVALID;
         }
     };
+    // Dialogs of the generic libraries: asked on the terminal if stdin is one, else closed unanswered.
+    if let Some(dialogs) = crate::dialogs::TerminalDialogs::if_terminal() {
+        engine.set_dialogs(Arc::new(dialogs));
+    }
     let printer = LogPrinter::start(&engine, args.run.log_level);
 
     // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once.

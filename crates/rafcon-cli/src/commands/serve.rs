@@ -10,8 +10,9 @@ use std::path::PathBuf;
 pub struct Args {
     /// State machine folders to open.
     pub dirs: Vec<PathBuf>,
-    /// Address to listen on; port 0 picks a free port.
-    #[arg(long, default_value = "127.0.0.1:8766")]
+    /// Address to listen on: HOST:PORT, HOST a name (localhost) or an address ([::1] for IPv6); port 0
+    /// picks a free port.
+    #[arg(long, default_value = "127.0.0.1:8766", value_parser = parse_bind)]
     pub bind: SocketAddr,
     /// Token with the editor role, printed in the URL (default: an editor token of --token-file, else a
     /// random one).
@@ -26,6 +27,20 @@ pub struct Args {
     pub workspace: Vec<PathBuf>,
     #[command(flatten)]
     pub libs: LibraryArgs,
+}
+
+/// HOST:PORT with HOST a name or an address; a name's IPv4 address is preferred (`localhost` is
+/// 127.0.0.1, as browsers and clients try it first).
+fn parse_bind(s: &str) -> Result<SocketAddr, String> {
+    if let Ok(a) = s.parse() {
+        return Ok(a);
+    }
+    if s.rsplit_once(':').is_none_or(|(_, port)| port.parse::<u16>().is_err()) {
+        return Err(format!("{s:?} is not HOST:PORT (e.g. 127.0.0.1:8766, localhost:0, [::1]:8766)"));
+    }
+    let addrs: Vec<SocketAddr> =
+        std::net::ToSocketAddrs::to_socket_addrs(s).map_err(|e| format!("{s:?}: {e}"))?.collect();
+    addrs.iter().find(|a| a.is_ipv4()).or(addrs.first()).copied().ok_or_else(|| format!("{s:?} names no address"))
 }
 
 pub fn run(args: Args) -> u8 {
@@ -113,4 +128,19 @@ pub fn run(args: Args) -> u8 {
         running.shutdown().await;
         0
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_bind;
+
+    #[test]
+    fn bind_takes_addresses_and_host_names_with_a_port() {
+        assert_eq!(parse_bind("127.0.0.1:0").unwrap().to_string(), "127.0.0.1:0");
+        assert_eq!(parse_bind("[::1]:8766").unwrap().to_string(), "[::1]:8766");
+        let local = parse_bind("localhost:0").unwrap();
+        assert!(local.ip().is_loopback() && local.port() == 0, "{local}");
+        assert!(parse_bind("localhost").unwrap_err().contains("HOST:PORT"));
+        assert!(parse_bind("localhost:http").unwrap_err().contains("HOST:PORT"));
+    }
 }

@@ -53,9 +53,18 @@ pub fn run(args: Args) -> u8 {
     let mut out = String::new();
     let opts = Opts { libraries: args.libraries, depth: args.depth.unwrap_or(usize::MAX) };
     line(&sm.root, false, &mut out);
-    children(&sm.root, "", 0, &opts, &mut out);
+    let mut shown = Shown { states: 1, levels: 1, in_libraries: 0 };
+    children(&sm.root, "", 0, false, &opts, &mut out, &mut shown);
+    // The summary counts the lines above: library contents with --libraries, only the levels of --depth.
     let (count, depth) = stats(&sm.root, 0);
-    let _ = writeln!(out, "\n{count} states, {depth} levels");
+    let _ = write!(out, "\n{} states, {} levels", shown.states, shown.levels);
+    if shown.in_libraries > 0 {
+        let _ = write!(out, " ({} of them in library contents)", shown.in_libraries);
+    }
+    if shown.states - shown.in_libraries < count {
+        let _ = write!(out, "; the machine has {count} states in {depth} levels");
+    }
+    out.push('\n');
     crate::output::print(&out);
     if loaded.has_errors() { 1 } else { 0 }
 }
@@ -63,6 +72,13 @@ pub fn run(args: Args) -> u8 {
 struct Opts {
     libraries: bool,
     depth: usize,
+}
+
+/// What the tree printed: states (lines), levels, and how many of the states are inside library contents.
+struct Shown {
+    states: usize,
+    levels: usize,
+    in_libraries: usize,
 }
 
 fn stats(s: &State, level: usize) -> (usize, usize) {
@@ -111,16 +127,18 @@ fn line(s: &State, is_start: bool, out: &mut String) {
     out.push('\n');
 }
 
-fn children(s: &State, prefix: &str, level: usize, opts: &Opts, out: &mut String) {
+fn children(s: &State, prefix: &str, level: usize, in_library: bool, opts: &Opts, out: &mut String, shown: &mut Shown) {
     if level >= opts.depth {
         return;
     }
     let start = s.container().and_then(|c| c.start_transition()).and_then(|t| t.to_state.clone());
     let mut kids: Vec<&State> = s.children().map(|c| &**c).collect();
+    let mut content = None;
     if opts.libraries
-        && let Some(content) = s.library().and_then(|l| l.content.as_ref())
+        && let Some(c) = s.library().and_then(|l| l.content.as_ref())
     {
-        kids.push(content);
+        kids.push(c);
+        content = Some(&c.id);
     }
     // The decider is shown last, the start state first: the order in which a reader follows the machine.
     kids.sort_by_key(|c| (c.state_type() == StateType::Decider, Some(&c.id) != start.as_ref()));
@@ -128,7 +146,11 @@ fn children(s: &State, prefix: &str, level: usize, opts: &Opts, out: &mut String
         let last = i + 1 == kids.len();
         let _ = write!(out, "{prefix}{}", if last { "└── " } else { "├── " });
         line(c, Some(&c.id) == start.as_ref(), out);
+        let inside = in_library || content == Some(&c.id);
+        shown.states += 1;
+        shown.levels = shown.levels.max(level + 2);
+        shown.in_libraries += usize::from(inside);
         let next = format!("{prefix}{}", if last { "    " } else { "│   " });
-        children(c, &next, level + 1, opts, out);
+        children(c, &next, level + 1, inside, opts, out, shown);
     }
 }

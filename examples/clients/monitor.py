@@ -5,9 +5,12 @@ event it saw, so nothing is missed.
 
     pip install websockets
     python3 monitor.py 'http://127.0.0.1:8766/?token=…' [--machine m1] [--start] [--exit-when-finished]
+                       [--answer N]
 
 While it runs, type `start`, `pause`, `resume`, `stop`, `step_into`, `step_over`, `step_out` or
-`step_back` (and Enter) to control the machine.
+`step_back` (and Enter) to control the machine, and `answer ID N` to answer dialog ID (a question of a
+running state, e.g. of the generic dialog libraries) with its option N (0: close it without an answer).
+`--answer N` answers every dialog with option N.
 """
 import argparse
 import asyncio
@@ -36,6 +39,13 @@ def show(event):
         print(f"== engine {event['mode']} ({event['mode_number']})")
     elif kind == "log":
         print(f"   [{event['level']}] {event.get('logger')}: {event['message']}")
+    elif kind == "dialog":
+        d = event["dialog"]
+        options = "  ".join(f"{i}) {o}" for i, o in enumerate(d["options"], 1))
+        print(f"?? dialog {d['id']} of {d['state_name']}: {d['title'] or d['text']}  {options}"
+              f"  (type: answer {d['id']} N)")
+    elif kind == "dialog_closed":
+        print(f"   dialog {event['id']} {event['reason']}{' by ' + event['by'] if event.get('by') else ''}")
     elif kind == "run_finished":
         o = event.get("outcome") or {}
         print(f"== run finished: {o.get('name')}  outputs={json.dumps(event.get('outputs', {}))}")
@@ -52,7 +62,9 @@ async def session(args, state, commands):
         async def send_commands():
             while True:
                 cmd = await commands.get()
-                await ws.send(json.dumps({"id": next(ids), "cmd": cmd, "machine_id": args.machine}))
+                if isinstance(cmd, str):
+                    cmd = {"cmd": cmd, "machine_id": args.machine}
+                await ws.send(json.dumps({"id": next(ids), **cmd}))
 
         sender = asyncio.create_task(send_commands())
         try:
@@ -69,6 +81,8 @@ async def session(args, state, commands):
                 elif msg["type"] == "event":
                     state["seq"] = msg["seq"]
                     show(msg["event"])
+                    if args.answer is not None and msg["event"]["kind"] == "dialog":
+                        await commands.put(answer(msg["event"]["dialog"]["id"], args.answer))
                     if args.exit_when_finished and msg["event"]["kind"] == "run_finished":
                         return True
                 elif msg["type"] == "reply" and not msg["ok"]:
@@ -83,14 +97,22 @@ async def session(args, state, commands):
 CONTROLS = ("start", "pause", "resume", "stop", "step_into", "step_over", "step_out", "step_back")
 
 
+def answer(dialog_id, n):
+    """The `answer_dialog` command: option n counted from 1, 0 closes the dialog without an answer."""
+    return {"cmd": "answer_dialog", "dialog_id": dialog_id, "option": n - 1 if n > 0 else None}
+
+
 async def read_stdin(commands):
     loop = asyncio.get_running_loop()
     while True:
         line = await loop.run_in_executor(None, sys.stdin.readline)
         if not line:
             return
+        words = line.split()
         if line.strip() in CONTROLS:
             await commands.put(line.strip())
+        elif len(words) == 3 and words[0] == "answer" and words[1].isdigit() and words[2].isdigit():
+            await commands.put(answer(int(words[1]), int(words[2])))
         elif line.strip():
             print(f"unknown command {line.strip()!r}; use one of {', '.join(CONTROLS)}", file=sys.stderr)
 
@@ -101,6 +123,7 @@ async def main():
     p.add_argument("--machine", default="m1")
     p.add_argument("--start", action="store_true", help="start the machine after connecting")
     p.add_argument("--exit-when-finished", action="store_true")
+    p.add_argument("--answer", type=int, metavar="N", help="answer every dialog with option N (0: close it)")
     args = p.parse_args()
     state = {"seq": None, "started": False}
     commands = asyncio.Queue()

@@ -169,6 +169,7 @@ impl LibraryRoot {
         {
             folder = d.join(folder);
         }
+        let folder = normalize(&folder);
         LibraryRoot {
             key: key.to_string(),
             written: written.to_string(),
@@ -348,17 +349,30 @@ impl LibraryPaths {
             let origin = c.file.as_ref().map_or("the built-in config".to_string(), |f| f.display().to_string());
             let configured = c.library_paths.clone().unwrap_or_else(|| c.default_library_paths());
             let mut mounted = 0;
-            let mut skipped = Vec::new();
+            // Roots under RAFCON_LIB_PATH that rafcon-rs does not ship (RAFCON's examples): one warning.
+            let mut not_shipped = Vec::new();
             for root in &configured {
                 match existing_dir(&root.folder) {
                     Some(abs) => {
                         lp.mount(&root.key, abs);
                         mounted += 1;
                     }
-                    None => skipped.push(missing(&root.key, &origin, &root.folder, &root.hint())),
+                    None if root.default_lib_path && root.unset.is_empty() => {
+                        not_shipped.push(format!("{:?}", root.key))
+                    }
+                    None => diags.push(missing(&root.key, &origin, &root.folder, &root.hint())),
                 }
             }
-            diags.extend(skipped);
+            if !not_shipped.is_empty() {
+                diags.push(Diagnostic::warning(
+                    "library-root-missing",
+                    format!(
+                        "library roots {} from {origin} are not among rafcon-rs's libraries ({}: RAFCON_LIB_PATH is not set); skipped. Set RAFCON_LIB_PATH to RAFCON's share/rafcon/libraries folder to use RAFCON's",
+                        not_shipped.join(", "),
+                        rafcon_lib_path().unwrap_or_default()
+                    ),
+                ));
+            }
             // RAFCON compat: spec 2.9 (all configured folders missing: the built-in default is used).
             if mounted == 0 && !configured.is_empty() && c.library_paths.is_some() {
                 let defaults = c.default_library_paths();
@@ -481,6 +495,23 @@ impl LibraryPaths {
     }
 }
 
+/// `a/./b/../c` → `a/c`, without touching the file system (RAFCON's `os.path.abspath`); the folder need not
+/// exist.
+fn normalize(p: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
 /// The folder made absolute with symlinks resolved, if it is one.
 fn existing_dir(dir: &Path) -> Option<PathBuf> {
     std::fs::canonicalize(dir).ok().filter(|d| d.is_dir())
@@ -566,6 +597,22 @@ mod tests {
             }
             assert_eq!(diags.len(), usize::from(c.library_paths.is_some()) * 2, "{text}: {diags:?}");
         }
+    }
+
+    #[test]
+    fn rafcons_written_config_mounts_our_generic_and_names_the_missing_roots_in_one_warning() {
+        if std::env::var_os("RAFCON_LIB_PATH").is_some() {
+            return; // the rule is about RAFCON_LIB_PATH unset
+        }
+        let text = "TYPE: SM_CONFIG\nLIBRARY_PATHS: {\n\"generic\": \"${RAFCON_LIB_PATH}/generic\",\n\"tutorials\": \"${RAFCON_LIB_PATH}/../examples/tutorials\",\n\"ros2\": \"${RAFCON_LIB_PATH}/../examples/ros2_libraries\"\n}\n";
+        let (c, _) = Config::parse(text, Path::new("/home/u/.config/rafcon/config.yaml")).unwrap();
+        let (lp, diags) = LibraryPaths::from_sources(Some(&c), None, &[]);
+        assert_eq!(lp.roots().iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>(), ["generic"]);
+        assert_eq!(diags.len(), 1, "{diags:?}");
+        let m = &diags[0].message;
+        assert!(m.contains("\"tutorials\", \"ros2\"") && m.contains("Set RAFCON_LIB_PATH"), "{m}");
+        let tutorials = &c.library_paths.as_ref().unwrap()[1].folder;
+        assert!(!tutorials.to_string_lossy().contains(".."), "normalised: {}", tutorials.display());
     }
 
     #[test]

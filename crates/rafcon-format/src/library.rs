@@ -459,10 +459,24 @@ impl LibraryPaths {
         }
         dir.push(library_name);
         if dir.join("statemachine.json").is_file() {
-            Ok(dir)
-        } else {
-            Err(format!("library {library_path}/{library_name} not found: no state machine in {}", dir.display()))
+            return Ok(dir);
         }
+        // Name what the category does hold, so that a typo or a library rafcon-rs lacks is plain to see.
+        let here: Vec<String> = dir
+            .parent()
+            .and_then(|d| std::fs::read_dir(d).ok())
+            .map(|rd| {
+                let mut names: Vec<String> = rd
+                    .flatten()
+                    .filter(|e| e.path().join("statemachine.json").is_file())
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect();
+                names.sort();
+                names
+            })
+            .unwrap_or_default();
+        let holds = if here.is_empty() { String::new() } else { format!("; {library_path} holds {}", here.join(", ")) };
+        Err(format!("library {library_path}/{library_name} not found: no state machine in {}{holds}", dir.display()))
     }
 
     /// The root key and `library_path`/`library_name` under which `folder` (a library) is mounted.

@@ -172,8 +172,15 @@ impl StateLookup {
             })
             .collect();
         scored.sort_by_key(|(d, e)| (*d, e.path.clone()));
-        let limit = (t.chars().count() / 2).max(2);
-        scored.into_iter().filter(|(d, _)| *d <= limit).take(3).map(|(_, e)| Self::label(e)).collect()
+        // Close enough to be a typo, and nearly as close as the best.
+        let limit = (t.chars().count() / 3).max(2);
+        let best = scored.first().map_or(usize::MAX, |(d, _)| *d);
+        scored
+            .into_iter()
+            .filter(|(d, _)| *d <= limit && *d <= best.saturating_add(2))
+            .take(3)
+            .map(|(_, e)| Self::label(e))
+            .collect()
     }
 }
 

@@ -41,7 +41,7 @@ pub fn run(args: Args) -> u8 {
             match lookup.resolve(s) {
                 Ok(path) => file.records_under(&path.to_string()).collect(),
                 Err(e) => {
-                    eprintln!("rafcon history: --state: {e} in {}", args.file.display());
+                    eprintln!("rafcon history: {}: --state: {e}", args.file.display());
                     return EXIT_UNREADABLE;
                 }
             }

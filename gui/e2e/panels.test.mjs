@@ -160,10 +160,12 @@ test('library state: the state editor shows and edits the runtime values of its 
   const { page } = s;
   try {
     await page.click('[data-tab=libraries]');
-    await page.waitForSelector('[data-testid=library-item][data-name=wait]');
+    // the fixture's wait (lib/generic), not the generic/wait that ships with rafcon-rs and is mounted too
+    const fixtureWait = '[data-testid=library-item][data-name=wait][data-path="lib/generic"]';
+    await page.waitForSelector(fixtureWait);
     // double-click inserts into the selected container (the root)
-    await page.dblclick('[data-testid=library-item][data-name=wait]');
-    const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library' && c.kind.library_name === 'wait')), { what: 'the inserted library state' });
+    await page.dblclick(fixtureWait);
+    const lib = await waitFor(() => storeEval(page, (x) => Object.values(x.machine.model.root.kind.states).find((c) => c.kind.type === 'library' && c.kind.library_name === 'wait' && c.kind.library_path === 'lib/generic')), { what: 'the inserted library state' });
     await page.click('[data-tab=tree]');
     await page.click(`[data-testid=tree-row][data-path="CNTDMO/${lib.id}"]`);
     const row = '[data-testid=runtime-input] [data-testid=runtime-row][data-port=duration]';

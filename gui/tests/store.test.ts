@@ -263,3 +263,22 @@ describe('writing an automatic layout', () => {
     expect(sing.outcome0.gui.editor_gaphas.rel_pos.items).toEqual([80, 2.5 * (60 / 25)]);
   });
 });
+
+describe('dialogs of running states', () => {
+  const q = (id: number) => ({ id, machine_id: 'm1', state_path: 'GLSUJY/PXTKIH', state_name: 'Sing', title: 'Go on?', text: '', options: ['yes', 'no'], entry: null, checkboxes: [] });
+
+  it('a dialog event opens a question, dialog_closed takes it back, oldest first', () => {
+    const s = storeWith();
+    s.handleMessage(ev(11, { kind: 'dialog', dialog: q(7) }));
+    s.handleMessage(ev(12, { kind: 'dialog', dialog: q(8) }));
+    expect(s.questions.map((x) => x.id)).toEqual([7, 8]);
+    s.handleMessage(ev(13, { kind: 'dialog_closed', id: 7, reason: 'answered', by: 'other' }));
+    expect(s.questions.map((x) => x.id)).toEqual([8]);
+  });
+
+  it('the snapshot brings the questions open when the client connects', () => {
+    const s = new Store();
+    s.handleMessage({ type: 'snapshot', seq: 3, resync: false, machines: [machine()], global_variables: {}, libraries: [], dialogs: [q(5)] });
+    expect(s.questions.map((x) => x.id)).toEqual([5]);
+  });
+});

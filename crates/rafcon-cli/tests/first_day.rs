@@ -40,9 +40,12 @@ fn outcomes(own: &[(i64, &str)]) -> J {
     J::Object(m)
 }
 
+/// A library state: id, library_path, library_name, its outcomes, runtime values of its inputs by port id.
+type Use<'a> = (&'a str, &'a str, &'a str, &'a [(i64, &'a str)], J);
+
 /// A machine as RAFCON saves it: a hierarchy running library states one after the other (each on its
 /// outcome 0), with runtime values for their inputs.
-fn library_sequence(dir: &Path, children: &[(&str, &str, &str, &[(i64, &str)], J)]) {
+fn library_sequence(dir: &Path, children: &[Use<'_>]) {
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(
         dir.join("statemachine.json"),

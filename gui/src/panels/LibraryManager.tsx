@@ -57,6 +57,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
           draggable
           data-testid="library-item"
           data-name={l.library_name}
+          data-path={l.library_path}
           title="drag into a container state, or double-click to insert into the selected container"
           onDragStart={(e) => e.dataTransfer.setData('application/x-rafcon', JSON.stringify({ kind: 'library', ...l }))}
           onDoubleClick={() => insert(l)}

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -168,16 +168,28 @@ pub fn timestamp(t: f64) -> String {
     rafcon_format::utc_time(t as i64)
 }
 
-/// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until stopped.
+/// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until finished.
+/// It taps the event bus for the events it prints: the engine's other events (three per state) wake
+/// nothing, and no log line is lost however far the printer falls behind.
 pub struct LogPrinter {
-    stop: Arc<AtomicBool>,
+    /// `None` ends the thread after the lines before it.
+    tx: mpsc::Sender<Option<Event>>,
     thread: Option<JoinHandle<()>>,
 }
 
-fn print_event(ev: &Event, level: LogLevel, out: &mut impl Write) {
+/// Whether the printer prints `ev`.
+fn printed(ev: &Event, level: LogLevel) -> bool {
     match &ev.kind {
-        EventKind::Log { level: l, logger, message, .. } if *l >= level => {
-            let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), l.name());
+        EventKind::Log { level: l, .. } => *l >= level,
+        EventKind::Escalated { .. } => true,
+        _ => false,
+    }
+}
+
+fn print_event(ev: &Event, out: &mut impl Write) {
+    match &ev.kind {
+        EventKind::Log { level, logger, message, .. } => {
+            let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), level.name());
         }
         EventKind::Escalated { path, after_s, attempt } => {
             let _ = writeln!(
@@ -192,36 +204,29 @@ fn print_event(ev: &Event, level: LogLevel, out: &mut impl Write) {
 
 impl LogPrinter {
     pub fn start(engine: &Engine, level: LogLevel) -> LogPrinter {
-        let mut sub = engine.subscribe(engine.events().next_seq());
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
+        let (tx, rx) = mpsc::channel::<Option<Event>>();
         let thread = std::thread::Builder::new()
             .name("rafcon-log".into())
             .spawn(move || {
+                // An observer, like the server's threads: on a busy machine the lines wait, not the engine.
+                rafcon_server::priority::lower_this_thread();
                 let stderr = std::io::stderr();
-                loop {
-                    let stopping = s.load(Ordering::SeqCst);
-                    match sub.next_timeout(Duration::from_millis(50)) {
-                        Ok(Some(ev)) => print_event(&ev, level, &mut stderr.lock()),
-                        Ok(None) if stopping => break,
-                        Ok(None) => {}
-                        Err(lag) => {
-                            let _ = writeln!(
-                                stderr.lock(),
-                                "(log output fell behind; resuming at event {})",
-                                lag.resume_from
-                            );
-                        }
-                    }
+                while let Ok(Some(ev)) = rx.recv() {
+                    print_event(&ev, &mut stderr.lock());
                 }
             })
             .ok();
-        LogPrinter { stop, thread }
+        if thread.is_some() {
+            let sink = tx.clone();
+            // Removed from the bus once the thread has ended (the send fails).
+            engine.events().tap(move |ev| !printed(ev, level) || sink.send(Some(ev.clone())).is_ok());
+        }
+        LogPrinter { tx, thread }
     }
 
     /// Prints what is left and ends the thread.
     pub fn finish(mut self) {
-        self.stop.store(true, Ordering::SeqCst);
+        let _ = self.tx.send(None);
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }

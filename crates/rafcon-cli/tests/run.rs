@@ -255,3 +255,32 @@ def execute(self, inputs, outputs, gvm):
         "root and inserter, and the library's content as it counts alone (the library state itself does not count)"
     );
 }
+
+#[test]
+fn every_log_line_is_printed_even_when_stderr_is_not_read_for_a_while() {
+    // The script logs far more lines than the engine's event buffer holds (4096 events) while nobody
+    // reads the pipe (it takes about 700 lines): the printer blocks on stderr, the run goes on, and when
+    // the pipe is read again every line still comes, in order.
+    let tmp = tempfile::tempdir().unwrap();
+    let marker = tmp.path().join("logged");
+    let script = format!(
+        "def execute(self, inputs, outputs, gvm):\n    for i in range(10000):\n        self.logger.info('flood line %d' % i)\n    open({:?}, 'w').close()\n    return 0\n",
+        marker.to_string_lossy()
+    );
+    let m = one_state(tmp.path(), &script, false);
+    let mut child =
+        rafcon().arg("run").arg(&m).arg("--no-history").stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !marker.exists() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(marker.exists(), "the script logged its lines");
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(child.wait().unwrap().success(), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("INFO - rafcon.Work:  flood line ")).collect();
+    assert_eq!(lines.len(), 10000, "{}", err.lines().find(|l| !l.contains("flood line")).unwrap_or(""));
+    for (i, l) in lines.iter().enumerate() {
+        assert!(l.ends_with(&format!("flood line {i}")), "line {i}: {l}");
+    }
+}

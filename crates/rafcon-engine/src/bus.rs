@@ -1,6 +1,7 @@
 //! A bounded broadcast buffer with sequence numbers: publishing never blocks and never waits for readers;
 //! a reader that falls behind learns it lagged and from which sequence number it may resume. Lossless
-//! readers (the history writer) get an unbounded channel instead.
+//! readers (the history writer) get an unbounded channel instead; a tap sees every item as it is
+//! published and picks what it needs (the CLI's log printer: only log lines), waking nobody for the rest.
 
 use std::collections::VecDeque;
 use std::sync::mpsc;
@@ -26,7 +27,12 @@ struct Ring<T> {
     capacity: usize,
     waiting: usize,
     lossless: Vec<mpsc::Sender<Arc<T>>>,
+    taps: Vec<Tap<T>>,
 }
+
+/// A function that sees every published item under the bus's lock, in publishing order; it returns
+/// `false` to be removed.
+type Tap<T> = Box<dyn FnMut(&T) -> bool + Send>;
 
 /// The broadcast buffer. `T` carries its own sequence number, assigned by [`Bus::publish_with`].
 pub struct Bus<T> {
@@ -51,6 +57,7 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
                 capacity: capacity.max(1),
                 waiting: 0,
                 lossless: Vec::new(),
+                taps: Vec::new(),
             }),
             cond: Condvar::new(),
         }
@@ -68,6 +75,7 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
             let shared = Arc::new(item.clone());
             r.lossless.retain(|tx| tx.send(shared.clone()).is_ok());
         }
+        r.taps.retain_mut(|tap| tap(&item));
         r.items.push_back(item);
         let wake = r.waiting > 0;
         drop(r);
@@ -95,6 +103,14 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         let (tx, rx) = mpsc::channel();
         lock(&self.ring).lossless.push(tx);
         rx
+    }
+
+    /// Calls `tap` with every item published from now on, in publishing order, until it returns `false`.
+    /// It runs on the publishing thread under the bus's lock: it must only pick and hand items on (a
+    /// channel send), never publish or read this bus. Items it does not keep cost no wake-up of any thread,
+    /// unlike a subscription.
+    pub fn tap(&self, tap: impl FnMut(&T) -> bool + Send + 'static) {
+        lock(&self.ring).taps.push(Box::new(tap));
     }
 
     /// Wakes every waiting reader (e.g. to let them notice a shutdown).
@@ -208,6 +224,23 @@ mod tests {
             bus.publish_with(Item);
         }
         assert_eq!(rx.try_iter().count(), 100);
+    }
+
+    #[test]
+    fn a_tap_sees_every_item_in_order_until_it_declines() {
+        let bus = Arc::new(Bus::new(2));
+        let (tx, rx) = mpsc::channel();
+        bus.tap(move |i: &Item| {
+            if i.0.is_multiple_of(2) {
+                let _ = tx.send(i.0);
+            }
+            i.0 < 6
+        });
+        for _ in 0..10 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(rx.try_iter().collect::<Vec<_>>(), [2, 4, 6], "kept what it picked, removed after item 6");
+        assert_eq!(lock(&bus.ring).taps.len(), 0);
     }
 
     #[test]

@@ -1,11 +1,12 @@
 //! The crash-safe execution history (spec 5.13): RAFCON's history records in an append-only SQLite
 //! database in WAL mode, one file per `rafcon run`. [`HistoryWriter`] takes the records from the engine
-//! (its consumer only queues them) and writes them on its own thread in short transactions, so that a
-//! killed process leaves a file readable up to the last committed record. [`HistoryFile`] reads a file
+//! (its consumer only queues them) and writes them on its own thread in transactions a few milliseconds
+//! apart, so that a killed process leaves a file readable up to the last committed record. [`HistoryFile`] reads a file
 //! back, filters it by state and turns one of its records into a start point (spec 5.10.2).
 //!
 //! Architecture Invariant: the engine never waits for the file. The consumer pushes onto an unbounded
-//! channel; all encoding and SQL happen on the writer thread.
+//! queue (waking the writer once per transaction, not per record); all encoding and SQL happen on the
+//! writer thread.
 //!
 //! Architecture Invariant: append-only. Nothing here updates or deletes a record once written; a file
 //! given again gets further runs appended.

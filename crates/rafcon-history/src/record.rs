@@ -2,9 +2,9 @@
 //! becomes one: names instead of port ids for the data, the path by names, the names of scoped entries.
 
 use rafcon_engine::{CallType, Record, RecordId, RecordKind, ReplayItem, ReplayKind, ScopedChange, ScopedEntry};
+use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{DataPortId, State, StateId, StatePath, Value};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::sync::Arc;
 
 /// RAFCON's record classes.
@@ -203,8 +203,8 @@ pub(crate) fn decode_changes(text: &str) -> Result<DecodedChanges, String> {
 /// state seen, and the running containers (to name their scoped-data entries).
 #[derive(Default)]
 pub(crate) struct Encoder {
-    names: HashMap<StatePath, String>,
-    containers: HashMap<u64, Arc<State>>,
+    names: FxHashMap<StatePath, String>,
+    containers: FxHashMap<u64, Arc<State>>,
 }
 
 /// The name of scoped-data entry `(owner, port)` of `container`: its scoped variable or input (owner =

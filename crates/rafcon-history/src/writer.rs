@@ -1,6 +1,7 @@
 //! Writing a history file: the engine's consumer queues records, a writer thread inserts them in
-//! transactions that end whenever the queue is empty (or after a few hundred records), so the file is
-//! committed up to the last record that was handed over before a pause.
+//! transactions. The first record of a transaction wakes the writer; it lets the records of the next few
+//! milliseconds gather, then writes and commits all that is queued. So the file is committed up to a few
+//! milliseconds before now, and a run costs one wake-up and one commit per batch, not per record.
 
 use crate::record::{Encoder, encode_changes, encode_data};
 use crate::schema::{CREATE, FORMAT, INSERT_RECORD, VERSION};
@@ -9,14 +10,15 @@ use rafcon_engine::{Record, RecordConsumer, RunId};
 use rusqlite::{Connection, OptionalExtension, params};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-/// Records per transaction at most: long enough to make fast runs cheap, short enough that a crash in a
-/// burst loses little.
-const BATCH: usize = 512;
+/// How long the writer lets records gather after the first one of a transaction. A killed process loses
+/// at most the records of this span and of the transaction being written.
+const GATHER: Duration = Duration::from_millis(5);
+/// Records per transaction at most; a full batch is written without waiting for the rest of [`GATHER`].
+const BATCH: usize = 4096;
 
 /// What the writer did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -25,15 +27,33 @@ pub struct WriterStats {
     pub transactions: u64,
 }
 
-enum Msg {
-    Record(RunId, Box<Record>),
-    Finish,
+/// The records handed over and not yet taken by the writer.
+#[derive(Default)]
+struct Queue {
+    records: Vec<(RunId, Record)>,
+    finish: bool,
+    /// The writer waits for a first record: the next one wakes it.
+    idle: bool,
+    /// The writer lets records gather: the one that fills a batch wakes it.
+    gathering: bool,
+}
+
+#[derive(Default)]
+struct Shared {
+    queue: Mutex<Queue>,
+    wake: Condvar,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, Queue> {
+        self.queue.lock().unwrap_or_else(PoisonError::into_inner)
+    }
 }
 
 /// Writes the records of one process's runs into one file.
 pub struct HistoryWriter {
     file: PathBuf,
-    tx: Sender<Msg>,
+    shared: Arc<Shared>,
     thread: Option<JoinHandle<Result<WriterStats, HistoryError>>>,
 }
 
@@ -99,8 +119,19 @@ impl HistoryWriter {
     /// Opens `file` (creating it and its folder if needed; an existing history gets further runs appended)
     /// and starts the writer thread. `machine_path` and `root_name` describe the runs it will hold.
     pub fn create(file: &Path, machine_path: &str, root_name: &str) -> Result<HistoryWriter, HistoryError> {
+        Self::create_with(file, machine_path, root_name, || {})
+    }
+
+    /// [`HistoryWriter::create`], with `thread_start` called first on the writer thread (the CLI lowers
+    /// the thread's CPU priority there, so that on a busy machine the file waits, not the engine).
+    pub fn create_with(
+        file: &Path,
+        machine_path: &str,
+        root_name: &str,
+        thread_start: impl FnOnce() + Send + 'static,
+    ) -> Result<HistoryWriter, HistoryError> {
         let (conn, next_run) = open_for_append(file)?;
-        let (tx, rx) = channel();
+        let shared = Arc::new(Shared::default());
         let w = Worker {
             file: file.to_path_buf(),
             conn,
@@ -113,21 +144,38 @@ impl HistoryWriter {
         };
         let thread = std::thread::Builder::new()
             .name("rafcon-history".into())
-            .spawn(move || w.run(rx))
+            .spawn({
+                let shared = shared.clone();
+                move || {
+                    thread_start();
+                    w.run(&shared)
+                }
+            })
             .map_err(|e| HistoryError::Create { file: file.to_path_buf(), reason: format!("no writer thread: {e}") })?;
-        Ok(HistoryWriter { file: file.to_path_buf(), tx, thread: Some(thread) })
+        Ok(HistoryWriter { file: file.to_path_buf(), shared, thread: Some(thread) })
     }
 
     pub fn file(&self) -> &Path {
         &self.file
     }
 
-    /// The engine's record consumer (`EngineConfig::record_consumer`): it only queues the record.
+    /// The engine's record consumer (`EngineConfig::record_consumer`): it only queues the record, and
+    /// wakes the writer for the first record of a transaction and for a full batch.
     pub fn consumer(&self) -> RecordConsumer {
-        let tx = self.tx.clone();
+        let shared = self.shared.clone();
         RecordConsumer(Arc::new(move |run, record| {
+            let mut q = shared.lock();
             // After `finish` the writer is gone; records of a run that outlives it are dropped.
-            let _ = tx.send(Msg::Record(run, Box::new(record.clone())));
+            if q.finish {
+                return;
+            }
+            q.records.push((run, record.clone()));
+            let wake = q.idle || q.gathering && q.records.len() >= BATCH;
+            if wake {
+                (q.idle, q.gathering) = (false, false);
+                drop(q);
+                shared.wake.notify_one();
+            }
         }))
     }
 
@@ -137,7 +185,8 @@ impl HistoryWriter {
     }
 
     fn finish_inner(&mut self) -> Result<WriterStats, HistoryError> {
-        let _ = self.tx.send(Msg::Finish);
+        self.shared.lock().finish = true;
+        self.shared.wake.notify_one();
         match self.thread.take() {
             Some(t) => t.join().unwrap_or_else(|_| {
                 Err(HistoryError::Write { file: self.file.clone(), reason: "the writer thread failed".into() })
@@ -166,36 +215,20 @@ struct Worker {
 }
 
 impl Worker {
-    fn run(mut self, rx: Receiver<Msg>) -> Result<WriterStats, HistoryError> {
+    fn run(mut self, shared: &Shared) -> Result<WriterStats, HistoryError> {
         let mut failed: Option<HistoryError> = None;
-        let mut done = false;
-        while !done {
-            let Ok(first) = rx.recv() else { break };
-            let mut batch = vec![first];
-            while batch.len() < BATCH {
-                match rx.try_recv() {
-                    Ok(m) => batch.push(m),
-                    Err(TryRecvError::Empty) => break,
-                    Err(TryRecvError::Disconnected) => {
-                        done = true;
-                        break;
-                    }
+        // The queue and this batch swap their buffers, so that neither grows again from nothing.
+        let mut records = Vec::with_capacity(BATCH);
+        while Self::next_batch(shared, &mut records) {
+            // After a failure (disk full, file removed) the queue is still emptied so that it does not grow.
+            for chunk in records.chunks(BATCH) {
+                if failed.is_none()
+                    && let Err(e) = self.write(chunk)
+                {
+                    failed = Some(HistoryError::Write { file: self.file.clone(), reason: e.to_string() });
                 }
             }
-            let mut records = Vec::with_capacity(batch.len());
-            for m in batch {
-                match m {
-                    Msg::Record(run, r) => records.push((run, r)),
-                    Msg::Finish => done = true,
-                }
-            }
-            // After a failure (disk full, file removed) the queue is still drained so that it does not grow.
-            if failed.is_none()
-                && !records.is_empty()
-                && let Err(e) = self.write(&records)
-            {
-                failed = Some(HistoryError::Write { file: self.file.clone(), reason: e.to_string() });
-            }
+            records.clear();
         }
         match failed {
             Some(e) => Err(e),
@@ -203,7 +236,29 @@ impl Worker {
         }
     }
 
-    fn write(&mut self, records: &[(RunId, Box<Record>)]) -> rusqlite::Result<()> {
+    /// Waits for a first record, lets more gather for [`GATHER`] (less when a batch is full or the writer
+    /// finishes) and swaps everything queued into `records` (empty); `false` once finished and empty.
+    fn next_batch(shared: &Shared, records: &mut Vec<(RunId, Record)>) -> bool {
+        let mut q = shared.lock();
+        while q.records.is_empty() && !q.finish {
+            q.idle = true;
+            q = shared.wake.wait(q).unwrap_or_else(PoisonError::into_inner);
+        }
+        let deadline = Instant::now() + GATHER;
+        while !q.finish && q.records.len() < BATCH {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            q.gathering = true;
+            q = shared.wake.wait_timeout(q, deadline - now).unwrap_or_else(PoisonError::into_inner).0;
+        }
+        (q.idle, q.gathering) = (false, false);
+        std::mem::swap(&mut q.records, records);
+        !records.is_empty()
+    }
+
+    fn write(&mut self, records: &[(RunId, Record)]) -> rusqlite::Result<()> {
         let tx = self.conn.transaction()?;
         {
             let mut insert = tx.prepare_cached(INSERT_RECORD)?;

@@ -201,7 +201,14 @@ impl RunHistoryArgs {
             None if self.no_history || config.file_system_execution_history_enable == Some(false) => return Ok(None),
             None => log_dir(config).join(log_file_name(root_name, std::time::SystemTime::now())),
         };
-        let w = HistoryWriter::create(&file, &machine.to_string_lossy(), root_name).map_err(|e| e.to_string())?;
+        // The writer is an observer: it runs below the engine's priority, as the server's threads do.
+        let w = HistoryWriter::create_with(
+            &file,
+            &machine.to_string_lossy(),
+            root_name,
+            rafcon_server::priority::lower_this_thread,
+        )
+        .map_err(|e| e.to_string())?;
         Ok(Some(w))
     }
 

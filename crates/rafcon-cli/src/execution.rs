@@ -10,7 +10,8 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -163,54 +164,60 @@ pub fn timestamp(t: f64) -> String {
 }
 
 /// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until stopped.
+/// It reads every event (a paced reader: a script whose output it cannot keep up with waits for it, see
+/// `ScriptContext::output_backlog`), so no line is lost, and counts the states entered.
 pub struct LogPrinter {
     stop: Arc<AtomicBool>,
+    states: Arc<AtomicU64>,
     thread: Option<JoinHandle<()>>,
 }
 
 fn print_event(ev: &Event, level: LogLevel, out: &mut impl Write) {
-    match &ev.kind {
-        EventKind::Log { level: l, logger, message, .. } if *l >= level => {
-            let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), l.name());
-        }
-        EventKind::Escalated { path, after_s, attempt } => {
-            let _ = writeln!(
-                out,
-                "{}:  WARNING - rafcon.engine:  escalated {path} (preempted {after_s:.1} s ago, attempt {attempt})",
-                timestamp(ev.time)
-            );
-        }
-        _ => {}
+    if let EventKind::Log { level: l, logger, message, .. } = &ev.kind
+        && *l >= level
+    {
+        let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), l.name());
     }
 }
 
 impl LogPrinter {
     pub fn start(engine: &Engine, level: LogLevel) -> LogPrinter {
-        let mut sub = engine.subscribe(engine.events().next_seq());
+        let events = engine.subscribe_paced();
         let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
+        let states = Arc::new(AtomicU64::new(0));
+        let (s, n) = (stop.clone(), states.clone());
         let thread = std::thread::Builder::new()
             .name("rafcon-log".into())
             .spawn(move || {
-                let stderr = std::io::stderr();
+                // Buffered, flushed whenever no event waits: a flood is written in large pieces.
+                let mut out = std::io::BufWriter::with_capacity(64 * 1024, std::io::stderr());
                 loop {
-                    let stopping = s.load(Ordering::SeqCst);
-                    match sub.next_timeout(Duration::from_millis(50)) {
-                        Ok(Some(ev)) => print_event(&ev, level, &mut stderr.lock()),
-                        Ok(None) if stopping => break,
-                        Ok(None) => {}
-                        Err(lag) => {
-                            let _ = writeln!(
-                                stderr.lock(),
-                                "(log output fell behind; resuming at event {})",
-                                lag.resume_from
-                            );
+                    let ev = match events.try_recv() {
+                        Ok(ev) => ev,
+                        Err(_) => {
+                            let _ = out.flush();
+                            let stopping = s.load(Ordering::SeqCst);
+                            match events.recv_timeout(Duration::from_millis(50)) {
+                                Ok(ev) => ev,
+                                Err(RecvTimeoutError::Timeout) if !stopping => continue,
+                                Err(_) => break,
+                            }
                         }
+                    };
+                    if matches!(ev.kind, EventKind::StateEntered { .. }) {
+                        n.fetch_add(1, Ordering::Relaxed);
                     }
+                    print_event(&ev, level, &mut out);
                 }
+                let _ = out.flush();
             })
             .ok();
-        LogPrinter { stop, thread }
+        LogPrinter { stop, states, thread }
+    }
+
+    /// How many states were entered so far (for a result printed before the run ended).
+    pub fn states_entered(&self) -> Arc<AtomicU64> {
+        self.states.clone()
     }
 
     /// Prints what is left and ends the thread.

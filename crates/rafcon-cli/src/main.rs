@@ -1,6 +1,15 @@
 //! The `rafcon` command line: one binary for validating, inspecting, converting, running, debugging and
 //! serving RAFCON state machines.
 
+/// std's `eprintln!` panics when stderr is a closed pipe (`rafcon run 2>&1 | head`); this one, which
+/// shadows it in the whole crate, drops the line instead: a message nobody reads must not end a run.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
 mod commands;
 mod execution;
 mod machine_args;

@@ -1,8 +1,11 @@
 //! A bounded broadcast buffer with sequence numbers: publishing never blocks and never waits for readers;
 //! a reader that falls behind learns it lagged and from which sequence number it may resume. Lossless
-//! readers (the history writer) get an unbounded channel instead.
+//! readers (the history writer) get an unbounded channel instead; a *paced* lossless reader (the terminal's log
+//! printer, the server) also tells how far it has read, so that producers who may wait (a script's output)
+//! can wait for it ([`Bus::backlog`]).
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
@@ -26,6 +29,9 @@ struct Ring<T> {
     capacity: usize,
     waiting: usize,
     lossless: Vec<mpsc::Sender<Arc<T>>>,
+    /// What each paced reader has received (the sequence number of its last item); the reader holds the
+    /// other reference.
+    paced: Vec<Arc<AtomicU64>>,
 }
 
 /// The broadcast buffer. `T` carries its own sequence number, assigned by [`Bus::publish_with`].
@@ -51,6 +57,7 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
                 capacity: capacity.max(1),
                 waiting: 0,
                 lossless: Vec::new(),
+                paced: Vec::new(),
             }),
             cond: Condvar::new(),
         }
@@ -97,9 +104,56 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         rx
     }
 
+    /// A lossless reader whose progress counts in [`Bus::backlog`].
+    pub fn subscribe_paced(&self) -> PacedReceiver<T> {
+        let (tx, rx) = mpsc::channel();
+        let mut r = lock(&self.ring);
+        let read = Arc::new(AtomicU64::new(r.next_seq - 1));
+        r.lossless.push(tx);
+        r.paced.push(read.clone());
+        PacedReceiver { rx, read }
+    }
+
+    /// How many published items the slowest paced reader has not received yet (0 without paced readers).
+    /// Publishing never waits for it; a producer that may wait uses this to slow down.
+    pub fn backlog(&self) -> u64 {
+        let mut r = lock(&self.ring);
+        r.paced.retain(|read| Arc::strong_count(read) > 1);
+        let last = r.next_seq - 1;
+        r.paced.iter().map(|read| last.saturating_sub(read.load(Ordering::Acquire))).max().unwrap_or(0)
+    }
+
     /// Wakes every waiting reader (e.g. to let them notice a shutdown).
     pub fn wake_all(&self) {
         self.cond.notify_all();
+    }
+}
+
+/// A lossless reader that tells the bus how far it has read ([`Bus::subscribe_paced`]).
+pub struct PacedReceiver<T> {
+    rx: mpsc::Receiver<Arc<T>>,
+    read: Arc<AtomicU64>,
+}
+
+impl<T: Sequenced> PacedReceiver<T> {
+    fn mark(&self, item: Arc<T>) -> Arc<T> {
+        self.read.store(item.seq(), Ordering::Release);
+        item
+    }
+
+    /// The next item, waiting for it; `Err` once the bus is gone.
+    pub fn recv(&self) -> Result<Arc<T>, mpsc::RecvError> {
+        self.rx.recv().map(|i| self.mark(i))
+    }
+
+    /// The next item, waiting up to `timeout`.
+    pub fn recv_timeout(&self, timeout: Duration) -> Result<Arc<T>, mpsc::RecvTimeoutError> {
+        self.rx.recv_timeout(timeout).map(|i| self.mark(i))
+    }
+
+    /// The next item if there is one.
+    pub fn try_recv(&self) -> Result<Arc<T>, mpsc::TryRecvError> {
+        self.rx.try_recv().map(|i| self.mark(i))
     }
 }
 
@@ -208,6 +262,25 @@ mod tests {
             bus.publish_with(Item);
         }
         assert_eq!(rx.try_iter().count(), 100);
+    }
+
+    #[test]
+    fn the_backlog_is_what_the_slowest_paced_reader_has_not_received() {
+        let bus = Arc::new(Bus::new(2));
+        bus.publish_with(Item);
+        assert_eq!(bus.backlog(), 0, "no paced reader");
+        let rx = bus.subscribe_paced();
+        for _ in 0..10 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(bus.backlog(), 10);
+        assert_eq!(rx.recv().unwrap().0, 2, "lossless: from the first item after subscribing");
+        for _ in 0..6 {
+            rx.try_recv().unwrap();
+        }
+        assert_eq!(bus.backlog(), 3);
+        drop(rx);
+        assert_eq!(bus.backlog(), 0, "a reader that is gone paces nobody");
     }
 
     #[test]

@@ -56,6 +56,9 @@ pub struct ScriptContext {
     pub(crate) previous: Option<Arc<State>>,
 }
 
+/// How many events a paced reader may have still to read before scripts' output waits for it.
+pub const OUTPUT_BACKLOG: u64 = 2048;
+
 impl ScriptContext {
     pub fn state(&self) -> &Arc<State> {
         &self.act.state
@@ -113,6 +116,13 @@ impl ScriptContext {
     /// Whether a log line at `level` would be shown (so a host can skip formatting it).
     pub fn log_enabled(&self, level: LogLevel) -> bool {
         level >= self.shared.config.log_level
+    }
+
+    /// How many events the slowest paced reader of this engine's events ([`crate::Engine::subscribe_paced`])
+    /// has still to read. A host lets a script that prints or logs wait (without its interpreter lock) while
+    /// this is above [`OUTPUT_BACKLOG`], so that its output is slowed down rather than lost.
+    pub fn output_backlog(&self) -> u64 {
+        self.shared.events.backlog()
     }
 
     /// Logs as the state's logger `rafcon.<state name>`.

@@ -285,6 +285,13 @@ impl Engine {
         self.inner.events.subscribe_lossless()
     }
 
+    /// A lossless reader of the events whose progress paces the output of scripts: a script that prints or
+    /// logs while this reader has more than [`crate::OUTPUT_BACKLOG`] events to read waits (see
+    /// [`crate::ScriptContext::output_backlog`]). For readers that must show every line.
+    pub fn subscribe_paced(&self) -> crate::bus::PacedReceiver<Event> {
+        self.inner.events.subscribe_paced()
+    }
+
     pub fn mode(&self) -> EngineMode {
         self.inner.controller.mode()
     }

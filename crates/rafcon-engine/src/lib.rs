@@ -27,8 +27,8 @@ mod scoped;
 mod status;
 
 pub use activation::Interrupt;
-pub use bus::{Bus, Lagged, Sequenced, Subscription};
-pub use context::{BranchResult, DeciderInfo, ScriptContext};
+pub use bus::{Bus, Lagged, PacedReceiver, Sequenced, Subscription};
+pub use context::{BranchResult, DeciderInfo, OUTPUT_BACKLOG, ScriptContext};
 pub use control::{Breakpoint, Hold};
 pub use engine::{
     ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,

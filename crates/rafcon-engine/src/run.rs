@@ -365,20 +365,29 @@ impl RunShared {
                     };
                     self.host.interrupt(&ctx)
                 };
-                self.emit(EventKind::Escalated {
-                    path: a.path.clone(),
-                    after_s: since.as_secs_f64(),
-                    attempt: attempts + 1,
-                });
+                let attempt = attempts + 1;
+                self.emit(EventKind::Escalated { path: a.path.clone(), after_s: since.as_secs_f64(), attempt });
+                // Said once, and again at attempts 2, 4, 8, …: what is known, not what was hoped for.
+                if !attempt.is_power_of_two() {
+                    continue;
+                }
+                let what = match (offered, attempt) {
+                    (false, _) => "its script host cannot interrupt it".to_string(),
+                    (true, 1) => "its script is being interrupted (PreemptedError)".to_string(),
+                    (true, n) => format!(
+                        "its script still runs after {} interrupt(s): it is blocked in a call that cannot be \
+                         interrupted (or catches PreemptedError); interrupting again",
+                        n - 1
+                    ),
+                };
                 self.log(
                     Some(&a.path),
                     LogLevel::WARNING,
                     format!(
-                        "state {:?} ({}) ignores preemption since {:.1} s; {}",
+                        "state {:?} ({}) ignores preemption since {:.1} s; {what}",
                         a.state.name,
                         a.path,
                         since.as_secs_f64(),
-                        if offered { "its script was interrupted" } else { "its script host cannot interrupt it" }
                     ),
                 );
             }

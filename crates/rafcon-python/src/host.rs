@@ -321,8 +321,10 @@ impl PythonHost {
         // SAFETY: reads the current thread's identifier; no preconditions.
         let tid = unsafe { ffi::PyThread_get_thread_ident() } as std::os::raw::c_long;
         call.context.script_started(tid as u64);
+        crate::interrupt::script_started(tid as u64);
         let result = f.call1(args);
         // Still holding the GIL: no interrupt can be raised any more, and a pending one is withdrawn.
+        crate::interrupt::script_finished(tid as u64);
         if call.context.script_finished() {
             // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
             unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
@@ -432,14 +434,8 @@ impl ScriptHost for PythonHost {
     fn interrupt(&self, context: &rafcon_engine::ScriptContext) -> bool {
         Python::attach(|py| match context.claim_interrupt() {
             Some(tid) => {
-                // SAFETY: the GIL is held; the exception type is a live type object; the script of this
-                // state still runs on `tid` (it marks its end while holding the GIL).
-                unsafe {
-                    ffi::PyThreadState_SetAsyncExc(
-                        tid as std::os::raw::c_long,
-                        py.get_type::<PreemptedError>().as_ptr(),
-                    )
-                };
+                // The script of this state still runs on `tid`: it marks its end while holding the GIL.
+                crate::interrupt::interrupt(py, tid);
                 true
             }
             None => false,

@@ -268,6 +268,7 @@ fn setup(py: Python<'_>) -> PyResult<()> {
     m.add_function(pyo3::wrap_pyfunction!(proxy::stop_current_machine, &m)?)?;
     m.add_class::<OutStream>()?;
     m.add("PreemptedError", py.get_type::<PreemptedError>())?;
+    crate::interrupt::install(py, &m)?;
     py.import("sys")?.getattr("modules")?.set_item("_rafcon_rs", &m)?;
     let code = CString::new(BOOTSTRAP).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
     let globals = pyo3::types::PyDict::new(py);

@@ -9,6 +9,7 @@
 mod convert;
 mod host;
 mod init;
+mod interrupt;
 mod proxy;
 
 pub use convert::{PyHandle, from_py, plain_value, to_py};

@@ -47,10 +47,14 @@ fn with_current<R>(f: impl FnOnce(Option<&ScriptContext>) -> R) -> R {
 /// thread (a thread the script started itself).
 fn log_line(level: LogLevel, logger: Option<&str>, message: &str) {
     with_current(|ctx| match ctx {
-        Some(ctx) => match logger {
-            Some(l) => ctx.log_as(l, level, message),
-            None => ctx.log(level, message),
-        },
+        Some(ctx) => {
+            match logger {
+                Some(l) => ctx.log_as(l, level, message),
+                None => ctx.log(level, message),
+            }
+            // A flood of output is slowed down to what its readers take, not dropped.
+            crate::interrupt::pace_output(ctx);
+        }
         None => eprintln!("{:>8} - {}:  {message}", level.name(), logger.unwrap_or("python")),
     });
 }

@@ -44,6 +44,8 @@ pub enum TokenError {
     Syntax { file: String, line: usize },
     #[error("token file {file}, line {line}: a token must be at least 16 characters")]
     TooShort { file: String, line: usize },
+    #[error("{file}, line {line}: this token is already given the {earlier} role; a token has one role")]
+    TwoRoles { file: String, line: usize, earlier: &'static str },
 }
 
 /// A random token of 32 hex digits from the operating system's random source.
@@ -67,6 +69,11 @@ impl Tokens {
         self.tokens.insert(token.to_string(), role);
     }
 
+    /// The role a token already has, if any.
+    pub fn role_given(&self, token: &str) -> Option<Role> {
+        self.tokens.get(token).copied()
+    }
+
     /// Reads `ROLE TOKEN` lines (`#` starts a comment line).
     pub fn add_file(&mut self, file: &Path) -> Result<(), TokenError> {
         let name = file.display().to_string();
@@ -83,6 +90,10 @@ impl Tokens {
             };
             if token.len() < 16 {
                 return Err(TokenError::TooShort { file: name, line: i + 1 });
+            }
+            // Which role would count is not for the file's order to decide.
+            if let Some(earlier) = self.role_given(token).filter(|r| *r != role) {
+                return Err(TokenError::TwoRoles { file: name, line: i + 1, earlier: earlier.name() });
             }
             self.add(token, role);
         }
@@ -151,6 +162,19 @@ mod tests {
         assert!(matches!(t.add_file(&f), Err(TokenError::Syntax { line: 1, .. })));
         std::fs::write(&f, "viewer short\n").unwrap();
         assert!(matches!(t.add_file(&f), Err(TokenError::TooShort { .. })));
+    }
+
+    #[test]
+    fn a_token_listed_with_two_roles_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("tokens");
+        std::fs::write(&f, "viewer dddddddddddddddd\neditor dddddddddddddddd\n").unwrap();
+        let err = Tokens::new().add_file(&f).unwrap_err();
+        assert!(matches!(err, TokenError::TwoRoles { line: 2, earlier: "viewer", .. }), "{err}");
+        std::fs::write(&f, "viewer eeeeeeeeeeeeeeee\nviewer eeeeeeeeeeeeeeee\n").unwrap();
+        let mut t = Tokens::new();
+        t.add_file(&f).unwrap();
+        assert_eq!(t.role_of("eeeeeeeeeeeeeeee"), Some(Role::Viewer), "the same role twice is harmless");
     }
 
     #[test]

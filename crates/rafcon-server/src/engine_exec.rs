@@ -567,6 +567,20 @@ impl Execution for EngineExecution {
                         Ok(json!({"runs": runs}))
                     }
                     "get_history" => {
+                        // Only the machine's last run is kept: any other run id is a mistake of the client.
+                        let current_run =
+                            server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
+                        match msg.get("run_id") {
+                            None | Some(J::Null) => {}
+                            Some(J::String(r)) if current_run.as_deref() == Some(r) => {}
+                            Some(J::String(r)) => {
+                                return Err(CommandError::new(
+                                    "not_found",
+                                    format!("run {r:?} is not the machine's last run; only its history is kept"),
+                                ));
+                            }
+                            Some(_) => return Err(CommandError::new("bad_request", "field `run_id` must be a string")),
+                        }
                         let records = self
                             .existing(&machine_id)
                             .and_then(|e| e.history())

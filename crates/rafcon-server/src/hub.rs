@@ -160,12 +160,16 @@ struct Inner {
 pub struct Hub {
     inner: Mutex<Inner>,
     wake: watch::Sender<u64>,
+    /// Names this run of the server: sequence numbers of another run mean nothing here.
+    instance: String,
 }
 
 /// Events after a sequence number, or the news that they are gone.
 pub enum Since {
     Events(Vec<Utf8Bytes>),
     Lagged,
+    /// The number is newer than any event of this server: the client knew an earlier run of the server.
+    Ahead,
 }
 
 impl Default for Hub {
@@ -177,7 +181,16 @@ impl Default for Hub {
 impl Hub {
     pub fn new() -> Hub {
         let (wake, _) = watch::channel(0);
-        Hub { inner: Mutex::new(Inner { seq: 0, ring: VecDeque::new(), world: World::default() }), wake }
+        Hub {
+            inner: Mutex::new(Inner { seq: 0, ring: VecDeque::new(), world: World::default() }),
+            wake,
+            instance: format!("{:016x}", fastrand::u64(..)),
+        }
+    }
+
+    /// This server run's name, sent in `hello`'s reply and every snapshot.
+    pub fn instance(&self) -> &str {
+        &self.instance
     }
 
     fn lock(&self) -> MutexGuard<'_, Inner> {
@@ -225,7 +238,10 @@ impl Hub {
     /// The events with `seq > after`, if the ring still has all of them.
     pub fn since(&self, after: u64) -> Since {
         let inner = self.lock();
-        if after >= inner.seq {
+        if after > inner.seq {
+            return Since::Ahead;
+        }
+        if after == inner.seq {
             return Since::Events(Vec::new());
         }
         let oldest = inner.ring.front().map_or(inner.seq + 1, |(s, _)| *s);
@@ -252,7 +268,8 @@ impl Hub {
         let (seq, world) = self.view();
         let machines: Vec<String> = world.machines.values().map(MachineView::to_json_text).collect();
         let text = format!(
-            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"machines\":[{}],\"global_variables\":{},\"libraries\":{}}}",
+            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"instance\":\"{}\",\"machines\":[{}],\"global_variables\":{},\"libraries\":{}}}",
+            self.instance,
             machines.join(","),
             to_text(&world.global_variables),
             to_text(&world.libraries),
@@ -282,6 +299,7 @@ mod tests {
         assert!(ev[0].as_str().starts_with("{\"type\":\"event\",\"seq\":3,"), "{}", ev[0].as_str());
         let Since::Events(none) = hub.since(5) else { panic!() };
         assert!(none.is_empty());
+        assert!(matches!(hub.since(6), Since::Ahead), "a number this server never gave out");
     }
 
     #[test]

@@ -58,7 +58,8 @@ async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64) -> Result<u64, axum
             tx.flush().await?;
             Ok(cursor + n)
         }
-        Since::Lagged => {
+        // A cursor is never ahead of the hub; treated as lagging if it were.
+        Since::Lagged | Since::Ahead => {
             let lagged = format!("{{\"type\":\"lagged\",\"seq\":{cursor}}}");
             tx.feed(Message::Text(Utf8Bytes::from(lagged))).await?;
             let (seq, snap) = server.hub.snapshot_with_seq(true);
@@ -123,7 +124,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
     let r = reply(
         &id,
         Ok(
-            json!({"protocol": PROTOCOL, "role": role.name(), "server": concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")), "session": session}),
+            json!({"protocol": PROTOCOL, "role": role.name(), "server": concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")), "session": session, "instance": server.hub.instance()}),
         ),
     );
     if tx.send(Message::Text(r)).await.is_err() {
@@ -131,7 +132,10 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
     }
     let mut wake = server.hub.subscribe();
     let last_seq = hello.get("last_seq").and_then(J::as_u64);
-    let mut cursor = match last_seq.map(|s| (s, server.hub.since(s))) {
+    // A client that saw another run of the server (its `instance`) resumes from a fresh snapshot.
+    let same_server = hello.get("instance").and_then(J::as_str).is_none_or(|i| i == server.hub.instance());
+    let resume = last_seq.filter(|_| same_server).map(|s| (s, server.hub.since(s)));
+    let mut cursor = match resume {
         Some((s, Since::Events(events))) => {
             let n = events.len() as u64;
             for e in events {
@@ -141,8 +145,9 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
             }
             s + n
         }
-        other => {
-            let (seq, snap) = server.hub.snapshot_with_seq(matches!(other, Some((_, Since::Lagged))));
+        _ => {
+            // Resync whenever the client knew anything before: events it missed, or another server run.
+            let (seq, snap) = server.hub.snapshot_with_seq(last_seq.is_some());
             if tx.feed(Message::Text(snap)).await.is_err() {
                 return;
             }

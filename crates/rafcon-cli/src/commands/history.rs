@@ -43,13 +43,15 @@ pub fn run(args: Args) -> u8 {
     let mut run = 0;
     for r in &records {
         if args.json {
-            let _ = writeln!(out, "{}", record_json(r));
+            if let Err(e) = writeln!(out, "{}", record_json(r)) {
+                crate::output::closed_stdout(&e);
+            }
             continue;
         }
         if r.run != run {
             run = r.run;
             if let Some(info) = file.runs().iter().find(|i| i.run == run) {
-                let _ = writeln!(
+                let header = writeln!(
                     out,
                     "run {run}: {} (root {:?}), started {} UTC, rafcon-rs {}",
                     info.machine_path,
@@ -57,11 +59,18 @@ pub fn run(args: Args) -> u8 {
                     timestamp(info.start_time),
                     info.rafcon_version
                 );
+                if let Err(e) = header {
+                    crate::output::closed_stdout(&e);
+                }
             }
         }
-        let _ = writeln!(out, "{}", record_line(r, file.runs().len() > 1));
+        if let Err(e) = writeln!(out, "{}", record_line(r, file.runs().len() > 1)) {
+            crate::output::closed_stdout(&e);
+        }
     }
-    let _ = out.flush();
+    if let Err(e) = out.flush() {
+        crate::output::closed_stdout(&e);
+    }
     if let (Some(s), true) = (&args.state, records.is_empty()) {
         eprintln!("rafcon history: {} has no records of state {s:?}", args.file.display());
     }

@@ -1,14 +1,16 @@
 //! `rafcon run DIR`: loads, validates and runs a machine to its end, like RAFCON's `rafcon_core -o DIR`.
 //! Logs go to stderr; `--json` prints one result object on stdout. Ctrl-C stops the machine as RAFCON's
-//! stop does (preemption handlers run); a second Ctrl-C exits at once.
+//! stop does (preemption handlers run); a second Ctrl-C exits at once, `--json` still printing a result (outcome
+//! preempted, the states left running).
 
 use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use rafcon_engine::{EngineConfig, StartOptions};
-use rafcon_model::StatePath;
+use rafcon_model::{StatePath, Value};
 use serde_json::{Value as J, json};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::time::Instant;
 
 /// Exit codes.
 pub const EXIT_ABORTED: u8 = 1;
@@ -77,21 +79,44 @@ pub fn run(args: Args) -> u8 {
     };
     let printer = LogPrinter::start(&engine, args.run.log_level);
 
-    // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once.
+    // First Ctrl-C (or SIGTERM): stop as RAFCON's stop does. Second: leave at once, with the result so far.
     let signals = Arc::new(AtomicU32::new(0));
+    let reported = Arc::new(AtomicBool::new(false));
+    let began = Instant::now();
     {
         let engine = Arc::downgrade(&engine);
-        let signals = signals.clone();
+        let (signals, reported, states) = (signals.clone(), reported.clone(), printer.states_entered());
+        let json = args.json;
         let installed = ctrlc::set_handler(move || {
             if signals.fetch_add(1, Ordering::SeqCst) == 0 {
                 eprintln!("rafcon run: stopping the state machine (press Ctrl-C again to exit at once)");
                 if let Some(e) = engine.upgrade() {
                     let _ = e.stop();
                 }
-            } else {
-                eprintln!("rafcon run: exiting without waiting for the state machine");
-                std::process::exit(EXIT_PREEMPTED as i32);
+                return;
             }
+            let left: Vec<String> = engine
+                .upgrade()
+                .map(|e| e.active_states().iter().map(|a| a.path.to_string()).collect())
+                .unwrap_or_default();
+            eprintln!(
+                "rafcon run: exiting without waiting for the state machine ({} state(s) still running: {})",
+                left.len(),
+                left.join(", ")
+            );
+            if json && !reported.swap(true, Ordering::SeqCst) {
+                let gvars = engine.upgrade().map(|e| e.gvm().snapshot()).unwrap_or_default();
+                let mut line = result_json(
+                    (-2, "preempted"),
+                    &[],
+                    &gvars,
+                    states.load(Ordering::SeqCst),
+                    began.elapsed().as_secs_f64(),
+                );
+                line["left_running"] = json!(left);
+                let _ = crate::output::try_print(&format!("{line}\n"));
+            }
+            std::process::exit(EXIT_PREEMPTED as i32);
         });
         if let Err(e) = installed {
             eprintln!("rafcon run: cannot handle Ctrl-C: {e}");
@@ -113,19 +138,16 @@ pub fn run(args: Args) -> u8 {
         eprintln!("rafcon run: the run ended without a result");
         return EXIT_ABORTED;
     };
-    if args.json {
-        let outputs: serde_json::Map<String, J> =
-            result.outputs.iter().map(|(k, v)| (k.clone(), value_json(v))).collect();
-        let gvars: serde_json::Map<String, J> =
-            engine.gvm().snapshot().iter().map(|(k, v)| (k.clone(), value_json(v))).collect();
-        let line = json!({
-            "outcome": {"id": result.outcome.id.0, "name": result.outcome.name},
-            "outputs": outputs,
-            "global_variables": gvars,
-            "states_executed": result.states_executed,
-            "exec_s": result.exec_time.as_secs_f64(),
-        });
-        println!("{line}");
+    if args.json && !reported.swap(true, Ordering::SeqCst) {
+        let line = result_json(
+            (result.outcome.id.0, &result.outcome.name),
+            &result.outputs,
+            &engine.gvm().snapshot(),
+            result.states_executed,
+            result.exec_time.as_secs_f64(),
+        );
+        // A reader that went away (`rafcon run --json | head -c 10`) changes nothing of the run's status.
+        let _ = crate::output::try_print(&format!("{line}\n"));
     } else {
         eprintln!(
             "rafcon run: finished on outcome {} ({}) after {} states in {:.3} s",
@@ -140,4 +162,24 @@ pub fn run(args: Args) -> u8 {
         -1 => EXIT_ABORTED,
         _ => EXIT_PREEMPTED,
     }
+}
+
+/// The object `--json` prints: outcome, the root's outputs, the global variables, states run and time.
+fn result_json(
+    outcome: (i64, &str),
+    outputs: &[(String, Value)],
+    gvars: &[(String, Value)],
+    states_executed: u64,
+    exec_s: f64,
+) -> J {
+    let named = |values: &[(String, Value)]| -> serde_json::Map<String, J> {
+        values.iter().map(|(k, v)| (k.clone(), value_json(v))).collect()
+    };
+    json!({
+        "outcome": {"id": outcome.0, "name": outcome.1},
+        "outputs": named(outputs),
+        "global_variables": named(gvars),
+        "states_executed": states_executed,
+        "exec_s": exec_s,
+    })
 }

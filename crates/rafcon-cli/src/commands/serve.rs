@@ -51,6 +51,13 @@ pub fn run(args: Args) -> u8 {
             eprintln!("rafcon serve: --token must be at least 16 characters");
             return 2;
         }
+        if let Some(r) = tokens.role_given(t).filter(|r| *r != Role::Editor) {
+            eprintln!(
+                "rafcon serve: --token is listed in the token file with the {} role; a token has one role",
+                r.name()
+            );
+            return 2;
+        }
         tokens.add(t, Role::Editor);
     }
     // The printed URL carries an editor token: --token, else one from the token file, else a random one.

@@ -6,7 +6,8 @@ use crate::lock;
 use crate::machines::{self, Change, Entry};
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
-use std::path::{Component, Path, PathBuf};
+use crate::files;
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 
 /// A command's failure, sent as `{"ok": false, "error": {...}}`.
@@ -190,7 +191,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let p = path.clone();
             let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
                 .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
             let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
             let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
                 return Err(CommandError {
@@ -222,9 +223,10 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let e = entry(server, msg)?;
             let target = if cmd == "save_machine_as" {
                 let p = server.confine(Path::new(str_field(msg, "path")?), false)?;
-                if p.exists()
-                    && std::fs::read_dir(&p).is_ok_and(|mut d| d.next().is_some())
-                    && !p.join("statemachine.json").is_file()
+                // Only into a new or empty folder, or over a state machine.
+                if let Some(existing) = files::Dir::open(&server.roots, &p, false).ok()
+                    && existing.entries().is_ok_and(|e| !e.is_empty())
+                    && !existing.has_file("statemachine.json")
                 {
                     return Err(CommandError::new(
                         "forbidden_path",
@@ -240,12 +242,10 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                 (g.snapshot(), g.id.clone())
             };
             let opts = server.save_options;
-            let t = target.clone();
-            let sm2 = sm.clone();
-            tokio::task::spawn_blocking(move || rafcon_format::save_with(&sm2, &t, opts))
+            let (s, t, sm2) = (server.clone(), target.clone(), sm.clone());
+            tokio::task::spawn_blocking(move || files::save_machine(&s.roots, &sm2, &t, opts))
                 .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
             let saved_path = std::fs::canonicalize(&target).unwrap_or(target);
             let mut g = lock(&e);
             g.saved_root = sm.root.clone();
@@ -272,18 +272,28 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                 return Ok(json!({"roots": roots}));
             };
             let dir = server.confine(Path::new(path), true)?;
-            let rd = std::fs::read_dir(&dir)
-                .map_err(|e| CommandError::new("io_error", format!("{}: {e}", dir.display())))?;
-            let mut entries: Vec<J> = rd
-                .flatten()
-                .filter(|e| e.path().is_dir() && !e.file_name().to_string_lossy().starts_with('.'))
-                .map(|e| {
-                    let p = e.path();
-                    json!({"name": e.file_name().to_string_lossy(), "path": p, "is_machine": p.join("statemachine.json").is_file()})
-                })
-                .collect();
-            entries.sort_by(|a, b| a["name"].as_str().cmp(&b["name"].as_str()));
-            Ok(json!({"path": dir, "is_machine": dir.join("statemachine.json").is_file(), "folders": entries}))
+            let opened = files::Dir::open(&server.roots, &dir, false)?;
+            let mut entries = Vec::new();
+            for (name, ty) in opened.entries()? {
+                if name.to_string_lossy().starts_with('.') {
+                    continue;
+                }
+                let p = dir.join(&name);
+                // A linked folder is listed if it leads to an allowed one (then opened there).
+                let listed = match ty {
+                    rustix::fs::FileType::Directory => true,
+                    rustix::fs::FileType::Symlink => {
+                        std::fs::canonicalize(&p).is_ok_and(|t| t.is_dir() && files::inside(&server.roots, &t))
+                    }
+                    _ => false,
+                };
+                if listed {
+                    let is_machine = opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
+                        || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
+                    entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
+                }
+            }
+            Ok(json!({"path": dir, "is_machine": opened.has_file("statemachine.json"), "folders": entries}))
         }
         "list_libraries" => {
             let libs = server.library_list();
@@ -361,75 +371,9 @@ pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result
     edit_entry(server, &e, edit, "script", false).map_err(|e| e.message)
 }
 
-/// Resolves `path` inside the allowed folders; `must_exist` for reading. A path that does not exist yet
-/// must not climb with `..` and its nearest existing ancestor must be inside.
-pub fn confine(roots: &[PathBuf], path: &Path, must_exist: bool) -> Result<PathBuf, CommandError> {
-    let forbidden = |why: String| CommandError::new("forbidden_path", why);
-    if roots.is_empty() {
-        return Err(forbidden("this server was started without folders; no files can be opened or written".into()));
-    }
-    let abs = if path.is_absolute() { path.to_path_buf() } else { roots[0].join(path) };
-    let resolved = if abs.exists() {
-        std::fs::canonicalize(&abs).map_err(|e| CommandError::new("io_error", format!("{}: {e}", abs.display())))?
-    } else {
-        if must_exist {
-            return Err(CommandError::new("not_found", format!("{} does not exist", abs.display())));
-        }
-        if abs.components().any(|c| matches!(c, Component::ParentDir)) {
-            return Err(forbidden(format!("{} may not contain '..'", abs.display())));
-        }
-        let mut existing = abs.clone();
-        let mut rest = Vec::new();
-        while !existing.exists() {
-            let Some(name) = existing.file_name() else { break };
-            rest.push(name.to_os_string());
-            existing.pop();
-        }
-        let mut p = std::fs::canonicalize(&existing)
-            .map_err(|e| CommandError::new("io_error", format!("{}: {e}", existing.display())))?;
-        for n in rest.into_iter().rev() {
-            p.push(n);
-        }
-        p
-    };
-    if roots.iter().any(|r| resolved.starts_with(r)) {
-        Ok(resolved)
-    } else {
-        Err(forbidden(format!(
-            "{} is outside the folders this server may use ({})",
-            resolved.display(),
-            roots.iter().map(|r| r.display().to_string()).collect::<Vec<_>>().join(", ")
-        )))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn paths_are_confined_to_the_allowed_folders() {
-        let dir = tempfile::tempdir().unwrap();
-        let root = std::fs::canonicalize(dir.path()).unwrap();
-        std::fs::create_dir_all(root.join("m")).unwrap();
-        let roots = vec![root.clone()];
-        assert_eq!(confine(&roots, &root.join("m"), true).unwrap(), root.join("m"));
-        assert_eq!(confine(&roots, Path::new("m"), true).unwrap(), root.join("m"), "relative to the first folder");
-        assert_eq!(confine(&roots, &root.join("new/deeper"), false).unwrap(), root.join("new/deeper"));
-        assert_eq!(confine(&roots, Path::new("/etc"), true).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("m/../../x"), false).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("nothing"), true).unwrap_err().code, "not_found");
-        #[cfg(unix)]
-        {
-            std::os::unix::fs::symlink("/etc", root.join("escape")).unwrap();
-            assert_eq!(
-                confine(&roots, &root.join("escape"), true).unwrap_err().code,
-                "forbidden_path",
-                "symlinks out are refused"
-            );
-        }
-        assert_eq!(confine(&[], &root, true).unwrap_err().code, "forbidden_path");
-    }
 
     #[test]
     fn every_known_command_has_a_role() {

@@ -170,15 +170,27 @@ impl EngineExecution {
                 let server = libs_server.upgrade().ok_or("the server is shutting down")?;
                 server.load_library_now(path, name).map_err(|e| e.message)
             }));
-            let events = engine.subscribe_lossless();
+            // Paced: a script whose output this thread cannot keep up with waits for it.
+            let events = engine.subscribe_paced();
             let weak_engine = Arc::downgrade(&engine);
             std::thread::Builder::new()
                 .name(format!("events-{id}"))
                 .spawn(move || {
                     crate::priority::lower_this_thread();
-                    while let Ok(ev) = events.recv() {
+                    let mut logs = LogOutput::default();
+                    loop {
+                        let ev = match events.try_recv() {
+                            Ok(ev) => ev,
+                            Err(_) => {
+                                logs.write_terminal();
+                                match events.recv() {
+                                    Ok(ev) => ev,
+                                    Err(_) => return,
+                                }
+                            }
+                        };
                         let Some(server) = weak_server.upgrade() else { return };
-                        forward(&server, &id, &ev, &weak_engine);
+                        forward(&server, &id, &ev, &weak_engine, &mut logs);
                     }
                 })
                 .map_err(|e| e.to_string())?;
@@ -218,8 +230,62 @@ fn set_mode(w: &mut World, id: &str, mode: &str, number: u8) {
     }
 }
 
+/// How many log lines of one machine per second go to clients; the server's terminal gets all of them.
+pub const LOG_EVENTS_PER_SECOND: u32 = 500;
+
+/// Where one machine's log lines go: every line to the server's stderr (in RAFCON's format, written in
+/// batches of whole lines), at most [`LOG_EVENTS_PER_SECOND`] to clients — so that a script printing a
+/// million lines neither floods the event ring (and with it the events clients need) nor loses a line.
+#[derive(Default)]
+struct LogOutput {
+    terminal: Vec<u8>,
+    window: Option<std::time::Instant>,
+    sent: u32,
+    skipped: u64,
+}
+
+impl LogOutput {
+    fn write_terminal(&mut self) {
+        if !self.terminal.is_empty() {
+            use std::io::Write;
+            let _ = std::io::stderr().lock().write_all(&self.terminal);
+            self.terminal.clear();
+        }
+    }
+
+    /// Whether a line may go to clients now; announces the lines held back before it.
+    fn admit(&mut self, server: &Server, id: &str) -> bool {
+        let now = std::time::Instant::now();
+        if self.window.is_none_or(|w| now.duration_since(w) >= std::time::Duration::from_secs(1)) {
+            self.window = Some(now);
+            self.sent = 0;
+            self.announce_skipped(server, id);
+        }
+        if self.sent < LOG_EVENTS_PER_SECOND {
+            self.sent += 1;
+            true
+        } else {
+            self.skipped += 1;
+            false
+        }
+    }
+
+    fn announce_skipped(&mut self, server: &Server, id: &str) {
+        if self.skipped > 0 {
+            let n = std::mem::take(&mut self.skipped);
+            let message = format!(
+                "{n} log line(s) not sent to clients (more than {LOG_EVENTS_PER_SECOND} a second); the server's terminal shows all of them"
+            );
+            server.hub.publish(
+                json!({"kind": "log", "machine_id": id, "path": null, "level": "WARNING", "logger": "rafcon.server", "message": message, "skipped": n}),
+                |_| {},
+            );
+        }
+    }
+}
+
 /// One engine event as a protocol event, with the view updated in the same step.
-fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
+fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>, logs: &mut LogOutput) {
     let run = ev.run.map(|r| format!("r{}", r.0));
     let path_str = |p: &StatePath| p.to_string();
     let id_owned = id.to_string();
@@ -252,6 +318,7 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             );
         }
         EventKind::RunFinished { outcome, states_executed, exec_s } => {
+            logs.announce_skipped(server, id);
             let outputs = engine
                 .upgrade()
                 .and_then(|e| e.join(Some(std::time::Duration::from_millis(200))))
@@ -298,6 +365,17 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>) {
             server.hub.publish(json!({"kind": "state_status", "machine_id": id, "path": path.to_string(), "status": status.number(), "status_name": format!("{status:?}")}), |_| {});
         }
         EventKind::Log { path, level, logger, message } => {
+            if *level >= rafcon_engine::LogLevel::INFO {
+                use std::io::Write;
+                let time = rafcon_format::utc_time(ev.time as i64);
+                let _ = writeln!(logs.terminal, "{time}: {:>8} - {logger}:  {message}", level.name());
+                if logs.terminal.len() > 64 * 1024 {
+                    logs.write_terminal();
+                }
+            }
+            if !logs.admit(server, id) {
+                return;
+            }
             server.hub.publish(
                 json!({"kind": "log", "machine_id": id, "path": path.as_ref().map(|p| p.to_string()), "level": level.name(), "logger": logger, "message": message, "time": ev.time}),
                 |_| {},

@@ -12,6 +12,7 @@ pub mod auth;
 pub mod commands;
 pub mod engine_exec;
 pub mod execution;
+pub mod files;
 mod http;
 pub mod hub;
 pub mod machines;
@@ -49,24 +50,32 @@ pub struct Server {
 
 impl Server {
     pub fn confine(&self, path: &Path, must_exist: bool) -> Result<PathBuf, CommandError> {
-        commands::confine(&self.roots, path, must_exist)
+        files::confine(&self.roots, path, must_exist)
     }
 
-    /// The libraries under the library roots, for the library manager.
+    /// The libraries under the library roots, for the library manager (those a link leads out to are left
+    /// out: they cannot be loaded through the server).
     pub fn library_list(&self) -> Vec<serde_json::Value> {
         self.loader
             .libraries()
             .libraries()
             .into_iter()
+            .filter(|l| std::fs::canonicalize(&l.folder).is_ok_and(|f| files::inside(&self.roots, &f)))
             .map(|l| serde_json::json!({"library_path": l.library_path, "library_name": l.library_name}))
             .collect()
     }
 
-    /// Loads a machine folder, with its problems if it could be built.
-    pub fn load_machine(&self, folder: &Path) -> (rafcon_format::Loaded, Option<problems::Problems>) {
+    /// Loads a machine folder, with its problems if it could be built. Refused if the folder, or a folder
+    /// read for it (its libraries' included), leads out of the allowed folders through a symbolic link.
+    pub fn load_machine(
+        &self,
+        folder: &Path,
+    ) -> Result<(rafcon_format::Loaded, Option<problems::Problems>), CommandError> {
+        files::check_links(&self.roots, folder, true)?;
         let loaded = self.loader.load(folder);
+        files::check_loaded(&self.roots, &loaded)?;
         let problems = loaded.machine.is_some().then(|| problems::Problems::of_load(&loaded));
-        (loaded, problems)
+        Ok((loaded, problems))
     }
 
     /// Loads a library's root state (cached by the loader).
@@ -92,7 +101,7 @@ impl Server {
             .libraries()
             .resolve(library_path, library_name)
             .map_err(|e| CommandError::new("not_found", e))?;
-        let loaded = self.loader.load(&folder);
+        let (loaded, _) = self.load_machine(&folder)?;
         match loaded.machine {
             Some(sm) => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             None => Err(CommandError {
@@ -126,6 +135,8 @@ pub enum ServeError {
     Load(PathBuf, Vec<Diagnostic>),
     #[error("{0}: {1}")]
     Folder(PathBuf, std::io::Error),
+    #[error("{0} cannot be opened: {1}")]
+    Forbidden(PathBuf, String),
 }
 
 /// A running server.
@@ -176,7 +187,8 @@ pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), Ser
         let p = path.clone();
         let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
             .await
-            .map_err(|e| ServeError::Folder(path.clone(), std::io::Error::other(e)))?;
+            .map_err(|e| ServeError::Folder(path.clone(), std::io::Error::other(e)))?
+            .map_err(|e| ServeError::Forbidden(path.clone(), e.message))?;
         match (loaded.machine, problems) {
             (Some(sm), Some(problems)) => {
                 diagnostics.extend(loaded.diagnostics);

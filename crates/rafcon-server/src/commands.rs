@@ -2,11 +2,11 @@
 
 use crate::Server;
 use crate::auth::Role;
+use crate::files;
 use crate::lock;
 use crate::machines::{self, Change, Entry};
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
-use crate::files;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
@@ -288,8 +288,9 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                     _ => false,
                 };
                 if listed {
-                    let is_machine = opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
-                        || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
+                    let is_machine =
+                        opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
+                            || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
                     entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
                 }
             }

@@ -292,7 +292,12 @@ impl Dir {
 /// Saves `sm` into the folder `target` (canonical, inside an allowed folder) as `rafcon_format::save_with`
 /// does — same files, same deletion of state folders that belong to no state any more — without following
 /// a symbolic link anywhere below the allowed folder.
-pub fn save_machine(roots: &[PathBuf], sm: &StateMachine, target: &Path, opts: SaveOptions) -> Result<(), CommandError> {
+pub fn save_machine(
+    roots: &[PathBuf],
+    sm: &StateMachine,
+    target: &Path,
+    opts: SaveOptions,
+) -> Result<(), CommandError> {
     let staging = tempfile::Builder::new()
         .prefix("rafcon-save-")
         .tempdir()

@@ -25,6 +25,8 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
+echo "== fuzzing the loader and the protocol: mutated real machines and hostile commands (2 x 20 s)"
+RAFCON_FUZZ_SECONDS=20 cargo test -p rafcon-server --test mutations -- --nocapture
 
 echo "== gui: end-to-end tests against rafcon serve"
 cargo build -p rafcon-cli

@@ -352,6 +352,7 @@ fn edit_entry(
 ) -> Result<rafcon_model::Applied, CommandError> {
     let mut g = lock(e);
     server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
+    check_depth(&g, &edit)?;
     let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
     // The automatic layout of a machine opened without one leaves it unsaved as it was (RAFCON does
@@ -363,6 +364,52 @@ fn edit_entry(
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
     crate::problems::schedule(server, &g);
     Ok(applied)
+}
+
+/// How deeply states may nest in a machine edited through the server. Real machines nest about ten levels
+/// (the loader refuses folders nested deeper than 128); thousands of levels would exhaust a thread's stack
+/// in the recursive checks, serialisation and drop of the model.
+pub const MAX_STATE_DEPTH: usize = 128;
+
+/// Refuses an edit after which states would nest deeper than [`MAX_STATE_DEPTH`], judged on a copy of the
+/// machine (which shares all unchanged states with it).
+fn check_depth(entry: &Entry, edit: &Edit) -> Result<(), CommandError> {
+    let mut trial = entry.snapshot();
+    let Ok(applied) = rafcon_model::apply(&mut trial, edit.clone()) else { return Ok(()) };
+    let scope = applied.scope.unwrap_or_else(|| trial.root_path());
+    let depth = trial.state(&scope).map_or(0, |s| scope.len() + subtree_depth(s));
+    if depth > MAX_STATE_DEPTH {
+        dismantle(trial.root);
+        return Err(CommandError::new(
+            "edit_refused",
+            format!("states would nest {depth} levels deep; at most {MAX_STATE_DEPTH} are allowed"),
+        ));
+    }
+    Ok(())
+}
+
+/// How many levels of states are below `state` (0 for a state without children), without recursion.
+fn subtree_depth(state: &rafcon_model::State) -> usize {
+    let mut deepest = 0;
+    let mut stack: Vec<(&rafcon_model::State, usize)> = vec![(state, 0)];
+    while let Some((s, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        stack.extend(s.children().map(|c| (&**c, d + 1)));
+    }
+    deepest
+}
+
+/// Drops a model level by level: dropping a very deep one recursively would exhaust the stack.
+fn dismantle(root: Arc<rafcon_model::State>) {
+    let mut stack = vec![root];
+    while let Some(s) = stack.pop() {
+        if let Ok(mut state) = Arc::try_unwrap(s)
+            && let Some(c) = state.container_mut()
+        {
+            let children = std::mem::take(&mut c.states);
+            stack.extend(children.values().cloned());
+        }
+    }
 }
 
 /// An edit made by a script of the running machine (`self.parent.add_state(...)`): the same path as a

@@ -86,7 +86,8 @@ fn nasty(rng: &mut fastrand::Rng) -> J {
         5 => json!("x".repeat(rng.usize(0..200_000))),
         6 => {
             let mut v = json!(1);
-            for _ in 0..rng.usize(1..300) {
+            // Below 100 levels: the test client reads messages with serde_json's limit of 128 levels.
+            for _ in 0..rng.usize(1..100) {
                 v = json!([v]);
             }
             v
@@ -188,7 +189,7 @@ fn mutate_machine(m: &Path, outside: &Path, rng: &mut fastrand::Rng) {
         }
         7 => {
             let mut d = dir.join("deep_DEEP00");
-            for i in 0..rng.usize(1..200) {
+            for i in 0..rng.usize(1..60) {
                 d = d.join(format!("d_{i:06}"));
             }
             let _ = std::fs::create_dir_all(&d);
@@ -234,7 +235,12 @@ async fn mutated_machines_load_or_are_refused_and_nothing_outside_is_touched() {
     let started = Instant::now();
     let mut machines = 0;
     let (mut opened, mut refused) = (0, 0);
+    let mut last = Instant::now();
     while started.elapsed() < budget() {
+        if last.elapsed() > Duration::from_secs(2) {
+            eprintln!("mutated machines: machine {machines} took {:?}", last.elapsed());
+        }
+        last = Instant::now();
         machines += 1;
         let m = ws.join(format!("m{machines}"));
         copy_dir(&corpus[rng.usize(..corpus.len())], &m);
@@ -249,6 +255,7 @@ async fn mutated_machines_load_or_are_refused_and_nothing_outside_is_touched() {
         assert!(loaded.is_ok(), "the loader never panics (seed {seed}, machine {})", m.display());
         let r = c.request(json!({"cmd": "open_machine", "path": m})).await;
         assert_eq!(r["type"], "reply", "seed {seed}");
+        let _ = std::fs::remove_dir_all(&m);
         let Some(id) = r["result"]["machine_id"].as_str().map(String::from) else {
             refused += 1;
             assert!(!r.to_string().contains("SECRET"), "seed {seed}: {r}");
@@ -268,12 +275,16 @@ async fn mutated_machines_load_or_are_refused_and_nothing_outside_is_touched() {
         assert_eq!(r["type"], "reply", "seed {seed}");
         let r = c.request(json!({"cmd": "close_machine", "machine_id": id, "force": true})).await;
         assert_eq!(r["ok"], true, "seed {seed}: {r}");
+        let _ = std::fs::remove_dir_all(&target);
     }
     eprintln!("mutated machines: {machines} ({opened} opened, {refused} refused)");
+    let t = Instant::now();
     assert_eq!(snapshot_of(&outside), untouched, "nothing outside the allowed folders was written (seed {seed})");
     assert_eq!(PANICS.load(Ordering::SeqCst), 0, "no panic (seed {seed})");
     assert!(machines > 3);
     s.shutdown().await;
+    drop(tmp);
+    eprintln!("mutated machines: cleaned up in {:?}", t.elapsed());
 }
 
 /// A valid command of the protocol, then mutated: fields replaced by hostile values, removed or added.

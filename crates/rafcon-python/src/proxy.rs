@@ -55,7 +55,12 @@ fn log_line(level: LogLevel, logger: Option<&str>, message: &str) {
             // A flood of output is slowed down to what its readers take, not dropped.
             crate::interrupt::pace_output(ctx);
         }
-        None => eprintln!("{:>8} - {}:  {message}", level.name(), logger.unwrap_or("python")),
+        // `eprintln!` would panic on a closed stderr; a line nobody can read is dropped.
+        None => {
+            use std::io::Write;
+            let _ =
+                writeln!(std::io::stderr().lock(), "{:>8} - {}:  {message}", level.name(), logger.unwrap_or("python"));
+        }
     });
 }
 

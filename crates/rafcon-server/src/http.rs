@@ -61,10 +61,11 @@ async fn ws(
         Ok(r) => r,
         Err(resp) => return resp,
     };
-    // Messages above the protocol's limit get an error reply; far larger ones close the connection.
+    // Messages above the protocol's limit get an error reply; ones above twice the limit close the
+    // connection (the server buffers no more than that for one client).
     let upgrade = upgrade
-        .max_message_size(crate::session::MAX_COMMAND_BYTES * 4)
-        .max_frame_size(crate::session::MAX_COMMAND_BYTES * 4);
+        .max_message_size(crate::session::MAX_COMMAND_BYTES * 2)
+        .max_frame_size(crate::session::MAX_COMMAND_BYTES * 2);
     let upgrade =
         if headers.get(header::SEC_WEBSOCKET_PROTOCOL).is_some() { upgrade.protocols(["rafcon.v1"]) } else { upgrade };
     upgrade.on_upgrade(move |socket| crate::session::run(server, role, socket))

@@ -9,13 +9,15 @@
 use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use crate::output;
-use rafcon_engine::{ControlError, Engine, EngineMode, Event, EventKind, RunId, StartMode, StartOptions};
+use rafcon_engine::{
+    ControlError, Engine, EngineMode, Event, EventKind, PacedReceiver, RunId, StartMode, StartOptions,
+};
 use rafcon_model::{Outcome, StateId, StateKind, StateMachine, StatePath, Value};
 use serde_json::{Map, Value as J, json};
 use std::collections::{BTreeSet, HashMap};
 use std::io::{BufRead, IsTerminal};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::mpsc::RecvTimeoutError;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -77,7 +79,8 @@ pub fn run(args: Args) -> u8 {
     };
     let out = Out { json: args.json };
     let tracker = Arc::new(Tracker::default());
-    let printer = Printer::start(engine.subscribe_lossless(), out, index.clone(), tracker.clone());
+    // Paced: a script printing faster than the lines are written waits for them (none is lost).
+    let printer = Printer::start(engine.subscribe_paced(), out, index.clone(), tracker.clone());
     // Text mode shows log lines as `rafcon run` does (stderr, RAFCON's format); JSON mode as events.
     let logs = (!args.json).then(|| LogPrinter::start(&engine, args.run.log_level));
     install_ctrl_c(&engine, &tracker, grace);
@@ -516,7 +519,7 @@ struct Printer {
 }
 
 impl Printer {
-    fn start(events: Receiver<Arc<Event>>, out: Out, index: Arc<StateIndex>, tracker: Arc<Tracker>) -> Printer {
+    fn start(events: PacedReceiver<Event>, out: Out, index: Arc<StateIndex>, tracker: Arc<Tracker>) -> Printer {
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
         let t = tracker.clone();

@@ -28,8 +28,8 @@ mod scoped;
 mod status;
 
 pub use activation::Interrupt;
-pub use bus::{Bus, Lagged, Sequenced, Subscription};
-pub use context::{BranchResult, DeciderInfo, ScriptContext};
+pub use bus::{Bus, Lagged, PacedReceiver, Sequenced, Subscription};
+pub use context::{BranchResult, DeciderInfo, OUTPUT_BACKLOG, ScriptContext};
 pub use control::{Breakpoint, Hold};
 pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
 pub use engine::{

@@ -2,11 +2,12 @@
 
 use crate::Server;
 use crate::auth::Role;
+use crate::files;
 use crate::lock;
 use crate::machines::{self, Change, Entry};
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
-use std::path::{Component, Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 
 /// A command's failure, sent as `{"ok": false, "error": {...}}`.
@@ -191,7 +192,7 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let p = path.clone();
             let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
                 .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
             let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
             let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
                 return Err(CommandError {
@@ -223,9 +224,10 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
             let e = entry(server, msg)?;
             let target = if cmd == "save_machine_as" {
                 let p = server.confine(Path::new(str_field(msg, "path")?), false)?;
-                if p.exists()
-                    && std::fs::read_dir(&p).is_ok_and(|mut d| d.next().is_some())
-                    && !p.join("statemachine.json").is_file()
+                // Only into a new or empty folder, or over a state machine.
+                if let Some(existing) = files::Dir::open(&server.roots, &p, false).ok()
+                    && existing.entries().is_ok_and(|e| !e.is_empty())
+                    && !existing.has_file("statemachine.json")
                 {
                     return Err(CommandError::new(
                         "forbidden_path",
@@ -241,12 +243,10 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                 (g.snapshot(), g.id.clone())
             };
             let opts = server.save_options;
-            let t = target.clone();
-            let sm2 = sm.clone();
-            tokio::task::spawn_blocking(move || rafcon_format::save_with(&sm2, &t, opts))
+            let (s, t, sm2) = (server.clone(), target.clone(), sm.clone());
+            tokio::task::spawn_blocking(move || files::save_machine(&s.roots, &sm2, &t, opts))
                 .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?
-                .map_err(|e| CommandError::new("io_error", e.to_string()))?;
+                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
             let saved_path = std::fs::canonicalize(&target).unwrap_or(target);
             let mut g = lock(&e);
             g.saved_root = sm.root.clone();
@@ -273,18 +273,29 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult
                 return Ok(json!({"roots": roots}));
             };
             let dir = server.confine(Path::new(path), true)?;
-            let rd = std::fs::read_dir(&dir)
-                .map_err(|e| CommandError::new("io_error", format!("{}: {e}", dir.display())))?;
-            let mut entries: Vec<J> = rd
-                .flatten()
-                .filter(|e| e.path().is_dir() && !e.file_name().to_string_lossy().starts_with('.'))
-                .map(|e| {
-                    let p = e.path();
-                    json!({"name": e.file_name().to_string_lossy(), "path": p, "is_machine": p.join("statemachine.json").is_file()})
-                })
-                .collect();
-            entries.sort_by(|a, b| a["name"].as_str().cmp(&b["name"].as_str()));
-            Ok(json!({"path": dir, "is_machine": dir.join("statemachine.json").is_file(), "folders": entries}))
+            let opened = files::Dir::open(&server.roots, &dir, false)?;
+            let mut entries = Vec::new();
+            for (name, ty) in opened.entries()? {
+                if name.to_string_lossy().starts_with('.') {
+                    continue;
+                }
+                let p = dir.join(&name);
+                // A linked folder is listed if it leads to an allowed one (then opened there).
+                let listed = match ty {
+                    rustix::fs::FileType::Directory => true,
+                    rustix::fs::FileType::Symlink => {
+                        std::fs::canonicalize(&p).is_ok_and(|t| t.is_dir() && files::inside(&server.roots, &t))
+                    }
+                    _ => false,
+                };
+                if listed {
+                    let is_machine =
+                        opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
+                            || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
+                    entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
+                }
+            }
+            Ok(json!({"path": dir, "is_machine": opened.has_file("statemachine.json"), "folders": entries}))
         }
         "list_libraries" => {
             let libs = server.library_list();
@@ -342,6 +353,7 @@ fn edit_entry(
 ) -> Result<rafcon_model::Applied, CommandError> {
     let mut g = lock(e);
     server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
+    check_depth(&g, &edit)?;
     let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
     // The automatic layout of a machine opened without one leaves it unsaved as it was (RAFCON does
@@ -355,6 +367,52 @@ fn edit_entry(
     Ok(applied)
 }
 
+/// How deeply states may nest in a machine edited through the server. Real machines nest about ten levels
+/// (the loader refuses folders nested deeper than 128); thousands of levels would exhaust a thread's stack
+/// in the recursive checks, serialisation and drop of the model.
+pub const MAX_STATE_DEPTH: usize = 128;
+
+/// Refuses an edit after which states would nest deeper than [`MAX_STATE_DEPTH`], judged on a copy of the
+/// machine (which shares all unchanged states with it).
+fn check_depth(entry: &Entry, edit: &Edit) -> Result<(), CommandError> {
+    let mut trial = entry.snapshot();
+    let Ok(applied) = rafcon_model::apply(&mut trial, edit.clone()) else { return Ok(()) };
+    let scope = applied.scope.unwrap_or_else(|| trial.root_path());
+    let depth = trial.state(&scope).map_or(0, |s| scope.len() + subtree_depth(s));
+    if depth > MAX_STATE_DEPTH {
+        dismantle(trial.root);
+        return Err(CommandError::new(
+            "edit_refused",
+            format!("states would nest {depth} levels deep; at most {MAX_STATE_DEPTH} are allowed"),
+        ));
+    }
+    Ok(())
+}
+
+/// How many levels of states are below `state` (0 for a state without children), without recursion.
+fn subtree_depth(state: &rafcon_model::State) -> usize {
+    let mut deepest = 0;
+    let mut stack: Vec<(&rafcon_model::State, usize)> = vec![(state, 0)];
+    while let Some((s, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        stack.extend(s.children().map(|c| (&**c, d + 1)));
+    }
+    deepest
+}
+
+/// Drops a model level by level: dropping a very deep one recursively would exhaust the stack.
+fn dismantle(root: Arc<rafcon_model::State>) {
+    let mut stack = vec![root];
+    while let Some(s) = stack.pop() {
+        if let Ok(mut state) = Arc::try_unwrap(s)
+            && let Some(c) = state.container_mut()
+        {
+            let children = std::mem::take(&mut c.states);
+            stack.extend(children.values().cloned());
+        }
+    }
+}
+
 /// An edit made by a script of the running machine (`self.parent.add_state(...)`): the same path as a
 /// client's edit, announced as made by `script`.
 pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result<rafcon_model::Applied, String> {
@@ -362,75 +420,9 @@ pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result
     edit_entry(server, &e, edit, "script", false).map_err(|e| e.message)
 }
 
-/// Resolves `path` inside the allowed folders; `must_exist` for reading. A path that does not exist yet
-/// must not climb with `..` and its nearest existing ancestor must be inside.
-pub fn confine(roots: &[PathBuf], path: &Path, must_exist: bool) -> Result<PathBuf, CommandError> {
-    let forbidden = |why: String| CommandError::new("forbidden_path", why);
-    if roots.is_empty() {
-        return Err(forbidden("this server was started without folders; no files can be opened or written".into()));
-    }
-    let abs = if path.is_absolute() { path.to_path_buf() } else { roots[0].join(path) };
-    let resolved = if abs.exists() {
-        std::fs::canonicalize(&abs).map_err(|e| CommandError::new("io_error", format!("{}: {e}", abs.display())))?
-    } else {
-        if must_exist {
-            return Err(CommandError::new("not_found", format!("{} does not exist", abs.display())));
-        }
-        if abs.components().any(|c| matches!(c, Component::ParentDir)) {
-            return Err(forbidden(format!("{} may not contain '..'", abs.display())));
-        }
-        let mut existing = abs.clone();
-        let mut rest = Vec::new();
-        while !existing.exists() {
-            let Some(name) = existing.file_name() else { break };
-            rest.push(name.to_os_string());
-            existing.pop();
-        }
-        let mut p = std::fs::canonicalize(&existing)
-            .map_err(|e| CommandError::new("io_error", format!("{}: {e}", existing.display())))?;
-        for n in rest.into_iter().rev() {
-            p.push(n);
-        }
-        p
-    };
-    if roots.iter().any(|r| resolved.starts_with(r)) {
-        Ok(resolved)
-    } else {
-        Err(forbidden(format!(
-            "{} is outside the folders this server may use ({})",
-            resolved.display(),
-            roots.iter().map(|r| r.display().to_string()).collect::<Vec<_>>().join(", ")
-        )))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn paths_are_confined_to_the_allowed_folders() {
-        let dir = tempfile::tempdir().unwrap();
-        let root = std::fs::canonicalize(dir.path()).unwrap();
-        std::fs::create_dir_all(root.join("m")).unwrap();
-        let roots = vec![root.clone()];
-        assert_eq!(confine(&roots, &root.join("m"), true).unwrap(), root.join("m"));
-        assert_eq!(confine(&roots, Path::new("m"), true).unwrap(), root.join("m"), "relative to the first folder");
-        assert_eq!(confine(&roots, &root.join("new/deeper"), false).unwrap(), root.join("new/deeper"));
-        assert_eq!(confine(&roots, Path::new("/etc"), true).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("m/../../x"), false).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("nothing"), true).unwrap_err().code, "not_found");
-        #[cfg(unix)]
-        {
-            std::os::unix::fs::symlink("/etc", root.join("escape")).unwrap();
-            assert_eq!(
-                confine(&roots, &root.join("escape"), true).unwrap_err().code,
-                "forbidden_path",
-                "symlinks out are refused"
-            );
-        }
-        assert_eq!(confine(&[], &root, true).unwrap_err().code, "forbidden_path");
-    }
 
     #[test]
     fn every_known_command_has_a_role() {

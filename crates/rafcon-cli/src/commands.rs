@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod debug;
+pub mod doctor;
 pub mod history;
 pub mod run;
 pub mod save;

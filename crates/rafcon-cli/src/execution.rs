@@ -97,13 +97,22 @@ pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
     LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
 }
 
+/// The process's Python script host; a virtual environment that cannot be used is said on stderr.
+pub fn python_host() -> Result<Arc<rafcon_python::PythonHost>, String> {
+    if let Some(w) = &rafcon_python::environment().warning {
+        static SAID: std::sync::Once = std::sync::Once::new();
+        SAID.call_once(|| eprintln!("rafcon: warning: {w}"));
+    }
+    rafcon_python::PythonHost::shared().map_err(|e| e.to_string())
+}
+
 /// An engine for `machine` with the Python host and the process's global variables.
 pub fn python_engine(
     machine: StateMachine,
     folders: HashMap<StatePath, PathBuf>,
     config: EngineConfig,
 ) -> Result<Engine, String> {
-    let host = rafcon_python::PythonHost::shared().map_err(|e| e.to_string())?;
+    let host = python_host()?;
     host.set_log_level(config.log_level);
     let engine = Engine::new(machine, host, rafcon_python::shared_gvm(), config);
     engine.set_state_folders(folders);

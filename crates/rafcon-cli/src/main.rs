@@ -27,10 +27,17 @@ pub fn release_freed_memory() {
 }
 
 #[derive(Parser)]
-#[command(name = "rafcon", version, about = "RAFCON state machines: validate, inspect, convert, run, debug, serve")]
+#[command(
+    name = "rafcon",
+    disable_version_flag = true,
+    about = "RAFCON state machines: validate, inspect, convert, run, debug, serve"
+)]
 struct Cli {
+    /// Print the version and the Python interpreter and site-packages scripts import from.
+    #[arg(short = 'V', long)]
+    version: bool,
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -56,6 +63,9 @@ enum Command {
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
+    /// Say which Python scripts run with: the interpreter, the virtual environment, the site-packages,
+    /// whether RAFCON itself is installed there. Exit 0 = fine, 1 = a problem (explained).
+    Doctor(commands::doctor::Args),
 }
 
 /// No transparent huge pages for this process. mimalloc asks for them on its arena, and the kernel then
@@ -73,7 +83,15 @@ fn no_huge_pages() {
 fn main() -> ExitCode {
     no_huge_pages();
     let cli = Cli::parse();
-    let code = match cli.command {
+    if cli.version {
+        return ExitCode::from(commands::doctor::version());
+    }
+    let Some(command) = cli.command else {
+        use clap::CommandFactory;
+        let _ = Cli::command().print_help();
+        return ExitCode::from(2);
+    };
+    let code = match command {
         Command::Validate(a) => commands::validate::run(a),
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
@@ -82,6 +100,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => commands::serve::run(a),
         Command::Debug(a) => commands::debug::run(a),
         Command::History(a) => commands::history::run(a),
+        Command::Doctor(a) => commands::doctor::run(a),
     };
     ExitCode::from(code)
 }

@@ -2,10 +2,11 @@
 //! its running children (preemption is recursive), its status, and how to interrupt its script.
 
 use crate::bus::lock;
+use crate::ports::PortValues;
 use crate::status::StateStatus;
 use rafcon_model::{State, StatePath};
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU32, AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, OnceLock, PoisonError};
 use std::time::{Duration, Instant};
 
 /// How the script host interrupts a script that ignores preemption (an asynchronous exception).
@@ -50,6 +51,10 @@ pub(crate) struct Activation {
     script_thread: AtomicU64,
     script_state: AtomicU8,
     pub escalations: AtomicU32,
+    /// What the activation was given and what it produced, for scripts that look at other states
+    /// (`self.parent.input_data`, the previously executed state's `output_data`).
+    inputs: OnceLock<Arc<PortValues>>,
+    outputs: OnceLock<Arc<PortValues>>,
 }
 
 impl Activation {
@@ -69,6 +74,8 @@ impl Activation {
             script_thread: AtomicU64::new(0),
             script_state: AtomicU8::new(0),
             escalations: AtomicU32::new(0),
+            inputs: OnceLock::new(),
+            outputs: OnceLock::new(),
         })
     }
 
@@ -290,6 +297,37 @@ impl Activation {
             Ok(_) | Err(2) => Some(self.script_thread.load(Ordering::SeqCst).wrapping_sub(1)),
             Err(_) => None,
         }
+    }
+
+    pub fn set_inputs(&self, inputs: &Arc<PortValues>) {
+        let _ = self.inputs.set(inputs.clone());
+    }
+
+    pub fn set_outputs(&self, outputs: &Arc<PortValues>) {
+        let _ = self.outputs.set(outputs.clone());
+    }
+
+    /// The inputs the activation started with (`None` before it started).
+    pub fn inputs(&self) -> Option<&Arc<PortValues>> {
+        self.inputs.get()
+    }
+
+    /// The outputs it finished with (`None` while it runs).
+    pub fn outputs(&self) -> Option<&Arc<PortValues>> {
+        self.outputs.get()
+    }
+
+    /// The running descendant at `path` (this activation if `path` is its own), if any.
+    pub fn find(self: &Arc<Self>, path: &StatePath) -> Option<Arc<Activation>> {
+        let mut cur = self.clone();
+        if !path.ids().starts_with(cur.path.ids()) {
+            return None;
+        }
+        while cur.path.len() < path.len() {
+            let next = cur.children().into_iter().find(|c| path.ids().starts_with(c.path.ids()))?;
+            cur = next;
+        }
+        (cur.path.ids() == path.ids()).then_some(cur)
     }
 
     /// Every activation in this subtree (depth first).

@@ -1,14 +1,120 @@
 //! `self` of a running script, engine side: the flags and waits of spec 4.4, logging tagged with the state,
-//! the global variable manager, and the decider's view of the barrier's children.
+//! the global variable manager, the decider's view of the barrier's children, the other states a script
+//! looks at (`self.parent`, `get_previously_executed_state()`) and the engine controls it may call.
 
 use crate::activation::{Activation, Interrupt};
+use crate::bus::lock;
 use crate::events::EventKind;
 use crate::gvm::GlobalVariableManager;
-use crate::run::RunShared;
-use crate::status::LogLevel;
-use rafcon_model::{Applied, Edit, Outcome, State, StateId, StatePath, Value};
-use std::sync::Arc;
+use crate::ports::PortValues;
+use crate::run::{RunShared, outcome_of};
+use crate::scoped::ScopedData;
+use crate::status::{EngineMode, LogLevel, StateStatus};
+use rafcon_model::fxhash::FxHashMap;
+use rafcon_model::{Applied, Edit, Outcome, OutcomeId, State, StateId, StatePath, Value};
+use std::path::Path;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
+
+/// The state whose record precedes a state's call record in RAFCON's execution history (spec 4.4
+/// `get_previously_executed_state`).
+#[derive(Clone)]
+pub(crate) enum Previous {
+    /// The sibling that ran before, with the outcome it finished with.
+    Finished(Arc<Activation>, OutcomeId),
+    /// A state still running: the container of its first child, a concurrency state for its branches and
+    /// its decider, a root execution state for itself. Its final outcome is that of its previous run.
+    Running(Arc<Activation>),
+    /// No record precedes (the content root of a library state that is the machine's root).
+    Nothing,
+}
+
+/// The final outcome of every container, library state and root state, by path, kept by the engine
+/// across runs (RAFCON keeps `final_outcome` on its state objects until they finish again).
+#[derive(Default)]
+pub(crate) struct FinalOutcomes(Mutex<FxHashMap<Arc<StatePath>, Outcome>>);
+
+impl FinalOutcomes {
+    pub fn remember(&self, path: &Arc<StatePath>, outcome: Outcome) {
+        lock(&self.0).insert(path.clone(), outcome);
+    }
+
+    pub fn get(&self, path: &StatePath) -> Option<Outcome> {
+        lock(&self.0).get(path).cloned()
+    }
+}
+
+/// Another state of the running machine as a script sees it: its model as it is now, where it is, its
+/// activation if it runs (or ran just before), and the outcome it last finished with.
+#[derive(Clone)]
+pub struct StateRef {
+    pub state: Arc<State>,
+    pub path: Arc<StatePath>,
+    act: Option<Arc<Activation>>,
+    /// RAFCON's `final_outcome`: the outcome it last finished with, if known (see docs/scripts.md).
+    pub final_outcome: Option<Outcome>,
+}
+
+impl StateRef {
+    pub fn preempted(&self) -> bool {
+        self.act.as_ref().is_some_and(|a| a.preempted())
+    }
+
+    pub fn paused(&self) -> bool {
+        self.act.as_ref().is_some_and(|a| a.paused())
+    }
+
+    pub fn started(&self) -> bool {
+        self.act.as_ref().is_some_and(|a| a.started())
+    }
+
+    /// Waits until the state is preempted (`true`) or `timeout` passed; `false` at once if it does not run.
+    pub fn preemptive_wait(&self, timeout: Option<Duration>) -> bool {
+        self.act.as_ref().is_some_and(|a| a.preemptive_wait(timeout))
+    }
+
+    /// Waits until the state is paused or preempted.
+    pub fn wait_for_interruption(&self, timeout: Option<Duration>) -> bool {
+        self.act.as_ref().is_some_and(|a| a.wait_for_interruption(timeout))
+    }
+
+    /// Waits until the state is resumed or preempted.
+    pub fn wait_for_unpause(&self, timeout: Option<Duration>) -> bool {
+        self.act.as_ref().is_some_and(|a| a.wait_for_unpause(timeout))
+    }
+
+    pub fn status(&self) -> StateStatus {
+        self.act.as_ref().map_or(StateStatus::Inactive, |a| a.status())
+    }
+
+    /// RAFCON's run id of the activation, if it runs or ran.
+    pub fn run_id(&self) -> Option<u64> {
+        self.act.as_ref().map(|a| a.id)
+    }
+
+    /// The inputs of its (last) activation.
+    pub fn inputs(&self) -> Option<&Arc<PortValues>> {
+        self.act.as_ref()?.inputs()
+    }
+
+    /// The outputs of its last activation, once it finished.
+    pub fn outputs(&self) -> Option<&Arc<PortValues>> {
+        self.act.as_ref()?.outputs()
+    }
+}
+
+/// The engine controls a script may call (RAFCON's `state_machine_execution_engine`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MachineControl {
+    /// Containers hold at their next decision point until resumed; scripts see `paused`.
+    Pause,
+    /// Continue a paused or stepping run (RAFCON's `start` while running).
+    Resume,
+    /// Hold at the next decision point and go on step by step (debugger commands continue it).
+    StepMode,
+    /// Stop the run as the engine's stop does: everything is preempted, preemption handlers run.
+    Stop,
+}
 
 /// How one concurrent child of a barrier ended, for its decider (spec 4.4 decider extras).
 #[derive(Clone, Debug)]
@@ -53,7 +159,7 @@ pub struct ScriptContext {
     pub(crate) shared: Arc<RunShared>,
     pub(crate) decider: Option<Arc<DeciderInfo>>,
     pub(crate) parent: Option<Arc<Activation>>,
-    pub(crate) previous: Option<Arc<State>>,
+    pub(crate) previous: Option<Previous>,
 }
 
 impl ScriptContext {
@@ -141,24 +247,102 @@ impl ScriptContext {
         self.decider.as_deref()
     }
 
-    /// The parent state, if any.
-    pub fn parent_state(&self) -> Option<&Arc<State>> {
-        self.parent.as_ref().map(|p| &p.state)
+    /// The inputs this state was started with.
+    pub fn inputs(&self) -> Option<&Arc<PortValues>> {
+        self.act.inputs()
     }
 
-    pub fn parent_path(&self) -> Option<&Arc<StatePath>> {
-        self.parent.as_ref().map(|p| &p.path)
+    /// The parent state as it runs (`self.parent`); `None` for the root.
+    pub fn parent(&self) -> Option<StateRef> {
+        self.parent.as_ref().map(|p| self.running_ref(p))
     }
 
-    /// The parent's preempted flag (`self.parent.preempted`).
-    pub fn parent_preempted(&self) -> bool {
-        self.parent.as_ref().is_some_and(|p| p.preempted())
+    fn running_ref(&self, act: &Arc<Activation>) -> StateRef {
+        StateRef {
+            state: act.state.clone(),
+            path: act.path.clone(),
+            act: Some(act.clone()),
+            final_outcome: self.shared.final_outcomes.get(&act.path),
+        }
     }
 
-    /// The sibling that ran just before this state in the same container run (spec 4.4
-    /// `get_previously_executed_state`; the parent when this state is the first).
-    pub fn previously_executed_state(&self) -> Option<&Arc<State>> {
-        self.previous.as_ref().or(self.parent_state())
+    /// RAFCON's `get_previously_executed_state()` (spec 4.4): the sibling that ran before this state (with
+    /// the outcome of that run), else the container (the concurrency state for a branch or the decider), a
+    /// root state itself, each with the outcome of its previous completed run. `None` where RAFCON's
+    /// history has no preceding record.
+    pub fn previously_executed_state(&self) -> Option<StateRef> {
+        let prev = match &self.previous {
+            Some(p) => p.clone(),
+            None => Previous::Running(self.parent.clone().unwrap_or_else(|| self.act.clone())),
+        };
+        match prev {
+            Previous::Finished(a, outcome) => Some(StateRef {
+                state: a.state.clone(),
+                path: a.path.clone(),
+                final_outcome: Some(outcome_of(&a.state, outcome)),
+                act: Some(a),
+            }),
+            Previous::Running(a) => Some(self.running_ref(&a)),
+            Previous::Nothing => None,
+        }
+    }
+
+    /// Any state of the machine as it is now (edits included), with its activation if it runs.
+    pub fn state_ref(&self, path: &StatePath) -> Option<StateRef> {
+        let state = self.state_at(path)?;
+        let root = lock(&self.shared.root).clone();
+        let act = root.and_then(|r| r.find(path));
+        let path = act.as_ref().map(|a| a.path.clone()).unwrap_or_else(|| Arc::new(path.clone()));
+        let final_outcome = self.shared.final_outcomes.get(&path);
+        Some(StateRef { state, path, act, final_outcome })
+    }
+
+    /// The outcome this state last finished with, if the engine remembers it (containers, library states
+    /// and the root; spec 4.4 `final_outcome`).
+    pub fn final_outcome(&self) -> Option<Outcome> {
+        self.shared.final_outcomes.get(&self.act.path)
+    }
+
+    /// The scoped data of the running container at `path` as it is now, from the in-memory history
+    /// (`None` if the history is off or the container does not run).
+    pub fn scoped_data(&self, path: &StatePath) -> Option<ScopedData> {
+        let history = self.shared.history.as_ref().filter(|h| h.keeps_records())?;
+        let root = lock(&self.shared.root).clone()?;
+        let act = root.find(path)?;
+        let last = history.len().checked_sub(1)?;
+        Some(history.scoped_data_at(act.id, crate::history::RecordId(last as u32)))
+    }
+
+    /// The folder the state at `path` was loaded from, if known.
+    pub fn state_folder(&self, path: &StatePath) -> Option<&Path> {
+        self.shared.script_files.get(path).and_then(|f| f.parent())
+    }
+
+    /// The engine's mode (RAFCON's `state_machine_execution_engine.status.execution_mode`).
+    pub fn machine_mode(&self) -> EngineMode {
+        self.shared.controller.mode()
+    }
+
+    /// Pauses, resumes, steps or stops the machine this state runs in, as the engine's controls of the
+    /// same names do (RAFCON scripts call `state_machine_execution_engine.pause()` and friends).
+    pub fn control_machine(&self, control: MachineControl) {
+        let root = lock(&self.shared.root).clone();
+        match control {
+            MachineControl::Pause => {
+                self.shared.controller.pause();
+                if let Some(r) = root {
+                    r.set_paused(true);
+                }
+            }
+            MachineControl::Resume => {
+                self.shared.controller.resume();
+                if let Some(r) = root {
+                    r.set_paused(false);
+                }
+            }
+            MachineControl::StepMode => self.shared.controller.step_mode(),
+            MachineControl::Stop => self.shared.request_stop(),
+        }
     }
 
     /// Lets the engine interrupt this script when it ignores preemption (the host raises an asynchronous
@@ -169,8 +353,18 @@ impl ScriptContext {
 
     /// The path by state names (`root/child`), looked up in the current model.
     pub fn path_names(&self) -> String {
+        self.names_of(&self.act.path)
+    }
+
+    /// The path of any state by names, looked up in the current model.
+    pub fn names_of(&self, path: &StatePath) -> String {
         let model = self.shared.model.read().unwrap_or_else(std::sync::PoisonError::into_inner);
-        model.names_of(&self.act.path)
+        model.names_of(path)
+    }
+
+    /// The activation's status (RAFCON's `state_execution_status`).
+    pub fn status(&self) -> StateStatus {
+        self.act.status()
     }
 
     /// For hosts that implement [`crate::ScriptHost::interrupt`]: the script starts on `thread` (the host's
@@ -197,12 +391,6 @@ impl ScriptContext {
     /// must make sure an interrupt requested concurrently has no effect afterwards.
     pub fn clear_interrupt(&self) {
         self.act.set_interrupt(None);
-    }
-
-    /// Stops the machine this state runs in, as the engine's `stop` does (RAFCON scripts call
-    /// `state_machine_execution_engine.stop()`): everything is preempted, preemption handlers run.
-    pub fn stop_machine(&self) {
-        self.shared.request_stop();
     }
 
     /// The state at `path` in the machine as it is now (edits included).

@@ -3,6 +3,7 @@
 
 use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
+use crate::context::FinalOutcomes;
 use crate::control::{Breakpoint, Controller, Hold};
 use crate::events::{Event, EventBus, EventKind, RunId};
 use crate::gvm::GlobalVariableManager;
@@ -193,6 +194,7 @@ struct Inner {
     indices: Arc<IndexCache>,
     edit_handler: RwLock<Option<EditHandler>>,
     library_resolver: RwLock<Option<LibraryResolver>>,
+    final_outcomes: Arc<FinalOutcomes>,
 }
 
 /// The engine of one state machine.
@@ -241,6 +243,7 @@ impl Engine {
                 indices,
                 edit_handler: RwLock::new(None),
                 library_resolver: RwLock::new(None),
+                final_outcomes: Arc::default(),
             }),
         }
     }
@@ -363,6 +366,7 @@ impl Engine {
             }),
             controller: inner.controller.clone(),
             replay,
+            final_outcomes: inner.final_outcomes.clone(),
         });
         shared.create_root(root.clone());
         // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).

@@ -6,7 +6,8 @@
 
 use crate::bus::{Bus, Sequenced, lock};
 use rafcon_model::{DataType, Value};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -28,9 +29,12 @@ pub enum GvmError {
     /// `AttributeError`.
     #[error("global variable {0:?} does not exist")]
     Missing(String),
-    /// `RuntimeError` (RAFCON: only an error log and `False`).
-    #[error("global variable {0:?} is not locked")]
+    /// RAFCON: only an error log and `False`.
+    #[error("global variable {0:?} is not locked, thus cannot unlock it")]
     NotLocked(String),
+    /// `KeyError`: unlocking a key that was never set.
+    #[error("{0:?}")]
+    NeverSet(String),
 }
 
 #[derive(Clone, Debug)]
@@ -38,7 +42,14 @@ struct Var {
     value: Value,
     data_type: Option<DataType>,
     per_reference: bool,
+    /// The key of the lock a holder has now.
     access_key: Option<String>,
+    /// RAFCON compat (spec 4.5): the key of the variable's last lock, which `unlock_variable` compares
+    /// before anything else. `None` after an access without a held lock (RAFCON locks the variable
+    /// internally for it, with a key nobody knows).
+    last_key: Option<String>,
+    /// Insertion order (`get_all_keys` lists keys as a Python dict does).
+    order: u64,
 }
 
 /// Options of [`GlobalVariableManager::set_variable`].
@@ -80,6 +91,9 @@ impl Sequenced for GvmChange {
 /// The global variable manager.
 pub struct GlobalVariableManager {
     vars: Mutex<HashMap<String, Var>>,
+    next_order: AtomicU64,
+    /// Keys of deleted variables: RAFCON keeps their access key, so unlocking them is a wrong-key error.
+    deleted: Mutex<HashSet<String>>,
     unlocked: Condvar,
     changes: Arc<Bus<GvmChange>>,
 }
@@ -120,6 +134,8 @@ impl GlobalVariableManager {
     pub fn new() -> GlobalVariableManager {
         GlobalVariableManager {
             vars: Mutex::new(HashMap::new()),
+            next_order: AtomicU64::new(0),
+            deleted: Mutex::new(HashSet::new()),
             unlocked: Condvar::new(),
             changes: Arc::new(Bus::new(4096)),
         }
@@ -136,6 +152,16 @@ impl GlobalVariableManager {
     /// Change notifications (a bounded stream; see [`Bus`]).
     pub fn changes(&self) -> &Arc<Bus<GvmChange>> {
         &self.changes
+    }
+
+    /// What a variable written again keeps: its lock, and its order. An access without the held lock
+    /// forgets the last key (RAFCON locks internally for it).
+    fn kept_of(&self, g: &HashMap<String, Var>, key: &str) -> (Option<String>, Option<String>, u64) {
+        match g.get(key) {
+            Some(v) if v.access_key.is_some() => (v.access_key.clone(), v.last_key.clone(), v.order),
+            Some(v) => (None, None, v.order),
+            None => (None, None, self.next_order.fetch_add(1, Ordering::Relaxed)),
+        }
     }
 
     /// Waits while `key` is locked with a key other than `access_key`; errors for a wrong key.
@@ -181,12 +207,18 @@ impl GlobalVariableManager {
                 data_type: effective.name().to_string(),
             });
         }
-        let access_key = g.get(key).and_then(|v| v.access_key.clone());
-        let old = g.insert(
-            key.to_string(),
-            Var { value: value.clone(), data_type: Some(effective), per_reference: opts.per_reference, access_key },
-        );
+        let (access_key, last_key, order) = self.kept_of(&g, key);
+        let var = Var {
+            value: value.clone(),
+            data_type: Some(effective),
+            per_reference: opts.per_reference,
+            access_key,
+            last_key,
+            order,
+        };
+        let old = g.insert(key.to_string(), var);
         drop(g);
+        lock(&self.deleted).remove(key);
         // Dropped outside the lock: releasing a script object may run the script's code.
         drop(old);
         self.changed(key, GvmChangeKind::Set(value));
@@ -203,8 +235,11 @@ impl GlobalVariableManager {
         access_key: Option<&str>,
     ) -> Result<Option<(Value, bool)>, GvmError> {
         let g = self.vars();
-        let g = self.wait_accessible(g, key, access_key)?;
-        let Some(var) = g.get(key) else { return Ok(None) };
+        let mut g = self.wait_accessible(g, key, access_key)?;
+        let Some(var) = g.get_mut(key) else { return Ok(None) };
+        if var.access_key.is_none() {
+            var.last_key = None;
+        }
         if var.per_reference {
             Ok(Some((var.value.clone(), per_reference != Some(false))))
         } else if per_reference == Some(true) {
@@ -223,11 +258,13 @@ impl GlobalVariableManager {
     pub fn set(&self, key: &str, value: Value) {
         let old = {
             let mut g = self.vars();
-            let (data_type, access_key) =
-                g.get(key).map_or((None, None), |v| (v.data_type.clone(), v.access_key.clone()));
-            g.insert(key.to_string(), Var { value: value.clone(), data_type, per_reference: false, access_key })
+            let data_type = g.get(key).and_then(|v| v.data_type.clone());
+            let (access_key, last_key, order) = self.kept_of(&g, key);
+            let var = Var { value: value.clone(), data_type, per_reference: false, access_key, last_key, order };
+            g.insert(key.to_string(), var)
         };
         drop(old);
+        lock(&self.deleted).remove(key);
         self.changed(key, GvmChangeKind::Set(value));
     }
 
@@ -245,6 +282,7 @@ impl GlobalVariableManager {
             }
         };
         drop(old);
+        lock(&self.deleted).insert(key.to_string());
         self.changed(key, GvmChangeKind::Deleted);
         Ok(())
     }
@@ -260,6 +298,7 @@ impl GlobalVariableManager {
                 Some(v) if v.access_key.is_none() => {
                     let k = new_access_key();
                     v.access_key = Some(k.clone());
+                    v.last_key = Some(k.clone());
                     drop(g);
                     self.changed(key, GvmChangeKind::Locked);
                     return Some(k);
@@ -279,15 +318,25 @@ impl GlobalVariableManager {
         }
     }
 
-    /// Unlocks a variable. `force` unlocks whatever the key.
+    /// Unlocks a variable; `force` unlocks whatever the key. RAFCON compat (spec 4.5): a key never set is
+    /// [`GvmError::NeverSet`]; then the key is compared with the variable's last lock key (a deleted
+    /// variable's is unknown) before it is checked whether the variable is locked at all.
     pub fn unlock_variable(&self, key: &str, access_key: &str, force: bool) -> Result<(), GvmError> {
         let mut g = self.vars();
-        let v = g.get_mut(key).ok_or_else(|| GvmError::Missing(key.to_string()))?;
-        match &v.access_key {
-            None => return Err(GvmError::NotLocked(key.to_string())),
-            Some(k) if k != access_key && !force => return Err(GvmError::WrongAccessKey(key.to_string())),
-            Some(_) => v.access_key = None,
+        let Some(v) = g.get_mut(key) else {
+            return Err(match (lock(&self.deleted).contains(key), force) {
+                (false, _) => GvmError::NeverSet(key.to_string()),
+                (true, false) => GvmError::WrongAccessKey(key.to_string()),
+                (true, true) => GvmError::Missing(key.to_string()),
+            });
+        };
+        if !force && v.last_key.as_deref() != Some(access_key) {
+            return Err(GvmError::WrongAccessKey(key.to_string()));
         }
+        if v.access_key.is_none() {
+            return Err(GvmError::NotLocked(key.to_string()));
+        }
+        v.access_key = None;
         drop(g);
         self.unlocked.notify_all();
         self.changed(key, GvmChangeKind::Unlocked);
@@ -298,11 +347,12 @@ impl GlobalVariableManager {
         self.vars().get(key).is_some_and(|v| v.access_key.is_some())
     }
 
-    /// Every key, sorted.
+    /// Every key, in the order the variables were created (a Python dict's order, as in RAFCON).
     pub fn get_all_keys(&self) -> Vec<String> {
-        let mut keys: Vec<String> = self.vars().keys().cloned().collect();
-        keys.sort();
-        keys
+        let g = self.vars();
+        let mut keys: Vec<(u64, &String)> = g.iter().map(|(k, v)| (v.order, k)).collect();
+        keys.sort_unstable();
+        keys.into_iter().map(|(_, k)| k.clone()).collect()
     }
 
     /// RAFCON compat (spec 4.5, 8.20): despite the name, every key that *contains* `s`.
@@ -329,6 +379,7 @@ impl GlobalVariableManager {
     pub fn clear(&self) {
         let old = std::mem::take(&mut *self.vars());
         drop(old);
+        lock(&self.deleted).clear();
         self.unlocked.notify_all();
         self.changed("", GvmChangeKind::Cleared);
     }
@@ -371,6 +422,39 @@ mod tests {
     }
 
     #[test]
+    fn unlocking_checks_a_never_set_key_then_the_key_then_the_lock() {
+        let gvm = GlobalVariableManager::new();
+        assert_eq!(gvm.unlock_variable("never", "K", false), Err(GvmError::NeverSet("never".into())));
+        gvm.set("x", Value::Int(1));
+        // not locked, but the key is wrong: the key is checked first
+        assert_eq!(gvm.unlock_variable("x", "WRONGWRONG", false), Err(GvmError::WrongAccessKey("x".into())));
+        let key = gvm.lock_variable("x", false, None).unwrap();
+        gvm.unlock_variable("x", &key, false).unwrap();
+        assert_eq!(gvm.unlock_variable("x", &key, false), Err(GvmError::NotLocked("x".into())));
+        // a read without the lock is an internal lock with a key nobody knows
+        gvm.get_variable("x", None, None).unwrap();
+        assert_eq!(gvm.unlock_variable("x", &key, false), Err(GvmError::WrongAccessKey("x".into())));
+        assert_eq!(gvm.unlock_variable("x", "ANY", true), Err(GvmError::NotLocked("x".into())));
+        gvm.delete_variable("x").unwrap();
+        assert_eq!(gvm.unlock_variable("x", &key, false), Err(GvmError::WrongAccessKey("x".into())));
+        assert_eq!(gvm.unlock_variable("x", &key, true), Err(GvmError::Missing("x".into())));
+    }
+
+    #[test]
+    fn keys_are_listed_in_creation_order_and_overwriting_keeps_the_place() {
+        let gvm = GlobalVariableManager::new();
+        for k in ["zeta", "alpha", "mid"] {
+            gvm.set(k, Value::Int(1));
+        }
+        gvm.set("zeta", Value::Int(2));
+        gvm.set_variable("alpha", Value::Int(3), SetOptions::default()).unwrap();
+        assert_eq!(gvm.get_all_keys(), ["zeta", "alpha", "mid"]);
+        gvm.delete_variable("zeta").unwrap();
+        gvm.set("zeta", Value::Int(4));
+        assert_eq!(gvm.get_all_keys(), ["alpha", "mid", "zeta"]);
+    }
+
+    #[test]
     fn a_writer_without_key_waits_until_the_holder_unlocks() {
         let gvm = Arc::new(GlobalVariableManager::new());
         gvm.set("x", Value::Int(1));
@@ -390,7 +474,7 @@ mod tests {
         gvm.set("robot_pose", Value::Int(1));
         gvm.set("pose_of_ball", Value::Int(2));
         gvm.set("other", Value::Int(3));
-        assert_eq!(gvm.get_all_keys_starting_with("pose"), ["pose_of_ball", "robot_pose"]);
+        assert_eq!(gvm.get_all_keys_starting_with("pose"), ["robot_pose", "pose_of_ball"]);
         let by_ref = SetOptions { per_reference: true, ..Default::default() };
         gvm.set_variable("obj", Value::Int(5), by_ref).unwrap();
         assert_eq!(gvm.get_variable("obj", None, None).unwrap(), Some((Value::Int(5), true)));

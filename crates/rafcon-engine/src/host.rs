@@ -19,8 +19,9 @@ pub struct ScriptCall<'a> {
     pub inputs: &'a PortValues,
     /// Outputs, pre-filled with the defaults; the behaviour overwrites them.
     pub outputs: PortValues,
-    /// Keys the behaviour wrote that are no output port (other than `error`): ignored with a warning.
-    pub unknown_outputs: Vec<String>,
+    /// Keys the behaviour wrote that are no output port (other than `error`), with their values: a
+    /// container ignores them with a warning; a root state's outputs keep them (spec 4.2).
+    pub unknown_outputs: Vec<(String, Value)>,
     /// `self` of the script: flags, waits, logging, global variables, decider queries.
     pub context: &'a ScriptContext,
 }
@@ -55,7 +56,7 @@ impl<'a> ScriptCall<'a> {
         match self.output_id(name) {
             Some(id) => self.outputs.set(id, value),
             None if name == "error" => self.outputs.error = Some(value),
-            None => self.unknown_outputs.push(name.to_string()),
+            None => self.unknown_outputs.push((name.to_string(), value)),
         }
     }
 }

@@ -28,7 +28,7 @@ mod status;
 
 pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, Sequenced, Subscription};
-pub use context::{BranchResult, DeciderInfo, ScriptContext};
+pub use context::{BranchResult, DeciderInfo, MachineControl, ScriptContext, StateRef};
 pub use control::{Breakpoint, Hold};
 pub use engine::{
     ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,

@@ -9,6 +9,9 @@ use rafcon_model::{DataPort, DataPortId, State, Value};
 pub struct PortValues {
     pub ports: Vec<(DataPortId, Value)>,
     pub error: Option<Value>,
+    /// Keys a root execution state's script wrote that are no output port, in writing order (RAFCON
+    /// reports the root's whole output dict).
+    pub extra: Vec<(String, Value)>,
 }
 
 impl PortValues {
@@ -18,7 +21,7 @@ impl PortValues {
 
     /// Every port with the given value function, in port order.
     pub fn from_ports(ports: &IdMap<DataPortId, DataPort>, mut value: impl FnMut(&DataPort) -> Value) -> PortValues {
-        PortValues { ports: ports.values().map(|p| (p.id, value(p))).collect(), error: None }
+        PortValues { ports: ports.values().map(|p| (p.id, value(p))).collect(), error: None, extra: Vec::new() }
     }
 
     pub fn get(&self, id: DataPortId) -> Option<&Value> {
@@ -38,7 +41,7 @@ impl PortValues {
     }
 
     pub fn is_empty(&self) -> bool {
-        self.ports.is_empty() && self.error.is_none()
+        self.ports.is_empty() && self.error.is_none() && self.extra.is_empty()
     }
 
     /// `(name, value)` pairs, names taken from the given ports (inputs or outputs of `state`).
@@ -67,6 +70,7 @@ impl PortValues {
 
     fn with_error<'a>(&'a self, it: impl Iterator<Item = (&'a str, &'a Value)>) -> Vec<(String, Value)> {
         let mut v: Vec<(String, Value)> = it.map(|(n, v)| (n.to_string(), v.clone())).collect();
+        v.extend(self.extra.iter().cloned());
         if let Some(e) = &self.error {
             v.push(("error".into(), e.clone()));
         }

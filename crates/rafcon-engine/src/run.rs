@@ -4,7 +4,7 @@
 use crate::EngineConfig;
 use crate::activation::{Activation, Join};
 use crate::bus::lock;
-use crate::context::{BranchResult, DeciderInfo, ScriptContext};
+use crate::context::{BranchResult, DeciderInfo, FinalOutcomes, Previous, ScriptContext};
 use crate::control::{Controller, Gate};
 use crate::engine::ScriptEditor;
 use crate::events::{self, EventBus, EventKind, RunId};
@@ -59,6 +59,8 @@ pub(crate) struct RunShared {
     done_cond: Condvar,
     watchdog_started: AtomicBool,
     stop_hook: Mutex<Option<Arc<dyn Fn() + Send + Sync>>>,
+    /// Kept by the engine across runs (spec 4.4 `final_outcome`).
+    pub final_outcomes: Arc<FinalOutcomes>,
 }
 
 /// The per-thread position in the history: the last record written by this branch.
@@ -114,7 +116,8 @@ enum Back {
 #[derive(Default, Clone)]
 pub(crate) struct Extras {
     pub decider: Option<Arc<DeciderInfo>>,
-    pub previous: Option<Arc<State>>,
+    /// `None`: the parent (or the state itself, at the root) precedes it.
+    pub previous: Option<Previous>,
 }
 
 pub(crate) struct RunSetup {
@@ -132,9 +135,10 @@ pub(crate) struct RunSetup {
     pub editor: Arc<ScriptEditor>,
     pub controller: Arc<Controller>,
     pub replay: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
+    pub final_outcomes: Arc<FinalOutcomes>,
 }
 
-fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
+pub(crate) fn outcome_of(state: &State, id: OutcomeId) -> Outcome {
     state.outcomes.get(&id).cloned().unwrap_or_else(|| Outcome {
         id,
         name: match id.0 {
@@ -239,6 +243,7 @@ impl RunShared {
             done_cond: Condvar::new(),
             watchdog_started: AtomicBool::new(false),
             stop_hook: Mutex::new(None),
+            final_outcomes: s.final_outcomes,
         })
     }
 
@@ -634,7 +639,10 @@ impl RunShared {
             let r = self.call_record(&br, &act, CallType::Execute, inputs.clone(), 0);
             self.record(&mut br, r);
         }
-        let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), Extras::default());
+        // RAFCON compat (spec 4.4): a root library's content root finds no record before its own call.
+        let previous = matches!(root.kind, StateKind::Library(_)).then_some(Previous::Nothing);
+        let extras = Extras { decider: None, previous };
+        let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), extras);
         if done.backed {
             self.log(Some(&path), LogLevel::INFO, "stepped back past the first state: the run ends".into());
         }
@@ -705,6 +713,7 @@ impl RunShared {
         }
         let status = if state.state_type().is_container() { StateStatus::ExecuteChildren } else { StateStatus::Active };
         act.set_status(status);
+        act.set_inputs(&inputs);
         self.check_types(&state, &state.input_data_ports, &inputs, "input", &act.path);
         self.emit(EventKind::StateEntered {
             activation: act.id,
@@ -719,7 +728,12 @@ impl RunShared {
             StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
             StateKind::PreemptiveConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, false)),
             StateKind::BarrierConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, true)),
-            StateKind::Library(_) => self.run_library(br, act, &inputs, outputs),
+            StateKind::Library(_) => {
+                // RAFCON compat (spec 4.4): a library state writes no records of its own, so an execution
+                // state as its content is preceded by what preceded the library state.
+                let previous = extras.previous.or_else(|| parent.map(|p| Previous::Running(p.clone())));
+                self.run_library(br, act, &inputs, outputs, previous)
+            }
         };
         let Some((outcome, outputs)) = ran else {
             // Stepped back past its first child (spec 5.12).
@@ -729,6 +743,12 @@ impl RunShared {
         };
         act.set_status(StateStatus::WaitForNextState);
         let outputs = Arc::new(outputs);
+        act.set_outputs(&outputs);
+        // Scripts ask for the final outcome of running containers and of the root (spec 4.4); an
+        // execution state's comes with it as the previous sibling.
+        if parent.is_none() || !state.state_type().has_script() {
+            self.final_outcomes.remember(&act.path, outcome_of(&state, outcome));
+        }
         self.emit(EventKind::StateLeft {
             activation: act.id,
             path: act.path.clone(),
@@ -784,7 +804,11 @@ impl RunShared {
         act.set_in_script(false);
         act.set_interrupt(None);
         let mut outputs = std::mem::take(&mut call.outputs);
-        for key in &call.unknown_outputs {
+        if parent.is_none() {
+            // RAFCON compat (spec 4.2): a root execution state's outputs are its script's whole dict.
+            outputs.extra = std::mem::take(&mut call.unknown_outputs);
+        }
+        for (key, _) in &call.unknown_outputs {
             self.log(
                 Some(&act.path),
                 LogLevel::WARNING,
@@ -851,6 +875,7 @@ impl RunShared {
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
         mut outputs: PortValues,
+        previous: Option<Previous>,
     ) -> Option<(OutcomeId, PortValues)> {
         let Some(content) = act.state.library().and_then(|l| l.content.clone()) else {
             let reference = act.state.library().map(|l| l.reference()).unwrap_or_default();
@@ -866,7 +891,8 @@ impl RunShared {
         // RAFCON compat (spec 5.8): the content shares the library state's run id.
         let inner = Activation::new(act.id, path, content);
         act.join_child(&inner, Join::Inherit);
-        let done = self.run_activation(br, &inner, Some(act), inputs.clone(), outputs, Extras::default());
+        let done =
+            self.run_activation(br, &inner, Some(act), inputs.clone(), outputs, Extras { decider: None, previous });
         act.leave_child(&inner);
         inner.set_status(StateStatus::Inactive);
         if done.backed {
@@ -1041,7 +1067,10 @@ impl RunShared {
             if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
                 break OutcomeId::PREEMPTED;
             }
-            let previous = h.last.as_ref().map(|(p, _)| p.state.clone());
+            let previous = Some(match &h.last {
+                Some((p, oc)) => Previous::Finished(p.clone(), *oc),
+                None => Previous::Running(act.clone()),
+            });
             if let Some((prev, _)) = &h.last {
                 self.set_inactive(prev);
             }

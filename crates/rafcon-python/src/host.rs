@@ -4,7 +4,8 @@
 
 use crate::convert::{from_py, to_py, type_name};
 use crate::init::{InitError, PreemptedError, init_python};
-use crate::proxy::{self, GvmProxy, Persistent, StateProxy};
+use crate::proxy::{self, GvmProxy, Persistent};
+use crate::state::{Running, running_self};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -183,7 +184,7 @@ impl PythonHost {
         let builtins = BUILTINS.get_or_try_init(py, || py.import("builtins").map(Bound::unbind))?;
         globals.set_item(pyo3::intern!(py, "__builtins__"), builtins.bind(py))?;
         let definitions_only = py
-            .import("_rafcon_rs")
+            .import("rafcon_rs._scripts")
             .and_then(|m| m.getattr("definitions_only")?.call1((&**source,))?.is_truthy())
             .unwrap_or(false);
         let c = Arc::new(Compiled {
@@ -301,19 +302,23 @@ impl PythonHost {
         if let Err(e) = fill() {
             return Err(self.script_error(py, &e, None, call.script_file()));
         }
-        let proxy = StateProxy {
-            ctx: call.context.clone(),
-            inputs: inputs.clone().unbind(),
-            outputs: outputs.clone().unbind(),
-            persistent: self.persistent.clone(),
-            logger: OnceLock::new(),
-        };
+        // RAFCON compat (spec 4.2): an empty dict is replaced by a fresh one (RAFCON's `if not outputs:
+        // outputs = {}`): what a state without output ports writes goes nowhere; `self.output_data` and
+        // `self.input_data` stay the state's own.
+        let outputs_arg = if outputs.is_empty() { PyDict::new(py) } else { outputs.clone() };
+        let inputs_arg = if inputs.is_empty() { PyDict::new(py) } else { inputs.clone() };
         let gvm = match self.gvm_proxy(py, call.context.gvm()) {
             Ok(g) => g,
             Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
-        let args = match Py::new(py, proxy) {
-            Ok(p) => (p, inputs.clone(), outputs.clone(), gvm),
+        let running = Running::new(
+            call.context.clone(),
+            inputs.clone().unbind(),
+            outputs.clone().unbind(),
+            self.persistent.clone(),
+        );
+        let args = match running_self(py, running) {
+            Ok(me) => (me, inputs_arg, outputs_arg, gvm),
             Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
 
@@ -331,13 +336,20 @@ impl PythonHost {
         for (k, v) in outputs.iter() {
             match k.cast::<PyString>().ok().and_then(|n| n.to_str().ok()) {
                 Some(name) => call.set_output(name, from_py(&v)),
-                None => call.unknown_outputs.push(k.repr().map(|r| r.to_string()).unwrap_or_default()),
+                None => call.unknown_outputs.push((k.repr().map(|r| r.to_string()).unwrap_or_default(), from_py(&v))),
             }
         }
         match result {
             Ok(r) => {
                 let v = from_py(&r);
                 if let Value::Opaque(_) = v {
+                    // RAFCON compat (spec 4.3): looking up an unhashable value among the outcome ids fails
+                    // like an exception escaping `execute` (unless the state was preempted: that comes first).
+                    if let Err(e) = r.hash()
+                        && !call.context.preempted()
+                    {
+                        return Err(self.script_error(py, &e, None, call.script_file()));
+                    }
                     // An object: match it with Python equality (a numpy integer equals an outcome id).
                     for o in state.outcomes.values() {
                         if r.eq(o.id.0).unwrap_or(false) {
@@ -376,7 +388,7 @@ impl PythonHost {
         if let Some((_, p)) = cache.iter().find(|(g, _)| Arc::ptr_eq(g, gvm)) {
             return Ok(p.clone_ref(py));
         }
-        let p = Py::new(py, GvmProxy { gvm: gvm.clone() })?;
+        let p = Py::new(py, GvmProxy { gvm: Some(gvm.clone()) })?;
         cache.push((gvm.clone(), p.clone_ref(py)));
         Ok(p)
     }
@@ -457,4 +469,24 @@ impl ScriptHost for PythonHost {
             Err(e) => Err(self.script_error(py, &e, None, script_file)),
         })
     }
+}
+
+/// Why a script does not compile (Python's `SyntaxError`, with its place).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CompileError {
+    /// `SyntaxError: invalid syntax`.
+    pub message: String,
+    pub line: u32,
+    pub column: u32,
+}
+
+/// Compiles `source` as RAFCON does when the state runs (`rafcon validate`): `None` if it compiles.
+pub fn compile_error(source: &str, filename: &str) -> Result<Option<CompileError>, InitError> {
+    init_python()?;
+    Python::attach(|py| -> PyResult<Option<CompileError>> {
+        let r = py.import("rafcon_rs._scripts")?.getattr("compile_error")?.call1((source, filename))?;
+        let found: Option<(String, u32, u32)> = r.extract()?;
+        Ok(found.map(|(message, line, column)| CompileError { message, line, column }))
+    })
+    .map_err(|e| InitError::Setup(e.to_string()))
 }

@@ -1,49 +1,14 @@
 //! RAFCON's script interface (spec section 4) through the embedded Python: scripts run unchanged.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
-use rafcon_engine::{Engine, EngineConfig, EventKind, GlobalVariableManager, LogLevel, RunResult, StartOptions};
+mod common;
+
+use common::{engine_with, logs, output, plain, run};
+use rafcon_engine::{EngineConfig, EventKind, LogLevel, StartOptions};
 use rafcon_model::builder::Builder;
 use rafcon_model::{OutcomeId, StateId, StateMachine, StatePath, StateType, Value};
-use rafcon_python::PythonHost;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-fn engine_with(sm: StateMachine, config: EngineConfig) -> Engine {
-    let host = PythonHost::shared().expect("the embedded Python starts");
-    Engine::new(sm, host, Arc::new(GlobalVariableManager::new()), config)
-}
-
-fn run(sm: StateMachine) -> (RunResult, Engine) {
-    let e = engine_with(sm, EngineConfig::default());
-    e.start(StartOptions::default()).unwrap();
-    let r = e.join(Some(Duration::from_secs(30))).expect("the run finishes");
-    (r, e)
-}
-
-fn output(r: &RunResult, name: &str) -> Value {
-    r.outputs.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone()).unwrap_or_else(|| panic!("no output {name}"))
-}
-
-fn plain(v: &Value) -> Value {
-    match v {
-        Value::Opaque(o) => o.0.to_value().unwrap_or_else(|| Value::Str(o.0.repr())),
-        v => v.clone(),
-    }
-}
-
-fn logs(e: &Engine) -> Vec<(LogLevel, String, Option<String>, String)> {
-    e.subscribe(0)
-        .drain()
-        .unwrap()
-        .iter()
-        .filter_map(|ev| match &ev.kind {
-            EventKind::Log { level, logger, path, message } => {
-                Some((*level, logger.clone(), path.as_ref().map(|p| p.to_string()), message.clone()))
-            }
-            _ => None,
-        })
-        .collect()
-}
 
 /// Root hierarchy with a sequence of execution states (name, script), each with output `out` flowing into
 /// the next state's input `x` and the last into the root's output `out`.
@@ -574,11 +539,12 @@ def execute(self, inputs, outputs, gvm):
     for call in (lambda: self.parent.add_transition(self.state_id, 7, "NOSUCH", None),
                  lambda: self.parent.remove_state("NOSUCH"),
                  lambda: self.parent.add_state(object()),
-                 lambda: self.get_previously_executed_state().add_transition(None, None, "X", None)):
+                 lambda: self.parent.add_data_flow(self.state_id, 99, self.parent.state_id, 0),
+                 lambda: self.add_outcome("not while running")):
         try:
             call()
             errors.append("accepted")
-        except (ValueError, RuntimeError) as e:
+        except (ValueError, RuntimeError, NotImplementedError) as e:
             errors.append(type(e).__name__)
     outputs["out"] = errors
     return 0
@@ -592,7 +558,8 @@ def execute(self, inputs, outputs, gvm):
             Value::str("ValueError"),
             Value::str("ValueError"),
             Value::str("ValueError"),
-            Value::str("RuntimeError")
+            Value::str("ValueError"),
+            Value::str("NotImplementedError")
         ])
     );
 }

@@ -70,7 +70,7 @@ pub fn run(args: Args) -> u8 {
             return 1;
         }
     };
-    let host = match rafcon_python::PythonHost::shared() {
+    let host = match crate::execution::python_host() {
         Ok(h) => h,
         Err(e) => {
             eprintln!("rafcon serve: cannot start Python for the scripts: {e}");

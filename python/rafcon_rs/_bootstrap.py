@@ -1,0 +1,45 @@
+"""Set-up of the interpreter embedded in the `rafcon` binary, run once at start: RAFCON's VERBOSE level,
+log records and `print` forwarded to the engine's log (tagged with the state running in the thread), and
+the interpreter's own objects kept out of garbage collection."""
+
+import gc
+import logging
+import sys
+
+from rafcon_rs import _logging, _native
+
+
+class EngineHandler(logging.Handler):
+    """Forwards log records to the engine, tagged with the state running in the emitting thread."""
+
+    def emit(self, record):
+        try:
+            msg = self.format(record)
+        except Exception:
+            msg = str(record.msg)
+        _native.emit_log(record.levelno, record.name, msg)
+
+
+def setup(site_packages=None, isolated=False):
+    """`site_packages`: a venv's folder to import from (a venv of another installation of this Python
+    version); `isolated`: without the embedded interpreter's own site-packages (the venv's
+    include-system-site-packages = false)."""
+    if site_packages:
+        import site
+        if isolated:
+            own = set(site.getsitepackages() + [site.getusersitepackages()])
+            sys.path[:] = [p for p in sys.path if p not in own]
+        site.addsitedir(site_packages)
+    _logging.add_verbose_level()
+    handler = EngineHandler()
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    root = logging.getLogger()
+    root.addHandler(handler)
+    if root.level == logging.NOTSET or root.level > logging.WARNING:
+        root.setLevel(logging.WARNING)
+    logging.getLogger("rafcon").setLevel(_logging.VERBOSE)
+    logging.captureWarnings(True)
+    sys.stdout = _native.OutStream(False)
+    sys.stderr = _native.OutStream(True)
+    # The interpreter's own objects live as long as the process: keep them out of every future collection.
+    gc.freeze()

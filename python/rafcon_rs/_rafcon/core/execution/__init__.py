@@ -1,0 +1,1 @@
+"""`rafcon.core.execution`: the execution engine as scripts use it."""

@@ -1,0 +1,3 @@
+"""`rafcon.core.states`: RAFCON's state classes. `self` in a script is an `ExecutionState` (or a
+`DeciderState`), `self.parent` a `HierarchyState`, `BarrierConcurrencyState`,
+`PreemptiveConcurrencyState` or `LibraryState`."""

@@ -1,0 +1,7 @@
+"""`rafcon.core.states.hierarchy_state`: `HierarchyState`."""
+
+from rafcon.core.states.container_state import ContainerState
+
+
+class HierarchyState(ContainerState):
+    _kind = "HierarchyState"

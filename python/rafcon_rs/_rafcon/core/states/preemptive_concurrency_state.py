@@ -1,0 +1,7 @@
+"""`rafcon.core.states.preemptive_concurrency_state`: `PreemptiveConcurrencyState`."""
+
+from rafcon.core.states.concurrency_state import ConcurrencyState
+
+
+class PreemptiveConcurrencyState(ConcurrencyState):
+    _kind = "PreemptiveConcurrencyState"

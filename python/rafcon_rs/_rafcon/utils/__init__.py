@@ -1,0 +1,1 @@
+"""`rafcon.utils`: RAFCON's logging helpers and constants."""

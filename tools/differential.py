@@ -128,6 +128,8 @@ class Gen:
         return self.preemptive()
 
     def child(self, depth):
+        if self.rng.random() < 0.1:
+            return self.script_case()  # what scripts see (script_case and below)
         if depth < 3 and self.rng.random() < 0.35:
             return self.container(depth + 1)
         if self.libraries and self.rng.random() < 0.15:
@@ -265,6 +267,172 @@ class Gen:
         return h
 
 
+# ---------------------------------------------------------------------- what scripts see (spec 4.2-4.4)
+
+# Records what get_previously_executed_state() gives (class, name, final outcome) in `p_<name>`.
+PREV = ("    p = self.get_previously_executed_state()",
+        "    fo = p.final_outcome",
+        "    gvm.set_variable('p_' + self.name, [type(p).__name__, p.name, None if fo is None else [fo.outcome_id, fo.name]])")
+
+
+def _script_case(g):
+    """A container of states that look at what ran before them: the first child finds its container, error
+    handlers read the outcome of the state before and route on it, states return unhashable or unknown
+    values, states without output ports write `outputs` (a hand-set `error` too). It has the generated
+    states' ports x and y, so it can be any child of a generated hierarchy."""
+    r = g.rng
+    roll = r.random()
+    if roll < 0.2:
+        return _script_preemptive(g)
+    if roll < 0.4:
+        return _script_barrier(g)
+    return _script_sequence(g)
+
+
+def _script_state(g, kind, x_default=0):
+    """An execution state of one of the kinds the script cases use; all record their predecessor."""
+    from rafcon.core.states.execution_state import ExecutionState
+
+    r = g.rng
+    sid = g.sid()
+    s = ExecutionState("s" + sid, state_id=sid)
+    lines = ["def execute(self, inputs, outputs, gvm):"] + list(PREV)
+    if kind != "bare" or r.random() < 0.5:
+        s.add_input_data_port("x", "int", x_default)
+    if kind == "bare":
+        # no output ports: what it writes goes nowhere, a hand-set error included (RAFCON 2.5.2)
+        lines += ["    outputs['error'] = 'hand'", "    outputs['z'] = 1",
+                  "    return %s" % r.choice(["'aborted'", "0", "-1"])]
+    else:
+        s.add_output_data_port("y", "int", 0)
+        lines.append("    x = inputs.get('x') or 0")
+        lines.append("    outputs['y'] = x + %d" % r.randint(1, 5))
+    if kind == "fallible":
+        s.add_outcome("o1")
+        lines.append("    return " + r.choice([
+            "[x]", "{x: 1}", "{x}", "(x, [1])",  # unhashable: TypeError as `error`, outcome -1
+            "(x, 1)", "self.outcomes[0]",  # unknown: outcome -1, no error
+            "0", "'o1'", "1 if x % 2 else 0"]))
+        lines.insert(len(PREV) + 1, "    if inputs.get('x') == 3:\n        raise ValueError('planned %d' % inputs['x'])")
+    elif kind == "handler":
+        # the classic error handler: routes on the outcome of the state before it
+        s.add_outcome("was_error")
+        lines += ["    gvm.set_variable('e_' + self.name, repr(inputs.get('error')))",
+                  "    return 'was_error' if fo is not None and fo.outcome_id == -1 else 'success'"]
+    elif kind in ("record", "first"):
+        if kind == "first":
+            # RAFCON misses a preemption of a state that starts after it: the first branch finishes once its
+            # siblings wait
+            lines.append("    self.wait_for_interruption(0.3)")
+        lines.append("    return 0")
+    elif kind == "waits":
+        lines += ["    self.preemptive_wait()", "    return 0"]
+    s.script_text = "\n".join(lines) + "\n"
+    return s
+
+
+def _script_sequence(g):
+    from rafcon.core.states.hierarchy_state import HierarchyState
+
+    r = g.rng
+    h = g.new(HierarchyState, "h", r.randint(0, 4))
+    plan = ["record"]
+    for _ in range(r.randint(1, 3)):
+        plan += r.choice([["fallible", "handler"], ["bare", "handler"], ["fallible"], ["record"], ["bare"]])
+    kids = [_script_state(g, k) for k in plan]
+    for k in kids:
+        h.add_state(k)
+    h.set_start_state(kids[0])
+    for k in kids:
+        if "x" in [p.name for p in k.input_data_ports.values()]:
+            h.add_data_flow(h.state_id, x_of(h), k.state_id, x_of(k))
+    h.add_data_flow(kids[0].state_id, y_of(kids[0]), h.state_id, y_of(h))
+    for i, k in enumerate(kids):
+        nxt = kids[i + 1] if i + 1 < len(kids) else None
+        for oid in sorted(k.outcomes):
+            if oid == -2 or (oid == -1 and nxt is not None and r.random() < 0.15):
+                continue  # unconnected -1: propagates up
+            if nxt is not None:
+                h.add_transition(k.state_id, oid, nxt.state_id, None)
+            else:
+                h.add_transition(k.state_id, oid, h.state_id, 0 if oid >= 0 else -1)
+    return h
+
+
+def _script_preemptive(g):
+    """Branches find the preemptive state; a preempted state's handler reads -2."""
+    from rafcon.core.states.hierarchy_state import HierarchyState
+    from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
+
+    r = g.rng
+    p = g.new(PreemptiveConcurrencyState, "p", r.randint(0, 4))
+    fast = _script_state(g, "first")
+    p.add_state(fast)
+    p.add_data_flow(p.state_id, x_of(p), fast.state_id, x_of(fast))
+    p.add_data_flow(fast.state_id, y_of(fast), p.state_id, y_of(p))
+    p.add_transition(fast.state_id, 0, p.state_id, 0)
+    for _ in range(r.randint(1, 2)):
+        h = g.new(HierarchyState, "h", 0)
+        w = _script_state(g, "waits")
+        handler = _script_state(g, "handler")
+        h.add_state(w)
+        h.add_state(handler)
+        h.set_start_state(w)
+        h.add_transition(w.state_id, 0, h.state_id, 0)
+        h.add_transition(w.state_id, -2, handler.state_id, None)
+        h.add_transition(handler.state_id, 0, h.state_id, -2)
+        h.add_transition(handler.state_id, 1, h.state_id, -2)
+        p.add_state(h)
+    return p
+
+
+def _script_barrier(g):
+    """Branches and the decider find the barrier state."""
+    from rafcon.core.states.barrier_concurrency_state import BarrierConcurrencyState, UNIQUE_DECIDER_STATE_ID
+
+    r = g.rng
+    b = g.new(BarrierConcurrencyState, "b", r.randint(0, 4))
+    decider = b.states[UNIQUE_DECIDER_STATE_ID]
+    for i in range(r.randint(1, 2)):
+        k = _script_state(g, r.choice(["record", "fallible"]))
+        b.add_state(k)
+        b.add_data_flow(b.state_id, x_of(b), k.state_id, x_of(k))
+        port = decider.add_input_data_port("in%d" % i, "int", 0)
+        b.add_data_flow(k.state_id, y_of(k), decider.state_id, port)
+    dy = decider.add_output_data_port("sum", "int", 0)
+    decider.script_text = "\n".join(["def execute(self, inputs, outputs, gvm):"] + list(PREV) + [
+        "    outputs['sum'] = sum(v for v in inputs.values() if isinstance(v, int))",
+        "    return 0"]) + "\n"
+    b.add_data_flow(decider.state_id, dy, b.state_id, y_of(b))
+    b.add_transition(decider.state_id, 0, b.state_id, 0)
+    return b
+
+
+def _root_script(g):
+    """A machine that is one execution state: its predecessor is itself, its outputs are its script's whole
+    dict (without output ports: nothing of it)."""
+    from rafcon.core.states.execution_state import ExecutionState
+
+    r = g.rng
+    sid = g.sid()
+    s = ExecutionState("r" + sid, state_id=sid)
+    for i in range(r.randint(0, 2)):
+        s.add_output_data_port("out%d" % i, "int", i)
+    end = r.choice(["return 0", "return 'aborted'", "raise ValueError('root failed')", "return [1]",
+                    "return (1, 2)"])
+    s.script_text = "\n".join(["def execute(self, inputs, outputs, gvm):"] + list(PREV) + [
+        "    outputs['out0'] = 7",
+        "    outputs['extra'] = [1, 'two']",
+        "    if %r:" % (r.random() < 0.3),
+        "        outputs['error'] = 'hand'",
+        "    " + end]) + "\n"
+    return s
+
+
+Gen.script_case = _script_case
+Gen.root_script = _root_script
+
+
 def x_of(state):
     """The id of a generated state's input `x`."""
     return state.get_io_data_port_id_from_name_and_type("x", _input())
@@ -290,7 +458,7 @@ def generate(seed, folder, libraries=()):
     from rafcon.core.storage import storage
 
     g = Gen(random.Random(seed), libraries)
-    root = g.hierarchy(0)
+    root = g.root_script() if g.rng.random() < 0.08 else g.hierarchy(0)
     storage.save_state_machine_to_path(StateMachine(root), folder, delete_old_state_machine=True, as_copy=True)
 
 

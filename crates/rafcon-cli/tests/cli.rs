@@ -58,6 +58,26 @@ fn validate_exits_1_with_json_diagnostics_for_a_broken_machine() {
 }
 
 #[test]
+fn validate_compiles_every_script_and_reports_a_syntax_error_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m");
+    copy_dir(Path::new(&testdata("rafcon_saved/counting_loop")), &m);
+    std::fs::write(m.join("Count_up_COUNTU/script.py"), "def execute(self, inputs, outputs, gvm):\n    return (0\n\n")
+        .unwrap();
+    let o = rafcon(&["validate", "--json", m.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let diags: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let d = diags.as_array().unwrap().iter().find(|d| d["code"] == "script-syntax-error").expect("syntax diagnostic");
+    assert_eq!(d["severity"], "error");
+    assert_eq!(d["state_path"], "LOOPRT/COUNTU");
+    assert!(d["file"].as_str().unwrap().ends_with("Count_up_COUNTU/script.py"));
+    let msg = d["message"].as_str().unwrap();
+    assert!(msg.contains("SyntaxError") && msg.contains("line 2"), "{msg}");
+    let human = rafcon(&["validate", m.to_str().unwrap()]);
+    assert!(stdout(&human).contains("Count_up_COUNTU/script.py"), "{}", stdout(&human));
+}
+
+#[test]
 fn validate_exits_2_for_an_unreadable_folder_or_bad_options() {
     assert_eq!(rafcon(&["validate", "/definitely/not/here"]).status.code(), Some(2));
     assert_eq!(

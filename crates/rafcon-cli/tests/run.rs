@@ -255,3 +255,78 @@ def execute(self, inputs, outputs, gvm):
         "root and inserter, and the library's content as it counts alone (the library state itself does not count)"
     );
 }
+
+#[test]
+fn a_syntax_error_fails_only_its_state_when_the_machine_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = one_state(tmp.path(), "def execute(self, inputs, outputs, gvm):\n    return (0\n", true);
+    let out = rafcon().arg("run").arg(&m).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "aborted: {}", String::from_utf8_lossy(&out.stderr));
+    let j = json_of(&out);
+    assert_eq!(j["outcome"]["name"], json!("aborted"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("SyntaxError"));
+}
+
+/// A virtual environment made by the embedded interpreter (without pip, for speed), with a package of our
+/// own in its site-packages.
+fn venv_with_package(dir: &Path) -> PathBuf {
+    let venv = dir.join("venv");
+    let made =
+        Command::new(rafcon_python::build_python()).args(["-m", "venv", "--without-pip"]).arg(&venv).output().unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let site = venv.join("lib").join(format!("python{}", rafcon_python::build_version())).join("site-packages");
+    std::fs::create_dir_all(site.join("robot_arm")).unwrap();
+    std::fs::write(site.join("robot_arm/__init__.py"), "def reach():\n    return 'from the venv'\n").unwrap();
+    venv
+}
+
+const IMPORTS_ROBOT_ARM: &str = "import sys, robot_arm\n\ndef execute(self, inputs, outputs, gvm):\n    outputs['out'] = [robot_arm.reach(), sys.prefix]\n    return 0\n";
+
+#[test]
+fn scripts_import_from_the_activated_virtual_environment_without_pythonpath() {
+    let tmp = tempfile::tempdir().unwrap();
+    let venv = venv_with_package(tmp.path());
+    let m = one_state(tmp.path(), IMPORTS_ROBOT_ARM, false);
+    let run = |cmd: &mut Command| {
+        let out = cmd.env_remove("PYTHONPATH").arg("run").arg(&m).arg("--json").output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        json_of(&out)["outputs"]["out"].clone()
+    };
+    let expected = json!(["from the venv", venv.display().to_string()]);
+    assert_eq!(run(rafcon().env("VIRTUAL_ENV", &venv)), expected, "VIRTUAL_ENV");
+    // a venv's bin first on PATH, as `source venv/bin/activate` leaves it without VIRTUAL_ENV in a container
+    let path = std::env::join_paths(
+        std::iter::once(venv.join("bin")).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
+    )
+    .unwrap();
+    assert_eq!(run(rafcon().env_remove("VIRTUAL_ENV").env("PATH", &path)), expected, "python3 on PATH");
+    let version = rafcon().env("VIRTUAL_ENV", &venv).arg("--version").output().unwrap();
+    let text = String::from_utf8_lossy(&version.stdout);
+    assert!(text.contains(&venv.join("lib").display().to_string()), "--version names the venv's site-packages: {text}");
+    let doctor = rafcon().env("VIRTUAL_ENV", &venv).args(["doctor", "--json"]).output().unwrap();
+    assert_eq!(doctor.status.code(), Some(0));
+    let d = json_of(&doctor);
+    assert_eq!(d["virtual_env"], json!(venv.display().to_string()));
+    assert_eq!(d["virtual_env_used"], json!(true));
+}
+
+#[test]
+fn a_virtual_environment_of_another_python_version_is_a_warning_naming_both() {
+    let tmp = tempfile::tempdir().unwrap();
+    let venv = tmp.path().join("old");
+    std::fs::create_dir_all(venv.join("bin")).unwrap();
+    std::fs::write(
+        venv.join("pyvenv.cfg"),
+        "home = /nowhere/bin\ninclude-system-site-packages = false\nversion = 3.1.4\n",
+    )
+    .unwrap();
+    let m = one_state(tmp.path(), "def execute(self, inputs, outputs, gvm):\n    return 0\n", false);
+    let out = rafcon().env("VIRTUAL_ENV", &venv).arg("run").arg(&m).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "the machine still runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let warning = err.lines().find(|l| l.contains("warning") && l.contains("3.1.4")).unwrap_or_else(|| panic!("{err}"));
+    assert!(warning.contains(&format!("Python {}", rafcon_python::build_version())), "{warning}");
+    let doctor = rafcon().env("VIRTUAL_ENV", &venv).arg("doctor").output().unwrap();
+    assert_eq!(doctor.status.code(), Some(1), "doctor reports the problem");
+    assert!(String::from_utf8_lossy(&doctor.stdout).contains("NOT USED"));
+}

@@ -1,15 +1,9 @@
 """`rafcon.core.state_elements.state_element`: the base of the state elements."""
 
 
-class StateElement(object):
-    """Compared as RAFCON compares them: same class and the same text; hashed by identity."""
-
-    def __init__(self, parent=None, safe_init=True):
-        self._parent = parent
-
-    @property
-    def parent(self):
-        return self._parent
+class ComparedByText(object):
+    """Compared as RAFCON compares its states and state elements: same class and the same text; hashed by
+    identity."""
 
     def __hash__(self):
         return id(self)
@@ -21,3 +15,12 @@ class StateElement(object):
 
     def __ne__(self, other):
         return not self.__eq__(other)
+
+
+class StateElement(ComparedByText):
+    def __init__(self, parent=None, safe_init=True):
+        self._parent = parent
+
+    @property
+    def parent(self):
+        return self._parent

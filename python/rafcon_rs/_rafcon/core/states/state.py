@@ -11,6 +11,7 @@ A `State` object is one of three things (the Rust base `StateCore` holds which):
 from enum import Enum
 
 from rafcon_rs import _native
+from rafcon.core.state_elements.state_element import ComparedByText
 
 StateType = Enum("STATE_TYPE", "EXECUTION HIERARCHY BARRIER_CONCURRENCY PREEMPTION_CONCURRENCY LIBRARY DECIDER_STATE")
 StateExecutionStatus = Enum("STATE_EXECUTION_STATE", "INACTIVE ACTIVE EXECUTE_CHILDREN WAIT_FOR_NEXT_STATE")
@@ -18,7 +19,7 @@ StateExecutionStatus = Enum("STATE_EXECUTION_STATE", "INACTIVE ACTIVE EXECUTE_CH
 PATH_SEPARATOR = "/"
 
 
-class State(_native.StateCore):
+class State(ComparedByText, _native.StateCore):
     """The members every state has. Most are implemented by `StateCore` (docs/scripts.md lists them)."""
 
     # the model's state type this class makes (None: abstract)
@@ -42,17 +43,6 @@ class State(_native.StateCore):
 
     def __repr__(self):
         return "<%s>" % self
-
-    def __hash__(self):
-        return id(self)
-
-    def __eq__(self, other):
-        if not isinstance(other, self.__class__):
-            return False
-        return str(self) == str(other)
-
-    def __ne__(self, other):
-        return not self.__eq__(other)
 
     @property
     def state_execution_status(self):

@@ -14,7 +14,11 @@ which exactly one branch finishes at once while the others wait to be preempted,
 generated library machines, mounted as `difflib`) with runtime values; preemption handlers behind `-2`
 outcomes; `$name` input defaults that read the run counters the scripts keep in global variables; values of
 every type passed on as `object` to states that expect another type (RAFCON only logs the mismatch), their
-repr kept in global variables.
+repr kept in global variables; what scripts see (`script_case`): states recording
+`get_previously_executed_state()` and its `final_outcome` as first children, in sequences, in preemptive and
+barrier states and as their decider, error handlers routing on the outcome of the state before, unhashable and
+unknown return values, states without output ports writing `outputs` (a hand-set `error` too), and machines
+that are one root execution state writing keys that are no port.
 """
 
 import argparse

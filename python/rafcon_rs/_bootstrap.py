@@ -1,6 +1,7 @@
-"""Set-up of the interpreter embedded in the `rafcon` binary, run once at start: RAFCON's VERBOSE level,
-log records and `print` forwarded to the engine's log (tagged with the state running in the thread), and
-the interpreter's own objects kept out of garbage collection."""
+"""Set-up of the interpreter embedded in the `rafcon` binary, run once at start: a venv of another Python
+installation on the path, RAFCON's VERBOSE level, log records and `print` forwarded to the engine's log
+(tagged with the state running in the thread), the state classes imported, and the interpreter's own
+objects kept out of garbage collection."""
 
 import gc
 import logging
@@ -41,5 +42,7 @@ def setup(site_packages=None, isolated=False):
     logging.captureWarnings(True)
     sys.stdout = _native.OutStream(False)
     sys.stderr = _native.OutStream(True)
+    # The classes of the script objects (and with them the rafcon modules scripts import most).
+    import rafcon_rs._objects  # noqa: F401
     # The interpreter's own objects live as long as the process: keep them out of every future collection.
     gc.freeze()

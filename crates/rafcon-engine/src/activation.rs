@@ -51,8 +51,8 @@ pub(crate) struct Activation {
     script_thread: AtomicU64,
     script_state: AtomicU8,
     pub escalations: AtomicU32,
-    /// What the activation was given and what it produced, for scripts that look at other states
-    /// (`self.parent.input_data`, the previously executed state's `output_data`).
+    /// What a container or library activation was given and what it produced, for scripts that look at
+    /// other states (`self.parent.input_data`, the previously executed container's `output_data`).
     inputs: OnceLock<Arc<PortValues>>,
     outputs: OnceLock<Arc<PortValues>>,
 }

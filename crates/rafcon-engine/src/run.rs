@@ -713,7 +713,12 @@ impl RunShared {
         }
         let status = if state.state_type().is_container() { StateStatus::ExecuteChildren } else { StateStatus::Active };
         act.set_status(status);
-        act.set_inputs(&inputs);
+        // Scripts read a running container's inputs (`self.parent.input_data`); an execution state's are
+        // not kept (that would cost every state run).
+        let script = state.state_type().has_script();
+        if !script {
+            act.set_inputs(&inputs);
+        }
         self.check_types(&state, &state.input_data_ports, &inputs, "input", &act.path);
         self.emit(EventKind::StateEntered {
             activation: act.id,
@@ -743,10 +748,12 @@ impl RunShared {
         };
         act.set_status(StateStatus::WaitForNextState);
         let outputs = Arc::new(outputs);
-        act.set_outputs(&outputs);
-        // Scripts ask for the final outcome of running containers and of the root (spec 4.4); an
-        // execution state's comes with it as the previous sibling.
-        if parent.is_none() || !state.state_type().has_script() {
+        // Scripts ask for the final outcome (and outputs) of containers and of the root (spec 4.4); an
+        // execution state's outcome comes with it as the previous sibling.
+        if !script {
+            act.set_outputs(&outputs);
+        }
+        if parent.is_none() || !script {
             self.final_outcomes.remember(&act.path, outcome_of(&state, outcome));
         }
         self.emit(EventKind::StateLeft {

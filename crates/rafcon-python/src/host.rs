@@ -5,7 +5,7 @@
 use crate::convert::{from_py, to_py, type_name};
 use crate::init::{InitError, PreemptedError, init_python};
 use crate::proxy::{self, GvmProxy, Persistent};
-use crate::state::{Running, running_self};
+use crate::state::{Running, recycle, running_self};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -317,10 +317,11 @@ impl PythonHost {
             outputs.clone().unbind(),
             self.persistent.clone(),
         );
-        let args = match running_self(py, running) {
-            Ok(me) => (me, inputs_arg, outputs_arg, gvm),
+        let me = match running_self(py, running) {
+            Ok(me) => me,
             Err(e) => return Err(self.script_error(py, &e, None, call.script_file())),
         };
+        let args = (me.object().clone(), inputs_arg, outputs_arg, gvm);
 
         // Escalation: the engine may ask to raise PreemptedError in this thread while the script runs.
         // SAFETY: reads the current thread's identifier; no preconditions.
@@ -332,6 +333,7 @@ impl PythonHost {
             // SAFETY: the GIL is held; NULL clears a pending asynchronous exception of this thread.
             unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
         }
+        recycle(me);
 
         for (k, v) in outputs.iter() {
             match k.cast::<PyString>().ok().and_then(|n| n.to_str().ok()) {

@@ -7,6 +7,7 @@
 use crate::convert::{from_py, resolve_type, to_py, type_name};
 use crate::proxy::{self, Persistent, value_error};
 use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError};
+use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
@@ -63,8 +64,9 @@ struct Detached {
     library: Option<(String, String, Option<String>)>,
 }
 
-/// The Rust base of RAFCON's state classes.
-#[pyclass(subclass, module = "rafcon_rs._native", name = "StateCore")]
+/// The Rust base of RAFCON's state classes. Its `__dict__` (for attributes scripts set on `self`) and weak
+/// reference slots are made only when used: a `self` is made for every run.
+#[pyclass(subclass, dict, weakref, module = "rafcon_rs._native", name = "StateCore")]
 pub struct StateCore {
     bind: Binding,
 }
@@ -89,6 +91,7 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
         let m = py.import("rafcon_rs._objects")?;
         let table = m.getattr("STATE_CLASSES")?;
         let mut states = Vec::new();
+        let core = py.get_type::<StateCore>();
         for t in [
             StateType::Execution,
             StateType::Decider,
@@ -97,7 +100,11 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
             StateType::PreemptiveConcurrency,
             StateType::Library,
         ] {
-            states.push((t, table.get_item(t.class_name())?.cast_into::<PyType>()?.unbind()));
+            let cls = table.get_item(t.class_name())?.cast_into::<PyType>()?;
+            if !cls.is_subclass(&core)? {
+                return Err(PyTypeError::new_err(format!("{} is no subclass of StateCore", t.class_name())));
+            }
+            states.push((t, cls.unbind()));
         }
         let get = |name: &str| m.getattr(name).map(Bound::unbind);
         Ok(Classes {
@@ -114,8 +121,8 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
     })
 }
 
-/// A new object of `cls` (a subclass of `StateCore`) holding `bind`, made without calling `__init__`
-/// (a script's `self` is not a state it constructs).
+/// A new object of `cls` (a subclass of `StateCore`) holding `bind`, made by `StateCore`'s own `tp_new`
+/// without calling the class's `__new__` or `__init__` (a script's `self` is not a state it constructs).
 fn new_state_object<'py>(py: Python<'py>, state_type: StateType, bind: Binding) -> PyResult<Bound<'py, PyAny>> {
     let c = classes(py)?;
     let cls = c
@@ -125,21 +132,89 @@ fn new_state_object<'py>(py: Python<'py>, state_type: StateType, bind: Binding) 
         .map(|(_, c)| c.bind(py))
         .ok_or_else(|| PyRuntimeError::new_err(format!("no Python class for {}", state_type.class_name())))?;
     let args = PyTuple::empty(py);
-    // SAFETY: `cls` is a live type object whose `tp_new` (StateCore's, inherited) takes (type, args, kwargs)
-    // and returns a new reference or NULL with an exception set.
+    // SAFETY: StateCore's `tp_new` takes (subtype, args, kwargs) for any subtype of StateCore (`cls` is one,
+    // checked when the classes were loaded) and returns a new reference or NULL with an exception set.
     let obj = unsafe {
-        let tp = cls.as_type_ptr();
-        let new = (*tp).tp_new.ok_or_else(|| PyTypeError::new_err("state class without __new__"))?;
-        Bound::from_owned_ptr_or_err(py, new(tp, args.as_ptr(), std::ptr::null_mut()))?
+        let core = py.get_type::<StateCore>();
+        let new = (*core.as_type_ptr()).tp_new.ok_or_else(|| PyTypeError::new_err("StateCore without tp_new"))?;
+        Bound::from_owned_ptr_or_err(py, new(cls.as_type_ptr(), args.as_ptr(), std::ptr::null_mut()))?
     };
     obj.cast::<StateCore>()?.borrow_mut().bind = bind;
     Ok(obj)
 }
 
+thread_local! {
+    /// The `self` of the last run on this thread that nothing else refers to, by class (execution state,
+    /// decider): the next run of such a state on this thread gets it instead of a new object.
+    static SPARE: std::cell::RefCell<[Option<Py<StateCore>>; 2]> = const { std::cell::RefCell::new([None, None]) };
+}
+
+fn spare_slot(t: StateType) -> Option<usize> {
+    match t {
+        StateType::Execution => Some(0),
+        StateType::Decider => Some(1),
+        _ => None,
+    }
+}
+
+/// `self` of one run of a script, made by [`running_self`]; [`recycle`] takes it back after the run.
+pub struct RunningSelf<'py> {
+    obj: Bound<'py, StateCore>,
+    slot: Option<usize>,
+}
+
+impl<'py> RunningSelf<'py> {
+    pub fn object(&self) -> &Bound<'py, StateCore> {
+        &self.obj
+    }
+}
+
 /// `self` of a running script, an instance of its RAFCON class (`ExecutionState`, `DeciderState`).
-pub fn running_self<'py>(py: Python<'py>, running: Running) -> PyResult<Bound<'py, PyAny>> {
+pub fn running_self<'py>(py: Python<'py>, running: Running) -> PyResult<RunningSelf<'py>> {
     let t = running.ctx.state().state_type();
-    new_state_object(py, t, Binding::Running(running))
+    let slot = spare_slot(t);
+    if let Some(i) = slot
+        && let Some(obj) = SPARE.with(|s| s.borrow_mut()[i].take())
+    {
+        let obj = obj.into_bound(py);
+        obj.borrow_mut().bind = Binding::Running(running);
+        return Ok(RunningSelf { obj, slot });
+    }
+    let obj = new_state_object(py, t, Binding::Running(running))?.cast_into::<StateCore>()?;
+    Ok(RunningSelf { obj, slot })
+}
+
+/// After a run: keeps `me` for the next run on this thread if nothing refers to it any more — no
+/// reference besides `me`, no attribute set, no weak reference — so that no script can tell it from a new
+/// object. Making and freeing a Python object costs more than a small script.
+pub fn recycle(me: RunningSelf<'_>) {
+    let Some(i) = me.slot else { return };
+    let ptr = me.obj.as_ptr();
+    // SAFETY: `ptr` is a live object (held by `me`) of a subclass of StateCore, whose `dict` and `weakref`
+    // slots are at the type's (positive) `tp_dictoffset` / `tp_weaklistoffset` (the dict, if there is one,
+    // is a dict); reading them and the reference count needs the interpreter lock, which `me` proves.
+    let unobserved = unsafe {
+        let tp = ffi::Py_TYPE(ptr);
+        let slot = |offset: ffi::Py_ssize_t| {
+            (offset > 0).then(|| *ptr.cast::<u8>().offset(offset).cast::<*mut ffi::PyObject>())
+        };
+        let no_attributes = slot((*tp).tp_dictoffset).is_some_and(|d| d.is_null() || ffi::PyDict_Size(d) == 0);
+        let no_weak_references = slot((*tp).tp_weaklistoffset).is_some_and(|w| w.is_null());
+        ffi::Py_REFCNT(ptr) == 1 && no_attributes && no_weak_references
+    };
+    if !unobserved {
+        return;
+    }
+    // The run's objects go now, as they would with the object.
+    let old = std::mem::take(&mut me.obj.borrow_mut().bind);
+    drop(old);
+    SPARE.with(|s| {
+        if let Ok(mut s) = s.try_borrow_mut()
+            && s[i].is_none()
+        {
+            s[i] = Some(me.obj.unbind());
+        }
+    });
 }
 
 fn live_object<'py>(py: Python<'py>, ctx: &ScriptContext, r: StateRef) -> PyResult<Bound<'py, PyAny>> {
@@ -388,9 +463,9 @@ enum Wait {
 
 #[pymethods]
 impl StateCore {
+    /// An empty object (the Python classes' `__new__` calls it; their `__init__` fills it).
     #[new]
-    #[pyo3(signature = (*_args, **_kwargs))]
-    fn __new__(_args: &Bound<'_, PyTuple>, _kwargs: Option<&Bound<'_, PyDict>>) -> StateCore {
+    fn __new__() -> StateCore {
         StateCore { bind: Binding::Empty }
     }
 

@@ -56,6 +56,8 @@ fn self_and_the_states_around_it_are_instances_of_rafcons_classes() {
                   p.final_outcome, self.final_outcome, list(p.states) == [self.state_id], p.states[self.state_id].name,\n\
                   self._preempted.is_set(), self._interrupted.is_set(), self._unpaused.is_set(), self.paused,\n\
                   self.get_path(by_name=True), str(self), self.output_data is outputs, self.input_data is inputs]\n\
+             self.note = 'attributes can be set'\n\
+             r.append(self.note)\n\
              gvm.set_variable('r', r)\n\
              return 0",
         ),
@@ -100,6 +102,7 @@ fn self_and_the_states_around_it_are_instances_of_rafcons_classes() {
         // RAFCON 2.5.2: a state without ports gets fresh dicts as `inputs` and `outputs`
         Value::Bool(false),
         Value::Bool(false),
+        s("attributes can be set"),
     ];
     assert_eq!(global(&e, "r"), list(expected));
 }
@@ -532,4 +535,46 @@ fn a_script_adds_a_state_made_with_rafcons_constructor_that_runs_next() {
         global(&e, "made"),
         list(vec![s("ExecutionState"), list(vec![Value::Int(-2), Value::Int(-1), Value::Int(0)])])
     );
+}
+
+#[test]
+fn a_self_kept_by_a_script_stays_the_state_it_was() {
+    // `self` objects nobody keeps are reused for later runs; one a script keeps must not change.
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    let keeper = b.state(&root, StateType::Execution, "keeper").unwrap();
+    b.script(&keeper, &script("gvm.set_variable('kept', self, per_reference=True)\nreturn 0")).unwrap();
+    let marked = b.state(&root, StateType::Execution, "marked").unwrap();
+    b.script(&marked, &script("self.mark = 'mine'\nreturn 0")).unwrap();
+    let others: Vec<StatePath> = (0..3)
+        .map(|i| {
+            let o = b.state(&root, StateType::Execution, &format!("other{i}")).unwrap();
+            b.script(
+                &o,
+                &script("gvm.set_variable('seen_' + self.name, [hasattr(self, 'mark'), self.name])\nreturn 0"),
+            )
+            .unwrap();
+            o
+        })
+        .collect();
+    let check = b.state(&root, StateType::Execution, "check").unwrap();
+    b.script(
+        &check,
+        &script("k = gvm.get_variable('kept')\ngvm.set_variable('r', [k.name, k.state_id == self.state_id, k is self])\nreturn 0"),
+    )
+    .unwrap();
+    b.start(&root, &keeper).unwrap();
+    b.transition(&keeper, "success", &marked).unwrap();
+    b.transition(&marked, "success", &others[0]).unwrap();
+    b.transition(&others[0], "success", &others[1]).unwrap();
+    b.transition(&others[1], "success", &others[2]).unwrap();
+    b.transition(&others[2], "success", &check).unwrap();
+    b.exit(&check, "success", "success").unwrap();
+    let (r, e) = run(b.finish());
+    assert_eq!(r.outcome.name, "success", "{:?}", logs(&e));
+    assert_eq!(global(&e, "r"), list(vec![s("keeper"), Value::Bool(false), Value::Bool(false)]));
+    for i in 0..3 {
+        let name = format!("other{i}");
+        assert_eq!(global(&e, &format!("seen_{name}")), list(vec![Value::Bool(false), s(&name)]));
+    }
 }

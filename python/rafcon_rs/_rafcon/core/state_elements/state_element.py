@@ -5,6 +5,8 @@ class ComparedByText(object):
     """Compared as RAFCON compares its states and state elements: same class and the same text; hashed by
     identity."""
 
+    __slots__ = ()
+
     def __hash__(self):
         return id(self)
 

@@ -8,11 +8,14 @@ UNIQUE_DECIDER_STATE_ID = "unique_decider_state_id"
 
 
 class BarrierConcurrencyState(ConcurrencyState):
+    __slots__ = ()
     _kind = "BarrierConcurrencyState"
 
 
 class DeciderState(ExecutionState):
     """`self` of a barrier's decider: the children's final outcomes and errors, in the order they finished."""
+
+    __slots__ = ()
 
     _kind = "DeciderState"
 

@@ -5,4 +5,5 @@ from rafcon.core.states.container_state import ContainerState
 
 
 class ConcurrencyState(ContainerState):
+    __slots__ = ()
     pass

@@ -6,6 +6,7 @@ from rafcon.core.states.state import State
 
 
 class ContainerState(State):
+    __slots__ = ()
 
     @property
     def states(self):

@@ -4,6 +4,7 @@ from rafcon.core.states.state import State
 
 
 class ExecutionState(State):
+    __slots__ = ()
     _kind = "ExecutionState"
 
     def __init__(self, name=None, state_id=None, input_data_ports=None, output_data_ports=None, income=None,

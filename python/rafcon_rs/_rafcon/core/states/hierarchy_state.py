@@ -4,4 +4,5 @@ from rafcon.core.states.container_state import ContainerState
 
 
 class HierarchyState(ContainerState):
+    __slots__ = ()
     _kind = "HierarchyState"

@@ -6,6 +6,7 @@ from rafcon.core.states.state import State
 
 
 class LibraryState(State):
+    __slots__ = ()
     _kind = "LibraryState"
 
     def __init__(self, library_path=None, library_name=None, version=None, name=None, state_id=None,

@@ -4,4 +4,5 @@ from rafcon.core.states.concurrency_state import ConcurrencyState
 
 
 class PreemptiveConcurrencyState(ConcurrencyState):
+    __slots__ = ()
     _kind = "PreemptiveConcurrencyState"

@@ -22,8 +22,15 @@ PATH_SEPARATOR = "/"
 class State(ComparedByText, _native.StateCore):
     """The members every state has. Most are implemented by `StateCore` (docs/scripts.md lists them)."""
 
+    # The attribute dict and weak references come from StateCore (made only when used: a `self` is made for
+    # every run); every state class declares empty slots so that Python adds no dict of its own.
+    __slots__ = ()
+
     # the model's state type this class makes (None: abstract)
     _kind = None
+
+    def __new__(cls, *args, **kwargs):
+        return _native.StateCore.__new__(cls)
 
     def __init__(self, name=None, state_id=None, input_data_ports=None, output_data_ports=None, income=None,
                  outcomes=None, parent=None, safe_init=True):

@@ -652,7 +652,7 @@ impl StateCore {
         self.wait(py, Wait::Unpause, timeout)
     }
 
-    /// The inputs of this run (`inputs` itself in a script); another state's last inputs.
+    /// The inputs of this run (`inputs` itself in a script); a container's inputs of its current or last run.
     #[getter]
     fn input_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.bind {
@@ -665,12 +665,14 @@ impl StateCore {
         }
     }
 
-    /// The outputs of this run (`outputs` itself in a script, unless the state has no output ports); another
-    /// state's outputs once it finished, else its output defaults.
+    /// The outputs of this run (`outputs` itself in a script, unless the state has no output ports); a
+    /// container's outputs once it finished, else its output defaults.
     #[getter]
     fn output_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.bind {
             Binding::Running(r) => Ok(r.outputs.bind(py).clone()),
+            // An execution state's outputs are not kept (docs/scripts.md).
+            Binding::Live(l) if l.r.state.state_type().has_script() => Ok(PyDict::new(py)),
             Binding::Live(l) => {
                 let named = match l.r.outputs() {
                     Some(v) => v.named_outputs(&l.r.state),

@@ -3,6 +3,7 @@
 
 use crate::activation::Activation;
 use crate::bus::{Subscription, lock};
+use crate::context::FinalOutcomes;
 use crate::control::{Breakpoint, Controller, Hold};
 use crate::dialog::Dialogs;
 use crate::events::{Event, EventBus, EventKind, RunId};
@@ -195,6 +196,7 @@ struct Inner {
     edit_handler: RwLock<Option<EditHandler>>,
     library_resolver: RwLock<Option<LibraryResolver>>,
     dialogs: RwLock<Option<Arc<dyn Dialogs>>>,
+    final_outcomes: Arc<FinalOutcomes>,
 }
 
 /// The engine of one state machine.
@@ -244,6 +246,7 @@ impl Engine {
                 edit_handler: RwLock::new(None),
                 library_resolver: RwLock::new(None),
                 dialogs: RwLock::new(None),
+                final_outcomes: Arc::default(),
             }),
         }
     }
@@ -374,6 +377,7 @@ impl Engine {
             }),
             controller: inner.controller.clone(),
             replay,
+            final_outcomes: inner.final_outcomes.clone(),
         });
         shared.create_root(root.clone());
         // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).

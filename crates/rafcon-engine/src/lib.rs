@@ -29,7 +29,7 @@ mod status;
 
 pub use activation::Interrupt;
 pub use bus::{Bus, Lagged, PacedReceiver, Sequenced, Subscription};
-pub use context::{BranchResult, DeciderInfo, OUTPUT_BACKLOG, ScriptContext};
+pub use context::{BranchResult, DeciderInfo, MachineControl, OUTPUT_BACKLOG, ScriptContext, StateRef};
 pub use control::{Breakpoint, Hold};
 pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
 pub use engine::{

@@ -43,6 +43,11 @@ pub(crate) struct Activation {
     children: Mutex<Vec<Arc<Activation>>>,
     status: AtomicU8,
     in_script: AtomicBool,
+    /// Waits without a time limit (a script in `preemptive_wait()`, a container for a transition): at rest
+    /// until something else happens.
+    resting: AtomicBool,
+    /// A concurrency state that has a finished branch to join: it goes on (it is not at rest).
+    joinable: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
     /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
@@ -64,6 +69,8 @@ impl Activation {
             children: Mutex::new(Vec::new()),
             status: AtomicU8::new(StateStatus::Inactive.number()),
             in_script: AtomicBool::new(false),
+            resting: AtomicBool::new(false),
+            joinable: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
             script_thread: AtomicU64::new(0),
@@ -178,6 +185,7 @@ impl Activation {
 
     fn wait_until(&self, timeout: Option<Duration>, done: impl Fn(&Flags) -> bool) -> bool {
         let deadline = timeout.map(|t| Instant::now().checked_add(t).unwrap_or_else(far_future));
+        let _resting = deadline.is_none().then(|| Resting::new(self));
         let mut f = lock(&self.flags);
         loop {
             if self.preempted() || done(&f) {
@@ -198,6 +206,7 @@ impl Activation {
 
     /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
     pub fn wait_for_change(&self, timeout: Duration) -> bool {
+        let _resting = Resting::new(self);
         let deadline = Instant::now() + timeout;
         let mut f = lock(&self.flags);
         let seen = f.wakes;
@@ -251,6 +260,20 @@ impl Activation {
         self.in_script.load(Ordering::SeqCst)
     }
 
+    /// Whether it waits without a time limit.
+    pub fn resting(&self) -> bool {
+        self.resting.load(Ordering::SeqCst)
+    }
+
+    pub fn set_joinable(&self, on: bool) {
+        self.joinable.store(on, Ordering::SeqCst);
+    }
+
+    /// Whether it is a concurrency state with a finished branch to join.
+    pub fn joinable(&self) -> bool {
+        self.joinable.load(Ordering::SeqCst)
+    }
+
     pub fn preempted_for(&self) -> Option<Duration> {
         lock(&self.preempted_at).map(|t| t.elapsed())
     }
@@ -298,6 +321,22 @@ impl Activation {
         for c in self.children() {
             c.walk(out);
         }
+    }
+}
+
+/// Marks an activation as waiting without a time limit while it lives.
+struct Resting<'a>(&'a Activation);
+
+impl<'a> Resting<'a> {
+    fn new(a: &'a Activation) -> Resting<'a> {
+        a.resting.store(true, Ordering::SeqCst);
+        Resting(a)
+    }
+}
+
+impl Drop for Resting<'_> {
+    fn drop(&mut self) {
+        self.0.resting.store(false, Ordering::SeqCst);
     }
 }
 

@@ -15,7 +15,6 @@ use rafcon_model::{State, StatePath};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
-use std::time::Duration;
 
 /// A breakpoint, keyed by the folder name of its state (spec 5.11).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -35,10 +34,13 @@ pub(crate) fn breakpoint_key(script_file: &std::path::Path) -> Option<String> {
 /// A container (or a starting state) that execution holds at.
 #[derive(Clone, Debug)]
 pub struct Hold {
-    /// The activation that waits: the container at its decision point, or the state about to start.
+    /// The activation that waits: the container at its decision point (also at a breakpoint of its next
+    /// child), or a concurrency branch or the root held at its breakpoint before it starts.
     pub(crate) waiter: u64,
     /// The container whose next child waits (step over and out start from it).
     pub(crate) container: u64,
+    /// The release count when the hold began: the next command releases it.
+    round: u64,
     /// The state that would run next.
     pub before: Arc<StatePath>,
     pub breakpoint: bool,
@@ -57,8 +59,11 @@ struct Selected {
 struct Ctl {
     mode: EngineMode,
     run: Option<RunId>,
-    /// Step over / step out / run selected: the container (activation id) that holds before its next child.
-    target: Option<u64>,
+    /// Step over / step out / run selected: the containers (activation ids) that are to hold before their
+    /// next child, one per branch that held when the command came. Each is taken off the list when it
+    /// holds; once the list is empty, every container holds at its next decision point (RAFCON's emptied
+    /// `run_to_states`).
+    targets: Vec<u64>,
     /// Run to: hold before the state with this path.
     run_to: Option<StatePath>,
     /// The run-to state was reached: everything holds until the next command (the mode stays
@@ -69,8 +74,9 @@ struct Ctl {
     release: u64,
     breakpoints: BTreeMap<String, Breakpoint>,
     holds: Vec<Hold>,
-    /// Set when run-only's state finished: the run is to be stopped.
-    stop_requested: bool,
+    /// Run only: the selected state has finished; where execution would hold next (its container's next
+    /// decision point), the run is stopped instead.
+    stop_at_target: bool,
 }
 
 pub(crate) struct Controller {
@@ -90,10 +96,9 @@ pub(crate) enum Gate {
     Released,
     /// Take back the last step (spec 5.12): the container undoes its last child.
     Back,
+    /// Run only the selected state: it has finished, stop the run (the container then ends preempted).
+    Stop,
 }
-
-/// How often a holder re-checks its preemption (a sibling's or the engine's stop).
-const HOLD_TICK: Duration = Duration::from_millis(5);
 
 impl Controller {
     pub fn new(events: Arc<EventBus>) -> Controller {
@@ -106,7 +111,7 @@ impl Controller {
 
     fn update_quiet(&self, c: &Ctl) {
         let quiet = c.mode == EngineMode::Started
-            && c.target.is_none()
+            && c.targets.is_empty()
             && c.run_to.is_none()
             && c.selected.is_none()
             && !c.breakpoints.values().any(|b| b.enabled);
@@ -125,12 +130,12 @@ impl Controller {
     pub fn begin_run(&self, run: RunId, mode: EngineMode) {
         let mut c = lock(&self.st);
         c.run = Some(run);
-        c.target = None;
+        c.targets.clear();
         c.run_to = None;
         c.selected = None;
         c.reached = false;
         c.holds.clear();
-        c.stop_requested = false;
+        c.stop_at_target = false;
         self.set_mode_locked(&mut c, mode);
     }
 
@@ -144,7 +149,7 @@ impl Controller {
     /// tree in between, so that released holders see it).
     pub fn stopping(&self, mode: EngineMode) {
         let mut c = lock(&self.st);
-        c.target = None;
+        c.targets.clear();
         c.run_to = None;
         c.selected = None;
         self.set_mode_locked(&mut c, mode);
@@ -160,6 +165,9 @@ impl Controller {
     fn command(&self, f: impl FnOnce(&mut Ctl)) {
         let mut c = lock(&self.st);
         c.reached = false;
+        // A command replaces what run-(only-)selected was to do (RAFCON's commands clear `run_to_states`).
+        c.stop_at_target = false;
+        c.selected = None;
         f(&mut c);
         c.release += 1;
         self.update_quiet(&c);
@@ -170,7 +178,7 @@ impl Controller {
     /// Resume (`start` while running): clear run-to targets, mode `STARTED`.
     pub fn resume(&self) {
         self.command(|c| {
-            c.target = None;
+            c.targets.clear();
             c.run_to = None;
             c.selected = None;
             self.set_mode_locked(c, EngineMode::Started);
@@ -184,7 +192,7 @@ impl Controller {
 
     pub fn step_mode(&self) {
         let mut c = lock(&self.st);
-        c.target = None;
+        c.targets.clear();
         c.run_to = None;
         self.set_mode_locked(&mut c, EngineMode::StepMode);
     }
@@ -193,7 +201,7 @@ impl Controller {
     /// their next decision point.
     pub fn step_into(&self) {
         self.command(|c| {
-            c.target = None;
+            c.targets.clear();
             c.run_to = None;
             self.set_mode_locked(c, EngineMode::ForwardInto);
         });
@@ -202,18 +210,31 @@ impl Controller {
     /// Step back (spec 5.12): every container holding takes back its last child.
     pub fn step_back(&self) {
         self.command(|c| {
-            c.target = None;
+            c.targets.clear();
             c.run_to = None;
             self.set_mode_locked(c, EngineMode::Backward);
         });
     }
 
-    /// Step over: the container holding most recently becomes the target; `false` if nothing holds.
+    /// The containers of the current holds, each once.
+    fn holding_containers(c: &Ctl) -> Vec<u64> {
+        let mut out: Vec<u64> = Vec::new();
+        for h in c.holds.iter().filter(|h| h.round == c.release) {
+            if !out.contains(&h.container) {
+                out.push(h.container);
+            }
+        }
+        out
+    }
+
+    /// Step over (spec 5.10): every holding container (one per concurrent branch) becomes a target: it
+    /// runs its next child whole and holds again. `false` if nothing holds.
     pub fn step_over(&self) -> bool {
         let mut ok = false;
         self.command(|c| {
-            if let Some(h) = c.holds.last() {
-                c.target = Some(h.container);
+            let targets = Self::holding_containers(c);
+            if !targets.is_empty() {
+                c.targets = targets;
                 c.run_to = None;
                 ok = true;
                 self.set_mode_locked(c, EngineMode::ForwardOver);
@@ -222,17 +243,29 @@ impl Controller {
         ok
     }
 
-    /// Step out: the parent (`parent_of` the holding container, library-aware) becomes the target; at the
-    /// root this runs to the end. `false` if nothing holds.
-    pub fn step_out(&self, parent_of: impl FnOnce(u64) -> Option<u64>) -> bool {
-        let holding = lock(&self.st).holds.last().map(|h| h.container);
-        let Some(h) = holding else { return false };
-        let parent = parent_of(h);
+    /// Step out: the parent of every holding container (`parent_of`, library-aware) becomes a target; at
+    /// the root this runs to the end. `false` if nothing holds.
+    pub fn step_out(&self, parent_of: impl Fn(u64) -> Option<u64>) -> bool {
+        let holding = Self::holding_containers(&lock(&self.st));
+        if holding.is_empty() {
+            return false;
+        }
+        let parents: Vec<Option<u64>> = holding.into_iter().map(parent_of).collect();
         self.command(|c| {
-            c.target = parent;
+            c.targets.clear();
+            for p in parents.iter().flatten() {
+                if !c.targets.contains(p) {
+                    c.targets.push(*p);
+                }
+            }
             c.run_to = None;
             // At the root, step out is a start: RAFCON then shows STARTED.
-            let mode = if parent.is_some() { EngineMode::ForwardOut } else { EngineMode::Started };
+            let mode = if parents.iter().any(Option::is_none) {
+                c.targets.clear();
+                EngineMode::Started
+            } else {
+                EngineMode::ForwardOut
+            };
             self.set_mode_locked(c, mode);
         });
         true
@@ -240,7 +273,7 @@ impl Controller {
 
     pub fn run_to(&self, path: StatePath) {
         self.command(|c| {
-            c.target = None;
+            c.targets.clear();
             c.run_to = Some(path);
             self.set_mode_locked(c, EngineMode::RunToSelectedState);
         });
@@ -254,14 +287,28 @@ impl Controller {
         self.set_mode_locked(&mut c, mode);
     }
 
+    /// Run only (spec 5.10): whether `child`, about to start, lies on the path to the selected state
+    /// without being it. RAFCON compat: its container ends right after it (RAFCON's containers there leave
+    /// without following a transition).
+    pub fn run_only_above(&self, child: &StatePath) -> bool {
+        if self.quiet.load(Ordering::Acquire) {
+            return false;
+        }
+        let c = lock(&self.st);
+        c.mode == EngineMode::RunOnlySelectedState
+            && c.selected.as_ref().is_some_and(|s| s.only && s.path != *child && child.is_prefix_of(&s.path))
+    }
+
     /// Whether the engine steps backwards (containers then hold also before leaving).
     pub fn backward(&self) -> bool {
         !self.quiet.load(Ordering::Acquire) && lock(&self.st).mode == EngineMode::Backward
     }
 
-    /// Where execution holds now.
+    /// Where execution holds now (holds that a command released and whose threads have not woken yet are
+    /// not counted).
     pub fn holds(&self) -> Vec<Hold> {
-        lock(&self.st).holds.clone()
+        let c = lock(&self.st);
+        c.holds.iter().filter(|h| h.round == c.release).cloned().collect()
     }
 
     // ----------------------------------------------------------------------------------------------------
@@ -312,9 +359,12 @@ impl Controller {
     /// `pass`: the container was just released by a command and decides anew: a step (into, back) is
     /// its one step, a step-over target or run-to does not hold it again.
     /// `before`: `None` if the container is about to leave on an outcome.
+    ///
+    /// RAFCON compat (spec 5.10): a preempted container holds too (a branch preempted by its sibling while
+    /// stepping); only a stop lets everything go.
     pub fn gate(&self, container: &Arc<Activation>, before: Option<&Arc<StatePath>>, pass: bool) -> Gate {
         let before = before.unwrap_or(&container.path);
-        if self.quiet.load(Ordering::Acquire) || container.preempted() {
+        if self.quiet.load(Ordering::Acquire) {
             return Gate::Go;
         }
         let mut c = lock(&self.st);
@@ -327,8 +377,24 @@ impl Controller {
             }
             EngineMode::Paused | EngineMode::StepMode => true,
             EngineMode::ForwardInto => !pass,
-            EngineMode::ForwardOver | EngineMode::ForwardOut | EngineMode::RunSelectedState => {
-                !pass && c.target == Some(container.id)
+            // Run selected: nothing holds until the selected state has finished (then the mode is
+            // FORWARD_OVER).
+            EngineMode::RunSelectedState | EngineMode::RunOnlySelectedState => false,
+            EngineMode::ForwardOver | EngineMode::ForwardOut => {
+                let hold = if pass {
+                    false
+                } else if let Some(i) = c.targets.iter().position(|t| *t == container.id) {
+                    c.targets.remove(i);
+                    true
+                } else {
+                    // Every target has held: so does everything else.
+                    c.targets.is_empty()
+                };
+                if hold && c.stop_at_target {
+                    c.stop_at_target = false;
+                    return Gate::Stop;
+                }
+                hold
             }
             EngineMode::RunToSelectedState => {
                 if !c.reached && !pass && c.run_to.as_ref() == Some(&**before) {
@@ -344,27 +410,31 @@ impl Controller {
         let h = Hold {
             waiter: container.id,
             container: container.id,
+            round: c.release,
             before: before.clone(),
             breakpoint: false,
             starting: None,
         };
-        self.hold(c, container, h)
+        self.hold(c, h)
     }
 
     /// A state is about to start (spec 5.11): with an enabled breakpoint on `key` the engine pauses and
-    /// this thread holds until a command. `container`: the activation id of its parent container.
+    /// `waiter`'s thread holds until a command. `waiter`: the activation whose thread waits (the container
+    /// that is about to start `state`, or a concurrency branch or the root about to start itself);
+    /// `container`: the activation id of the container whose next child `state` is.
     pub fn breakpoint(
         &self,
-        act: &Arc<Activation>,
+        waiter: &Arc<Activation>,
         container: u64,
+        path: &Arc<StatePath>,
         key: impl FnOnce() -> Option<String>,
-        inputs: &Arc<PortValues>,
+        starting: (Arc<State>, Arc<PortValues>),
     ) -> Gate {
-        if self.quiet.load(Ordering::Acquire) || act.preempted() {
+        if self.quiet.load(Ordering::Acquire) {
             return Gate::Go;
         }
         let mut c = lock(&self.st);
-        if c.breakpoints.is_empty() {
+        if c.breakpoints.is_empty() || c.mode == EngineMode::Stopped {
             return Gate::Go;
         }
         let Some(key) = key() else { return Gate::Go };
@@ -372,52 +442,76 @@ impl Controller {
             return Gate::Go;
         }
         self.set_mode_locked(&mut c, EngineMode::Paused);
-        c.target = None;
+        c.targets.clear();
         c.run_to = None;
-        let starting = Some((act.state.clone(), inputs.clone()));
-        let h = Hold { waiter: act.id, container, before: act.path.clone(), breakpoint: true, starting };
-        self.hold(c, act, h)
+        let (state, inputs) = starting;
+        let h = Hold {
+            waiter: waiter.id,
+            container,
+            round: c.release,
+            before: path.clone(),
+            breakpoint: true,
+            starting: Some((state, inputs)),
+        };
+        self.hold(c, h)
     }
 
-    fn hold(&self, mut c: std::sync::MutexGuard<'_, Ctl>, waiter: &Arc<Activation>, h: Hold) -> Gate {
-        let seen = c.release;
-        let breakpoint = h.breakpoint;
+    /// Holds until the next command (only commands release holds: a container that its sibling preempts
+    /// while stepping keeps holding, as in RAFCON; a stop is a command).
+    fn hold(&self, mut c: std::sync::MutexGuard<'_, Ctl>, h: Hold) -> Gate {
+        let round = h.round;
         let (state, inputs) = match &h.starting {
             Some((s, i)) => (Some(s.clone()), Some(i.clone())),
             None => (None, None),
         };
-        events::publish(&self.events, c.run, EventKind::Held { path: h.before.clone(), breakpoint, state, inputs });
+        let waiter = h.waiter;
+        events::publish(
+            &self.events,
+            c.run,
+            EventKind::Held { path: h.before.clone(), breakpoint: h.breakpoint, state, inputs },
+        );
         c.holds.push(h);
-        while c.release == seen && !waiter.preempted() {
-            c = self.cond.wait_timeout(c, HOLD_TICK).unwrap_or_else(PoisonError::into_inner).0;
+        while c.release == round {
+            c = self.cond.wait(c).unwrap_or_else(PoisonError::into_inner);
         }
-        c.holds.retain(|x| x.waiter != waiter.id);
+        c.holds.retain(|x| x.waiter != waiter || x.round != round);
         Gate::Released
+    }
+
+    /// The activations that hold now (their threads wait for a command).
+    pub fn holding_activations(&self) -> Vec<u64> {
+        let c = lock(&self.st);
+        c.holds.iter().filter(|h| h.round == c.release).map(|h| h.waiter).collect()
     }
 
     /// A state finished (`parent`: the activation id of the container or library state it ran in). A
     /// finished step-over target passes the target to its parent; the state selected by run-selected makes
-    /// its parent hold before the next sibling, by run-only it stops the run (the caller stops it when
-    /// this returns `true`).
-    pub fn finished(&self, act: &Activation, parent: Option<u64>) -> bool {
+    /// its parent hold before the next sibling, by run-only it stops the run there instead.
+    ///
+    /// RAFCON compat (spec 5.10): after the selected state the mode is `FORWARD_OVER` (RAFCON switches to it
+    /// when the selected state starts); run-only stops at the next decision point of the selected state's
+    /// container (or, if that ends first, of the one above), so a selected state that leads to the root's
+    /// outcome lets the run end normally. A target passes to the parent however its container ends (RAFCON
+    /// loses it when the container ends on an unconnected outcome, and then runs to the end).
+    pub fn finished(&self, act: &Activation, parent: Option<u64>) {
         if self.quiet.load(Ordering::Acquire) {
-            return false;
+            return;
         }
         let mut c = lock(&self.st);
-        if c.target == Some(act.id) && c.holds.iter().all(|h| h.container != act.id) {
-            c.target = parent;
+        if let Some(i) = c.targets.iter().position(|t| *t == act.id) {
+            c.targets.remove(i);
+            if let Some(p) = parent
+                && !c.targets.contains(&p)
+            {
+                c.targets.push(p);
+            }
         }
         let selected = c.selected.as_ref().is_some_and(|s| s.path == *act.path);
         if !selected {
-            return false;
+            return;
         }
-        let only = c.selected.take().is_some_and(|s| s.only);
-        if only {
-            c.stop_requested = true;
-        } else {
-            c.target = parent;
-        }
-        self.update_quiet(&c);
-        only
+        c.stop_at_target = c.selected.take().is_some_and(|s| s.only);
+        c.targets = parent.into_iter().collect();
+        self.set_mode_locked(&mut c, EngineMode::ForwardOver);
     }
 }

@@ -87,11 +87,32 @@ pub enum StartMode {
     Run,
     /// Step mode: hold before the first state.
     Step,
+    /// A step into, over or out that starts the machine: hold before the first state, in that mode (RAFCON's
+    /// `step_into()` etc. on a stopped machine; the next step command goes on from there).
+    Stepping(Step),
     /// Hold right before the state at this path.
     RunTo(StatePath),
     /// Start at the state (or the outermost concurrency state on its path), run it, then hold before its
     /// next sibling (`only`: stop instead).
     RunSelected { path: StatePath, only: bool },
+}
+
+/// Which step command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    Into,
+    Over,
+    Out,
+}
+
+impl Step {
+    fn mode(self) -> EngineMode {
+        match self {
+            Step::Into => EngineMode::ForwardInto,
+            Step::Over => EngineMode::ForwardOver,
+            Step::Out => EngineMode::ForwardOut,
+        }
+    }
 }
 
 /// The data of a history point to start from (spec 5.10.2).
@@ -303,7 +324,7 @@ impl Engine {
             opts.mode = StartMode::RunTo(p);
         }
         match &mut opts.mode {
-            StartMode::Run | StartMode::Step => {}
+            StartMode::Run | StartMode::Step | StartMode::Stepping(_) => {}
             StartMode::RunTo(p) => self.check_path(p)?,
             StartMode::RunSelected { path, .. } => {
                 self.check_path(path)?;
@@ -377,6 +398,7 @@ impl Engine {
         match opts.mode.clone() {
             StartMode::Run => ctl.begin_run(id, EngineMode::Started),
             StartMode::Step => ctl.begin_run(id, EngineMode::StepMode),
+            StartMode::Stepping(step) => ctl.begin_run(id, step.mode()),
             StartMode::RunTo(p) => {
                 ctl.begin_run(id, EngineMode::Started);
                 ctl.run_to(p);
@@ -491,10 +513,15 @@ impl Engine {
         }
     }
 
+    /// A step command on a stopped machine starts it, holding before the first state.
+    fn start_stepping(&self, step: Step) -> Result<Option<RunId>, ControlError> {
+        self.start(StartOptions { mode: StartMode::Stepping(step), ..StartOptions::default() }).map(Some)
+    }
+
     /// Step into: exactly one more state runs, at whatever depth; entering a container counts as the
-    /// step. A stopped machine starts in step mode.
+    /// step. A stopped machine starts and holds before its first state (mode `FORWARD_INTO`).
     pub fn step_into(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.controlled()? else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.start_stepping(Step::Into) };
         if self.mode() == EngineMode::Started && self.holds().is_empty() {
             return Err(ControlError::RunsFreely);
         }
@@ -505,10 +532,11 @@ impl Engine {
         Ok(None)
     }
 
-    /// Step over: the holding container runs its next child completely and holds before the one after
-    /// (if it finishes first, its parent holds). A stopped machine starts in step mode.
+    /// Step over: every holding container (one per concurrent branch) runs its next child completely and
+    /// holds before the one after (if it finishes first, its parent holds). A stopped machine starts and
+    /// holds before its first state.
     pub fn step_over(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.controlled()? else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.start_stepping(Step::Over) };
         if !self.inner.controller.step_over() {
             return Err(ControlError::NotHolding);
         }
@@ -518,10 +546,10 @@ impl Engine {
         Ok(None)
     }
 
-    /// Step out: run until the parent of the holding container holds at its next child (library-aware);
-    /// at the root this runs to the end. A stopped machine starts in step mode.
+    /// Step out: run until the parent of each holding container holds at its next child (library-aware);
+    /// at the root this runs to the end. A stopped machine starts and holds before its first state.
     pub fn step_out(&self) -> Result<Option<RunId>, ControlError> {
-        let Some(shared) = self.controlled()? else { return self.step_mode() };
+        let Some(shared) = self.controlled()? else { return self.start_stepping(Step::Out) };
         let root = Self::root_of(&shared);
         let ok = self.inner.controller.step_out(|h| root.as_ref().and_then(|r| parent_container(r, h)));
         if !ok {
@@ -593,6 +621,16 @@ impl Engine {
     /// Where execution holds now (several places with concurrency).
     pub fn holds(&self) -> Vec<Hold> {
         self.inner.controller.holds()
+    }
+
+    /// Whether execution has come to rest, where a debugger waits after a command: something holds, and
+    /// every running branch holds (at a decision point or a breakpoint), waits without a time limit (a
+    /// script in `preemptive_wait()`, a container waiting for a transition), or has ended while its
+    /// siblings go on. `false` while no run is alive.
+    pub fn at_rest(&self) -> bool {
+        let Some(root) = self.inner.root_activation() else { return false };
+        let holding = self.inner.controller.holding_activations();
+        !holding.is_empty() && resting(&root, &holding, false)
     }
 
     /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
@@ -831,6 +869,27 @@ impl ScriptEditor {
             None => Err(format!("library {library_path}/{library_name}: this engine was given no library paths")),
         }
     }
+}
+
+/// Whether activation `a` is at rest (see [`Engine::at_rest`]); `in_concurrency`: it is a concurrency
+/// state's child, which may have ended while its siblings go on.
+fn resting(a: &Arc<Activation>, holding: &[u64], in_concurrency: bool) -> bool {
+    if holding.contains(&a.id) {
+        return true;
+    }
+    let children = a.children();
+    if children.is_empty() {
+        return a.resting() || (in_concurrency && a.status() == StateStatus::WaitForNextState);
+    }
+    if !a.state.state_type().is_concurrency() {
+        return children.iter().all(|c| resting(c, holding, false));
+    }
+    if a.joinable() {
+        return false;
+    }
+    // A concurrency state whose children have all ended goes on itself.
+    let ended = |c: &Arc<Activation>| c.status() == StateStatus::WaitForNextState && c.children().is_empty();
+    children.iter().all(|c| resting(c, holding, true)) && !children.iter().all(ended)
 }
 
 /// The activation id of the container above container activation `h` (through a library state to its

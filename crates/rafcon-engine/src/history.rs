@@ -276,6 +276,26 @@ impl History {
             .cloned()
     }
 
+    /// The newest `Call CONTAINER` record of container activation `activation` not taken back.
+    pub(crate) fn container_call(&self, activation: u64) -> Option<Record> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| {
+                r.activation == activation && !r.undone && matches!(r.kind, RecordKind::Call(CallType::Container))
+            })
+            .cloned()
+    }
+
+    /// The newest `ConcurrencyItem` of concurrency activation `activation` not taken back.
+    pub(crate) fn concurrency_record(&self, activation: u64) -> Option<RecordId> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| r.activation == activation && !r.undone && matches!(r.kind, RecordKind::Concurrency(_)))
+            .map(|r| r.id)
+    }
+
     /// The state recorded by Call EXECUTE record `item` and the scoped data to start it with (spec 5.10.2,
     /// see [`replay_point`](crate::replay_point)).
     pub fn replay_point(&self, item: RecordId) -> Result<(StatePath, Replay), String> {

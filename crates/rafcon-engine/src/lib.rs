@@ -32,7 +32,7 @@ pub use context::{BranchResult, DeciderInfo, ScriptContext};
 pub use control::{Breakpoint, Hold};
 pub use engine::{
     ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,
-    StartMode, StartOptions,
+    StartMode, StartOptions, Step,
 };
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};

@@ -100,6 +100,8 @@ struct Hier {
     last_error: Option<Value>,
     /// The children run and not taken back: `None` until the first backward step needs them.
     done: Option<Vec<Done>>,
+    /// Re-entered backwards (spec 5.12): it first holds at its end, whatever its last child led to.
+    at_end: bool,
 }
 
 /// What stepping a child back did.
@@ -115,6 +117,9 @@ enum Back {
 pub(crate) struct Extras {
     pub decider: Option<Arc<DeciderInfo>>,
     pub previous: Option<Arc<State>>,
+    /// Check the state's breakpoint before it starts: the root and concurrency branches (a hierarchy
+    /// checks its children's itself, before it records their start).
+    pub breakpoint: bool,
 }
 
 pub(crate) struct RunSetup {
@@ -634,7 +639,8 @@ impl RunShared {
             let r = self.call_record(&br, &act, CallType::Execute, inputs.clone(), 0);
             self.record(&mut br, r);
         }
-        let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), Extras::default());
+        let extras = Extras { breakpoint: true, ..Extras::default() };
+        let done = self.run_activation(&mut br, &act, None, inputs, Self::output_defaults(&root), extras);
         if done.backed {
             self.log(Some(&path), LogLevel::INFO, "stepped back past the first state: the run ends".into());
         }
@@ -696,8 +702,15 @@ impl RunShared {
         extras: Extras,
     ) -> Finished {
         let state = act.state.clone();
-        let container = parent.map_or(act.id, |p| p.id);
-        self.controller.breakpoint(act, container, || self.breakpoint_key(&act.path), &inputs);
+        if extras.breakpoint {
+            let container = parent.map_or(act.id, |p| p.id);
+            let starting = (state.clone(), inputs.clone());
+            let gate = self.controller.breakpoint(act, container, &act.path, || self.breakpoint_key(&act.path), starting);
+            if gate != Gate::Go && act.preempted() {
+                // Stopped while it held at its breakpoint: it never starts (spec 5.11).
+                return Finished::new(OutcomeId::PREEMPTED, Arc::new(outputs));
+            }
+        }
         // RAFCON compat (spec 5.8): a library state does not count its own run (its `run` skips the
         // setup that increments the execution counter); its content counts.
         if !matches!(state.kind, StateKind::Library(_)) {
@@ -736,10 +749,7 @@ impl RunShared {
             outcome: outcome_of(&state, outcome),
             outputs: outputs.clone(),
         });
-        if self.controller.finished(act, parent.map(|p| p.id)) {
-            // Run only the selected state: the run stops once it is done.
-            self.request_stop();
-        }
+        self.controller.finished(act, parent.map(|p| p.id));
         Finished::new(outcome, outputs)
     }
 
@@ -903,7 +913,7 @@ impl RunShared {
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
         let custom = self.take_custom_start(&act.path);
-        let h = Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None };
+        let h = Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None, at_end: false };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
@@ -942,7 +952,14 @@ impl RunShared {
         let mut waiting_logged = false;
         // Set when the controller released this container from a hold: it decides anew.
         let mut released = false;
+        // The child whose breakpoint held and was released: it starts without holding again.
+        let mut breakpoint_passed: Option<Arc<StatePath>> = None;
         let final_outcome: OutcomeId = loop {
+            if std::mem::take(&mut h.at_end) && self.controller.gate(act, None, false) == Gate::Released {
+                // Re-entered backwards: held at its end (RAFCON's container without a next child).
+                released = true;
+                continue;
+            }
             if self.refresh(act, &mut h.idx, &mut h.seen) {
                 // Positions are those of the index they came from.
                 h.last_pos = h.last.as_ref().and_then(|(prev, _)| h.idx.position(&prev.state.id));
@@ -971,12 +988,20 @@ impl RunShared {
                         released = true;
                         continue;
                     }
+                    // RAFCON compat (spec 5.5 step 2.4): a preempted container does not step back; it goes
+                    // on as preempted (its preemption handler, or its end).
+                    Gate::Back if act.preempted() => {}
                     Gate::Back => {
                         released = false;
+                        breakpoint_passed = None;
                         if !self.step_back(br, act, &mut h) {
-                            return None;
+                            return self.leave_backwards(act);
                         }
                         continue;
+                    }
+                    Gate::Stop => {
+                        // Run only the selected state: it is done, the run stops here.
+                        self.request_stop();
                     }
                     Gate::Go => {}
                 }
@@ -1013,13 +1038,38 @@ impl RunShared {
                 }
             };
             waiting_logged = false;
+            let child = child_pos.map(|pos| h.idx.child_at(pos).clone());
+            let child_path = child_path.unwrap_or_else(|| Arc::new(act.path.child(&child_id)));
+            let mut child_inputs = match &child {
+                Some(child) => self.child_inputs(&h.idx, child_pos, child, &h.scoped, &child_path),
+                None => PortValues::new(),
+            };
+            // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
+            if let (Some(e), Some(child)) = (&h.last_error, &child) {
+                put_error(&child.input_data_ports, &mut child_inputs, e.clone());
+            }
+            let child_inputs = Arc::new(child_inputs);
+            // RAFCON compat (spec 5.11): a breakpoint holds after the decision point, before the preemption
+            // check, so that a stop there ends the container before the child starts.
+            if let Some(child) = &child
+                && breakpoint_passed.as_ref() != Some(&child_path)
+            {
+                let starting = (child.clone(), child_inputs.clone());
+                let key = || self.breakpoint_key(&child_path);
+                if self.controller.breakpoint(act, act.id, &child_path, key, starting) != Gate::Go {
+                    released = true;
+                    breakpoint_passed = Some(child_path);
+                    continue;
+                }
+            }
+            breakpoint_passed = None;
             // Preemption check (spec 5.5 step 2.4): a preempted container only goes on along `-2`
             // transitions (preemption handlers).
             let handler = h.last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
             if act.preempted() && !handler {
                 break OutcomeId::PREEMPTED;
             }
-            let Some(child) = child_pos.map(|pos| h.idx.child_at(pos).clone()) else {
+            let Some(child) = child else {
                 self.log(
                     Some(&act.path),
                     LogLevel::ERROR,
@@ -1030,13 +1080,7 @@ impl RunShared {
                 );
                 break OutcomeId::ABORTED;
             };
-            let child_path = child_path.unwrap_or_else(|| Arc::new(act.path.child(&child_id)));
             h.custom = None;
-            let mut child_inputs = self.child_inputs(&h.idx, child_pos, &child, &h.scoped, &child_path);
-            // RAFCON compat (spec 5.9): the error of an aborted child goes to the next child only.
-            if let Some(e) = &h.last_error {
-                put_error(&child.input_data_ports, &mut child_inputs, e.clone());
-            }
             let child_act = self.new_activation(child_path, child.clone());
             if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
                 break OutcomeId::PREEMPTED;
@@ -1045,16 +1089,16 @@ impl RunShared {
             if let Some((prev, _)) = &h.last {
                 self.set_inactive(prev);
             }
-            let child_inputs = Arc::new(child_inputs);
             let r = self.call_record(br, &child_act, CallType::Execute, child_inputs.clone(), act.id);
             let call = self.record(br, r);
+            let run_only_above = self.controller.run_only_above(&child_act.path);
             let done = self.run_activation(
                 br,
                 &child_act,
                 Some(act),
                 child_inputs,
                 Self::output_defaults(&child),
-                Extras { decider: None, previous },
+                Extras { previous, ..Extras::default() },
             );
             act.leave_child(&child_act);
             if done.backed {
@@ -1063,11 +1107,21 @@ impl RunShared {
                     hist.mark_undone(&[c]);
                 }
                 let done = self.done_list(&mut h, act.id);
-                let prev = done.last().map(|d| (d.act.clone(), d.outcome))?;
+                let Some(prev) = done.last().map(|d| (d.act.clone(), d.outcome)) else {
+                    return self.leave_backwards(act);
+                };
                 h.last_pos = h.idx.position(&prev.0.state.id);
                 h.last = Some(prev);
                 h.last_error = None;
                 continue;
+            }
+            if run_only_above {
+                // RAFCON compat (spec 5.10): run only: the selected state below has run; this container
+                // leaves right after its child on the path, without taking its outputs (nor recording its
+                // return), and the run stops.
+                h.last = Some((child_act, done.outcome));
+                self.request_stop();
+                break OutcomeId::PREEMPTED;
             }
             self.child_finished(br, act, &mut h, child_act, child_pos, call, done);
         };
@@ -1091,6 +1145,17 @@ impl RunShared {
         );
         self.record(br, r);
         Some((final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone())))
+    }
+
+    /// A hierarchy stepped back past its first child leaves backwards (spec 5.12): its Call CONTAINER
+    /// record is taken back too; no outcome, no outputs.
+    fn leave_backwards(&self, act: &Activation) -> Option<(OutcomeId, PortValues)> {
+        if let Some(hist) = &self.history
+            && let Some(c) = hist.container_call(act.id)
+        {
+            hist.mark_undone(&[c.id]);
+        }
+        None
     }
 
     /// A child of a hierarchy finished: its outputs go into the scoped data, its `Return EXECUTE` is
@@ -1145,13 +1210,20 @@ impl RunShared {
         if let Some((prev, _)) = &h.last {
             self.set_inactive(prev);
         }
-        // The scoped data as it was before the child ran.
-        if let Some(ret) = d.ret.and_then(|id| hist.get(id)) {
-            h.scoped.revert(&ret.changes);
-            hist.mark_undone(&[ret.id]);
+        let ret = d.ret.and_then(|id| hist.get(id));
+        if let Some(r) = &ret {
+            hist.mark_undone(&[r.id]);
         }
-        let outputs = d.ret.and_then(|id| hist.get(id)).map(|r| r.data.clone());
-        match self.run_back(br, act, &h.idx, &h.scoped, &d.act, outputs) {
+        // RAFCON compat (spec 5.12): the child runs backwards on the scoped data its Return EXECUTE record
+        // holds (as it was after the child ran); then the data is restored to what it was before.
+        let child = Activation::new(d.act.id, d.act.path.clone(), d.act.state.clone());
+        act.join_child(&child, Join::Normal);
+        let back = self.run_back(br, act, &h.idx, &h.scoped, &child);
+        act.leave_child(&child);
+        if let Some(r) = &ret {
+            h.scoped.revert(&r.changes);
+        }
+        match back {
             Back::Backed => {
                 if let Some(c) = d.call {
                     hist.mark_undone(&[c]);
@@ -1165,15 +1237,18 @@ impl RunShared {
                 h.last.is_some()
             }
             Back::Forward(done) => {
-                let pos = h.idx.position(&d.act.state.id);
-                self.child_finished(br, act, h, d.act.clone(), pos, d.call, done);
+                let pos = h.idx.position(&child.state.id);
+                self.child_finished(br, act, h, child, pos, d.call, done);
                 true
             }
         }
     }
 
-    /// Runs a finished child backwards: an execution state's `backward_execute` (with inputs computed from
-    /// the restored scoped data), a container re-entered to step back through its children.
+    /// Runs a finished child of `parent` backwards: an execution state's `backward_execute` (RAFCON compat:
+    /// with inputs computed from `scoped` and its output defaults), a container re-entered at its end to
+    /// step back through its children (a concurrency state in every branch at once). `child` is a new
+    /// activation of the child (with the id of its finished one), joined to `parent` by the caller, so that
+    /// it is seen running from the start.
     fn run_back(
         self: &Arc<Self>,
         br: &mut Branch,
@@ -1181,43 +1256,63 @@ impl RunShared {
         idx: &ContainerIndex,
         scoped: &ScopedData,
         child: &Arc<Activation>,
-        outputs: Option<Arc<PortValues>>,
     ) -> Back {
         let state = child.state.clone();
+        let inputs = || self.child_inputs(idx, idx.position(&state.id), &state, scoped, &child.path);
         match &state.kind {
             StateKind::Execution { .. } | StateKind::Decider { .. } => {
-                let inputs = self.child_inputs(idx, idx.position(&state.id), &state, scoped, &child.path);
-                let outputs = outputs.map(|o| (*o).clone()).unwrap_or_else(|| Self::output_defaults(&state));
-                self.backward_script(child, parent, &inputs, outputs);
+                child.set_status(StateStatus::Active);
+                self.backward_script(child, parent, &inputs(), Self::output_defaults(&state));
+                child.set_status(StateStatus::Inactive);
                 Back::Backed
             }
-            StateKind::Hierarchy(_) => self.reenter(br, parent, child.clone()),
-            StateKind::Library(lib) => match lib.content.clone() {
-                Some(content) => {
-                    let path = Arc::new(child.path.child(&content.id));
-                    let inner = Activation::new(child.id, path, content.clone());
-                    if content.state_type() == rafcon_model::StateType::Hierarchy {
-                        // The content shares the library state's activation.
-                        match self.reenter(br, parent, inner) {
-                            Back::Backed => {
-                                self.emit(EventKind::SteppedBack { path: child.path.clone(), state: state.clone() });
-                                Back::Backed
-                            }
-                            forward => forward,
-                        }
-                    } else {
-                        self.unwind_state(parent, &inner, outputs);
+            StateKind::Hierarchy(_) => self.reenter(br, parent, child),
+            StateKind::PreemptiveConcurrency(_) | StateKind::BarrierConcurrency(_) => {
+                self.reenter_concurrency(br, parent, child)
+            }
+            StateKind::Library(lib) => {
+                let Some(content) = lib.content.clone() else { return Back::Backed };
+                // The library state is re-entered with its content (they share the activation id).
+                child.set_status(StateStatus::Active);
+                let inner = Activation::new(child.id, Arc::new(child.path.child(&content.id)), content.clone());
+                child.join_child(&inner, Join::Inherit);
+                let back = match &content.kind {
+                    StateKind::Hierarchy(_) => self.reenter(br, child, &inner),
+                    StateKind::PreemptiveConcurrency(_) | StateKind::BarrierConcurrency(_) => {
+                        self.reenter_concurrency(br, child, &inner)
+                    }
+                    _ => {
+                        self.backward_script(&inner, child, &inputs(), Self::output_defaults(&state));
+                        Back::Backed
+                    }
+                };
+                child.leave_child(&inner);
+                match back {
+                    Back::Backed => {
+                        child.set_status(StateStatus::Inactive);
                         self.emit(EventKind::SteppedBack { path: child.path.clone(), state: state.clone() });
                         Back::Backed
                     }
+                    Back::Forward(done) => {
+                        self.left_again(child, parent, &done);
+                        Back::Forward(done)
+                    }
                 }
-                None => Back::Backed,
-            },
-            StateKind::PreemptiveConcurrency(_) | StateKind::BarrierConcurrency(_) => {
-                self.unwind_state(parent, child, outputs);
-                Back::Backed
             }
         }
+    }
+
+    /// A re-entered state that went forward again to its end: it is left as after a forward run.
+    fn left_again(&self, act: &Activation, parent: &Activation, done: &Finished) {
+        act.set_status(StateStatus::WaitForNextState);
+        self.emit(EventKind::StateLeft {
+            activation: act.id,
+            path: act.path.clone(),
+            state: act.state.clone(),
+            outcome: outcome_of(&act.state, done.outcome),
+            outputs: done.outputs.clone(),
+        });
+        self.controller.finished(act, Some(parent.id));
     }
 
     /// `backward_execute` of an execution state, if it has one.
@@ -1255,12 +1350,11 @@ impl RunShared {
         self.emit(EventKind::SteppedBack { path: act.path.clone(), state: state.clone() });
     }
 
-    /// Re-enters a finished hierarchy backwards: its scoped data and children as they were at its end,
-    /// holding at its decision point, from where it steps back (or, on a forward command, runs on).
-    fn reenter(self: &Arc<Self>, br: &mut Branch, parent: &Arc<Activation>, old: Arc<Activation>) -> Back {
+    /// Re-enters a finished hierarchy backwards (`act`: its new activation, joined to `parent`): its scoped
+    /// data and children as they were at its end, holding at its decision point, from where it steps back
+    /// (or, on a forward command, runs on).
+    fn reenter(self: &Arc<Self>, br: &mut Branch, parent: &Arc<Activation>, act: &Arc<Activation>) -> Back {
         let Some(hist) = self.history.clone() else { return Back::Backed };
-        let act = Activation::new(old.id, old.path.clone(), old.state.clone());
-        parent.join_child(&act, Join::Normal);
         act.set_status(StateStatus::ExecuteChildren);
         self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
         let scoped = match hist.container_return(act.id) {
@@ -1283,9 +1377,9 @@ impl RunShared {
             last_pos,
             last_error: None,
             done: Some(done),
+            at_end: true,
         };
-        let result = self.hierarchy_loop(br, &act, h, Self::output_defaults(&act.state));
-        parent.leave_child(&act);
+        let result = self.hierarchy_loop(br, act, h, Self::output_defaults(&act.state));
         match result {
             None => {
                 act.set_status(StateStatus::Inactive);
@@ -1293,58 +1387,135 @@ impl RunShared {
                 Back::Backed
             }
             Some((outcome, outputs)) => {
-                act.set_status(StateStatus::WaitForNextState);
-                let outputs = Arc::new(outputs);
-                self.emit(EventKind::StateLeft {
-                    activation: act.id,
-                    path: act.path.clone(),
-                    state: act.state.clone(),
-                    outcome: outcome_of(&act.state, outcome),
-                    outputs: outputs.clone(),
-                });
-                Back::Forward(Finished::new(outcome, outputs))
+                let done = Finished::new(outcome, Arc::new(outputs));
+                self.left_again(act, parent, &done);
+                Back::Forward(done)
             }
         }
     }
 
-    /// Takes back a whole finished state without holding: its children last to first (concurrency
-    /// states: every branch), execution states through `backward_execute`.
-    fn unwind_state(
-        self: &Arc<Self>,
-        parent: &Arc<Activation>,
-        act: &Arc<Activation>,
-        outputs: Option<Arc<PortValues>>,
-    ) {
-        let Some(hist) = self.history.clone() else { return };
-        match &act.state.kind {
-            StateKind::Execution { .. } | StateKind::Decider { .. } => {
-                let call = hist.executed_children(parent.id).into_iter().rev().find(|(c, _)| c.activation == act.id);
-                let inputs = call.map(|(c, _)| (*c.data).clone()).unwrap_or_default();
-                let outputs = outputs.map(|o| (*o).clone()).unwrap_or_else(|| Self::output_defaults(&act.state));
-                self.backward_script(act, parent, &inputs, outputs);
+    /// Re-enters a finished concurrency state backwards (spec 5.12): its scoped data as at its end, and every
+    /// branch run backwards on its own thread, as RAFCON does: an execution state at once, a container
+    /// re-entered at its end, where it holds; each further backward step then takes back one state per
+    /// branch. Once every branch is taken back, the concurrency state is left backwards. A forward command
+    /// meanwhile lets the holding branches go on to their end, runs the branches taken back again, and ends
+    /// the concurrency state as after a forward run (RAFCON fails there with an internal error).
+    fn reenter_concurrency(self: &Arc<Self>, br: &mut Branch, parent: &Arc<Activation>, act: &Arc<Activation>) -> Back {
+        let Some(hist) = self.history.clone() else { return Back::Backed };
+        let barrier = matches!(act.state.kind, StateKind::BarrierConcurrency(_));
+        act.set_status(StateStatus::ExecuteChildren);
+        self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+        let end = match hist.container_return(act.id) {
+            Some(ret) => {
+                hist.mark_undone(&[ret.id]);
+                Arc::new(hist.scoped_data_at(act.id, ret.id))
             }
-            StateKind::Library(lib) => {
-                if let Some(content) = lib.content.clone() {
-                    let inner = Activation::new(act.id, Arc::new(act.path.child(&content.id)), content);
-                    self.unwind_state(parent, &inner, outputs);
-                }
-                self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+            None => Arc::new(ScopedData::new()),
+        };
+        let idx = self.indices.get(&act.state);
+        let branches = hist.executed_children(act.id);
+        let mut jobs = Vec::with_capacity(branches.len());
+        for (call, ret) in &branches {
+            if let Some(r) = ret {
+                hist.mark_undone(&[r.id]);
             }
-            _ => {
-                if let Some(ret) = hist.container_return(act.id) {
-                    hist.mark_undone(&[ret.id]);
+            // Joined now, so that the branch is seen running before its thread starts.
+            let child = Activation::new(call.activation, call.path.clone(), call.state.clone());
+            act.join_child(&child, Join::Inherit);
+            let (me, c, parent, idx, end) = (self.clone(), child.clone(), act.clone(), idx.clone(), end.clone());
+            let run = move |cbr: &mut Branch| match me.run_back(cbr, &parent, &idx, &end, &c) {
+                Back::Backed => {
+                    // Taken back: it waits for the others, like a finished branch.
+                    c.set_status(StateStatus::WaitForNextState);
+                    Finished { outcome: OutcomeId::PREEMPTED, outputs: Arc::default(), backed: true }
                 }
-                for (call, ret) in hist.executed_children(act.id).into_iter().rev() {
-                    let child = Activation::new(call.activation, call.path.clone(), call.state.clone());
-                    let outputs = ret.as_ref().map(|r| r.data.clone());
-                    self.unwind_state(act, &child, outputs);
-                    let ids: Vec<RecordId> = std::iter::once(call.id).chain(ret.map(|r| r.id)).collect();
-                    hist.mark_undone(&ids);
-                }
-                self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+                Back::Forward(done) => done,
+            };
+            let first = ret.as_ref().map_or(call.id, |r| r.id);
+            jobs.push(BranchJob { act: child, first: Some(first), run: Box::new(run) });
+        }
+        let n = jobs.len();
+        let reentered: Vec<Arc<Activation>> = jobs.iter().map(|j| j.act.clone()).collect();
+        let collector = self.spawn_branches(act, jobs, barrier);
+        // Joined as in a forward run: a branch taken back loses its Call EXECUTE record then.
+        let mut results: Vec<Option<BranchDone>> = (0..n).map(|_| None).collect();
+        for _ in 0..n {
+            let (i, done) = collector.take();
+            if done.0.backed {
+                act.leave_child(&reentered[i]);
+                hist.mark_undone(&[branches[i].0.id]);
+            }
+            results[i] = Some(done);
+        }
+        let order = collector.order();
+        let backed = |r: &Option<BranchDone>| r.as_ref().is_none_or(|(f, _)| f.backed);
+        let conc = hist.concurrency_record(act.id);
+        if results.iter().all(backed) {
+            let call = hist.container_call(act.id);
+            let ids: Vec<RecordId> = conc.into_iter().chain(call.map(|c| c.id)).collect();
+            hist.mark_undone(&ids);
+            act.set_status(StateStatus::Inactive);
+            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+            return Back::Backed;
+        }
+
+        // Forward again: from the scoped data the concurrency state started with.
+        let scoped = match hist.container_call(act.id) {
+            Some(call) => hist.scoped_data_at(act.id, call.id),
+            None => ScopedData::new(),
+        };
+        let mut children = Vec::with_capacity(branches.len());
+        let mut again = Vec::new();
+        let mut again_at = Vec::new();
+        for (i, (call, _)) in branches.iter().enumerate() {
+            let state = call.state.clone();
+            let pos = idx.position(&state.id).unwrap_or(0);
+            if !backed(&results[i]) {
+                children.push(BranchChild { state, pos, act: reentered[i].clone(), first: Some(call.id) });
+                continue;
+            }
+            let path = call.path.clone();
+            let inputs = Arc::new(self.child_inputs(&idx, Some(pos), &state, &scoped, &path));
+            let child_act = self.new_activation(path, state.clone());
+            act.join_child(&child_act, Join::Inherit);
+            let mut cbr = Branch { last: results[i].as_ref().and_then(|(_, l)| *l) };
+            let r = self.call_record(&cbr, &child_act, CallType::Execute, inputs.clone(), act.id);
+            self.record(&mut cbr, r);
+            again.push(self.forward_job(act, &child_act, inputs, cbr.last));
+            again_at.push(i);
+            children.push(BranchChild { state, pos, act: child_act, first: cbr.last });
+        }
+        if !barrier {
+            // A branch has finished already: those that run again are preempted at once.
+            let acts: Vec<Arc<Activation>> = again.iter().map(|j| j.act.clone()).collect();
+            Activation::preempt_all(&acts);
+        }
+        let again_n = again.len();
+        let again_collector = self.spawn_branches(act, again, true);
+        again_collector.wait_count(again_n);
+        // Every result in one collector, those that went on first.
+        let all = Arc::new(Collector::new(n, barrier, act.clone()));
+        let went_on: Vec<usize> = order.into_iter().filter(|&i| !backed(&results[i])).collect();
+        for i in went_on {
+            if let Some((done, last)) = results[i].take() {
+                all.put(i, done, last);
             }
         }
+        for _ in 0..again_n {
+            let (k, (done, last)) = again_collector.take();
+            all.put(again_at[k], done, last);
+        }
+        let mut cbr = Branch { last: conc };
+        let outputs = Self::output_defaults(&act.state);
+        let (outcome, outputs) = self.finish_concurrency(&mut cbr, act, idx, scoped, &children, &all, outputs, barrier);
+        br.last = cbr.last;
+        let done = Finished::new(outcome, Arc::new(outputs));
+        self.left_again(act, parent, &done);
+        Back::Forward(done)
     }
+
+    // ----------------------------------------------------------------------------------------------------
+    // Concurrency
 
     /// Preemptive (spec 5.6) and barrier (spec 5.7) concurrency states.
     fn run_concurrency(
@@ -1352,11 +1523,10 @@ impl RunShared {
         br: &mut Branch,
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
-        mut outputs: PortValues,
+        outputs: PortValues,
         barrier: bool,
     ) -> (OutcomeId, PortValues) {
-        let mut seen = self.model_version.load(Ordering::Acquire);
-        let mut idx = self.indices.get(&act.state);
+        let idx = self.indices.get(&act.state);
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
         self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
@@ -1378,95 +1548,114 @@ impl RunShared {
             },
         );
 
-        // Start every child (the decider waits), each on its own thread.
-        struct Child {
-            state: Arc<State>,
-            pos: u32,
-            act: Arc<Activation>,
-            inputs: Arc<PortValues>,
-            first: Option<RecordId>,
-        }
+        // Every child (the decider waits) gets its inputs and its Call EXECUTE record, then its thread.
         let mut children = Vec::new();
+        let mut jobs = Vec::new();
         for (pos, child) in idx.children().iter().enumerate() {
             if barrier && child.id.is_decider() {
                 continue;
             }
-            let pos = pos as u32;
             let path = Arc::new(act.path.child(&child.id));
-            let child_inputs = Arc::new(self.child_inputs(&idx, Some(pos), child, &scoped, &path));
+            let child_inputs = Arc::new(self.child_inputs(&idx, Some(pos as u32), child, &scoped, &path));
             let child_act = self.new_activation(path, child.clone());
             act.join_child(&child_act, Join::Inherit);
             let mut cbr = Branch { last: conc };
             let r = self.call_record(&cbr, &child_act, CallType::Execute, child_inputs.clone(), act.id);
             self.record(&mut cbr, r);
-            children.push(Child { state: child.clone(), pos, act: child_act, inputs: child_inputs, first: cbr.last });
+            jobs.push(self.forward_job(act, &child_act, child_inputs, cbr.last));
+            children.push(BranchChild { state: child.clone(), pos: pos as u32, act: child_act, first: cbr.last });
         }
         if let (Some(h), Some(c)) = (&self.history, conc) {
             h.set_branches(c, children.iter().filter_map(|ch| Some((ch.state.id.clone(), ch.first?))).collect());
         }
-
-        let n = children.len();
         if !barrier {
             // The siblings will be preempted: the watchdog that escalates ignored preemptions is started
             // now, so that starting its thread does not delay them.
             self.ensure_watchdog();
         }
-        let collector = Arc::new(Collector::new(n));
-        for (i, ch) in children.iter().enumerate() {
-            let slot = Slot { collector: collector.clone(), index: i, first: ch.first, done: false };
+        let acts: Vec<Arc<Activation>> = jobs.iter().map(|j| j.act.clone()).collect();
+        let collector = self.spawn_branches(act, jobs, barrier);
+        if !barrier && !acts.is_empty() {
+            // The first to finish preempts all its siblings (spec 5.6 step 3).
+            collector.wait_count(1);
+            Activation::preempt_all(&acts);
+        }
+        br.last = conc;
+        self.finish_concurrency(br, act, idx, scoped, &children, &collector, outputs, barrier)
+    }
+
+    /// A branch's forward run, as a job for [`RunShared::run_branches`].
+    fn forward_job(
+        self: &Arc<Self>,
+        parent: &Arc<Activation>,
+        child: &Arc<Activation>,
+        inputs: Arc<PortValues>,
+        first: Option<RecordId>,
+    ) -> BranchJob {
+        let (me, parent, c) = (self.clone(), parent.clone(), child.clone());
+        let run = move |cbr: &mut Branch| {
+            let outputs = Self::output_defaults(&c.state);
+            let extras = Extras { breakpoint: true, ..Extras::default() };
+            me.run_activation(cbr, &c, Some(&parent), inputs, outputs, extras)
+        };
+        BranchJob { act: child.clone(), first, run: Box::new(run) }
+    }
+
+    /// Runs every job on its own thread; they report to the collector returned (by job index), from which
+    /// concurrency state `owner` takes them as they finish (`arrival`) or in job order.
+    fn spawn_branches(self: &Arc<Self>, owner: &Arc<Activation>, jobs: Vec<BranchJob>, arrival: bool) -> Arc<Collector> {
+        let collector = Arc::new(Collector::new(jobs.len(), arrival, owner.clone()));
+        for (i, job) in jobs.into_iter().enumerate() {
+            let BranchJob { act, first, run } = job;
+            let slot = Slot { collector: collector.clone(), index: i, first, done: false };
             let me = self.clone();
-            let parent = act.clone();
-            let (cact, cinputs, cstate, first) = (ch.act.clone(), ch.inputs.clone(), ch.state.clone(), ch.first);
+            let path = act.path.clone();
             let spawned = self.pool.spawn(move || {
                 let mut slot = slot;
                 let mut cbr = Branch { last: first };
-                let done = catch_unwind(AssertUnwindSafe(|| {
-                    me.run_activation(
-                        &mut cbr,
-                        &cact,
-                        Some(&parent),
-                        cinputs,
-                        Self::output_defaults(&cstate),
-                        Extras::default(),
-                    )
-                }))
-                .unwrap_or_else(|p| {
-                    me.log(
-                        Some(&cact.path),
-                        LogLevel::ERROR,
-                        format!("internal error in branch: {}", panic_message(&*p)),
-                    );
+                let done = catch_unwind(AssertUnwindSafe(|| run(&mut cbr))).unwrap_or_else(|p| {
+                    me.log(Some(&path), LogLevel::ERROR, format!("internal error in branch: {}", panic_message(&*p)));
                     Finished::new(OutcomeId::ABORTED, Arc::new(PortValues::new()))
                 });
                 slot.put(done, cbr.last);
             });
             if let Err(e) = spawned {
                 self.log(
-                    Some(&ch.act.path),
+                    Some(&act.path),
                     LogLevel::ERROR,
-                    format!("cannot start a thread for state {:?}: {e}", ch.state.name),
+                    format!("cannot start a thread for state {:?}: {e}", act.state.name),
                 );
-                let mut out = Self::output_defaults(&ch.state);
+                let mut out = Self::output_defaults(&act.state);
                 out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
                 collector.put(i, Finished::new(OutcomeId::ABORTED, Arc::new(out)), first);
             }
         }
-        if !barrier && n > 0 {
-            // The first to finish preempts all its siblings (spec 5.6 step 3).
-            collector.wait_for(1);
-            let acts: Vec<Arc<Activation>> = children.iter().map(|c| c.act.clone()).collect();
-            Activation::preempt_all(&acts);
-        }
-        // Every branch reports exactly once (a panic, or a job that never ran, included).
-        let (mut results, order) = collector.wait_for(n);
+        collector
+    }
 
-        // Join: per child INACTIVE, Return EXECUTE into its sub-history, merge outputs.
-        let merge_order: Vec<usize> = if barrier { order.clone() } else { (0..n).collect() };
+    /// The end of a concurrency state's run: each child is joined as RAFCON joins it (barrier: as they
+    /// finish; preemptive: in child order) — INACTIVE, Return EXECUTE into its sub-history, outputs
+    /// merged —, then the finisher (preemptive) or the decider (barrier) decides the outcome; the outputs,
+    /// and Return CONTAINER.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_concurrency(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        mut idx: Arc<ContainerIndex>,
+        mut scoped: ScopedData,
+        children: &[BranchChild],
+        collector: &Collector,
+        mut outputs: PortValues,
+        barrier: bool,
+    ) -> (OutcomeId, PortValues) {
+        let mut seen = self.model_version.load(Ordering::Acquire);
+        let n = children.len();
         let mut branch_results = Vec::with_capacity(n);
         let mut finished: Vec<Option<Finished>> = (0..n).map(|_| None).collect();
-        for i in merge_order {
+        for _ in 0..n {
+            let (i, (done, last)) = collector.take();
             let ch = &children[i];
-            let Some((done, last)) = results[i].take() else { continue };
             act.leave_child(&ch.act);
             self.set_inactive(&ch.act);
             let mut d = self.delta();
@@ -1490,7 +1679,7 @@ impl RunShared {
             });
             finished[i] = Some(done);
         }
-        br.last = conc;
+        let order = collector.order();
         let mut delta = self.delta();
 
         // Who decides: the finisher (preemptive) or the decider (barrier).
@@ -1510,7 +1699,7 @@ impl RunShared {
                         Some(act),
                         dinputs,
                         Self::output_defaults(&decider),
-                        Extras { decider: Some(info), previous: None },
+                        Extras { decider: Some(info), ..Extras::default() },
                     );
                     act.leave_child(&dact);
                     self.merge_outputs(
@@ -1598,50 +1787,130 @@ impl RunShared {
     }
 }
 
-/// Where the branches of a concurrency state report. The container is woken only when the first and
-/// when the last branch finished (not once per branch: with a hundred branches those wake-ups alone
-/// took longer than the whole preemption).
+/// A child of a concurrency state, as its end sees it.
+struct BranchChild {
+    state: Arc<State>,
+    pos: u32,
+    act: Arc<Activation>,
+    first: Option<RecordId>,
+}
+
+/// What one branch thread does (a forward run, or a backward step into it), given its history position.
+struct BranchJob {
+    act: Arc<Activation>,
+    first: Option<RecordId>,
+    run: Box<dyn FnOnce(&mut Branch) -> Finished + Send>,
+}
+
 /// A branch's result and the last history record it wrote.
 type BranchDone = (Finished, Option<RecordId>);
 
+/// Where the branches of a concurrency state report, and where the container takes their results from:
+/// in the order they finished (barrier) or in child order (preemptive), as RAFCON joins them. The container
+/// is woken only when what it waits for has come (not once per branch: with a hundred branches those
+/// wake-ups alone took longer than the whole preemption).
 struct Collector {
-    state: Mutex<(Vec<Option<BranchDone>>, Vec<usize>)>,
+    state: Mutex<Reports>,
     cond: Condvar,
-    n: usize,
+    /// Take results in the order they came, else in child order.
+    arrival: bool,
+    /// The concurrency state: told whether a result is ready for it (it is then not at rest).
+    owner: Arc<Activation>,
+}
+
+struct Reports {
+    slots: Vec<Option<BranchDone>>,
+    /// Child indices in the order they reported.
+    order: Vec<usize>,
+    /// How many results the container has taken.
+    taken: usize,
+    /// The container waits for this many reports (`wait_count`) or for its next result (`take`).
+    want: Option<Want>,
+}
+
+#[derive(Clone, Copy)]
+enum Want {
+    Count(usize),
+    Next,
+}
+
+impl Reports {
+    /// The index of the next result the container takes, if it is there.
+    fn ready(&self, arrival: bool) -> Option<usize> {
+        let k = self.taken;
+        if arrival {
+            self.order.get(k).copied()
+        } else {
+            self.slots.get(k).and_then(|s| s.as_ref()).map(|_| k)
+        }
+    }
 }
 
 impl Collector {
-    fn new(n: usize) -> Collector {
-        Collector {
-            state: Mutex::new(((0..n).map(|_| None).collect(), Vec::with_capacity(n))),
-            cond: Condvar::new(),
-            n,
-        }
+    fn new(n: usize, arrival: bool, owner: Arc<Activation>) -> Collector {
+        let reports =
+            Reports { slots: (0..n).map(|_| None).collect(), order: Vec::with_capacity(n), taken: 0, want: None };
+        Collector { state: Mutex::new(reports), cond: Condvar::new(), arrival, owner }
     }
 
     fn put(&self, i: usize, done: Finished, last: Option<RecordId>) {
-        let k = {
+        let wake = {
             let mut st = lock(&self.state);
-            if st.0[i].is_some() {
+            if i >= st.slots.len() || st.order.contains(&i) {
                 return;
             }
-            st.0[i] = Some((done, last));
-            st.1.push(i);
-            st.1.len()
+            st.slots[i] = Some((done, last));
+            st.order.push(i);
+            let ready = st.ready(self.arrival).is_some();
+            self.owner.set_joinable(ready);
+            match st.want {
+                Some(Want::Count(k)) => st.order.len() >= k,
+                Some(Want::Next) => ready,
+                None => false,
+            }
         };
-        if k == 1 || k == self.n {
+        if wake {
             self.cond.notify_all();
         }
     }
 
-    /// Waits until `k` branches have reported; when `k` is all of them, hands over the results (by child
-    /// index) and the order they finished in.
-    fn wait_for(&self, k: usize) -> (Vec<Option<BranchDone>>, Vec<usize>) {
+    /// Waits until `k` branches have reported.
+    fn wait_count(&self, k: usize) {
         let mut st = lock(&self.state);
-        while st.1.len() < k.min(self.n) {
+        let k = k.min(st.slots.len());
+        while st.order.len() < k {
+            st.want = Some(Want::Count(k));
             st = self.cond.wait(st).unwrap_or_else(PoisonError::into_inner);
         }
-        if k >= self.n { (std::mem::take(&mut st.0), std::mem::take(&mut st.1)) } else { (Vec::new(), Vec::new()) }
+        st.want = None;
+    }
+
+    /// The next result: in the order the branches finished, or in child order. Every branch reports
+    /// exactly once, so this returns once per child.
+    fn take(&self) -> (usize, BranchDone) {
+        let mut st = lock(&self.state);
+        let i = loop {
+            if st.taken >= st.slots.len() {
+                // More takes than children: nothing to give (not reached).
+                return (0, (Finished::new(OutcomeId::ABORTED, Arc::default()), None));
+            }
+            if let Some(i) = st.ready(self.arrival) {
+                break i;
+            }
+            st.want = Some(Want::Next);
+            st = self.cond.wait(st).unwrap_or_else(PoisonError::into_inner);
+        };
+        st.want = None;
+        st.taken += 1;
+        let ready = st.ready(self.arrival).is_some();
+        self.owner.set_joinable(ready);
+        let done = st.slots[i].take().unwrap_or_else(|| (Finished::new(OutcomeId::ABORTED, Arc::default()), None));
+        (i, done)
+    }
+
+    /// The order the branches reported in.
+    fn order(&self) -> Vec<usize> {
+        lock(&self.state).order.clone()
     }
 }
 

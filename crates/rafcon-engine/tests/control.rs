@@ -103,11 +103,12 @@ impl Session {
 }
 
 #[test]
-fn step_mode_holds_before_the_first_state_and_each_step_into_runs_one_more() {
+fn step_into_on_a_stopped_machine_holds_before_the_first_state_and_each_step_into_runs_one_more() {
     let mut s = Session::new(nested());
     s.engine.step_into().unwrap();
     assert_eq!(s.held_before("A"), ["nested"]);
-    assert_eq!(s.engine.mode(), EngineMode::StepMode);
+    // RAFCON's step_into() on a stopped machine starts it in its own mode
+    assert_eq!(s.engine.mode(), EngineMode::ForwardInto);
     s.engine.step_into().unwrap();
     assert_eq!(s.held_before("H"), ["A"]);
     assert_eq!(s.engine.mode(), EngineMode::ForwardInto);
@@ -213,7 +214,8 @@ fn run_selected_runs_the_state_then_holds_before_the_next_sibling() {
     let mut s = Session::new(nested());
     s.engine.run_selected(s.path("A"), false).unwrap();
     assert_eq!(s.held_before("H"), ["nested", "A"]);
-    assert_eq!(s.engine.mode(), EngineMode::RunSelectedState);
+    // after the selected state RAFCON steps over it
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOver);
     s.engine.resume().unwrap();
     assert_eq!(s.finished(), ["H", "X", "Y", "B"]);
 }
@@ -355,8 +357,9 @@ fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scope
     engine.step_back().unwrap();
     assert_eq!(engine.mode(), EngineMode::Backward);
     assert_eq!(stepped_back_until_held(&mut events), ["Inc2"]);
-    // Inc2 got count == 1 when it ran; stepping it back restores that
-    assert_eq!(seen.lock().unwrap().as_slice(), [("Inc2".to_string(), Value::Int(1))]);
+    // RAFCON compat: backward_execute gets its inputs from the scoped data as it was after the state ran
+    // (count == 2 after Inc2); then the data is restored to before it
+    assert_eq!(seen.lock().unwrap().as_slice(), [("Inc2".to_string(), Value::Int(2))]);
     // forward again from here: Inc2 and Inc3 run anew on the restored data
     engine.resume().unwrap();
     let r = engine.join(Some(Duration::from_secs(5))).unwrap();
@@ -385,7 +388,7 @@ fn stepping_back_past_the_first_state_ends_the_run_with_the_scoped_data_at_its_s
     let r = engine.join(Some(Duration::from_secs(5))).expect("the run ends");
     assert_eq!(r.outcome.name, "preempted");
     let got: Vec<(String, Value)> = seen.lock().unwrap().clone();
-    assert_eq!(got, [("Inc2".to_string(), Value::Int(1)), ("Inc1".to_string(), Value::Int(0))]);
+    assert_eq!(got, [("Inc2".to_string(), Value::Int(2)), ("Inc1".to_string(), Value::Int(1))]);
 }
 
 #[test]

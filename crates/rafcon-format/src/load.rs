@@ -67,6 +67,9 @@ impl Loaded {
 struct LibraryLoad {
     content: Option<Arc<State>>,
     version: Option<String>,
+    /// The folder of every state of the library, by its path in the library (each use of the library gets
+    /// them under its own path: breakpoints are keyed by folder name).
+    folders: Arc<Vec<(StatePath, PathBuf)>>,
     /// Why there is no content.
     error: Option<String>,
 }
@@ -592,19 +595,18 @@ impl Loader {
                     d.message = format!("in library {reference}: {}", d.message);
                     node.diags.push(d);
                 }
-                node.folders.extend(loaded.folders.into_iter().map(|(p, f)| {
-                    // Library contents appear under the library state's path.
-                    let mut ids = path.ids().to_vec();
-                    ids.extend_from_slice(p.ids());
-                    (StatePath(ids), f)
-                }));
+                let folders = Arc::new(loaded.folders.into_iter().collect::<Vec<_>>());
                 let l = match loaded.machine {
-                    Some(sm) => {
-                        LibraryLoad { content: Some(sm.root.clone()), version: sm.version.clone(), error: None }
-                    }
+                    Some(sm) => LibraryLoad {
+                        content: Some(sm.root.clone()),
+                        version: sm.version.clone(),
+                        folders,
+                        error: None,
+                    },
                     None => LibraryLoad {
                         content: None,
                         version: None,
+                        folders,
                         error: Some(format!("library {reference} could not be loaded ({errors} errors)")),
                     },
                 };
@@ -614,6 +616,12 @@ impl Loader {
                 l
             }
         };
+        node.folders.extend(load.folders.iter().map(|(p, f)| {
+            // Library contents appear under the library state's path.
+            let mut ids = path.ids().to_vec();
+            ids.extend_from_slice(p.ids());
+            (StatePath(ids), f.clone())
+        }));
         let Some(content) = load.content else {
             if let Some(e) = load.error {
                 node.diags.push(diag(rafcon_model::Severity::Error, "library-missing", e));

@@ -9,7 +9,9 @@
 use crate::execution::{LogPrinter, RunArgs, value_json};
 use crate::machine_args::Runnable;
 use crate::output;
-use rafcon_engine::{ControlError, Engine, EngineMode, Event, EventKind, RunId, StartMode, StartOptions};
+use rafcon_engine::{
+    ControlError, Engine, EngineMode, Event, EventKind, RecordKind, RunId, StartMode, StartOptions, Step,
+};
 use rafcon_model::{Outcome, StateId, StateKind, StateMachine, StatePath, Value};
 use serde_json::{Map, Value as J, json};
 use std::collections::{BTreeSet, HashMap};
@@ -46,13 +48,18 @@ a library's content may be left out of a path of names; a single name is looked 
   run-only PATH         run just the state PATH, then stop
   run-selected PATH     run the state PATH, then hold before its next sibling
   start-from PATH       start at PATH instead of the start state (custom entry point)
+  start-from-history FILE:ITEM
+                        hold before the state of record ITEM of history FILE (`rafcon history` lists them)
+                        with the data it had then; `continue` runs on from there
   break (b) PATH        breakpoint before PATH (in a library: in every use of it)
   delete PATH           remove its breakpoint (`delete` alone: every breakpoint)
   disable PATH / enable PATH
   status                mode, where execution holds, active states, breakpoints
   inputs PATH           the inputs of PATH's running or last activation
+  history               the execution history of the run (records taken back by backward steps left out)
   gvm [NAME [= JSON]]   list, get or set global variables
-  wait [SECONDS]        block until execution holds or the run ends (at most SECONDS); says where
+  wait [SECONDS]        block until execution comes to rest (every concurrent branch holds, waits without
+                        a time limit or has ended) or the run ends, at most SECONDS; says where it holds
   help, quit (q)        quit (also end of input) stops a running machine
 Steps, `start`, `run-to` and the like return at once: a script waits for their effect with `wait`.";
 
@@ -138,11 +145,13 @@ enum Command {
     RunOnly(String),
     RunSelected(String),
     StartFrom(String),
+    StartFromHistory(String),
     Break(String),
     Delete(Option<String>),
     Enable(String, bool),
     Status,
     Inputs(String),
+    History,
     Gvm(Option<(String, Option<String>)>),
     Wait(Option<Duration>),
     Help,
@@ -165,12 +174,14 @@ impl Command {
             Command::RunOnly(_) => "run-only",
             Command::RunSelected(_) => "run-selected",
             Command::StartFrom(_) => "start-from",
+            Command::StartFromHistory(_) => "start-from-history",
             Command::Break(_) => "break",
             Command::Delete(_) => "delete",
             Command::Enable(_, true) => "enable",
             Command::Enable(_, false) => "disable",
             Command::Status => "status",
             Command::Inputs(_) => "inputs",
+            Command::History => "history",
             Command::Gvm(_) => "gvm",
             Command::Wait(_) => "wait",
             Command::Help => "help",
@@ -260,12 +271,14 @@ fn parse_command(line: &str) -> Result<Command, CommandError> {
         "run-only" => Ok(Command::RunOnly(path("run-only PATH")?)),
         "run-selected" => Ok(Command::RunSelected(path("run-selected PATH")?)),
         "start-from" => Ok(Command::StartFrom(path("start-from PATH")?)),
+        "start-from-history" => Ok(Command::StartFromHistory(path("start-from-history FILE:ITEM")?)),
         "break" | "b" => Ok(Command::Break(path("break PATH")?)),
         "delete" => Ok(Command::Delete((!rest.is_empty()).then(|| rest.to_string()))),
         "enable" => Ok(Command::Enable(path("enable PATH")?, true)),
         "disable" => Ok(Command::Enable(path("disable PATH")?, false)),
         "status" | "info" => none(Command::Status),
         "inputs" => Ok(Command::Inputs(path("inputs PATH")?)),
+        "history" => none(Command::History),
         "gvm" => parse_gvm(rest),
         "wait" => parse_wait(rest),
         "help" | "h" | "?" => Ok(Command::Help),
@@ -485,6 +498,8 @@ struct Seen {
     upcoming: HashMap<StatePath, Vec<(String, Value)>>,
     /// The last hold or end of a run, with its event number.
     stop: Option<(u64, Stop)>,
+    /// The number of the next event to print: everything before it has been printed.
+    printed: u64,
     /// Counts Ctrl-Cs: a `wait` ends on one.
     interrupts: u64,
     /// The printer has ended.
@@ -526,7 +541,10 @@ impl Printer {
                 loop {
                     let stopping = s.load(Ordering::SeqCst);
                     match events.recv_timeout(Duration::from_millis(20)) {
-                        Ok(ev) => print_event(&ev, out, &index, &t),
+                        Ok(ev) => {
+                            print_event(&ev, out, &index, &t);
+                            t.update(|s| s.printed = s.printed.max(ev.seq + 1));
+                        }
                         Err(RecvTimeoutError::Timeout) if !stopping => {}
                         Err(_) => break,
                     }
@@ -763,11 +781,20 @@ impl Session {
                 Ok((Map::new(), "stopping".into()))
             }
             Command::Step | Command::Next | Command::Finish if !alive(&engine) => {
-                // A stopped machine starts in step mode, with the session's inputs.
-                let opts =
-                    StartOptions { inputs: self.inputs.clone(), mode: StartMode::Step, ..StartOptions::default() };
+                // A stopped machine starts (with the session's inputs) and holds before its first state, in
+                // the step's mode, as RAFCON's step commands do.
+                let step = match cmd {
+                    Command::Next => Step::Over,
+                    Command::Finish => Step::Out,
+                    _ => Step::Into,
+                };
+                let opts = StartOptions {
+                    inputs: self.inputs.clone(),
+                    mode: StartMode::Stepping(step),
+                    ..StartOptions::default()
+                };
                 let run = self.release(|e| e.start(opts))?;
-                Ok(self.started(Some(run), "started in step mode"))
+                Ok(self.started(Some(run), "started, holding before the first state"))
             }
             Command::Step => {
                 self.check_step()?;
@@ -819,6 +846,23 @@ impl Session {
                 f.insert("path".into(), json!(path.to_string()));
                 Ok((f, t))
             }
+            Command::StartFromHistory(arg) => {
+                if alive(&engine) {
+                    return Err(ControlError::NotStopped("start-from-history").into());
+                }
+                let (path, replay) = super::history::history_point(&arg).map_err(CommandError::BadArgument)?;
+                let opts = StartOptions {
+                    start_from: Some(path.clone()),
+                    inputs: self.inputs.clone(),
+                    replay: Some(rafcon_engine::Replay { hold: true, ..replay }),
+                    ..StartOptions::default()
+                };
+                let run = self.release(|e| e.start(opts))?;
+                let what = format!("started from the history, holding before {}", self.index.label(&path));
+                let (mut f, t) = self.started(Some(run), &what);
+                f.insert("path".into(), json!(path.to_string()));
+                Ok((f, t))
+            }
             Command::Break(p) => {
                 let path = self.index.resolve(&p)?;
                 let bp = engine.add_breakpoint(&path)?;
@@ -855,6 +899,7 @@ impl Session {
             }
             Command::Status => Ok(self.status()),
             Command::Inputs(p) => self.inputs(&p),
+            Command::History => Ok(self.history()),
             Command::Gvm(arg) => self.gvm(arg),
             Command::Wait(timeout) => self.wait(timeout),
             Command::Help => {
@@ -997,14 +1042,16 @@ impl Session {
         }
     }
 
-    /// Blocks until execution holds or the run ends, after the last command that let it go on.
+    /// Blocks until execution comes to rest or the run ends, after the last command that let it go on. At
+    /// rest: something holds, and every concurrent branch holds, waits without a time limit or has ended
+    /// (with concurrent branches, the first hold is not the last); the events up to then are printed.
     fn wait(&self, timeout: Option<Duration>) -> Result<(Map<String, J>, String), CommandError> {
         let Some(mark) = self.mark else { return Err(CommandError::NothingToWaitFor) };
         let deadline = timeout.and_then(|t| Instant::now().checked_add(t));
         let mut seen = self.tracker.lock();
         let interrupts = seen.interrupts;
         let stop = loop {
-            if let Some((seq, stop)) = &seen.stop
+            if let Some((seq, stop @ Stop::Finished { .. })) = &seen.stop
                 && *seq >= mark
             {
                 break stop.clone();
@@ -1015,7 +1062,18 @@ impl Session {
             if seen.closed {
                 return Err(CommandError::BadArgument("the event stream has ended".into()));
             }
-            let mut tick = Duration::from_millis(100);
+            if self.engine.at_rest() && seen.printed >= self.engine.events().next_seq() {
+                let holds = self.engine.holds();
+                // The hold announced last, if it still holds; else any.
+                let last = match &seen.stop {
+                    Some((seq, Stop::Held { path, .. })) if *seq >= mark => holds.iter().find(|h| h.before == *path),
+                    _ => None,
+                };
+                if let Some(h) = last.or(holds.first()) {
+                    break Stop::Held { path: h.before.clone(), breakpoint: h.breakpoint };
+                }
+            }
+            let mut tick = Duration::from_millis(5);
             if let Some(d) = deadline {
                 let now = Instant::now();
                 if now >= d {
@@ -1043,8 +1101,20 @@ impl Session {
                 f.insert("names".into(), json!(idx.names(&path)));
                 f.insert("name".into(), json!(idx.name(&path)));
                 f.insert("breakpoint".into(), json!(breakpoint));
+                let holds = self.engine.holds();
+                f.insert(
+                    "holding".into(),
+                    J::Array(holds.iter().map(|h| json!({"path": h.before.to_string(), "name": idx.name(&h.before),
+                        "breakpoint": h.breakpoint})).collect()),
+                );
                 let why = if breakpoint { ", breakpoint" } else { "" };
-                format!("holds before {} (mode {}{why})", idx.label(&path), mode.name())
+                let mut text = format!("holds before {} (mode {}{why})", idx.label(&path), mode.name());
+                let others: Vec<String> =
+                    holds.iter().filter(|h| h.before != path).map(|h| idx.label(&h.before)).collect();
+                if !others.is_empty() {
+                    text.push_str(&format!(", and before {}", others.join(", ")));
+                }
+                text
             }
             Stop::Finished { run, outcome, states_executed } => {
                 f.insert("stopped".into(), json!("finished"));
@@ -1055,6 +1125,36 @@ impl Session {
             }
         };
         Ok((f, text))
+    }
+
+    /// The records of the current (or last) run's in-memory history that were not taken back.
+    fn history(&self) -> (Map<String, J>, String) {
+        let records: Vec<rafcon_engine::Record> =
+            self.engine.history().map(|h| h.records()).unwrap_or_default().into_iter().filter(|r| !r.undone).collect();
+        let mut lines = Vec::with_capacity(records.len());
+        let mut out = Vec::with_capacity(records.len());
+        for r in &records {
+            let (kind, call_type) = match &r.kind {
+                RecordKind::Start => ("StateMachineStart", ""),
+                RecordKind::Call(c) => ("Call", c.name()),
+                RecordKind::Return(c, _) => ("Return", c.name()),
+                RecordKind::Concurrency(_) => ("Concurrency", ""),
+            };
+            let outcome = r.outcome().map(|o| match (o.name.is_empty(), o.id.0) {
+                (false, _) => o.name,
+                (true, -1) => "aborted".into(),
+                (true, -2) => "preempted".into(),
+                (true, id) => format!("outcome {id}"),
+            });
+            let ended = outcome.as_ref().map(|o| format!(": {o}")).unwrap_or_default();
+            lines.push(format!("{:>5} {kind} {call_type} {}{ended}", r.id.0, self.index.label(&r.path)));
+            out.push(json!({"id": r.id.0, "kind": kind, "call_type": call_type, "path": r.path.to_string(),
+                "names": self.index.names(&r.path), "outcome": outcome}));
+        }
+        let mut f = Map::new();
+        f.insert("records".into(), J::Array(out));
+        let text = if lines.is_empty() { "no execution history".to_string() } else { lines.join("\n") };
+        (f, text)
     }
 
     /// End of the session: a running machine is stopped and waited for (its preemption handlers run).

@@ -139,6 +139,16 @@ pub struct RunHistoryArgs {
     pub start_from_history: Option<String>,
 }
 
+/// The state of history point `FILE:ITEM` (ITEM a Call EXECUTE record's id, `RUN.ITEM` in a file with several
+/// runs) and the scoped data to start it with (spec 5.10.2); RAFCON's "start from here" holds before it.
+pub fn history_point(arg: &str) -> Result<(StatePath, Replay), String> {
+    let parsed = arg.rsplit_once(':').and_then(|(f, item)| Some((PathBuf::from(f), HistoryPoint::parse(item)?)));
+    let Some((file, point)) = parsed else {
+        return Err(format!("{arg:?}: expected FILE:ITEM (ITEM a record id)"));
+    };
+    HistoryFile::open(&file).and_then(|h| h.replay_point(point)).map_err(|e| format!("{arg:?}: {e}"))
+}
+
 /// RAFCON's `getpass.getuser()`: the first of these variables that is set.
 fn user_name() -> String {
     ["LOGNAME", "USER", "LNAME", "USERNAME"]
@@ -198,13 +208,7 @@ impl RunHistoryArgs {
     /// The state and data of `--start-from-history FILE:ITEM`: the run goes on to the end from there.
     pub fn replay(&self) -> Result<Option<(StatePath, Replay)>, String> {
         let Some(arg) = &self.start_from_history else { return Ok(None) };
-        let parsed = arg.rsplit_once(':').and_then(|(f, item)| Some((PathBuf::from(f), HistoryPoint::parse(item)?)));
-        let Some((file, point)) = parsed else {
-            return Err(format!("--start-from-history {arg:?}: expected FILE:ITEM (ITEM a record id)"));
-        };
-        let (path, replay) = HistoryFile::open(&file)
-            .and_then(|h| h.replay_point(point))
-            .map_err(|e| format!("--start-from-history: {e}"))?;
+        let (path, replay) = history_point(arg).map_err(|e| format!("--start-from-history {e}"))?;
         Ok(Some((path, Replay { hold: false, ..replay })))
     }
 }

@@ -410,7 +410,8 @@ def rafcon_side(folder, libraries, commands, seed):
         if stepped_back:
             # RAFCON fails (internal errors) on any command once a backward step has left a container that was
             # entered forward, and on a stop while a concurrency state is re-entered: the case ends there
-            left = any(not any(h == p or h.startswith(p + "/") for h in holds) for p in entered_forward)
+            # (a hold's path is that of the state held before; its container is the one above)
+            left = any(not any(h.startswith(p + "/") for h in holds) for p in entered_forward)
             if left:
                 return None
             if rng.random() < 0.8:

@@ -184,8 +184,8 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
     assert_eq!(status["holding"][0]["path"], json!(count_path));
     assert_eq!(status["breakpoints"][0]["paths"], json!([count_path]));
     let active: Vec<&str> = status["active"].as_array().unwrap().iter().map(|a| a["name"].as_str().unwrap()).collect();
-    // Count is active already: its activation exists, held before it starts.
-    assert_eq!(active, ["debugged", "Counter", "Counter", "Count"]);
+    // Count has not started: its container holds before it.
+    assert_eq!(active, ["debugged", "Counter", "Counter"]);
     // The library state runs with the limit Init gave it; Count has not run yet.
     let inputs = result_of(&lines, "inputs", 0);
     assert_eq!((inputs["inputs"].clone(), inputs["running"].clone()), (json!({"limit": 2}), json!(true)));
@@ -436,4 +436,190 @@ fn any_input_line_gets_an_answer_and_never_ends_the_session() {
     let commands = script.lines().filter(|l| !l.trim().is_empty()).count();
     assert!(answered >= commands, "every command is answered: {answered} replies to {commands} commands");
     assert_eq!(lines.last().unwrap()["command"], json!("quit"), "the session ends only with the input");
+}
+
+/// Every state's script: counts its runs in the global variable `ran_<name>`; its `backward_execute` sets
+/// `back_<name>` (one variable per state, so that concurrent branches never write the same one).
+const COUNTING: &str = "def execute(self, inputs, outputs, gvm):\n    key = 'ran_' + self.name\n    \
+    gvm.set_variable(key, (gvm.get_variable(key) if gvm.variable_exists(key) else 0) + 1)\n    return 0\n\n\
+    def backward_execute(self, inputs, outputs, gvm):\n    gvm.set_variable('back_' + self.name, True)\n";
+
+/// The machine `branches`: `First` → the barrier `Both` (branches `Left`: L1 → L2, `Right`: R1 → R2 → R3)
+/// → `Last`, every script [`COUNTING`].
+fn branches(tmp: &Path) -> PathBuf {
+    let mut b = Builder::new(StateType::Hierarchy, "branches");
+    let root = b.root();
+    let chain = |b: &mut Builder, parent: &StatePath, names: &[&str]| {
+        let kids: Vec<StatePath> = names.iter().map(|n| b.state(parent, StateType::Execution, n).unwrap()).collect();
+        for k in &kids {
+            b.script(k, COUNTING).unwrap();
+        }
+        b.start(parent, &kids[0]).unwrap();
+        for pair in kids.windows(2) {
+            b.transition(&pair[0], "success", &pair[1]).unwrap();
+        }
+        b.exit(kids.last().unwrap(), "success", "success").unwrap();
+        kids
+    };
+    let first = b.state(&root, StateType::Execution, "First").unwrap();
+    let both = b.state(&root, StateType::BarrierConcurrency, "Both").unwrap();
+    let last = b.state(&root, StateType::Execution, "Last").unwrap();
+    for s in [&first, &last] {
+        b.script(s, COUNTING).unwrap();
+    }
+    b.start(&root, &first).unwrap();
+    b.transition(&first, "success", &both).unwrap();
+    b.transition(&both, "success", &last).unwrap();
+    b.exit(&last, "success", "success").unwrap();
+    let left = b.state(&both, StateType::Hierarchy, "Left").unwrap();
+    chain(&mut b, &left, &["L1", "L2"]);
+    let right = b.state(&both, StateType::Hierarchy, "Right").unwrap();
+    chain(&mut b, &right, &["R1", "R2", "R3"]);
+    let decider = both.child(&rafcon_model::StateId::decider());
+    b.script(&decider, "def execute(self, inputs, outputs, gvm):\n    return 0\n").unwrap();
+    b.exit(&decider, "success", "success").unwrap();
+    let dir = tmp.join("branches");
+    rafcon_format::save(&b.finish(), &dir).unwrap();
+    std::fs::create_dir_all(tmp.join("libs")).unwrap();
+    dir
+}
+
+/// The names of the states held before, sorted, per `wait` (none when the run ended).
+fn holds_per_wait(lines: &[J]) -> Vec<Vec<String>> {
+    lines
+        .iter()
+        .filter(|j| j["type"] == "result" && j["command"] == "wait")
+        .map(|j| {
+            let mut names: Vec<String> = j["holding"]
+                .as_array()
+                .map(|a| a.iter().map(|h| h["name"].as_str().unwrap().to_string()).collect())
+                .unwrap_or_default();
+            names.sort();
+            names
+        })
+        .collect()
+}
+
+/// The live history records as `Call EXECUTE L1`, from the reply to `history` number `nth`.
+fn history_of(lines: &[J], nth: usize) -> Vec<String> {
+    result_of(lines, "history", nth)["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let name = r["names"].as_str().unwrap().rsplit('/').next().unwrap().to_string();
+            format!("{} {} {name}", r["kind"].as_str().unwrap(), r["call_type"].as_str().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn with_concurrent_branches_wait_returns_once_every_branch_holds_and_next_and_finish_step_every_branch() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = branches(tmp.path());
+    let lines = json_session(
+        &m,
+        "run-to Both\nwait 20\nstep\nwait 20\nnext\nwait 20\nfinish\nwait 20\ncontinue\nwait 20\ngvm\n",
+    );
+    assert_eq!(
+        holds_per_wait(&lines),
+        [
+            vec!["Both"],
+            // entering the barrier is the step: both branches hold before their first state
+            vec!["L1", "R1"],
+            // step over: each branch ran its next state and holds again
+            vec!["L2", "R2"],
+            // step out of the branches: the root holds after the barrier
+            vec!["Last"],
+            vec![],
+        ]
+    );
+    let modes: Vec<&str> =
+        replies(&lines).iter().filter(|j| j["command"] == "wait").map(|j| j["mode"].as_str().unwrap()).collect();
+    assert_eq!(modes, ["RUN_TO_SELECTED_STATE", "FORWARD_INTO", "FORWARD_OVER", "FORWARD_OUT", "FINISHED"]);
+    let gvm = &result_of(&lines, "gvm", 0)["global_variables"];
+    for name in ["First", "L1", "L2", "R1", "R2", "R3", "Last"] {
+        assert_eq!(gvm[format!("ran_{name}")], json!(1), "{name} ran once: {gvm}");
+    }
+}
+
+#[test]
+fn stepping_back_into_a_barrier_takes_back_one_state_per_branch_and_every_branch_holds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = branches(tmp.path());
+    let lines = json_session(&m, "run-to Last\nwait 20\nback\nwait 20\nback\nwait 20\nhistory\ngvm\nback\nwait 20\n");
+    assert_eq!(
+        holds_per_wait(&lines),
+        [
+            vec!["Last"],
+            // the barrier is re-entered: each branch holds at its end
+            vec!["Left", "Right"],
+            // one state taken back in each branch
+            vec!["L2", "R3"],
+            // Left took back its first state and left; Right holds before R2
+            vec!["R2"],
+        ]
+    );
+    let gvm = &result_of(&lines, "gvm", 0)["global_variables"];
+    assert_eq!((gvm["back_L2"].clone(), gvm["back_R3"].clone()), (json!(true), json!(true)), "{gvm}");
+    assert_eq!(gvm.get("back_L1"), None, "{gvm}");
+    // the history leaves out what was taken back
+    let history = history_of(&lines, 0);
+    assert!(history.contains(&"Return EXECUTE L1".to_string()), "{history:?}");
+    assert!(!history.iter().any(|r| r.ends_with(" L2") || r.ends_with(" R3")), "{history:?}");
+    assert!(!history.contains(&"Return CONTAINER Both".to_string()), "{history:?}");
+}
+
+#[test]
+fn a_stop_at_a_breakpoint_never_starts_the_held_state() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = machine(tmp.path());
+    let lines = json_session(&m, "break Report\nstart\nwait 20\nstop\nwait 20\ngvm\nhistory\n");
+    let end = result_of(&lines, "wait", 1);
+    assert_eq!((end["stopped"].clone(), end["outcome"]["name"].clone()), (json!("finished"), json!("preempted")));
+    // Report's script never ran, it was never entered nor counted (8 states run to the end)
+    assert_eq!(result_of(&lines, "gvm", 0)["global_variables"].get("reported"), None);
+    assert!(!lines.iter().any(|j| j["type"] == "entered" && j["name"] == "Report"));
+    assert_eq!(end["states_executed"], json!(7));
+    let history = history_of(&lines, 0);
+    assert!(!history.iter().any(|r| r.ends_with(" Report")), "{history:?}");
+    assert_eq!(history.last().map(String::as_str), Some("Return CONTAINER debugged"));
+}
+
+#[test]
+fn start_from_history_holds_before_the_recorded_state_with_the_data_it_had() {
+    let tmp = tempfile::tempdir().unwrap();
+    let m = machine(tmp.path());
+    let file = tmp.path().join("first.sqlite");
+    let libs = format!("fixtures={}", tmp.path().join("libs").display());
+    let run = Command::new(env!("CARGO_BIN_EXE_rafcon"))
+        .args(["run", &m.to_string_lossy(), "--library-path", &libs, "--history", &file.to_string_lossy()])
+        .env_remove("RAFCON_LIBRARY_PATH")
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let listed = Command::new(env!("CARGO_BIN_EXE_rafcon")).arg("history").arg(&file).arg("--json").output().unwrap();
+    let records: Vec<J> =
+        String::from_utf8_lossy(&listed.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let call = records
+        .iter()
+        .find(|r| r["item_type"] == "CallItem" && r["call_type"] == "EXECUTE" && r["state_name"] == "Report")
+        .unwrap();
+    let item = call["history_item_id"].as_u64().unwrap();
+    let script = format!(
+        "start-from-history {0}:{item}\nwait 20\nstatus\ninputs Report\ncontinue\nwait 20\ngvm reported\n\
+         start-from-history {0}:99999\n",
+        file.display()
+    );
+    let lines = json_session(&m, &script);
+    let held = result_of(&lines, "wait", 0);
+    assert_eq!((held["name"].clone(), held["mode"].clone()), (json!("Report"), json!("RUN_TO_SELECTED_STATE")));
+    // Report gets the count the library state gave it in the first run; nothing before it runs again
+    assert_eq!(entered_per_wait(&lines), [vec!["debugged"], vec!["Report"]]);
+    let report = lines.iter().find(|j| j["type"] == "entered" && j["name"] == "Report").unwrap();
+    assert_eq!(report["inputs"], json!({"count": 2}));
+    assert_eq!(result_of(&lines, "gvm", 0)["value"], json!(2));
+    let bad = lines.iter().rfind(|j| j["type"] == "error").unwrap();
+    assert_eq!(bad["command"], json!("start-from-history"));
+    assert!(bad["message"].as_str().unwrap().contains("99999"), "{bad}");
 }

@@ -46,8 +46,8 @@ pub(crate) struct Activation {
     /// Waits without a time limit (a script in `preemptive_wait()`, a container for a transition): at rest
     /// until something else happens.
     resting: AtomicBool,
-    /// A concurrency state that has a finished branch to join: it goes on (it is not at rest).
-    joinable: AtomicBool,
+    /// A concurrency state that goes on (it is not waiting for a branch that has not finished).
+    busy: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
     /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
@@ -70,7 +70,7 @@ impl Activation {
             status: AtomicU8::new(StateStatus::Inactive.number()),
             in_script: AtomicBool::new(false),
             resting: AtomicBool::new(false),
-            joinable: AtomicBool::new(false),
+            busy: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
             script_thread: AtomicU64::new(0),
@@ -265,13 +265,13 @@ impl Activation {
         self.resting.load(Ordering::SeqCst)
     }
 
-    pub fn set_joinable(&self, on: bool) {
-        self.joinable.store(on, Ordering::SeqCst);
+    pub fn set_busy(&self, on: bool) {
+        self.busy.store(on, Ordering::SeqCst);
     }
 
-    /// Whether it is a concurrency state with a finished branch to join.
-    pub fn joinable(&self) -> bool {
-        self.joinable.load(Ordering::SeqCst)
+    /// Whether it is a concurrency state that goes on (it does not wait for a branch).
+    pub fn busy(&self) -> bool {
+        self.busy.load(Ordering::SeqCst)
     }
 
     pub fn preempted_for(&self) -> Option<Duration> {

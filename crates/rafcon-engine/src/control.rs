@@ -299,11 +299,6 @@ impl Controller {
             && c.selected.as_ref().is_some_and(|s| s.only && s.path != *child && child.is_prefix_of(&s.path))
     }
 
-    /// Whether the engine steps backwards (containers then hold also before leaving).
-    pub fn backward(&self) -> bool {
-        !self.quiet.load(Ordering::Acquire) && lock(&self.st).mode == EngineMode::Backward
-    }
-
     /// Where execution holds now (holds that a command released and whose threads have not woken yet are
     /// not counted).
     pub fn holds(&self) -> Vec<Hold> {
@@ -397,7 +392,10 @@ impl Controller {
                 hold
             }
             EngineMode::RunToSelectedState => {
-                if !c.reached && !pass && c.run_to.as_ref() == Some(&**before) {
+                // RAFCON compat (spec 5.10): the target is reached before it starts, or, if it is a
+                // container that runs already, at its next decision point.
+                let at = |p: &StatePath| c.run_to.as_ref() == Some(p);
+                if !c.reached && !pass && (at(before) || at(&container.path)) {
                     c.reached = true;
                 }
                 c.reached

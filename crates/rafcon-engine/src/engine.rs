@@ -884,7 +884,7 @@ fn resting(a: &Arc<Activation>, holding: &[u64], in_concurrency: bool) -> bool {
     if !a.state.state_type().is_concurrency() {
         return children.iter().all(|c| resting(c, holding, false));
     }
-    if a.joinable() {
+    if a.busy() {
         return false;
     }
     // A concurrency state whose children have all ended goes on itself.

@@ -276,6 +276,19 @@ impl History {
             .cloned()
     }
 
+    /// Marks every record of the state at `path` and of the states below it, from record `from` on, as
+    /// taken back.
+    pub(crate) fn mark_undone_below(&self, path: &StatePath, from: RecordId) {
+        let mut recs = lock(&self.records);
+        for i in from.0 as usize..recs.len {
+            if let Some(r) = recs.get_mut(i)
+                && path.is_prefix_of(&r.path)
+            {
+                r.undone = true;
+            }
+        }
+    }
+
     /// The newest `Call CONTAINER` record of container activation `activation` not taken back.
     pub(crate) fn container_call(&self, activation: u64) -> Option<Record> {
         let recs = lock(&self.records);

@@ -705,7 +705,8 @@ impl RunShared {
         if extras.breakpoint {
             let container = parent.map_or(act.id, |p| p.id);
             let starting = (state.clone(), inputs.clone());
-            let gate = self.controller.breakpoint(act, container, &act.path, || self.breakpoint_key(&act.path), starting);
+            let gate =
+                self.controller.breakpoint(act, container, &act.path, || self.breakpoint_key(&act.path), starting);
             if gate != Gate::Go && act.preempted() {
                 // Stopped while it held at its breakpoint: it never starts (spec 5.11).
                 return Finished::new(OutcomeId::PREEMPTED, Arc::new(outputs));
@@ -730,8 +731,8 @@ impl RunShared {
                 Some(self.run_script(act, parent, &inputs, outputs, extras))
             }
             StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
-            StateKind::PreemptiveConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, false)),
-            StateKind::BarrierConcurrency(_) => Some(self.run_concurrency(br, act, &inputs, outputs, true)),
+            StateKind::PreemptiveConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, false),
+            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, true),
             StateKind::Library(_) => self.run_library(br, act, &inputs, outputs),
         };
         let Some((outcome, outputs)) = ran else {
@@ -913,7 +914,8 @@ impl RunShared {
         call.changes = delta.take().unwrap_or_default();
         self.record(br, call);
         let custom = self.take_custom_start(&act.path);
-        let h = Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None, at_end: false };
+        let h =
+            Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None, at_end: false };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
@@ -980,8 +982,8 @@ impl RunShared {
                 Some(Target::Stranger(id)) => Some(Arc::new(act.path.child(id))),
                 _ => None,
             };
-            let decide =
-                child_path.is_some() || (matches!(target, Some(Target::Outcome(_))) && self.controller.backward());
+            // (Released at its end, where a re-entered container holds, it may step back from there.)
+            let decide = child_path.is_some() || (matches!(target, Some(Target::Outcome(_))) && released);
             if decide {
                 match self.controller.gate(act, child_path.as_ref(), released) {
                     Gate::Released => {
@@ -1507,7 +1509,11 @@ impl RunShared {
         }
         let mut cbr = Branch { last: conc };
         let outputs = Self::output_defaults(&act.state);
-        let (outcome, outputs) = self.finish_concurrency(&mut cbr, act, idx, scoped, &children, &all, outputs, barrier);
+        let Some((outcome, outputs)) =
+            self.finish_concurrency(&mut cbr, act, idx, scoped, &children, &all, outputs, barrier)
+        else {
+            return Back::Backed;
+        };
         br.last = cbr.last;
         let done = Finished::new(outcome, Arc::new(outputs));
         self.left_again(act, parent, &done);
@@ -1517,7 +1523,8 @@ impl RunShared {
     // ----------------------------------------------------------------------------------------------------
     // Concurrency
 
-    /// Preemptive (spec 5.6) and barrier (spec 5.7) concurrency states.
+    /// Preemptive (spec 5.6) and barrier (spec 5.7) concurrency states. `None`: a branch stepped back past
+    /// its first state (spec 5.12).
     fn run_concurrency(
         self: &Arc<Self>,
         br: &mut Branch,
@@ -1525,7 +1532,7 @@ impl RunShared {
         inputs: &Arc<PortValues>,
         outputs: PortValues,
         barrier: bool,
-    ) -> (OutcomeId, PortValues) {
+    ) -> Option<(OutcomeId, PortValues)> {
         let idx = self.indices.get(&act.state);
         let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
         let mut delta = self.delta();
@@ -1603,7 +1610,12 @@ impl RunShared {
 
     /// Runs every job on its own thread; they report to the collector returned (by job index), from which
     /// concurrency state `owner` takes them as they finish (`arrival`) or in job order.
-    fn spawn_branches(self: &Arc<Self>, owner: &Arc<Activation>, jobs: Vec<BranchJob>, arrival: bool) -> Arc<Collector> {
+    fn spawn_branches(
+        self: &Arc<Self>,
+        owner: &Arc<Activation>,
+        jobs: Vec<BranchJob>,
+        arrival: bool,
+    ) -> Arc<Collector> {
         let collector = Arc::new(Collector::new(jobs.len(), arrival, owner.clone()));
         for (i, job) in jobs.into_iter().enumerate() {
             let BranchJob { act, first, run } = job;
@@ -1636,7 +1648,9 @@ impl RunShared {
     /// The end of a concurrency state's run: each child is joined as RAFCON joins it (barrier: as they
     /// finish; preemptive: in child order) — INACTIVE, Return EXECUTE into its sub-history, outputs
     /// merged —, then the finisher (preemptive) or the decider (barrier) decides the outcome; the outputs,
-    /// and Return CONTAINER.
+    /// and Return CONTAINER. `None`: a branch stepped back past its first state, so the concurrency state
+    /// leaves backwards (as RAFCON, all its records are taken back; the other branches are not run
+    /// backwards).
     #[allow(clippy::too_many_arguments)]
     fn finish_concurrency(
         self: &Arc<Self>,
@@ -1648,16 +1662,21 @@ impl RunShared {
         collector: &Collector,
         mut outputs: PortValues,
         barrier: bool,
-    ) -> (OutcomeId, PortValues) {
+    ) -> Option<(OutcomeId, PortValues)> {
         let mut seen = self.model_version.load(Ordering::Acquire);
         let n = children.len();
         let mut branch_results = Vec::with_capacity(n);
         let mut finished: Vec<Option<Finished>> = (0..n).map(|_| None).collect();
+        let mut backed = false;
         for _ in 0..n {
             let (i, (done, last)) = collector.take();
             let ch = &children[i];
             act.leave_child(&ch.act);
             self.set_inactive(&ch.act);
+            if done.backed || backed {
+                backed = true;
+                continue;
+            }
             let mut d = self.delta();
             self.merge_outputs(&idx, Some(ch.pos), &ch.state, &done.outputs, &mut scoped, d.as_mut(), &ch.act.path);
             let mut cbr = Branch { last };
@@ -1678,6 +1697,14 @@ impl RunShared {
                 error: done.outputs.error.clone(),
             });
             finished[i] = Some(done);
+        }
+        if backed {
+            if let Some(hist) = &self.history
+                && let Some(call) = hist.container_call(act.id)
+            {
+                hist.mark_undone_below(&act.path, call.id);
+            }
+            return None;
         }
         let order = collector.order();
         let mut delta = self.delta();
@@ -1783,7 +1810,7 @@ impl RunShared {
             delta.unwrap_or_default(),
         );
         self.record(br, r);
-        (final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone()))
+        Some((final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone())))
     }
 }
 
@@ -1814,7 +1841,8 @@ struct Collector {
     cond: Condvar,
     /// Take results in the order they came, else in child order.
     arrival: bool,
-    /// The concurrency state: told whether a result is ready for it (it is then not at rest).
+    /// The concurrency state: told whether it goes on (it is at rest only while it waits for a branch that
+    /// has not finished).
     owner: Arc<Activation>,
 }
 
@@ -1838,11 +1866,7 @@ impl Reports {
     /// The index of the next result the container takes, if it is there.
     fn ready(&self, arrival: bool) -> Option<usize> {
         let k = self.taken;
-        if arrival {
-            self.order.get(k).copied()
-        } else {
-            self.slots.get(k).and_then(|s| s.as_ref()).map(|_| k)
-        }
+        if arrival { self.order.get(k).copied() } else { self.slots.get(k).and_then(|s| s.as_ref()).map(|_| k) }
     }
 }
 
@@ -1850,6 +1874,7 @@ impl Collector {
     fn new(n: usize, arrival: bool, owner: Arc<Activation>) -> Collector {
         let reports =
             Reports { slots: (0..n).map(|_| None).collect(), order: Vec::with_capacity(n), taken: 0, want: None };
+        owner.set_busy(true);
         Collector { state: Mutex::new(reports), cond: Condvar::new(), arrival, owner }
     }
 
@@ -1862,12 +1887,16 @@ impl Collector {
             st.slots[i] = Some((done, last));
             st.order.push(i);
             let ready = st.ready(self.arrival).is_some();
-            self.owner.set_joinable(ready);
-            match st.want {
+            let wake = match st.want {
                 Some(Want::Count(k)) => st.order.len() >= k,
                 Some(Want::Next) => ready,
                 None => false,
+            };
+            if wake {
+                // It goes on now (set before it wakes, so that it is never seen at rest in between).
+                self.owner.set_busy(true);
             }
+            wake
         };
         if wake {
             self.cond.notify_all();
@@ -1880,9 +1909,11 @@ impl Collector {
         let k = k.min(st.slots.len());
         while st.order.len() < k {
             st.want = Some(Want::Count(k));
+            self.owner.set_busy(false);
             st = self.cond.wait(st).unwrap_or_else(PoisonError::into_inner);
         }
         st.want = None;
+        self.owner.set_busy(true);
     }
 
     /// The next result: in the order the branches finished, or in child order. Every branch reports
@@ -1898,12 +1929,12 @@ impl Collector {
                 break i;
             }
             st.want = Some(Want::Next);
+            self.owner.set_busy(false);
             st = self.cond.wait(st).unwrap_or_else(PoisonError::into_inner);
         };
         st.want = None;
         st.taken += 1;
-        let ready = st.ready(self.arrival).is_some();
-        self.owner.set_joinable(ready);
+        self.owner.set_busy(true);
         let done = st.slots[i].take().unwrap_or_else(|| (Finished::new(OutcomeId::ABORTED, Arc::default()), None));
         (i, done)
     }

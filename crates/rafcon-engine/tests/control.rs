@@ -428,3 +428,299 @@ fn stepping_back_needs_the_in_memory_history() {
     assert!(matches!(engine.step_back(), Err(rafcon_engine::ControlError::Unsupported(_))));
     engine.stop().unwrap();
 }
+
+// ------------------------------------------------------------------------------------------------------------
+// Concurrent branches, breakpoints and run-only as RAFCON's engine does them (spec 5.10–5.12)
+
+/// What the behaviours did: `X` for a run of X, `~X` for its `backward_execute`.
+type Log = Arc<std::sync::Mutex<Vec<String>>>;
+
+/// A host whose every state records its runs and backward runs in `log`; states named `Wait…` wait until
+/// they are preempted.
+fn logging_host(sm: &StateMachine, log: &Log) -> NativeHost {
+    let mut names = Vec::new();
+    sm.walk(true, &mut |_, s| names.push(s.name.clone()));
+    let mut host = NativeHost::new();
+    for name in names {
+        let (run, back) = (log.clone(), log.clone());
+        let waits = name.starts_with("Wait");
+        host = host
+            .register(name.clone(), move |c| {
+                run.lock().unwrap().push(c.state.name.clone());
+                if waits {
+                    c.context.preemptive_wait(None);
+                }
+                ScriptOutcome::Returned(Value::Int(0))
+            })
+            .register_backward(name, move |c| {
+                back.lock().unwrap().push(format!("~{}", c.state.name));
+                ScriptOutcome::Returned(Value::None)
+            });
+    }
+    host
+}
+
+/// Children of `parent` run one after the other and lead to its `success`.
+fn chain(b: &mut Builder, parent: &StatePath, names: &[&str]) -> Vec<StatePath> {
+    let kids: Vec<StatePath> = names.iter().map(|n| b.state(parent, StateType::Execution, n).unwrap()).collect();
+    b.start(parent, &kids[0]).unwrap();
+    for pair in kids.windows(2) {
+        b.transition(&pair[0], "success", &pair[1]).unwrap();
+    }
+    b.exit(kids.last().unwrap(), "success", "success").unwrap();
+    kids
+}
+
+/// Root → A → C → B; C is a barrier with the branches H1 (X1, Y1), H2 (X2, Y2, Z2) and E3, or (`preemptive`)
+/// a preemptive concurrency state whose branch F1 finishes at once while H2 (Wait2, Y2) and Wait3 wait to
+/// be preempted.
+fn concurrent(preemptive: bool) -> StateMachine {
+    let mut b = Builder::new(StateType::Hierarchy, "concurrent");
+    let root = b.root();
+    let a = b.state(&root, StateType::Execution, "A").unwrap();
+    let kind = if preemptive { StateType::PreemptiveConcurrency } else { StateType::BarrierConcurrency };
+    let c = b.state(&root, kind, "C").unwrap();
+    let bb = b.state(&root, StateType::Execution, "B").unwrap();
+    b.start(&root, &a).unwrap();
+    b.transition(&a, "success", &c).unwrap();
+    b.transition(&c, "success", &bb).unwrap();
+    b.exit(&bb, "success", "success").unwrap();
+    if preemptive {
+        let f1 = b.state(&c, StateType::Execution, "F1").unwrap();
+        let h2 = b.state(&c, StateType::Hierarchy, "H2").unwrap();
+        chain(&mut b, &h2, &["Wait2", "Y2"]);
+        b.state(&c, StateType::Execution, "Wait3").unwrap();
+        b.exit(&f1, "success", "success").unwrap();
+    } else {
+        let h1 = b.state(&c, StateType::Hierarchy, "H1").unwrap();
+        chain(&mut b, &h1, &["X1", "Y1"]);
+        let h2 = b.state(&c, StateType::Hierarchy, "H2").unwrap();
+        chain(&mut b, &h2, &["X2", "Y2", "Z2"]);
+        b.state(&c, StateType::Execution, "E3").unwrap();
+        b.exit(&c.child(&rafcon_model::StateId::decider()), "success", "success").unwrap();
+    }
+    b.finish()
+}
+
+fn logged(sm: StateMachine) -> (Session, Log) {
+    let log: Log = Arc::default();
+    let host = logging_host(&sm, &log);
+    (Session::with(sm, host, EngineConfig::default()), log)
+}
+
+impl Session {
+    /// Waits until execution comes to rest (every branch holds or has ended) or the run ends; the names of
+    /// the states it holds before (a container held at its own end: its name), sorted.
+    fn rest(&mut self) -> Vec<String> {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            if self.engine.at_rest() {
+                let mut names: Vec<String> =
+                    self.engine.holds().iter().map(|h| self.sm.state(&h.before).unwrap().name.clone()).collect();
+                names.sort();
+                return names;
+            }
+            if self.engine.join(Some(Duration::from_millis(5))).is_some() {
+                return Vec::new();
+            }
+            assert!(Instant::now() < deadline, "execution came neither to rest nor to an end");
+        }
+    }
+}
+
+fn taken(log: &Log) -> Vec<String> {
+    std::mem::take(&mut *log.lock().unwrap())
+}
+
+/// Sorted, for branches that run in parallel.
+fn sorted(mut v: Vec<String>) -> Vec<String> {
+    v.sort();
+    v
+}
+
+#[test]
+fn step_over_with_concurrent_branches_runs_the_next_child_of_every_holding_branch() {
+    let (mut s, log) = logged(concurrent(false));
+    s.engine.run_to(s.path("C")).unwrap();
+    assert_eq!(s.rest(), ["C"]);
+    s.engine.step_into().unwrap();
+    // entering C is the step: each hierarchy branch holds before its first child, E3 has run
+    assert_eq!(s.rest(), ["X1", "X2"]);
+    assert_eq!(taken(&log), ["A", "E3"]);
+    s.engine.step_over().unwrap();
+    assert_eq!(s.rest(), ["Y1", "Y2"], "every branch stepped over its child and holds again");
+    assert_eq!(sorted(taken(&log)), ["X1", "X2"]);
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOver);
+    s.engine.step_over().unwrap();
+    // H1 has ended; H2 holds before its last child
+    assert_eq!(s.rest(), ["Z2"]);
+    s.engine.step_over().unwrap();
+    // the target passes from H2 to C to the root, which holds before B
+    assert_eq!(s.rest(), ["B"]);
+    assert_eq!(sorted(taken(&log)), ["Decider", "Y1", "Y2", "Z2"]);
+    s.engine.resume().unwrap();
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
+}
+
+#[test]
+fn step_out_of_concurrent_branches_holds_in_the_parent_of_the_concurrency_state() {
+    let (mut s, log) = logged(concurrent(false));
+    s.engine.run_to(s.path("C")).unwrap();
+    s.rest();
+    s.engine.step_into().unwrap();
+    assert_eq!(s.rest(), ["X1", "X2"]);
+    s.engine.step_out().unwrap();
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOut);
+    assert_eq!(s.rest(), ["B"]);
+    assert_eq!(sorted(taken(&log)), ["A", "Decider", "E3", "X1", "X2", "Y1", "Y2", "Z2"]);
+    s.engine.stop().unwrap();
+}
+
+#[test]
+fn stepping_back_into_a_finished_concurrency_state_takes_back_one_state_per_branch_and_every_branch_holds() {
+    let (mut s, log) = logged(concurrent(false));
+    s.engine.run_to(s.path("B")).unwrap();
+    assert_eq!(s.rest(), ["B"]);
+    taken(&log);
+    s.engine.step_back().unwrap();
+    // C is re-entered: its execution branch is taken back at once, each hierarchy branch holds at its end
+    assert_eq!(s.rest(), ["H1", "H2"]);
+    assert_eq!(taken(&log), ["~E3"]);
+    s.engine.step_back().unwrap();
+    assert_eq!(s.rest(), ["Y1", "Z2"]);
+    assert_eq!(sorted(taken(&log)), ["~Y1", "~Z2"]);
+    s.engine.step_back().unwrap();
+    // H1 took back its first child and left; H2 holds before Y2
+    assert_eq!(s.rest(), ["Y2"]);
+    assert_eq!(sorted(taken(&log)), ["~X1", "~Y2"]);
+    s.engine.step_back().unwrap();
+    // the last branch left: so does C, and the root holds before it
+    assert_eq!(s.rest(), ["C"]);
+    assert_eq!(taken(&log), ["~X2"]);
+    let history = s.engine.history().unwrap();
+    let live: Vec<String> = history
+        .records()
+        .into_iter()
+        .filter(|r| !r.undone && !matches!(r.kind, rafcon_engine::RecordKind::Start))
+        .map(|r| r.state.name.clone())
+        .collect();
+    assert_eq!(live, ["concurrent", "A", "A"], "what is left: the root's call and A's call and return");
+    s.engine.step_into().unwrap();
+    assert_eq!(s.rest(), ["X1", "X2"], "forward again, C runs anew");
+    s.engine.stop().unwrap();
+}
+
+#[test]
+fn a_forward_command_in_a_re_entered_concurrency_state_runs_it_to_its_end() {
+    let (mut s, log) = logged(concurrent(false));
+    s.engine.run_to(s.path("B")).unwrap();
+    s.rest();
+    s.engine.step_back().unwrap();
+    s.rest();
+    s.engine.step_back().unwrap();
+    assert_eq!(s.rest(), ["Y1", "Z2"]);
+    taken(&log);
+    s.engine.resume().unwrap();
+    let r = s.engine.join(Some(Duration::from_secs(5))).unwrap();
+    assert_eq!(r.outcome.name, "success");
+    // the branches go on from where they held; E3, taken back, runs again
+    assert_eq!(sorted(taken(&log)), ["B", "Decider", "E3", "Y1", "Z2"]);
+}
+
+#[test]
+fn a_branch_its_sibling_preempts_while_execution_holds_keeps_holding_until_the_next_command() {
+    let (mut s, log) = logged(concurrent(true));
+    s.engine.run_to(s.path("C")).unwrap();
+    s.rest();
+    s.engine.step_into().unwrap();
+    // F1 has finished and preempted its siblings: H2, preempted while it holds before its first child,
+    // holds on
+    assert_eq!(s.rest(), ["Wait2"]);
+    assert!(s.engine.join(Some(Duration::ZERO)).is_none(), "the run waits for the held branch");
+    s.engine.step_into().unwrap();
+    // released, the preempted branch ends without starting Wait2; C ends, the root holds before B
+    assert_eq!(s.rest(), ["B"]);
+    assert_eq!(sorted(taken(&log)), ["A", "F1", "Wait3"], "Wait2 never started");
+    s.engine.resume().unwrap();
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
+}
+
+#[test]
+fn a_stop_at_a_breakpoint_never_starts_the_held_state_and_its_container_ends_preempted() {
+    let (mut s, log) = logged(nested());
+    s.engine.set_state_folders(folders(&s));
+    s.engine.add_breakpoint(&s.path("Y")).unwrap();
+    s.engine.start(StartOptions::default()).unwrap();
+    assert_eq!(s.held_before("Y"), ["nested", "A", "H", "X"]);
+    assert!(s.engine.holds()[0].breakpoint);
+    s.engine.stop().unwrap();
+    let entered = s.finished();
+    assert!(entered.is_empty(), "nothing starts after the stop: {entered:?}");
+    let r = s.engine.join(Some(Duration::from_secs(5))).unwrap();
+    assert_eq!(r.outcome.name, "preempted");
+    assert_eq!(r.states_executed, 4, "Y is not counted");
+    assert_eq!(taken(&log), ["A", "X"]);
+    let records = s.engine.history().unwrap().records();
+    assert!(records.iter().all(|r| r.state.name != "Y"), "Y has no history record");
+    let h_end = records.iter().rfind(|r| r.state.name == "H").unwrap();
+    assert_eq!(h_end.outcome().unwrap().id, OutcomeId::PREEMPTED, "its container ends preempted");
+}
+
+#[test]
+fn a_backward_step_at_a_breakpoint_takes_back_the_state_before_the_held_one() {
+    let (mut s, log) = logged(nested());
+    s.engine.set_state_folders(folders(&s));
+    s.engine.add_breakpoint(&s.path("Y")).unwrap();
+    s.engine.start(StartOptions::default()).unwrap();
+    s.held_before("Y");
+    taken(&log);
+    s.engine.step_back().unwrap();
+    // X is taken back, Y never ran (RAFCON would run Y first); X was H's first child, so H leaves too and
+    // the root holds before it
+    assert_eq!(s.rest(), ["H"]);
+    assert_eq!(taken(&log), ["~X"]);
+    s.engine.stop().unwrap();
+}
+
+#[test]
+fn a_step_over_at_a_breakpoint_runs_the_held_container_whole() {
+    let (mut s, log) = logged(nested());
+    s.engine.set_state_folders(folders(&s));
+    s.engine.add_breakpoint(&s.path("H")).unwrap();
+    s.engine.start(StartOptions::default()).unwrap();
+    s.held_before("H");
+    s.engine.step_over().unwrap();
+    assert_eq!(s.rest(), ["B"]);
+    assert_eq!(taken(&log), ["A", "X", "Y"]);
+    s.engine.stop().unwrap();
+}
+
+#[test]
+fn run_only_stops_before_the_next_sibling_but_a_state_leading_to_the_root_outcome_ends_the_run_on_it() {
+    let (mut s, log) = logged(nested());
+    s.engine.run_selected(s.path("A"), true).unwrap();
+    assert_eq!(s.finished(), ["nested", "A"]);
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "preempted");
+    assert_eq!(taken(&log), ["A"]);
+    // RAFCON stops at the next decision point of the selected state's container: after the root's last
+    // state there is none, and the run ends normally
+    s.engine.run_selected(s.path("B"), true).unwrap();
+    assert_eq!(s.finished(), ["nested", "B"]);
+    assert_eq!(s.engine.join(Some(Duration::from_secs(5))).unwrap().outcome.name, "success");
+}
+
+#[test]
+fn step_commands_on_a_stopped_machine_start_it_in_their_own_mode() {
+    let mut s = Session::new(nested());
+    s.engine.step_over().unwrap();
+    assert_eq!(s.held_before("A"), ["nested"]);
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOver);
+    s.engine.step_over().unwrap();
+    assert_eq!(s.held_before("H"), ["A"]);
+    s.engine.stop().unwrap();
+    s.finished();
+    s.engine.step_out().unwrap();
+    assert_eq!(s.held_before("A"), ["nested"]);
+    assert_eq!(s.engine.mode(), EngineMode::ForwardOut);
+    s.engine.stop().unwrap();
+}

@@ -1104,8 +1104,15 @@ impl Session {
                 let holds = self.engine.holds();
                 f.insert(
                     "holding".into(),
-                    J::Array(holds.iter().map(|h| json!({"path": h.before.to_string(), "name": idx.name(&h.before),
-                        "breakpoint": h.breakpoint})).collect()),
+                    J::Array(
+                        holds
+                            .iter()
+                            .map(|h| {
+                                json!({"path": h.before.to_string(), "name": idx.name(&h.before),
+                        "breakpoint": h.breakpoint})
+                            })
+                            .collect(),
+                    ),
                 );
                 let why = if breakpoint { ", breakpoint" } else { "" };
                 let mut text = format!("holds before {} (mode {}{why})", idx.label(&path), mode.name());

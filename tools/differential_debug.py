@@ -91,8 +91,9 @@ class DebugGen(d.Gen):
             lines += ["    self.preemptive_wait()", "    return 0"]
         else:
             if kind == "first":
-                # RAFCON misses the preemption of a sibling that starts after the finisher finished
-                lines.append("    self.wait_for_interruption(0.3)")
+                # RAFCON misses the preemption of a sibling that starts after the finisher finished (a wait
+                # that a pause does not end)
+                lines.append("    self.preemptive_wait(0.3)")
             lines.append("    outputs['y'] = x * %d + %d" % (k, c))
             lines.append("    return 'o1' if x % 2 else 'success'" if extra else "    return 0")
         s.script_text = "\n".join(lines) + "\n" + BACKWARD
@@ -176,7 +177,7 @@ def fixed_machine(name, folder):
         else:
             c = PreemptiveConcurrencyState("C", state_id="C")
             wait = "    self.preemptive_wait()\n    return 0"
-            branches = [hier("H1", [ex("X1", "    self.wait_for_interruption(0.3)\n    return 0"), ex("Y1")]),
+            branches = [hier("H1", [ex("X1", "    self.preemptive_wait(0.3)\n    return 0"), ex("Y1")]),
                         hier("H2", [ex("X2", wait), ex("Y2")], preempted=ex("P2")), ex("E3", wait)]
         for b in branches:
             c.add_state(b)
@@ -305,7 +306,19 @@ def rafcon_side(folder, libraries, commands, seed):
         """(at rest, holds): every state thread waits without a time limit; holds: where containers hold."""
         import threading
         holds = []
-        for frame in sys._current_frames().values():
+        frames = sys._current_frames()
+        for t in threading.enumerate():
+            # a state's thread that has started but runs no code yet is not at rest
+            target = getattr(t, "_target", None)
+            if getattr(target, "__name__", "") == "run_wrapper" and t.is_alive():
+                f = frames.get(t.ident)
+                names = []
+                while f:
+                    names.append(f.f_code.co_name)
+                    f = f.f_back
+                if "run_wrapper" not in names:
+                    return False, []
+        for frame in frames.values():
             stack = []
             f = frame
             while f:
@@ -318,10 +331,11 @@ def rafcon_side(folder, libraries, commands, seed):
             waiting = file == "threading.py" and (
                 (name == "wait" and top.f_locals.get("timeout") is None) or name == "_wait_for_tstate_lock")
             if file == "barrier_concurrency_state.py" and name == "run":
-                # polling for its children: at rest while one of them runs
-                me = top.f_locals.get("self")
-                waiting = any(s.thread is not None and s.thread.is_alive() for s in me.states.values()
-                              if s.state_id != UNIQUE_DECIDER_STATE_ID)
+                # polling for its children: at rest while one of them runs and it has joined every other
+                me, done = top.f_locals.get("self"), top.f_locals.get("concurrent_states_done") or {}
+                kids = [s for s in me.states.values() if s.state_id != UNIQUE_DECIDER_STATE_ID]
+                alive = [s.thread is not None and s.thread.is_alive() for s in kids]
+                waiting = any(alive) and all(a or done.get(s.state_id) for s, a in zip(kids, alive))
             if not waiting:
                 return False, []
             names = [s.f_code.co_name for s in stack]
@@ -412,7 +426,8 @@ def rafcon_side(folder, libraries, commands, seed):
             # entered forward, and on a stop while a concurrency state is re-entered: the case ends there
             # (a hold's path is that of the state held before; its container is the one above)
             left = any(not any(h.startswith(p + "/") for h in holds) for p in entered_forward)
-            if left:
+            if left or breakpoints & set(holds):
+                # (RAFCON pauses at a breakpoint when asked to step back or stop from before its state)
                 return None
             if rng.random() < 0.8:
                 return "back"
@@ -519,7 +534,9 @@ def rafcon_side(folder, libraries, commands, seed):
             eng.breakpoint_manager.should_pause(states.get(h)) for h in obs["holds"])
     if mode() not in ("FINISHED", "STOPPED"):
         if stepped_back:
+            # (a stop may fail or pause in RAFCON there; the process ends without it)
             trace["final_skipped"] = "ended after backward steps"
+            return trace
         eng.stop()
     if not eng.join(PATIENCE):
         trace["hung"] = "the end"
@@ -691,6 +708,7 @@ def main():
     ap.add_argument("--out", default=None)
     ap.add_argument("--case", default=None, help="run only this fixed case (or 'none')")
     ap.add_argument("--show", action="store_true")
+    ap.add_argument("--jobs", type=int, default=2, help="cases run at the same time")
     a = ap.parse_args()
     t0 = time.time()
     out = a.out or tempfile.mkdtemp(prefix="rafcon-differential-debug-")
@@ -711,11 +729,18 @@ def main():
             generate(seed, folder, names)
             cases.append(("seed %d" % seed, folder, None, seed))
     counts = {"alike": 0, "differ": 0, "hung": 0, "error": 0}
-    for name, folder, commands, seed in cases:
-        verdict, why = run_case(name, folder, libraries, commands, seed, a.rafcon, a.show)
-        counts[verdict] += 1
-        if why:
-            print("%s %s (%s)\n  %s" % (verdict.upper(), name, folder, why), flush=True)
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(case):
+        name, folder, commands, seed = case
+        return name, folder, run_case(name, folder, libraries, commands, seed, a.rafcon, a.show)
+
+    # each case runs in its own processes: two at a time keep two cores busy
+    with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+        for name, folder, (verdict, why) in pool.map(one, cases):
+            counts[verdict] += 1
+            if why:
+                print("%s %s (%s)\n  %s" % (verdict.upper(), name, folder, why), flush=True)
     kept = out
     if a.out is None and not counts["differ"] and not counts["error"]:
         import shutil

@@ -106,7 +106,8 @@ async fn run_to_holds_before_a_state_and_run_only_runs_just_one() {
     c.wait_for(|c| c.events[from..].iter().any(|e| e["kind"] == "held")).await;
     let held = c.events[from..].iter().find(|e| e["kind"] == "held").unwrap();
     assert_eq!(held["path"], "CHAINR/S00002");
-    assert!(mode_is(&c, "RUN_SELECTED_STATE"));
+    // after the selected state RAFCON steps over it
+    assert!(mode_is(&c, "FORWARD_OVER"));
     assert_eq!(c.request(json!({"cmd": "stop", "machine_id": "m1"})).await["ok"], true);
     s.shutdown().await;
 }
@@ -128,11 +129,11 @@ async fn control_commands_name_what_is_wrong() {
     assert_eq!(r["error"]["code"], "not_found", "{r}");
     let r = c.request(json!({"cmd": "step_into", "machine_id": "nope"})).await;
     assert_eq!(r["error"]["code"], "not_found", "{r}");
-    // a step on a stopped machine starts it in step mode, holding before the first state
+    // a step on a stopped machine starts it in the step's mode (as RAFCON), holding before the first state
     let r = c.request(json!({"cmd": "step_over", "machine_id": "m1"})).await;
     assert_eq!(r["ok"], true, "{r}");
     assert_eq!(next_hold(&mut c, 0).await, "CHAINR/S00000");
-    c.wait_for(|c| mode_is(c, "STEP_MODE")).await;
+    c.wait_for(|c| mode_is(c, "FORWARD_OVER")).await;
     let r = c.request(json!({"cmd": "run_only", "machine_id": "m1", "path": "CHAINR/S00001"})).await;
     assert_eq!(r["error"]["code"], "refused", "run only needs a stopped machine: {r}");
     let r = c.request(json!({"cmd": "run_selected", "machine_id": "m1", "path": "CHAINR/S00001"})).await;

@@ -330,6 +330,15 @@ def rafcon_side(folder, libraries, commands, seed):
             name, file = top.f_code.co_name, os.path.basename(top.f_code.co_filename)
             waiting = file == "threading.py" and (
                 (name == "wait" and top.f_locals.get("timeout") is None) or name == "_wait_for_tstate_lock")
+            # ... and only where RAFCON waits for a command, a child or a preemption (not a lock in passing)
+            sites = {(os.path.basename(f.f_code.co_filename), f.f_code.co_name) for f in stack}
+            waiting = waiting and bool(sites & {
+                ("execution_engine.py", "_wait_if_required"),
+                ("execution_engine.py", "_wait_while_in_pause_or_in_step_mode"),
+                ("state.py", "join"),
+                ("state.py", "preemptive_wait"),
+                ("preemptive_concurrency_state.py", "run"),
+            })
             if file == "barrier_concurrency_state.py" and name == "run":
                 # polling for its children: at rest while one of them runs and it has joined every other
                 me, done = top.f_locals.get("self"), top.f_locals.get("concurrent_states_done") or {}

@@ -48,6 +48,8 @@ pub(crate) struct Activation {
     resting: AtomicBool,
     /// A concurrency state that goes on (it is not waiting for a branch that has not finished).
     busy: AtomicBool,
+    /// A concurrency branch that has handed its result to its concurrency state.
+    reported: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
     /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
@@ -71,6 +73,7 @@ impl Activation {
             in_script: AtomicBool::new(false),
             resting: AtomicBool::new(false),
             busy: AtomicBool::new(false),
+            reported: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
             script_thread: AtomicU64::new(0),
@@ -267,6 +270,15 @@ impl Activation {
 
     pub fn set_busy(&self, on: bool) {
         self.busy.store(on, Ordering::SeqCst);
+    }
+
+    pub fn set_reported(&self) {
+        self.reported.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether it is a concurrency branch that has handed its result to its concurrency state.
+    pub fn reported(&self) -> bool {
+        self.reported.load(Ordering::SeqCst)
     }
 
     /// Whether it is a concurrency state that goes on (it does not wait for a branch).

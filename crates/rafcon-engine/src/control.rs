@@ -109,6 +109,11 @@ impl Controller {
         lock(&self.st).mode
     }
 
+    /// Whether nothing can hold now (mode `STARTED`, no breakpoints, no targets).
+    pub fn quiet(&self) -> bool {
+        self.quiet.load(Ordering::Acquire)
+    }
+
     fn update_quiet(&self, c: &Ctl) {
         let quiet = c.mode == EngineMode::Started
             && c.targets.is_empty()

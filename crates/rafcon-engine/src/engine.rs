@@ -879,17 +879,16 @@ fn resting(a: &Arc<Activation>, holding: &[u64], in_concurrency: bool) -> bool {
     }
     let children = a.children();
     if children.is_empty() {
-        return a.resting() || (in_concurrency && a.status() == StateStatus::WaitForNextState);
+        // (a branch that has ended rests once its concurrency state has its result)
+        return a.resting() || (in_concurrency && a.status() == StateStatus::WaitForNextState && a.reported());
     }
     if !a.state.state_type().is_concurrency() {
         return children.iter().all(|c| resting(c, holding, false));
     }
-    if a.busy() {
-        return false;
-    }
-    // A concurrency state whose children have all ended goes on itself.
+    // The children first, then whether the concurrency state goes on (a branch marks itself reported after
+    // that flag is set). A concurrency state whose children have all ended goes on itself.
     let ended = |c: &Arc<Activation>| c.status() == StateStatus::WaitForNextState && c.children().is_empty();
-    children.iter().all(|c| resting(c, holding, true)) && !children.iter().all(ended)
+    children.iter().all(|c| resting(c, holding, true)) && !a.busy() && !children.iter().all(ended)
 }
 
 /// The activation id of the container above container activation `h` (through a library state to its

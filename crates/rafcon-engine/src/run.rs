@@ -1500,12 +1500,12 @@ impl RunShared {
         let went_on: Vec<usize> = order.into_iter().filter(|&i| !backed(&results[i])).collect();
         for i in went_on {
             if let Some((done, last)) = results[i].take() {
-                all.put(i, done, last);
+                all.put(i, done, last, None);
             }
         }
         for _ in 0..again_n {
             let (k, (done, last)) = again_collector.take();
-            all.put(again_at[k], done, last);
+            all.put(again_at[k], done, last, None);
         }
         let mut cbr = Branch { last: conc };
         let outputs = Self::output_defaults(&act.state);
@@ -1619,7 +1619,7 @@ impl RunShared {
         let collector = Arc::new(Collector::new(jobs.len(), arrival, owner.clone()));
         for (i, job) in jobs.into_iter().enumerate() {
             let BranchJob { act, first, run } = job;
-            let slot = Slot { collector: collector.clone(), index: i, first, done: false };
+            let slot = Slot { collector: collector.clone(), index: i, act: act.clone(), first, done: false };
             let me = self.clone();
             let path = act.path.clone();
             let spawned = self.pool.spawn(move || {
@@ -1639,7 +1639,7 @@ impl RunShared {
                 );
                 let mut out = Self::output_defaults(&act.state);
                 out.error = Some(self.host_error(&format!("cannot start a thread: {e}")));
-                collector.put(i, Finished::new(OutcomeId::ABORTED, Arc::new(out)), first);
+                collector.put(i, Finished::new(OutcomeId::ABORTED, Arc::new(out)), first, None);
             }
         }
         collector
@@ -1668,6 +1668,10 @@ impl RunShared {
         let mut branch_results = Vec::with_capacity(n);
         let mut finished: Vec<Option<Finished>> = (0..n).map(|_| None).collect();
         let mut backed = false;
+        if self.controller.quiet() {
+            // Nobody watches the run step by step: one wake-up for all the results instead of one each.
+            collector.wait_count(n);
+        }
         for _ in 0..n {
             let (i, (done, last)) = collector.take();
             let ch = &children[i];
@@ -1878,7 +1882,8 @@ impl Collector {
         Collector { state: Mutex::new(reports), cond: Condvar::new(), arrival, owner }
     }
 
-    fn put(&self, i: usize, done: Finished, last: Option<RecordId>) {
+    /// Branch `i` reports (`branch`: its activation, then marked as reported).
+    fn put(&self, i: usize, done: Finished, last: Option<RecordId>, branch: Option<&Activation>) {
         let wake = {
             let mut st = lock(&self.state);
             if i >= st.slots.len() || st.order.contains(&i) {
@@ -1895,6 +1900,10 @@ impl Collector {
             if wake {
                 // It goes on now (set before it wakes, so that it is never seen at rest in between).
                 self.owner.set_busy(true);
+            }
+            if let Some(b) = branch {
+                // (after the owner's flag: whoever sees the branch reported sees the owner busy)
+                b.set_reported();
             }
             wake
         };
@@ -1949,6 +1958,8 @@ impl Collector {
 struct Slot {
     collector: Arc<Collector>,
     index: usize,
+    /// The branch's activation.
+    act: Arc<Activation>,
     first: Option<RecordId>,
     done: bool,
 }
@@ -1956,7 +1967,7 @@ struct Slot {
 impl Slot {
     fn put(&mut self, done: Finished, last: Option<RecordId>) {
         self.done = true;
-        self.collector.put(self.index, done, last);
+        self.collector.put(self.index, done, last, Some(&self.act));
     }
 }
 
@@ -1964,7 +1975,7 @@ impl Drop for Slot {
     fn drop(&mut self) {
         if !self.done {
             let aborted = Finished::new(OutcomeId::ABORTED, Arc::new(PortValues::new()));
-            self.collector.put(self.index, aborted, self.first);
+            self.collector.put(self.index, aborted, self.first, Some(&self.act));
         }
     }
 }

@@ -109,6 +109,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         woken.push(self.clone());
         for c in children {
@@ -128,6 +129,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in children {
@@ -188,14 +190,17 @@ impl Activation {
 
     fn wait_until(&self, timeout: Option<Duration>, done: impl Fn(&Flags) -> bool) -> bool {
         let deadline = timeout.map(|t| Instant::now().checked_add(t).unwrap_or_else(far_future));
-        let _resting = deadline.is_none().then(|| Resting::new(self));
+        let _resting = Resting(self);
         let mut f = lock(&self.flags);
         loop {
             if self.preempted() || done(&f) {
                 return true;
             }
             match deadline {
-                None => f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner),
+                None => {
+                    self.resting.store(true, Ordering::SeqCst);
+                    f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner);
+                }
                 Some(d) => {
                     let now = Instant::now();
                     if now >= d {
@@ -209,7 +214,7 @@ impl Activation {
 
     /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
     pub fn wait_for_change(&self, timeout: Duration) -> bool {
-        let _resting = Resting::new(self);
+        let _resting = Resting(self);
         let deadline = Instant::now() + timeout;
         let mut f = lock(&self.flags);
         let seen = f.wakes;
@@ -221,13 +226,18 @@ impl Activation {
             if f.wakes != seen || now >= deadline {
                 return false;
             }
+            self.resting.store(true, Ordering::SeqCst);
             f = self.cond.wait_timeout(f, deadline - now).unwrap_or_else(PoisonError::into_inner).0;
         }
     }
 
     /// Wakes waiters of this activation and its descendants (the model changed).
     pub fn wake(&self) {
-        lock(&self.flags).wakes += 1;
+        {
+            let mut f = lock(&self.flags);
+            f.wakes += 1;
+            self.resting.store(false, Ordering::SeqCst);
+        }
         self.cond.notify_all();
         for c in self.children() {
             c.wake();
@@ -248,6 +258,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = paused;
             f.started = !paused;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in self.children() {
@@ -336,15 +347,10 @@ impl Activation {
     }
 }
 
-/// Marks an activation as waiting without a time limit while it lives.
+/// Ends an activation's rest when its wait ends. (The wait marks it resting each time it goes to sleep,
+/// under the lock of its flags; whoever wakes it clears the mark under the same lock, so a woken waiter is
+/// never seen resting.)
 struct Resting<'a>(&'a Activation);
-
-impl<'a> Resting<'a> {
-    fn new(a: &'a Activation) -> Resting<'a> {
-        a.resting.store(true, Ordering::SeqCst);
-        Resting(a)
-    }
-}
 
 impl Drop for Resting<'_> {
     fn drop(&mut self) {

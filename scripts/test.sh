@@ -41,6 +41,11 @@ if [ -f "$install_rafcon" ]; then
     bash "$install_rafcon" "$venv" >target/rafcon-install.log 2>&1 || { cat target/rafcon-install.log; exit 1; }
   fi
   "$venv/bin/python" tools/differential.py --count 40 --seed 30000 --rafcon target/debug/rafcon
+  echo "== differential debugger test: the same commands through RAFCON's engine and rafcon debug --json"
+  "$venv/bin/python" tools/differential_debug.py --count 15 --seed 1 --rafcon target/debug/rafcon
+  echo "== our config reading against PyYAML, our generic libraries' interface against RAFCON's"
+  "$venv/bin/python" tools/yaml_expected.py --check
+  "$venv/bin/python" tools/check_generic_interface.py
 else
   echo "   skipped: $install_rafcon is not there (RAFCON is installed from ../shared)"
 fi

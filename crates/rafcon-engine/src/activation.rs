@@ -44,6 +44,13 @@ pub(crate) struct Activation {
     children: Mutex<Vec<Arc<Activation>>>,
     status: AtomicU8,
     in_script: AtomicBool,
+    /// Waits without a time limit (a script in `preemptive_wait()`, a container for a transition): at rest
+    /// until something else happens.
+    resting: AtomicBool,
+    /// A concurrency state that goes on (it is not waiting for a branch that has not finished).
+    busy: AtomicBool,
+    /// A concurrency branch that has handed its result to its concurrency state.
+    reported: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
     /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
@@ -69,6 +76,9 @@ impl Activation {
             children: Mutex::new(Vec::new()),
             status: AtomicU8::new(StateStatus::Inactive.number()),
             in_script: AtomicBool::new(false),
+            resting: AtomicBool::new(false),
+            busy: AtomicBool::new(false),
+            reported: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
             script_thread: AtomicU64::new(0),
@@ -106,6 +116,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         woken.push(self.clone());
         for c in children {
@@ -125,6 +136,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in children {
@@ -185,13 +197,17 @@ impl Activation {
 
     fn wait_until(&self, timeout: Option<Duration>, done: impl Fn(&Flags) -> bool) -> bool {
         let deadline = timeout.map(|t| Instant::now().checked_add(t).unwrap_or_else(far_future));
+        let _resting = Resting(self);
         let mut f = lock(&self.flags);
         loop {
             if self.preempted() || done(&f) {
                 return true;
             }
             match deadline {
-                None => f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner),
+                None => {
+                    self.resting.store(true, Ordering::SeqCst);
+                    f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner);
+                }
                 Some(d) => {
                     let now = Instant::now();
                     if now >= d {
@@ -210,6 +226,7 @@ impl Activation {
 
     /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
     pub fn wait_for_change(&self, timeout: Duration) -> bool {
+        let _resting = Resting(self);
         let deadline = Instant::now() + timeout;
         let mut f = lock(&self.flags);
         let seen = f.wakes;
@@ -221,13 +238,18 @@ impl Activation {
             if f.wakes != seen || now >= deadline {
                 return false;
             }
+            self.resting.store(true, Ordering::SeqCst);
             f = self.cond.wait_timeout(f, deadline - now).unwrap_or_else(PoisonError::into_inner).0;
         }
     }
 
     /// Wakes waiters of this activation and its descendants (the model changed).
     pub fn wake(&self) {
-        lock(&self.flags).wakes += 1;
+        {
+            let mut f = lock(&self.flags);
+            f.wakes += 1;
+            self.resting.store(false, Ordering::SeqCst);
+        }
         self.cond.notify_all();
         for c in self.children() {
             c.wake();
@@ -248,6 +270,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = paused;
             f.started = !paused;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in self.children() {
@@ -261,6 +284,29 @@ impl Activation {
 
     pub fn in_script(&self) -> bool {
         self.in_script.load(Ordering::SeqCst)
+    }
+
+    /// Whether it waits without a time limit.
+    pub fn resting(&self) -> bool {
+        self.resting.load(Ordering::SeqCst)
+    }
+
+    pub fn set_busy(&self, on: bool) {
+        self.busy.store(on, Ordering::SeqCst);
+    }
+
+    pub fn set_reported(&self) {
+        self.reported.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether it is a concurrency branch that has handed its result to its concurrency state.
+    pub fn reported(&self) -> bool {
+        self.reported.load(Ordering::SeqCst)
+    }
+
+    /// Whether it is a concurrency state that goes on (it does not wait for a branch).
+    pub fn busy(&self) -> bool {
+        self.busy.load(Ordering::SeqCst)
     }
 
     pub fn preempted_for(&self) -> Option<Duration> {
@@ -341,6 +387,17 @@ impl Activation {
         for c in self.children() {
             c.walk(out);
         }
+    }
+}
+
+/// Ends an activation's rest when its wait ends. (The wait marks it resting each time it goes to sleep,
+/// under the lock of its flags; whoever wakes it clears the mark under the same lock, so a woken waiter is
+/// never seen resting.)
+struct Resting<'a>(&'a Activation);
+
+impl Drop for Resting<'_> {
+    fn drop(&mut self) {
+        self.0.resting.store(false, Ordering::SeqCst);
     }
 }
 

@@ -20,13 +20,17 @@ use std::time::{Duration, Instant};
 
 static PANICS: AtomicUsize = AtomicUsize::new(0);
 
-/// Counts panics anywhere in the process (a panic in a server task would otherwise only drop a reply).
+/// Counts panics anywhere in the process (a panic in a server task would otherwise only drop a reply),
+/// except a failed assertion of a test's own thread, so that one failing test does not fail the other.
 fn count_panics() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let default = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            PANICS.fetch_add(1, Ordering::SeqCst);
+            let name = std::thread::current().name().unwrap_or_default().to_string();
+            if !name.contains("mutated_machines") && !name.contains("hostile_commands") {
+                PANICS.fetch_add(1, Ordering::SeqCst);
+            }
             default(info);
         }));
     });
@@ -202,6 +206,8 @@ fn mutate_machine(m: &Path, outside: &Path, rng: &mut fastrand::Rng) {
             }
         }
         _ => {
+            // Removed first: a link placed by an earlier mutation must not lead this write outside.
+            let _ = std::fs::remove_file(dir.join("script.py"));
             let _ = std::fs::write(dir.join("script.py"), "def execute(self, inputs, outputs, gvm):\n    return 0\n");
         }
     }

@@ -25,6 +25,8 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
+echo "== fuzzing the loader and the protocol: mutated real machines and hostile commands (2 x 20 s)"
+RAFCON_FUZZ_SECONDS=20 cargo test -p rafcon-server --test mutations -- --nocapture
 
 echo "== gui: end-to-end tests against rafcon serve"
 cargo build -p rafcon-cli
@@ -39,6 +41,11 @@ if [ -f "$install_rafcon" ]; then
     bash "$install_rafcon" "$venv" >target/rafcon-install.log 2>&1 || { cat target/rafcon-install.log; exit 1; }
   fi
   "$venv/bin/python" tools/differential.py --count 40 --seed 30000 --rafcon target/debug/rafcon
+  echo "== differential debugger test: the same commands through RAFCON's engine and rafcon debug --json"
+  "$venv/bin/python" tools/differential_debug.py --count 15 --seed 1 --rafcon target/debug/rafcon
+  echo "== our config reading against PyYAML, our generic libraries' interface against RAFCON's"
+  "$venv/bin/python" tools/yaml_expected.py --check
+  "$venv/bin/python" tools/check_generic_interface.py
 else
   echo "   skipped: $install_rafcon is not there (RAFCON is installed from ../shared)"
 fi

@@ -2,7 +2,7 @@
 RAFCON itself. The interface of every library (folder, port names, ids, types and defaults, outcome ids
 and names) is that of RAFCON's generic libraries, so that a machine using `generic/...` runs with ours
 mounted under the same root key; the scripts are rafcon-rs's own. Dialogs go through rafcon-rs's
-`_rafcon_rs.ask_dialog` (the terminal, the GUI of `rafcon serve`, or closed unanswered with a warning).
+`rafcon_rs.ask_dialog` (the terminal, the GUI of `rafcon serve`, or closed unanswered with a warning).
 Needs the RAFCON venv; not run in CI.
 
     <venv>/bin/python tools/make_generic_libraries.py libraries/generic
@@ -50,7 +50,7 @@ ASK = '''
 def ask(self, title, text, options, entry=None, checkboxes=()):
     """The operator's answer (rafcon-rs: the terminal or the GUI of `rafcon serve`); None if preempted."""
     try:
-        from _rafcon_rs import ask_dialog
+        from rafcon_rs import ask_dialog
     except ImportError:
         self.logger.error("this dialog library needs rafcon-rs; under RAFCON use RAFCON's generic libraries")
         return {"option": None, "text": None, "checked": [False] * len(checkboxes)}

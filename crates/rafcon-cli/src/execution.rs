@@ -2,7 +2,7 @@
 //! and values as JSON.
 
 use crate::machine_args::{LibraryArgs, Runnable};
-use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LibraryResolver, LogLevel};
+use rafcon_engine::{Engine, EngineConfig, Event, EventBus, EventKind, LibraryResolver, LogLevel, PacedId};
 use rafcon_format::Config;
 use rafcon_model::{Key, StateMachine, StatePath, Value};
 use serde_json::{Value as J, json};
@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -103,13 +103,22 @@ pub(crate) fn parse_level(s: &str) -> Result<LogLevel, String> {
     LogLevel::parse(s).ok_or_else(|| format!("unknown log level {s:?}"))
 }
 
+/// The process's Python script host; a virtual environment that cannot be used is said on stderr.
+pub fn python_host() -> Result<Arc<rafcon_python::PythonHost>, String> {
+    if let Some(w) = &rafcon_python::environment().warning {
+        static SAID: std::sync::Once = std::sync::Once::new();
+        SAID.call_once(|| eprintln!("rafcon: warning: {w}"));
+    }
+    rafcon_python::PythonHost::shared().map_err(|e| e.to_string())
+}
+
 /// An engine for `machine` with the Python host and the process's global variables.
 pub fn python_engine(
     machine: StateMachine,
     folders: HashMap<StatePath, PathBuf>,
     config: EngineConfig,
 ) -> Result<Engine, String> {
-    let host = rafcon_python::PythonHost::shared().map_err(|e| e.to_string())?;
+    let host = python_host()?;
     host.set_log_level(config.log_level);
     let engine = Engine::new(machine, host, rafcon_python::shared_gvm(), config);
     engine.set_state_folders(folders);
@@ -169,64 +178,76 @@ pub fn timestamp(t: f64) -> String {
 }
 
 /// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until finished.
-/// It taps the event bus for the events it prints: the engine's other events (three per state) wake
-/// nothing, and no log line is lost however far the printer falls behind.
+/// It is a paced reader that picks the lines it prints (a script whose output it cannot keep up with waits
+/// for it, see `ScriptContext::output_backlog`), so no line is lost, while the engine's other events (three
+/// per state) wake nothing; it counts the states entered as they are published.
 pub struct LogPrinter {
-    /// `None` ends the thread after the lines before it.
-    tx: mpsc::Sender<Option<Event>>,
+    events: Arc<EventBus>,
+    reader: Option<PacedId>,
+    states: Arc<AtomicU64>,
     thread: Option<JoinHandle<()>>,
 }
 
-/// Whether the printer prints `ev`.
-fn printed(ev: &Event, level: LogLevel) -> bool {
-    match &ev.kind {
-        EventKind::Log { level: l, .. } => *l >= level,
-        EventKind::Escalated { .. } => true,
-        _ => false,
-    }
-}
-
 fn print_event(ev: &Event, out: &mut impl Write) {
-    match &ev.kind {
-        EventKind::Log { level, logger, message, .. } => {
-            let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), level.name());
-        }
-        EventKind::Escalated { path, after_s, attempt } => {
-            let _ = writeln!(
-                out,
-                "{}:  WARNING - rafcon.engine:  escalated {path} (preempted {after_s:.1} s ago, attempt {attempt})",
-                timestamp(ev.time)
-            );
-        }
-        _ => {}
+    if let EventKind::Log { level, logger, message, .. } = &ev.kind {
+        let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), level.name());
     }
 }
 
 impl LogPrinter {
     pub fn start(engine: &Engine, level: LogLevel) -> LogPrinter {
-        let (tx, rx) = mpsc::channel::<Option<Event>>();
+        let states = Arc::new(AtomicU64::new(0));
+        let n = states.clone();
+        let events = engine.events().clone();
+        let lines = events.subscribe_picked(move |ev| match &ev.kind {
+            EventKind::StateEntered { .. } => {
+                n.fetch_add(1, Ordering::Relaxed);
+                false
+            }
+            EventKind::Log { level: l, .. } => *l >= level,
+            _ => false,
+        });
+        let reader = lines.id();
         let thread = std::thread::Builder::new()
             .name("rafcon-log".into())
             .spawn(move || {
                 // An observer, like the server's threads: on a busy machine the lines wait, not the engine.
                 rafcon_server::priority::lower_this_thread();
-                let stderr = std::io::stderr();
-                while let Ok(Some(ev)) = rx.recv() {
-                    print_event(&ev, &mut stderr.lock());
+                // Buffered, flushed whenever no line waits: a flood is written in large pieces.
+                let mut out = std::io::BufWriter::with_capacity(64 * 1024, std::io::stderr());
+                loop {
+                    let ev = match lines.try_recv() {
+                        Ok(ev) => ev,
+                        Err(_) => {
+                            let _ = out.flush();
+                            // Ends once `finish` has unsubscribed and every line before is printed.
+                            match lines.recv() {
+                                Ok(ev) => ev,
+                                Err(_) => break,
+                            }
+                        }
+                    };
+                    print_event(&ev, &mut out);
                 }
+                let _ = out.flush();
             })
             .ok();
-        if thread.is_some() {
-            let sink = tx.clone();
-            // Removed from the bus once the thread has ended (the send fails).
-            engine.events().tap(move |ev| !printed(ev, level) || sink.send(Some(ev.clone())).is_ok());
+        if thread.is_none() {
+            events.unsubscribe_paced(reader);
         }
-        LogPrinter { tx, thread }
+        LogPrinter { events, reader: Some(reader), states, thread }
+    }
+
+    /// How many states were entered so far (for a result printed before the run ended).
+    pub fn states_entered(&self) -> Arc<AtomicU64> {
+        self.states.clone()
     }
 
     /// Prints what is left and ends the thread.
     pub fn finish(mut self) {
-        let _ = self.tx.send(None);
+        if let Some(reader) = self.reader.take() {
+            self.events.unsubscribe_paced(reader);
+        }
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }

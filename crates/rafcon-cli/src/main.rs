@@ -1,6 +1,15 @@
 //! The `rafcon` command line: one binary for validating, inspecting, converting, running, debugging and
 //! serving RAFCON state machines.
 
+/// std's `eprintln!` panics when stderr is a closed pipe (`rafcon run 2>&1 | head`); this one, which
+/// shadows it in the whole crate, drops the line instead: a message nobody reads must not end a run.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
 mod commands;
 mod dialogs;
 mod execution;
@@ -28,10 +37,17 @@ pub fn release_freed_memory() {
 }
 
 #[derive(Parser)]
-#[command(name = "rafcon", version, about = "RAFCON state machines: validate, inspect, convert, run, debug, serve")]
+#[command(
+    name = "rafcon",
+    disable_version_flag = true,
+    about = "RAFCON state machines: validate, inspect, convert, run, debug, serve"
+)]
 struct Cli {
+    /// Print the version and the Python interpreter and site-packages scripts import from.
+    #[arg(short = 'V', long)]
+    version: bool,
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -57,6 +73,9 @@ enum Command {
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
+    /// Say which Python scripts run with: the interpreter, the virtual environment, the site-packages,
+    /// whether RAFCON itself is installed there. Exit 0 = fine, 1 = a problem (explained).
+    Doctor(commands::doctor::Args),
 }
 
 /// No transparent huge pages for this process. mimalloc asks for them on its arena, and the kernel then
@@ -74,7 +93,15 @@ fn no_huge_pages() {
 fn main() -> ExitCode {
     no_huge_pages();
     let cli = Cli::parse();
-    let code = match cli.command {
+    if cli.version {
+        return ExitCode::from(commands::doctor::version());
+    }
+    let Some(command) = cli.command else {
+        use clap::CommandFactory;
+        let _ = Cli::command().print_help();
+        return ExitCode::from(2);
+    };
+    let code = match command {
         Command::Validate(a) => commands::validate::run(a),
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
@@ -83,6 +110,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => commands::serve::run(a),
         Command::Debug(a) => commands::debug::run(a),
         Command::History(a) => commands::history::run(a),
+        Command::Doctor(a) => commands::doctor::run(a),
     };
     ExitCode::from(code)
 }

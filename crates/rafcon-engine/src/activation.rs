@@ -2,10 +2,11 @@
 //! its running children (preemption is recursive), its status, and how to interrupt its script.
 
 use crate::bus::lock;
+use crate::ports::PortValues;
 use crate::status::StateStatus;
 use rafcon_model::{State, StatePath};
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU32, AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, OnceLock, PoisonError};
 use std::time::{Duration, Instant};
 
 /// How the script host interrupts a script that ignores preemption (an asynchronous exception).
@@ -43,6 +44,13 @@ pub(crate) struct Activation {
     children: Mutex<Vec<Arc<Activation>>>,
     status: AtomicU8,
     in_script: AtomicBool,
+    /// Waits without a time limit (a script in `preemptive_wait()`, a container for a transition): at rest
+    /// until something else happens.
+    resting: AtomicBool,
+    /// A concurrency state that goes on (it is not waiting for a branch that has not finished).
+    busy: AtomicBool,
+    /// A concurrency branch that has handed its result to its concurrency state.
+    reported: AtomicBool,
     preempted_at: Mutex<Option<Instant>>,
     interrupt: Mutex<Option<Interrupt>>,
     /// For hosts that interrupt through [`crate::ScriptHost::interrupt`]: the script's thread (+1; 0 = none)
@@ -50,6 +58,10 @@ pub(crate) struct Activation {
     script_thread: AtomicU64,
     script_state: AtomicU8,
     pub escalations: AtomicU32,
+    /// What a container or library activation was given and what it produced, for scripts that look at
+    /// other states (`self.parent.input_data`, the previously executed container's `output_data`).
+    inputs: OnceLock<Arc<PortValues>>,
+    outputs: OnceLock<Arc<PortValues>>,
 }
 
 impl Activation {
@@ -64,11 +76,16 @@ impl Activation {
             children: Mutex::new(Vec::new()),
             status: AtomicU8::new(StateStatus::Inactive.number()),
             in_script: AtomicBool::new(false),
+            resting: AtomicBool::new(false),
+            busy: AtomicBool::new(false),
+            reported: AtomicBool::new(false),
             preempted_at: Mutex::new(None),
             interrupt: Mutex::new(None),
             script_thread: AtomicU64::new(0),
             script_state: AtomicU8::new(0),
             escalations: AtomicU32::new(0),
+            inputs: OnceLock::new(),
+            outputs: OnceLock::new(),
         })
     }
 
@@ -99,6 +116,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         woken.push(self.clone());
         for c in children {
@@ -118,6 +136,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = false;
             f.started = false;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in children {
@@ -178,13 +197,17 @@ impl Activation {
 
     fn wait_until(&self, timeout: Option<Duration>, done: impl Fn(&Flags) -> bool) -> bool {
         let deadline = timeout.map(|t| Instant::now().checked_add(t).unwrap_or_else(far_future));
+        let _resting = Resting(self);
         let mut f = lock(&self.flags);
         loop {
             if self.preempted() || done(&f) {
                 return true;
             }
             match deadline {
-                None => f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner),
+                None => {
+                    self.resting.store(true, Ordering::SeqCst);
+                    f = self.cond.wait(f).unwrap_or_else(PoisonError::into_inner);
+                }
                 Some(d) => {
                     let now = Instant::now();
                     if now >= d {
@@ -203,6 +226,7 @@ impl Activation {
 
     /// Waits for a [`Activation::wake`] or preemption, at most `timeout`. `true` if preempted.
     pub fn wait_for_change(&self, timeout: Duration) -> bool {
+        let _resting = Resting(self);
         let deadline = Instant::now() + timeout;
         let mut f = lock(&self.flags);
         let seen = f.wakes;
@@ -214,13 +238,18 @@ impl Activation {
             if f.wakes != seen || now >= deadline {
                 return false;
             }
+            self.resting.store(true, Ordering::SeqCst);
             f = self.cond.wait_timeout(f, deadline - now).unwrap_or_else(PoisonError::into_inner).0;
         }
     }
 
     /// Wakes waiters of this activation and its descendants (the model changed).
     pub fn wake(&self) {
-        lock(&self.flags).wakes += 1;
+        {
+            let mut f = lock(&self.flags);
+            f.wakes += 1;
+            self.resting.store(false, Ordering::SeqCst);
+        }
         self.cond.notify_all();
         for c in self.children() {
             c.wake();
@@ -241,6 +270,7 @@ impl Activation {
             let mut f = lock(&self.flags);
             f.paused = paused;
             f.started = !paused;
+            self.resting.store(false, Ordering::SeqCst);
         }
         self.cond.notify_all();
         for c in self.children() {
@@ -254,6 +284,29 @@ impl Activation {
 
     pub fn in_script(&self) -> bool {
         self.in_script.load(Ordering::SeqCst)
+    }
+
+    /// Whether it waits without a time limit.
+    pub fn resting(&self) -> bool {
+        self.resting.load(Ordering::SeqCst)
+    }
+
+    pub fn set_busy(&self, on: bool) {
+        self.busy.store(on, Ordering::SeqCst);
+    }
+
+    pub fn set_reported(&self) {
+        self.reported.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether it is a concurrency branch that has handed its result to its concurrency state.
+    pub fn reported(&self) -> bool {
+        self.reported.load(Ordering::SeqCst)
+    }
+
+    /// Whether it is a concurrency state that goes on (it does not wait for a branch).
+    pub fn busy(&self) -> bool {
+        self.busy.load(Ordering::SeqCst)
     }
 
     pub fn preempted_for(&self) -> Option<Duration> {
@@ -297,12 +350,54 @@ impl Activation {
         }
     }
 
+    pub fn set_inputs(&self, inputs: &Arc<PortValues>) {
+        let _ = self.inputs.set(inputs.clone());
+    }
+
+    pub fn set_outputs(&self, outputs: &Arc<PortValues>) {
+        let _ = self.outputs.set(outputs.clone());
+    }
+
+    /// The inputs the activation started with (`None` before it started).
+    pub fn inputs(&self) -> Option<&Arc<PortValues>> {
+        self.inputs.get()
+    }
+
+    /// The outputs it finished with (`None` while it runs).
+    pub fn outputs(&self) -> Option<&Arc<PortValues>> {
+        self.outputs.get()
+    }
+
+    /// The running descendant at `path` (this activation if `path` is its own), if any.
+    pub fn find(self: &Arc<Self>, path: &StatePath) -> Option<Arc<Activation>> {
+        let mut cur = self.clone();
+        if !path.ids().starts_with(cur.path.ids()) {
+            return None;
+        }
+        while cur.path.len() < path.len() {
+            let next = cur.children().into_iter().find(|c| path.ids().starts_with(c.path.ids()))?;
+            cur = next;
+        }
+        (cur.path.ids() == path.ids()).then_some(cur)
+    }
+
     /// Every activation in this subtree (depth first).
     pub fn walk(self: &Arc<Self>, out: &mut Vec<Arc<Activation>>) {
         out.push(self.clone());
         for c in self.children() {
             c.walk(out);
         }
+    }
+}
+
+/// Ends an activation's rest when its wait ends. (The wait marks it resting each time it goes to sleep,
+/// under the lock of its flags; whoever wakes it clears the mark under the same lock, so a woken waiter is
+/// never seen resting.)
+struct Resting<'a>(&'a Activation);
+
+impl Drop for Resting<'_> {
+    fn drop(&mut self) {
+        self.0.resting.store(false, Ordering::SeqCst);
     }
 }
 

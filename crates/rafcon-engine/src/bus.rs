@@ -1,9 +1,12 @@
 //! A bounded broadcast buffer with sequence numbers: publishing never blocks and never waits for readers;
 //! a reader that falls behind learns it lagged and from which sequence number it may resume. Lossless
-//! readers (the history writer) get an unbounded channel instead; a tap sees every item as it is
-//! published and picks what it needs (the CLI's log printer: only log lines), waking nobody for the rest.
+//! readers (the history writer) get an unbounded channel instead; a *paced* lossless reader (the terminal's log
+//! printer, the server) also tells how far it has read, so that producers who may wait (a script's output)
+//! can wait for it ([`Bus::backlog`]). A paced reader may pick what it gets (the CLI's log printer: only log
+//! lines): the items it does not pick are skipped under the bus's lock and wake no thread.
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
@@ -27,12 +30,23 @@ struct Ring<T> {
     capacity: usize,
     waiting: usize,
     lossless: Vec<mpsc::Sender<Arc<T>>>,
-    taps: Vec<Tap<T>>,
+    paced: Vec<Paced<T>>,
 }
 
-/// A function that sees every published item under the bus's lock, in publishing order; it returns
-/// `false` to be removed.
-type Tap<T> = Box<dyn FnMut(&T) -> bool + Send>;
+/// A paced reader as the bus holds it: what it picks, where its items go, how far it is.
+struct Paced<T> {
+    /// Called with every published item under the bus's lock; `true` hands the item to the reader.
+    pick: Box<dyn FnMut(&T) -> bool + Send>,
+    tx: mpsc::Sender<Arc<T>>,
+    /// Shared with the [`PacedReceiver`]: the bus counts what it sent, the reader what it received.
+    pace: Arc<Pace>,
+}
+
+#[derive(Default)]
+struct Pace {
+    sent: AtomicU64,
+    received: AtomicU64,
+}
 
 /// The broadcast buffer. `T` carries its own sequence number, assigned by [`Bus::publish_with`].
 pub struct Bus<T> {
@@ -57,7 +71,7 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
                 capacity: capacity.max(1),
                 waiting: 0,
                 lossless: Vec::new(),
-                taps: Vec::new(),
+                paced: Vec::new(),
             }),
             cond: Condvar::new(),
         }
@@ -70,12 +84,20 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         r.next_seq += 1;
         let item = make(seq);
         let evicted = if r.items.len() >= r.capacity { r.items.pop_front() } else { None };
-        if !r.lossless.is_empty() {
-            // A closed receiver is dropped; sending on an unbounded channel never blocks.
-            let shared = Arc::new(item.clone());
-            r.lossless.retain(|tx| tx.send(shared.clone()).is_ok());
+        if !r.lossless.is_empty() || !r.paced.is_empty() {
+            // A closed receiver is dropped; sending on an unbounded channel never blocks. The shared copy is
+            // made only for a reader that takes it.
+            let mut shared: Option<Arc<T>> = None;
+            let mut copy = || shared.get_or_insert_with(|| Arc::new(item.clone())).clone();
+            r.lossless.retain(|tx| tx.send(copy()).is_ok());
+            r.paced.retain_mut(|p| {
+                if !(p.pick)(&item) {
+                    return true;
+                }
+                p.pace.sent.fetch_add(1, Ordering::Relaxed);
+                p.tx.send(copy()).is_ok()
+            });
         }
-        r.taps.retain_mut(|tap| tap(&item));
         r.items.push_back(item);
         let wake = r.waiting > 0;
         drop(r);
@@ -105,17 +127,79 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         rx
     }
 
-    /// Calls `tap` with every item published from now on, in publishing order, until it returns `false`.
-    /// It runs on the publishing thread under the bus's lock: it must only pick and hand items on (a
-    /// channel send), never publish or read this bus. Items it does not keep cost no wake-up of any thread,
-    /// unlike a subscription.
-    pub fn tap(&self, tap: impl FnMut(&T) -> bool + Send + 'static) {
-        lock(&self.ring).taps.push(Box::new(tap));
+    /// A lossless reader of every item from now on whose progress counts in [`Bus::backlog`].
+    pub fn subscribe_paced(&self) -> PacedReceiver<T> {
+        self.subscribe_picked(|_| true)
+    }
+
+    /// A paced reader of the items `pick` returns `true` for, from now on. `pick` sees every published item,
+    /// in publishing order, on the publishing thread under the bus's lock: it must only look at the item
+    /// (or count it), never publish or read this bus. Items it skips cost no wake-up of any thread.
+    pub fn subscribe_picked(&self, pick: impl FnMut(&T) -> bool + Send + 'static) -> PacedReceiver<T> {
+        let (tx, rx) = mpsc::channel();
+        let pace = Arc::new(Pace::default());
+        lock(&self.ring).paced.push(Paced { pick: Box::new(pick), tx, pace: pace.clone() });
+        PacedReceiver { rx, pace }
+    }
+
+    /// Ends the paced reader `reader` identifies ([`PacedReceiver::id`]): it receives what was sent to it
+    /// before, then learns that nothing more comes.
+    pub fn unsubscribe_paced(&self, reader: PacedId) {
+        lock(&self.ring).paced.retain(|p| Arc::as_ptr(&p.pace) as usize != reader.0);
+    }
+
+    /// How many items sent to the slowest paced reader it has not received yet (0 without paced readers).
+    /// Publishing never waits for it; a producer that may wait uses this to slow down.
+    pub fn backlog(&self) -> u64 {
+        let mut r = lock(&self.ring);
+        r.paced.retain(|p| Arc::strong_count(&p.pace) > 1);
+        r.paced
+            .iter()
+            .map(|p| p.pace.sent.load(Ordering::Relaxed).saturating_sub(p.pace.received.load(Ordering::Acquire)))
+            .max()
+            .unwrap_or(0)
     }
 
     /// Wakes every waiting reader (e.g. to let them notice a shutdown).
     pub fn wake_all(&self) {
         self.cond.notify_all();
+    }
+}
+
+/// A lossless reader that tells the bus how far it has read ([`Bus::subscribe_paced`]).
+pub struct PacedReceiver<T> {
+    rx: mpsc::Receiver<Arc<T>>,
+    pace: Arc<Pace>,
+}
+
+/// Which paced reader to end ([`Bus::unsubscribe_paced`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PacedId(usize);
+
+impl<T: Sequenced> PacedReceiver<T> {
+    fn mark(&self, item: Arc<T>) -> Arc<T> {
+        self.pace.received.fetch_add(1, Ordering::Release);
+        item
+    }
+
+    /// What identifies this reader to [`Bus::unsubscribe_paced`].
+    pub fn id(&self) -> PacedId {
+        PacedId(Arc::as_ptr(&self.pace) as usize)
+    }
+
+    /// The next item, waiting for it; `Err` once the bus is gone.
+    pub fn recv(&self) -> Result<Arc<T>, mpsc::RecvError> {
+        self.rx.recv().map(|i| self.mark(i))
+    }
+
+    /// The next item, waiting up to `timeout`.
+    pub fn recv_timeout(&self, timeout: Duration) -> Result<Arc<T>, mpsc::RecvTimeoutError> {
+        self.rx.recv_timeout(timeout).map(|i| self.mark(i))
+    }
+
+    /// The next item if there is one.
+    pub fn try_recv(&self) -> Result<Arc<T>, mpsc::TryRecvError> {
+        self.rx.try_recv().map(|i| self.mark(i))
     }
 }
 
@@ -227,20 +311,39 @@ mod tests {
     }
 
     #[test]
-    fn a_tap_sees_every_item_in_order_until_it_declines() {
+    fn the_backlog_is_what_the_slowest_paced_reader_has_not_received() {
         let bus = Arc::new(Bus::new(2));
-        let (tx, rx) = mpsc::channel();
-        bus.tap(move |i: &Item| {
-            if i.0.is_multiple_of(2) {
-                let _ = tx.send(i.0);
-            }
-            i.0 < 6
-        });
+        bus.publish_with(Item);
+        assert_eq!(bus.backlog(), 0, "no paced reader");
+        let rx = bus.subscribe_paced();
         for _ in 0..10 {
             bus.publish_with(Item);
         }
-        assert_eq!(rx.try_iter().collect::<Vec<_>>(), [2, 4, 6], "kept what it picked, removed after item 6");
-        assert_eq!(lock(&bus.ring).taps.len(), 0);
+        assert_eq!(bus.backlog(), 10);
+        assert_eq!(rx.recv().unwrap().0, 2, "lossless: from the first item after subscribing");
+        for _ in 0..6 {
+            rx.try_recv().unwrap();
+        }
+        assert_eq!(bus.backlog(), 3);
+        drop(rx);
+        assert_eq!(bus.backlog(), 0, "a reader that is gone paces nobody");
+    }
+
+    #[test]
+    fn a_picking_reader_gets_and_counts_only_what_it_picks_until_unsubscribed() {
+        let bus = Arc::new(Bus::new(2));
+        let rx = bus.subscribe_picked(|i: &Item| i.0.is_multiple_of(2));
+        for _ in 0..10 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(bus.backlog(), 5, "the odd items were never its to read");
+        assert_eq!(rx.recv().unwrap().0, 2);
+        assert_eq!(bus.backlog(), 4);
+        bus.unsubscribe_paced(rx.id());
+        bus.publish_with(Item);
+        let rest: Vec<u64> = std::iter::from_fn(|| rx.recv().ok()).map(|i| i.0).collect();
+        assert_eq!(rest, [4, 6, 8, 10], "what was sent before comes, then the end");
+        assert_eq!(bus.backlog(), 0);
     }
 
     #[test]

@@ -276,6 +276,39 @@ impl History {
             .cloned()
     }
 
+    /// Marks every record of the state at `path` and of the states below it, from record `from` on, as
+    /// taken back.
+    pub(crate) fn mark_undone_below(&self, path: &StatePath, from: RecordId) {
+        let mut recs = lock(&self.records);
+        for i in from.0 as usize..recs.len {
+            if let Some(r) = recs.get_mut(i)
+                && path.is_prefix_of(&r.path)
+            {
+                r.undone = true;
+            }
+        }
+    }
+
+    /// The newest `Call CONTAINER` record of container activation `activation` not taken back.
+    pub(crate) fn container_call(&self, activation: u64) -> Option<Record> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| {
+                r.activation == activation && !r.undone && matches!(r.kind, RecordKind::Call(CallType::Container))
+            })
+            .cloned()
+    }
+
+    /// The newest `ConcurrencyItem` of concurrency activation `activation` not taken back.
+    pub(crate) fn concurrency_record(&self, activation: u64) -> Option<RecordId> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| r.activation == activation && !r.undone && matches!(r.kind, RecordKind::Concurrency(_)))
+            .map(|r| r.id)
+    }
+
     /// The state recorded by Call EXECUTE record `item` and the scoped data to start it with (spec 5.10.2,
     /// see [`replay_point`](crate::replay_point)).
     pub fn replay_point(&self, item: RecordId) -> Result<(StatePath, Replay), String> {

@@ -28,13 +28,13 @@ mod scoped;
 mod status;
 
 pub use activation::Interrupt;
-pub use bus::{Bus, Lagged, Sequenced, Subscription};
-pub use context::{BranchResult, DeciderInfo, ScriptContext};
+pub use bus::{Bus, Lagged, PacedId, PacedReceiver, Sequenced, Subscription};
+pub use context::{BranchResult, DeciderInfo, MachineControl, OUTPUT_BACKLOG, ScriptContext, StateRef};
 pub use control::{Breakpoint, Hold};
 pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
 pub use engine::{
     ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,
-    StartMode, StartOptions,
+    StartMode, StartOptions, Step,
 };
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};

@@ -53,13 +53,15 @@ pub fn run(args: Args) -> u8 {
     let mut run = 0;
     for r in &records {
         if args.json {
-            let _ = writeln!(out, "{}", record_json(r));
+            if let Err(e) = writeln!(out, "{}", record_json(r)) {
+                crate::output::closed_stdout(&e);
+            }
             continue;
         }
         if r.run != run {
             run = r.run;
             if let Some(info) = file.runs().iter().find(|i| i.run == run) {
-                let _ = writeln!(
+                let header = writeln!(
                     out,
                     "run {run}: {} (root {:?}), started {} UTC, rafcon-rs {}",
                     info.machine_path,
@@ -67,11 +69,18 @@ pub fn run(args: Args) -> u8 {
                     timestamp(info.start_time),
                     info.rafcon_version
                 );
+                if let Err(e) = header {
+                    crate::output::closed_stdout(&e);
+                }
             }
         }
-        let _ = writeln!(out, "{}", record_line(r, file.runs().len() > 1));
+        if let Err(e) = writeln!(out, "{}", record_line(r, file.runs().len() > 1)) {
+            crate::output::closed_stdout(&e);
+        }
     }
-    let _ = out.flush();
+    if let Err(e) = out.flush() {
+        crate::output::closed_stdout(&e);
+    }
     if let (Some(s), true) = (&args.state, records.is_empty()) {
         eprintln!("rafcon history: {} has no records of state {s:?}", args.file.display());
     }
@@ -147,6 +156,16 @@ pub struct RunHistoryArgs {
     /// a Call EXECUTE record's id (RUN.ITEM in a file with several runs), as `rafcon history` lists them.
     #[arg(long, value_name = "FILE:ITEM", conflicts_with = "start_from")]
     pub start_from_history: Option<String>,
+}
+
+/// The state of history point `FILE:ITEM` (ITEM a Call EXECUTE record's id, `RUN.ITEM` in a file with several
+/// runs) and the scoped data to start it with (spec 5.10.2); RAFCON's "start from here" holds before it.
+pub fn history_point(arg: &str) -> Result<(StatePath, Replay), String> {
+    let parsed = arg.rsplit_once(':').and_then(|(f, item)| Some((PathBuf::from(f), HistoryPoint::parse(item)?)));
+    let Some((file, point)) = parsed else {
+        return Err(format!("{arg:?}: expected FILE:ITEM (ITEM a record id)"));
+    };
+    HistoryFile::open(&file).and_then(|h| h.replay_point(point)).map_err(|e| format!("{arg:?}: {e}"))
 }
 
 /// RAFCON's `getpass.getuser()`: the first of these variables that is set, else the name of the process's
@@ -237,13 +256,7 @@ impl RunHistoryArgs {
     /// The state and data of `--start-from-history FILE:ITEM`: the run goes on to the end from there.
     pub fn replay(&self) -> Result<Option<(StatePath, Replay)>, String> {
         let Some(arg) = &self.start_from_history else { return Ok(None) };
-        let parsed = arg.rsplit_once(':').and_then(|(f, item)| Some((PathBuf::from(f), HistoryPoint::parse(item)?)));
-        let Some((file, point)) = parsed else {
-            return Err(format!("--start-from-history {arg:?}: expected FILE:ITEM (ITEM a record id)"));
-        };
-        let (path, replay) = HistoryFile::open(&file)
-            .and_then(|h| h.replay_point(point))
-            .map_err(|e| format!("--start-from-history: {e}"))?;
+        let (path, replay) = history_point(arg).map_err(|e| format!("--start-from-history {e}"))?;
         Ok(Some((path, Replay { hold: false, ..replay })))
     }
 }

@@ -1,7 +1,7 @@
 def ask(self, title, text, options, entry=None, checkboxes=()):
     """The operator's answer (rafcon-rs: the terminal or the GUI of `rafcon serve`); None if preempted."""
     try:
-        from _rafcon_rs import ask_dialog
+        from rafcon_rs import ask_dialog
     except ImportError:
         self.logger.error("this dialog library needs rafcon-rs; under RAFCON use RAFCON's generic libraries")
         return {"option": None, "text": None, "checked": [False] * len(checkboxes)}

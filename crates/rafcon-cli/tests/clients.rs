@@ -1,5 +1,6 @@
 //! The example ground-station client (examples/clients/monitor.py) against a real `rafcon serve`: it
-//! connects, starts the machine and prints the live state changes to the end of the run.
+//! connects, starts the machine and prints the live state changes to the end of the run. The client runs
+//! with `$RAFCON_TEST_PYTHON` (scripts/test.sh: its virtual environment with `websockets`), else `python3`.
 
 #![allow(clippy::unwrap_used)]
 
@@ -35,7 +36,8 @@ fn the_example_client_starts_a_machine_and_prints_its_states_live() {
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
     let _server = Server(child);
     let url = first.trim().strip_prefix("rafcon serve: listening on ").expect(&first).to_string();
-    let out = Command::new("python3")
+    let python = std::env::var_os("RAFCON_TEST_PYTHON").unwrap_or_else(|| "python3".into());
+    let out = Command::new(python)
         .arg(root().join("examples/clients/monitor.py"))
         .args([url.as_str(), "--start", "--exit-when-finished"])
         .stdin(Stdio::null())

@@ -67,7 +67,9 @@ cargo test --workspace --no-run
 echo "== cargo test"
 cargo test --workspace
 echo "== fuzzing the loader and the protocol: mutated real machines and hostile commands (2 x 20 s)"
-RAFCON_FUZZ_SECONDS=20 cargo test -p rafcon-server --test mutations -- --nocapture
+# `--workspace` rather than `-p rafcon-server`: the dependencies' features stay the workspace's, so the test
+# binary built above is run (with `-p`, cargo would compile tokio, serde and our crates again).
+RAFCON_FUZZ_SECONDS=20 cargo test --workspace --test mutations -- --nocapture
 
 echo "== gui: end-to-end tests against rafcon serve (target/debug/rafcon, built by the tests)"
 gui_build env RAFCON_BIN="$PWD/target/debug/rafcon" RAFCON_GUI_FROM_SERVER=1 npm run e2e

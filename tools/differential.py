@@ -48,6 +48,8 @@ class Gen:
         self.libraries = list(libraries)
         # names of the execution states made so far (their run counters are global variables `c_<name>`)
         self.names = []
+        # the random source of the data-flow cases (broken flows, fan-in with None); None: no such cases
+        self.data_rng = None
 
     def sid(self):
         self.n += 1
@@ -196,6 +198,9 @@ class Gen:
         last = kids[-1]
         src = r.choice([(last.state_id, y_of(last)), (h.state_id, acc)])
         h.add_data_flow(src[0], src[1], h.state_id, yout)
+        if self.data_rng:
+            self.fan_in(h, kids)
+            self.broken_data_flows(h, kids)
         return h
 
     def barrier(self, depth):
@@ -265,6 +270,68 @@ class Gen:
         return h
 
 
+    # -------------------------------------------------------------------------------------- data-flow cases
+
+    def fan_in(self, h, kids):
+        """Several flows into one port (a child's `x`, the container's `y`), listed in random order, from
+        producers that sometimes hand on None (spec 5.4: in data-flow-key order, a later value replaces the
+        candidate when it is newer or when the candidate is None)."""
+        r = self.data_rng
+        if r.random() > 0.5:
+            return
+        for k in kids:
+            # outputs a script does not set keep their default: None for some producers
+            if y_of(k) is not None and not hasattr(k, "library_name") and r.random() < 0.4:
+                k.output_data_ports[y_of(k)].default_value = None
+        targets = [(k.state_id, x_of(k), kids[:i]) for i, k in enumerate(kids) if i > 0]
+        targets.append((h.state_id, y_of(h), kids))
+        for to_state, to_key, before in r.sample(targets, min(len(targets), r.randint(1, 2))):
+            sources = [(p.state_id, y_of(p)) for p in before] + [(h.state_id, x_of(h))]
+            r.shuffle(sources)
+            for src in sources[:r.randint(2, 4)]:
+                if src[0] == h.state_id and to_state == h.state_id and r.random() < 0.5:
+                    continue
+                try:
+                    h.add_data_flow(src[0], src[1], to_state, to_key)
+                except Exception:  # noqa: BLE001 - the same flow twice is refused; then it stays one
+                    pass
+
+    def broken_data_flows(self, h, kids):
+        """Data flows RAFCON's rules refuse but its loader keeps (spec 2.10, 5.4): from or to a state that is
+        no child or a port that does not exist deliver nothing; into the container's output from a state that
+        is no child, the container aborts with a KeyError when it computes its outputs."""
+        r = self.data_rng
+        if r.random() > 0.35:
+            return
+        me, stranger, missing = h.state_id, "NOSUCH", 97
+        for _ in range(r.randint(1, 3)):
+            k = r.choice(kids)
+            cases = [
+                (stranger, 0, k.state_id, x_of(k)),               # from a state that is no child
+                (k.state_id, missing, k.state_id, x_of(k)),        # from a port the child does not have
+                (me, missing, k.state_id, x_of(k)),                # from a port the container does not have
+                (me, x_of(h), stranger, 0),                        # to a state that is no child
+                (me, x_of(h), k.state_id, missing),                # to a port the child does not have
+                (k.state_id, y_of(k), me, missing),                # to a port the container does not have
+                (k.state_id, x_of(k), me, y_of(h)),                # from a child's input
+            ]
+            if r.random() < 0.25:
+                # the container aborts with KeyError
+                cases = [(stranger, 0, me, y_of(h)), (me, missing, me, y_of(h)), (me, y_of(h), me, y_of(h))]
+            raw_data_flow(h, *r.choice(cases))
+
+
+def raw_data_flow(container, from_state, from_key, to_state, to_key):
+    """Adds a data flow without RAFCON's checks (as its loader attaches data flows)."""
+    from weakref import ref
+    from rafcon.core.state_elements.data_flow import DataFlow
+
+    fid = max(list(container.data_flows) + [0]) + 1
+    f = DataFlow(from_state, from_key, to_state, to_key, fid, safe_init=False)
+    container._data_flows[fid] = f
+    f._parent = ref(container)
+
+
 def x_of(state):
     """The id of a generated state's input `x`."""
     return state.get_io_data_port_id_from_name_and_type("x", _input())
@@ -290,6 +357,7 @@ def generate(seed, folder, libraries=()):
     from rafcon.core.storage import storage
 
     g = Gen(random.Random(seed), libraries)
+    g.data_rng = random.Random(-seed)
     root = g.hierarchy(0)
     storage.save_state_machine_to_path(StateMachine(root), folder, delete_old_state_machine=True, as_copy=True)
 

@@ -56,7 +56,7 @@ impl LibraryArgs {
         let env = std::env::var("RAFCON_LIBRARY_PATH").ok();
         let (libs, d) = LibraryPaths::from_sources(Some(&config), env.as_deref(), &self.library_paths);
         diagnostics.extend(d);
-        Ok(Setup { loader: Loader::new(libs), config, diagnostics })
+        Ok(Setup { loader: Loader::new(libs).with_recovery_mode(config.library_recovery_mode), config, diagnostics })
     }
 }
 

@@ -255,3 +255,52 @@ def execute(self, inputs, outputs, gvm):
         "root and inserter, and the library's content as it counts alone (the library state itself does not count)"
     );
 }
+
+#[test]
+fn a_state_without_script_or_execute_runs_and_aborts_where_its_aborted_transition_handles_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // RAFCON compat (spec 4.1): not a reason to refuse the machine; the state fails when it is reached.
+    for (script, error) in [(None, "TypeError"), (Some("x = 1\n"), "AttributeError")] {
+        let m = one_state(&dir.path().join(error), "def execute(self, inputs, outputs, gvm):\n    return 0\n", true);
+        let work = std::fs::read_dir(&m).unwrap().map(|e| e.unwrap().path()).find(|p| p.is_dir()).unwrap();
+        match script {
+            None => std::fs::remove_file(work.join("script.py")).unwrap(),
+            Some(s) => std::fs::write(work.join("script.py"), s).unwrap(),
+        }
+        let out = rafcon().arg("run").arg(&m).args(["--json", "--no-history"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "aborted: {}", String::from_utf8_lossy(&out.stderr));
+        let j = json_of(&out);
+        assert_eq!(j["outcome"]["name"], "aborted");
+        assert!(j["outputs"]["error"].as_str().unwrap().starts_with(error), "{j}");
+    }
+}
+
+#[test]
+fn a_container_output_fed_from_a_state_that_is_no_child_ends_it_aborted_with_a_key_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let m =
+        one_state(dir.path(), "def execute(self, inputs, outputs, gvm):\n    outputs['out'] = 3\n    return 0\n", true);
+    let core = m.join("core_data.json");
+    let text = std::fs::read_to_string(&core).unwrap();
+    // The root's only data flow (Work.out → root.out) now starts at a state that is no child.
+    let work = std::fs::read_dir(&m).unwrap().map(|e| e.unwrap().file_name()).find(|n| m.join(n).is_dir()).unwrap();
+    let work_id = work.to_str().unwrap().rsplit('_').next().unwrap().to_string();
+    let lines: Vec<&str> = text.split('\n').collect();
+    let from_work = format!("\"from_state\": \"{work_id}\"");
+    let broken: Vec<String> = (0..lines.len())
+        .map(|i| match i > 0 && lines[i - 1].contains("\"from_key\"") && lines[i].contains(&from_work) {
+            true => lines[i].replace(&work_id, "NOSUCH"),
+            false => lines[i].to_string(),
+        })
+        .collect();
+    let broken = broken.join("\n");
+    assert_ne!(text, broken);
+    std::fs::write(&core, broken).unwrap();
+    let v = rafcon().arg("validate").arg(&m).output().unwrap();
+    assert_eq!(v.status.code(), Some(0), "a warning: {}", String::from_utf8_lossy(&v.stdout));
+    assert!(String::from_utf8_lossy(&v.stdout).contains("aborts with a KeyError"));
+    let out = rafcon().arg("run").arg(&m).args(["--json", "--no-history"]).output().unwrap();
+    let j = json_of(&out);
+    assert_eq!(j["outcome"]["name"], "aborted");
+    assert_eq!(j["outputs"]["error"], "KeyError('NOSUCH')");
+}

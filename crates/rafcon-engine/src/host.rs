@@ -125,6 +125,13 @@ pub trait ScriptHost: Send + Sync {
         Value::Str(format!("RuntimeError: {message}"))
     }
 
+    /// An exception of a builtin class the engine raises where RAFCON's own code raises it (`KeyError(key)`
+    /// for a container output fed from a state that is not a child, spec 5.4), as the value of an `error`
+    /// output.
+    fn make_exception(&self, class: &str, argument: &str) -> Value {
+        Value::Str(format!("{class}: {argument}"))
+    }
+
     /// Prepares (compiles) a state's behaviour before a run; problems are reported, never fatal.
     fn prepare(&self, _state: &State, _script_file: Option<&Path>) -> Result<(), ScriptError> {
         Ok(())
@@ -252,6 +259,13 @@ impl ScriptHost for NativeHost {
         match &self.fallback {
             Some(h) => h.make_error(message),
             None => Value::Str(format!("RuntimeError: {message}")),
+        }
+    }
+
+    fn make_exception(&self, class: &str, argument: &str) -> Value {
+        match &self.fallback {
+            Some(h) => h.make_exception(class, argument),
+            None => Value::Str(format!("{class}: {argument}")),
         }
     }
 

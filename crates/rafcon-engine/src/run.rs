@@ -14,7 +14,7 @@ use crate::host::{ScriptCall, ScriptHost, ScriptOutcome};
 use crate::index::{ContainerIndex, IndexCache, Target};
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
-use crate::scoped::{ScopedChange, ScopedData, ScopedKey};
+use crate::scoped::{ScopedChange, ScopedData, ScopedKey, fan_in};
 use crate::status::{CallType, LogLevel, StateStatus};
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{
@@ -448,11 +448,9 @@ impl RunShared {
     ) -> PortValues {
         PortValues::from_ports(&child.input_data_ports, |p| {
             let sources = pos.map_or(&[][..], |pos| idx.sources_at(pos, p.id));
-            let newest = sources
-                .iter()
-                .filter_map(|(s, k)| scoped.get_port(s, *k))
-                .max_by_key(|e| e.seq)
-                .filter(|e| !e.value.is_none());
+            // A source that was not written (not run yet, or a dangling flow) offers nothing.
+            let newest =
+                fan_in(sources.iter().filter_map(|(s, k)| scoped.get_port(s, *k))).filter(|e| !e.value.is_none());
             match newest {
                 Some(e) => e.value.clone(),
                 None => self.input_default(child, p, path),
@@ -531,23 +529,43 @@ impl RunShared {
         }
     }
 
-    /// A container's outputs at its end: the newest value flowing into each output, else its initial value.
+    /// A container's outputs at its end: the newest value flowing into each output (`None` included), else
+    /// its initial value. `Err` with the `KeyError` the container aborts with when a flow into an output
+    /// comes from a state that is not a child and offers no value (RAFCON compat, spec 5.4: RAFCON looks
+    /// the source state up among the children to log that it wrote nothing); the outputs before it are set.
     fn container_outputs(
         &self,
         idx: &ContainerIndex,
         scoped: &ScopedData,
         outputs: &mut PortValues,
         path: &Arc<StatePath>,
-    ) {
+    ) -> Result<(), Value> {
         let state = &idx.state;
         for port in state.output_data_ports.values() {
-            let newest =
-                idx.own_sources(port.id).iter().filter_map(|(s, k)| scoped.get_port(s, *k)).max_by_key(|e| e.seq);
-            if let Some(e) = newest {
+            let mut offered = Vec::new();
+            for (s, k) in idx.own_sources(port.id) {
+                match scoped.get_port(s, *k) {
+                    Some(e) => offered.push(e),
+                    None if idx.position(s).is_none() => {
+                        self.log(
+                            Some(path),
+                            LogLevel::ERROR,
+                            format!(
+                                "output {:?} of state {:?} is fed by a data flow from {s} {k}, which is no value of the state or its children",
+                                port.name, state.name
+                            ),
+                        );
+                        return Err(self.host.make_exception("KeyError", s.as_str()));
+                    }
+                    None => {}
+                }
+            }
+            if let Some(e) = fan_in(offered) {
                 outputs.set(port.id, e.value.clone());
             }
         }
         self.check_types(state, &state.output_data_ports, outputs, "output", path);
+        Ok(())
     }
 
     fn check_types(
@@ -1077,8 +1095,15 @@ impl RunShared {
         if let Some(e) = h.last_error {
             put_error(&act.state.output_data_ports, &mut outputs, e);
         }
-        self.container_outputs(&h.idx, &h.scoped, &mut outputs, &act.path);
-        let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
+        let final_outcome = match self.container_outputs(&h.idx, &h.scoped, &mut outputs, &act.path) {
+            Ok(()) if act.preempted() => OutcomeId::PREEMPTED,
+            Ok(()) => final_outcome,
+            // RAFCON compat (spec 5.4): the container's internal error aborts it, also when preempted.
+            Err(e) => {
+                put_error(&act.state.output_data_ports, &mut outputs, e);
+                OutcomeId::ABORTED
+            }
+        };
         let outputs_arc = Arc::new(outputs);
         let r = self.return_record(
             br,
@@ -1581,8 +1606,14 @@ impl RunShared {
                 }
             },
         };
-        self.container_outputs(&idx, &scoped, &mut outputs, &act.path);
-        let final_outcome = if act.preempted() { OutcomeId::PREEMPTED } else { final_outcome };
+        let final_outcome = match self.container_outputs(&idx, &scoped, &mut outputs, &act.path) {
+            Ok(()) if act.preempted() => OutcomeId::PREEMPTED,
+            Ok(()) => final_outcome,
+            Err(e) => {
+                put_error(&act.state.output_data_ports, &mut outputs, e);
+                OutcomeId::ABORTED
+            }
+        };
         let outputs_arc = Arc::new(outputs);
         let r = self.return_record(
             br,

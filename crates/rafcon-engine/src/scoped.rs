@@ -111,6 +111,20 @@ impl ScopedData {
     }
 }
 
+/// RAFCON compat (spec 5.4, verified 2.5.2): the value several data flows offer one port. The sources are
+/// scanned in data-flow-key order, and a later one replaces the candidate when it is newer **or when the
+/// candidate's value is `None`** — so with an older `5` and a newer `None`, the order of the flows decides.
+pub fn fan_in<'a>(sources: impl IntoIterator<Item = &'a ScopedEntry>) -> Option<&'a ScopedEntry> {
+    let mut candidate: Option<&ScopedEntry> = None;
+    for e in sources {
+        match candidate {
+            Some(c) if !c.value.is_none() && e.seq <= c.seq => {}
+            _ => candidate = Some(e),
+        }
+    }
+    candidate
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,5 +148,23 @@ mod tests {
         fresh.apply(&d1);
         fresh.apply(&d2);
         assert_eq!(fresh.entries(), after_second);
+    }
+
+    fn entry(value: Value, seq: u64) -> ScopedEntry {
+        ScopedEntry { value, seq, writer: StateId::new("W") }
+    }
+
+    #[test]
+    fn fan_in_takes_the_newest_value_unless_the_candidate_is_none() {
+        let (old5, new7) = (entry(Value::Int(5), 1), entry(Value::Int(7), 2));
+        assert_eq!(fan_in([&old5, &new7]).map(|e| &e.value), Some(&Value::Int(7)));
+        assert_eq!(fan_in([&new7, &old5]).map(|e| &e.value), Some(&Value::Int(7)));
+        let new_none = entry(Value::None, 3);
+        // The newer None listed first is replaced by the older 5; listed after it, it wins.
+        assert_eq!(fan_in([&new_none, &old5]).map(|e| &e.value), Some(&Value::Int(5)));
+        assert_eq!(fan_in([&old5, &new_none]).map(|e| &e.value), Some(&Value::None));
+        // After a None candidate was replaced, the time compared against is the replacement's.
+        assert_eq!(fan_in([&new_none, &old5, &new7]).map(|e| &e.value), Some(&Value::Int(7)));
+        assert!(fan_in([]).is_none());
     }
 }

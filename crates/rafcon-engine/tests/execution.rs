@@ -101,8 +101,9 @@ fn root_inputs_can_be_overridden_at_start() {
     assert!(err.is_err());
 }
 
-/// Root → A → B → C; C's input `x` is fed by A and B (fan-in) and D never runs.
-fn fan_in(b_sets: bool) -> (StateMachine, NativeHost) {
+/// Root → A → B → C; C's input `x` is fed by A and B (fan-in) and D never runs. The flow from B is listed
+/// first, or last with `b_last`.
+fn fan_in(b_sets: bool, b_last: bool) -> (StateMachine, NativeHost) {
     let mut b = Builder::new(StateType::Hierarchy, "fan in");
     let root = b.root();
     let out = b.output(&root, "x", "int", Value::None).unwrap();
@@ -120,9 +121,14 @@ fn fan_in(b_sets: bool) -> (StateMachine, NativeHost) {
     b.transition(&bb, "success", &c).unwrap();
     b.exit(&c, "success", "success").unwrap();
     b.exit(&d, "success", "success").unwrap();
-    b.data_flow(&bb, b_out, &c, c_in).unwrap();
+    if !b_last {
+        b.data_flow(&bb, b_out, &c, c_in).unwrap();
+    }
     b.data_flow(&a, a_out, &c, c_in).unwrap();
     b.data_flow(&d, d_out, &c, c_in).unwrap();
+    if b_last {
+        b.data_flow(&bb, b_out, &c, c_in).unwrap();
+    }
     b.data_flow(&c, c_out, &root, out).unwrap();
     let host = NativeHost::new()
         .register("A", |_| ret(0))
@@ -143,17 +149,126 @@ fn fan_in(b_sets: bool) -> (StateMachine, NativeHost) {
 #[test]
 fn the_newest_value_wins_and_producers_that_did_not_run_are_ignored() {
     // Neither A nor B assigns x: their defaults still propagate, and B's is the newest.
-    let (sm, host) = fan_in(false);
-    let (r, _) = run(sm, host);
-    assert_eq!(output(&r, "x"), Value::Int(2));
+    for b_last in [false, true] {
+        let (sm, host) = fan_in(false, b_last);
+        let (r, _) = run(sm, host);
+        assert_eq!(output(&r, "x"), Value::Int(2));
+    }
 }
 
 #[test]
-fn a_none_value_falls_back_to_the_default() {
-    // B writes None, the newest value: the input keeps its default.
-    let (sm, host) = fan_in(true);
+fn a_newer_none_listed_after_an_older_value_falls_back_to_the_default() {
+    // B writes None, the newest value, and its flow comes after A's: the input keeps its default.
+    let (sm, host) = fan_in(true, true);
     let (r, _) = run(sm, host);
     assert_eq!(output(&r, "x"), Value::Int(-1));
+}
+
+#[test]
+fn a_newer_none_listed_before_an_older_value_gives_way_to_it() {
+    // RAFCON compat (spec 5.4): scanning the flows in key order, the older 1 replaces the None candidate.
+    let (sm, host) = fan_in(true, false);
+    let (r, _) = run(sm, host);
+    assert_eq!(output(&r, "x"), Value::Int(1));
+}
+
+/// Root (outputs `first` 0, `y` 1, `last` 2) → A (output `x` 0, = 1) → B (input `x` 0, default 5, handed on
+/// to its output `y` 1, and on to the root's `y`); A's `x` flows into the root's `first`. Plus data flows
+/// as a loaded file may have them, unchecked: `(from state, from key, to state, to key)` with the states
+/// named `A`, `B`, `ROOT` (any other name is no state of the machine).
+fn with_raw_flows(raw: &[(&str, i64, &str, i64)]) -> (StateMachine, NativeHost) {
+    let mut b = Builder::new(StateType::Hierarchy, "raw flows");
+    let root = b.root();
+    let first = b.output(&root, "first", "int", Value::Int(-7)).unwrap();
+    let y = b.output(&root, "y", "int", Value::None).unwrap();
+    b.output(&root, "last", "int", Value::Int(-8)).unwrap();
+    let a = b.state(&root, StateType::Execution, "A").unwrap();
+    let a_x = b.output(&a, "x", "int", Value::Int(1)).unwrap();
+    let bb = b.state(&root, StateType::Execution, "B").unwrap();
+    b.input(&bb, "x", "int", Value::Int(5)).unwrap();
+    let b_y = b.output(&bb, "y", "int", Value::Int(0)).unwrap();
+    b.start(&root, &a).unwrap();
+    b.transition(&a, "success", &bb).unwrap();
+    b.exit(&bb, "success", "success").unwrap();
+    b.data_flow(&bb, b_y, &root, y).unwrap();
+    b.data_flow(&a, a_x, &root, first).unwrap();
+    let mut sm = b.finish();
+    let ids: Vec<(String, StateId)> = std::iter::once(("ROOT".to_string(), sm.root.id.clone()))
+        .chain(sm.root.children().map(|c| (c.name.clone(), c.id.clone())))
+        .collect();
+    let id = |s: &str| ids.iter().find(|(n, _)| n == s).map_or_else(|| StateId::new(s), |(_, id)| id.clone());
+    let c = Arc::make_mut(&mut sm.root).container_mut().unwrap();
+    let mut next = c.data_flows.keys().last().map_or(1, |k| k.0 + 1);
+    for (fs, fk, ts, tk) in raw {
+        let f = rafcon_model::DataFlow {
+            id: rafcon_model::DataFlowId(next),
+            from_state: id(fs),
+            from_key: rafcon_model::DataPortId(*fk),
+            to_state: id(ts),
+            to_key: rafcon_model::DataPortId(*tk),
+        };
+        c.data_flows.insert(f.id, f);
+        next += 1;
+    }
+    let host = NativeHost::new().register("A", |_| ret(0)).register("B", |c| {
+        let v = c.input("x").cloned().unwrap_or_default();
+        c.set_output("y", v);
+        ret(0)
+    });
+    (sm, host)
+}
+
+#[test]
+fn data_flows_from_or_to_states_and_ports_that_do_not_exist_deliver_nothing() {
+    let (sm, host) = with_raw_flows(&[
+        ("NOSUCH", 0, "B", 0), // from a state that is no child
+        ("A", 97, "B", 0),     // from a port A does not have
+        ("ROOT", 97, "B", 0),  // from a port the root does not have
+        ("B", 0, "B", 0),      // from a child's input
+        ("A", 0, "NOSUCH", 0), // to a state that is no child
+        ("A", 0, "B", 97),     // to a port B does not have
+        ("A", 0, "ROOT", 97),  // to a port the root does not have
+    ]);
+    let (r, _) = run(sm, host);
+    assert_eq!(r.outcome.id, OutcomeId::SUCCESS, "{:?}", r.outputs);
+    assert_eq!(output(&r, "y"), Value::Int(5), "B keeps its default");
+    // The same machine with a good flow into B: it is not the flows' order that kept the default.
+    let (sm, host) = with_raw_flows(&[("NOSUCH", 0, "B", 0), ("A", 0, "B", 0), ("A", 97, "B", 0)]);
+    let (r, _) = run(sm, host);
+    assert_eq!(output(&r, "y"), Value::Int(1));
+}
+
+#[test]
+fn a_container_output_fed_from_a_state_that_is_no_child_aborts_the_container_with_a_key_error() {
+    for from in ["NOSUCH", "ROOT"] {
+        let (sm, host) = with_raw_flows(&[(from, 97, "ROOT", 1), ("A", 0, "ROOT", 2)]);
+        let culprit = if from == "ROOT" { sm.root.id.as_str().to_string() } else { from.to_string() };
+        let (r, _) = run(sm, host);
+        assert_eq!(r.outcome.id, OutcomeId::ABORTED, "flow from {from}");
+        assert_eq!(output(&r, "error"), Value::Str(format!("KeyError: {culprit}")));
+        assert_eq!(output(&r, "first"), Value::Int(1), "the outputs before are computed");
+        assert_eq!(output(&r, "last"), Value::Int(-8), "the outputs after keep their initial values");
+    }
+    // From a child that did not write, or from the root's input: no abort.
+    let (sm, host) = with_raw_flows(&[("B", 97, "ROOT", 1)]);
+    let (r, _) = run(sm, host);
+    assert_eq!(r.outcome.id, OutcomeId::SUCCESS);
+}
+
+#[test]
+fn a_container_output_takes_a_newer_none_only_when_it_is_listed_after_the_older_value() {
+    // A writes 1, later B writes None; both flow into the root's `last`. Unlike an input, an output takes the
+    // None when it wins the scan (spec 5.4: no fallback to the default).
+    for (order, expected) in [([("A", 0), ("B", 1)], Value::None), ([("B", 1), ("A", 0)], Value::Int(1))] {
+        let flows: Vec<_> = order.iter().map(|(s, k)| (*s, *k, "ROOT", 2)).collect();
+        let (sm, host) = with_raw_flows(&flows);
+        let host = host.register("B", |c| {
+            c.set_output("y", Value::None);
+            ret(0)
+        });
+        let (r, _) = run(sm, host);
+        assert_eq!(output(&r, "last"), expected, "{order:?}: {:?}", r.outputs);
+    }
 }
 
 /// Root → Fail (-1 →) Handle → success; Handle reports what error it got.

@@ -1,5 +1,7 @@
-//! `core_data.json` ⇄ [`State`] (spec 2.3, 2.5), including the legacy spellings RAFCON still reads.
+//! `core_data.json` ⇄ [`State`] (spec 2.3, 2.5): read as strictly as RAFCON 2.5.2 reads it (every key its
+//! classes require, every type they check, the legacy spellings it still maps), written as RAFCON writes it.
 
+use crate::classes::{self, Class, Resolved};
 use rafcon_model::{
     Container, DataFlow, DataFlowId, DataPort, DataPortId, DataType, Diagnostic, IdMap, Json, LibraryState, Outcome,
     OutcomeId, State, StateId, StateKind, StateType, Transition, TransitionId, Value, reserved_outcomes,
@@ -17,16 +19,21 @@ const Q_SCOPED: &str = "rafcon.core.state_elements.scope.ScopedVariable";
 const Q_TRANSITION: &str = "rafcon.core.state_elements.transition.Transition";
 const Q_DATA_FLOW: &str = "rafcon.core.state_elements.data_flow.DataFlow";
 
+/// Messages quote values; a huge value is cut to this many characters.
+const QUOTE_MAX: usize = 200;
+
 /// Collects the problems of one file.
 pub(crate) struct Reader<'a> {
     pub file: &'a Path,
     pub diags: Vec<Diagnostic>,
     pub fatal: bool,
+    /// Config `LIBRARY_RECOVERY_MODE`: default values of any type are kept.
+    pub recovery: bool,
 }
 
 impl<'a> Reader<'a> {
     pub fn new(file: &'a Path) -> Reader<'a> {
-        Reader { file, diags: Vec::new(), fatal: false }
+        Reader { file, diags: Vec::new(), fatal: false, recovery: false }
     }
 
     pub fn error(&mut self, code: &str, msg: String) {
@@ -34,41 +41,79 @@ impl<'a> Reader<'a> {
         self.fatal = true;
     }
 
+    /// An error the state is still built with, because a repair is known (what `rafcon save --force` then
+    /// writes, as the message says).
+    pub fn error_repaired(&mut self, code: &str, msg: String) {
+        self.diags.push(Diagnostic::error(code, msg).in_file(self.file));
+    }
+
     pub fn warn(&mut self, code: &str, msg: String) {
         self.diags.push(Diagnostic::warning(code, msg).in_file(self.file));
     }
-}
 
-/// The class name of a `__jsonqualname__` of RAFCON's own modules, also the legacy `rafcon.statemachine.*`
-/// spellings (spec 2.3).
-fn rafcon_class(q: &str) -> Option<&str> {
-    if !(q.starts_with("rafcon.core.") || q.starts_with("rafcon.statemachine.")) {
-        return None;
+    /// RAFCON compat (spec 2.3): reports what RAFCON's JSON decoder cannot decode anywhere in the file (an
+    /// unknown `__jsonqualname__` or `__type__`, also inside default values).
+    pub fn decoder_problems(&mut self, j: &Json) {
+        for (code, p) in classes::decoder_problems(j) {
+            self.error(code, format!("RAFCON cannot decode {p}"));
+        }
     }
-    q.rsplit('.').next()
 }
 
-/// The state type a `__jsonqualname__` names.
+/// A message's rendering of a value, cut if huge.
+fn quote(s: &str) -> String {
+    match s.char_indices().nth(QUOTE_MAX) {
+        Some((cut, _)) => format!("{}…", &s[..cut]),
+        None => s.to_string(),
+    }
+}
+
+/// The state type a `__jsonqualname__` names (the legacy names included; spec 1.5).
 pub(crate) fn state_type_of(q: &str) -> Option<StateType> {
-    let class = rafcon_class(q)?;
-    if !q.contains(".states.") {
-        return None;
-    }
-    Some(match class {
-        "ExecutionState" | "State" => StateType::Execution,
-        "HierarchyState" | "ContainerState" => StateType::Hierarchy,
-        "PreemptiveConcurrencyState" | "ConcurrencyState" => StateType::PreemptiveConcurrency,
-        "BarrierConcurrencyState" => StateType::BarrierConcurrency,
-        "DeciderState" => StateType::Decider,
-        "LibraryState" => StateType::Library,
+    Some(match classes::resolve(q).ok()? {
+        Resolved::Rafcon(Class::ExecutionState) => StateType::Execution,
+        Resolved::Rafcon(Class::HierarchyState) => StateType::Hierarchy,
+        Resolved::Rafcon(Class::PreemptiveConcurrencyState) => StateType::PreemptiveConcurrency,
+        Resolved::Rafcon(Class::BarrierConcurrencyState) => StateType::BarrierConcurrency,
+        Resolved::Rafcon(Class::DeciderState) => StateType::Decider,
+        Resolved::Rafcon(Class::LibraryState) => StateType::Library,
         _ => return None,
     })
 }
 
-fn obj_entries(j: &Json) -> Option<&[(String, Json)]> {
-    match j {
-        Json::Object(e) => Some(e),
-        _ => None,
+/// The entries of a JSON object, taken apart field by field (Python's dict semantics: the last of
+/// repeated keys counts).
+struct Fields(Vec<(String, Json)>);
+
+impl Fields {
+    fn get(&self, key: &str) -> Option<&Json> {
+        self.0.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v)
+    }
+
+    fn has(&self, key: &str) -> bool {
+        self.0.iter().any(|(k, _)| k == key)
+    }
+
+    /// Removes the key and returns its (last) value.
+    fn take(&mut self, key: &str) -> Option<Json> {
+        let mut found = None;
+        self.0.retain_mut(|(k, v)| {
+            if k == key {
+                found = Some(std::mem::replace(v, Json::Null));
+                false
+            } else {
+                true
+            }
+        });
+        found
+    }
+
+    fn class(&self) -> Option<Result<Resolved, String>> {
+        match self.get(QUALNAME)? {
+            Json::Str(q) => Some(classes::resolve(q)),
+            // Reported by the decoder check.
+            _ => Some(Err(String::new())),
+        }
     }
 }
 
@@ -97,24 +142,51 @@ fn opt_str(j: Option<&Json>) -> Result<Option<String>, ()> {
 }
 
 impl Reader<'_> {
-    fn element_class(&mut self, j: &Json, what: &str, expected: &[&str]) -> bool {
-        match j.get(QUALNAME).and_then(Json::as_str) {
-            Some(q) => match rafcon_class(q) {
-                Some(c) if expected.contains(&c) => true,
-                _ => {
-                    self.error("unknown-class", format!("{what}: unknown __jsonqualname__ {q:?}"));
-                    false
-                }
-            },
-            // Elements without a qualname are accepted as plain objects.
-            None => true,
+    /// The fields of an element of class `expected` (one of them), or `None` after reporting why it is not
+    /// one. RAFCON constructs every element from its `__jsonqualname__`; one without is a plain dict, which
+    /// RAFCON's state refuses.
+    fn element(&mut self, j: Json, what: &str, expected: &[Class]) -> Option<(Class, Fields)> {
+        let Json::Object(entries) = j else {
+            self.error("element-invalid", format!("{what} must be an object, found {}", j.kind()));
+            return None;
+        };
+        let fields = Fields(entries);
+        match fields.class() {
+            None => {
+                self.error("element-invalid", format!("{what} has no __jsonqualname__"));
+                None
+            }
+            Some(Ok(Resolved::Rafcon(c))) if expected.contains(&c) => Some((c, fields)),
+            Some(Ok(_)) => {
+                let q = fields.get(QUALNAME).and_then(Json::as_str).unwrap_or_default();
+                self.error("unknown-class", format!("{what}: __jsonqualname__ {q:?} is no {:?}", expected[0]));
+                None
+            }
+            // Already reported by the decoder check.
+            Some(Err(_)) => {
+                self.fatal = true;
+                None
+            }
         }
     }
 
+    /// A required field (RAFCON: `KeyError` when it is missing).
+    fn required<'f>(&mut self, f: &'f Fields, key: &str, what: &str) -> Option<&'f Json> {
+        let v = f.get(key);
+        if v.is_none() {
+            self.error("key-missing", format!("{what} has no {key:?}"));
+        }
+        v
+    }
+
     /// Checks that an element's id agrees with its key and is not used twice in the map; returns whether the
-    /// element may be inserted.
-    fn check_id(&mut self, taken: bool, key: &str, id: i64, what: &str) -> bool {
+    /// element may be inserted. RAFCON refuses a key that is not the element's id, except for data flows.
+    fn check_id(&mut self, taken: bool, key: &str, id: i64, what: &str, key_must_match: bool) -> bool {
         if parse_python_int(key) != Some(id) {
+            if key_must_match {
+                self.error("id-key-mismatch", format!("{what} is stored under key {key:?} but has id {id}"));
+                return false;
+            }
             self.warn("id-key-mismatch", format!("{what} is stored under key {key:?} but has id {id}; the id is used"));
         }
         if taken {
@@ -124,33 +196,42 @@ impl Reader<'_> {
         true
     }
 
-    fn entries<'j>(&mut self, j: Option<&'j Json>, what: &str) -> Vec<(String, &'j Json)> {
+    /// The entries of a map of elements. RAFCON requires the map (a `KeyError` if missing, a `TypeError` if it
+    /// is no dict); `required: false` for the optional ones. Outcomes, ports and scoped variables may be
+    /// `null` (none), transitions and data flows may not.
+    fn entries(&mut self, j: Option<Json>, what: &str, state: &str, required: bool) -> Vec<(String, Json)> {
+        let nullable = !matches!(what, "transitions" | "data_flows");
         match j {
-            None | Some(Json::Null) => Vec::new(),
-            Some(Json::Object(e)) => e.iter().map(|(k, v)| (k.clone(), v)).collect(),
+            Some(Json::Object(e)) => e,
+            None if !required => Vec::new(),
+            Some(Json::Null) if nullable => Vec::new(),
+            None => {
+                self.error("key-missing", format!("state {state}: core_data.json has no {what:?}"));
+                Vec::new()
+            }
             Some(other) => {
-                self.error("wrong-type", format!("{what} must be an object, found {}", other.kind()));
+                self.error("wrong-type", format!("state {state}: {what} must be an object, found {}", other.kind()));
                 Vec::new()
             }
         }
     }
 
-    fn outcomes(&mut self, j: Option<&Json>, state_name: &str) -> IdMap<OutcomeId, Outcome> {
+    fn outcomes(&mut self, j: Option<Json>, state: &str) -> IdMap<OutcomeId, Outcome> {
         let mut out = IdMap::new();
-        for (key, o) in self.entries(j, "outcomes") {
-            let what = format!("outcome {key:?} of state {state_name:?}");
-            if !self.element_class(o, &what, &["Outcome"]) {
+        for (key, o) in self.entries(j, "outcomes", state, true) {
+            let what = format!("outcome {key:?} of state {state}");
+            let Some((_, f)) = self.element(o, &what, &[Class::Outcome]) else { continue };
+            let (Some(id), Some(name)) = (self.required(&f, "outcome_id", &what), self.required(&f, "name", &what))
+            else {
                 continue;
-            }
-            let id = o.get("outcome_id").and_then(int_of).or_else(|| parse_python_int(&key));
-            let name = o.get("name").and_then(Json::as_str);
-            match (id, name) {
-                (Some(id), Some(name)) => {
-                    if self.check_id(out.contains_key(&OutcomeId(id)), &key, id, &what) {
-                        out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.to_string() });
+            };
+            match (int_of(id), name) {
+                (Some(id), Json::Str(name)) if !name.is_empty() => {
+                    if self.check_id(out.contains_key(&OutcomeId(id)), &key, id, &what, true) {
+                        out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.clone() });
                     }
                 }
-                _ => self.error("outcome-invalid", format!("{what} needs an integer outcome_id and a string name")),
+                _ => self.error("outcome-invalid", format!("{what} needs an integer outcome_id and a non-empty name")),
             }
         }
         // RAFCON compat (spec 1.3): the reserved outcomes are always there.
@@ -160,16 +241,20 @@ impl Reader<'_> {
         out
     }
 
+    /// A port's `data_type`: `null` (NoneType), a `{"__type__": …}` or a type name.
     fn data_type(&mut self, j: Option<&Json>, what: &str) -> DataType {
         match j {
             Some(t) if t.get("__type__").is_some() => match t.get("__type__").and_then(Json::as_str) {
                 Some(s) => DataType::from_type_string(s),
-                None => {
-                    self.error("data-type-invalid", format!("{what}: __type__ must be a string"));
-                    DataType::none_type()
-                }
+                // Reported by the decoder check.
+                None => DataType::none_type(),
             },
-            Some(Json::Str(s)) => DataType::from_type_string(s),
+            Some(Json::Str(s)) => {
+                if let Err(e) = classes::check_type_name(s, true) {
+                    self.error("data-type-invalid", format!("{what}: data_type {e}"));
+                }
+                DataType::from_type_string(s)
+            }
             None | Some(Json::Null) => DataType::none_type(),
             Some(other) => {
                 self.error("data-type-invalid", format!("{what}: data_type must be a type, found {}", other.kind()));
@@ -180,74 +265,102 @@ impl Reader<'_> {
 
     fn ports(
         &mut self,
-        j: Option<&Json>,
+        j: Option<Json>,
         group: &str,
-        classes: &[&str],
-        state_name: &str,
+        scoped: bool,
+        state: &str,
+        required: bool,
     ) -> IdMap<DataPortId, DataPort> {
         let mut out = IdMap::new();
-        for (key, p) in self.entries(j, group) {
-            let what = format!("{group} {key:?} of state {state_name:?}");
-            if !self.element_class(p, &what, classes) {
+        // RAFCON compat (spec 2.3): the input and output maps take any data port class (old machines have
+        // plain `DataPort`s); scoped variables must be `ScopedVariable`s.
+        let classes: &[Class] = if scoped {
+            &[Class::ScopedVariable]
+        } else {
+            &[Class::DataPort, Class::InputDataPort, Class::OutputDataPort, Class::ScopedVariable]
+        };
+        for (key, p) in self.entries(j, group, state, required) {
+            let what = format!("{group} {key:?} of state {state}");
+            let Some((class, mut f)) = self.element(p, &what, classes) else { continue };
+            // RAFCON compat (spec 2.5): scoped variables of old files have `scoped_variable_id`.
+            let id_key = if class == Class::ScopedVariable && f.has("scoped_variable_id") {
+                "scoped_variable_id"
+            } else {
+                "data_port_id"
+            };
+            let id = self.required(&f, id_key, &what).map(int_of);
+            let name = self.required(&f, "name", &what).map(|n| n.as_str().map(str::to_string));
+            let data_type =
+                self.required(&f, "data_type", &what).is_some().then(|| self.data_type(f.get("data_type"), &what));
+            let Some(default) = f.take("default_value") else {
+                self.error("key-missing", format!("{what} has no \"default_value\""));
                 continue;
-            }
-            let id = p
-                .get("data_port_id")
-                .or_else(|| p.get("scoped_variable_id"))
-                .and_then(int_of)
-                .or_else(|| parse_python_int(&key));
+            };
+            let (Some(id), Some(name), Some(data_type)) = (id, name, data_type) else { continue };
             let Some(id) = id else {
-                self.error("port-invalid", format!("{what} needs an integer data_port_id"));
+                self.error("id-key-mismatch", format!("{what} needs an integer {id_key} equal to its key"));
                 continue;
             };
-            let Some(name) = p.get("name").and_then(Json::as_str) else {
-                self.error("port-invalid", format!("{what} needs a string name"));
-                continue;
+            let name = match name {
+                Some(n) if !n.is_empty() => n,
+                _ => {
+                    self.error("port-invalid", format!("{what} needs a non-empty string name"));
+                    continue;
+                }
             };
-            let data_type = self.data_type(p.get("data_type"), &what);
-            let default_value = match p.get("default_value").cloned().map(Value::from_json).unwrap_or_default() {
+            let default_value = match Value::from_json(default) {
                 // RAFCON compat (spec 1.4, 2.10): a string default is converted; failing that, the load fails.
                 Value::Str(s) => match convert_default(&s, &data_type) {
                     Ok(v) => v,
                     Err(e) => {
-                        self.error("default-value-invalid", format!("{what}: {e}"));
+                        self.error("default-value-invalid", format!("{what}: {}", quote(&e)));
                         Value::Str(s)
                     }
                 },
+                // RAFCON compat (spec 1.4): a scoped variable is built with type checks (ports are not).
+                v if scoped && !self.recovery && v.fits_type(&data_type) == Some(false) => {
+                    self.error_repaired(
+                        "default-type-mismatch",
+                        format!(
+                            "{what}: default value {} is not of type {data_type}, which RAFCON refuses for a scoped \
+                             variable (rafcon save --force writes None)",
+                            quote(&v.repr())
+                        ),
+                    );
+                    Value::None
+                }
                 v => v,
             };
-            if self.check_id(out.contains_key(&DataPortId(id)), &key, id, &what) {
-                out.insert(
-                    DataPortId(id),
-                    DataPort { id: DataPortId(id), name: name.to_string(), data_type, default_value },
-                );
+            if self.check_id(out.contains_key(&DataPortId(id)), &key, id, &what, true) {
+                out.insert(DataPortId(id), DataPort { id: DataPortId(id), name, data_type, default_value });
             }
         }
         out
     }
 
-    fn transitions(&mut self, j: Option<&Json>, own: &StateId, state_name: &str) -> BTreeMap<TransitionId, Transition> {
+    fn transitions(&mut self, j: Option<Json>, own: &StateId, state: &str) -> BTreeMap<TransitionId, Transition> {
         let mut out = BTreeMap::new();
-        for (key, t) in self.entries(j, "transitions") {
-            let what = format!("transition {key:?} of state {state_name:?}");
-            if !self.element_class(t, &what, &["Transition"]) {
+        for (key, t) in self.entries(j, "transitions", state, true) {
+            let what = format!("transition {key:?} of state {state}");
+            let Some((_, f)) = self.element(t, &what, &[Class::Transition]) else { continue };
+            let keys = ["transition_id", "from_state", "from_outcome", "to_state", "to_outcome"];
+            if keys.iter().map(|k| self.required(&f, k, &what).is_some()).filter(|present| !present).count() > 0 {
                 continue;
             }
-            let id = t.get("transition_id").and_then(int_of).or_else(|| parse_python_int(&key));
             let fields = (
-                opt_str(t.get("from_state")),
-                opt_int(t.get("from_outcome")),
-                opt_str(t.get("to_state")),
-                opt_int(t.get("to_outcome")),
+                opt_str(f.get("from_state")),
+                opt_int(f.get("from_outcome")),
+                opt_str(f.get("to_state")),
+                opt_int(f.get("to_outcome")),
             );
-            match (id, fields) {
+            match (f.get("transition_id").and_then(int_of), fields) {
                 (Some(id), (Ok(fs), Ok(fo), Ok(ts), Ok(to))) => {
                     let mut from_state = fs.map(StateId::new);
                     // RAFCON compat (spec 1.7): from the container itself without outcome = start transition.
                     if from_state.as_ref() == Some(own) && fo.is_none() {
                         from_state = None;
                     }
-                    if !self.check_id(out.contains_key(&TransitionId(id)), &key, id, &what) {
+                    if !self.check_id(out.contains_key(&TransitionId(id)), &key, id, &what, true) {
                         continue;
                     }
                     let id = TransitionId(id);
@@ -265,21 +378,27 @@ impl Reader<'_> {
         out
     }
 
-    fn data_flows(&mut self, j: Option<&Json>, state_name: &str) -> BTreeMap<DataFlowId, DataFlow> {
+    fn data_flows(&mut self, j: Option<Json>, state: &str) -> BTreeMap<DataFlowId, DataFlow> {
         let mut out = BTreeMap::new();
-        for (key, f) in self.entries(j, "data_flows") {
-            let what = format!("data flow {key:?} of state {state_name:?}");
-            if !self.element_class(f, &what, &["DataFlow"]) {
+        for (key, f) in self.entries(j, "data_flows", state, true) {
+            let what = format!("data flow {key:?} of state {state}");
+            let Some((_, f)) = self.element(f, &what, &[Class::DataFlow]) else { continue };
+            let keys = ["data_flow_id", "from_state", "from_key", "to_state", "to_key"];
+            if keys.iter().map(|k| self.required(&f, k, &what).is_some()).filter(|present| !present).count() > 0 {
                 continue;
             }
-            let id = f.get("data_flow_id").and_then(int_of).or_else(|| parse_python_int(&key));
+            // RAFCON compat (spec 2.10): a data flow without id gets one (here: its key).
+            let id = match f.get("data_flow_id") {
+                Some(Json::Null) => parse_python_int(&key),
+                other => other.and_then(int_of),
+            };
             let fs = f.get("from_state").and_then(Json::as_str);
             let fk = f.get("from_key").and_then(int_of);
             let ts = f.get("to_state").and_then(Json::as_str);
             let tk = f.get("to_key").and_then(int_of);
             match (id, fs, fk, ts, tk) {
                 (Some(id), Some(fs), Some(fk), Some(ts), Some(tk)) => {
-                    if !self.check_id(out.contains_key(&DataFlowId(id)), &key, id, &what) {
+                    if !self.check_id(out.contains_key(&DataFlowId(id)), &key, id, &what, false) {
                         continue;
                     }
                     let id = DataFlowId(id);
@@ -305,12 +424,12 @@ impl Reader<'_> {
         out
     }
 
-    fn runtime_values(&mut self, j: Option<&Json>, what: &str) -> IdMap<DataPortId, Value> {
+    fn runtime_values(&mut self, j: Option<Json>, what: &str, state: &str) -> IdMap<DataPortId, Value> {
         let mut out = IdMap::new();
-        for (key, v) in self.entries(j, what) {
+        for (key, v) in self.entries(j, what, state, true) {
             match parse_python_int(&key) {
                 Some(id) => {
-                    out.insert(DataPortId(id), Value::from_json(v.clone()));
+                    out.insert(DataPortId(id), Value::from_json(v));
                 }
                 None => self.warn("runtime-value-invalid", format!("{what}: key {key:?} is not a port id; ignored")),
             }
@@ -318,12 +437,12 @@ impl Reader<'_> {
         out
     }
 
-    fn flags(&mut self, j: Option<&Json>, what: &str) -> IdMap<DataPortId, bool> {
+    fn flags(&mut self, j: Option<Json>, what: &str, state: &str) -> IdMap<DataPortId, bool> {
         let mut out = IdMap::new();
-        for (key, v) in self.entries(j, what) {
+        for (key, v) in self.entries(j, what, state, true) {
             match (parse_python_int(&key), v) {
                 (Some(id), Json::Bool(b)) => {
-                    out.insert(DataPortId(id), *b);
+                    out.insert(DataPortId(id), b);
                 }
                 _ => self.warn(
                     "runtime-value-invalid",
@@ -357,52 +476,95 @@ const STATE_KEYS: &[&str] = &[
     "semantic_data",
 ];
 
-/// Builds a state (without children, script, meta or semantic data) from a parsed `core_data.json`.
-/// Returns `None` if the state cannot be built; the reasons are in `r.diags`.
-pub(crate) fn decode_state(j: &Json, r: &mut Reader) -> Option<State> {
-    let Some(entries) = obj_entries(j) else {
+/// The id of the state a parsed `core_data.json` describes, if it has a readable one.
+pub(crate) fn state_id_of(j: &Json) -> Option<StateId> {
+    j.get("state_id").and_then(Json::as_str).map(StateId::new)
+}
+
+/// Builds a state (without children, script, meta or semantic data) from a parsed `core_data.json`, taking
+/// its values (large default values are moved, not copied). Returns `None` if RAFCON could not build the
+/// state; the reasons are in `r.diags`. `root`: the machine's root state.
+pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State> {
+    r.decoder_problems(&j);
+    let Json::Object(entries) = j else {
         r.error("wrong-type", format!("core_data.json must hold an object, found {}", j.kind()));
         return None;
     };
-    for (k, _) in entries {
+    let mut f = Fields(entries);
+    for (k, _) in &f.0 {
         if !STATE_KEYS.contains(&k.as_str()) {
             r.warn("unknown-key", format!("unknown key {k:?} ignored"));
         }
     }
-    let Some(q) = j.get(QUALNAME).and_then(Json::as_str) else {
-        r.error("unknown-class", "core_data.json has no __jsonqualname__ naming the state class".into());
-        return None;
+    let q = match f.get(QUALNAME) {
+        Some(Json::Str(q)) => q.clone(),
+        // Not a string: reported by the decoder check.
+        Some(_) => return None,
+        None => {
+            r.error("unknown-class", "core_data.json has no __jsonqualname__ naming the state class".into());
+            return None;
+        }
     };
-    let Some(state_type) = state_type_of(q) else {
-        r.error("unknown-class", format!("unknown state class __jsonqualname__ {q:?}"));
-        return None;
+    let state_type = match classes::resolve(&q) {
+        Ok(Resolved::Rafcon(Class::ContainerState)) if root => {
+            r.error("abstract-class", format!("the root state is a ContainerState ({q:?}), which RAFCON cannot run"));
+            return None;
+        }
+        // RAFCON compat (spec 1.5): a child of the abstract ContainerState loads in RAFCON, but fails its
+        // parent when it runs.
+        Ok(Resolved::Rafcon(Class::ContainerState)) => {
+            r.error("abstract-class", format!("the state is a ContainerState ({q:?}), which RAFCON cannot run"));
+            return None;
+        }
+        Ok(Resolved::Rafcon(Class::State | Class::ConcurrencyState)) => {
+            r.error("abstract-class", format!("{q:?} is an abstract state class, which RAFCON cannot load"));
+            return None;
+        }
+        Ok(_) => match state_type_of(&q) {
+            Some(t) => t,
+            None => {
+                r.error("unknown-class", format!("__jsonqualname__ {q:?} names no state class"));
+                return None;
+            }
+        },
+        // Reported by the decoder check.
+        Err(_) => return None,
     };
-    let Some(id) = j.get("state_id").and_then(Json::as_str) else {
+    let Some(id) = f.get("state_id").and_then(Json::as_str).map(StateId::new) else {
         r.error("state-id-invalid", "state_id must be a string".into());
         return None;
     };
-    let id = StateId::new(id);
-    let name = match j.get("name") {
-        Some(Json::Str(s)) => s.clone(),
+    let name = match f.get("name") {
+        Some(Json::Str(s)) if !s.is_empty() && !s.contains('/') => s.clone(),
         other => {
             r.error(
                 "state-name-invalid",
-                format!("state {id}: name must be a string, found {}", other.map_or("nothing", Json::kind)),
+                format!(
+                    "state {id}: name must be a non-empty string without '/', found {}",
+                    other.map_or("nothing".to_string(), |o| match o {
+                        Json::Str(s) => format!("{s:?}"),
+                        o => o.kind().to_string(),
+                    })
+                ),
             );
             return None;
         }
     };
-    let description = match opt_str(j.get("description")) {
+    let label = format!("{id} ({name:?})");
+    let description = match opt_str(f.get("description")) {
         Ok(d) => d.filter(|d| !d.is_empty()),
         Err(()) => {
-            r.warn("description-invalid", format!("state {id}: description must be a string or null; ignored"));
+            r.warn("description-invalid", format!("state {label}: description must be a string or null; ignored"));
             None
         }
     };
-    if let Some(income) = j.get("income") {
-        r.element_class(income, "income", &["Income"]);
+    match f.take("income") {
+        None | Some(Json::Null) => {}
+        Some(income) => {
+            r.element(income, &format!("income of state {label}"), &[Class::Income]);
+        }
     }
-    let outcomes = r.outcomes(j.get("outcomes"), &name);
+    let outcomes = r.outcomes(f.take("outcomes"), &label);
     let mut s = State {
         id: id.clone(),
         name: name.clone(),
@@ -416,69 +578,71 @@ pub(crate) fn decode_state(j: &Json, r: &mut Reader) -> Option<State> {
     };
     match state_type {
         StateType::Library => {
-            let mut lib = LibraryState::new(
-                j.get("library_path").and_then(Json::as_str).unwrap_or_default(),
-                j.get("library_name").and_then(Json::as_str).unwrap_or_default(),
-            );
-            if lib.library_path.is_empty() || lib.library_name.is_empty() {
-                r.error(
-                    "library-reference-invalid",
-                    format!("library state {id} ({name:?}) needs string library_path and library_name"),
-                );
-            }
-            lib.version = match j.get("version") {
+            let reference = |key: &str, r: &mut Reader| match r.required(&f, key, &format!("library state {label}")) {
+                Some(Json::Str(s)) if !s.is_empty() => s.clone(),
+                Some(_) => {
+                    r.error("library-reference-invalid", format!("library state {label} needs a string {key}"));
+                    String::new()
+                }
+                None => String::new(),
+            };
+            let (path, lib_name) = (reference("library_path", r), reference("library_name", r));
+            let mut lib = LibraryState::new(path, lib_name);
+            lib.version = match r.required(&f, "version", &format!("library state {label}")) {
                 None | Some(Json::Null) => None,
                 Some(Json::Str(v)) => Some(v.clone()),
                 Some(other) => Some(Value::from_json(other.clone()).repr()),
             };
-            lib.input_data_port_runtime_values =
-                r.runtime_values(j.get("input_data_port_runtime_values"), "input_data_port_runtime_values");
-            lib.use_runtime_value_input_data_ports =
-                r.flags(j.get("use_runtime_value_input_data_ports"), "use_runtime_value_input_data_ports");
-            lib.output_data_port_runtime_values =
-                r.runtime_values(j.get("output_data_port_runtime_values"), "output_data_port_runtime_values");
-            lib.use_runtime_value_output_data_ports =
-                r.flags(j.get("use_runtime_value_output_data_ports"), "use_runtime_value_output_data_ports");
-            // Legacy library files list ports: their defaults become runtime values in use.
-            for (group, values, flags) in [
-                (
-                    "input_data_ports",
-                    &mut lib.input_data_port_runtime_values,
-                    &mut lib.use_runtime_value_input_data_ports,
-                ),
-                (
-                    "output_data_ports",
-                    &mut lib.output_data_port_runtime_values,
-                    &mut lib.use_runtime_value_output_data_ports,
-                ),
-            ] {
-                if j.get(group).is_some() {
-                    for (pid, p) in
-                        r.ports(j.get(group), group, &["InputDataPort", "OutputDataPort", "DataPort"], &name)
-                    {
+            if f.has("input_data_ports") {
+                // RAFCON compat (spec 2.5): legacy library files list ports; their defaults become runtime
+                // values in use.
+                for (group, values, flags) in [
+                    (
+                        "input_data_ports",
+                        &mut lib.input_data_port_runtime_values,
+                        &mut lib.use_runtime_value_input_data_ports,
+                    ),
+                    (
+                        "output_data_ports",
+                        &mut lib.output_data_port_runtime_values,
+                        &mut lib.use_runtime_value_output_data_ports,
+                    ),
+                ] {
+                    for (pid, p) in r.ports(f.take(group), group, false, &label, true) {
                         values.entry(pid).or_insert(p.default_value);
                         flags.entry(pid).or_insert(true);
                     }
                 }
+            } else {
+                lib.input_data_port_runtime_values = r.runtime_values(
+                    f.take("input_data_port_runtime_values"),
+                    "input_data_port_runtime_values",
+                    &label,
+                );
+                lib.use_runtime_value_input_data_ports =
+                    r.flags(f.take("use_runtime_value_input_data_ports"), "use_runtime_value_input_data_ports", &label);
+                lib.output_data_port_runtime_values = r.runtime_values(
+                    f.take("output_data_port_runtime_values"),
+                    "output_data_port_runtime_values",
+                    &label,
+                );
+                lib.use_runtime_value_output_data_ports = r.flags(
+                    f.take("use_runtime_value_output_data_ports"),
+                    "use_runtime_value_output_data_ports",
+                    &label,
+                );
             }
             s.kind = StateKind::Library(Box::new(lib));
         }
         _ => {
-            s.input_data_ports =
-                r.ports(j.get("input_data_ports"), "input_data_ports", &["InputDataPort", "DataPort"], &name);
-            s.output_data_ports =
-                r.ports(j.get("output_data_ports"), "output_data_ports", &["OutputDataPort", "DataPort"], &name);
+            s.input_data_ports = r.ports(f.take("input_data_ports"), "input_data_ports", false, &label, true);
+            s.output_data_ports = r.ports(f.take("output_data_ports"), "output_data_ports", false, &label, true);
             if state_type.is_container() {
                 let c = Container {
                     states: Default::default(),
-                    transitions: r.transitions(j.get("transitions"), &id, &name),
-                    data_flows: r.data_flows(j.get("data_flows"), &name),
-                    scoped_variables: r.ports(
-                        j.get("scoped_variables"),
-                        "scoped_variables",
-                        &["ScopedVariable"],
-                        &name,
-                    ),
+                    transitions: r.transitions(f.take("transitions"), &id, &label),
+                    data_flows: r.data_flows(f.take("data_flows"), &label),
+                    scoped_variables: r.ports(f.take("scoped_variables"), "scoped_variables", true, &label, true),
                 };
                 s.kind = match state_type {
                     StateType::Hierarchy => StateKind::Hierarchy(c),

@@ -5,6 +5,7 @@
 //! Architecture Invariant: the only crate that reads or writes state machine files; it knows nothing of
 //! execution.
 
+mod classes;
 mod core_data;
 pub mod json_text;
 mod library;

@@ -1,7 +1,8 @@
 //! Loading a state machine folder (spec 2.10): the flat layout and the older nested ones, libraries
 //! resolved and cached, every problem reported as a diagnostic naming file and state path — never a panic.
 
-use crate::core_data::{Reader, decode_state};
+use crate::classes::is_pep440_version;
+use crate::core_data::{Reader, decode_state, state_id_of};
 use crate::json_text;
 use crate::library::LibraryPaths;
 use rafcon_model::{
@@ -40,6 +41,9 @@ pub struct Loaded {
     pub layout: Layout,
     /// The machine folder.
     pub dir: PathBuf,
+    /// Whether the folder holds a machine at all: a `statemachine.json` that is a JSON object. Without one
+    /// there is nothing to check (`rafcon validate` exits 2).
+    pub machine_found: bool,
 }
 
 impl Loaded {
@@ -75,6 +79,8 @@ struct LibraryLoad {
 pub struct Loader {
     libraries: LibraryPaths,
     cache: Mutex<HashMap<PathBuf, LibraryLoad>>,
+    /// Config `LIBRARY_RECOVERY_MODE`: invalid transitions are dropped, default values of any type kept.
+    recovery_mode: bool,
 }
 
 /// What one state folder produced.
@@ -86,27 +92,34 @@ struct Node {
 
 /// The entries of a folder, read with one directory listing.
 struct Listing {
+    /// Regular files (also through symlinks).
     files: Vec<std::ffi::OsString>,
+    /// Entries that are neither files nor folders: FIFOs, sockets, devices (also through symlinks).
+    special: Vec<std::ffi::OsString>,
     /// Sub-folders with their file type: `true` if reached through a symlink.
     dirs: Vec<(PathBuf, std::ffi::OsString, bool)>,
 }
 
 impl Listing {
     fn read(dir: &Path) -> std::io::Result<Listing> {
-        let mut l = Listing { files: Vec::new(), dirs: Vec::new() };
+        let mut l = Listing { files: Vec::new(), special: Vec::new(), dirs: Vec::new() };
         for entry in std::fs::read_dir(dir)?.flatten() {
             let Ok(ft) = entry.file_type() else { continue };
             if ft.is_dir() {
                 l.dirs.push((entry.path(), entry.file_name(), false));
             } else if ft.is_symlink() {
                 let p = entry.path();
-                if p.is_dir() {
-                    l.dirs.push((p, entry.file_name(), true));
-                } else if p.is_file() {
-                    l.files.push(entry.file_name());
+                match std::fs::metadata(&p) {
+                    Ok(m) if m.is_dir() => l.dirs.push((p, entry.file_name(), true)),
+                    Ok(m) if m.is_file() => l.files.push(entry.file_name()),
+                    Ok(_) => l.special.push(entry.file_name()),
+                    // A dangling symlink is no file.
+                    Err(_) => {}
                 }
-            } else {
+            } else if ft.is_file() {
                 l.files.push(entry.file_name());
+            } else {
+                l.special.push(entry.file_name());
             }
         }
         l.dirs.sort();
@@ -116,11 +129,53 @@ impl Listing {
     fn has(&self, name: &str) -> bool {
         self.files.iter().any(|f| f == name)
     }
+
+    /// Reports `name` if it is there but no regular file; `true` if so.
+    fn special(&self, dir: &Path, name: &str, diags: &mut Vec<Diagnostic>) -> bool {
+        let found = self.special.iter().any(|f| f == name);
+        if found {
+            diags.push(not_a_file(&dir.join(name)));
+        }
+        found
+    }
+}
+
+fn not_a_file(file: &Path) -> Diagnostic {
+    Diagnostic::error(
+        "not-a-file",
+        format!("{} is not a regular file (a FIFO, socket or device); it is not read", file.display()),
+    )
+    .in_file(file)
+}
+
+/// Opens a file for reading without ever blocking: a FIFO opened by mistake would wait for a writer.
+fn open_regular(file: &Path) -> std::io::Result<Option<std::fs::File>> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let f = options.open(file)?;
+    Ok(if f.metadata()?.is_file() { Some(f) } else { None })
+}
+
+fn read_bytes(file: &Path) -> std::io::Result<Option<Vec<u8>>> {
+    use std::io::Read;
+    let Some(mut f) = open_regular(file)? else { return Ok(None) };
+    let mut bytes = Vec::with_capacity(f.metadata().map_or(0, |m| m.len() as usize + 1));
+    f.read_to_end(&mut bytes)?;
+    Ok(Some(bytes))
 }
 
 fn read_text(file: &Path, diags: &mut Vec<Diagnostic>) -> Option<String> {
-    match std::fs::read(file) {
-        Ok(bytes) => match String::from_utf8(bytes) {
+    match read_bytes(file) {
+        Ok(None) => {
+            diags.push(not_a_file(file));
+            None
+        }
+        Ok(Some(bytes)) => match String::from_utf8(bytes) {
             Ok(s) => Some(s),
             Err(e) => {
                 diags.push(
@@ -184,7 +239,14 @@ impl Default for Loader {
 
 impl Loader {
     pub fn new(libraries: LibraryPaths) -> Loader {
-        Loader { libraries, cache: Mutex::new(HashMap::new()) }
+        Loader { libraries, cache: Mutex::new(HashMap::new()), recovery_mode: false }
+    }
+
+    /// With config `LIBRARY_RECOVERY_MODE` (spec 2.10, 3.3): an invalid transition is dropped with a warning
+    /// instead of being an error, and a scoped variable's default of another type is kept with a warning.
+    pub fn with_recovery_mode(mut self, on: bool) -> Loader {
+        self.recovery_mode = on;
+        self
     }
 
     pub fn libraries(&self) -> &LibraryPaths {
@@ -214,6 +276,7 @@ impl Loader {
             folders: HashMap::new(),
             layout: Layout::Flat,
             dir: dir.clone(),
+            machine_found: false,
         };
         if !dir.is_dir() {
             loaded.diagnostics.push(
@@ -223,6 +286,10 @@ impl Loader {
             return loaded;
         }
         let header_file = dir.join("statemachine.json");
+        if header_file.exists() && !header_file.is_file() && !header_file.is_dir() {
+            loaded.diagnostics.push(not_a_file(&header_file));
+            return loaded;
+        }
         if !header_file.is_file() {
             loaded.diagnostics.push(
                 Diagnostic::error(
@@ -248,6 +315,7 @@ impl Loader {
             loaded.diagnostics = diags;
             return loaded;
         }
+        loaded.machine_found = true;
         let creation_time = match header.get("creation_time") {
             Some(Json::Str(s)) => s.clone(),
             _ => {
@@ -258,9 +326,41 @@ impl Loader {
                 String::new()
             }
         };
+        let mut hr = Reader::new(&header_file);
+        hr.decoder_problems(&header);
+        diags.append(&mut hr.diags);
+        // RAFCON compat (spec 2.4): `version` is read first, then `state_machine_version`; one is required.
+        if header.get("version").is_none() && header.get("state_machine_version").is_none() {
+            diags.push(
+                Diagnostic::error("header-invalid", "statemachine.json needs a state_machine_version (it may be null)")
+                    .in_file(&header_file),
+            );
+        }
         let version =
-            header_string(&header, "state_machine_version").or_else(|| header_string(&header, "version")).flatten();
-        let used_rafcon_version = header_string(&header, "used_rafcon_version").flatten();
+            header_string(&header, "version").or_else(|| header_string(&header, "state_machine_version")).flatten();
+        // RAFCON compat (spec 2.4): a `used_rafcon_version` that is present must be a version (RAFCON parses it).
+        let used_rafcon_version = match header.get("used_rafcon_version") {
+            None => None,
+            Some(Json::Str(v)) if is_pep440_version(v) => Some(v.clone()),
+            Some(other) => {
+                let shown = match other {
+                    Json::Str(s) => format!("{s:?}"),
+                    o => o.kind().to_string(),
+                };
+                diags.push(
+                    Diagnostic::error(
+                        "header-invalid",
+                        format!(
+                            "statemachine.json: used_rafcon_version must be a version like \"2.4.0\", found {shown} \
+                             (rafcon save --force writes {})",
+                            rafcon_model::RAFCON_FORMAT_VERSION
+                        ),
+                    )
+                    .in_file(&header_file),
+                );
+                None
+            }
+        };
         let (root_dir, layout) = match (header.get("root_state_storage_id"), header.get("root_state_id")) {
             (Some(Json::Str(s)), _) => (dir.join(s), Layout::RootStateStorageId),
             (None, Some(Json::Str(s))) => (dir.join(s), Layout::RootStateId),
@@ -283,6 +383,9 @@ impl Loader {
         loaded.folders = node.folders.into_iter().collect();
         if let Some(root) = node.state {
             let sm_meta = dir.join("sm_meta_data.json");
+            if sm_meta.exists() && !sm_meta.is_file() {
+                diags.push(not_a_file(&sm_meta));
+            }
             let meta = if layout == Layout::Flat && sm_meta.is_file() {
                 read_optional_json(&sm_meta, &mut diags, Value::from_meta_json).unwrap_or_else(Value::empty_dict)
             } else {
@@ -328,6 +431,9 @@ impl Loader {
                 return node;
             }
         };
+        if listing.special(dir, "core_data.json", &mut node.diags) {
+            return node;
+        }
         let core = if listing.has("core_data.json") {
             dir.join("core_data.json")
         } else if listing.has("meta.json") {
@@ -345,18 +451,24 @@ impl Loader {
         };
         let Some(json) = read_json(&core, &mut node.diags) else { return node };
         let mut r = Reader::new(&core);
-        let state = decode_state(&json, &mut r);
-        drop(json);
-        let path = match (&state, parent) {
-            (Some(s), Some(p)) => Some(p.child(&s.id)),
-            (Some(s), None) => Some(StatePath::root(s.id.clone())),
+        r.recovery = self.recovery_mode;
+        // The state's path is known from its id even if the rest of the file is broken.
+        let path = match (state_id_of(&json), parent) {
+            (Some(id), Some(p)) => Some(p.child(&id)),
+            (Some(id), None) => Some(StatePath::root(id)),
             (None, p) => p.cloned(),
         };
+        let state = decode_state(json, &mut r, parent.is_none());
         for mut d in r.diags {
             d.state_path = d.state_path.or_else(|| path.clone());
             node.diags.push(d);
         }
         let (Some(mut state), Some(path)) = (state, path) else { return node };
+        for name in ["script.py", "semantic_data.json", "meta_data.json"] {
+            let mut found = Vec::new();
+            listing.special(dir, name, &mut found);
+            node.diags.extend(found.into_iter().map(|d| d.at(&path)));
+        }
         if state.state_type().has_script() {
             let script = if listing.has("script.py") {
                 read_text(&dir.join("script.py"), &mut node.diags).map(|s| Arc::<str>::from(s.as_str()))
@@ -405,6 +517,9 @@ impl Loader {
                     })
                     .collect();
                 self.attach_children(&mut state, &path, children, &subdirs, &mut node);
+                if self.recovery_mode {
+                    drop_invalid_transitions(&mut state, &path, &core, &mut node);
+                }
             }
         } else {
             let ignored: Vec<&PathBuf> =
@@ -751,6 +866,30 @@ fn fabricate_missing_library_ports(container: &mut State) {
             if let Some(m) = st.ports_mut(kind) {
                 m.entry(port.id).or_insert(port);
             }
+        }
+    }
+}
+
+/// RAFCON compat (spec 2.10, `LIBRARY_RECOVERY_MODE`): the transitions of a container that break a rule of
+/// spec 3.2 are dropped, each with a warning, so that the machine loads (and saves) without them.
+fn drop_invalid_transitions(state: &mut State, path: &StatePath, core: &Path, node: &mut Node) {
+    let mut found = Vec::new();
+    rafcon_model::rules::check_state(state, path, &mut found);
+    let name = state.name.clone();
+    let Some(c) = state.container_mut() else { return };
+    for d in found {
+        if let (true, Some(rafcon_model::Element::Transition(id))) = (d.is_error(), &d.element)
+            && c.transitions.remove(id).is_some()
+        {
+            node.diags.push(
+                Diagnostic::warning(
+                    "transition-dropped",
+                    format!("{} (LIBRARY_RECOVERY_MODE: transition {id} of {name:?} is dropped)", d.message),
+                )
+                .at(path)
+                .on(rafcon_model::Element::Transition(*id))
+                .in_file(core),
+            );
         }
     }
 }

@@ -42,7 +42,23 @@ fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, SaveError> {
 }
 
 fn write_file(path: &Path, content: &str) -> Result<(), SaveError> {
+    refuse_special(path)?;
     io(path, std::fs::write(path, content))
+}
+
+/// A FIFO, socket or device where a file is to be written is refused (writing would block, or go
+/// somewhere else).
+fn refuse_special(path: &Path) -> Result<(), SaveError> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() && !m.is_dir() => Err(SaveError {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file (a FIFO, socket or device)",
+            ),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Saves `sm` into `dir` (created if needed) with RAFCON's default folder names.

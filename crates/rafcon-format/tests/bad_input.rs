@@ -98,17 +98,23 @@ fn unknown_jsonqualname_of_a_state_or_an_element() {
 }
 
 #[test]
-fn duplicate_state_and_port_ids() {
+fn a_duplicate_state_id_and_ids_that_are_not_their_keys() {
     let (_t, m) = counting_loop_copy();
     copy_dir(&m.join("Count_up_COUNTU"), &m.join("Count_up_again_COUNTU"));
+    // RAFCON refuses a port stored under another key than its id, but keeps such a data flow.
     edit_file(&m.join("Init_INITST/core_data.json"), "\"data_port_id\": 0", "\"data_port_id\": 7");
-    edit_file(&m.join("Done_n__limit_CHECKS/core_data.json"), "\"data_port_id\": 1", "\"data_port_id\": 0");
+    edit_file(&m.join("core_data.json"), "\"data_flow_id\": 1,", "\"data_flow_id\": 9,");
     let l = rafcon_format::load(&m);
     let d = find(&l, "state-id-duplicate");
     assert!(d.message.contains("COUNTU"));
-    assert_eq!(find(&l, "id-key-mismatch").severity, Severity::Warning);
-    let dup = find(&l, "id-duplicate");
-    assert!(dup.file.as_ref().unwrap().ends_with("Done_n__limit_CHECKS/core_data.json"));
+    let mismatches: Vec<_> = l.diagnostics.iter().filter(|d| d.code == "id-key-mismatch").collect();
+    assert_eq!(mismatches.len(), 2, "{mismatches:#?}");
+    let port = mismatches.iter().find(|d| d.message.contains("_data_ports")).expect("the port's");
+    assert_eq!(port.severity, Severity::Error);
+    assert!(port.file.as_ref().unwrap().ends_with("Init_INITST/core_data.json"));
+    assert_eq!(port.state_path.as_ref().unwrap().to_string(), "LOOPRT/INITST");
+    let flow = mismatches.iter().find(|d| d.message.contains("data flow")).expect("the data flow's");
+    assert_eq!(flow.severity, Severity::Warning);
     assert!(l.has_errors());
 }
 
@@ -209,12 +215,12 @@ fn cycles_in_library_references_are_found() {
         std::fs::write(d.join("statemachine.json"), r#"{"creation_time": "2024-01-01 00:00:00", "state_machine_version": null, "used_rafcon_version": "2.4.0"}"#).unwrap();
         std::fs::write(
             d.join("core_data.json"),
-            format!(r#"{{"__jsonqualname__": "rafcon.core.states.hierarchy_state.HierarchyState", "state_id": "ROOT{}", "name": "{name}", "outcomes": {{}}, "input_data_ports": {{}}, "output_data_ports": {{}}, "scoped_variables": {{}}, "transitions": {{"1": {{"transition_id": 1, "from_state": null, "from_outcome": null, "to_state": "USE{}", "to_outcome": null}}}}, "data_flows": {{}}}}"#, name.to_uppercase(), other.to_uppercase()),
+            format!(r#"{{"__jsonqualname__": "rafcon.core.states.hierarchy_state.HierarchyState", "state_id": "ROOT{}", "name": "{name}", "outcomes": {{}}, "input_data_ports": {{}}, "output_data_ports": {{}}, "scoped_variables": {{}}, "transitions": {{"1": {{"__jsonqualname__": "rafcon.core.state_elements.transition.Transition", "transition_id": 1, "from_state": null, "from_outcome": null, "to_state": "USE{}", "to_outcome": null}}}}, "data_flows": {{}}}}"#, name.to_uppercase(), other.to_uppercase()),
         )
         .unwrap();
         std::fs::write(
             d.join(format!("use_{other}_USE{}/core_data.json", other.to_uppercase())),
-            format!(r#"{{"__jsonqualname__": "rafcon.core.states.library_state.LibraryState", "state_id": "USE{}", "name": "use {other}", "library_path": "loop", "library_name": "{other}", "version": null, "outcomes": {{}}}}"#, other.to_uppercase()),
+            format!(r#"{{"__jsonqualname__": "rafcon.core.states.library_state.LibraryState", "state_id": "USE{}", "name": "use {other}", "library_path": "loop", "library_name": "{other}", "version": null, "outcomes": {{}}, "input_data_port_runtime_values": {{}}, "use_runtime_value_input_data_ports": {{}}, "output_data_port_runtime_values": {{}}, "use_runtime_value_output_data_ports": {{}}}}"#, other.to_uppercase()),
         )
         .unwrap();
     }

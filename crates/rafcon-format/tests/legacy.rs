@@ -135,7 +135,8 @@ fn a_library_state_listing_ports_the_old_way_gets_runtime_values() {
         "core_data.json",
         r#"{"__jsonqualname__": "rafcon.core.states.library_state.LibraryState", "state_id": "LIBOLD", "name": "old lib",
             "library_path": "nowhere", "library_name": "gone", "version": "0.1", "outcomes": {},
-            "input_data_ports": {"3": {"__jsonqualname__": "rafcon.core.state_elements.data_port.InputDataPort", "data_port_id": 3, "name": "t", "data_type": {"__type__": "__builtin__.float"}, "default_value": 2.5}}}"#,
+            "input_data_ports": {"3": {"__jsonqualname__": "rafcon.core.state_elements.data_port.InputDataPort", "data_port_id": 3, "name": "t", "data_type": {"__type__": "__builtin__.float"}, "default_value": 2.5}},
+            "output_data_ports": {}}"#,
     );
     let loaded = rafcon_format::load(d);
     let sm = loaded.machine.as_ref().unwrap();

@@ -59,20 +59,21 @@ fn lint_state(s: &State, path: &StatePath, out: &mut Vec<Diagnostic>) {
         .filter_map(|t| Some((t.from_state.as_ref()?, t.from_outcome?)))
         .collect();
     match &s.kind {
+        // RAFCON compat (spec 4.1): such a state loads and runs, and fails when it is reached.
         StateKind::Execution { script } | StateKind::Decider { script } => match script {
             None => out.push(
-                Diagnostic::error(
+                Diagnostic::warning(
                     "script-missing",
-                    format!("state {} ({:?}) has no script.py: it aborts when it runs", s.id, s.name),
+                    format!("state {} ({:?}) has no script.py: it aborts with a TypeError when it runs", s.id, s.name),
                 )
                 .at(path)
                 .on(Element::Script),
             ),
             Some(src) if !script_defines_execute(src) => out.push(
-                Diagnostic::error(
+                Diagnostic::warning(
                     "script-no-execute",
                     format!(
-                        "script.py of state {} ({:?}) defines no execute(self, inputs, outputs, gvm) function",
+                        "script.py of state {} ({:?}) defines no execute(self, inputs, outputs, gvm) function: it aborts with an AttributeError when it runs",
                         s.id, s.name
                     ),
                 )

@@ -33,6 +33,15 @@ fn quote(s: &State) -> String {
     format!("{} ({:?})", s.id, s.name)
 }
 
+/// A value's rendering in a message, cut when it is long (a default may be a list of millions).
+fn clipped(repr: String) -> String {
+    const MAX: usize = 200;
+    match repr.char_indices().nth(MAX) {
+        Some((cut, _)) => format!("{}…", &repr[..cut]),
+        None => repr,
+    }
+}
+
 impl Checker<'_> {
     fn push(&mut self, severity: Severity, code: &str, element: Element, message: String) {
         self.out.push(Diagnostic::new(severity, code, message).at(self.path).on(element));
@@ -168,7 +177,7 @@ impl Checker<'_> {
                 el,
                 format!(
                     "default value {} of {} {:?} of state {} is not of type {}",
-                    p.default_value.repr(),
+                    clipped(p.default_value.repr()),
                     kind.label(),
                     p.name,
                     quote(s),
@@ -431,7 +440,20 @@ impl Checker<'_> {
         }
     }
 
+    /// RAFCON compat (spec 2.10, 3.5): RAFCON attaches data flows without checks when it loads a machine, so
+    /// a broken data flow is a warning that says what it does at run time; edits refuse to add one all the
+    /// same (they refuse every new diagnostic).
     fn data_flows(&mut self, s: &State, c: &crate::Container) {
+        let first = self.out.len();
+        self.data_flow_rules(s, c);
+        for d in &mut self.out[first..] {
+            if d.code != "data-flow-id-mismatch" {
+                d.severity = Severity::Warning;
+            }
+        }
+    }
+
+    fn data_flow_rules(&mut self, s: &State, c: &crate::Container) {
         let mut seen: HashSet<(StateId, i64, StateId, i64)> = HashSet::new();
         for (id, f) in &c.data_flows {
             let el = Element::DataFlow(*id);
@@ -443,16 +465,35 @@ impl Checker<'_> {
                     format!("data flow key {id} holds data flow id {}", f.id),
                 );
             }
+            let into_output = f.to_state == s.id && s.output_data_ports.contains_key(&f.to_key);
+            // RAFCON compat (spec 5.4): such a source is looked up among the children when it offers no value.
+            let aborts = into_output
+                && !c.states.contains_key(&f.from_state)
+                && !(f.from_state == s.id
+                    && (s.input_data_ports.contains_key(&f.from_key) || c.scoped_variables.contains_key(&f.from_key)));
+            let effect = if aborts {
+                format!(": {} aborts with a KeyError when it computes its outputs", quote(s))
+            } else {
+                ": it delivers nothing".to_string()
+            };
             let Some(source) = self.flow_end(s, c, &el, &what, &f.from_state, f.from_key, End::Source) else {
+                self.add_effect(&effect);
                 continue;
             };
-            let Some(target) = self.flow_end(s, c, &el, &what, &f.to_state, f.to_key, End::Target) else { continue };
+            let Some(target) = self.flow_end(s, c, &el, &what, &f.to_state, f.to_key, End::Target) else {
+                self.add_effect(&effect);
+                continue;
+            };
             if f.from_state == f.to_state && f.from_key == f.to_key {
                 self.err("data-flow-self", el.clone(), format!("{what} connects a port to itself"));
                 continue;
             }
             if source.0 == PortKind::Scoped && target.0 == PortKind::Scoped {
-                self.err("data-flow-scoped-to-scoped", el.clone(), format!("{what} connects two scoped variables"));
+                self.err(
+                    "data-flow-scoped-to-scoped",
+                    el.clone(),
+                    format!("{what} connects two scoped variables: it delivers nothing"),
+                );
                 continue;
             }
             if !seen.insert((f.from_state.clone(), f.from_key.0, f.to_state.clone(), f.to_key.0)) {
@@ -474,6 +515,15 @@ impl Checker<'_> {
                     ),
                 );
             }
+        }
+    }
+}
+
+impl Checker<'_> {
+    /// Appends what a broken data flow does at run time to the diagnostic just reported.
+    fn add_effect(&mut self, effect: &str) {
+        if let Some(d) = self.out.last_mut() {
+            d.message.push_str(effect);
         }
     }
 }

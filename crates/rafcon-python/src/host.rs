@@ -381,14 +381,12 @@ impl PythonHost {
         Ok(p)
     }
 
+    /// RAFCON compat (spec 4.1): a state without `script.py` fails when it runs, with the `TypeError` of
+    /// compiling no text.
     fn missing_script(&self, py: Python<'_>, call: &ScriptCall<'_>) -> ScriptError {
         let msg = format!("state {:?} ({}) has no script.py", call.state.name, call.path);
-        let e = pyo3::exceptions::PyFileNotFoundError::new_err(msg.clone());
-        ScriptError {
-            message: format!("FileNotFoundError: {msg}"),
-            traceback: None,
-            value: from_py(e.value(py).as_any()),
-        }
+        let e = pyo3::exceptions::PyTypeError::new_err(msg.clone());
+        ScriptError { message: format!("TypeError: {msg}"), traceback: None, value: from_py(e.value(py).as_any()) }
     }
 }
 
@@ -448,6 +446,16 @@ impl ScriptHost for PythonHost {
 
     fn make_error(&self, message: &str) -> Value {
         Python::attach(|py| from_py(pyo3::exceptions::PyRuntimeError::new_err(message.to_string()).value(py).as_any()))
+    }
+
+    fn make_exception(&self, class: &str, argument: &str) -> Value {
+        Python::attach(|py| {
+            let made = py.import("builtins").and_then(|b| b.getattr(class)).and_then(|c| c.call1((argument,)));
+            match made {
+                Ok(e) => from_py(&e),
+                Err(_) => self.make_error(&format!("{class}: {argument}")),
+            }
+        })
     }
 
     fn prepare(&self, state: &State, script_file: Option<&Path>) -> Result<(), ScriptError> {

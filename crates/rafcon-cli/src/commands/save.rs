@@ -2,7 +2,8 @@
 
 use crate::machine_args::LibraryArgs;
 use rafcon_format::SaveOptions;
-use std::path::PathBuf;
+use rafcon_model::Diagnostic;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,6 +17,14 @@ pub struct Args {
     /// Save even if the machine has errors.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Whether saving despite the error `d` loses nothing: a library state whose library cannot be found or
+/// loaded keeps its reference (and the outcomes and runtime values of its file) byte for byte, and the
+/// problems inside a library are in files the machine does not write.
+fn keeps_everything(d: &Diagnostic, machine_dir: &Path) -> bool {
+    matches!(d.code.as_str(), "library-missing" | "library-cycle")
+        || d.file.as_ref().is_some_and(|f| !f.starts_with(machine_dir))
 }
 
 pub fn run(args: Args) -> u8 {
@@ -34,9 +43,15 @@ pub fn run(args: Args) -> u8 {
         eprintln!("rafcon save: {} could not be loaded", args.src.display());
         return 1;
     };
-    if loaded.has_errors() && !args.force {
+    let blocking = loaded.diagnostics.iter().filter(|d| d.is_error() && !keeps_everything(d, &loaded.dir)).count();
+    if blocking > 0 && !args.force {
         eprintln!("rafcon save: {} has errors; nothing written (use --force to save anyway)", args.src.display());
         return 1;
+    }
+    for d in loaded.diagnostics.iter().filter(|d| d.code == "library-missing") {
+        let state =
+            d.state_names.clone().or_else(|| d.state_path.as_ref().map(ToString::to_string)).unwrap_or_default();
+        eprintln!("rafcon save: warning: a library of state {state:?} was not found; its reference is saved as it was");
     }
     if args.dest.exists() {
         let occupied = std::fs::read_dir(&args.dest).map(|mut d| d.next().is_some()).unwrap_or(true);

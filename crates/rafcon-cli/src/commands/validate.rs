@@ -15,7 +15,8 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Exit code for unusable input (no such folder, bad options).
+/// Exit code for unusable input: bad options, or no machine to check at all (no folder, no
+/// `statemachine.json`, or one that is not a JSON object).
 pub const EXIT_UNUSABLE: u8 = 2;
 
 pub fn run(args: Args) -> u8 {
@@ -27,7 +28,7 @@ pub fn run(args: Args) -> u8 {
         }
     };
     let loaded = setup.load(&args.dir);
-    let unusable = loaded.diagnostics.iter().any(|d| d.code == "folder-unreadable" && d.state_path.is_none());
+    let unusable = !loaded.machine_found;
     if args.json {
         match serde_json::to_string_pretty(&loaded.diagnostics) {
             Ok(s) => crate::output::println(&s),

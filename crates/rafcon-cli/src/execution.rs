@@ -138,6 +138,7 @@ pub fn value_json(v: &Value) -> J {
         Value::Float(f) if f.is_finite() => json!(f),
         Value::Str(s) => json!(s),
         Value::List(items) | Value::Tuple(items) => J::Array(items.iter().map(value_json).collect()),
+        Value::Numbers(n) => J::Array(n.iter().map(|v| value_json(&v)).collect()),
         Value::Dict(d) => J::Object(
             d.iter()
                 .map(|(k, v)| {

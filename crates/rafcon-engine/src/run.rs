@@ -196,7 +196,7 @@ fn type_mismatch(v: &Value, port: &DataPort) -> bool {
         Value::Int(_) | Value::Float(_) | Value::BigInt(_) => matches!(t, "int" | "float" | "long"),
         Value::Bool(_) => matches!(t, "bool" | "int" | "float"),
         Value::Str(_) => matches!(t, "str" | "unicode" | "basestring"),
-        Value::List(_) => t == "list",
+        Value::List(_) | Value::Numbers(_) => t == "list",
         Value::Tuple(_) => t == "tuple",
         Value::Dict(_) => t == "dict",
         _ => return v.fits_type(&port.data_type) == Some(false),

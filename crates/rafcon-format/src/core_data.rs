@@ -5,7 +5,7 @@ use crate::classes::{self, Class, Resolved};
 use rafcon_model::{
     Container, DataFlow, DataFlowId, DataPort, DataPortId, DataType, Diagnostic, IdMap, Json, LibraryState, Outcome,
     OutcomeId, State, StateId, StateKind, StateType, Transition, TransitionId, Value, reserved_outcomes,
-    value::{convert_default, parse_python_int},
+    value::{JsonSink, convert_default, parse_python_int},
 };
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -536,6 +536,10 @@ pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State>
     };
     let name = match f.get("name") {
         Some(Json::Str(s)) if !s.is_empty() && !s.contains('/') => s.clone(),
+        // RAFCON compat (spec 2.5): a number as a name is turned into its `str`.
+        Some(n @ (Json::Int(_) | Json::Float(_) | Json::Bool(_))) if !matches!(state_type, StateType::Library) => {
+            Value::from_json(n.clone()).repr()
+        }
         other => {
             r.error(
                 "state-name-invalid",
@@ -560,11 +564,17 @@ pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State>
     };
     match f.take("income") {
         None | Some(Json::Null) => {}
+        // A library state's income is not read (RAFCON builds library states without checks).
+        Some(_) if state_type == StateType::Library => {}
         Some(income) => {
             r.element(income, &format!("income of state {label}"), &[Class::Income]);
         }
     }
-    let outcomes = r.outcomes(f.take("outcomes"), &label);
+    let outcomes = match f.take("outcomes") {
+        // RAFCON compat (spec 1.3): no outcomes means the default ones.
+        Some(Json::Null) => rafcon_model::default_outcomes(),
+        outcomes => r.outcomes(outcomes, &label),
+    };
     let mut s = State {
         id: id.clone(),
         name: name.clone(),
@@ -657,68 +667,104 @@ pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State>
     if r.fatal { None } else { Some(s) }
 }
 
-fn q(name: &str) -> (String, Json) {
-    (QUALNAME.to_string(), Json::Str(name.to_string()))
+/// The `core_data.json` of a state as it is written: JSON with the state's values in place, borrowed, so
+/// that a huge default value is written straight from the model.
+pub(crate) enum Out<'a> {
+    Json(Json),
+    Value(&'a Value),
+    /// An object; its entries in the order written.
+    Object(Vec<(String, Out<'a>)>),
+}
+
+impl Out<'_> {
+    /// An object with the entries sorted by key, as `sort_keys=True` writes plain string keys.
+    fn sorted(mut entries: Vec<(String, Out<'_>)>) -> Out<'_> {
+        entries.sort_by(|a, b| a.0.cmp(&b.0));
+        Out::Object(entries)
+    }
+
+    pub fn emit(&self, sink: &mut dyn JsonSink) {
+        match self {
+            Out::Json(j) => rafcon_model::value::emit_json(j, sink),
+            Out::Value(v) => v.encode_into(sink),
+            Out::Object(entries) => {
+                sink.begin_object(entries.len());
+                for (k, v) in entries {
+                    sink.key(k);
+                    v.emit(sink);
+                }
+                sink.end_object();
+            }
+        }
+    }
+}
+
+fn q(name: &str) -> (String, Out<'static>) {
+    (QUALNAME.to_string(), Out::Json(Json::Str(name.to_string())))
 }
 
 fn id_map<'m, K: Copy + Into<i64> + 'm, V: 'm>(
     m: impl IntoIterator<Item = (&'m K, &'m V)>,
-    f: impl Fn(&V) -> Json,
-) -> Json {
+    f: impl Fn(&'m V) -> Out<'m>,
+) -> Out<'m> {
     // Both maps keep the integer ids in order, which is RAFCON's numeric key order.
-    Json::Object(m.into_iter().map(|(k, v)| ((*k).into().to_string(), f(v))).collect())
+    Out::Object(m.into_iter().map(|(k, v)| ((*k).into().to_string(), f(v))).collect())
 }
 
-fn opt_state(s: &Option<StateId>) -> Json {
-    s.as_ref().map_or(Json::Null, |s| Json::Str(s.as_str().to_string()))
+fn json<'a>(j: Json) -> Out<'a> {
+    Out::Json(j)
 }
 
-fn opt_num(n: Option<i64>) -> Json {
-    n.map_or(Json::Null, Json::Int)
+fn opt_state<'a>(s: &Option<StateId>) -> Out<'a> {
+    json(s.as_ref().map_or(Json::Null, |s| Json::Str(s.as_str().to_string())))
 }
 
-fn port_json(p: &DataPort, class: &str) -> Json {
-    Json::sorted_object(vec![
+fn opt_num<'a>(n: Option<i64>) -> Out<'a> {
+    json(n.map_or(Json::Null, Json::Int))
+}
+
+fn port_json<'a>(p: &'a DataPort, class: &str) -> Out<'a> {
+    Out::sorted(vec![
         q(class),
-        ("data_port_id".into(), Json::Int(p.id.0)),
-        ("data_type".into(), Json::Object(vec![("__type__".into(), Json::Str(p.data_type.to_type_string()))])),
-        ("default_value".into(), p.default_value.to_json()),
-        ("name".into(), Json::Str(p.name.clone())),
+        ("data_port_id".into(), json(Json::Int(p.id.0))),
+        ("data_type".into(), json(Json::Object(vec![("__type__".into(), Json::Str(p.data_type.to_type_string()))]))),
+        ("default_value".into(), Out::Value(&p.default_value)),
+        ("name".into(), json(Json::Str(p.name.clone()))),
     ])
 }
 
 /// The `core_data.json` RAFCON writes for `s` (children are not part of it).
-pub(crate) fn encode_state(s: &State) -> Json {
+pub(crate) fn encode_state(s: &State) -> Out<'_> {
     let outcomes = id_map(&s.outcomes, |o: &Outcome| {
-        Json::sorted_object(vec![
+        Out::sorted(vec![
             q(Q_OUTCOME),
-            ("name".into(), Json::Str(o.name.clone())),
-            ("outcome_id".into(), Json::Int(o.id.0)),
+            ("name".into(), json(Json::Str(o.name.clone()))),
+            ("outcome_id".into(), json(Json::Int(o.id.0))),
         ])
     });
     let mut e = vec![
         q(s.state_type().qualname()),
-        ("name".into(), Json::Str(s.name.clone())),
+        ("name".into(), json(Json::Str(s.name.clone()))),
         ("outcomes".into(), outcomes),
-        ("state_id".into(), Json::Str(s.id.as_str().to_string())),
+        ("state_id".into(), json(Json::Str(s.id.as_str().to_string()))),
     ];
     if let StateKind::Library(l) = &s.kind {
-        let values = |m: &IdMap<DataPortId, Value>| id_map(m, Value::to_json);
-        let flags = |m: &IdMap<DataPortId, bool>| id_map(m, |b: &bool| Json::Bool(*b));
+        let values = |m| id_map(m, Out::Value);
+        let flags = |m| id_map(m, |b: &bool| json(Json::Bool(*b)));
         e.extend([
-            ("library_path".into(), Json::Str(l.library_path.clone())),
-            ("library_name".into(), Json::Str(l.library_name.clone())),
-            ("version".into(), l.version.as_ref().map_or(Json::Null, |v| Json::Str(v.clone()))),
+            ("library_path".into(), json(Json::Str(l.library_path.clone()))),
+            ("library_name".into(), json(Json::Str(l.library_name.clone()))),
+            ("version".into(), json(l.version.as_ref().map_or(Json::Null, |v| Json::Str(v.clone())))),
             ("input_data_port_runtime_values".into(), values(&l.input_data_port_runtime_values)),
             ("use_runtime_value_input_data_ports".into(), flags(&l.use_runtime_value_input_data_ports)),
             ("output_data_port_runtime_values".into(), values(&l.output_data_port_runtime_values)),
             ("use_runtime_value_output_data_ports".into(), flags(&l.use_runtime_value_output_data_ports)),
         ]);
-        return Json::sorted_object(e);
+        return Out::sorted(e);
     }
     e.extend([
-        ("description".into(), s.description.as_ref().map_or(Json::Null, |d| Json::Str(d.clone()))),
-        ("income".into(), Json::Object(vec![q(Q_INCOME)])),
+        ("description".into(), json(s.description.as_ref().map_or(Json::Null, |d| Json::Str(d.clone())))),
+        ("income".into(), Out::Object(vec![q(Q_INCOME)])),
         ("input_data_ports".into(), id_map(&s.input_data_ports, |p| port_json(p, Q_INPUT))),
         ("output_data_ports".into(), id_map(&s.output_data_ports, |p| port_json(p, Q_OUTPUT))),
     ]);
@@ -728,30 +774,30 @@ pub(crate) fn encode_state(s: &State) -> Json {
             (
                 "transitions".into(),
                 id_map(&c.transitions, |t: &Transition| {
-                    Json::sorted_object(vec![
+                    Out::sorted(vec![
                         q(Q_TRANSITION),
                         ("from_outcome".into(), opt_num(t.from_outcome.map(|o| o.0))),
                         ("from_state".into(), opt_state(&t.from_state)),
                         ("to_outcome".into(), opt_num(t.to_outcome.map(|o| o.0))),
                         ("to_state".into(), opt_state(&t.to_state)),
-                        ("transition_id".into(), Json::Int(t.id.0)),
+                        ("transition_id".into(), json(Json::Int(t.id.0))),
                     ])
                 }),
             ),
             (
                 "data_flows".into(),
                 id_map(&c.data_flows, |f: &DataFlow| {
-                    Json::sorted_object(vec![
+                    Out::sorted(vec![
                         q(Q_DATA_FLOW),
-                        ("data_flow_id".into(), Json::Int(f.id.0)),
-                        ("from_key".into(), Json::Int(f.from_key.0)),
-                        ("from_state".into(), Json::Str(f.from_state.as_str().to_string())),
-                        ("to_key".into(), Json::Int(f.to_key.0)),
-                        ("to_state".into(), Json::Str(f.to_state.as_str().to_string())),
+                        ("data_flow_id".into(), json(Json::Int(f.id.0))),
+                        ("from_key".into(), json(Json::Int(f.from_key.0))),
+                        ("from_state".into(), json(Json::Str(f.from_state.as_str().to_string()))),
+                        ("to_key".into(), json(Json::Int(f.to_key.0))),
+                        ("to_state".into(), json(Json::Str(f.to_state.as_str().to_string()))),
                     ])
                 }),
             ),
         ]);
     }
-    Json::sorted_object(e)
+    Out::sorted(e)
 }

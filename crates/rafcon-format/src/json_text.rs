@@ -3,11 +3,15 @@
 
 use rafcon_model::Json;
 use rafcon_model::value::float_repr;
+use rafcon_model::value::{JsonSink, ListBuilder};
 use std::fmt::Write;
 
 /// Deeper nesting than this is refused (Python's own limit is similar); it keeps hostile files from
 /// exhausting the stack.
 const MAX_DEPTH: usize = 512;
+
+/// Arrays and objects longer than this are counted ahead (see `Parser::reserve_rest`).
+const LONG: usize = 4096;
 
 /// A syntax error with its 1-based line and column.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -29,6 +33,15 @@ pub fn parse(text: &str) -> Result<Json, JsonError> {
         return Err(p.error("extra data after the JSON value"));
     }
     Ok(v)
+}
+
+/// A short vector is cut to its length: a vector's first allocation holds four items, and the many tiny
+/// objects of meta and semantic data (two keys, two coordinates) would carry that slack. Long ones were
+/// allocated at their size.
+fn fit<T>(v: &mut Vec<T>) {
+    if v.len() < v.capacity() && v.len() <= LONG {
+        v.shrink_to_fit();
+    }
 }
 
 struct Parser<'a> {
@@ -107,9 +120,13 @@ impl Parser<'_> {
             entries.push((key, v));
             self.ws();
             match self.s.get(self.i) {
-                Some(b',') => self.i += 1,
+                Some(b',') => {
+                    self.i += 1;
+                    self.reserve_rest(&mut entries);
+                }
                 Some(b'}') => {
                     self.i += 1;
+                    fit(&mut entries);
                     return Ok(Json::Object(entries));
                 }
                 _ => return Err(self.error("expecting ',' delimiter or '}'")),
@@ -119,25 +136,63 @@ impl Parser<'_> {
 
     fn array(&mut self, depth: usize) -> Result<Json, JsonError> {
         self.i += 1;
-        let mut items = Vec::new();
+        // A long array of numbers is kept packed (4 or 8 bytes an item instead of a node of 32).
+        let mut items = ListBuilder::default();
         self.ws();
-        if self.s.get(self.i) == Some(&b']') {
-            self.i += 1;
-            return Ok(Json::Array(items));
-        }
-        loop {
-            self.ws();
-            items.push(self.value(depth + 1)?);
-            self.ws();
-            match self.s.get(self.i) {
-                Some(b',') => self.i += 1,
-                Some(b']') => {
-                    self.i += 1;
-                    return Ok(Json::Array(items));
+        if self.s.get(self.i) != Some(&b']') {
+            loop {
+                self.ws();
+                items.push(self.value(depth + 1)?);
+                self.ws();
+                match self.s.get(self.i) {
+                    Some(b',') => {
+                        self.i += 1;
+                        if items.len() == LONG {
+                            items.reserve(self.count_rest());
+                        }
+                    }
+                    Some(b']') => break,
+                    _ => return Err(self.error("expecting ',' delimiter or ']'")),
                 }
-                _ => return Err(self.error("expecting ',' delimiter or ']'")),
             }
         }
+        self.i += 1;
+        Ok(match items.finish() {
+            Ok(n) => Json::Numbers(Box::new(n)),
+            Err(items) => Json::Array(items),
+        })
+    }
+
+    /// A long array or object is counted ahead once, so that its vector is allocated at its size: growing
+    /// it by doubling would copy it repeatedly and leave the old buffers to the allocator (a list of ten
+    /// million numbers then needed twice its memory).
+    fn reserve_rest<T>(&self, v: &mut Vec<T>) {
+        if v.len() == LONG {
+            v.reserve(self.count_rest());
+        }
+    }
+
+    /// How many items follow at this level, from just after a `,` up to the closing bracket (a hint: the
+    /// parse itself checks the syntax).
+    fn count_rest(&self) -> usize {
+        let (s, mut i, mut depth, mut n) = (self.s, self.i, 0usize, 1usize);
+        while i < s.len() {
+            match s[i] {
+                b'"' => {
+                    i += 1;
+                    while i < s.len() && s[i] != b'"' {
+                        i += if s[i] == b'\\' { 2 } else { 1 };
+                    }
+                }
+                b'[' | b'{' => depth += 1,
+                b']' | b'}' if depth == 0 => return n,
+                b']' | b'}' => depth -= 1,
+                b',' if depth == 0 => n += 1,
+                _ => {}
+            }
+            i += 1;
+        }
+        n
     }
 
     fn hex4(&mut self) -> Result<u32, JsonError> {
@@ -258,89 +313,181 @@ impl Parser<'_> {
 /// Writes `j` exactly as RAFCON does: 4-space indent, `", "` between items (so lines end in a space),
 /// `": "` after keys, non-ASCII escaped, no final newline. Object entries are written in their order.
 pub fn write(j: &Json) -> String {
-    let mut out = String::with_capacity(1024);
-    write_value(j, 0, &mut out);
-    out
-}
-
-fn indent(level: usize, out: &mut String) {
-    out.push('\n');
-    for _ in 0..level {
-        out.push_str("    ");
+    let mut w = Writer::new(Vec::with_capacity(1024));
+    rafcon_model::value::emit_json(j, &mut w);
+    match w.finish() {
+        // Only ASCII is written.
+        Ok(bytes) => String::from_utf8(bytes).unwrap_or_default(),
+        Err(_) => String::new(),
     }
 }
 
-fn write_value(j: &Json, level: usize, out: &mut String) {
-    match j {
-        Json::Null => out.push_str("null"),
-        Json::Bool(true) => out.push_str("true"),
-        Json::Bool(false) => out.push_str("false"),
-        Json::Int(i) => {
-            let _ = write!(out, "{i}");
+/// A [`JsonSink`] that writes RAFCON's JSON text to `out` as it is produced, so that a huge value is
+/// written without a copy of it in memory. The first write error is kept and returned by
+/// [`Writer::finish`]; later writes are skipped.
+pub struct Writer<W: std::io::Write> {
+    out: W,
+    /// The open arrays and objects: whether the next item is the first, whether it is empty.
+    open: Vec<Open>,
+    error: Option<std::io::Error>,
+}
+
+struct Open {
+    first: bool,
+    empty: bool,
+    object: bool,
+}
+
+impl<W: std::io::Write> Writer<W> {
+    pub fn new(out: W) -> Writer<W> {
+        Writer { out, open: Vec::new(), error: None }
+    }
+
+    /// The output, or the first error writing it.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if self.error.is_none()
+            && let Err(e) = self.out.flush()
+        {
+            self.error = Some(e);
         }
-        Json::BigInt(s) => out.push_str(s),
-        Json::Float(f) => out.push_str(&float_repr(*f)),
-        Json::Str(s) => write_string(s, out),
-        Json::Array(items) => {
-            if items.is_empty() {
-                out.push_str("[]");
-                return;
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(self.out),
+        }
+    }
+
+    fn bytes(&mut self, b: &[u8]) {
+        if self.error.is_none()
+            && let Err(e) = self.out.write_all(b)
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn newline(&mut self) {
+        self.bytes(b"\n");
+        for _ in 0..self.open.len() {
+            self.bytes(b"    ");
+        }
+    }
+
+    /// What comes before an item of an array (an object's values follow their key).
+    fn before_value(&mut self) {
+        if let Some(o) = self.open.last_mut()
+            && !o.object
+        {
+            let first = std::mem::replace(&mut o.first, false);
+            if !first {
+                self.bytes(b", ");
             }
-            out.push('[');
-            for (i, v) in items.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
+            self.newline();
+        }
+    }
+
+    fn leaf(&mut self, text: &[u8]) {
+        self.before_value();
+        self.bytes(text);
+    }
+
+    fn begin(&mut self, len: usize, object: bool) {
+        self.before_value();
+        self.bytes(match (object, len) {
+            (true, 0) => b"{}",
+            (true, _) => b"{",
+            (false, 0) => b"[]",
+            (false, _) => b"[",
+        });
+        self.open.push(Open { first: true, empty: len == 0, object });
+    }
+
+    fn end(&mut self) {
+        if let Some(o) = self.open.pop()
+            && !o.empty
+        {
+            self.newline();
+            self.bytes(if o.object { b"}" } else { b"]" });
+        }
+    }
+
+    /// Python's `ensure_ascii` string encoding: everything outside printable ASCII as `\uXXXX` (lowercase
+    /// hex, surrogate pairs beyond the BMP). Runs of plain characters are written as they are.
+    fn string(&mut self, s: &str) {
+        self.bytes(b"\"");
+        let mut plain = 0;
+        for (i, c) in s.char_indices() {
+            let escaped: Option<&[u8]> = match c {
+                '"' => Some(b"\\\""),
+                '\\' => Some(b"\\\\"),
+                '\n' => Some(b"\\n"),
+                '\r' => Some(b"\\r"),
+                '\t' => Some(b"\\t"),
+                '\u{8}' => Some(b"\\b"),
+                '\u{c}' => Some(b"\\f"),
+                ' '..='~' => continue,
+                _ => None,
+            };
+            self.bytes(&s.as_bytes()[plain..i]);
+            plain = i + c.len_utf8();
+            match escaped {
+                Some(e) => self.bytes(e),
+                None => {
+                    let mut buf = [0u16; 2];
+                    for unit in c.encode_utf16(&mut buf) {
+                        self.bytes(format!("\\u{unit:04x}").as_bytes());
+                    }
                 }
-                indent(level + 1, out);
-                write_value(v, level + 1, out);
             }
-            indent(level, out);
-            out.push(']');
         }
-        Json::Object(entries) => {
-            if entries.is_empty() {
-                out.push_str("{}");
-                return;
-            }
-            out.push('{');
-            for (i, (k, v)) in entries.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                indent(level + 1, out);
-                write_string(k, out);
-                out.push_str(": ");
-                write_value(v, level + 1, out);
-            }
-            indent(level, out);
-            out.push('}');
-        }
+        self.bytes(&s.as_bytes()[plain..]);
+        self.bytes(b"\"");
     }
 }
 
-/// Python's `ensure_ascii` string encoding: everything outside printable ASCII as `\uXXXX` (lowercase hex,
-/// surrogate pairs beyond the BMP).
-fn write_string(s: &str, out: &mut String) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            '\u{8}' => out.push_str("\\b"),
-            '\u{c}' => out.push_str("\\f"),
-            ' '..='~' => out.push(c),
-            c => {
-                let mut buf = [0u16; 2];
-                for unit in c.encode_utf16(&mut buf) {
-                    let _ = write!(out, "\\u{unit:04x}");
-                }
+impl<W: std::io::Write> JsonSink for Writer<W> {
+    fn null(&mut self) {
+        self.leaf(b"null");
+    }
+    fn bool(&mut self, b: bool) {
+        self.leaf(if b { b"true" } else { b"false" });
+    }
+    fn int(&mut self, i: i64) {
+        let mut buf = String::new();
+        let _ = write!(buf, "{i}");
+        self.leaf(buf.as_bytes());
+    }
+    fn big_int(&mut self, digits: &str) {
+        self.leaf(digits.as_bytes());
+    }
+    fn float(&mut self, f: f64) {
+        self.leaf(float_repr(f).as_bytes());
+    }
+    fn str(&mut self, s: &str) {
+        self.before_value();
+        self.string(s);
+    }
+    fn begin_array(&mut self, len: usize) {
+        self.begin(len, false);
+    }
+    fn end_array(&mut self) {
+        self.end();
+    }
+    fn begin_object(&mut self, len: usize) {
+        self.begin(len, true);
+    }
+    fn key(&mut self, k: &str) {
+        if let Some(o) = self.open.last_mut() {
+            let first = std::mem::replace(&mut o.first, false);
+            if !first {
+                self.bytes(b", ");
             }
         }
+        self.newline();
+        self.string(k);
+        self.bytes(b": ");
     }
-    out.push('"');
+    fn end_object(&mut self) {
+        self.end();
+    }
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 use crate::core_data::encode_state;
 use crate::json_text;
 use crate::storage_id::storage_id;
+use rafcon_model::value::JsonSink;
 use rafcon_model::{Json, State, StateKind, StateMachine, Value};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -46,6 +47,15 @@ fn write_file(path: &Path, content: &str) -> Result<(), SaveError> {
     io(path, std::fs::write(path, content))
 }
 
+/// Writes a JSON file as it is produced (no copy of its text in memory).
+fn write_json(path: &Path, emit: impl FnOnce(&mut dyn JsonSink)) -> Result<(), SaveError> {
+    refuse_special(path)?;
+    let file = io(path, std::fs::File::create(path))?;
+    let mut w = json_text::Writer::new(std::io::BufWriter::with_capacity(1 << 16, file));
+    emit(&mut w);
+    io(path, w.finish().map(drop))
+}
+
 /// A FIFO, socket or device where a file is to be written is refused (writing would block, or go
 /// somewhere else).
 fn refuse_special(path: &Path) -> Result<(), SaveError> {
@@ -82,7 +92,7 @@ pub fn save_with(sm: &StateMachine, dir: &Path, opts: SaveOptions) -> Result<(),
     ]);
     write_file(&dir.join("statemachine.json"), &json_text::write(&header))?;
     if matches!(&sm.meta, Value::Dict(d) if !d.is_empty()) {
-        write_file(&dir.join("sm_meta_data.json"), &json_text::write(&sm.meta.to_json()))?;
+        write_json(&dir.join("sm_meta_data.json"), |w| sm.meta.encode_into(w))?;
     }
     save_state(&sm.root, dir, opts)
 }
@@ -116,15 +126,15 @@ pub fn folders_of(
 }
 
 fn save_state(s: &State, dir: &Path, opts: SaveOptions) -> Result<(), SaveError> {
-    write_file(&dir.join("core_data.json"), &json_text::write(&encode_state(s)))?;
+    write_json(&dir.join("core_data.json"), |w| encode_state(s).emit(w))?;
     if let StateKind::Execution { script: Some(src) } | StateKind::Decider { script: Some(src) } = &s.kind {
         write_file(&dir.join("script.py"), src)?;
     }
     if matches!(&s.semantic_data, Value::Dict(d) if !d.is_empty()) {
-        write_file(&dir.join("semantic_data.json"), &json_text::write(&s.semantic_data.to_json()))?;
+        write_json(&dir.join("semantic_data.json"), |w| s.semantic_data.encode_into(w))?;
     }
     if !s.meta.is_none() {
-        write_file(&dir.join("meta_data.json"), &json_text::write(&s.meta.to_json()))?;
+        write_json(&dir.join("meta_data.json"), |w| s.meta.encode_into(w))?;
     }
     let Some(c) = s.container() else { return Ok(()) };
     let children: Vec<(PathBuf, &State)> =

@@ -5,10 +5,12 @@
 
 mod json;
 mod literal;
+mod numbers;
 mod repr;
 
-pub use json::Json;
+pub use json::{Json, JsonSink, emit_json};
 pub use literal::{convert_default, literal_eval, parse_python_int};
+pub use numbers::{ListBuilder, ListItem, Numbers, PACKED_MIN};
 pub use repr::float_repr;
 
 use std::any::Any;
@@ -180,6 +182,8 @@ pub enum Value {
     Float(f64),
     Str(String),
     List(Vec<Value>),
+    /// A long list of numbers, stored packed (see [`Numbers`]): also a Python `list`.
+    Numbers(Box<Numbers>),
     Tuple(Vec<Value>),
     Set(Vec<Value>),
     Dict(Dict),
@@ -203,6 +207,8 @@ impl PartialEq for Value {
             (Float(a), Float(b)) => a.to_bits() == b.to_bits(),
             (Str(a), Str(b)) => a == b,
             (List(a), List(b)) | (Tuple(a), Tuple(b)) | (Set(a), Set(b)) => a == b,
+            (Numbers(a), Numbers(b)) => a == b,
+            (List(a), Numbers(b)) | (Numbers(b), List(a)) => numbers::same_items(a, b),
             (Dict(a), Dict(b)) => a == b,
             (Type(a), Type(b)) => a == b,
             (Object(a), Object(b)) => a == b,
@@ -286,7 +292,7 @@ impl Value {
             Value::Int(_) | Value::BigInt(_) => "int".into(),
             Value::Float(_) => "float".into(),
             Value::Str(_) => "str".into(),
-            Value::List(_) => "list".into(),
+            Value::List(_) | Value::Numbers(_) => "list".into(),
             Value::Tuple(_) => "tuple".into(),
             Value::Set(_) => "set".into(),
             Value::Dict(_) => "dict".into(),
@@ -306,6 +312,11 @@ impl Value {
     /// The jsonconversion encoding of the value (tuples and types tagged, keys sorted as RAFCON writes them).
     pub fn to_json(&self) -> Json {
         json::encode(self)
+    }
+
+    /// The same encoding, emitted into a sink (written to a file without building the tree).
+    pub fn encode_into(&self, sink: &mut dyn JsonSink) {
+        json::encode_into(self, sink)
     }
 
     /// Decodes a jsonconversion tree (spec 2.3: tags resolved, int-like keys turned into ints).

@@ -149,6 +149,13 @@ pub fn to_py<'py>(py: Python<'py>, v: &Value, copy: bool) -> PyResult<Bound<'py,
             }
             l.into_any()
         }
+        Value::Numbers(n) => {
+            let l = PyList::empty(py);
+            for i in n.iter() {
+                l.append(to_py(py, &i, copy)?)?;
+            }
+            l.into_any()
+        }
         Value::Tuple(items) => {
             let v: Vec<Bound<'py, PyAny>> = items.iter().map(|i| to_py(py, i, copy)).collect::<PyResult<_>>()?;
             PyTuple::new(py, v)?.into_any()

@@ -1,7 +1,7 @@
 //! A JSON tree that keeps what Python's `json` keeps (int vs float, big ints, NaN, key order) and the
 //! jsonconversion encoding of [`Value`]s into it (spec 2.3).
 
-use super::{DataType, Dict, Key, ObjectValue, Value, parse_python_int};
+use super::{DataType, Dict, Key, Numbers, ObjectValue, Value, parse_python_int};
 use std::sync::Arc;
 
 /// A parsed JSON document. Object entries keep their order; writers emit them in that order, so the
@@ -16,6 +16,8 @@ pub enum Json {
     Float(f64),
     Str(String),
     Array(Vec<Json>),
+    /// A long array of numbers, stored packed (what the parser makes of a list of millions of ints).
+    Numbers(Box<Numbers>),
     Object(Vec<(String, Json)>),
 }
 
@@ -54,7 +56,7 @@ impl Json {
             Json::Int(_) | Json::BigInt(_) => "an integer",
             Json::Float(_) => "a float",
             Json::Str(_) => "a string",
-            Json::Array(_) => "an array",
+            Json::Array(_) | Json::Numbers(_) => "an array",
             Json::Object(_) => "an object",
         }
     }
@@ -66,41 +68,234 @@ impl Json {
     }
 }
 
+impl super::ListItem for Json {
+    fn number(&self) -> Option<Value> {
+        match self {
+            Json::Int(i) => Some(Value::Int(*i)),
+            Json::Float(f) => Some(Value::Float(*f)),
+            _ => None,
+        }
+    }
+    fn from_number(v: Value) -> Json {
+        match v {
+            Value::Float(f) => Json::Float(f),
+            v => Json::Int(v.as_i64().unwrap_or_default()),
+        }
+    }
+}
+
+/// Where a JSON document goes, value by value: a tree ([`encode`]) or a file written as it is produced (the
+/// format crate's writer), so that saving a huge value needs no copy of it.
+pub trait JsonSink {
+    fn null(&mut self);
+    fn bool(&mut self, b: bool);
+    fn int(&mut self, i: i64);
+    /// An integer beyond `i64`, as its digits.
+    fn big_int(&mut self, digits: &str);
+    fn float(&mut self, f: f64);
+    fn str(&mut self, s: &str);
+    /// An array of `len` items follows, then [`JsonSink::end_array`].
+    fn begin_array(&mut self, len: usize);
+    fn end_array(&mut self);
+    /// An object of `len` entries follows, each a [`JsonSink::key`] and a value, then
+    /// [`JsonSink::end_object`].
+    fn begin_object(&mut self, len: usize);
+    fn key(&mut self, k: &str);
+    fn end_object(&mut self);
+    /// An array of packed numbers.
+    fn numbers(&mut self, n: &Numbers) {
+        self.begin_array(n.len());
+        match n {
+            Numbers::Small(s) => s.iter().for_each(|i| self.int(i64::from(*i))),
+            Numbers::Ints(s) => s.iter().for_each(|i| self.int(*i)),
+            Numbers::Floats(s) => s.iter().for_each(|f| self.float(*f)),
+        }
+        self.end_array();
+    }
+}
+
+/// Emits a JSON tree into a sink.
+pub fn emit_json(j: &Json, sink: &mut dyn JsonSink) {
+    match j {
+        Json::Null => sink.null(),
+        Json::Bool(b) => sink.bool(*b),
+        Json::Int(i) => sink.int(*i),
+        Json::BigInt(s) => sink.big_int(s),
+        Json::Float(f) => sink.float(*f),
+        Json::Str(s) => sink.str(s),
+        Json::Array(items) => {
+            sink.begin_array(items.len());
+            for v in items {
+                emit_json(v, sink);
+            }
+            sink.end_array();
+        }
+        Json::Numbers(n) => sink.numbers(n),
+        Json::Object(entries) => {
+            sink.begin_object(entries.len());
+            for (k, v) in entries {
+                sink.key(k);
+                emit_json(v, sink);
+            }
+            sink.end_object();
+        }
+    }
+}
+
 /// jsonconversion's encoding of a value.
 pub fn encode(v: &Value) -> Json {
+    let mut tree = Tree::default();
+    encode_into(v, &mut tree);
+    tree.done.unwrap_or(Json::Null)
+}
+
+/// jsonconversion's encoding of a value, emitted into a sink: tuples and sets tagged, dict keys in
+/// RAFCON's order (ints numerically, then strings), object fields sorted.
+pub fn encode_into(v: &Value, sink: &mut dyn JsonSink) {
     match v {
-        Value::None => Json::Null,
-        Value::Bool(b) => Json::Bool(*b),
-        Value::Int(i) => Json::Int(*i),
-        Value::BigInt(s) => Json::BigInt(s.to_string()),
-        Value::Float(f) => Json::Float(*f),
-        Value::Str(s) => Json::Str(s.clone()),
-        Value::List(items) => Json::Array(items.iter().map(encode).collect()),
-        Value::Tuple(items) => tagged(TUPLE, items),
-        Value::Set(items) => tagged(SET, items),
-        // BTreeMap order is RAFCON's order: ints numerically, then strings.
-        Value::Dict(d) => Json::Object(d.iter().map(|(k, v)| (k.to_json_key(), encode(v))).collect()),
-        Value::Type(t) => Json::Object(vec![(TYPE_TAG.into(), Json::Str(t.to_type_string()))]),
+        Value::None => sink.null(),
+        Value::Bool(b) => sink.bool(*b),
+        Value::Int(i) => sink.int(*i),
+        Value::BigInt(s) => sink.big_int(s),
+        Value::Float(f) => sink.float(*f),
+        Value::Str(s) => sink.str(s),
+        Value::List(items) => {
+            sink.begin_array(items.len());
+            for v in items {
+                encode_into(v, sink);
+            }
+            sink.end_array();
+        }
+        Value::Numbers(n) => sink.numbers(n),
+        Value::Tuple(items) => tagged(TUPLE, items, sink),
+        Value::Set(items) => tagged(SET, items, sink),
+        // The dict's order is RAFCON's order: ints numerically, then strings.
+        Value::Dict(d) => {
+            sink.begin_object(d.len());
+            let mut key = String::new();
+            for (k, v) in d.iter() {
+                match k {
+                    Key::Int(i) => {
+                        key.clear();
+                        key.push_str(&i.to_string());
+                        sink.key(&key);
+                    }
+                    Key::Str(s) => sink.key(s),
+                }
+                encode_into(v, sink);
+            }
+            sink.end_object();
+        }
+        Value::Type(t) => {
+            sink.begin_object(1);
+            sink.key(TYPE_TAG);
+            sink.str(&t.to_type_string());
+            sink.end_object();
+        }
         Value::Object(o) => {
-            let mut entries: Vec<(String, Json)> = o.fields.iter().map(|(k, v)| (k.clone(), encode(v))).collect();
-            entries.push((QUALNAME.into(), Json::Str(o.qualname.clone())));
-            Json::sorted_object(entries)
+            let mut fields: Vec<(&str, Option<&Value>)> =
+                o.fields.iter().filter(|(k, _)| k != QUALNAME).map(|(k, v)| (k.as_str(), Some(v))).collect();
+            fields.push((QUALNAME, None));
+            fields.sort_by(|a, b| a.0.cmp(b.0));
+            sink.begin_object(fields.len());
+            for (k, v) in fields {
+                sink.key(k);
+                match v {
+                    Some(v) => encode_into(v, sink),
+                    None => sink.str(&o.qualname),
+                }
+            }
+            sink.end_object();
         }
         Value::Opaque(o) => match o.0.to_value() {
-            Some(plain) => encode(&plain),
-            None => Json::sorted_object(vec![
-                (QUALNAME.into(), Json::Str(o.0.type_name())),
-                ("repr".into(), Json::Str(o.0.repr())),
-            ]),
+            Some(plain) => encode_into(&plain, sink),
+            None => {
+                sink.begin_object(2);
+                sink.key(QUALNAME);
+                sink.str(&o.0.type_name());
+                sink.key("repr");
+                sink.str(&o.0.repr());
+                sink.end_object();
+            }
         },
     }
 }
 
-fn tagged(qualname: &str, items: &[Value]) -> Json {
-    Json::Object(vec![
-        (QUALNAME.into(), Json::Str(qualname.into())),
-        ("items".into(), Json::Array(items.iter().map(encode).collect())),
-    ])
+fn tagged(qualname: &str, items: &[Value], sink: &mut dyn JsonSink) {
+    sink.begin_object(2);
+    sink.key(QUALNAME);
+    sink.str(qualname);
+    sink.key("items");
+    sink.begin_array(items.len());
+    for v in items {
+        encode_into(v, sink);
+    }
+    sink.end_array();
+    sink.end_object();
+}
+
+/// A sink that builds the tree.
+#[derive(Default)]
+struct Tree {
+    open: Vec<(Json, Option<String>)>,
+    done: Option<Json>,
+}
+
+impl Tree {
+    fn put(&mut self, j: Json) {
+        match self.open.last_mut() {
+            Some((Json::Array(items), _)) => items.push(j),
+            Some((Json::Object(entries), key)) => entries.push((key.take().unwrap_or_default(), j)),
+            _ => self.done = Some(j),
+        }
+    }
+
+    fn close(&mut self) {
+        if let Some((j, _)) = self.open.pop() {
+            self.put(j);
+        }
+    }
+}
+
+impl JsonSink for Tree {
+    fn null(&mut self) {
+        self.put(Json::Null);
+    }
+    fn bool(&mut self, b: bool) {
+        self.put(Json::Bool(b));
+    }
+    fn int(&mut self, i: i64) {
+        self.put(Json::Int(i));
+    }
+    fn big_int(&mut self, digits: &str) {
+        self.put(Json::BigInt(digits.to_string()));
+    }
+    fn float(&mut self, f: f64) {
+        self.put(Json::Float(f));
+    }
+    fn str(&mut self, s: &str) {
+        self.put(Json::Str(s.to_string()));
+    }
+    fn begin_array(&mut self, len: usize) {
+        self.open.push((Json::Array(Vec::with_capacity(len)), None));
+    }
+    fn end_array(&mut self) {
+        self.close();
+    }
+    fn begin_object(&mut self, len: usize) {
+        self.open.push((Json::Object(Vec::with_capacity(len)), None));
+    }
+    fn key(&mut self, k: &str) {
+        if let Some((_, key)) = self.open.last_mut() {
+            *key = Some(k.to_string());
+        }
+    }
+    fn end_object(&mut self) {
+        self.close();
+    }
+    fn numbers(&mut self, n: &Numbers) {
+        self.put(Json::Numbers(Box::new(n.clone())));
+    }
 }
 
 /// jsonconversion's decoding (spec 2.3): `__jsonqualname__` objects, `__type__` objects, else a dict whose
@@ -131,6 +326,7 @@ fn decode_with(j: Json, keys: Keys) -> Value {
         Json::Float(f) => Value::Float(f),
         Json::Str(s) => Value::Str(s),
         Json::Array(items) => Value::List(items.into_iter().map(|v| decode_with(v, keys)).collect()),
+        Json::Numbers(n) => Value::Numbers(n),
         Json::Object(entries) => decode_object(entries, keys),
     }
 }
@@ -152,9 +348,14 @@ fn decode_object(entries: Vec<(String, Json)>, keys: Keys) -> Value {
             && (short == "tuple" || short == "set")
             && fields.len() == 1
             && fields[0].0 == "items"
-            && matches!(fields[0].1, Value::List(_))
-            && let Some((_, Value::List(items))) = fields.pop()
+            && matches!(fields[0].1, Value::List(_) | Value::Numbers(_))
+            && let Some((_, list)) = fields.pop()
         {
+            let items = match list {
+                Value::Numbers(n) => n.to_values(),
+                Value::List(items) => items,
+                _ => Vec::new(),
+            };
             return if short == "tuple" { Value::Tuple(items) } else { Value::Set(items) };
         }
         return Value::Object(Box::new(ObjectValue { qualname: q, fields }));
@@ -197,6 +398,13 @@ impl serde::Serialize for Json {
                 let mut seq = s.serialize_seq(Some(items.len()))?;
                 for i in items {
                     seq.serialize_element(i)?;
+                }
+                seq.end()
+            }
+            Json::Numbers(n) => {
+                let mut seq = s.serialize_seq(Some(n.len()))?;
+                for v in n.iter() {
+                    seq.serialize_element(&encode(&v))?;
                 }
                 seq.end()
             }

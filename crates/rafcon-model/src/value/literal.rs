@@ -1,7 +1,7 @@
 //! Python literal parsing: `int()` for keys, `ast.literal_eval` for defaults, and RAFCON's string→type
 //! conversion of default values (spec 1.4).
 
-use super::{DataType, Dict, Key, Value};
+use super::{DataType, Dict, Key, ListBuilder, Value};
 
 /// Python's `int(s)` for base-10 strings: surrounding whitespace, a sign, digits with single underscores
 /// between them. Values beyond `i64` are not ints here (they stay strings).
@@ -119,8 +119,7 @@ impl Parser<'_> {
         match c {
             b'[' => {
                 self.i += 1;
-                let items = self.items(b']')?;
-                Ok(Value::List(items))
+                self.list()
             }
             b'(' => {
                 self.i += 1;
@@ -154,20 +153,25 @@ impl Parser<'_> {
         }
     }
 
-    fn items(&mut self, close: u8) -> Result<Vec<Value>, String> {
-        let mut items = Vec::new();
+    /// A list's items after `[`; a long list of numbers is kept packed.
+    fn list(&mut self) -> Result<Value, String> {
+        let mut b = ListBuilder::default();
         loop {
-            if self.eat(close) {
-                return Ok(items);
+            if self.eat(b']') {
+                break;
             }
-            items.push(self.atom()?);
+            b.push(self.atom()?);
             if !self.eat(b',') {
-                if self.eat(close) {
-                    return Ok(items);
+                if self.eat(b']') {
+                    break;
                 }
-                return Err(format!("expected ',' or '{}'", close as char));
+                return Err("expected ',' or ']'".into());
             }
         }
+        Ok(match b.finish() {
+            Ok(n) => Value::Numbers(Box::new(n)),
+            Err(items) => Value::List(items),
+        })
     }
 
     fn brace(&mut self) -> Result<Value, String> {
@@ -361,7 +365,7 @@ pub fn convert_default(s: &str, ty: &DataType) -> Result<Value, String> {
             let v = literal_eval(s).map_err(fail)?;
             let ok = matches!(
                 (ty.name(), &v),
-                ("list", Value::List(_)) | ("dict", Value::Dict(_)) | ("tuple", Value::Tuple(_))
+                ("list", Value::List(_) | Value::Numbers(_)) | ("dict", Value::Dict(_)) | ("tuple", Value::Tuple(_))
             );
             if ok { Ok(v) } else { Err(fail(format!("invalid syntax: {s}"))) }
         }

@@ -118,6 +118,7 @@ pub fn write_repr(v: &Value, out: &mut String) {
         }
         Value::Str(s) => str_repr(s, out),
         Value::List(items) => seq_repr(items, "[", "]", out),
+        Value::Numbers(n) => seq_repr(&n.to_values(), "[", "]", out),
         Value::Tuple(items) if items.len() == 1 => {
             out.push('(');
             write_repr(&items[0], out);

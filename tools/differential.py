@@ -14,7 +14,9 @@ which exactly one branch finishes at once while the others wait to be preempted,
 generated library machines, mounted as `difflib`) with runtime values; preemption handlers behind `-2`
 outcomes; `$name` input defaults that read the run counters the scripts keep in global variables; values of
 every type passed on as `object` to states that expect another type (RAFCON only logs the mismatch), their
-repr kept in global variables.
+repr kept in global variables; data flows RAFCON's loader keeps unchecked (from or to states and ports that
+do not exist, into a container's output from a state that is no child: a KeyError) and several flows into
+one port, listed in random order, from producers that sometimes hand on None.
 """
 
 import argparse
@@ -315,7 +317,7 @@ class Gen:
                 (k.state_id, y_of(k), me, missing),                # to a port the container does not have
                 (k.state_id, x_of(k), me, y_of(h)),                # from a child's input
             ]
-            if r.random() < 0.25:
+            if r.random() < 0.1:
                 # the container aborts with KeyError
                 cases = [(stranger, 0, me, y_of(h)), (me, missing, me, y_of(h)), (me, y_of(h), me, y_of(h))]
             raw_data_flow(h, *r.choice(cases))

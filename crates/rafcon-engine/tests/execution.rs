@@ -198,8 +198,8 @@ fn with_raw_flows(raw: &[(&str, i64, &str, i64)]) -> (StateMachine, NativeHost) 
         .collect();
     let id = |s: &str| ids.iter().find(|(n, _)| n == s).map_or_else(|| StateId::new(s), |(_, id)| id.clone());
     let c = Arc::make_mut(&mut sm.root).container_mut().unwrap();
-    let mut next = c.data_flows.keys().last().map_or(1, |k| k.0 + 1);
-    for (fs, fk, ts, tk) in raw {
+    let first = c.data_flows.keys().last().map_or(1, |k| k.0 + 1);
+    for (next, (fs, fk, ts, tk)) in (first..).zip(raw) {
         let f = rafcon_model::DataFlow {
             id: rafcon_model::DataFlowId(next),
             from_state: id(fs),
@@ -208,7 +208,6 @@ fn with_raw_flows(raw: &[(&str, i64, &str, i64)]) -> (StateMachine, NativeHost) 
             to_key: rafcon_model::DataPortId(*tk),
         };
         c.data_flows.insert(f.id, f);
-        next += 1;
     }
     let host = NativeHost::new().register("A", |_| ret(0)).register("B", |c| {
         let v = c.input("x").cloned().unwrap_or_default();

@@ -335,51 +335,59 @@ pub(crate) fn decoder_problems(j: &Json) -> Vec<(&'static str, String)> {
 }
 
 fn walk(j: &Json, at: &mut String, out: &mut Vec<(&'static str, String)>) {
+    use std::fmt::Write;
     match j {
         Json::Array(items) => {
             for (i, v) in items.iter().enumerate() {
-                let len = at.len();
-                at.push_str(&format!("[{i}]"));
-                walk(v, at, out);
-                at.truncate(len);
+                if matches!(v, Json::Array(_) | Json::Object(_)) {
+                    let len = at.len();
+                    let _ = write!(at, "[{i}]");
+                    walk(v, at, out);
+                    at.truncate(len);
+                }
             }
         }
         Json::Object(entries) => {
             for (k, v) in entries {
-                let len = at.len();
-                at.push('/');
-                at.push_str(k);
-                walk(v, at, out);
-                at.truncate(len);
+                if matches!(v, Json::Array(_) | Json::Object(_)) {
+                    let len = at.len();
+                    at.push('/');
+                    at.push_str(k);
+                    walk(v, at, out);
+                    at.truncate(len);
+                }
             }
-            let place = if at.is_empty() { "the top level".to_string() } else { at.clone() };
+            let place = || if at.is_empty() { "the top level".to_string() } else { at.clone() };
             if let Some(q) = j.get("__jsonqualname__") {
                 match q {
                     Json::Str(q) => match resolve(q) {
-                        Err(e) => out.push(("unknown-class", format!("{place}: __jsonqualname__ {e}"))),
+                        Err(e) => out.push(("unknown-class", format!("{}: __jsonqualname__ {e}", place()))),
                         Ok(Resolved::Builtin)
                             if (q.ends_with(".tuple") || q.ends_with(".set"))
-                                && !matches!(j.get("items"), Some(Json::Array(_) | Json::Str(_) | Json::Object(_))) =>
+                                && !matches!(
+                                    j.get("items"),
+                                    Some(Json::Array(_) | Json::Numbers(_) | Json::Str(_) | Json::Object(_))
+                                ) =>
                         {
-                            out.push(("json-object-invalid", format!("{place}: a {q} needs its items")))
+                            out.push(("json-object-invalid", format!("{}: a {q} needs its items", place())))
                         }
                         Ok(_) => {}
                     },
                     other => out.push((
                         "json-object-invalid",
-                        format!("{place}: __jsonqualname__ must be a string, found {}", other.kind()),
+                        format!("{}: __jsonqualname__ must be a string, found {}", place(), other.kind()),
                     )),
                 }
             } else if let Some(t) = j.get("__type__") {
                 match t {
                     Json::Str(s) => {
                         if let Err(e) = check_type_name(s, false) {
-                            out.push(("data-type-invalid", format!("{place}: __type__ {e}")));
+                            out.push(("data-type-invalid", format!("{}: __type__ {e}", place())));
                         }
                     }
                     other => out.push((
                         "data-type-invalid",
-                        format!("{place}: __type__ must be a string, found {}", other.kind()),
+                        format!("{}: __type__ must be a string, found {}", place(), other.kind()),
                     )),
                 }
             }

@@ -4,7 +4,6 @@
 use rafcon_model::Json;
 use rafcon_model::value::float_repr;
 use rafcon_model::value::{JsonSink, ListBuilder};
-use std::fmt::Write;
 
 /// Deeper nesting than this is refused (Python's own limit is similar); it keeps hostile files from
 /// exhausting the stack.
@@ -365,9 +364,13 @@ impl<W: std::io::Write> Writer<W> {
     }
 
     fn newline(&mut self) {
+        const SPACES: &[u8; 256] = &[b' '; 256];
         self.bytes(b"\n");
-        for _ in 0..self.open.len() {
-            self.bytes(b"    ");
+        let mut n = 4 * self.open.len();
+        while n > 0 {
+            let k = n.min(SPACES.len());
+            self.bytes(&SPACES[..k]);
+            n -= k;
         }
     }
 
@@ -451,9 +454,12 @@ impl<W: std::io::Write> JsonSink for Writer<W> {
         self.leaf(if b { b"true" } else { b"false" });
     }
     fn int(&mut self, i: i64) {
-        let mut buf = String::new();
-        let _ = write!(buf, "{i}");
-        self.leaf(buf.as_bytes());
+        self.before_value();
+        if self.error.is_none()
+            && let Err(e) = write!(self.out, "{i}")
+        {
+            self.error = Some(e);
+        }
     }
     fn big_int(&mut self, digits: &str) {
         self.leaf(digits.as_bytes());

@@ -233,6 +233,8 @@ class Gen:
         b.add_data_flow(decider.state_id, dy, b.state_id, yout)
         b.add_transition(decider.state_id, 0, b.state_id, 0)
         b.add_transition(decider.state_id, 1, b.state_id, r.choice([0, -1]))
+        if self.data_rng:
+            self.broken_data_flows(b, kids)
         return b
 
     def preemptive(self):

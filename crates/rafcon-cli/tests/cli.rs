@@ -173,7 +173,9 @@ fn save_keeps_library_references_it_cannot_resolve_and_warns() {
     let user = testdata("rafcon_saved/library_user");
     let o = rafcon(&["save", &user, out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "only the library is missing: {}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("was not found; its reference is saved as it was"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("library fixtures/counting_loop of state"), "{err}");
+    assert!(err.contains("was not found; its reference is saved as it was"), "{err}");
     for f in ["statemachine.json", "core_data.json"] {
         assert_eq!(std::fs::read(Path::new(&user).join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{f}");
     }

@@ -703,16 +703,19 @@ impl Loader {
                 chain.push(canon.clone());
                 let loaded = self.load_machine(&folder, &chain);
                 let errors = loaded.diagnostics.iter().filter(|d| d.is_error()).count();
-                for mut d in loaded.diagnostics {
-                    d.message = format!("in library {reference}: {}", d.message);
-                    node.diags.push(d);
-                }
-                node.folders.extend(loaded.folders.into_iter().map(|(p, f)| {
-                    // Library contents appear under the library state's path.
+                // Library contents appear under the library state's path.
+                let under = |p: &StatePath| {
                     let mut ids = path.ids().to_vec();
                     ids.extend_from_slice(p.ids());
-                    (StatePath(ids), f)
-                }));
+                    StatePath(ids)
+                };
+                for mut d in loaded.diagnostics {
+                    d.message = format!("in library {reference}: {}", d.message);
+                    d.state_path = Some(d.state_path.as_ref().map_or_else(|| path.clone(), under));
+                    d.state_names = None;
+                    node.diags.push(d);
+                }
+                node.folders.extend(loaded.folders.into_iter().map(|(p, f)| (under(&p), f)));
                 let l = match loaded.machine {
                     Some(sm) => {
                         LibraryLoad { content: Some(sm.root.clone()), version: sm.version.clone(), error: None }

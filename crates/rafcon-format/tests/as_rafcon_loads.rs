@@ -250,3 +250,20 @@ fn a_huge_list_of_numbers_loads_packed_and_saves_byte_for_byte() {
         matches!(default, Value::List(items) if items.len() == n as usize && items[19_999] == Value::Float(59990.5))
     );
 }
+
+#[test]
+fn a_problem_inside_a_library_names_the_state_under_the_library_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let libroot = dir.path().join("libs");
+    copy_dir(&rafcon_saved("counting_loop"), &libroot.join("counting_loop"));
+    let file = libroot.join("counting_loop/Init_INITST/core_data.json");
+    edit_file(&file, EXECUTION, "rafcon.core.states.no_such.ExecutionState");
+    let mut lp = rafcon_format::LibraryPaths::new();
+    lp.mount("fixtures", std::fs::canonicalize(&libroot).unwrap());
+    let l = Loader::new(lp).load(&rafcon_saved("library_user"));
+    let d = l.diagnostics.iter().find(|d| d.code == "unknown-class").unwrap_or_else(|| panic!("{:#?}", l.diagnostics));
+    let root = &l.machine.as_ref().unwrap().root.id;
+    assert_eq!(d.state_path.as_ref().unwrap().to_string(), format!("{root}/LIBINS/LOOPRT/INITST"));
+    assert!(d.file.as_ref().unwrap().ends_with("counting_loop/Init_INITST/core_data.json"));
+    assert!(d.message.starts_with("in library fixtures/counting_loop"), "{}", d.message);
+}

@@ -49,9 +49,13 @@ pub fn run(args: Args) -> u8 {
         return 1;
     }
     for d in loaded.diagnostics.iter().filter(|d| d.code == "library-missing") {
-        let state =
-            d.state_names.clone().or_else(|| d.state_path.as_ref().map(ToString::to_string)).unwrap_or_default();
-        eprintln!("rafcon save: warning: a library of state {state:?} was not found; its reference is saved as it was");
+        let Some(path) = &d.state_path else { continue };
+        let Some(lib) = sm.state(path).ok().and_then(|s| s.library()) else { continue };
+        let state = d.state_names.clone().unwrap_or_else(|| path.to_string());
+        eprintln!(
+            "rafcon save: warning: library {} of state {state:?} was not found; its reference is saved as it was",
+            lib.reference()
+        );
     }
     if args.dest.exists() {
         let occupied = std::fs::read_dir(&args.dest).map(|mut d| d.next().is_some()).unwrap_or(true);

@@ -34,7 +34,10 @@ if os.path.exists(QUIET):
 builtins.__dict__.setdefault("_", lambda s: s)
 
 DEFAULT_MACHINES = ["examples/bottles", "examples/counting_loop", "examples/explore_until_found",
-                    "testdata/rafcon_saved/all_types", "testdata/rafcon_saved/counting_loop"]
+                    "testdata/rafcon_saved/all_types", "testdata/rafcon_saved/counting_loop",
+                    "testdata/rafcon_saved/library_user"]
+# library_user's library, mounted for both
+DEFAULT_LIBRARIES = {"fixtures": os.path.join(REPO, "testdata", "rafcon_saved")}
 
 # Replacement values: one of every JSON type, and odd values of the common ones.
 REPLACEMENTS = [None, True, 7, -1, 1.5, "", "x y", [], [1], {}, {"k": 1}]
@@ -119,9 +122,19 @@ def rafcon_loads(folder):
     return None if sm is not None else "no machine returned"
 
 
-def ours(binary, folder):
+def mount(libraries):
+    """Makes RAFCON find the library roots (name -> folder)."""
+    from rafcon.core.config import global_config
+    import rafcon.core.singleton as core
+
+    global_config.set_config_value("LIBRARY_PATHS", dict(libraries))
+    core.library_manager.initialize()
+
+
+def ours(binary, folder, libraries):
     """(exit code, diagnostics) of `rafcon validate --json`."""
-    p = subprocess.run([binary, "validate", folder, "--json"], capture_output=True, text=True, timeout=60)
+    mounts = [a for name, path in libraries.items() for a in ("--library-path", "%s=%s" % (name, path))]
+    p = subprocess.run([binary, "validate", folder, "--json"] + mounts, capture_output=True, text=True, timeout=60)
     try:
         diags = json.loads(p.stdout)
     except ValueError:
@@ -136,6 +149,8 @@ def main():
     ap.add_argument("--show-stricter", action="store_true", help="list the mutants only we refuse")
     a = ap.parse_args()
     machines = a.machines or [os.path.join(REPO, m) for m in DEFAULT_MACHINES]
+    libraries = DEFAULT_LIBRARIES
+    mount(libraries)
     work = tempfile.mkdtemp(prefix="rafcon-mutate-")
     total = bugs = stricter = unnamed = 0
     try:
@@ -151,7 +166,7 @@ def main():
                     with open(os.path.join(folder, rel), "w") as f:
                         json.dump(mutant, f, indent=4)
                     theirs = rafcon_loads(folder)
-                    code, diags = ours(a.rafcon, folder)
+                    code, diags = ours(a.rafcon, folder, libraries)
                     label = "%s: %s: %s" % (os.path.basename(machine), rel, what)
                     if theirs is not None and code == 0:
                         bugs += 1

@@ -216,7 +216,9 @@ impl Reader<'_> {
         }
     }
 
-    fn outcomes(&mut self, j: Option<Json>, state: &str) -> IdMap<OutcomeId, Outcome> {
+    /// `checked`: RAFCON checks that each outcome is stored under its id (not for library states, which it
+    /// builds without checks).
+    fn outcomes(&mut self, j: Option<Json>, state: &str, checked: bool) -> IdMap<OutcomeId, Outcome> {
         let mut out = IdMap::new();
         for (key, o) in self.entries(j, "outcomes", state, true) {
             let what = format!("outcome {key:?} of state {state}");
@@ -227,7 +229,7 @@ impl Reader<'_> {
             };
             match (int_of(id), name) {
                 (Some(id), Json::Str(name)) if !name.is_empty() => {
-                    if self.check_id(out.contains_key(&OutcomeId(id)), &key, id, &what, true) {
+                    if self.check_id(out.contains_key(&OutcomeId(id)), &key, id, &what, checked) {
                         out.insert(OutcomeId(id), Outcome { id: OutcomeId(id), name: name.clone() });
                     }
                 }
@@ -444,6 +446,12 @@ impl Reader<'_> {
                 (Some(id), Json::Bool(b)) => {
                     out.insert(DataPortId(id), b);
                 }
+                // RAFCON compat (spec 1.5): an entry for a port the library does not have is deleted from both
+                // maps, which fails for a key the runtime values lack.
+                (None, _) => self.error(
+                    "runtime-value-invalid",
+                    format!("{what}: key {key:?} is not a port id (RAFCON fails with a KeyError)"),
+                ),
                 _ => self.warn(
                     "runtime-value-invalid",
                     format!("{what}: entry {key:?} must map a port id to true or false; ignored"),
@@ -573,7 +581,7 @@ pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State>
     let outcomes = match f.take("outcomes") {
         // RAFCON compat (spec 1.3): no outcomes means the default ones.
         Some(Json::Null) => rafcon_model::default_outcomes(),
-        outcomes => r.outcomes(outcomes, &label),
+        outcomes => r.outcomes(outcomes, &label, state_type != StateType::Library),
     };
     let mut s = State {
         id: id.clone(),
@@ -601,7 +609,16 @@ pub(crate) fn decode_state(j: Json, r: &mut Reader, root: bool) -> Option<State>
             lib.version = match r.required(&f, "version", &format!("library state {label}")) {
                 None | Some(Json::Null) => None,
                 Some(Json::Str(v)) => Some(v.clone()),
-                Some(other) => Some(Value::from_json(other.clone()).repr()),
+                Some(n @ (Json::Int(_) | Json::BigInt(_) | Json::Float(_) | Json::Bool(_))) => {
+                    Some(Value::from_json(n.clone()).repr())
+                }
+                Some(other) => {
+                    r.error(
+                        "library-reference-invalid",
+                        format!("library state {label}: version must be a string, found {}", other.kind()),
+                    );
+                    None
+                }
             };
             if f.has("input_data_ports") {
                 // RAFCON compat (spec 2.5): legacy library files list ports; their defaults become runtime

@@ -802,6 +802,18 @@ impl Loader {
                 }
                 flags.entry(p.id).or_insert(true);
             }
+            // RAFCON compat (spec 1.5): a use flag of a port the library does not have is deleted with its
+            // runtime value, which fails when there is none.
+            for id in flags.keys().filter(|id| !ports.contains_key(id) && !values.contains_key(id)) {
+                node.diags.push(diag(
+                    rafcon_model::Severity::Error,
+                    "runtime-value-invalid",
+                    format!(
+                        "library state {state_id} ({state_name:?}) has a use flag for {} {id}, which library {reference} does not have, and no runtime value for it (RAFCON fails with a KeyError)",
+                        kind.label()
+                    ),
+                ));
+            }
             let gone: Vec<DataPortId> = values
                 .keys()
                 .chain(flags.keys())

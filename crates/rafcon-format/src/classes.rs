@@ -3,6 +3,7 @@
 //! This module knows which names resolve and to what, so that a file RAFCON cannot decode is an error here.
 
 use rafcon_model::Json;
+use rafcon_model::fxhash::FxHashMap;
 
 /// The classes of RAFCON's own modules a file may name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -167,15 +168,25 @@ pub(crate) enum Resolved {
 /// says why RAFCON cannot (an unknown `rafcon` module or class, a name that is no dotted path, an unknown
 /// builtin).
 pub(crate) fn resolve(qualname: &str) -> Result<Resolved, String> {
-    let q = LEGACY.iter().find(|(old, _)| *old == qualname).map_or(qualname, |(_, new)| *new);
-    if let Some((_, class)) = NAMES.iter().find(|(name, _)| *name == q) {
+    static TABLE: std::sync::OnceLock<FxHashMap<&'static str, Class>> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        let mut m: FxHashMap<&'static str, Class> = NAMES.iter().copied().collect();
+        for (old, new) in LEGACY {
+            if let Some(c) = m.get(new).copied() {
+                m.insert(old, c);
+            }
+        }
+        m
+    });
+    if let Some(class) = table.get(qualname) {
         return Ok(Resolved::Rafcon(*class));
     }
+    let q = qualname;
     let Some((module, class)) = q.rsplit_once('.') else {
         return Err(format!("{qualname:?} names no module"));
     };
     if module == "__builtin__" || module == "builtins" {
-        return if BUILTINS.contains(&class) || BUILTIN_TYPES.contains(&class) {
+        return if BUILTINS.contains(&class) || is_builtin_type(class) {
             Ok(Resolved::Builtin)
         } else {
             Err(format!("builtins have no {class:?}"))
@@ -194,14 +205,14 @@ pub(crate) fn resolve(qualname: &str) -> Result<Resolved, String> {
 /// too) resolves to a type (jsonconversion `string2type`, RAFCON `convert_string_to_type`). `Err` says why
 /// not.
 pub(crate) fn check_type_name(s: &str, plain: bool) -> Result<(), String> {
-    if s.ends_with("NoneType") || (plain && s == "None") || BUILTIN_TYPES.contains(&s) {
+    if s.ends_with("NoneType") || (plain && s == "None") || is_builtin_type(s) {
         return Ok(());
     }
     let Some((module, name)) = s.rsplit_once('.') else {
         return Err(format!("{s:?} is no type"));
     };
     if module == "__builtin__" || module == "builtins" {
-        return if BUILTIN_TYPES.contains(&name) { Ok(()) } else { Err(format!("{s:?} is no builtin type")) };
+        return if is_builtin_type(name) { Ok(()) } else { Err(format!("{s:?} is no builtin type")) };
     }
     if module == "rafcon" || module.starts_with("rafcon.") {
         return match resolve(s) {
@@ -214,6 +225,11 @@ pub(crate) fn check_type_name(s: &str, plain: bool) -> Result<(), String> {
     } else {
         Err(format!("{s:?} is no importable type name"))
     }
+}
+
+fn is_builtin_type(name: &str) -> bool {
+    static SET: std::sync::OnceLock<FxHashMap<&'static str, ()>> = std::sync::OnceLock::new();
+    SET.get_or_init(|| BUILTIN_TYPES.iter().map(|n| (*n, ())).collect()).contains_key(name)
 }
 
 fn is_identifier(s: &str) -> bool {

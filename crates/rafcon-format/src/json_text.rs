@@ -9,7 +9,8 @@ use rafcon_model::value::{JsonSink, ListBuilder};
 /// exhausting the stack.
 const MAX_DEPTH: usize = 512;
 
-/// Arrays and objects longer than this are counted ahead (see `Parser::reserve_rest`).
+/// Arrays and objects longer than this get their own vector, at the size counted ahead (see
+/// `Parser::count_rest`).
 const LONG: usize = 4096;
 
 /// A syntax error with its 1-based line and column.
@@ -24,7 +25,7 @@ pub struct JsonError {
 /// Parses JSON text as Python's `json.loads` does (also `NaN`, `Infinity`, `-Infinity`; big integers).
 pub fn parse(text: &str) -> Result<Json, JsonError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut p = Parser { s: text.as_bytes(), i: 0, text };
+    let mut p = Parser { s: text.as_bytes(), i: 0, text, items: Vec::new(), entries: Vec::new() };
     p.ws();
     let v = p.value(0)?;
     p.ws();
@@ -34,19 +35,14 @@ pub fn parse(text: &str) -> Result<Json, JsonError> {
     Ok(v)
 }
 
-/// A short vector is cut to its length: a vector's first allocation holds four items, and the many tiny
-/// objects of meta and semantic data (two keys, two coordinates) would carry that slack. Long ones were
-/// allocated at their size.
-fn fit<T>(v: &mut Vec<T>) {
-    if v.len() < v.capacity() && v.len() <= LONG {
-        v.shrink_to_fit();
-    }
-}
-
 struct Parser<'a> {
     s: &'a [u8],
     text: &'a str,
     i: usize,
+    /// The items of the arrays being parsed (see [`Parser::array`]).
+    items: Vec<Json>,
+    /// The entries of the objects being parsed (see [`Parser::object`]).
+    entries: Vec<(String, Json)>,
 }
 
 impl Parser<'_> {
@@ -95,14 +91,19 @@ impl Parser<'_> {
         }
     }
 
+    /// The entries of an object go onto a stack shared by all objects being parsed and are moved into a
+    /// vector of their exact size at the end: no vector grows by doubling, and none carries slack (the
+    /// many tiny objects of meta and semantic data would). A long object gets its vector early, at the size
+    /// counted ahead.
     fn object(&mut self, depth: usize) -> Result<Json, JsonError> {
         self.i += 1;
-        let mut entries = Vec::new();
         self.ws();
         if self.s.get(self.i) == Some(&b'}') {
             self.i += 1;
-            return Ok(Json::Object(entries));
+            return Ok(Json::Object(Vec::new()));
         }
+        let start = self.entries.len();
+        let mut long: Option<Vec<(String, Json)>> = None;
         loop {
             self.ws();
             if self.s.get(self.i) != Some(&b'"') {
@@ -116,16 +117,23 @@ impl Parser<'_> {
             self.i += 1;
             self.ws();
             let v = self.value(depth + 1)?;
-            entries.push((key, v));
+            match &mut long {
+                Some(entries) => entries.push((key, v)),
+                None => self.entries.push((key, v)),
+            }
             self.ws();
             match self.s.get(self.i) {
                 Some(b',') => {
                     self.i += 1;
-                    self.reserve_rest(&mut entries);
+                    if long.is_none() && self.entries.len() - start == LONG {
+                        let mut entries = Vec::with_capacity(LONG + self.count_rest());
+                        entries.extend(self.entries.drain(start..));
+                        long = Some(entries);
+                    }
                 }
                 Some(b'}') => {
                     self.i += 1;
-                    fit(&mut entries);
+                    let entries = long.unwrap_or_else(|| self.entries.drain(start..).collect());
                     return Ok(Json::Object(entries));
                 }
                 _ => return Err(self.error("expecting ',' delimiter or '}'")),
@@ -133,41 +141,47 @@ impl Parser<'_> {
         }
     }
 
+    /// Items as the entries of [`Parser::object`]; a long array goes into a [`ListBuilder`], which keeps a
+    /// long array of numbers packed (4 or 8 bytes an item instead of a node of 32).
     fn array(&mut self, depth: usize) -> Result<Json, JsonError> {
         self.i += 1;
-        // A long array of numbers is kept packed (4 or 8 bytes an item instead of a node of 32).
-        let mut items = ListBuilder::default();
         self.ws();
-        if self.s.get(self.i) != Some(&b']') {
-            loop {
-                self.ws();
-                items.push(self.value(depth + 1)?);
-                self.ws();
-                match self.s.get(self.i) {
-                    Some(b',') => {
-                        self.i += 1;
-                        if items.len() == LONG {
-                            items.reserve(self.count_rest());
-                        }
-                    }
-                    Some(b']') => break,
-                    _ => return Err(self.error("expecting ',' delimiter or ']'")),
-                }
-            }
+        if self.s.get(self.i) == Some(&b']') {
+            self.i += 1;
+            return Ok(Json::Array(Vec::new()));
         }
-        self.i += 1;
-        Ok(match items.finish() {
-            Ok(n) => Json::Numbers(Box::new(n)),
-            Err(items) => Json::Array(items),
-        })
-    }
-
-    /// A long array or object is counted ahead once, so that its vector is allocated at its size: growing
-    /// it by doubling would copy it repeatedly and leave the old buffers to the allocator (a list of ten
-    /// million numbers then needed twice its memory).
-    fn reserve_rest<T>(&self, v: &mut Vec<T>) {
-        if v.len() == LONG {
-            v.reserve(self.count_rest());
+        let start = self.items.len();
+        let mut long: Option<ListBuilder<Json>> = None;
+        loop {
+            self.ws();
+            let v = self.value(depth + 1)?;
+            match &mut long {
+                Some(items) => items.push(v),
+                None => self.items.push(v),
+            }
+            self.ws();
+            match self.s.get(self.i) {
+                Some(b',') => {
+                    self.i += 1;
+                    if long.is_none() && self.items.len() - start == LONG {
+                        let mut items = ListBuilder::default();
+                        items.reserve(LONG + self.count_rest());
+                        for v in self.items.drain(start..) {
+                            items.push(v);
+                        }
+                        long = Some(items);
+                    }
+                }
+                Some(b']') => {
+                    self.i += 1;
+                    return Ok(match long.map(ListBuilder::finish) {
+                        None => Json::Array(self.items.drain(start..).collect()),
+                        Some(Ok(n)) => Json::Numbers(Box::new(n)),
+                        Some(Err(items)) => Json::Array(items),
+                    });
+                }
+                _ => return Err(self.error("expecting ',' delimiter or ']'")),
+            }
         }
     }
 
@@ -416,32 +430,39 @@ impl<W: std::io::Write> Writer<W> {
     /// hex, surrogate pairs beyond the BMP). Runs of plain characters are written as they are.
     fn string(&mut self, s: &str) {
         self.bytes(b"\"");
-        let mut plain = 0;
-        for (i, c) in s.char_indices() {
-            let escaped: Option<&[u8]> = match c {
-                '"' => Some(b"\\\""),
-                '\\' => Some(b"\\\\"),
-                '\n' => Some(b"\\n"),
-                '\r' => Some(b"\\r"),
-                '\t' => Some(b"\\t"),
-                '\u{8}' => Some(b"\\b"),
-                '\u{c}' => Some(b"\\f"),
-                ' '..='~' => continue,
-                _ => None,
-            };
-            self.bytes(&s.as_bytes()[plain..i]);
-            plain = i + c.len_utf8();
-            match escaped {
-                Some(e) => self.bytes(e),
-                None => {
-                    let mut buf = [0u16; 2];
-                    for unit in c.encode_utf16(&mut buf) {
-                        self.bytes(format!("\\u{unit:04x}").as_bytes());
-                    }
+        let b = s.as_bytes();
+        let (mut plain, mut i) = (0, 0);
+        while i < b.len() {
+            let escaped: &[u8] = match b[i] {
+                b'"' => b"\\\"",
+                b'\\' => b"\\\\",
+                b'\n' => b"\\n",
+                b'\r' => b"\\r",
+                b'\t' => b"\\t",
+                0x08 => b"\\b",
+                0x0c => b"\\f",
+                b' '..=b'~' => {
+                    i += 1;
+                    continue;
                 }
+                _ => b"",
+            };
+            self.bytes(&b[plain..i]);
+            if escaped.is_empty() {
+                // A control character or the first byte of a non-ASCII character: `\uXXXX` per UTF-16 unit.
+                let c = s[i..].chars().next().unwrap_or('\u{fffd}');
+                let mut buf = [0u16; 2];
+                for unit in c.encode_utf16(&mut buf) {
+                    self.bytes(format!("\\u{unit:04x}").as_bytes());
+                }
+                i += c.len_utf8();
+            } else {
+                self.bytes(escaped);
+                i += 1;
             }
+            plain = i;
         }
-        self.bytes(&s.as_bytes()[plain..]);
+        self.bytes(&b[plain..]);
         self.bytes(b"\"");
     }
 }

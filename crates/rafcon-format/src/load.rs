@@ -148,8 +148,10 @@ fn not_a_file(file: &Path) -> Diagnostic {
     .in_file(file)
 }
 
-/// Opens a file for reading without ever blocking: a FIFO opened by mistake would wait for a writer.
-fn open_regular(file: &Path) -> std::io::Result<Option<std::fs::File>> {
+/// The contents of a regular file; `None` if it is none. The file is opened without blocking: a FIFO
+/// opened by mistake would wait for a writer.
+fn read_bytes(file: &Path) -> std::io::Result<Option<Vec<u8>>> {
+    use std::io::Read;
     let mut options = std::fs::OpenOptions::new();
     options.read(true);
     #[cfg(unix)]
@@ -157,14 +159,12 @@ fn open_regular(file: &Path) -> std::io::Result<Option<std::fs::File>> {
         use std::os::unix::fs::OpenOptionsExt;
         options.custom_flags(libc::O_NONBLOCK);
     }
-    let f = options.open(file)?;
-    Ok(if f.metadata()?.is_file() { Some(f) } else { None })
-}
-
-fn read_bytes(file: &Path) -> std::io::Result<Option<Vec<u8>>> {
-    use std::io::Read;
-    let Some(mut f) = open_regular(file)? else { return Ok(None) };
-    let mut bytes = Vec::with_capacity(f.metadata().map_or(0, |m| m.len() as usize + 1));
+    let mut f = options.open(file)?;
+    let meta = f.metadata()?;
+    if !meta.is_file() {
+        return Ok(None);
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize + 1);
     f.read_to_end(&mut bytes)?;
     Ok(Some(bytes))
 }

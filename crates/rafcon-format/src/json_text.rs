@@ -3,11 +3,15 @@
 
 use rafcon_model::Json;
 use rafcon_model::value::float_repr;
-use std::fmt::Write;
+use rafcon_model::value::{JsonSink, ListBuilder};
 
 /// Deeper nesting than this is refused (Python's own limit is similar); it keeps hostile files from
 /// exhausting the stack.
 const MAX_DEPTH: usize = 512;
+
+/// Arrays and objects longer than this get their own vector, at the size counted ahead (see
+/// `Parser::count_rest`).
+const LONG: usize = 4096;
 
 /// A syntax error with its 1-based line and column.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -21,7 +25,7 @@ pub struct JsonError {
 /// Parses JSON text as Python's `json.loads` does (also `NaN`, `Infinity`, `-Infinity`; big integers).
 pub fn parse(text: &str) -> Result<Json, JsonError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut p = Parser { s: text.as_bytes(), i: 0, text };
+    let mut p = Parser { s: text.as_bytes(), i: 0, text, items: Vec::new(), entries: Vec::new() };
     p.ws();
     let v = p.value(0)?;
     p.ws();
@@ -35,6 +39,10 @@ struct Parser<'a> {
     s: &'a [u8],
     text: &'a str,
     i: usize,
+    /// The items of the arrays being parsed (see [`Parser::array`]).
+    items: Vec<Json>,
+    /// The entries of the objects being parsed (see [`Parser::object`]).
+    entries: Vec<(String, Json)>,
 }
 
 impl Parser<'_> {
@@ -83,14 +91,19 @@ impl Parser<'_> {
         }
     }
 
+    /// The entries of an object go onto a stack shared by all objects being parsed and are moved into a
+    /// vector of their exact size at the end: no vector grows by doubling, and none carries slack (the
+    /// many tiny objects of meta and semantic data would). A long object gets its vector early, at the size
+    /// counted ahead.
     fn object(&mut self, depth: usize) -> Result<Json, JsonError> {
         self.i += 1;
-        let mut entries = Vec::new();
         self.ws();
         if self.s.get(self.i) == Some(&b'}') {
             self.i += 1;
-            return Ok(Json::Object(entries));
+            return Ok(Json::Object(Vec::new()));
         }
+        let start = self.entries.len();
+        let mut long: Option<Vec<(String, Json)>> = None;
         loop {
             self.ws();
             if self.s.get(self.i) != Some(&b'"') {
@@ -104,12 +117,23 @@ impl Parser<'_> {
             self.i += 1;
             self.ws();
             let v = self.value(depth + 1)?;
-            entries.push((key, v));
+            match &mut long {
+                Some(entries) => entries.push((key, v)),
+                None => self.entries.push((key, v)),
+            }
             self.ws();
             match self.s.get(self.i) {
-                Some(b',') => self.i += 1,
+                Some(b',') => {
+                    self.i += 1;
+                    if long.is_none() && self.entries.len() - start == LONG {
+                        let mut entries = Vec::with_capacity(LONG + self.count_rest());
+                        entries.extend(self.entries.drain(start..));
+                        long = Some(entries);
+                    }
+                }
                 Some(b'}') => {
                     self.i += 1;
+                    let entries = long.unwrap_or_else(|| self.entries.drain(start..).collect());
                     return Ok(Json::Object(entries));
                 }
                 _ => return Err(self.error("expecting ',' delimiter or '}'")),
@@ -117,27 +141,71 @@ impl Parser<'_> {
         }
     }
 
+    /// Items as the entries of [`Parser::object`]; a long array goes into a [`ListBuilder`], which keeps a
+    /// long array of numbers packed (4 or 8 bytes an item instead of a node of 32).
     fn array(&mut self, depth: usize) -> Result<Json, JsonError> {
         self.i += 1;
-        let mut items = Vec::new();
         self.ws();
         if self.s.get(self.i) == Some(&b']') {
             self.i += 1;
-            return Ok(Json::Array(items));
+            return Ok(Json::Array(Vec::new()));
         }
+        let start = self.items.len();
+        let mut long: Option<ListBuilder<Json>> = None;
         loop {
             self.ws();
-            items.push(self.value(depth + 1)?);
+            let v = self.value(depth + 1)?;
+            match &mut long {
+                Some(items) => items.push(v),
+                None => self.items.push(v),
+            }
             self.ws();
             match self.s.get(self.i) {
-                Some(b',') => self.i += 1,
+                Some(b',') => {
+                    self.i += 1;
+                    if long.is_none() && self.items.len() - start == LONG {
+                        let mut items = ListBuilder::default();
+                        items.reserve(LONG + self.count_rest());
+                        for v in self.items.drain(start..) {
+                            items.push(v);
+                        }
+                        long = Some(items);
+                    }
+                }
                 Some(b']') => {
                     self.i += 1;
-                    return Ok(Json::Array(items));
+                    return Ok(match long.map(ListBuilder::finish) {
+                        None => Json::Array(self.items.drain(start..).collect()),
+                        Some(Ok(n)) => Json::Numbers(Box::new(n)),
+                        Some(Err(items)) => Json::Array(items),
+                    });
                 }
                 _ => return Err(self.error("expecting ',' delimiter or ']'")),
             }
         }
+    }
+
+    /// How many items follow at this level, from just after a `,` up to the closing bracket (a hint: the
+    /// parse itself checks the syntax).
+    fn count_rest(&self) -> usize {
+        let (s, mut i, mut depth, mut n) = (self.s, self.i, 0usize, 1usize);
+        while i < s.len() {
+            match s[i] {
+                b'"' => {
+                    i += 1;
+                    while i < s.len() && s[i] != b'"' {
+                        i += if s[i] == b'\\' { 2 } else { 1 };
+                    }
+                }
+                b'[' | b'{' => depth += 1,
+                b']' | b'}' if depth == 0 => return n,
+                b']' | b'}' => depth -= 1,
+                b',' if depth == 0 => n += 1,
+                _ => {}
+            }
+            i += 1;
+        }
+        n
     }
 
     fn hex4(&mut self) -> Result<u32, JsonError> {
@@ -258,89 +326,195 @@ impl Parser<'_> {
 /// Writes `j` exactly as RAFCON does: 4-space indent, `", "` between items (so lines end in a space),
 /// `": "` after keys, non-ASCII escaped, no final newline. Object entries are written in their order.
 pub fn write(j: &Json) -> String {
-    let mut out = String::with_capacity(1024);
-    write_value(j, 0, &mut out);
-    out
-}
-
-fn indent(level: usize, out: &mut String) {
-    out.push('\n');
-    for _ in 0..level {
-        out.push_str("    ");
+    let mut w = Writer::new(Vec::with_capacity(1024));
+    rafcon_model::value::emit_json(j, &mut w);
+    match w.finish() {
+        // Only ASCII is written.
+        Ok(bytes) => String::from_utf8(bytes).unwrap_or_default(),
+        Err(_) => String::new(),
     }
 }
 
-fn write_value(j: &Json, level: usize, out: &mut String) {
-    match j {
-        Json::Null => out.push_str("null"),
-        Json::Bool(true) => out.push_str("true"),
-        Json::Bool(false) => out.push_str("false"),
-        Json::Int(i) => {
-            let _ = write!(out, "{i}");
-        }
-        Json::BigInt(s) => out.push_str(s),
-        Json::Float(f) => out.push_str(&float_repr(*f)),
-        Json::Str(s) => write_string(s, out),
-        Json::Array(items) => {
-            if items.is_empty() {
-                out.push_str("[]");
-                return;
-            }
-            out.push('[');
-            for (i, v) in items.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                indent(level + 1, out);
-                write_value(v, level + 1, out);
-            }
-            indent(level, out);
-            out.push(']');
-        }
-        Json::Object(entries) => {
-            if entries.is_empty() {
-                out.push_str("{}");
-                return;
-            }
-            out.push('{');
-            for (i, (k, v)) in entries.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                indent(level + 1, out);
-                write_string(k, out);
-                out.push_str(": ");
-                write_value(v, level + 1, out);
-            }
-            indent(level, out);
-            out.push('}');
-        }
-    }
+/// A [`JsonSink`] that writes RAFCON's JSON text to `out` as it is produced, so that a huge value is
+/// written without a copy of it in memory. The first write error is kept and returned by
+/// [`Writer::finish`]; later writes are skipped.
+pub struct Writer<W: std::io::Write> {
+    out: W,
+    /// The open arrays and objects: whether the next item is the first, whether it is empty.
+    open: Vec<Open>,
+    error: Option<std::io::Error>,
 }
 
-/// Python's `ensure_ascii` string encoding: everything outside printable ASCII as `\uXXXX` (lowercase hex,
-/// surrogate pairs beyond the BMP).
-fn write_string(s: &str, out: &mut String) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            '\u{8}' => out.push_str("\\b"),
-            '\u{c}' => out.push_str("\\f"),
-            ' '..='~' => out.push(c),
-            c => {
+struct Open {
+    first: bool,
+    empty: bool,
+    object: bool,
+}
+
+impl<W: std::io::Write> Writer<W> {
+    pub fn new(out: W) -> Writer<W> {
+        Writer { out, open: Vec::new(), error: None }
+    }
+
+    /// The output, or the first error writing it.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if self.error.is_none()
+            && let Err(e) = self.out.flush()
+        {
+            self.error = Some(e);
+        }
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(self.out),
+        }
+    }
+
+    fn bytes(&mut self, b: &[u8]) {
+        if self.error.is_none()
+            && let Err(e) = self.out.write_all(b)
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn newline(&mut self) {
+        const SPACES: &[u8; 256] = &[b' '; 256];
+        self.bytes(b"\n");
+        let mut n = 4 * self.open.len();
+        while n > 0 {
+            let k = n.min(SPACES.len());
+            self.bytes(&SPACES[..k]);
+            n -= k;
+        }
+    }
+
+    /// What comes before an item of an array (an object's values follow their key).
+    fn before_value(&mut self) {
+        if let Some(o) = self.open.last_mut()
+            && !o.object
+        {
+            let first = std::mem::replace(&mut o.first, false);
+            if !first {
+                self.bytes(b", ");
+            }
+            self.newline();
+        }
+    }
+
+    fn leaf(&mut self, text: &[u8]) {
+        self.before_value();
+        self.bytes(text);
+    }
+
+    fn begin(&mut self, len: usize, object: bool) {
+        self.before_value();
+        self.bytes(match (object, len) {
+            (true, 0) => b"{}",
+            (true, _) => b"{",
+            (false, 0) => b"[]",
+            (false, _) => b"[",
+        });
+        self.open.push(Open { first: true, empty: len == 0, object });
+    }
+
+    fn end(&mut self) {
+        if let Some(o) = self.open.pop()
+            && !o.empty
+        {
+            self.newline();
+            self.bytes(if o.object { b"}" } else { b"]" });
+        }
+    }
+
+    /// Python's `ensure_ascii` string encoding: everything outside printable ASCII as `\uXXXX` (lowercase
+    /// hex, surrogate pairs beyond the BMP). Runs of plain characters are written as they are.
+    fn string(&mut self, s: &str) {
+        self.bytes(b"\"");
+        let b = s.as_bytes();
+        let (mut plain, mut i) = (0, 0);
+        while i < b.len() {
+            let escaped: &[u8] = match b[i] {
+                b'"' => b"\\\"",
+                b'\\' => b"\\\\",
+                b'\n' => b"\\n",
+                b'\r' => b"\\r",
+                b'\t' => b"\\t",
+                0x08 => b"\\b",
+                0x0c => b"\\f",
+                b' '..=b'~' => {
+                    i += 1;
+                    continue;
+                }
+                _ => b"",
+            };
+            self.bytes(&b[plain..i]);
+            if escaped.is_empty() {
+                // A control character or the first byte of a non-ASCII character: `\uXXXX` per UTF-16 unit.
+                let c = s[i..].chars().next().unwrap_or('\u{fffd}');
                 let mut buf = [0u16; 2];
                 for unit in c.encode_utf16(&mut buf) {
-                    let _ = write!(out, "\\u{unit:04x}");
+                    self.bytes(format!("\\u{unit:04x}").as_bytes());
                 }
+                i += c.len_utf8();
+            } else {
+                self.bytes(escaped);
+                i += 1;
             }
+            plain = i;
+        }
+        self.bytes(&b[plain..]);
+        self.bytes(b"\"");
+    }
+}
+
+impl<W: std::io::Write> JsonSink for Writer<W> {
+    fn null(&mut self) {
+        self.leaf(b"null");
+    }
+    fn bool(&mut self, b: bool) {
+        self.leaf(if b { b"true" } else { b"false" });
+    }
+    fn int(&mut self, i: i64) {
+        self.before_value();
+        if self.error.is_none()
+            && let Err(e) = write!(self.out, "{i}")
+        {
+            self.error = Some(e);
         }
     }
-    out.push('"');
+    fn big_int(&mut self, digits: &str) {
+        self.leaf(digits.as_bytes());
+    }
+    fn float(&mut self, f: f64) {
+        self.leaf(float_repr(f).as_bytes());
+    }
+    fn str(&mut self, s: &str) {
+        self.before_value();
+        self.string(s);
+    }
+    fn begin_array(&mut self, len: usize) {
+        self.begin(len, false);
+    }
+    fn end_array(&mut self) {
+        self.end();
+    }
+    fn begin_object(&mut self, len: usize) {
+        self.begin(len, true);
+    }
+    fn key(&mut self, k: &str) {
+        if let Some(o) = self.open.last_mut() {
+            let first = std::mem::replace(&mut o.first, false);
+            if !first {
+                self.bytes(b", ");
+            }
+        }
+        self.newline();
+        self.string(k);
+        self.bytes(b": ");
+    }
+    fn end_object(&mut self) {
+        self.end();
+    }
 }
 
 #[cfg(test)]

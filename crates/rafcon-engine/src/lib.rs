@@ -44,6 +44,6 @@ pub use host::{
 };
 pub use ports::PortValues;
 pub use replay::{ReplayError, ReplayItem, ReplayKind, replay_point};
-pub use run::outcome_for_value;
+pub use run::outcome::outcome_for_value;
 pub use scoped::{ScopedChange, ScopedData, ScopedEntry, ScopedKey};
 pub use status::{CallType, EngineMode, LogLevel, StateStatus};

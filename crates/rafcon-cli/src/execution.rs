@@ -138,7 +138,7 @@ fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
             Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             _ => {
                 let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
-                Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
+                Err(format!("library {library_path}/{library_name} could not be loaded: {why}").into())
             }
         }
     })

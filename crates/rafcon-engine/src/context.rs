@@ -6,15 +6,15 @@ use crate::activation::{Activation, Interrupt};
 use crate::bus::lock;
 use crate::events::EventKind;
 use crate::gvm::GlobalVariableManager;
+use crate::options::{LibraryError, ScriptEditError};
 use crate::ports::PortValues;
-use crate::run::RunShared;
 use crate::run::outcome::outcome_of;
+use crate::run::scope::RunScope;
 use crate::scoped::ScopedData;
 use crate::status::{EngineMode, LogLevel, StateStatus};
-use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{Applied, Edit, Outcome, OutcomeId, State, StateId, StatePath, Value};
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// The state whose record precedes a state's call record in RAFCON's execution history (spec 4.4
@@ -28,21 +28,6 @@ pub(crate) enum Previous {
     Running(Arc<Activation>),
     /// No record precedes (the content root of a library state that is the machine's root).
     Nothing,
-}
-
-/// The final outcome of every container, library state and root state, by path, kept by the engine
-/// across runs (RAFCON keeps `final_outcome` on its state objects until they finish again).
-#[derive(Default)]
-pub(crate) struct FinalOutcomes(Mutex<FxHashMap<Arc<StatePath>, Outcome>>);
-
-impl FinalOutcomes {
-    pub fn remember(&self, path: &Arc<StatePath>, outcome: Outcome) {
-        lock(&self.0).insert(path.clone(), outcome);
-    }
-
-    pub fn get(&self, path: &StatePath) -> Option<Outcome> {
-        lock(&self.0).get(path).cloned()
-    }
 }
 
 /// Another state of the running machine as a script sees it: its model as it is now, where it is, its
@@ -157,7 +142,7 @@ impl DeciderInfo {
 #[derive(Clone)]
 pub struct ScriptContext {
     pub(crate) act: Arc<Activation>,
-    pub(crate) shared: Arc<RunShared>,
+    pub(crate) shared: Arc<RunScope>,
     pub(crate) decider: Option<Arc<DeciderInfo>>,
     pub(crate) parent: Option<Arc<Activation>>,
     pub(crate) previous: Option<Previous>,
@@ -412,12 +397,16 @@ impl ScriptContext {
 
     /// Changes the machine this state runs in (`self.parent.add_state(...)` and friends, spec 4.4): applied
     /// live, as every other edit of a running machine, by the engine's [`crate::MachineEditor`].
-    pub fn edit_machine(&self, edit: Edit) -> Result<Applied, String> {
+    pub fn edit_machine(&self, edit: Edit) -> Result<Applied, ScriptEditError> {
         self.shared.editor.apply(edit)
     }
 
     /// The content and version of a library, for a library state a script makes.
-    pub fn library(&self, library_path: &str, library_name: &str) -> Result<(Arc<State>, Option<String>), String> {
+    pub fn library(
+        &self,
+        library_path: &str,
+        library_name: &str,
+    ) -> Result<(Arc<State>, Option<String>), LibraryError> {
         self.shared.editor.library(library_path, library_name)
     }
 

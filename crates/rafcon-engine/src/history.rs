@@ -4,10 +4,8 @@
 //! restored forward or backward at the cost of the changes in between.
 
 use crate::bus::lock;
-use crate::engine::Replay;
 use crate::events::RunId;
 use crate::ports::PortValues;
-use crate::replay::{ReplayItem, ReplayKind, replay_point};
 use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::CallType;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
@@ -55,24 +53,6 @@ pub struct Record {
 }
 
 impl Record {
-    /// The record as the replay sees it.
-    pub fn replay_item(&self) -> ReplayItem<'_> {
-        let kind = match &self.kind {
-            RecordKind::Start => ReplayKind::Start,
-            RecordKind::Call(c) => ReplayKind::Call(*c),
-            RecordKind::Return(c, _) => ReplayKind::Return(*c),
-            RecordKind::Concurrency(_) => ReplayKind::Concurrency,
-        };
-        ReplayItem {
-            id: self.id,
-            kind,
-            path: &self.path,
-            activation: self.activation,
-            scope: self.scope,
-            changes: &self.changes,
-        }
-    }
-
     /// The outcome of a return record, with its name from the state.
     pub fn outcome(&self) -> Option<Outcome> {
         match &self.kind {
@@ -309,12 +289,9 @@ impl History {
             .map(|r| r.id)
     }
 
-    /// The state recorded by Call EXECUTE record `item` and the scoped data to start it with (spec 5.10.2,
-    /// see [`replay_point`](crate::replay_point)).
-    pub fn replay_point(&self, item: RecordId) -> Result<(StatePath, Replay), String> {
-        let recs = lock(&self.records);
-        let items: Vec<ReplayItem<'_>> = recs.iter().map(Record::replay_item).collect();
-        replay_point(&items, item).map_err(|e| e.to_string())
+    /// Calls `f` with the records in writing order (locked meanwhile).
+    pub(crate) fn with_records<R>(&self, f: impl FnOnce(&mut dyn Iterator<Item = &Record>) -> R) -> R {
+        f(&mut lock(&self.records).iter())
     }
 
     /// Steps the table of `scope` back from "after `from`" to "after `to`" (`to` < `from`), undoing the

@@ -14,12 +14,14 @@ mod bus;
 mod context;
 mod control;
 mod dialog;
+mod editor;
 mod engine;
 mod events;
 mod gvm;
 mod history;
 mod host;
 mod index;
+mod options;
 mod pool;
 mod ports;
 mod replay;
@@ -32,18 +34,19 @@ pub use bus::{Bus, Lagged, PacedReceiver, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, MachineControl, OUTPUT_BACKLOG, ScriptContext, StateRef};
 pub use control::{Breakpoint, Hold};
 pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
-pub use engine::{
-    ActiveState, ControlError, EditHandler, Engine, EngineConfig, LibraryResolver, LiveEditError, Replay, RunResult,
-    StartMode, StartOptions, Step,
-};
+pub use engine::Engine;
 pub use events::{Event, EventBus, EventKind, RunId};
 pub use gvm::{GlobalVariableManager, GvmChange, GvmChangeKind, GvmError, SetOptions, gvm_type_accepts};
 pub use history::{History, Record, RecordConsumer, RecordId, RecordKind};
 pub use host::{
     Behaviour, NATIVE_MARKER, NativeHost, ScriptCall, ScriptError, ScriptHost, ScriptOutcome, native_marker,
 };
+pub use options::{
+    ActiveState, ControlError, EditHandler, EngineConfig, LibraryError, LibraryResolver, LiveEditError, RunResult,
+    ScriptEditError, StartMode, StartOptions, Step,
+};
 pub use ports::PortValues;
-pub use replay::{ReplayError, ReplayItem, ReplayKind, replay_point};
+pub use replay::{Replay, ReplayError, ReplayItem, ReplayKind, replay_point};
 pub use run::outcome::outcome_for_value;
 pub use scoped::{ScopedChange, ScopedData, ScopedEntry, ScopedKey};
 pub use status::{CallType, EngineMode, LogLevel, StateStatus};

@@ -3,12 +3,21 @@
 //! the path. Written once for every kind of history (the in-memory [`History`](crate::History), the file
 //! history of `rafcon-history`): both describe their records as [`ReplayItem`]s.
 
-use crate::engine::Replay;
-use crate::history::RecordId;
+use crate::history::{History, Record, RecordId, RecordKind};
 use crate::scoped::{ScopedChange, ScopedKey};
 use crate::status::CallType;
 use rafcon_model::{StatePath, Value};
 use std::collections::BTreeMap;
+
+/// The data of a history point to start from (spec 5.10.2).
+#[derive(Clone, Debug, Default)]
+pub struct Replay {
+    /// For each container on the path: the scoped-data entries it had when it called its child on the
+    /// path, written over its freshly initialised scoped data when it starts.
+    pub scoped: Vec<(StatePath, Vec<(ScopedKey, Value)>)>,
+    /// Hold right before the selected state (RAFCON's "start from here"); `false` runs on to the end.
+    pub hold: bool,
+}
 
 /// What kind of record an item is, as far as replaying needs to know.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,6 +106,37 @@ pub fn replay_point(items: &[ReplayItem<'_>], selected: RecordId) -> Result<(Sta
     }
     scoped.reverse();
     Ok((sel.path.clone(), Replay { scoped, hold: true }))
+}
+
+impl Record {
+    /// The record as the replay sees it.
+    pub fn replay_item(&self) -> ReplayItem<'_> {
+        let kind = match &self.kind {
+            RecordKind::Start => ReplayKind::Start,
+            RecordKind::Call(c) => ReplayKind::Call(*c),
+            RecordKind::Return(c, _) => ReplayKind::Return(*c),
+            RecordKind::Concurrency(_) => ReplayKind::Concurrency,
+        };
+        ReplayItem {
+            id: self.id,
+            kind,
+            path: &self.path,
+            activation: self.activation,
+            scope: self.scope,
+            changes: &self.changes,
+        }
+    }
+}
+
+impl History {
+    /// The state recorded by Call EXECUTE record `item` and the scoped data to start it with (spec 5.10.2,
+    /// see [`replay_point`](crate::replay_point)).
+    pub fn replay_point(&self, item: RecordId) -> Result<(StatePath, Replay), ReplayError> {
+        self.with_records(|recs| {
+            let items: Vec<ReplayItem<'_>> = recs.map(Record::replay_item).collect();
+            replay_point(&items, item)
+        })
+    }
 }
 
 #[cfg(test)]

@@ -9,20 +9,21 @@ mod hierarchy;
 mod library;
 pub(crate) mod outcome;
 mod records;
+pub(crate) mod scope;
 mod script;
 mod watchdog;
 
-use crate::EngineConfig;
 use crate::activation::Activation;
 use crate::bus::lock;
-use crate::context::{DeciderInfo, FinalOutcomes, Previous};
+use crate::context::{DeciderInfo, Previous};
 use crate::control::{Controller, Gate};
-use crate::engine::ScriptEditor;
-use crate::events::{self, EventBus, EventKind, RunId};
+use crate::editor::ScriptEditor;
+use crate::events::{EventBus, EventKind, RunId};
 use crate::gvm::GlobalVariableManager;
 use crate::history::{History, NewRecord, RecordId, RecordKind};
 use crate::host::ScriptHost;
 use crate::index::{ContainerIndex, IndexCache};
+use crate::options::EngineConfig;
 use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::scoped::ScopedKey;
@@ -30,45 +31,38 @@ use crate::status::{CallType, LogLevel, StateStatus};
 use outcome::outcome_of;
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value};
+use scope::{FinalOutcomes, RunScope};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock};
 use std::thread::JoinHandle;
 
-/// Logger name of the engine's own log lines.
-pub(crate) const ENGINE_LOGGER: &str = "rafcon.engine";
-
-/// Everything one run shares between its threads.
+/// Everything one run shares between its threads: what its scripts reach too ([`RunScope`], which it
+/// dereferences to), and what only the running of states needs.
 pub(crate) struct RunShared {
-    pub run: RunId,
-    /// Unique among all runs of all engines of the process (script hosts key per-run data by it).
-    pub uid: u64,
-    pub events: Arc<EventBus>,
-    pub gvm: Arc<GlobalVariableManager>,
+    pub scope: Arc<RunScope>,
     pub host: Arc<dyn ScriptHost>,
-    pub model: Arc<RwLock<StateMachine>>,
     pub model_version: Arc<AtomicU64>,
-    pub history: Option<Arc<History>>,
-    pub config: EngineConfig,
     pub executed: AtomicU64,
     next_activation: AtomicU64,
     /// Prefixes of the custom entry point still to be honoured (spec 5.10.1).
     start_path: Mutex<Vec<StatePath>>,
-    pub script_files: Arc<FxHashMap<StatePath, PathBuf>>,
     pool: Arc<BranchPool>,
     indices: Arc<IndexCache>,
-    pub(crate) editor: Arc<ScriptEditor>,
-    pub controller: Arc<Controller>,
     /// Scoped data to restore when the containers on a replayed path start (spec 5.10.2).
     replay: Mutex<FxHashMap<StatePath, Vec<(ScopedKey, Value)>>>,
-    pub root: Mutex<Option<Arc<Activation>>>,
     watchdog: Mutex<Option<JoinHandle<()>>>,
     done: Mutex<bool>,
     done_cond: Condvar,
     watchdog_started: AtomicBool,
-    stop_hook: Mutex<Option<Arc<dyn Fn() + Send + Sync>>>,
-    /// Kept by the engine across runs (spec 4.4 `final_outcome`).
-    pub final_outcomes: Arc<FinalOutcomes>,
+}
+
+impl std::ops::Deref for RunShared {
+    type Target = RunScope;
+
+    fn deref(&self) -> &RunScope {
+        &self.scope
+    }
 }
 
 /// The per-thread position in the history: the last record written by this branch.
@@ -129,43 +123,47 @@ impl RunShared {
         let consumer = s.config.record_consumer.clone().map(|c| (s.run, c));
         let history = (keep || consumer.is_some()).then(|| Arc::new(History::with(keep, consumer)));
         static RUNS: AtomicU64 = AtomicU64::new(1);
-        Arc::new(RunShared {
+        let scope = Arc::new(RunScope {
             run: s.run,
             uid: RUNS.fetch_add(1, Ordering::Relaxed),
             events: s.events,
             gvm: s.gvm,
-            host: s.host,
             model: s.model,
-            model_version: s.model_version,
             history,
             config: s.config,
+            script_files: s.script_files,
+            editor: s.editor,
+            controller: s.controller,
+            root: Mutex::new(None),
+            stop_hook: Mutex::new(None),
+            final_outcomes: s.final_outcomes,
+        });
+        let shared = Arc::new(RunShared {
+            scope,
+            host: s.host,
+            model_version: s.model_version,
             executed: AtomicU64::new(0),
             next_activation: AtomicU64::new(1),
             start_path: Mutex::new(start_path),
-            script_files: s.script_files,
             pool: s.pool,
             indices: s.indices,
-            editor: s.editor,
-            controller: s.controller,
             replay: Mutex::new(s.replay.into_iter().collect()),
-            root: Mutex::new(None),
             watchdog: Mutex::new(None),
             done: Mutex::new(false),
             done_cond: Condvar::new(),
             watchdog_started: AtomicBool::new(false),
-            stop_hook: Mutex::new(None),
-            final_outcomes: s.final_outcomes,
-        })
-    }
-
-    pub fn emit(&self, kind: EventKind) {
-        events::publish(&self.events, Some(self.run), kind);
-    }
-
-    pub fn log(&self, path: Option<&Arc<StatePath>>, level: LogLevel, message: String) {
-        if level >= self.config.log_level {
-            self.emit(EventKind::Log { path: path.cloned(), level, logger: ENGINE_LOGGER.into(), message });
-        }
+        });
+        // Until the engine sets its own: a stop preempts the root and escalates what ignores it.
+        let weak = Arc::downgrade(&shared);
+        shared.set_stop_hook(Arc::new(move || {
+            if let Some(me) = weak.upgrade() {
+                if let Some(root) = lock(&me.root).clone() {
+                    root.preempt();
+                }
+                me.ensure_watchdog();
+            }
+        }));
+        shared
     }
 
     fn new_activation(&self, path: Arc<StatePath>, state: Arc<State>) -> Arc<Activation> {
@@ -203,24 +201,6 @@ impl RunShared {
     /// The breakpoint key of a state: the name of the folder it was loaded from (spec 5.11).
     fn breakpoint_key(&self, path: &StatePath) -> Option<String> {
         crate::control::breakpoint_key(self.script_files.get(path)?)
-    }
-
-    pub fn set_stop_hook(&self, hook: Arc<dyn Fn() + Send + Sync>) {
-        *lock(&self.stop_hook) = Some(hook);
-    }
-
-    /// Stops the whole run as the engine's `stop` does (asked by a script).
-    pub fn request_stop(self: &Arc<Self>) {
-        let hook = lock(&self.stop_hook).clone();
-        match hook {
-            Some(h) => h(),
-            None => {
-                if let Some(root) = lock(&self.root).clone() {
-                    root.preempt();
-                }
-                self.ensure_watchdog();
-            }
-        }
     }
 
     /// Creates the root's activation before the run's thread starts, so that a stop right after the start

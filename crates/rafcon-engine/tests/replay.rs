@@ -3,7 +3,8 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
 use rafcon_engine::{
-    CallType, Engine, EngineConfig, GlobalVariableManager, NativeHost, RecordKind, Replay, ScriptOutcome, StartOptions,
+    CallType, Engine, EngineConfig, GlobalVariableManager, NativeHost, RecordKind, Replay, ReplayError, ScriptOutcome,
+    StartOptions,
 };
 use rafcon_model::builder::Builder;
 use rafcon_model::{StateMachine, StateType, Value};
@@ -145,8 +146,8 @@ fn only_a_call_execute_record_is_a_history_point() {
     let records = history.records();
     let ret = records.iter().find(|r| matches!(r.kind, RecordKind::Return(CallType::Execute, _))).unwrap();
     let err = history.replay_point(ret.id).unwrap_err();
-    assert!(err.contains("Return EXECUTE"), "{err}");
-    assert!(history.replay_point(rafcon_engine::RecordId(10_000)).unwrap_err().contains("no record 10000"));
+    assert_eq!(err, ReplayError::NotACallExecute { id: ret.id.0, what: "Return EXECUTE".into() });
+    assert_eq!(history.replay_point(rafcon_engine::RecordId(10_000)).unwrap_err(), ReplayError::NoSuchRecord(10_000));
 }
 
 /// Root → barrier concurrency "Both" with the branches "Left" (a hierarchy: L1 writes 7 into its scoped

@@ -591,7 +591,7 @@ def execute(self, inputs, outputs, gvm):
         if (path, name) == ("generic", "times_two") {
             Ok((content.clone(), Some("1.0".into())))
         } else {
-            Err(format!("no library {path}/{name}"))
+            Err(format!("no library {path}/{name}").into())
         }
     }));
     e.start(StartOptions::default()).unwrap();

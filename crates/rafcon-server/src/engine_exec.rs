@@ -163,13 +163,13 @@ impl EngineExecution {
             let (edits_server, edits_id) = (weak_server.clone(), id.clone());
             engine.set_script_edit_handler(Arc::new(move |edit| {
                 let server = edits_server.upgrade().ok_or("the server is shutting down")?;
-                crate::commands::script_edit(&server, &edits_id, edit)
+                Ok(crate::commands::script_edit(&server, &edits_id, edit)?)
             }));
             engine.set_dialogs(Arc::new(crate::dialogs::ServerDialogs::new(weak_server.clone(), &id)));
             let libs_server = weak_server.clone();
             engine.set_library_resolver(Arc::new(move |path: &str, name: &str| {
                 let server = libs_server.upgrade().ok_or("the server is shutting down")?;
-                server.load_library_now(path, name).map_err(|e| e.message)
+                server.load_library_now(path, name).map_err(|e| e.message.into())
             }));
             // Paced: a script whose output this thread cannot keep up with waits for it.
             let events = engine.subscribe_paced();
@@ -613,7 +613,7 @@ impl Execution for EngineExecution {
                             .ok_or_else(|| CommandError::new("not_found", "the machine has no execution history"))?;
                         let (path, mut replay) = history
                             .replay_point(rafcon_engine::RecordId(item.min(u64::from(u32::MAX)) as u32))
-                            .map_err(|e| CommandError::new("bad_request", e))?;
+                            .map_err(|e| CommandError::new("bad_request", e.to_string()))?;
                         replay.hold = true;
                         let opts =
                             StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };

@@ -44,7 +44,7 @@ impl RunShared {
         let state = &act.state;
         let ctx = ScriptContext {
             act: act.clone(),
-            shared: self.clone(),
+            shared: self.scope.clone(),
             decider: extras.decider,
             parent: parent.cloned(),
             previous: extras.previous,
@@ -131,7 +131,7 @@ impl RunShared {
         if self.host.has_backward(state) {
             let ctx = ScriptContext {
                 act: act.clone(),
-                shared: self.clone(),
+                shared: self.scope.clone(),
                 decider: None,
                 parent: Some(parent.clone()),
                 previous: None,

@@ -53,7 +53,7 @@ impl RunShared {
                 let offered = a.interrupt() || {
                     let ctx = ScriptContext {
                         act: a.clone(),
-                        shared: self.clone(),
+                        shared: self.scope.clone(),
                         decider: None,
                         parent: None,
                         previous: None,

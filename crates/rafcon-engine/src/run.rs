@@ -4,6 +4,7 @@
 mod backward;
 mod collector;
 mod concurrency;
+mod container;
 mod data;
 mod hierarchy;
 mod library;
@@ -28,6 +29,7 @@ use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::scoped::ScopedKey;
 use crate::status::{CallType, LogLevel, StateStatus};
+use concurrency::Semantics;
 use outcome::outcome_of;
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value};
@@ -302,8 +304,10 @@ impl RunShared {
                 Some(self.run_script(act, parent, &inputs, outputs, extras))
             }
             StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
-            StateKind::PreemptiveConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, false),
-            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, true),
+            StateKind::PreemptiveConcurrency(_) => {
+                self.run_concurrency(br, act, &inputs, outputs, Semantics::Preemptive)
+            }
+            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, Semantics::Barrier),
             StateKind::Library(_) => {
                 // RAFCON compat (spec 4.4): a library state writes no records of its own, so an execution
                 // state as its content is preceded by what preceded the library state.
@@ -346,13 +350,6 @@ impl RunShared {
         a.set_status(StateStatus::Inactive);
         self.emit(EventKind::StatusChanged { path: a.path.clone(), status: StateStatus::Inactive });
     }
-}
-
-/// Roughly how many entries a container run's scoped data gets: its scoped variables and inputs, and the
-/// outputs of each child.
-fn scoped_capacity(state: &State) -> usize {
-    let own = state.input_data_ports.len() + state.scoped_variables().map_or(0, |v| v.len());
-    own + state.children().map(|c| c.output_data_ports.len()).sum::<usize>()
 }
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {

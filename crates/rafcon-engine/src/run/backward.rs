@@ -2,14 +2,15 @@
 //! concurrency state in every branch at once.
 
 use super::collector::{BranchDone, Collector};
-use super::concurrency::{BranchChild, BranchJob};
+use super::concurrency::{BranchChild, BranchJob, Semantics};
 use super::hierarchy::Hier;
 use super::outcome::outcome_of;
 use super::{Branch, Finished, RunShared};
 use crate::activation::{Activation, Join};
 use crate::events::EventKind;
-use crate::history::RecordId;
+use crate::history::{History, Record, RecordId};
 use crate::index::ContainerIndex;
+use crate::ports::PortValues;
 use crate::scoped::ScopedData;
 use crate::status::{CallType, LogLevel, StateStatus};
 use rafcon_model::{OutcomeId, StateKind};
@@ -202,7 +203,7 @@ impl RunShared {
         act: &Arc<Activation>,
     ) -> Back {
         let Some(hist) = self.history.clone() else { return Back::Backed };
-        let barrier = matches!(act.state.kind, StateKind::BarrierConcurrency(_));
+        let kind = Semantics::of(&act.state);
         act.set_status(StateStatus::ExecuteChildren);
         self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
         let end = match hist.container_return(act.id) {
@@ -213,6 +214,37 @@ impl RunShared {
             None => Arc::new(ScopedData::new()),
         };
         let idx = self.indices.get(&act.state);
+        let stepped = self.branches_back(act, &hist, &idx, end, kind);
+        let conc = hist.concurrency_record(act.id);
+        if stepped.results.iter().all(taken_back) {
+            let call = hist.container_call(act.id);
+            let ids: Vec<RecordId> = conc.into_iter().chain(call.map(|c| c.id)).collect();
+            hist.mark_undone(&ids);
+            act.set_status(StateStatus::Inactive);
+            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
+            return Back::Backed;
+        }
+        let mut cbr = Branch { last: conc };
+        let Some((outcome, outputs)) = self.forward_again(&mut cbr, act, &hist, idx, stepped, kind) else {
+            return Back::Backed;
+        };
+        br.last = cbr.last;
+        let done = Finished::new(outcome, Arc::new(outputs));
+        self.left_again(act, parent, &done);
+        Back::Forward(done)
+    }
+
+    /// Every branch of re-entered concurrency state `act` runs backwards on its own thread (on the scoped
+    /// data `end` the state ended with), joined as in a forward run: a branch taken back loses its Call
+    /// EXECUTE record then.
+    fn branches_back(
+        self: &Arc<Self>,
+        act: &Arc<Activation>,
+        hist: &History,
+        idx: &Arc<ContainerIndex>,
+        end: Arc<ScopedData>,
+        kind: Semantics,
+    ) -> SteppedBranches {
         let branches = hist.executed_children(act.id);
         let mut jobs = Vec::with_capacity(branches.len());
         for (call, ret) in &branches {
@@ -236,8 +268,7 @@ impl RunShared {
         }
         let n = jobs.len();
         let reentered: Vec<Arc<Activation>> = jobs.iter().map(|j| j.act.clone()).collect();
-        let collector = self.spawn_branches(act, jobs, barrier);
-        // Joined as in a forward run: a branch taken back loses its Call EXECUTE record then.
+        let collector = self.spawn_branches(act, jobs, kind.in_arrival_order());
         let mut results: Vec<Option<BranchDone>> = (0..n).map(|_| None).collect();
         for _ in 0..n {
             let (i, done) = collector.take();
@@ -247,19 +278,23 @@ impl RunShared {
             }
             results[i] = Some(done);
         }
-        let order = collector.order();
-        let backed = |r: &Option<BranchDone>| r.as_ref().is_none_or(|(f, _)| f.backed);
-        let conc = hist.concurrency_record(act.id);
-        if results.iter().all(backed) {
-            let call = hist.container_call(act.id);
-            let ids: Vec<RecordId> = conc.into_iter().chain(call.map(|c| c.id)).collect();
-            hist.mark_undone(&ids);
-            act.set_status(StateStatus::Inactive);
-            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: act.state.clone() });
-            return Back::Backed;
-        }
+        SteppedBranches { branches, reentered, results, order: collector.order() }
+    }
 
-        // Forward again: from the scoped data the concurrency state started with.
+    /// A forward command while a re-entered concurrency state's branches were stepped back: the branches
+    /// taken back run again from the scoped data the state started with (preempted at once in a preemptive
+    /// state, where a branch has finished already), and the state ends as after a forward run, every result
+    /// in one collector, those that went on first.
+    fn forward_again(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        hist: &History,
+        idx: Arc<ContainerIndex>,
+        stepped: SteppedBranches,
+        kind: Semantics,
+    ) -> Option<(OutcomeId, PortValues)> {
+        let SteppedBranches { branches, reentered, mut results, order } = stepped;
         let scoped = match hist.container_call(act.id) {
             Some(call) => hist.scoped_data_at(act.id, call.id),
             None => ScopedData::new(),
@@ -270,7 +305,7 @@ impl RunShared {
         for (i, (call, _)) in branches.iter().enumerate() {
             let state = call.state.clone();
             let pos = idx.position(&state.id).unwrap_or(0);
-            if !backed(&results[i]) {
+            if !taken_back(&results[i]) {
                 children.push(BranchChild { state, pos, act: reentered[i].clone(), first: Some(call.id) });
                 continue;
             }
@@ -285,17 +320,15 @@ impl RunShared {
             again_at.push(i);
             children.push(BranchChild { state, pos, act: child_act, first: cbr.last });
         }
-        if !barrier {
-            // A branch has finished already: those that run again are preempted at once.
+        if kind == Semantics::Preemptive {
             let acts: Vec<Arc<Activation>> = again.iter().map(|j| j.act.clone()).collect();
             Activation::preempt_all(&acts);
         }
         let again_n = again.len();
         let again_collector = self.spawn_branches(act, again, true);
         again_collector.wait_count(again_n);
-        // Every result in one collector, those that went on first.
-        let all = Arc::new(Collector::new(n, barrier, act.clone()));
-        let went_on: Vec<usize> = order.into_iter().filter(|&i| !backed(&results[i])).collect();
+        let all = Arc::new(Collector::new(branches.len(), kind.in_arrival_order(), act.clone()));
+        let went_on: Vec<usize> = order.into_iter().filter(|&i| !taken_back(&results[i])).collect();
         for i in went_on {
             if let Some((done, last)) = results[i].take() {
                 all.put(i, done, last, None);
@@ -305,16 +338,24 @@ impl RunShared {
             let (k, (done, last)) = again_collector.take();
             all.put(again_at[k], done, last, None);
         }
-        let mut cbr = Branch { last: conc };
         let outputs = Self::output_defaults(&act.state);
-        let Some((outcome, outputs)) =
-            self.finish_concurrency(&mut cbr, act, idx, scoped, &children, &all, outputs, barrier)
-        else {
-            return Back::Backed;
-        };
-        br.last = cbr.last;
-        let done = Finished::new(outcome, Arc::new(outputs));
-        self.left_again(act, parent, &done);
-        Back::Forward(done)
+        self.finish_concurrency(br, act, idx, scoped, &children, &all, outputs, kind)
     }
+}
+
+/// The branches of a re-entered concurrency state after their backward step.
+struct SteppedBranches {
+    /// Each branch's Call EXECUTE record and its Return EXECUTE record, in child order.
+    branches: Vec<(Record, Option<Record>)>,
+    /// Each branch's activation of the backward step.
+    reentered: Vec<Arc<Activation>>,
+    /// Each branch's result: taken back, or gone forward to its end.
+    results: Vec<Option<BranchDone>>,
+    /// The order the branches reported in.
+    order: Vec<usize>,
+}
+
+/// Whether a branch was taken back (or has no result).
+fn taken_back(r: &Option<BranchDone>) -> bool {
+    r.as_ref().is_none_or(|(f, _)| f.backed)
 }

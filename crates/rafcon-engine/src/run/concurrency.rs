@@ -5,18 +5,46 @@
 use super::collector::{Collector, Slot};
 use super::data::put_error;
 use super::outcome::outcome_of;
-use super::{Branch, Extras, Finished, RunShared, panic_message, scoped_capacity};
+use super::{Branch, Extras, Finished, RunShared, panic_message};
 use crate::activation::{Activation, Join};
 use crate::context::{BranchResult, DeciderInfo};
 use crate::history::{NewRecord, RecordId, RecordKind};
 use crate::index::{ContainerIndex, Target};
 use crate::ports::PortValues;
-use crate::scoped::ScopedData;
+use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::{CallType, LogLevel};
-use rafcon_model::{OutcomeId, State, StateId, Value};
+use rafcon_model::{OutcomeId, State, StateId, StateKind, Value};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
+
+/// Which of the two semantics a concurrency state has; everything else its branches share.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Semantics {
+    /// Spec 5.6: the branches race; the first to finish preempts its siblings and decides the outcome.
+    /// Results are joined in child order.
+    Preemptive,
+    /// Spec 5.7: every branch (but the decider) runs to its end; then the decider decides. Results are
+    /// joined in the order the branches finished.
+    Barrier,
+}
+
+impl Semantics {
+    pub(super) fn of(state: &State) -> Semantics {
+        match state.kind {
+            StateKind::BarrierConcurrency(_) => Semantics::Barrier,
+            _ => Semantics::Preemptive,
+        }
+    }
+
+    /// Results are taken as the branches finish (barrier), else in child order (preemptive).
+    pub(super) fn in_arrival_order(self) -> bool {
+        self == Semantics::Barrier
+    }
+}
+
+/// Who decides a concurrency state's outcome: that state's id, its outcome and its error.
+type Decision = (StateId, OutcomeId, Option<Value>);
 
 /// A child of a concurrency state, as its end sees it.
 pub(super) struct BranchChild {
@@ -42,17 +70,23 @@ impl RunShared {
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
         outputs: PortValues,
-        barrier: bool,
+        kind: Semantics,
     ) -> Option<(OutcomeId, PortValues)> {
         let idx = self.indices.get(&act.state);
-        let mut scoped = ScopedData::with_capacity(scoped_capacity(&act.state));
-        let mut delta = self.delta();
-        self.setup_scoped(&act.state, inputs, &mut scoped, delta.as_mut());
-        self.restore_replayed(&act.path, &mut scoped, delta.as_mut());
-        let mut call = self.call_record(br, act, CallType::Container, inputs.clone(), act.id);
-        call.changes = delta.take().unwrap_or_default();
-        self.record(br, call);
-        let conc = self.record(
+        let scoped = self.start_container(br, act, inputs);
+        let conc = self.concurrency_record(br, act);
+        let (children, jobs) = self.start_branches(act, &idx, &scoped, conc, kind);
+        let collector = match kind {
+            Semantics::Preemptive => self.race_branches(act, jobs),
+            Semantics::Barrier => self.spawn_branches(act, jobs, kind.in_arrival_order()),
+        };
+        br.last = conc;
+        self.finish_concurrency(br, act, idx, scoped, &children, &collector, outputs, kind)
+    }
+
+    /// The ConcurrencyItem record the branches' sub-histories hang from.
+    fn concurrency_record(&self, br: &mut Branch, act: &Activation) -> Option<RecordId> {
+        self.record(
             br,
             NewRecord {
                 prev: br.last,
@@ -64,17 +98,27 @@ impl RunShared {
                 scope: 0,
                 changes: Vec::new(),
             },
-        );
+        )
+    }
 
-        // Every child (the decider waits) gets its inputs and its Call EXECUTE record, then its thread.
+    /// Every child (a barrier state's decider waits) gets its inputs and its Call EXECUTE record, and a job
+    /// for its thread.
+    fn start_branches(
+        self: &Arc<Self>,
+        act: &Arc<Activation>,
+        idx: &ContainerIndex,
+        scoped: &ScopedData,
+        conc: Option<RecordId>,
+        kind: Semantics,
+    ) -> (Vec<BranchChild>, Vec<BranchJob>) {
         let mut children = Vec::new();
         let mut jobs = Vec::new();
         for (pos, child) in idx.children().iter().enumerate() {
-            if barrier && child.id.is_decider() {
+            if kind == Semantics::Barrier && child.id.is_decider() {
                 continue;
             }
             let path = Arc::new(act.path.child(&child.id));
-            let child_inputs = Arc::new(self.child_inputs(&idx, Some(pos as u32), child, &scoped, &path));
+            let child_inputs = Arc::new(self.child_inputs(idx, Some(pos as u32), child, scoped, &path));
             let child_act = self.new_activation(path, child.clone());
             act.join_child(&child_act, Join::Inherit);
             let mut cbr = Branch { last: conc };
@@ -86,23 +130,24 @@ impl RunShared {
         if let (Some(h), Some(c)) = (&self.history, conc) {
             h.set_branches(c, children.iter().filter_map(|ch| Some((ch.state.id.clone(), ch.first?))).collect());
         }
-        if !barrier {
-            // The siblings will be preempted: the watchdog that escalates ignored preemptions is started
-            // now, so that starting its thread does not delay them.
-            self.ensure_watchdog();
-        }
+        (children, jobs)
+    }
+
+    /// Preemptive concurrency's race (spec 5.6 step 3): the first branch to finish preempts all its siblings.
+    fn race_branches(self: &Arc<Self>, act: &Arc<Activation>, jobs: Vec<BranchJob>) -> Arc<Collector> {
+        // The siblings will be preempted: the watchdog that escalates ignored preemptions is started now, so
+        // that starting its thread does not delay them.
+        self.ensure_watchdog();
         let acts: Vec<Arc<Activation>> = jobs.iter().map(|j| j.act.clone()).collect();
-        let collector = self.spawn_branches(act, jobs, barrier);
-        if !barrier && !acts.is_empty() {
-            // The first to finish preempts all its siblings (spec 5.6 step 3).
+        let collector = self.spawn_branches(act, jobs, Semantics::Preemptive.in_arrival_order());
+        if !acts.is_empty() {
             collector.wait_count(1);
             Activation::preempt_all(&acts);
         }
-        br.last = conc;
-        self.finish_concurrency(br, act, idx, scoped, &children, &collector, outputs, barrier)
+        collector
     }
 
-    /// A branch's forward run, as a job for [`RunShared::run_branches`].
+    /// A branch's forward run, as a job for [`RunShared::spawn_branches`].
     pub(super) fn forward_job(
         self: &Arc<Self>,
         parent: &Arc<Activation>,
@@ -172,9 +217,37 @@ impl RunShared {
         children: &[BranchChild],
         collector: &Collector,
         mut outputs: PortValues,
-        barrier: bool,
+        kind: Semantics,
     ) -> Option<(OutcomeId, PortValues)> {
         let mut seen = self.model_version.load(Ordering::Acquire);
+        let (results, finished) = self.join_branches(act, &idx, &mut scoped, children, collector)?;
+        let mut delta = self.delta();
+        let decided = match kind {
+            Semantics::Preemptive => {
+                let first = collector.order().first().copied();
+                self.finisher_decides(&idx, &mut scoped, delta.as_mut(), children, &finished, first)
+            }
+            Semantics::Barrier => self.decider_decides(br, act, &idx, &mut scoped, delta.as_mut(), results),
+        };
+        let outcome = match decided {
+            None => OutcomeId::PREEMPTED,
+            Some(d) => self.concurrency_outcome(act, &mut idx, &mut seen, d, &mut outputs),
+        };
+        Some(self.end_container(br, act, &idx, &scoped, outputs, outcome, delta.unwrap_or_default()))
+    }
+
+    /// Joins every branch as the collector hands them over: INACTIVE, outputs merged, Return EXECUTE into
+    /// its sub-history. The branches' results in the order joined, and each branch's end by child index;
+    /// `None` if a branch stepped back past its first state (the records of the concurrency state are taken
+    /// back then).
+    fn join_branches(
+        &self,
+        act: &Activation,
+        idx: &ContainerIndex,
+        scoped: &mut ScopedData,
+        children: &[BranchChild],
+        collector: &Collector,
+    ) -> Option<(Vec<BranchResult>, Vec<Option<Finished>>)> {
         let n = children.len();
         let mut branch_results = Vec::with_capacity(n);
         let mut finished: Vec<Option<Finished>> = (0..n).map(|_| None).collect();
@@ -193,7 +266,7 @@ impl RunShared {
                 continue;
             }
             let mut d = self.delta();
-            self.merge_outputs(&idx, Some(ch.pos), &ch.state, &done.outputs, &mut scoped, d.as_mut(), &ch.act.path);
+            self.merge_outputs(idx, Some(ch.pos), &ch.state, &done.outputs, scoped, d.as_mut(), &ch.act.path);
             let mut cbr = Branch { last };
             let r = self.return_record(
                 &cbr,
@@ -221,116 +294,100 @@ impl RunShared {
             }
             return None;
         }
-        let order = collector.order();
-        let mut delta = self.delta();
+        Some((branch_results, finished))
+    }
 
-        // Who decides: the finisher (preemptive) or the decider (barrier).
-        let decided: Option<(StateId, OutcomeId, Option<Value>)> = if barrier {
-            if act.preempted() {
-                None
-            } else if let Some(decider) = idx.state.child(&rafcon_model::StateId::decider()).cloned() {
-                let path = Arc::new(act.path.child(&decider.id));
-                // Order of the decider's view: the order the children finished in.
-                let info = Arc::new(DeciderInfo { results: branch_results });
-                let dinputs = Arc::new(self.child_inputs(&idx, idx.position(&decider.id), &decider, &scoped, &path));
-                let dact = self.new_activation(path, decider.clone());
-                if act.join_child(&dact, Join::Normal) {
-                    let done = self.run_activation(
-                        br,
-                        &dact,
-                        Some(act),
-                        dinputs,
-                        Self::output_defaults(&decider),
-                        Extras { decider: Some(info), ..Extras::default() },
-                    );
-                    act.leave_child(&dact);
-                    self.merge_outputs(
-                        &idx,
-                        idx.position(&decider.id),
-                        &decider,
-                        &done.outputs,
-                        &mut scoped,
-                        delta.as_mut(),
-                        &dact.path,
-                    );
-                    self.set_inactive(&dact);
-                    Some((decider.id.clone(), done.outcome, done.outputs.error.clone()))
-                } else {
-                    None
-                }
-            } else {
-                self.log(
-                    Some(&act.path),
-                    LogLevel::ERROR,
-                    format!("barrier state {:?} has no decider", act.state.name),
-                );
-                Some((act.state.id.clone(), OutcomeId::ABORTED, None))
-            }
-        } else {
-            order.first().and_then(|&i| {
-                let done = finished[i].as_ref()?;
-                let ch = &children[i];
-                // The finisher's values are merged once more, so that they are the newest.
-                self.merge_outputs(
-                    &idx,
-                    Some(ch.pos),
-                    &ch.state,
-                    &done.outputs,
-                    &mut scoped,
-                    delta.as_mut(),
-                    &ch.act.path,
-                );
-                Some((ch.state.id.clone(), done.outcome, done.outputs.error.clone()))
-            })
-        };
+    /// Preemptive concurrency: the branch that finished first (`first`, a child index) decides; its values
+    /// are merged once more, so that they are the newest.
+    fn finisher_decides(
+        &self,
+        idx: &ContainerIndex,
+        scoped: &mut ScopedData,
+        delta: Option<&mut Vec<ScopedChange>>,
+        children: &[BranchChild],
+        finished: &[Option<Finished>],
+        first: Option<usize>,
+    ) -> Option<Decision> {
+        let i = first?;
+        let done = finished[i].as_ref()?;
+        let ch = &children[i];
+        self.merge_outputs(idx, Some(ch.pos), &ch.state, &done.outputs, scoped, delta, &ch.act.path);
+        Some((ch.state.id.clone(), done.outcome, done.outputs.error.clone()))
+    }
 
-        let final_outcome = match decided {
-            None => OutcomeId::PREEMPTED,
-            Some((who, oc, error)) => loop {
-                self.refresh(act, &mut idx, &mut seen);
-                match idx.transition(&who, oc) {
-                    Some(Target::Outcome(o)) => {
-                        if let Some(e) = error {
-                            put_error(&act.state.output_data_ports, &mut outputs, e);
-                        }
-                        break *o;
-                    }
-                    _ if oc.is_reserved() || act.preempted() => {
-                        put_error(&act.state.output_data_ports, &mut outputs, self.host_error("state aborted"));
-                        break if oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
-                    }
-                    _ => {
-                        self.log(
-                            Some(&act.path),
-                            LogLevel::WARNING,
-                            format!("state {:?} waits for a transition from outcome {oc} of {who:?}", act.state.name),
-                        );
-                        if act.wait_for_change(self.config.wait_recheck) {
-                            break OutcomeId::PREEMPTED;
-                        }
-                    }
-                }
-            },
+    /// Barrier concurrency: the decider runs on this thread, seeing the branches' results in the order they
+    /// finished, and decides; `None` if the state was preempted meanwhile.
+    fn decider_decides(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        idx: &ContainerIndex,
+        scoped: &mut ScopedData,
+        delta: Option<&mut Vec<ScopedChange>>,
+        results: Vec<BranchResult>,
+    ) -> Option<Decision> {
+        if act.preempted() {
+            return None;
+        }
+        let Some(decider) = idx.state.child(&StateId::decider()).cloned() else {
+            self.log(Some(&act.path), LogLevel::ERROR, format!("barrier state {:?} has no decider", act.state.name));
+            return Some((act.state.id.clone(), OutcomeId::ABORTED, None));
         };
-        let final_outcome = match self.container_outputs(&idx, &scoped, &mut outputs, &act.path) {
-            Ok(()) if act.preempted() => OutcomeId::PREEMPTED,
-            Ok(()) => final_outcome,
-            Err(e) => {
-                put_error(&act.state.output_data_ports, &mut outputs, e);
-                OutcomeId::ABORTED
-            }
-        };
-        let outputs_arc = Arc::new(outputs);
-        let r = self.return_record(
+        let path = Arc::new(act.path.child(&decider.id));
+        let info = Arc::new(DeciderInfo { results });
+        let dinputs = Arc::new(self.child_inputs(idx, idx.position(&decider.id), &decider, scoped, &path));
+        let dact = self.new_activation(path, decider.clone());
+        if !act.join_child(&dact, Join::Normal) {
+            return None;
+        }
+        let done = self.run_activation(
             br,
-            act,
-            CallType::Container,
-            outputs_arc.clone(),
-            outcome_of(&act.state, final_outcome),
-            act.id,
-            delta.unwrap_or_default(),
+            &dact,
+            Some(act),
+            dinputs,
+            Self::output_defaults(&decider),
+            Extras { decider: Some(info), ..Extras::default() },
         );
-        self.record(br, r);
-        Some((final_outcome, Arc::try_unwrap(outputs_arc).unwrap_or_else(|a| (*a).clone())))
+        act.leave_child(&dact);
+        self.merge_outputs(idx, idx.position(&decider.id), &decider, &done.outputs, scoped, delta, &dact.path);
+        self.set_inactive(&dact);
+        Some((decider.id.clone(), done.outcome, done.outputs.error.clone()))
+    }
+
+    /// The outcome the decision's transition leads to; without one, a reserved outcome or a preempted state
+    /// ends it (with an error), any other waits until an edit connects one.
+    fn concurrency_outcome(
+        &self,
+        act: &Activation,
+        idx: &mut Arc<ContainerIndex>,
+        seen: &mut u64,
+        (who, oc, error): Decision,
+        outputs: &mut PortValues,
+    ) -> OutcomeId {
+        loop {
+            self.refresh(act, idx, seen);
+            match idx.transition(&who, oc) {
+                Some(Target::Outcome(o)) => {
+                    if let Some(e) = error {
+                        put_error(&act.state.output_data_ports, outputs, e);
+                    }
+                    return *o;
+                }
+                _ if oc.is_reserved() || act.preempted() => {
+                    put_error(&act.state.output_data_ports, outputs, self.host_error("state aborted"));
+                    return if oc == OutcomeId::ABORTED { OutcomeId::ABORTED } else { OutcomeId::PREEMPTED };
+                }
+                _ => {
+                    self.log(
+                        Some(&act.path),
+                        LogLevel::WARNING,
+                        format!("state {:?} waits for a transition from outcome {oc} of {who:?}", act.state.name),
+                    );
+                    if act.wait_for_change(self.config.wait_recheck) {
+                        return OutcomeId::PREEMPTED;
+                    }
+                }
+            }
+        }
     }
 }

@@ -9,6 +9,7 @@
 use crate::activation::Activation;
 use crate::bus::lock;
 use crate::events::{self, EventBus, EventKind, RunId};
+use crate::options::StartMode;
 use crate::ports::PortValues;
 use crate::status::EngineMode;
 use rafcon_model::{State, StatePath};
@@ -129,6 +130,23 @@ impl Controller {
             events::publish(&self.events, c.run, EventKind::ModeChanged { mode });
         }
         self.update_quiet(c);
+    }
+
+    /// A new run starts as `start` says (spec 5.10).
+    pub fn begin(&self, run: RunId, start: StartMode) {
+        match start {
+            StartMode::Run => self.begin_run(run, EngineMode::Started),
+            StartMode::Step => self.begin_run(run, EngineMode::StepMode),
+            StartMode::Stepping(step) => self.begin_run(run, step.mode()),
+            StartMode::RunTo(p) => {
+                self.begin_run(run, EngineMode::Started);
+                self.run_to(p);
+            }
+            StartMode::RunSelected { path, only } => {
+                self.begin_run(run, EngineMode::Started);
+                self.select(path, only);
+            }
+        }
     }
 
     /// A new run starts in `mode` (its targets set by the caller through the other methods).

@@ -21,7 +21,7 @@ use crate::run::scope::FinalOutcomes;
 use crate::run::{RunSetup, RunShared};
 use crate::status::{EngineMode, StateStatus};
 use rafcon_model::fxhash::FxHashMap;
-use rafcon_model::{Applied, Edit, StateMachine, StatePath, apply};
+use rafcon_model::{Applied, Edit, State, StateMachine, StatePath, apply};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError, RwLock, Weak};
@@ -203,105 +203,17 @@ impl Engine {
             let _ = t.join();
         }
         let root = inner.model.read().unwrap_or_else(PoisonError::into_inner).root.clone();
-        if let Some(p) = &opts.start_from {
-            let model = inner.model.read().unwrap_or_else(PoisonError::into_inner);
-            if let Err(e) = model.state(p) {
-                return Err(ControlError::BadStartPath { path: p.to_string(), reason: e.to_string() });
-            }
-        }
-        for (name, _) in &opts.inputs {
-            if root.input_data_ports.values().all(|p| &p.name != name) {
-                return Err(ControlError::UnknownInput(name.clone()));
-            }
-        }
+        inner.check_start(&root, &opts)?;
         let id = RunId(c.next_run);
         c.next_run += 1;
-        let replay = opts.replay.as_ref().map(|r| r.scoped.clone()).unwrap_or_default();
-        let shared = RunShared::new(RunSetup {
-            run: id,
-            events: inner.events.clone(),
-            gvm: inner.gvm.clone(),
-            host: inner.host.clone(),
-            model: inner.model.clone(),
-            model_version: inner.model_version.clone(),
-            config: inner.config.clone(),
-            start_from: opts.start_from.clone(),
-            script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
-            pool: inner.pool.clone(),
-            indices: inner.indices.clone(),
-            editor: Arc::new(ScriptEditor {
-                engine: Arc::downgrade(inner) as Weak<dyn ApplyEdit>,
-                handler: inner.edit_handler.read().unwrap_or_else(PoisonError::into_inner).clone(),
-                resolver: inner.library_resolver.read().unwrap_or_else(PoisonError::into_inner).clone(),
-                dialogs: inner.dialogs.read().unwrap_or_else(PoisonError::into_inner).clone(),
-            }),
-            controller: inner.controller.clone(),
-            replay,
-            final_outcomes: inner.final_outcomes.clone(),
-        });
-        shared.create_root(root.clone());
-        // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).
-        let weak_inner = Arc::downgrade(inner);
-        shared.set_stop_hook(Arc::new(move || {
-            if let Some(inner) = weak_inner.upgrade() {
-                let _ = stop_inner(&inner);
-            }
-        }));
+        let shared = Inner::new_run(inner, id, &root, &opts);
         c.current = Some(CurrentRun { id, shared: shared.clone(), thread: None, result: None });
-        let ctl = &inner.controller;
-        match opts.mode.clone() {
-            StartMode::Run => ctl.begin_run(id, EngineMode::Started),
-            StartMode::Step => ctl.begin_run(id, EngineMode::StepMode),
-            StartMode::Stepping(step) => ctl.begin_run(id, step.mode()),
-            StartMode::RunTo(p) => {
-                ctl.begin_run(id, EngineMode::Started);
-                ctl.run_to(p);
-            }
-            StartMode::RunSelected { path, only } => {
-                ctl.begin_run(id, EngineMode::Started);
-                ctl.select(path, only);
-            }
-        }
+        inner.controller.begin(id, opts.mode.clone());
         let weak = Arc::downgrade(inner);
         let thread = std::thread::Builder::new()
             .name("rafcon-run".into())
             .stack_size(inner.config.root_stack_size)
-            .spawn(move || {
-                let t0 = Instant::now();
-                let path = Arc::new(StatePath::root(root.id.clone()));
-                shared.emit(EventKind::RunStarted { root: path.clone(), start_from: opts.start_from.clone() });
-                let mut inputs: PortValues = shared.root_inputs(&root, &path);
-                for (name, v) in opts.inputs {
-                    if let Some(p) = root.input_data_ports.values().find(|p| p.name == name) {
-                        inputs.set(p.id, v);
-                    }
-                }
-                let (outcome, outputs) = shared.run_root(root.clone(), inputs);
-                let exec_time = t0.elapsed();
-                shared.finish();
-                let states_executed = shared.executed.load(Ordering::Relaxed);
-                let finished = EventKind::RunFinished {
-                    outcome: outcome.clone(),
-                    states_executed,
-                    exec_s: exec_time.as_secs_f64(),
-                };
-                let result =
-                    RunResult { run: id, outcome, outputs: outputs.named_outputs(&root), states_executed, exec_time };
-                // The result is stored before the run's end is announced: whoever hears of it can start anew.
-                match weak.upgrade() {
-                    Some(inner) => {
-                        let mut c = lock(&inner.control);
-                        if let Some(cur) = c.current.as_mut().filter(|r| r.id == id) {
-                            cur.result = Some(result);
-                        }
-                        shared.emit(finished);
-                        inner.controller.end(EngineMode::Finished);
-                        drop(c);
-                        inner.finished.notify_all();
-                    }
-                    None => shared.emit(finished),
-                }
-            });
+            .spawn(move || run_thread(weak, shared, root, opts, id));
         match thread {
             Ok(t) => {
                 if let Some(cur) = c.current.as_mut() {
@@ -644,6 +556,58 @@ impl Engine {
 }
 
 impl Inner {
+    /// Whether a run can start with `opts`: its start path exists, its inputs are the root's.
+    fn check_start(&self, root: &State, opts: &StartOptions) -> Result<(), ControlError> {
+        if let Some(p) = &opts.start_from {
+            let model = self.model.read().unwrap_or_else(PoisonError::into_inner);
+            if let Err(e) = model.state(p) {
+                return Err(ControlError::BadStartPath { path: p.to_string(), reason: e.to_string() });
+            }
+        }
+        for (name, _) in &opts.inputs {
+            if root.input_data_ports.values().all(|p| &p.name != name) {
+                return Err(ControlError::UnknownInput(name.clone()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The shared parts of run `id`, its root activation made, its stop the engine's.
+    fn new_run(inner: &Arc<Inner>, id: RunId, root: &Arc<State>, opts: &StartOptions) -> Arc<RunShared> {
+        let replay = opts.replay.as_ref().map(|r| r.scoped.clone()).unwrap_or_default();
+        let shared = RunShared::new(RunSetup {
+            run: id,
+            events: inner.events.clone(),
+            gvm: inner.gvm.clone(),
+            host: inner.host.clone(),
+            model: inner.model.clone(),
+            model_version: inner.model_version.clone(),
+            config: inner.config.clone(),
+            start_from: opts.start_from.clone(),
+            script_files: inner.script_files.read().unwrap_or_else(PoisonError::into_inner).clone(),
+            pool: inner.pool.clone(),
+            indices: inner.indices.clone(),
+            editor: Arc::new(ScriptEditor {
+                engine: Arc::downgrade(inner) as Weak<dyn ApplyEdit>,
+                handler: inner.edit_handler.read().unwrap_or_else(PoisonError::into_inner).clone(),
+                resolver: inner.library_resolver.read().unwrap_or_else(PoisonError::into_inner).clone(),
+                dialogs: inner.dialogs.read().unwrap_or_else(PoisonError::into_inner).clone(),
+            }),
+            controller: inner.controller.clone(),
+            replay,
+            final_outcomes: inner.final_outcomes.clone(),
+        });
+        shared.create_root(root.clone());
+        // A script may stop its own machine (RAFCON's `state_machine_execution_engine.stop()`).
+        let weak_inner = Arc::downgrade(inner);
+        shared.set_stop_hook(Arc::new(move || {
+            if let Some(inner) = weak_inner.upgrade() {
+                let _ = stop_inner(&inner);
+            }
+        }));
+        shared
+    }
+
     fn root_activation(&self) -> Option<Arc<Activation>> {
         let c = lock(&self.control);
         let cur = c.current.as_ref().filter(|r| r.result.is_none())?;
@@ -747,6 +711,40 @@ fn parent_container(root: &Arc<Activation>, h: u64) -> Option<u64> {
         p = nodes[pi].1;
     }
     None
+}
+
+/// The run's thread: the root with its inputs, then the result stored and the run's end announced.
+fn run_thread(weak: Weak<Inner>, shared: Arc<RunShared>, root: Arc<State>, opts: StartOptions, id: RunId) {
+    let t0 = Instant::now();
+    let path = Arc::new(StatePath::root(root.id.clone()));
+    shared.emit(EventKind::RunStarted { root: path.clone(), start_from: opts.start_from.clone() });
+    let mut inputs: PortValues = shared.root_inputs(&root, &path);
+    for (name, v) in opts.inputs {
+        if let Some(p) = root.input_data_ports.values().find(|p| p.name == name) {
+            inputs.set(p.id, v);
+        }
+    }
+    let (outcome, outputs) = shared.run_root(root.clone(), inputs);
+    let exec_time = t0.elapsed();
+    shared.finish();
+    let states_executed = shared.executed.load(Ordering::Relaxed);
+    let finished =
+        EventKind::RunFinished { outcome: outcome.clone(), states_executed, exec_s: exec_time.as_secs_f64() };
+    let result = RunResult { run: id, outcome, outputs: outputs.named_outputs(&root), states_executed, exec_time };
+    // The result is stored before the run's end is announced: whoever hears of it can start anew.
+    match weak.upgrade() {
+        Some(inner) => {
+            let mut c = lock(&inner.control);
+            if let Some(cur) = c.current.as_mut().filter(|r| r.id == id) {
+                cur.result = Some(result);
+            }
+            shared.emit(finished);
+            inner.controller.end(EngineMode::Finished);
+            drop(c);
+            inner.finished.notify_all();
+        }
+        None => shared.emit(finished),
+    }
 }
 
 fn stop_inner(inner: &Inner) -> Result<(), ControlError> {

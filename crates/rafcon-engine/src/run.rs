@@ -279,6 +279,19 @@ impl RunShared {
                 return Finished::new(OutcomeId::PREEMPTED, Arc::new(outputs));
             }
         }
+        self.enter(act, &inputs);
+        let Some((outcome, outputs)) = self.run_by_type(br, act, parent, &inputs, outputs, extras) else {
+            // Stepped back past its first child (spec 5.12).
+            act.set_status(StateStatus::Inactive);
+            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: state.clone() });
+            return Finished { outcome: OutcomeId::PREEMPTED, outputs: Arc::new(PortValues::new()), backed: true };
+        };
+        self.leave(act, parent, outcome, outputs)
+    }
+
+    /// A state starts: counted, its status, its inputs kept (containers) and checked, `StateEntered`.
+    fn enter(&self, act: &Activation, inputs: &Arc<PortValues>) {
+        let state = &act.state;
         // RAFCON compat (spec 5.8): a library state does not count its own run (its `run` skips the
         // setup that increments the execution counter); its content counts.
         if !matches!(state.kind, StateKind::Library(_)) {
@@ -288,39 +301,58 @@ impl RunShared {
         act.set_status(status);
         // Scripts read a running container's inputs (`self.parent.input_data`); an execution state's are
         // not kept (that would cost every state run).
-        let script = state.state_type().has_script();
-        if !script {
-            act.set_inputs(&inputs);
+        if !state.state_type().has_script() {
+            act.set_inputs(inputs);
         }
-        self.check_types(&state, &state.input_data_ports, &inputs, "input", &act.path);
+        self.check_types(state, &state.input_data_ports, inputs, "input", &act.path);
         self.emit(EventKind::StateEntered {
             activation: act.id,
             path: act.path.clone(),
             state: state.clone(),
             inputs: inputs.clone(),
         });
-        let ran = match &state.kind {
+    }
+
+    /// What a state of each type does between its start and its end. `None`: stepped back past its first
+    /// child (spec 5.12).
+    fn run_by_type(
+        self: &Arc<Self>,
+        br: &mut Branch,
+        act: &Arc<Activation>,
+        parent: Option<&Arc<Activation>>,
+        inputs: &Arc<PortValues>,
+        outputs: PortValues,
+        extras: Extras,
+    ) -> Option<(OutcomeId, PortValues)> {
+        match &act.state.kind {
             StateKind::Execution { .. } | StateKind::Decider { .. } => {
-                Some(self.run_script(act, parent, &inputs, outputs, extras))
+                Some(self.run_script(act, parent, inputs, outputs, extras))
             }
-            StateKind::Hierarchy(_) => self.run_hierarchy(br, act, &inputs, outputs),
+            StateKind::Hierarchy(_) => self.run_hierarchy(br, act, inputs, outputs),
             StateKind::PreemptiveConcurrency(_) => {
-                self.run_concurrency(br, act, &inputs, outputs, Semantics::Preemptive)
+                self.run_concurrency(br, act, inputs, outputs, Semantics::Preemptive)
             }
-            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, &inputs, outputs, Semantics::Barrier),
+            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, inputs, outputs, Semantics::Barrier),
             StateKind::Library(_) => {
                 // RAFCON compat (spec 4.4): a library state writes no records of its own, so an execution
                 // state as its content is preceded by what preceded the library state.
                 let previous = extras.previous.or_else(|| parent.map(|p| Previous::Running(p.clone())));
-                self.run_library(br, act, &inputs, outputs, previous)
+                self.run_library(br, act, inputs, outputs, previous)
             }
-        };
-        let Some((outcome, outputs)) = ran else {
-            // Stepped back past its first child (spec 5.12).
-            act.set_status(StateStatus::Inactive);
-            self.emit(EventKind::SteppedBack { path: act.path.clone(), state: state.clone() });
-            return Finished { outcome: OutcomeId::PREEMPTED, outputs: Arc::new(PortValues::new()), backed: true };
-        };
+        }
+    }
+
+    /// A state ends with `outcome`: its status, its outputs and final outcome kept, `StateLeft`, and the
+    /// controller told.
+    fn leave(
+        &self,
+        act: &Activation,
+        parent: Option<&Arc<Activation>>,
+        outcome: OutcomeId,
+        outputs: PortValues,
+    ) -> Finished {
+        let state = &act.state;
+        let script = state.state_type().has_script();
         act.set_status(StateStatus::WaitForNextState);
         let outputs = Arc::new(outputs);
         // Scripts ask for the final outcome (and outputs) of containers and of the root (spec 4.4); an
@@ -329,13 +361,13 @@ impl RunShared {
             act.set_outputs(&outputs);
         }
         if parent.is_none() || !script {
-            self.final_outcomes.remember(&act.path, outcome_of(&state, outcome));
+            self.final_outcomes.remember(&act.path, outcome_of(state, outcome));
         }
         self.emit(EventKind::StateLeft {
             activation: act.id,
             path: act.path.clone(),
             state: state.clone(),
-            outcome: outcome_of(&state, outcome),
+            outcome: outcome_of(state, outcome),
             outputs: outputs.clone(),
         });
         self.controller.finished(act, parent.map(|p| p.id));

@@ -421,13 +421,10 @@ mod tests {
         let child = act(2);
         assert!(parent.join_child(&child, Join::Normal));
         let c = child.clone();
-        let waiter = std::thread::spawn(move || {
-            let t = Instant::now();
-            (c.preemptive_wait(None), t.elapsed())
-        });
+        let waiter = std::thread::spawn(move || c.preemptive_wait(None));
         std::thread::sleep(Duration::from_millis(20));
         parent.preempt();
-        let (preempted, _) = waiter.join().unwrap();
+        let preempted = waiter.join().unwrap();
         assert!(preempted);
         assert!(child.preempted());
     }

@@ -80,6 +80,12 @@ impl BranchPool {
         }
     }
 
+    /// Threads waiting for a job.
+    #[cfg(test)]
+    fn idle(&self) -> usize {
+        lock(&self.shared.state).idle
+    }
+
     /// Threads alive (running or idle).
     #[allow(dead_code)] // for diagnostics and tests
     pub fn threads(&self) -> usize {
@@ -157,8 +163,10 @@ mod tests {
             }
             drop(tx);
             assert_eq!(rx.iter().count(), 4);
-            // Idle workers need a moment to park again.
-            std::thread::sleep(Duration::from_millis(20));
+            // Every worker parks again before the next round (idle workers are what is reused).
+            while pool.idle() < pool.threads() {
+                std::thread::yield_now();
+            }
         }
         assert!(pool.threads() <= 5, "{} threads for 4 concurrent branches", pool.threads());
         drop(pool);

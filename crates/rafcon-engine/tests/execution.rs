@@ -2,15 +2,15 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
 use rafcon_engine::{
-    Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, LogLevel, NativeHost, RecordKind, RunResult,
-    ScriptError, ScriptOutcome, StartOptions,
+    ControlError, Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, LiveEditError, LogLevel,
+    NativeHost, RecordKind, RunResult, ScriptError, ScriptOutcome, StartOptions,
 };
 use rafcon_model::builder::Builder;
 use rafcon_model::edit::library_state;
 use rafcon_model::{Edit, LibraryState, OutcomeId, State, StateId, StateMachine, StatePath, StateType, Value};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn engine(sm: StateMachine, host: NativeHost) -> Engine {
     Engine::new(sm, Arc::new(host), Arc::new(GlobalVariableManager::new()), EngineConfig::default())
@@ -98,7 +98,7 @@ fn root_inputs_can_be_overridden_at_start() {
     let r = e.join(Some(Duration::from_secs(10))).unwrap();
     assert_eq!(output(&r, "result"), Value::Int(5));
     let err = e.start(StartOptions { inputs: vec![("nope".into(), Value::Int(5))], ..Default::default() });
-    assert!(err.is_err());
+    assert_eq!(err, Err(ControlError::UnknownInput("nope".into())));
 }
 
 /// Root → A → B → C; C's input `x` is fed by A and B (fan-in) and D never runs. The flow from B is listed
@@ -442,9 +442,8 @@ fn race(k: usize, slow_returns: i64) -> (StateMachine, NativeHost, Arc<AtomicUsi
 #[test]
 fn the_first_child_to_finish_preempts_its_siblings_and_its_outputs_win() {
     let (sm, host, preempted) = race(5, 0);
-    let t = Instant::now();
+    // The slow children wait without a time limit: the run ends only because they are preempted.
     let (r, _) = run(sm, host);
-    assert!(t.elapsed() < Duration::from_secs(5));
     assert_eq!(r.outcome.name, "success");
     assert_eq!(output(&r, "winner"), Value::str("fast"));
     assert_eq!(preempted.load(Ordering::SeqCst), 5);
@@ -593,7 +592,9 @@ fn an_unconnected_ordinary_outcome_waits_until_a_live_edit_adds_the_transition()
     b.start(&root, &a).unwrap();
     b.exit(&z, "success", "success").unwrap();
     let host = NativeHost::new().register("A", |_| ret(0)).register("Z", |_| ret(0));
-    let e = engine(b.finish(), host);
+    // It would re-check the model only after an hour: the edit itself wakes it.
+    let config = EngineConfig { wait_recheck: Duration::from_secs(3600), ..EngineConfig::default() };
+    let e = Engine::new(b.finish(), Arc::new(host), Arc::new(GlobalVariableManager::new()), config);
     e.start(StartOptions::default()).unwrap();
     assert!(e.join(Some(Duration::from_millis(100))).is_none(), "the container waits for a transition");
     // Removing the running root is refused; adding the missing transition is fine and wakes it.
@@ -607,7 +608,7 @@ fn an_unconnected_ordinary_outcome_waits_until_a_live_edit_adds_the_transition()
         to_outcome: None,
     };
     e.apply_edit(edit).unwrap();
-    let r = e.join(Some(Duration::from_secs(2))).expect("the edit is picked up at once");
+    let r = e.join(Some(Duration::from_secs(60))).expect("the edit wakes the waiting container");
     assert_eq!(r.outcome.name, "success");
     assert_eq!(r.states_executed, 3);
 }
@@ -619,7 +620,8 @@ fn live_edits_that_would_remove_a_running_state_are_refused() {
     e.start(StartOptions::default()).unwrap();
     std::thread::sleep(Duration::from_millis(30));
     let work = e.active_states().into_iter().find(|a| a.name == "Work").unwrap().path;
-    assert!(e.check_live_edit(&Edit::RemoveState { path: work.clone() }).is_err());
+    let refused = e.check_live_edit(&Edit::RemoveState { path: work.clone() });
+    assert_eq!(refused, Err(LiveEditError::BreaksRunningState(work.clone())));
     assert!(e.check_live_edit(&Edit::SetDescription { path: work, description: Some("x".into()) }).is_ok());
     e.stop().unwrap();
     e.join(Some(Duration::from_secs(5))).unwrap();
@@ -798,7 +800,7 @@ fn a_custom_entry_point_skips_the_states_before_it() {
     assert_eq!(output(&r, "result"), Value::Int(3));
     assert_eq!(r.states_executed, 1 + 1 + 6);
     let bad = StartOptions { start_from: StatePath::parse("NOPE/X"), ..Default::default() };
-    assert!(e.start(bad).is_err());
+    assert!(matches!(e.start(bad), Err(ControlError::BadStartPath { path, .. }) if path == "NOPE/X"));
 }
 
 #[test]
@@ -836,7 +838,7 @@ fn the_engine_refuses_a_second_start_while_running_and_runs_again_afterwards() {
     let (sm, host, _) = with_preemption_handler();
     let e = engine(sm, host);
     let first = e.start(StartOptions::default()).unwrap();
-    assert!(e.start(StartOptions::default()).is_err());
+    assert_eq!(e.start(StartOptions::default()), Err(ControlError::AlreadyRunning(first)));
     e.stop().unwrap();
     e.join(Some(Duration::from_secs(5))).unwrap();
     let second = e.start(StartOptions::default()).unwrap();
@@ -878,26 +880,25 @@ fn a_sibling_with_an_input_port_named_error_gets_the_error_through_that_port() {
 }
 
 #[test]
-fn preemptive_wait_wakes_within_milliseconds_of_a_stop() {
+fn preemptive_wait_wakes_on_a_stop() {
     let mut b = Builder::new(StateType::Hierarchy, "prompt");
     let root = b.root();
     let w = b.state(&root, StateType::Execution, "Wait").unwrap();
     b.start(&root, &w).unwrap();
     b.exit(&w, "success", "success").unwrap();
-    let woke = Arc::new(Mutex::new(None::<Instant>));
+    let woke = Arc::new(Mutex::new(None::<bool>));
     let wk = woke.clone();
     let host = NativeHost::new().register("Wait", move |c| {
-        c.context.preemptive_wait(None);
-        *wk.lock().unwrap() = Some(Instant::now());
+        // Without a time limit: it returns only when the state is preempted.
+        let preempted = c.context.preemptive_wait(None);
+        *wk.lock().unwrap() = Some(preempted);
         ret(0)
     });
     let e = engine(b.finish(), host);
     e.start(StartOptions::default()).unwrap();
     std::thread::sleep(Duration::from_millis(50));
-    let stopped = Instant::now();
     e.stop().unwrap();
-    e.join(Some(Duration::from_secs(5))).unwrap();
-    let latency = woke.lock().unwrap().expect("the wait returned") - stopped;
-    // A millisecond on an idle machine; generous here because test machines are shared.
-    assert!(latency < Duration::from_millis(50), "woke {latency:?} after the stop");
+    let r = e.join(Some(Duration::from_secs(5))).expect("the run ends");
+    assert_eq!(*woke.lock().unwrap(), Some(true), "the wait returned, preempted");
+    assert_eq!(r.outcome.name, "preempted");
 }

@@ -117,7 +117,8 @@ fn a_start_point_from_the_file_equals_the_one_from_memory() {
     assert!(from_file.scoped[0].1.iter().any(|((owner, _), v)| *owner == root_id && *v == Value::Int(5)));
     // Not a call: refused with the reason.
     let err = h.replay_point(HistoryPoint { run: None, id: 3 }).unwrap_err();
-    assert!(err.to_string().contains("Return EXECUTE"), "{err}");
+    let not_a_call = rafcon_engine::ReplayError::NotACallExecute { id: 3, what: "Return EXECUTE".into() };
+    assert!(matches!(&err, HistoryError::Replay { source, .. } if *source == not_a_call), "{err}");
     assert!(matches!(h.replay_point(HistoryPoint { run: None, id: 99 }), Err(HistoryError::NoSuchPoint { .. })));
 }
 
@@ -146,7 +147,8 @@ fn files_that_are_not_histories_are_refused_with_their_name_and_left_alone() {
     let err = HistoryFile::open(&text).unwrap_err();
     assert!(matches!(err, HistoryError::NotAHistory { .. }), "{err:?}");
     assert!(err.to_string().contains("notes.sqlite"), "{err}");
-    assert!(HistoryWriter::create(&text, "m", "r").is_err(), "a writer does not overwrite it");
+    let refused = HistoryWriter::create(&text, "m", "r");
+    assert!(matches!(refused, Err(HistoryError::NotAHistory { .. })), "a writer does not overwrite it");
     assert!(std::fs::read_to_string(&text).unwrap().starts_with("this is not"));
 
     let missing = tmp.path().join("missing.sqlite");

@@ -6,7 +6,8 @@ Every `.rs` file under `crates/<name>/src` is one module (`a/b.rs` and `a/b/mod.
 and `main.rs` the crate root). A path names the longest module prefix that is a file; a name the root
 re-exports (`pub use a::X;` in `lib.rs`) is resolved to the module it comes from. The root's own
 re-exports and `mod` declarations are no imports, and a module naming itself is no edge; a child naming
-its parent (`super::X`) is an edge like any other. Comments and string literals are skipped.
+its parent (`super::X`) and a parent naming its child (`use child::X`, `child::f()`) are edges like any
+other. Comments and string literals are skipped.
 
 Usage: tools/import_graph.py [--crate NAME]... [--edges]
 Prints the circles (strongly connected components of more than one module) per crate; exit status 1 if
@@ -115,6 +116,7 @@ def expand_use_tree(tree):
 
 USE_RE = re.compile(r"\b(pub(?:\([a-z]+\))?\s+)?use\s+([^;]+);")
 PATH_RE = re.compile(r"\b(crate|super)((?:::\w+)+)")
+CHILD_RE = re.compile(r"(?<![\w:])(\w+)::")
 
 
 def crate_graph(crate_dir):
@@ -151,6 +153,9 @@ def crate_graph(crate_dir):
                     base = base[:-1]
                 segs = segs[1:]
             rest = segs
+        elif tuple(me) + (head,) in mods:
+            # a child module named from its parent (`use child::X`, `child::f()`)
+            base, rest = tuple(me), segs
         else:
             return None
         full = tuple(base) + tuple(rest)
@@ -166,13 +171,22 @@ def crate_graph(crate_dir):
         is_root = me == ()
         # module paths inside `#[cfg(test)] mod tests { … }` use super:: relative to the inline module
         used = []
+        reexport_spans = []
         for m in USE_RE.finditer(text):
             if is_root and m.group(1):
+                reexport_spans.append((m.start(), m.end()))
                 continue  # the root's re-exports
             for segs in expand_use_tree(m.group(2)):
-                if segs and segs[0] in ("crate", "super", "self"):
+                if segs and (segs[0] in ("crate", "super", "self") or tuple(me) + (segs[0],) in mods):
                     used.append((m.start(), segs))
+        for m in CHILD_RE.finditer(text):
+            if any(a <= m.start() < b for a, b in reexport_spans):
+                continue
+            if tuple(me) + (m.group(1),) in mods:
+                used.append((m.start(), [m.group(1)]))
         for m in PATH_RE.finditer(text):
+            if any(a <= m.start() < b for a, b in reexport_spans):
+                continue
             segs = [m.group(1)] + [s for s in m.group(2).split("::") if s]
             used.append((m.start(), segs))
         test_spans = [(t.start(), block_end(text, t.end())) for t in re.finditer(r"mod\s+tests\s*\{", text)]

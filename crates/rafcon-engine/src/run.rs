@@ -29,7 +29,6 @@ use crate::pool::BranchPool;
 use crate::ports::PortValues;
 use crate::scoped::ScopedKey;
 use crate::status::{CallType, LogLevel, StateStatus};
-use concurrency::Semantics;
 use outcome::outcome_of;
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StateKind, StateMachine, StatePath, Value};
@@ -329,10 +328,9 @@ impl RunShared {
                 Some(self.run_script(act, parent, inputs, outputs, extras))
             }
             StateKind::Hierarchy(_) => self.run_hierarchy(br, act, inputs, outputs),
-            StateKind::PreemptiveConcurrency(_) => {
-                self.run_concurrency(br, act, inputs, outputs, Semantics::Preemptive)
+            StateKind::PreemptiveConcurrency(_) | StateKind::BarrierConcurrency(_) => {
+                self.run_concurrency(br, act, inputs, outputs)
             }
-            StateKind::BarrierConcurrency(_) => self.run_concurrency(br, act, inputs, outputs, Semantics::Barrier),
             StateKind::Library(_) => {
                 // RAFCON compat (spec 4.4): a library state writes no records of its own, so an execution
                 // state as its content is preceded by what preceded the library state.

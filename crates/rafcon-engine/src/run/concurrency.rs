@@ -70,8 +70,8 @@ impl RunShared {
         act: &Arc<Activation>,
         inputs: &Arc<PortValues>,
         outputs: PortValues,
-        kind: Semantics,
     ) -> Option<(OutcomeId, PortValues)> {
+        let kind = Semantics::of(&act.state);
         let idx = self.indices.get(&act.state);
         let scoped = self.start_container(br, act, inputs);
         let conc = self.concurrency_record(br, act);

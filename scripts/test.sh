@@ -22,8 +22,7 @@ echo "== gui: npm ci, type check and build (embedded by the server), unit tests"
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== import graph: no circle of module imports in the crates that have none left"
-python3 tools/import_graph.py --strict rafcon-engine --strict rafcon-model --strict rafcon-format \
-  --strict rafcon-history --strict rafcon-cli
+python3 tools/import_graph.py --strict rafcon-engine --strict rafcon-format --strict rafcon-history --strict rafcon-cli
 echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"

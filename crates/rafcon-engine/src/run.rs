@@ -1,5 +1,6 @@
-//! Running states (spec section 5): one run's shared parts, and the forward execution of every state type.
-//! Hierarchy children run on their parent's thread; each branch of a concurrency state gets one OS thread.
+//! Running states (spec section 5): one run's shared parts ([`RunShared`]), the root, and one activation of a
+//! state of any type; what each type does is in the modules below, one concern each. Hierarchy children
+//! run on their parent's thread; each branch of a concurrency state gets one OS thread.
 
 mod backward;
 mod collector;

@@ -137,7 +137,7 @@ fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
             Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             _ => {
                 let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
-                Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
+                Err(format!("library {library_path}/{library_name} could not be loaded: {why}").into())
             }
         }
     })
@@ -153,6 +153,7 @@ pub fn value_json(v: &Value) -> J {
         Value::Float(f) if f.is_finite() => json!(f),
         Value::Str(s) => json!(s),
         Value::List(items) | Value::Tuple(items) => J::Array(items.iter().map(value_json).collect()),
+        Value::Numbers(n) => J::Array(n.iter().map(|v| value_json(&v)).collect()),
         Value::Dict(d) => J::Object(
             d.iter()
                 .map(|(k, v)| {

@@ -2,7 +2,7 @@
 //! and values as JSON.
 
 use crate::machine_args::{LibraryArgs, Runnable};
-use rafcon_engine::{Engine, EngineConfig, Event, EventKind, LibraryResolver, LogLevel};
+use rafcon_engine::{Engine, EngineConfig, Event, EventBus, EventKind, LibraryResolver, LogLevel, PacedId};
 use rafcon_format::Config;
 use rafcon_model::{Key, StateMachine, StatePath, Value};
 use serde_json::{Value as J, json};
@@ -10,8 +10,7 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::RecvTimeoutError;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -179,56 +178,65 @@ pub fn timestamp(t: f64) -> String {
     rafcon_format::utc_time(t as i64)
 }
 
-/// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until stopped.
-/// It reads every event (a paced reader: a script whose output it cannot keep up with waits for it, see
-/// `ScriptContext::output_backlog`), so no line is lost, and counts the states entered.
+/// Prints log events at or above `level` to stderr in RAFCON's format, on its own thread, until finished.
+/// It is a paced reader that picks the lines it prints (a script whose output it cannot keep up with waits
+/// for it, see `ScriptContext::output_backlog`), so no line is lost, while the engine's other events (three
+/// per state) wake nothing; it counts the states entered as they are published.
 pub struct LogPrinter {
-    stop: Arc<AtomicBool>,
+    events: Arc<EventBus>,
+    reader: Option<PacedId>,
     states: Arc<AtomicU64>,
     thread: Option<JoinHandle<()>>,
 }
 
-fn print_event(ev: &Event, level: LogLevel, out: &mut impl Write) {
-    if let EventKind::Log { level: l, logger, message, .. } = &ev.kind
-        && *l >= level
-    {
-        let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), l.name());
+fn print_event(ev: &Event, out: &mut impl Write) {
+    if let EventKind::Log { level, logger, message, .. } = &ev.kind {
+        let _ = writeln!(out, "{}: {:>8} - {logger}:  {message}", timestamp(ev.time), level.name());
     }
 }
 
 impl LogPrinter {
     pub fn start(engine: &Engine, level: LogLevel) -> LogPrinter {
-        let events = engine.subscribe_paced();
-        let stop = Arc::new(AtomicBool::new(false));
         let states = Arc::new(AtomicU64::new(0));
-        let (s, n) = (stop.clone(), states.clone());
+        let n = states.clone();
+        let events = engine.events().clone();
+        let lines = events.subscribe_picked(move |ev| match &ev.kind {
+            EventKind::StateEntered { .. } => {
+                n.fetch_add(1, Ordering::Relaxed);
+                false
+            }
+            EventKind::Log { level: l, .. } => *l >= level,
+            _ => false,
+        });
+        let reader = lines.id();
         let thread = std::thread::Builder::new()
             .name("rafcon-log".into())
             .spawn(move || {
-                // Buffered, flushed whenever no event waits: a flood is written in large pieces.
+                // An observer, like the server's threads: on a busy machine the lines wait, not the engine.
+                rafcon_server::priority::lower_this_thread();
+                // Buffered, flushed whenever no line waits: a flood is written in large pieces.
                 let mut out = std::io::BufWriter::with_capacity(64 * 1024, std::io::stderr());
                 loop {
-                    let ev = match events.try_recv() {
+                    let ev = match lines.try_recv() {
                         Ok(ev) => ev,
                         Err(_) => {
                             let _ = out.flush();
-                            let stopping = s.load(Ordering::SeqCst);
-                            match events.recv_timeout(Duration::from_millis(50)) {
+                            // Ends once `finish` has unsubscribed and every line before is printed.
+                            match lines.recv() {
                                 Ok(ev) => ev,
-                                Err(RecvTimeoutError::Timeout) if !stopping => continue,
                                 Err(_) => break,
                             }
                         }
                     };
-                    if matches!(ev.kind, EventKind::StateEntered { .. }) {
-                        n.fetch_add(1, Ordering::Relaxed);
-                    }
-                    print_event(&ev, level, &mut out);
+                    print_event(&ev, &mut out);
                 }
                 let _ = out.flush();
             })
             .ok();
-        LogPrinter { stop, states, thread }
+        if thread.is_none() {
+            events.unsubscribe_paced(reader);
+        }
+        LogPrinter { events, reader: Some(reader), states, thread }
     }
 
     /// How many states were entered so far (for a result printed before the run ended).
@@ -238,7 +246,9 @@ impl LogPrinter {
 
     /// Prints what is left and ends the thread.
     pub fn finish(mut self) {
-        self.stop.store(true, Ordering::SeqCst);
+        if let Some(reader) = self.reader.take() {
+            self.events.unsubscribe_paced(reader);
+        }
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }

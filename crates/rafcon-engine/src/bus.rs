@@ -2,7 +2,8 @@
 //! a reader that falls behind learns it lagged and from which sequence number it may resume. Lossless
 //! readers (the history writer) get an unbounded channel instead; a *paced* lossless reader (the terminal's log
 //! printer, the server) also tells how far it has read, so that producers who may wait (a script's output)
-//! can wait for it ([`Bus::backlog`]).
+//! can wait for it ([`Bus::backlog`]). A paced reader may pick what it gets (the CLI's log printer: only log
+//! lines): the items it does not pick are skipped under the bus's lock and wake no thread.
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -29,9 +30,22 @@ struct Ring<T> {
     capacity: usize,
     waiting: usize,
     lossless: Vec<mpsc::Sender<Arc<T>>>,
-    /// What each paced reader has received (the sequence number of its last item); the reader holds the
-    /// other reference.
-    paced: Vec<Arc<AtomicU64>>,
+    paced: Vec<Paced<T>>,
+}
+
+/// A paced reader as the bus holds it: what it picks, where its items go, how far it is.
+struct Paced<T> {
+    /// Called with every published item under the bus's lock; `true` hands the item to the reader.
+    pick: Box<dyn FnMut(&T) -> bool + Send>,
+    tx: mpsc::Sender<Arc<T>>,
+    /// Shared with the [`PacedReceiver`]: the bus counts what it sent, the reader what it received.
+    pace: Arc<Pace>,
+}
+
+#[derive(Default)]
+struct Pace {
+    sent: AtomicU64,
+    received: AtomicU64,
 }
 
 /// The broadcast buffer. `T` carries its own sequence number, assigned by [`Bus::publish_with`].
@@ -70,10 +84,19 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         r.next_seq += 1;
         let item = make(seq);
         let evicted = if r.items.len() >= r.capacity { r.items.pop_front() } else { None };
-        if !r.lossless.is_empty() {
-            // A closed receiver is dropped; sending on an unbounded channel never blocks.
-            let shared = Arc::new(item.clone());
-            r.lossless.retain(|tx| tx.send(shared.clone()).is_ok());
+        if !r.lossless.is_empty() || !r.paced.is_empty() {
+            // A closed receiver is dropped; sending on an unbounded channel never blocks. The shared copy is
+            // made only for a reader that takes it.
+            let mut shared: Option<Arc<T>> = None;
+            let mut copy = || shared.get_or_insert_with(|| Arc::new(item.clone())).clone();
+            r.lossless.retain(|tx| tx.send(copy()).is_ok());
+            r.paced.retain_mut(|p| {
+                if !(p.pick)(&item) {
+                    return true;
+                }
+                p.pace.sent.fetch_add(1, Ordering::Relaxed);
+                p.tx.send(copy()).is_ok()
+            });
         }
         r.items.push_back(item);
         let wake = r.waiting > 0;
@@ -104,23 +127,37 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
         rx
     }
 
-    /// A lossless reader whose progress counts in [`Bus::backlog`].
+    /// A lossless reader of every item from now on whose progress counts in [`Bus::backlog`].
     pub fn subscribe_paced(&self) -> PacedReceiver<T> {
-        let (tx, rx) = mpsc::channel();
-        let mut r = lock(&self.ring);
-        let read = Arc::new(AtomicU64::new(r.next_seq - 1));
-        r.lossless.push(tx);
-        r.paced.push(read.clone());
-        PacedReceiver { rx, read }
+        self.subscribe_picked(|_| true)
     }
 
-    /// How many published items the slowest paced reader has not received yet (0 without paced readers).
+    /// A paced reader of the items `pick` returns `true` for, from now on. `pick` sees every published item,
+    /// in publishing order, on the publishing thread under the bus's lock: it must only look at the item
+    /// (or count it), never publish or read this bus. Items it skips cost no wake-up of any thread.
+    pub fn subscribe_picked(&self, pick: impl FnMut(&T) -> bool + Send + 'static) -> PacedReceiver<T> {
+        let (tx, rx) = mpsc::channel();
+        let pace = Arc::new(Pace::default());
+        lock(&self.ring).paced.push(Paced { pick: Box::new(pick), tx, pace: pace.clone() });
+        PacedReceiver { rx, pace }
+    }
+
+    /// Ends the paced reader `reader` identifies ([`PacedReceiver::id`]): it receives what was sent to it
+    /// before, then learns that nothing more comes.
+    pub fn unsubscribe_paced(&self, reader: PacedId) {
+        lock(&self.ring).paced.retain(|p| Arc::as_ptr(&p.pace) as usize != reader.0);
+    }
+
+    /// How many items sent to the slowest paced reader it has not received yet (0 without paced readers).
     /// Publishing never waits for it; a producer that may wait uses this to slow down.
     pub fn backlog(&self) -> u64 {
         let mut r = lock(&self.ring);
-        r.paced.retain(|read| Arc::strong_count(read) > 1);
-        let last = r.next_seq - 1;
-        r.paced.iter().map(|read| last.saturating_sub(read.load(Ordering::Acquire))).max().unwrap_or(0)
+        r.paced.retain(|p| Arc::strong_count(&p.pace) > 1);
+        r.paced
+            .iter()
+            .map(|p| p.pace.sent.load(Ordering::Relaxed).saturating_sub(p.pace.received.load(Ordering::Acquire)))
+            .max()
+            .unwrap_or(0)
     }
 
     /// Wakes every waiting reader (e.g. to let them notice a shutdown).
@@ -132,13 +169,22 @@ impl<T: Sequenced + Clone + Send + Sync + 'static> Bus<T> {
 /// A lossless reader that tells the bus how far it has read ([`Bus::subscribe_paced`]).
 pub struct PacedReceiver<T> {
     rx: mpsc::Receiver<Arc<T>>,
-    read: Arc<AtomicU64>,
+    pace: Arc<Pace>,
 }
+
+/// Which paced reader to end ([`Bus::unsubscribe_paced`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PacedId(usize);
 
 impl<T: Sequenced> PacedReceiver<T> {
     fn mark(&self, item: Arc<T>) -> Arc<T> {
-        self.read.store(item.seq(), Ordering::Release);
+        self.pace.received.fetch_add(1, Ordering::Release);
         item
+    }
+
+    /// What identifies this reader to [`Bus::unsubscribe_paced`].
+    pub fn id(&self) -> PacedId {
+        PacedId(Arc::as_ptr(&self.pace) as usize)
     }
 
     /// The next item, waiting for it; `Err` once the bus is gone.
@@ -281,6 +327,23 @@ mod tests {
         assert_eq!(bus.backlog(), 3);
         drop(rx);
         assert_eq!(bus.backlog(), 0, "a reader that is gone paces nobody");
+    }
+
+    #[test]
+    fn a_picking_reader_gets_and_counts_only_what_it_picks_until_unsubscribed() {
+        let bus = Arc::new(Bus::new(2));
+        let rx = bus.subscribe_picked(|i: &Item| i.0.is_multiple_of(2));
+        for _ in 0..10 {
+            bus.publish_with(Item);
+        }
+        assert_eq!(bus.backlog(), 5, "the odd items were never its to read");
+        assert_eq!(rx.recv().unwrap().0, 2);
+        assert_eq!(bus.backlog(), 4);
+        bus.unsubscribe_paced(rx.id());
+        bus.publish_with(Item);
+        let rest: Vec<u64> = std::iter::from_fn(|| rx.recv().ok()).map(|i| i.0).collect();
+        assert_eq!(rest, [4, 6, 8, 10], "what was sent before comes, then the end");
+        assert_eq!(bus.backlog(), 0);
     }
 
     #[test]

@@ -210,8 +210,8 @@ impl ScriptContext {
         level >= self.shared.config.log_level
     }
 
-    /// How many events the slowest paced reader of this engine's events ([`crate::Engine::subscribe_paced`])
-    /// has still to read. A host lets a script that prints or logs wait (without its interpreter lock) while
+    /// How many events sent to the slowest paced reader of this engine's events
+    /// ([`crate::Engine::subscribe_paced`]; the CLI's log printer gets only log lines) it has still to read. A host lets a script that prints or logs wait (without its interpreter lock) while
     /// this is above [`OUTPUT_BACKLOG`], so that its output is slowed down rather than lost.
     pub fn output_backlog(&self) -> u64 {
         self.shared.events.backlog()

@@ -30,7 +30,7 @@ mod scoped;
 mod status;
 
 pub use activation::Interrupt;
-pub use bus::{Bus, Lagged, PacedReceiver, Sequenced, Subscription};
+pub use bus::{Bus, Lagged, PacedId, PacedReceiver, Sequenced, Subscription};
 pub use context::{BranchResult, DeciderInfo, MachineControl, OUTPUT_BACKLOG, ScriptContext, StateRef};
 pub use control::{Breakpoint, Hold};
 pub use dialog::{DialogAnswer, DialogReply, DialogRequest, Dialogs};

@@ -329,6 +329,9 @@ fn a_virtual_environment_of_another_python_version_is_a_warning_naming_both() {
     let doctor = rafcon().env("VIRTUAL_ENV", &venv).arg("doctor").output().unwrap();
     assert_eq!(doctor.status.code(), Some(1), "doctor reports the problem");
     assert!(String::from_utf8_lossy(&doctor.stdout).contains("NOT USED"));
+}
+
+#[test]
 fn a_state_without_script_or_execute_runs_and_aborts_where_its_aborted_transition_handles_it() {
     let dir = tempfile::tempdir().unwrap();
     // RAFCON compat (spec 4.1): not a reason to refuse the machine; the state fails when it is reached.

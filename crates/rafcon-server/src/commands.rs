@@ -1,41 +1,23 @@
-//! Protocol commands (docs/protocol.md section 6): parsing, the role each needs, and what they do.
+//! What the protocol's commands (docs/protocol.md section 6, [`Command`]) do to the open machines; the
+//! execution commands are the execution backend's (`engine_exec`).
 
 use crate::Server;
 use crate::auth::Role;
 use crate::files;
 use crate::lock;
 use crate::machines::{self, Change, Entry};
+use crate::protocol::{ChangeKind, Command, CommandName, Event};
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-/// A command's failure, sent as `{"ok": false, "error": {...}}`.
-#[derive(Debug)]
-pub struct CommandError {
-    pub code: &'static str,
-    pub message: String,
-    pub details: Option<J>,
-}
-
-impl CommandError {
-    pub fn new(code: &'static str, message: impl Into<String>) -> CommandError {
-        CommandError { code, message: message.into(), details: None }
-    }
-
-    pub fn to_json(&self) -> J {
-        let mut e = json!({"code": self.code, "message": self.message});
-        if let Some(d) = &self.details {
-            e["diagnostics"] = d.clone();
-        }
-        e
-    }
-}
+pub use crate::protocol::{CommandError, ErrorCode};
 
 pub type CmdResult = Result<J, CommandError>;
 
 fn bad(msg: impl Into<String>) -> CommandError {
-    CommandError::new("bad_request", msg)
+    CommandError::bad(msg)
 }
 
 /// Who sends a command.
@@ -44,55 +26,13 @@ pub struct Caller {
     pub name: String,
 }
 
-/// The role each command needs; `None` for unknown commands.
+/// The role command `cmd` needs; `None` for unknown commands.
 pub fn required_role(cmd: &str) -> Option<Role> {
-    Some(match cmd {
-        "hello"
-        | "ping"
-        | "get_script"
-        | "list_libraries"
-        | "get_library_content"
-        | "list_global_variables"
-        | "list_runs"
-        | "get_history"
-        | "list_machines"
-        | "list_folder" => Role::Viewer,
-        "start"
-        | "pause"
-        | "resume"
-        | "stop"
-        | "step_into"
-        | "step_over"
-        | "step_out"
-        | "step_back"
-        | "run_to"
-        | "run_only"
-        | "run_selected"
-        | "start_from_history"
-        | "add_breakpoint"
-        | "remove_breakpoint"
-        | "enable_breakpoint"
-        | "set_global_variable"
-        | "delete_global_variable"
-        | "answer_dialog" => Role::Operator,
-        "edit" | "undo" | "redo" | "set_script" | "insert_library" | "new_machine" | "open_machine"
-        | "close_machine" | "save_machine" | "save_machine_as" => Role::Editor,
-        _ => return None,
-    })
+    CommandName::parse(cmd).map(CommandName::required_role)
 }
 
-fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
-    msg.get(name).and_then(J::as_str).ok_or_else(|| bad(format!("field `{name}` is required (a string)")))
-}
-
-fn path_field(msg: &J, name: &str) -> Result<StatePath, CommandError> {
-    let s = str_field(msg, name)?;
-    StatePath::parse(s).ok_or_else(|| bad(format!("field `{name}`: {s:?} is not a state path (ids joined by '/')")))
-}
-
-fn entry(server: &Server, msg: &J) -> Result<Arc<Mutex<Entry>>, CommandError> {
-    let id = str_field(msg, "machine_id")?;
-    server.machines.get(id).ok_or_else(|| CommandError::new("not_found", format!("no open machine {id:?}")))
+fn entry(server: &Server, machine_id: &str) -> Result<Arc<Mutex<Entry>>, CommandError> {
+    server.machines.get(machine_id).ok_or_else(|| CommandError::not_found(format!("no open machine {machine_id:?}")))
 }
 
 fn edit_error(e: rafcon_model::EditError) -> CommandError {
@@ -100,245 +40,252 @@ fn edit_error(e: rafcon_model::EditError) -> CommandError {
         rafcon_model::EditError::Violates(d) => serde_json::to_value(d).ok(),
         _ => None,
     };
-    CommandError { code: "edit_refused", message: e.to_string(), details }
+    CommandError { code: ErrorCode::EditRefused, message: e.to_string(), details }
 }
 
-/// Runs a command; `hello` is handled by the session.
-pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: &J) -> CmdResult {
-    let cmd = msg.get("cmd").and_then(J::as_str).ok_or_else(|| bad("every command needs a string field `cmd`"))?;
-    let need =
-        required_role(cmd).ok_or_else(|| CommandError::new("unknown_command", format!("unknown command {cmd:?}")))?;
+/// Runs a client's message: the command it names is checked against the caller's role before its fields are
+/// read. `hello` is the session's.
+pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: J) -> CmdResult {
+    let name = Command::name_of(&msg)?;
+    let need = name.required_role();
     if caller.role < need {
         return Err(CommandError::new(
-            "forbidden",
-            format!("{cmd} needs the {} role; this connection has the {} role", need.name(), caller.role.name()),
+            ErrorCode::Forbidden,
+            format!(
+                "{} needs the {} role; this connection has the {} role",
+                name.as_str(),
+                need.name(),
+                caller.role.name()
+            ),
         ));
     }
-    match cmd {
-        "ping" => Ok(json!({"seq": server.hub.seq()})),
-        "list_machines" => Ok(json!({"machines": server.machines.ids()})),
-        "get_script" => {
-            let e = entry(server, msg)?;
-            let path = path_field(msg, "path")?;
-            let st = machines::state_at(&lock(&e), &path).map_err(|e| CommandError::new("not_found", e.to_string()))?;
-            match st.script() {
-                Some(s) => Ok(json!({"script": &**s})),
-                None if st.state_type().has_script() => Ok(json!({"script": null})),
-                None => Err(bad(format!("state {path} ({:?}) has no script", st.name))),
-            }
+    match Command::from_message(msg)? {
+        Command::Hello { .. } => Err(bad("hello is the first message of a WebSocket session, and only that")),
+        Command::Ping {} => Ok(json!({"seq": server.hub.seq()})),
+        Command::ListMachines {} => Ok(json!({"machines": server.machines.ids()})),
+        Command::GetScript { machine_id, path } => get_script(server, &machine_id, &path),
+        Command::Edit { machine_id, edit, layout } => apply_edit(server, &machine_id, caller, *edit, layout),
+        Command::SetScript { machine_id, path, script, layout } => {
+            apply_edit(server, &machine_id, caller, Edit::SetScript { path, script: Some(script) }, layout)
         }
-        "edit" => {
-            let edit: Edit =
-                serde_json::from_value(msg.get("edit").cloned().ok_or_else(|| bad("field `edit` is required"))?)
-                    .map_err(|e| bad(format!("field `edit`: {e}")))?;
-            apply_edit(server, msg, caller, edit)
-        }
-        "set_script" => {
-            let path = path_field(msg, "path")?;
-            let script =
-                msg.get("script").and_then(J::as_str).ok_or_else(|| bad("field `script` is required (a string)"))?;
-            apply_edit(server, msg, caller, Edit::SetScript { path, script: Some(script.to_string()) })
-        }
-        "undo" | "redo" => {
-            let e = entry(server, msg)?;
-            let mut g = lock(&e);
-            // What undo or redo will apply, for the running engine to judge.
-            let next = if cmd == "undo" {
-                g.history.done().last().map(|a| a.inverse.clone())
-            } else {
-                g.history.undone().last().map(|a| a.edit.clone())
-            };
-            server.execution.check_live_edit(&g.id, next.as_ref()).map_err(|m| CommandError::new("edit_refused", m))?;
-            let r = if cmd == "undo" { machines::undo(&mut g) } else { machines::redo(&mut g) };
-            match r.map_err(edit_error)? {
-                None => Err(CommandError::new(
-                    if cmd == "undo" { "nothing_to_undo" } else { "nothing_to_redo" },
-                    format!("nothing to {cmd}"),
-                )),
-                Some(a) => {
-                    server.execution.model_changed(&g.id);
-                    let change = if cmd == "undo" { Change::Undo(&a) } else { Change::Redo(&a) };
-                    machines::publish_change(&server.hub, &g, change, &caller.name);
-                    crate::problems::schedule(server, &g);
-                    Ok(json!({"description": a.edit.describe()}))
-                }
-            }
-        }
-        "new_machine" => {
-            let name = msg.get("name").and_then(J::as_str).unwrap_or("new state machine");
-            let ty = match msg.get("state_type").and_then(J::as_str) {
-                None => StateType::Hierarchy,
-                Some(t) => StateType::parse(t)
-                    .filter(|t| !matches!(t, StateType::Library | StateType::Decider))
-                    .ok_or_else(|| bad(format!("unknown state_type {t:?}")))?,
-            };
-            let mut root = rafcon_model::State::new(ty, name);
-            if name.is_empty() || name.contains('/') {
-                return Err(bad("a state name must not be empty nor contain '/'"));
-            }
-            root.meta = rafcon_model::Value::None;
-            let mut sm = StateMachine::new(root);
-            sm.creation_time = rafcon_format::creation_time_now();
-            let problems = crate::problems::Problems::of_new(&sm);
-            let id = server.machines.add(&server.hub, sm, None, Default::default(), problems);
-            Ok(json!({"machine_id": id}))
-        }
-        "open_machine" => {
-            let path = server.confine(Path::new(str_field(msg, "path")?), true)?;
-            if let Some(id) = server.machines.find_path(&path) {
-                return Ok(json!({"machine_id": id, "already_open": true}));
-            }
-            let s = server.clone();
-            let p = path.clone();
-            let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
-                .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
-            let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
-            let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
-                return Err(CommandError {
-                    code: "load_failed",
-                    message: format!("{} could not be loaded", path.display()),
-                    details: Some(diags),
-                });
-            };
-            let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders, problems);
-            Ok(json!({"machine_id": id, "diagnostics": diags}))
-        }
-        "close_machine" => {
-            let e = entry(server, msg)?;
-            let (id, dirty) = {
-                let g = lock(&e);
-                (g.id.clone(), g.dirty())
-            };
-            if dirty && !msg.get("force").and_then(J::as_bool).unwrap_or(false) {
-                return Err(CommandError::new(
-                    "unsaved_changes",
-                    format!("machine {id} has unsaved changes; save it or close with \"force\": true"),
-                ));
-            }
-            server.execution.stop(&id).ok();
-            server.machines.remove(&server.hub, &id);
-            Ok(json!({}))
-        }
-        "save_machine" | "save_machine_as" => {
-            let e = entry(server, msg)?;
-            let target = if cmd == "save_machine_as" {
-                let p = server.confine(Path::new(str_field(msg, "path")?), false)?;
-                // Only into a new or empty folder, or over a state machine.
-                if let Some(existing) = files::Dir::open(&server.roots, &p, false).ok()
-                    && existing.entries().is_ok_and(|e| !e.is_empty())
-                    && !existing.has_file("statemachine.json")
-                {
-                    return Err(CommandError::new(
-                        "forbidden_path",
-                        format!("{} exists and is not a state machine folder", p.display()),
-                    ));
-                }
-                p
-            } else {
-                lock(&e).path.clone().ok_or_else(|| bad("this machine has no folder yet: use save_machine_as"))?
-            };
-            let (sm, id) = {
-                let g = lock(&e);
-                (g.snapshot(), g.id.clone())
-            };
-            let opts = server.save_options;
-            let (s, t, sm2) = (server.clone(), target.clone(), sm.clone());
-            tokio::task::spawn_blocking(move || files::save_machine(&s.roots, &sm2, &t, opts))
-                .await
-                .map_err(|e| CommandError::new("io_error", e.to_string()))??;
-            let saved_path = std::fs::canonicalize(&target).unwrap_or(target);
-            let mut g = lock(&e);
-            g.saved_root = sm.root.clone();
-            g.path = Some(saved_path.clone());
-            g.folders = rafcon_format::folders_of(&sm, &saved_path, opts);
-            server.execution.folders_changed(&id, &g.folders);
-            let dirty = g.dirty();
-            server.hub.publish(json!({"kind": "saved", "machine_id": id, "path": saved_path}), |w| {
-                if let Some(v) = w.machines.get_mut(&id) {
-                    v.dirty = dirty;
-                    v.path = Some(saved_path.clone());
-                }
-            });
-            Ok(json!({"path": saved_path}))
-        }
-        "list_folder" => {
-            // Without a path: the folders the server may use.
-            let Some(path) = msg.get("path").and_then(J::as_str) else {
-                let roots: Vec<J> = server
-                    .roots
-                    .iter()
-                    .map(|r| json!({"path": r, "is_machine": r.join("statemachine.json").is_file()}))
-                    .collect();
-                return Ok(json!({"roots": roots}));
-            };
-            let dir = server.confine(Path::new(path), true)?;
-            let opened = files::Dir::open(&server.roots, &dir, false)?;
-            let mut entries = Vec::new();
-            for (name, ty) in opened.entries()? {
-                if name.to_string_lossy().starts_with('.') {
-                    continue;
-                }
-                let p = dir.join(&name);
-                // A linked folder is listed if it leads to an allowed one (then opened there).
-                let listed = match ty {
-                    rustix::fs::FileType::Directory => true,
-                    rustix::fs::FileType::Symlink => {
-                        std::fs::canonicalize(&p).is_ok_and(|t| t.is_dir() && files::inside(&server.roots, &t))
-                    }
-                    _ => false,
-                };
-                if listed {
-                    let is_machine =
-                        opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
-                            || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
-                    entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
-                }
-            }
-            Ok(json!({"path": dir, "is_machine": opened.has_file("statemachine.json"), "folders": entries}))
-        }
-        "list_libraries" => {
+        Command::Undo { machine_id } => undo_redo(server, caller, &machine_id, ChangeKind::Undo),
+        Command::Redo { machine_id } => undo_redo(server, caller, &machine_id, ChangeKind::Redo),
+        Command::NewMachine { name, state_type } => new_machine(server, name, state_type),
+        Command::OpenMachine { path } => open_machine(server, &path).await,
+        Command::CloseMachine { machine_id, force } => close_machine(server, &machine_id, force == Some(true)),
+        Command::SaveMachine { machine_id } => save_machine(server, &machine_id, None).await,
+        Command::SaveMachineAs { machine_id, path } => save_machine(server, &machine_id, Some(&path)).await,
+        Command::ListFolder { path } => list_folder(server, path.as_deref()),
+        Command::ListLibraries {} => {
             let libs = server.library_list();
             let roots: Vec<J> =
                 server.loader.libraries().roots().iter().map(|(n, f)| json!({"name": n, "folder": f})).collect();
             Ok(json!({"libraries": libs, "roots": roots}))
         }
-        "get_library_content" => {
-            let (lp, ln) = (str_field(msg, "library_path")?, str_field(msg, "library_name")?);
-            let (content, _) = server.load_library(lp, ln).await?;
+        Command::GetLibraryContent { library_path, library_name } => {
+            let (content, _) = server.load_library(&library_path, &library_name).await?;
             Ok(json!({"state": serde_json::to_value(&*content).unwrap_or(J::Null)}))
         }
-        "insert_library" => {
-            let parent = path_field(msg, "parent")?;
-            let (lp, ln) = (str_field(msg, "library_path")?, str_field(msg, "library_name")?);
-            let (content, version) = server.load_library(lp, ln).await?;
-            let mut lib = LibraryState::new(lp, ln);
-            lib.version = version;
-            let name = msg.get("name").and_then(J::as_str).unwrap_or(ln).to_string();
-            let mut state = rafcon_model::edit::library_state(name, lib, content);
-            if let Some(meta) = msg.get("meta") {
-                state.meta = rafcon_model::Value::from_meta_json(
-                    serde_json::from_value(meta.clone()).map_err(|e| bad(format!("field `meta`: {e}")))?,
-                );
-            }
-            let reply = apply_edit(
-                server,
-                msg,
-                caller,
-                Edit::AddState { parent: parent.clone(), state: Box::new(state), index: None },
-            )?;
-            let id = reply["edit"]["state"]["id"].as_str().unwrap_or_default().to_string();
-            Ok(json!({"path": format!("{parent}/{id}"), "edit": reply["edit"], "scope": reply["scope"]}))
-        }
+        insert @ Command::InsertLibrary { .. } => insert_library(server, caller, insert).await,
         // Execution, breakpoints, global variables and history are the execution backend's.
-        _ => server.execution.command(server, caller, cmd, msg),
+        execution => server.execution.command(server, caller, execution),
     }
 }
 
-fn apply_edit(server: &Arc<Server>, msg: &J, caller: &Caller, edit: Edit) -> CmdResult {
-    let e = entry(server, msg)?;
-    let layout = msg.get("layout").and_then(J::as_bool) == Some(true);
-    let applied = edit_entry(server, &e, edit, &caller.name, layout)?;
+fn get_script(server: &Server, machine_id: &str, path: &StatePath) -> CmdResult {
+    let e = entry(server, machine_id)?;
+    let st = machines::state_at(&lock(&e), path).map_err(|e| CommandError::not_found(e.to_string()))?;
+    match st.script() {
+        Some(s) => Ok(json!({"script": &**s})),
+        None if st.state_type().has_script() => Ok(json!({"script": null})),
+        None => Err(bad(format!("state {path} ({:?}) has no script", st.name))),
+    }
+}
+
+fn undo_redo(server: &Arc<Server>, caller: &Caller, machine_id: &str, change: ChangeKind) -> CmdResult {
+    let e = entry(server, machine_id)?;
+    let mut g = lock(&e);
+    let undo = change == ChangeKind::Undo;
+    // What undo or redo will apply, for the running engine to judge.
+    let next = if undo {
+        g.history.done().last().map(|a| a.inverse.clone())
+    } else {
+        g.history.undone().last().map(|a| a.edit.clone())
+    };
+    server.execution.check_live_edit(&g.id, next.as_ref()).map_err(|m| CommandError::new(ErrorCode::EditRefused, m))?;
+    let r = if undo { machines::undo(&mut g) } else { machines::redo(&mut g) };
+    let Some(a) = r.map_err(edit_error)? else {
+        let (code, what) = if undo { (ErrorCode::NothingToUndo, "undo") } else { (ErrorCode::NothingToRedo, "redo") };
+        return Err(CommandError::new(code, format!("nothing to {what}")));
+    };
+    server.execution.model_changed(&g.id);
+    let change = if undo { Change::Undo(&a) } else { Change::Redo(&a) };
+    machines::publish_change(&server.hub, &g, change, &caller.name);
+    crate::problems::schedule(server, &g.id, &g.problems_due);
+    Ok(json!({"description": a.edit.describe()}))
+}
+
+fn new_machine(server: &Server, name: Option<String>, state_type: Option<String>) -> CmdResult {
+    let name = name.unwrap_or_else(|| "new state machine".to_string());
+    let ty = match state_type {
+        None => StateType::Hierarchy,
+        Some(t) => StateType::parse(&t)
+            .filter(|t| !matches!(t, StateType::Library | StateType::Decider))
+            .ok_or_else(|| bad(format!("unknown state_type {t:?}")))?,
+    };
+    if name.is_empty() || name.contains('/') {
+        return Err(bad("a state name must not be empty nor contain '/'"));
+    }
+    let mut root = rafcon_model::State::new(ty, name);
+    root.meta = rafcon_model::Value::None;
+    let mut sm = StateMachine::new(root);
+    sm.creation_time = rafcon_format::creation_time_now();
+    let problems = crate::problems::Problems::of_new(&sm);
+    let id = server.machines.add(&server.hub, sm, None, Default::default(), problems);
+    Ok(json!({"machine_id": id}))
+}
+
+async fn open_machine(server: &Arc<Server>, path: &str) -> CmdResult {
+    let path = server.confine(Path::new(path), true)?;
+    if let Some(id) = server.machines.find_path(&path) {
+        return Ok(json!({"machine_id": id, "already_open": true}));
+    }
+    let s = server.clone();
+    let p = path.clone();
+    let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
+        .await
+        .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))??;
+    let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
+    let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
+        return Err(CommandError {
+            code: ErrorCode::LoadFailed,
+            message: format!("{} could not be loaded", path.display()),
+            details: Some(diags),
+        });
+    };
+    let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders, problems);
+    Ok(json!({"machine_id": id, "diagnostics": diags}))
+}
+
+fn close_machine(server: &Server, machine_id: &str, force: bool) -> CmdResult {
+    let e = entry(server, machine_id)?;
+    let (id, dirty) = {
+        let g = lock(&e);
+        (g.id.clone(), g.dirty())
+    };
+    if dirty && !force {
+        return Err(CommandError::new(
+            ErrorCode::UnsavedChanges,
+            format!("machine {id} has unsaved changes; save it or close with \"force\": true"),
+        ));
+    }
+    server.execution.stop(&id).ok();
+    server.machines.remove(&server.hub, &id);
+    Ok(json!({}))
+}
+
+/// `save_machine` (into the machine's folder) or, with a path, `save_machine_as`.
+async fn save_machine(server: &Arc<Server>, machine_id: &str, save_as: Option<&str>) -> CmdResult {
+    let e = entry(server, machine_id)?;
+    let target = if let Some(path) = save_as {
+        let p = server.confine(Path::new(path), false)?;
+        // Only into a new or empty folder, or over a state machine.
+        if let Some(existing) = files::Dir::open(&server.roots, &p, false).ok()
+            && existing.entries().is_ok_and(|e| !e.is_empty())
+            && !existing.has_file("statemachine.json")
+        {
+            return Err(CommandError::new(
+                ErrorCode::ForbiddenPath,
+                format!("{} exists and is not a state machine folder", p.display()),
+            ));
+        }
+        p
+    } else {
+        lock(&e).path.clone().ok_or_else(|| bad("this machine has no folder yet: use save_machine_as"))?
+    };
+    let (sm, id) = {
+        let g = lock(&e);
+        (g.snapshot(), g.id.clone())
+    };
+    let opts = server.save_options;
+    let (s, t, sm2) = (server.clone(), target.clone(), sm.clone());
+    tokio::task::spawn_blocking(move || files::save_machine(&s.roots, &sm2, &t, opts))
+        .await
+        .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))??;
+    let saved_path = std::fs::canonicalize(&target).unwrap_or(target);
+    let mut g = lock(&e);
+    g.saved_root = sm.root.clone();
+    g.path = Some(saved_path.clone());
+    g.folders = rafcon_format::folders_of(&sm, &saved_path, opts);
+    server.execution.folders_changed(&id, &g.folders);
+    let dirty = g.dirty();
+    server.hub.publish(Event::Saved { machine_id: id.clone(), path: saved_path.clone() }, |w| {
+        if let Some(v) = w.machines.get_mut(&id) {
+            v.dirty = dirty;
+            v.path = Some(saved_path.clone());
+        }
+    });
+    Ok(json!({"path": saved_path}))
+}
+
+fn list_folder(server: &Server, path: Option<&str>) -> CmdResult {
+    // Without a path: the folders the server may use.
+    let Some(path) = path else {
+        let roots: Vec<J> = server
+            .roots
+            .iter()
+            .map(|r| json!({"path": r, "is_machine": r.join("statemachine.json").is_file()}))
+            .collect();
+        return Ok(json!({"roots": roots}));
+    };
+    let dir = server.confine(Path::new(path), true)?;
+    let opened = files::Dir::open(&server.roots, &dir, false)?;
+    let mut entries = Vec::new();
+    for (name, ty) in opened.entries()? {
+        if name.to_string_lossy().starts_with('.') {
+            continue;
+        }
+        let p = dir.join(&name);
+        // A linked folder is listed if it leads to an allowed one (then opened there).
+        let listed = match ty {
+            rustix::fs::FileType::Directory => true,
+            rustix::fs::FileType::Symlink => {
+                std::fs::canonicalize(&p).is_ok_and(|t| t.is_dir() && files::inside(&server.roots, &t))
+            }
+            _ => false,
+        };
+        if listed {
+            let is_machine = opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
+                || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
+            entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
+        }
+    }
+    Ok(json!({"path": dir, "is_machine": opened.has_file("statemachine.json"), "folders": entries}))
+}
+
+async fn insert_library(server: &Arc<Server>, caller: &Caller, cmd: Command) -> CmdResult {
+    let Command::InsertLibrary { machine_id, parent, library_path, library_name, name, meta, layout } = cmd else {
+        return Err(bad("not insert_library"));
+    };
+    let (content, version) = server.load_library(&library_path, &library_name).await?;
+    let mut lib = LibraryState::new(&library_path, &library_name);
+    lib.version = version;
+    let name = name.unwrap_or_else(|| library_name.clone());
+    let mut state = rafcon_model::edit::library_state(name, lib, content);
+    if let Some(meta) = meta {
+        state.meta = rafcon_model::Value::from_meta_json(
+            serde_json::from_value(meta).map_err(|e| bad(format!("field `meta`: {e}")))?,
+        );
+    }
+    let edit = Edit::AddState { parent: parent.clone(), state: Box::new(state), index: None };
+    let reply = apply_edit(server, &machine_id, caller, edit, layout)?;
+    let id = reply["edit"]["state"]["id"].as_str().unwrap_or_default().to_string();
+    Ok(json!({"path": format!("{parent}/{id}"), "edit": reply["edit"], "scope": reply["scope"]}))
+}
+
+fn apply_edit(server: &Arc<Server>, machine_id: &str, caller: &Caller, edit: Edit, layout: Option<bool>) -> CmdResult {
+    let e = entry(server, machine_id)?;
+    let applied = edit_entry(server, &e, edit, &caller.name, layout == Some(true))?;
     Ok(json!({"edit": applied.edit, "scope": applied.scope}))
 }
 
@@ -352,7 +299,7 @@ fn edit_entry(
     layout: bool,
 ) -> Result<rafcon_model::Applied, CommandError> {
     let mut g = lock(e);
-    server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new("edit_refused", m))?;
+    server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new(ErrorCode::EditRefused, m))?;
     check_depth(&g, &edit)?;
     let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
@@ -363,7 +310,7 @@ fn edit_entry(
     }
     server.execution.model_changed(&g.id);
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
-    crate::problems::schedule(server, &g);
+    crate::problems::schedule(server, &g.id, &g.problems_due);
     Ok(applied)
 }
 
@@ -382,7 +329,7 @@ fn check_depth(entry: &Entry, edit: &Edit) -> Result<(), CommandError> {
     if depth > MAX_STATE_DEPTH {
         dismantle(trial.root);
         return Err(CommandError::new(
-            "edit_refused",
+            ErrorCode::EditRefused,
             format!("states would nest {depth} levels deep; at most {MAX_STATE_DEPTH} are allowed"),
         ));
     }

@@ -2,13 +2,16 @@
 //! forwarded into the hub as protocol events, the process's global variables shared by all machines.
 
 use crate::Server;
-use crate::commands::{Caller, CmdResult, CommandError};
+use crate::commands::{Caller, CmdResult};
 use crate::execution::Execution;
-use crate::hub::{BreakpointView, World, to_text};
+use crate::hub::World;
 use crate::lock;
+use crate::protocol::{
+    self, BreakpointView, Command, CommandError, ErrorCode, Event, ExecutionView, HeldView, OutcomeRef, value_json,
+};
 use rafcon_engine::{
-    Engine, EngineConfig, Event, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, ScriptHost,
-    SetOptions, StartOptions,
+    ControlError, Engine, EngineConfig, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, RunId,
+    ScriptHost, SetOptions, StartOptions,
 };
 use rafcon_model::{Edit, LookupError, StateLookup, StatePath, Value};
 use serde_json::{Value as J, json};
@@ -47,7 +50,7 @@ impl ControlThread {
 
     /// Runs `f` on the control thread and waits for its result.
     fn run<R: Send + 'static>(&self, f: impl FnOnce() -> R + Send + 'static) -> Result<R, CommandError> {
-        let gone = || CommandError::new("engine_error", "the engine control thread is not running");
+        let gone = || CommandError::new(ErrorCode::EngineError, "the engine control thread is not running");
         let (rtx, rrx) = std::sync::mpsc::channel();
         lock(&self.jobs)
             .send(Box::new(move || {
@@ -58,17 +61,8 @@ impl ControlThread {
     }
 }
 
-/// A value as the protocol carries it (RAFCON's JSON conventions, docs/protocol.md section 3).
-pub fn value_json(v: &Value) -> J {
-    serde_json::to_value(v).unwrap_or(J::Null)
-}
-
 fn named(values: Vec<(String, Value)>) -> J {
-    J::Object(values.into_iter().map(|(k, v)| (k, value_json(&v))).collect())
-}
-
-fn outcome_json(o: &rafcon_model::Outcome) -> J {
-    json!({"id": o.id.0, "name": o.name})
+    serde_json::to_value(protocol::values(values)).unwrap_or(J::Null)
 }
 
 impl EngineExecution {
@@ -107,16 +101,14 @@ impl EngineExecution {
                             let name = change.key.clone();
                             match change.kind {
                                 GvmChangeKind::Deleted => {
-                                    server.hub.publish(json!({"kind": "global_variable", "name": name, "deleted": true}), |w| {
+                                    let event =
+                                        Event::GlobalVariable { name: name.clone(), value: None, deleted: true };
+                                    server.hub.publish(event, |w| {
                                         w.global_variables.remove(&name);
                                     });
                                 }
                                 _ => {
-                                    let value = gvm.get(&name).map(|v| value_json(&v)).unwrap_or(J::Null);
-                                    let v2 = value.clone();
-                                    server.hub.publish(json!({"kind": "global_variable", "name": name, "value": value, "deleted": false}), |w| {
-                                        w.global_variables.insert(name.clone(), v2);
-                                    });
+                                    publish_global_variable(&server, name, gvm.get(&change.key).unwrap_or(Value::None))
                                 }
                             }
                         }
@@ -124,12 +116,8 @@ impl EngineExecution {
                         Err(lagged) => {
                             // Too far behind: publish the whole table as it is now.
                             sub = gvm.changes().subscribe(lagged.resume_from);
-                            let all: Vec<(String, J)> = gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
-                            for (k, v) in all {
-                                let v2 = v.clone();
-                                server.hub.publish(json!({"kind": "global_variable", "name": k, "value": v, "deleted": false}), |w| {
-                                    w.global_variables.insert(k.clone(), v2);
-                                });
+                            for (name, value) in gvm.snapshot() {
+                                publish_global_variable(&server, name, value);
                             }
                         }
                     }
@@ -147,7 +135,7 @@ impl EngineExecution {
         let entry = server
             .machines
             .get(machine_id)
-            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+            .ok_or_else(|| CommandError::not_found(format!("no open machine {machine_id:?}")))?;
         let (model, folders) = {
             let g = entry.lock().unwrap_or_else(|e| e.into_inner());
             (g.sm.clone(), g.folders.clone())
@@ -197,7 +185,7 @@ impl EngineExecution {
                 .map_err(|e| e.to_string())?;
             Ok(engine)
         });
-        let engine = engine?.map_err(|e| CommandError::new("io_error", e))?;
+        let engine = engine?.map_err(|e| CommandError::new(ErrorCode::IoError, e))?;
         lock(&self.engines).insert(machine_id.to_string(), engine.clone());
         Ok(engine)
     }
@@ -208,12 +196,12 @@ impl EngineExecution {
             return Ok(());
         }
         let errors = crate::problems::errors_now(server, machine_id)
-            .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
+            .ok_or_else(|| CommandError::not_found(format!("no open machine {machine_id:?}")))?;
         if errors.is_empty() {
             return Ok(());
         }
         Err(CommandError {
-            code: "invalid_machine",
+            code: ErrorCode::InvalidMachine,
             message: format!("the machine has {} error(s): {}", errors.len(), errors[0].message),
             details: serde_json::to_value(&errors).ok(),
         })
@@ -221,13 +209,6 @@ impl EngineExecution {
 
     fn existing(&self, machine_id: &str) -> Option<Arc<Engine>> {
         lock(&self.engines).get(machine_id).cloned()
-    }
-}
-
-fn set_mode(w: &mut World, id: &str, mode: &str, number: u8) {
-    if let Some(m) = w.machines.get_mut(id) {
-        m.execution.mode = mode.to_string();
-        m.execution.mode_number = number;
     }
 }
 
@@ -277,95 +258,25 @@ impl LogOutput {
             let message = format!(
                 "{n} log line(s) not sent to clients (more than {LOG_EVENTS_PER_SECOND} a second); the server's terminal shows all of them"
             );
-            server.hub.publish(
-                json!({"kind": "log", "machine_id": id, "path": null, "level": "WARNING", "logger": "rafcon.server", "message": message, "skipped": n}),
-                |_| {},
-            );
+            let event = Event::Log {
+                machine_id: id.to_string(),
+                path: None,
+                level: "WARNING".into(),
+                logger: "rafcon.server".into(),
+                message,
+                time: None,
+                skipped: Some(n),
+            };
+            server.hub.publish(event, |_| {});
         }
     }
 }
 
-/// One engine event as a protocol event, with the view updated in the same step.
-fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>, logs: &mut LogOutput) {
-    let run = ev.run.map(|r| format!("r{}", r.0));
-    let path_str = |p: &StatePath| p.to_string();
-    let id_owned = id.to_string();
+/// One engine event as protocol events, with the view updated in the same step.
+fn forward(server: &Server, id: &str, ev: &rafcon_engine::Event, engine: &Weak<Engine>, logs: &mut LogOutput) {
     match &ev.kind {
-        EventKind::ModeChanged { mode } => {
-            let (name, number) = (mode.name(), mode.number());
-            server.hub.publish(
-                json!({"kind": "execution_mode", "machine_id": id, "mode": name, "mode_number": number}),
-                |w| {
-                    set_mode(w, &id_owned, name, number);
-                    if !mode.is_running()
-                        && let Some(m) = w.machines.get_mut(&id_owned)
-                    {
-                        m.execution.active_states.clear();
-                        m.execution.held = None;
-                    }
-                },
-            );
-        }
-        EventKind::RunStarted { root, start_from } => {
-            let r = run.clone();
-            server.hub.publish(
-                json!({"kind": "run_started", "machine_id": id, "run_id": run, "root": root.to_string(), "start_from": start_from.as_ref().map(path_str)}),
-                |w| {
-                    if let Some(m) = w.machines.get_mut(&id_owned) {
-                        m.execution.run_id = r;
-                        m.execution.active_states.clear();
-                    }
-                },
-            );
-        }
-        EventKind::RunFinished { outcome, states_executed, exec_s } => {
-            logs.announce_skipped(server, id);
-            let outputs = engine
-                .upgrade()
-                .and_then(|e| e.join(Some(std::time::Duration::from_millis(200))))
-                .map(|r| named(r.outputs))
-                .unwrap_or(J::Null);
-            server.hub.publish(
-                json!({"kind": "run_finished", "machine_id": id, "run_id": run, "outcome": outcome_json(outcome), "outputs": outputs, "states_executed": states_executed, "exec_s": exec_s}),
-                |w| {
-                    if let Some(m) = w.machines.get_mut(&id_owned) {
-                        m.execution.active_states.clear();
-                    }
-                },
-            );
-        }
-        EventKind::StateEntered { activation, path, state, .. } => {
-            let p = path.to_string();
-            let status = ev.kind.status().map(|s| s.number());
-            let body = json!({
-                "kind": "state_entered", "machine_id": id, "path": p, "name": state.name,
-                "state_type": state.state_type().class_name(), "state_type_number": state.state_type().number(),
-                "status": status, "run_id": run, "activation": activation, "inputs": named(ev.kind.named_values()),
-                "time": ev.time,
-            });
-            server.hub.publish_text(to_text(&body), |w| {
-                if let Some(m) = w.machines.get_mut(&id_owned) {
-                    m.execution.active_states.insert(p);
-                    m.execution.held = None;
-                }
-            });
-        }
-        EventKind::StateLeft { activation, path, outcome, .. } => {
-            let p = path.to_string();
-            let body = json!({
-                "kind": "state_left", "machine_id": id, "path": p, "outcome": outcome_json(outcome), "status": 4,
-                "run_id": run, "activation": activation, "outputs": named(ev.kind.named_values()), "time": ev.time,
-            });
-            server.hub.publish_text(to_text(&body), |w| {
-                if let Some(m) = w.machines.get_mut(&id_owned) {
-                    m.execution.active_states.remove(&p);
-                }
-            });
-        }
-        EventKind::StatusChanged { path, status } => {
-            server.hub.publish(json!({"kind": "state_status", "machine_id": id, "path": path.to_string(), "status": status.number(), "status_name": format!("{status:?}")}), |_| {});
-        }
-        EventKind::Log { path, level, logger, message } => {
+        EventKind::RunFinished { .. } => logs.announce_skipped(server, id),
+        EventKind::Log { level, logger, message, .. } => {
             if *level >= rafcon_engine::LogLevel::INFO {
                 use std::io::Write;
                 let time = rafcon_format::utc_time(ev.time as i64);
@@ -377,33 +288,52 @@ fn forward(server: &Server, id: &str, ev: &Event, engine: &Weak<Engine>, logs: &
             if !logs.admit(server, id) {
                 return;
             }
-            server.hub.publish(
-                json!({"kind": "log", "machine_id": id, "path": path.as_ref().map(|p| p.to_string()), "level": level.name(), "logger": logger, "message": message, "time": ev.time}),
-                |_| {},
-            );
         }
-        EventKind::Escalated { path, after_s, attempt } => {
-            server.hub.publish(json!({"kind": "escalated", "machine_id": id, "path": path.to_string(), "after_s": after_s, "attempt": attempt}), |_| {});
-        }
-        EventKind::SteppedBack { path, state } => {
-            server.hub.publish(json!({"kind": "stepped_back", "machine_id": id, "path": path.to_string(), "name": state.name, "run_id": run}), |_| {});
-        }
-        EventKind::Held { path, breakpoint, inputs, .. } => {
-            let p = path.to_string();
-            let values = inputs.as_ref().map(|_| named(ev.kind.named_values()));
-            if *breakpoint {
-                server
-                    .hub
-                    .publish(json!({"kind": "breakpoint_hit", "machine_id": id, "path": p, "inputs": values}), |_| {});
+        _ => {}
+    }
+    let outputs = || {
+        let result = engine.upgrade()?.join(Some(std::time::Duration::from_millis(200)))?;
+        Some(protocol::values(result.outputs))
+    };
+    let stopped = matches!(&ev.kind, EventKind::ModeChanged { mode } if !mode.is_running());
+    for event in Event::of_engine(id, ev, outputs) {
+        let machine_id = id.to_string();
+        let view = |w: &mut World| {
+            if let Some(m) = w.machines.get_mut(&machine_id) {
+                update_view(&mut m.execution, &event, stopped);
             }
-            let body = json!({"kind": "held", "machine_id": id, "path": p, "breakpoint": breakpoint, "inputs": values});
-            let held = crate::hub::HeldView { path: p, breakpoint: *breakpoint };
-            server.hub.publish(body, |w| {
-                if let Some(m) = w.machines.get_mut(&id_owned) {
-                    m.execution.held = Some(held);
-                }
-            });
+        };
+        server.hub.publish(&event, view);
+    }
+}
+
+/// What an execution event changes in the machine's view (`stopped`: the engine's new mode is no running one).
+fn update_view(execution: &mut ExecutionView, event: &Event, stopped: bool) {
+    match event {
+        Event::ExecutionMode { mode, mode_number, .. } => {
+            execution.mode = mode.clone();
+            execution.mode_number = *mode_number;
+            if stopped {
+                execution.active_states.clear();
+                execution.held = None;
+            }
         }
+        Event::RunStarted { run_id, .. } => {
+            execution.run_id = run_id.clone();
+            execution.active_states.clear();
+        }
+        Event::RunFinished { .. } => execution.active_states.clear(),
+        Event::StateEntered { path, .. } => {
+            execution.active_states.insert(path.to_string());
+            execution.held = None;
+        }
+        Event::StateLeft { path, .. } => {
+            execution.active_states.remove(&path.to_string());
+        }
+        Event::Held { path, breakpoint, .. } => {
+            execution.held = Some(HeldView { path: path.to_string(), breakpoint: *breakpoint });
+        }
+        _ => {}
     }
 }
 
@@ -441,7 +371,7 @@ pub fn record_json(r: &Record) -> J {
             j["kind"] = json!("return");
             j["call_type"] = json!(ct.name());
             j["outputs"] = named(r.data.named_outputs(&r.state));
-            j["outcome"] = r.outcome().map(|o| outcome_json(&o)).unwrap_or(J::Null);
+            j["outcome"] = json!(r.outcome().map(|o| OutcomeRef::from(&o)));
         }
         RecordKind::Concurrency(branches) => {
             j["kind"] = json!("concurrency");
@@ -452,239 +382,262 @@ pub fn record_json(r: &Record) -> J {
     j
 }
 
-fn str_field<'a>(msg: &'a J, name: &str) -> Result<&'a str, CommandError> {
-    msg.get(name)
-        .and_then(J::as_str)
-        .ok_or_else(|| CommandError::new("bad_request", format!("field `{name}` is required (a string)")))
-}
-
 /// A state path field of an execution command, resolved against the machine as every command resolves
 /// typed paths (`rafcon_model::StateLookup`: ids, names or a mix; a wrong one gets the closest suggested).
-fn path_field(server: &Server, machine_id: &str, msg: &J, name: &str) -> Result<Option<StatePath>, CommandError> {
-    match msg.get(name) {
-        None | Some(J::Null) => Ok(None),
-        Some(J::String(s)) => {
-            let entry = server
-                .machines
-                .get(machine_id)
-                .ok_or_else(|| CommandError::new("not_found", format!("no open machine {machine_id:?}")))?;
-            let lookup = {
-                let g = entry.lock().unwrap_or_else(|e| e.into_inner());
-                let sm = g.sm.read().unwrap_or_else(|e| e.into_inner());
-                StateLookup::new(&sm)
-            };
-            lookup.resolve(s).map(Some).map_err(|e| match e {
-                LookupError::NotFound { .. } => CommandError::new("not_found", format!("field `{name}`: {e}")),
-                _ => CommandError::new("bad_request", format!("field `{name}`: {e}")),
-            })
-        }
-        Some(_) => Err(CommandError::new("bad_request", format!("field `{name}` must be a state path string"))),
-    }
+fn resolve(
+    server: &Server,
+    machine_id: &str,
+    path: Option<&str>,
+    field: &str,
+) -> Result<Option<StatePath>, CommandError> {
+    let Some(text) = path else { return Ok(None) };
+    let entry = server
+        .machines
+        .get(machine_id)
+        .ok_or_else(|| CommandError::not_found(format!("no open machine {machine_id:?}")))?;
+    let lookup = {
+        let g = entry.lock().unwrap_or_else(|e| e.into_inner());
+        let sm = g.sm.read().unwrap_or_else(|e| e.into_inner());
+        StateLookup::new(&sm)
+    };
+    lookup.resolve(text).map(Some).map_err(|e| match e {
+        LookupError::NotFound { .. } => CommandError::not_found(format!("field `{field}`: {e}")),
+        _ => CommandError::bad(format!("field `{field}`: {e}")),
+    })
 }
 
-fn control(e: rafcon_engine::ControlError) -> CommandError {
+/// The error reply of an engine's refusal.
+fn control(e: ControlError) -> CommandError {
     let code = match e {
-        rafcon_engine::ControlError::AlreadyRunning(_) => "already_running",
-        rafcon_engine::ControlError::NotRunning => "not_running",
-        rafcon_engine::ControlError::UnknownState(_) | rafcon_engine::ControlError::NoBreakpoint(_) => "not_found",
-        rafcon_engine::ControlError::NoBreakpointKey(_)
-        | rafcon_engine::ControlError::NotHolding
-        | rafcon_engine::ControlError::RunsFreely
-        | rafcon_engine::ControlError::Stopping
-        | rafcon_engine::ControlError::NotStopped(_) => "refused",
-        rafcon_engine::ControlError::Unsupported(_) => "not_available",
-        rafcon_engine::ControlError::BadStartPath { .. } | rafcon_engine::ControlError::UnknownInput(_) => {
-            "bad_request"
-        }
-        _ => "engine_error",
+        ControlError::AlreadyRunning(_) => ErrorCode::AlreadyRunning,
+        ControlError::NotRunning => ErrorCode::NotRunning,
+        ControlError::UnknownState(_) | ControlError::NoBreakpoint(_) => ErrorCode::NotFound,
+        ControlError::NoBreakpointKey(_)
+        | ControlError::NotHolding
+        | ControlError::RunsFreely
+        | ControlError::Stopping
+        | ControlError::NotStopped(_) => ErrorCode::Refused,
+        ControlError::Unsupported(_) => ErrorCode::NotAvailable,
+        ControlError::BadStartPath { .. } | ControlError::UnknownInput(_) => ErrorCode::BadRequest,
+        _ => ErrorCode::EngineError,
     };
     CommandError::new(code, e.to_string())
 }
 
+/// A `global_variable` event for a variable set to `value`.
+fn publish_global_variable(server: &Server, name: String, value: Value) {
+    let json = value_json(&value);
+    let event = Event::GlobalVariable { name: name.clone(), value: Some(value), deleted: false };
+    server.hub.publish(event, |w| {
+        w.global_variables.insert(name, json);
+    });
+}
+
+/// A control command that needs the machine's engine to exist (it is running or has run).
+fn not_running() -> CommandError {
+    CommandError::new(ErrorCode::NotRunning, "the machine is not running")
+}
+
+/// A state path field that the command needs.
+fn required(path: Option<StatePath>) -> Result<StatePath, CommandError> {
+    path.ok_or_else(|| CommandError::bad("field `path` is required"))
+}
+
+impl EngineExecution {
+    fn start(&self, server: &Arc<Server>, machine_id: &str, start_from: Option<&str>) -> CmdResult {
+        // RAFCON's start on a running machine resumes it (spec 5.10).
+        if let Some(engine) = self.existing(machine_id).filter(|e| e.mode().is_running()) {
+            engine.resume().map_err(control)?;
+            return Ok(json!({"run_id": null, "resumed": true}));
+        }
+        self.check_startable(server, machine_id)?;
+        let engine = self.engine(server, machine_id)?;
+        let start_from = resolve(server, machine_id, start_from, "start_from")?;
+        let run = self
+            .control
+            .run(move || engine.start(StartOptions { start_from, ..StartOptions::default() }))?
+            .map_err(control)?;
+        Ok(json!({"run_id": protocol::run_id(run)}))
+    }
+
+    /// Pause, resume, stop or step back a machine whose engine exists.
+    fn control(&self, machine_id: &str, f: impl FnOnce(&Engine) -> Result<(), ControlError>) -> CmdResult {
+        let engine = self.existing(machine_id).ok_or_else(not_running)?;
+        f(&engine).map_err(control)?;
+        Ok(json!({}))
+    }
+
+    /// A step or run command (`path`: the `path` field of `run_to`, `run_only` and `run_selected`, which
+    /// need it). It may start a run: on the control thread, so that the run's threads do not inherit the
+    /// server's lower priority.
+    fn step(
+        &self,
+        server: &Arc<Server>,
+        machine_id: &str,
+        path: Option<&Option<String>>,
+        f: impl FnOnce(&Engine, Option<StatePath>) -> Result<Option<RunId>, ControlError> + Send + 'static,
+    ) -> CmdResult {
+        self.check_startable(server, machine_id)?;
+        let engine = self.engine(server, machine_id)?;
+        let path = match path {
+            Some(p) => Some(required(resolve(server, machine_id, p.as_deref(), "path")?)?),
+            None => None,
+        };
+        let run = self.control.run(move || f(&engine, path))?.map_err(control)?;
+        Ok(json!({"run_id": run.map(protocol::run_id)}))
+    }
+
+    fn start_from_history(
+        &self,
+        server: &Arc<Server>,
+        machine_id: &str,
+        run_id: Option<String>,
+        item: Option<u64>,
+    ) -> CmdResult {
+        self.check_startable(server, machine_id)?;
+        let engine = self.engine(server, machine_id)?;
+        let item = item.ok_or_else(|| CommandError::bad("field `item` is required (a history item id)"))?;
+        if let Some(r) = run_id
+            && current_run(server, machine_id).as_deref() != Some(r.as_str())
+        {
+            return Err(CommandError::not_found(format!(
+                "run {r} is not the machine's last run; only its history is kept"
+            )));
+        }
+        let history =
+            engine.history().ok_or_else(|| CommandError::not_found("the machine has no execution history"))?;
+        let (path, mut replay) = history
+            .replay_point(rafcon_engine::RecordId(item.min(u64::from(u32::MAX)) as u32))
+            .map_err(CommandError::bad)?;
+        replay.hold = true;
+        let opts = StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };
+        let run = self.control.run(move || engine.start(opts))?.map_err(control)?;
+        Ok(json!({"run_id": protocol::run_id(run)}))
+    }
+
+    /// Adds, removes or enables a breakpoint and announces the machine's breakpoints.
+    fn breakpoint(
+        &self,
+        server: &Arc<Server>,
+        machine_id: &str,
+        path: Option<&str>,
+        f: impl FnOnce(&Engine, &StatePath) -> Result<(), CommandError>,
+    ) -> CmdResult {
+        let engine = self.engine(server, machine_id)?;
+        let path = required(resolve(server, machine_id, path, "path")?)?;
+        f(&engine, &path)?;
+        let list = breakpoint_views(&engine);
+        let event = Event::Breakpoints { machine_id: machine_id.to_string(), breakpoints: list.clone() };
+        server.hub.publish(event, |w| {
+            if let Some(m) = w.machines.get_mut(machine_id) {
+                m.breakpoints = list;
+            }
+        });
+        Ok(json!({}))
+    }
+
+    fn list_runs(&self, server: &Server, machine_id: &str) -> CmdResult {
+        let runs: Vec<J> = self
+            .existing(machine_id)
+            .and_then(|e| e.history())
+            .map(|h| {
+                let records = h.records();
+                let started = records.first().map(|r| r.time);
+                let finished =
+                    records.last().filter(|r| matches!(r.kind, RecordKind::Return(..))).map(|r| r.time);
+                let outcome = records.last().and_then(Record::outcome).map(|o| OutcomeRef::from(&o));
+                let run = current_run(server, machine_id);
+                vec![json!({"run_id": run, "started": started, "finished": finished, "outcome": outcome, "items": records.len()})]
+            })
+            .unwrap_or_default();
+        Ok(json!({"runs": runs}))
+    }
+
+    fn get_history(&self, server: &Server, machine_id: &str, run_id: Option<String>) -> CmdResult {
+        // Only the machine's last run is kept: any other run id is a mistake of the client.
+        if let Some(r) = run_id
+            && current_run(server, machine_id).as_deref() != Some(r.as_str())
+        {
+            return Err(CommandError::not_found(format!(
+                "run {r:?} is not the machine's last run; only its history is kept"
+            )));
+        }
+        let records = self.existing(machine_id).and_then(|e| e.history()).map(|h| h.records()).unwrap_or_default();
+        Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
+    }
+}
+
+/// The id of the machine's last run, as its view has it.
+fn current_run(server: &Server, machine_id: &str) -> Option<String> {
+    server.hub.view().1.machines.get(machine_id).and_then(|m| m.execution.run_id.clone())
+}
+
 impl Execution for EngineExecution {
-    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult {
+    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: Command) -> CmdResult {
         match cmd {
-            "list_global_variables" => {
+            Command::ListGlobalVariables {} => {
                 self.attach(server);
-                let vars: serde_json::Map<String, J> =
-                    self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
-                Ok(json!({"global_variables": vars}))
+                Ok(json!({"global_variables": protocol::values(self.gvm.snapshot())}))
             }
-            "set_global_variable" => {
+            Command::SetGlobalVariable { name, value } => {
                 self.attach(server);
-                let name = str_field(msg, "name")?;
-                let value: Value = serde_json::from_value(msg.get("value").cloned().unwrap_or(J::Null))
-                    .map_err(|e| CommandError::new("bad_request", format!("field `value`: {e}")))?;
                 self.gvm
-                    .set_variable(name, value, SetOptions::default())
-                    .map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
+                    .set_variable(&name, value.unwrap_or(Value::None), SetOptions::default())
+                    .map_err(|e| CommandError::new(ErrorCode::GvmError, e.to_string()))?;
                 Ok(json!({}))
             }
-            "answer_dialog" => crate::dialogs::answer(server, caller, msg),
-            "delete_global_variable" => {
+            Command::DeleteGlobalVariable { name } => {
                 self.attach(server);
-                let name = str_field(msg, "name")?;
-                self.gvm.delete_variable(name).map_err(|e| CommandError::new("gvm_error", e.to_string()))?;
+                self.gvm.delete_variable(&name).map_err(|e| CommandError::new(ErrorCode::GvmError, e.to_string()))?;
                 Ok(json!({}))
             }
-            _ => {
-                let machine_id = str_field(msg, "machine_id")?.to_string();
-                match cmd {
-                    "start" => {
-                        // RAFCON's start on a running machine resumes it (spec 5.10).
-                        if let Some(engine) = self.existing(&machine_id).filter(|e| e.mode().is_running()) {
-                            engine.resume().map_err(control)?;
-                            return Ok(json!({"run_id": null, "resumed": true}));
-                        }
-                        self.check_startable(server, &machine_id)?;
-                        let engine = self.engine(server, &machine_id)?;
-                        let start_from = path_field(server, &machine_id, msg, "start_from")?;
-                        let run = self
-                            .control
-                            .run(move || engine.start(StartOptions { start_from, ..StartOptions::default() }))?
-                            .map_err(control)?;
-                        Ok(json!({"run_id": format!("r{}", run.0)}))
-                    }
-                    "stop" => {
-                        let engine = self
-                            .existing(&machine_id)
-                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
-                        engine.stop().map_err(control)?;
-                        Ok(json!({}))
-                    }
-                    "pause" | "resume" => {
-                        let engine = self
-                            .existing(&machine_id)
-                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
-                        if cmd == "pause" { engine.pause() } else { engine.resume() }.map_err(control)?;
-                        Ok(json!({}))
-                    }
-                    "step_into" | "step_over" | "step_out" | "run_to" | "run_only" | "run_selected" => {
-                        self.check_startable(server, &machine_id)?;
-                        let engine = self.engine(server, &machine_id)?;
-                        let path = if cmd.starts_with("run_") {
-                            Some(
-                                path_field(server, &machine_id, msg, "path")?
-                                    .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?,
-                            )
-                        } else {
-                            None
-                        };
-                        let cmd = cmd.to_string();
-                        // On the control thread: a command may start a run, whose threads must not inherit
-                        // the server's lower priority.
-                        let started = self.control.run(move || match (cmd.as_str(), path) {
-                            ("step_into", _) => engine.step_into(),
-                            ("step_over", _) => engine.step_over(),
-                            ("step_out", _) => engine.step_out(),
-                            ("run_to", Some(p)) => engine.run_to(p),
-                            ("run_only", Some(p)) => engine.run_selected(p, true).map(Some),
-                            (_, Some(p)) => engine.run_selected(p, false).map(Some),
-                            _ => Err(rafcon_engine::ControlError::NotRunning),
-                        })?;
-                        let run = started.map_err(control)?;
-                        Ok(json!({"run_id": run.map(|r| format!("r{}", r.0))}))
-                    }
-                    "step_back" => {
-                        let engine = self
-                            .existing(&machine_id)
-                            .ok_or_else(|| CommandError::new("not_running", "the machine is not running"))?;
-                        engine.step_back().map_err(control)?;
-                        Ok(json!({}))
-                    }
-                    "start_from_history" => {
-                        self.check_startable(server, &machine_id)?;
-                        let engine = self.engine(server, &machine_id)?;
-                        let item = msg.get("item").and_then(J::as_u64).ok_or_else(|| {
-                            CommandError::new("bad_request", "field `item` is required (a history item id)")
-                        })?;
-                        let current_run =
-                            server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
-                        if let Some(r) = msg.get("run_id").and_then(J::as_str)
-                            && current_run.as_deref() != Some(r)
-                        {
-                            return Err(CommandError::new(
-                                "not_found",
-                                format!("run {r} is not the machine's last run; only its history is kept"),
-                            ));
-                        }
-                        let history = engine
-                            .history()
-                            .ok_or_else(|| CommandError::new("not_found", "the machine has no execution history"))?;
-                        let (path, mut replay) = history
-                            .replay_point(rafcon_engine::RecordId(item.min(u64::from(u32::MAX)) as u32))
-                            .map_err(|e| CommandError::new("bad_request", e))?;
-                        replay.hold = true;
-                        let opts =
-                            StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };
-                        let run = self.control.run(move || engine.start(opts))?.map_err(control)?;
-                        Ok(json!({"run_id": format!("r{}", run.0)}))
-                    }
-                    "add_breakpoint" | "remove_breakpoint" | "enable_breakpoint" => {
-                        let engine = self.engine(server, &machine_id)?;
-                        let path = path_field(server, &machine_id, msg, "path")?
-                            .ok_or_else(|| CommandError::new("bad_request", "field `path` is required"))?;
-                        match cmd {
-                            "add_breakpoint" => engine.add_breakpoint(&path).map(|_| ()),
-                            "remove_breakpoint" => engine.remove_breakpoint(&path),
-                            _ => {
-                                let enabled = msg.get("enabled").and_then(J::as_bool).ok_or_else(|| {
-                                    CommandError::new("bad_request", "field `enabled` is required (true or false)")
-                                })?;
-                                engine.enable_breakpoint(&path, enabled)
-                            }
-                        }
-                        .map_err(control)?;
-                        let list = breakpoint_views(&engine);
-                        let body = json!({"kind": "breakpoints", "machine_id": machine_id, "breakpoints": list.iter().map(|b| json!({"path": b.path, "enabled": b.enabled})).collect::<Vec<_>>()});
-                        server.hub.publish(body, |w| {
-                            if let Some(m) = w.machines.get_mut(&machine_id) {
-                                m.breakpoints = list;
-                            }
-                        });
-                        Ok(json!({}))
-                    }
-                    "list_runs" => {
-                        let runs: Vec<J> = self
-                            .existing(&machine_id)
-                            .and_then(|e| e.history().map(|h| (e.clone(), h)))
-                            .map(|(e, h)| {
-                                let records = h.records();
-                                let started = records.first().map(|r| r.time);
-                                let finished = records.last().filter(|r| matches!(r.kind, RecordKind::Return(..))).map(|r| r.time);
-                                let outcome = records.last().and_then(Record::outcome).map(|o| outcome_json(&o));
-                                let run = server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
-                                let _ = e;
-                                vec![json!({"run_id": run, "started": started, "finished": finished, "outcome": outcome, "items": records.len()})]
-                            })
-                            .unwrap_or_default();
-                        Ok(json!({"runs": runs}))
-                    }
-                    "get_history" => {
-                        // Only the machine's last run is kept: any other run id is a mistake of the client.
-                        let current_run =
-                            server.hub.view().1.machines.get(&machine_id).and_then(|m| m.execution.run_id.clone());
-                        match msg.get("run_id") {
-                            None | Some(J::Null) => {}
-                            Some(J::String(r)) if current_run.as_deref() == Some(r) => {}
-                            Some(J::String(r)) => {
-                                return Err(CommandError::new(
-                                    "not_found",
-                                    format!("run {r:?} is not the machine's last run; only its history is kept"),
-                                ));
-                            }
-                            Some(_) => return Err(CommandError::new("bad_request", "field `run_id` must be a string")),
-                        }
-                        let records = self
-                            .existing(&machine_id)
-                            .and_then(|e| e.history())
-                            .map(|h| h.records())
-                            .unwrap_or_default();
-                        Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
-                    }
-                    _ => Err(CommandError::new("unknown_command", format!("{cmd} is no execution command"))),
-                }
+            Command::AnswerDialog { dialog_id, option, text, checked } => {
+                crate::dialogs::answer(server, caller, dialog_id, option, text, checked)
             }
+            Command::Start { machine_id, start_from } => self.start(server, &machine_id, start_from.as_deref()),
+            Command::Stop { machine_id } => self.control(&machine_id, Engine::stop),
+            Command::Pause { machine_id } => self.control(&machine_id, Engine::pause),
+            Command::Resume { machine_id } => self.control(&machine_id, Engine::resume),
+            Command::StepBack { machine_id } => self.control(&machine_id, Engine::step_back),
+            Command::StepInto { machine_id } => self.step(server, &machine_id, None, |e, _| e.step_into()),
+            Command::StepOver { machine_id } => self.step(server, &machine_id, None, |e, _| e.step_over()),
+            Command::StepOut { machine_id } => self.step(server, &machine_id, None, |e, _| e.step_out()),
+            Command::RunTo { machine_id, path } => self.step(server, &machine_id, Some(&path), |e, p| match p {
+                Some(p) => e.run_to(p),
+                None => Err(ControlError::NotRunning),
+            }),
+            Command::RunOnly { machine_id, path } => self.step(server, &machine_id, Some(&path), |e, p| match p {
+                Some(p) => e.run_selected(p, true).map(Some),
+                None => Err(ControlError::NotRunning),
+            }),
+            Command::RunSelected { machine_id, path } => self.step(server, &machine_id, Some(&path), |e, p| match p {
+                Some(p) => e.run_selected(p, false).map(Some),
+                None => Err(ControlError::NotRunning),
+            }),
+            Command::StartFromHistory { machine_id, run_id, item } => {
+                self.start_from_history(server, &machine_id, run_id, item)
+            }
+            Command::AddBreakpoint { machine_id, path } => {
+                self.breakpoint(server, &machine_id, path.as_deref(), |e, p| {
+                    e.add_breakpoint(p).map(|_| ()).map_err(control)
+                })
+            }
+            Command::RemoveBreakpoint { machine_id, path } => {
+                self.breakpoint(server, &machine_id, path.as_deref(), |e, p| e.remove_breakpoint(p).map_err(control))
+            }
+            Command::EnableBreakpoint { machine_id, path, enabled } => {
+                self.breakpoint(server, &machine_id, path.as_deref(), |e, p| {
+                    let enabled =
+                        enabled.ok_or_else(|| CommandError::bad("field `enabled` is required (true or false)"))?;
+                    e.enable_breakpoint(p, enabled).map_err(control)
+                })
+            }
+            Command::ListRuns { machine_id } => self.list_runs(server, &machine_id),
+            Command::GetHistory { machine_id, run_id } => self.get_history(server, &machine_id, run_id),
+            other => Err(CommandError::new(
+                ErrorCode::UnknownCommand,
+                format!("{} is no execution command", other.name().as_str()),
+            )),
         }
     }
 

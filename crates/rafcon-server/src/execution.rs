@@ -1,17 +1,19 @@
 //! The execution side of the protocol (execution control, breakpoints, global variables, history),
-//! behind a trait so that the protocol layer does not depend on how machines are run.
+//! behind a trait so that the protocol layer does not depend on how machines are run. It has one real
+//! implementation (`engine_exec::EngineExecution`); [`NoExecution`] is the editing-only server the tests of
+//! files, links and hostile input run against (no engine, no Python).
 
 use crate::Server;
-use crate::commands::{Caller, CmdResult, CommandError};
+use crate::commands::{Caller, CmdResult};
+use crate::protocol::{Command, CommandError, ErrorCode};
 use rafcon_model::{Edit, StatePath};
-use serde_json::Value as J;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 pub trait Execution: Send + Sync {
     /// Execution, breakpoint, global-variable and history commands.
-    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult;
+    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: Command) -> CmdResult;
     /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now.
     fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String>;
     /// The model of `machine_id` changed (containers waiting for a transition re-check it).
@@ -26,8 +28,9 @@ pub trait Execution: Send + Sync {
 pub struct NoExecution;
 
 impl Execution for NoExecution {
-    fn command(&self, _: &Arc<Server>, _: &Caller, cmd: &str, _: &J) -> CmdResult {
-        Err(CommandError::new("not_available", format!("{cmd}: this server cannot execute machines")))
+    fn command(&self, _: &Arc<Server>, _: &Caller, cmd: Command) -> CmdResult {
+        let name = cmd.name().as_str();
+        Err(CommandError::new(ErrorCode::NotAvailable, format!("{name}: this server cannot execute machines")))
     }
 
     fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), String> {

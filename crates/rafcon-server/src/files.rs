@@ -11,7 +11,7 @@
 //!   between a check and a write therefore cannot redirect the write. [`save_machine`] lets
 //!   `rafcon_format` write the machine into a private staging folder and installs it from there this way.
 
-use crate::commands::CommandError;
+use crate::protocol::{CommandError, ErrorCode};
 use rafcon_format::SaveOptions;
 use rafcon_model::StateMachine;
 use rustix::fs::{AtFlags, FileType, Mode, OFlags};
@@ -22,11 +22,11 @@ use std::os::fd::OwnedFd;
 use std::path::{Component, Path, PathBuf};
 
 fn forbidden(why: String) -> CommandError {
-    CommandError::new("forbidden_path", why)
+    CommandError::new(ErrorCode::ForbiddenPath, why)
 }
 
 fn io_error(path: &Path, e: impl std::fmt::Display) -> CommandError {
-    CommandError::new("io_error", format!("{}: {e}", path.display()))
+    CommandError::new(ErrorCode::IoError, format!("{}: {e}", path.display()))
 }
 
 /// Whether a canonical path lies in one of the allowed folders.
@@ -49,7 +49,7 @@ pub fn confine(roots: &[PathBuf], path: &Path, must_exist: bool) -> Result<PathB
         return Err(forbidden("this server was started without folders; no files can be opened or written".into()));
     }
     if path.as_os_str().as_encoded_bytes().contains(&0) {
-        return Err(CommandError::new("bad_request", "a path must not contain NUL characters"));
+        return Err(CommandError::new(ErrorCode::BadRequest, "a path must not contain NUL characters"));
     }
     let abs = if path.is_absolute() { path.to_path_buf() } else { roots[0].join(path) };
     // `symlink_metadata`: a dangling link exists (and is resolved, which fails) rather than being created.
@@ -57,7 +57,7 @@ pub fn confine(roots: &[PathBuf], path: &Path, must_exist: bool) -> Result<PathB
         std::fs::canonicalize(&abs).map_err(|e| io_error(&abs, e))?
     } else {
         if must_exist {
-            return Err(CommandError::new("not_found", format!("{} does not exist", abs.display())));
+            return Err(CommandError::new(ErrorCode::NotFound, format!("{} does not exist", abs.display())));
         }
         if abs.components().any(|c| matches!(c, Component::ParentDir)) {
             return Err(forbidden(format!("{} may not contain '..'", abs.display())));
@@ -176,7 +176,7 @@ impl Dir {
                 return Err(forbidden(format!("{} is not a plain path below {}", path.display(), root.display())));
             };
             dir = dir.child(name, create)?.ok_or_else(|| {
-                CommandError::new("not_found", format!("{} does not exist", dir.path.join(name).display()))
+                CommandError::new(ErrorCode::NotFound, format!("{} does not exist", dir.path.join(name).display()))
             })?;
         }
         Ok(dir)
@@ -301,8 +301,9 @@ pub fn save_machine(
     let staging = tempfile::Builder::new()
         .prefix("rafcon-save-")
         .tempdir()
-        .map_err(|e| CommandError::new("io_error", format!("cannot make a staging folder: {e}")))?;
-    rafcon_format::save_with(sm, staging.path(), opts).map_err(|e| CommandError::new("io_error", e.to_string()))?;
+        .map_err(|e| CommandError::new(ErrorCode::IoError, format!("cannot make a staging folder: {e}")))?;
+    rafcon_format::save_with(sm, staging.path(), opts)
+        .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))?;
     let dir = Dir::open(roots, target, true)?;
     install(staging.path(), &dir)
 }
@@ -352,15 +353,15 @@ mod tests {
         assert_eq!(confine(&roots, &root.join("m"), true).unwrap(), root.join("m"));
         assert_eq!(confine(&roots, Path::new("m"), true).unwrap(), root.join("m"), "relative to the first folder");
         assert_eq!(confine(&roots, &root.join("new/deeper"), false).unwrap(), root.join("new/deeper"));
-        assert_eq!(confine(&roots, Path::new("/etc"), true).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("m/../../x"), false).unwrap_err().code, "forbidden_path");
-        assert_eq!(confine(&roots, &root.join("nothing"), true).unwrap_err().code, "not_found");
-        assert_eq!(confine(&roots, Path::new("m\0x"), false).unwrap_err().code, "bad_request");
+        assert_eq!(confine(&roots, Path::new("/etc"), true).unwrap_err().code, ErrorCode::ForbiddenPath);
+        assert_eq!(confine(&roots, &root.join("m/../../x"), false).unwrap_err().code, ErrorCode::ForbiddenPath);
+        assert_eq!(confine(&roots, &root.join("nothing"), true).unwrap_err().code, ErrorCode::NotFound);
+        assert_eq!(confine(&roots, Path::new("m\0x"), false).unwrap_err().code, ErrorCode::BadRequest);
         std::os::unix::fs::symlink("/etc", root.join("escape")).unwrap();
-        assert_eq!(confine(&roots, &root.join("escape"), true).unwrap_err().code, "forbidden_path");
+        assert_eq!(confine(&roots, &root.join("escape"), true).unwrap_err().code, ErrorCode::ForbiddenPath);
         std::os::unix::fs::symlink("/nonexistent-rafcon-target", root.join("dangling")).unwrap();
         assert!(confine(&roots, &root.join("dangling"), false).is_err(), "a dangling link is not a new path");
-        assert_eq!(confine(&[], &root, true).unwrap_err().code, "forbidden_path");
+        assert_eq!(confine(&[], &root, true).unwrap_err().code, ErrorCode::ForbiddenPath);
     }
 
     #[test]
@@ -374,11 +375,11 @@ mod tests {
         assert!(Dir::open(&roots, &root.join("real/new/deeper"), true).is_ok(), "missing folders are made");
         assert!(root.join("real/new/deeper").is_dir());
         let err = Dir::open(&roots, &root.join("link/x"), true).map(|_| ()).unwrap_err();
-        assert_eq!(err.code, "forbidden_path", "{}", err.message);
+        assert_eq!(err.code, ErrorCode::ForbiddenPath, "{}", err.message);
         assert!(err.message.contains("symbolic link"), "{}", err.message);
         let real = Dir::open(&roots, &root.join("real"), false).unwrap();
         std::os::unix::fs::symlink(outside.path().join("f"), root.join("real/f")).unwrap();
-        assert_eq!(real.write_file(OsStr::new("f"), b"x").unwrap_err().code, "forbidden_path");
+        assert_eq!(real.write_file(OsStr::new("f"), b"x").unwrap_err().code, ErrorCode::ForbiddenPath);
         assert!(!outside.path().join("f").exists(), "nothing was written outside");
     }
 }

@@ -99,7 +99,7 @@ async fn command(
     };
     let id = msg.get("id").cloned().unwrap_or(serde_json::Value::Null);
     let caller = Caller { role, name: "http".into() };
-    let reply = match commands::handle(&server, &caller, &msg).await {
+    let reply = match commands::handle(&server, &caller, msg).await {
         Ok(r) => serde_json::json!({"type": "reply", "id": id, "ok": true, "result": r}),
         Err(e) => serde_json::json!({"type": "reply", "id": id, "ok": false, "error": e.to_json()}),
     };

@@ -2,70 +2,18 @@
 //! bounded ring for replay; the same lock keeps the *view* a snapshot is made from, so that a snapshot and
 //! the events after its sequence number fit together exactly. Publishing never waits for a client.
 
+use crate::protocol::{BreakpointView, Dialog, ExecutionView, Machine, ModelText};
 use axum::extract::ws::Utf8Bytes;
 use rafcon_model::StateMachine;
 use serde::Serialize;
 use serde_json::value::RawValue;
-use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 use tokio::sync::watch;
 
 /// How many events are kept for clients that reconnect.
 pub const RING_CAPACITY: usize = 65_536;
-
-/// RAFCON's engine modes (spec 5.14).
-pub fn mode_number(mode: &str) -> u8 {
-    match mode {
-        "STARTED" => 1,
-        "STOPPED" => 2,
-        "PAUSED" => 3,
-        "FINISHED" => 4,
-        "STEP_MODE" => 5,
-        "FORWARD_INTO" => 6,
-        "FORWARD_OVER" => 7,
-        "FORWARD_OUT" => 8,
-        "BACKWARD" => 9,
-        "RUN_TO_SELECTED_STATE" => 10,
-        "RUN_SELECTED_STATE" => 11,
-        "RUN_ONLY_SELECTED_STATE" => 12,
-        _ => 0,
-    }
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct ExecutionView {
-    pub mode: String,
-    pub mode_number: u8,
-    pub active_states: BTreeSet<String>,
-    pub run_id: Option<String>,
-    /// Where execution holds (the last `held` event), until a state runs again or the run ends.
-    pub held: Option<HeldView>,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct HeldView {
-    pub path: String,
-    pub breakpoint: bool,
-}
-
-impl Default for ExecutionView {
-    fn default() -> Self {
-        ExecutionView {
-            mode: "STOPPED".into(),
-            mode_number: 2,
-            active_states: BTreeSet::new(),
-            run_id: None,
-            held: None,
-        }
-    }
-}
-
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct BreakpointView {
-    pub path: String,
-    pub enabled: bool,
-}
 
 /// What clients know of one open machine.
 #[derive(Clone, Debug)]
@@ -113,33 +61,19 @@ impl MachineView {
             .clone()
     }
 
-    /// The machine as the snapshot and `machine_opened` carry it, as JSON text.
-    pub fn to_json_text(&self) -> String {
-        let model = self.model_json();
-        #[derive(Serialize)]
-        struct M<'a> {
-            machine_id: &'a str,
-            path: &'a Option<PathBuf>,
-            dirty: bool,
-            model: &'a RawValue,
-            execution: &'a ExecutionView,
-            breakpoints: &'a [BreakpointView],
-            undo: &'a [String],
-            redo: &'a [String],
-            problems: &'a [rafcon_model::Diagnostic],
-        }
-        serde_json::to_string(&M {
-            machine_id: &self.machine_id,
-            path: &self.path,
+    /// The machine as the snapshot and `machine_opened` carry it.
+    pub fn to_protocol(&self) -> Machine {
+        Machine {
+            machine_id: self.machine_id.clone(),
+            path: self.path.clone(),
             dirty: self.dirty,
-            model: &model,
-            execution: &self.execution,
-            breakpoints: &self.breakpoints,
-            undo: &self.undo,
-            redo: &self.redo,
-            problems: &self.problems.now,
-        })
-        .unwrap_or_else(|_| "null".into())
+            model: ModelText(self.model_json()),
+            execution: self.execution.clone(),
+            breakpoints: self.breakpoints.clone(),
+            undo: self.undo.clone(),
+            redo: self.redo.clone(),
+            problems: self.problems.now.clone(),
+        }
     }
 }
 
@@ -150,7 +84,7 @@ pub struct World {
     pub global_variables: BTreeMap<String, serde_json::Value>,
     pub libraries: Vec<serde_json::Value>,
     /// The dialogs waiting for an answer, by id (`dialog` events).
-    pub dialogs: BTreeMap<u64, serde_json::Value>,
+    pub dialogs: BTreeMap<u64, Dialog>,
 }
 
 struct Inner {
@@ -200,13 +134,10 @@ impl Hub {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Emits an event and changes the view in one step. The event object gets `seq`.
-    pub fn publish(&self, event: serde_json::Value, update: impl FnOnce(&mut World)) -> u64 {
-        self.publish_text(serde_json::to_string(&event).unwrap_or_else(|_| "null".into()), update)
-    }
-
-    /// [`Hub::publish`] for an event already serialised.
-    pub fn publish_text(&self, body: String, update: impl FnOnce(&mut World)) -> u64 {
+    /// Emits an event (an [`Event`]; tests publish JSON objects of their own) and changes the view in one
+    /// step. The event gets `seq`.
+    pub fn publish(&self, event: impl Serialize, update: impl FnOnce(&mut World)) -> u64 {
+        let body = to_text(&event);
         let seq = {
             let mut inner = self.lock();
             update(&mut inner.world);
@@ -268,7 +199,7 @@ impl Hub {
     /// A snapshot message and the sequence number of the last event it contains.
     pub fn snapshot_with_seq(&self, resync: bool) -> (u64, Utf8Bytes) {
         let (seq, world) = self.view();
-        let machines: Vec<String> = world.machines.values().map(MachineView::to_json_text).collect();
+        let machines: Vec<String> = world.machines.values().map(|m| to_text(&m.to_protocol())).collect();
         let text = format!(
             "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"instance\":\"{}\",\"machines\":[{}],\"global_variables\":{},\"libraries\":{},\"dialogs\":{}}}",
             self.instance,

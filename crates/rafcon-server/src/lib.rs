@@ -19,12 +19,13 @@ pub mod hub;
 pub mod machines;
 pub mod priority;
 pub mod problems;
+pub mod protocol;
 mod session;
 
 pub use auth::{Role, Tokens};
 pub use execution::{Execution, NoExecution};
 
-use commands::CommandError;
+use protocol::{CommandError, ErrorCode};
 use rafcon_format::{Loader, SaveOptions};
 use rafcon_model::{Diagnostic, State};
 use std::net::SocketAddr;
@@ -88,7 +89,7 @@ impl Server {
         let (s, lp, ln) = (self.clone(), library_path.to_string(), library_name.to_string());
         tokio::task::spawn_blocking(move || s.load_library_now(&lp, &ln))
             .await
-            .map_err(|e| CommandError::new("io_error", e.to_string()))?
+            .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))?
     }
 
     /// [`Server::load_library`] on the calling thread.
@@ -97,16 +98,12 @@ impl Server {
         library_path: &str,
         library_name: &str,
     ) -> Result<(Arc<State>, Option<String>), CommandError> {
-        let folder = self
-            .loader
-            .libraries()
-            .resolve(library_path, library_name)
-            .map_err(|e| CommandError::new("not_found", e))?;
+        let folder = self.loader.libraries().resolve(library_path, library_name).map_err(CommandError::not_found)?;
         let (loaded, _) = self.load_machine(&folder)?;
         match loaded.machine {
             Some(sm) => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             None => Err(CommandError {
-                code: "load_failed",
+                code: ErrorCode::LoadFailed,
                 message: format!("library {library_path}/{library_name} could not be loaded"),
                 details: serde_json::to_value(&loaded.diagnostics).ok(),
             }),

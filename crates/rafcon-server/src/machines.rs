@@ -4,6 +4,7 @@
 use crate::hub::{Hub, MachineView};
 use crate::lock;
 use crate::problems::Problems;
+use crate::protocol::{ChangeKind, Event};
 use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -95,13 +96,9 @@ impl Machines {
         };
         let mut view = entry.view();
         view.problems = problems;
-        let body = format!(
-            "{{\"kind\":\"machine_opened\",\"machine_id\":{},\"machine\":{}}}",
-            crate::hub::to_text(&id),
-            view.to_json_text()
-        );
+        let event = Event::MachineOpened { machine_id: id.clone(), machine: Box::new(view.to_protocol()) };
         lock(&self.entries).insert(id.clone(), Arc::new(Mutex::new(entry)));
-        hub.publish_text(body, |w| {
+        hub.publish(event, |w| {
             w.machines.insert(view.machine_id.clone(), view);
         });
         id
@@ -118,7 +115,7 @@ impl Machines {
     pub fn remove(&self, hub: &Hub, id: &str) -> bool {
         let removed = lock(&self.entries).remove(id).is_some();
         if removed {
-            hub.publish(serde_json::json!({"kind": "machine_closed", "machine_id": id}), |w| {
+            hub.publish(Event::MachineClosed { machine_id: id.to_string() }, |w| {
                 w.machines.remove(id);
             });
         }
@@ -142,36 +139,31 @@ pub fn publish_change(hub: &Hub, entry: &Entry, change: Change<'_>, by: &str) {
     let applied = match change {
         Change::Edit(a) | Change::Undo(a) | Change::Redo(a) => a,
     };
-    let (kind, description) = match change {
-        Change::Edit(a) => ("edit", a.edit.describe()),
-        Change::Undo(a) => ("undo", a.edit.describe()),
-        Change::Redo(a) => ("redo", a.edit.describe()),
+    let (change, edit) = match change {
+        Change::Edit(a) => (ChangeKind::Edit, &a.edit),
+        // Undo applies the inverse, whose scope is the scope of the edit.
+        Change::Undo(a) => (ChangeKind::Undo, &a.inverse),
+        Change::Redo(a) => (ChangeKind::Redo, &a.edit),
     };
-    // Undo applies the inverse, whose scope is the scope of the edit.
     let scope = applied.scope.clone();
-    let state = scope.as_ref().and_then(|p| sm.state(p).ok()).map(|s| crate::hub::to_text(&**s));
-    let edit_json = match change {
-        Change::Edit(a) | Change::Redo(a) => crate::hub::to_text(&a.edit),
-        Change::Undo(a) => crate::hub::to_text(&a.inverse),
-    };
     let dirty = entry.dirty();
     let undo = entry.undo_list();
     let redo = entry.redo_list();
-    let body = format!(
-        "{{\"kind\":\"edit\",\"machine_id\":{},\"change\":\"{kind}\",\"description\":{},\"edit\":{},\"scope\":{},\"state\":{},\"model_meta\":{},\"dirty\":{},\"undo_count\":{},\"redo_count\":{},\"by\":{}}}",
-        crate::hub::to_text(&entry.id),
-        crate::hub::to_text(&description),
-        edit_json,
-        crate::hub::to_text(&scope),
-        state.unwrap_or_else(|| "null".into()),
-        crate::hub::to_text(&sm.meta),
+    let event = Event::Edit {
+        machine_id: entry.id.clone(),
+        change,
+        description: applied.edit.describe(),
+        edit: Box::new(edit.clone()),
+        state: scope.as_ref().and_then(|p| sm.state(p).ok()).cloned(),
+        scope,
+        model_meta: sm.meta.clone(),
         dirty,
-        undo.len(),
-        redo.len(),
-        crate::hub::to_text(by),
-    );
+        undo_count: undo.len(),
+        redo_count: redo.len(),
+        by: by.to_string(),
+    };
     let id = entry.id.clone();
-    hub.publish_text(body, move |w| {
+    hub.publish(event, move |w| {
         if let Some(v) = w.machines.get_mut(&id) {
             v.set_model(sm);
             v.dirty = dirty;

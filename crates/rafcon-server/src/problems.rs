@@ -3,7 +3,7 @@
 //! event when the list changed), what the files showed at loading stays while its state is in the machine.
 
 use crate::Server;
-use crate::machines::Entry;
+use crate::protocol::Event;
 use rafcon_model::{Diagnostic, StateMachine, StatePath, StateType};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -93,15 +93,16 @@ impl Checker {
 /// Whether a check of a machine is already on its way (shared by its entry and the check).
 pub type Due = Arc<AtomicBool>;
 
-/// Checks `entry`'s machine again soon, unless a check is already on its way; publishes a `problems` event if
-/// the list changed. Called after every change of the model (edit, undo, redo), from any thread.
-pub fn schedule(server: &Arc<Server>, entry: &Entry) {
-    if entry.problems_due.swap(true, Ordering::AcqRel) {
+/// Checks machine `machine_id` again soon, unless a check is already on its way (`due`, its entry's);
+/// publishes a `problems` event if the list changed. Called after every change of the model (edit, undo,
+/// redo), from any thread.
+pub fn schedule(server: &Arc<Server>, machine_id: &str, due: &Due) {
+    if due.swap(true, Ordering::AcqRel) {
         return;
     }
     let runtime = server.problems.runtime.clone();
     let serial = server.problems.one_at_a_time.clone();
-    let (server, id, due) = (server.clone(), entry.id.clone(), entry.problems_due.clone());
+    let (server, id, due) = (server.clone(), machine_id.to_string(), due.clone());
     runtime.spawn(async move {
         tokio::time::sleep(SETTLE).await;
         let _one = serial.lock().await;
@@ -116,12 +117,8 @@ pub fn schedule(server: &Arc<Server>, entry: &Entry) {
         else {
             return;
         };
-        let body = format!(
-            "{{\"kind\":\"problems\",\"machine_id\":{},\"problems\":{}}}",
-            crate::hub::to_text(&id),
-            crate::hub::to_text(&problems)
-        );
-        server.hub.publish_text(body, |w| {
+        let event = Event::Problems { machine_id: id.clone(), problems: problems.clone() };
+        server.hub.publish(event, |w| {
             if let Some(v) = w.machines.get_mut(&id) {
                 v.problems.now = problems;
             }

@@ -4,8 +4,9 @@
 
 use crate::Server;
 use crate::auth::Role;
-use crate::commands::{self, Caller, CommandError};
+use crate::commands::{self, Caller};
 use crate::hub::Since;
+use crate::protocol::{Command, CommandError, CommandName, ErrorCode};
 use axum::extract::ws::{Message, Utf8Bytes, WebSocket};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value as J, json};
@@ -30,19 +31,23 @@ fn parse(text: &str) -> Result<(J, J), Utf8Bytes> {
     if text.len() > MAX_COMMAND_BYTES {
         return Err(reply(
             &J::Null,
-            Err(CommandError::new("too_large", format!("commands may have at most {MAX_COMMAND_BYTES} bytes"))),
+            Err(CommandError::new(ErrorCode::TooLarge, format!("commands may have at most {MAX_COMMAND_BYTES} bytes"))),
         ));
     }
-    let v: J = serde_json::from_str(text)
-        .map_err(|e| reply(&J::Null, Err(CommandError::new("bad_request", format!("not JSON: {e}")))))?;
+    let v: J =
+        serde_json::from_str(text).map_err(|e| reply(&J::Null, Err(CommandError::bad(format!("not JSON: {e}")))))?;
     if !v.is_object() {
-        return Err(reply(&J::Null, Err(CommandError::new("bad_request", "a command must be a JSON object"))));
+        return Err(reply(&J::Null, Err(CommandError::bad("a command must be a JSON object"))));
     }
     let id = v.get("id").cloned().unwrap_or(J::Null);
     if !(id.is_null() || id.is_number() || id.is_string()) {
-        return Err(reply(&J::Null, Err(CommandError::new("bad_request", "`id` must be a number or a string"))));
+        return Err(reply(&J::Null, Err(CommandError::bad("`id` must be a number or a string"))));
     }
     Ok((v, id))
+}
+
+fn is_hello(msg: &J) -> bool {
+    Command::name_of(msg).is_ok_and(|n| n == CommandName::Hello)
 }
 
 type Tx = futures_util::stream::SplitSink<WebSocket, Message>;
@@ -78,10 +83,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
                 Message::Text(t) => t,
                 Message::Close(_) => return None,
                 Message::Binary(_) => {
-                    let r = reply(
-                        &J::Null,
-                        Err(CommandError::new("bad_request", "binary messages are not part of the protocol")),
-                    );
+                    let r = reply(&J::Null, Err(CommandError::bad("binary messages are not part of the protocol")));
                     if tx.send(Message::Text(r)).await.is_err() {
                         return None;
                     }
@@ -95,9 +97,10 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
                         return None;
                     }
                 }
-                Ok((v, id)) if v.get("cmd").and_then(J::as_str) == Some("hello") => return Some((v, id)),
+                Ok((v, id)) if is_hello(&v) => return Some((v, id)),
                 Ok((_, id)) => {
-                    let r = reply(&id, Err(CommandError::new("hello_first", "the first command must be hello")));
+                    let r =
+                        reply(&id, Err(CommandError::new(ErrorCode::HelloFirst, "the first command must be hello")));
                     if tx.send(Message::Text(r)).await.is_err() {
                         return None;
                     }
@@ -108,18 +111,22 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
     })
     .await;
     let Ok(Some((hello, id))) = hello else { return };
-    if let Some(p) = hello.get("protocol").and_then(J::as_u64)
+    // Every field of hello is read leniently, so that it always parses.
+    let Ok(Command::Hello { protocol, last_seq, client, instance }) = Command::from_message(hello) else { return };
+    if let Some(p) = protocol
         && p != PROTOCOL
     {
         let r = reply(
             &id,
-            Err(CommandError::new("protocol_mismatch", format!("this server speaks protocol {PROTOCOL}, not {p}"))),
+            Err(CommandError::new(
+                ErrorCode::ProtocolMismatch,
+                format!("this server speaks protocol {PROTOCOL}, not {p}"),
+            )),
         );
         let _ = tx.send(Message::Text(r)).await;
         return;
     }
-    let caller =
-        Caller { role, name: hello.get("client").and_then(J::as_str).unwrap_or("client").chars().take(100).collect() };
+    let caller = Caller { role, name: client.as_deref().unwrap_or("client").chars().take(100).collect() };
     let session = format!("s{}", fastrand::u64(..));
     let r = reply(
         &id,
@@ -131,9 +138,8 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
         return;
     }
     let mut wake = server.hub.subscribe();
-    let last_seq = hello.get("last_seq").and_then(J::as_u64);
     // A client that saw another run of the server (its `instance`) resumes from a fresh snapshot.
-    let same_server = hello.get("instance").and_then(J::as_str).is_none_or(|i| i == server.hub.instance());
+    let same_server = instance.is_none_or(|i| i == server.hub.instance());
     let resume = last_seq.filter(|_| same_server).map(|s| (s, server.hub.since(s)));
     let mut cursor = match resume {
         Some((s, Since::Events(events))) => {
@@ -163,7 +169,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
                 let text = match msg {
                     Some(Ok(Message::Text(t))) => t,
                     Some(Ok(Message::Binary(_))) => {
-                        let r = reply(&J::Null, Err(CommandError::new("bad_request", "binary messages are not part of the protocol")));
+                        let r = reply(&J::Null, Err(CommandError::bad("binary messages are not part of the protocol")));
                         if tx.send(Message::Text(r)).await.is_err() { break; }
                         continue;
                     }
@@ -172,10 +178,10 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
                 };
                 let out = match parse(text.as_str()) {
                     Err(r) => r,
-                    Ok((v, id)) if v.get("cmd").and_then(J::as_str) == Some("hello") => {
-                        reply(&id, Err(CommandError::new("bad_request", "hello was already sent; reconnect to start over")))
+                    Ok((v, id)) if is_hello(&v) => {
+                        reply(&id, Err(CommandError::bad("hello was already sent; reconnect to start over")))
                     }
-                    Ok((v, id)) => reply(&id, commands::handle(&server, &caller, &v).await),
+                    Ok((v, id)) => reply(&id, commands::handle(&server, &caller, v).await),
                 };
                 // Events published by the command go out before its reply.
                 match catch_up(&server, &mut tx, cursor).await {

@@ -1,0 +1,359 @@
+//! The events of docs/protocol.md section 5 (`event.kind` and its fields), and the views a snapshot carries
+//! of each open machine (section 4). [`Event::of_engine`] turns an engine's event into the protocol's, for
+//! the server and `rafcon debug --json` alike.
+
+use super::run_id;
+use rafcon_engine::EventKind;
+use rafcon_model::{Diagnostic, Edit, Outcome, State, StatePath, Value};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::value::RawValue;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Named values (a state's inputs or outputs, the global variables), by name.
+pub type Values = BTreeMap<String, Value>;
+
+/// An outcome as events and history items name it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutcomeRef {
+    pub id: i64,
+    pub name: String,
+}
+
+impl From<&Outcome> for OutcomeRef {
+    fn from(o: &Outcome) -> OutcomeRef {
+        OutcomeRef { id: o.id.0, name: o.name.clone() }
+    }
+}
+
+/// How an `edit` event came about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChangeKind {
+    Edit,
+    Undo,
+    Redo,
+}
+
+/// An event (the `event` of `{"type": "event", "seq": N, "event": …}`). All carry `machine_id` but
+/// `global_variable`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Event {
+    RunStarted {
+        machine_id: String,
+        run_id: Option<String>,
+        root: StatePath,
+        start_from: Option<StatePath>,
+    },
+    RunFinished {
+        machine_id: String,
+        run_id: Option<String>,
+        outcome: OutcomeRef,
+        /// The root's outputs (null if the run's result could not be had).
+        outputs: Option<Values>,
+        states_executed: u64,
+        exec_s: f64,
+    },
+    StateEntered {
+        machine_id: String,
+        path: StatePath,
+        name: String,
+        /// RAFCON's class name (`ExecutionState`).
+        state_type: String,
+        state_type_number: u8,
+        /// 2 ACTIVE or 3 EXECUTE_CHILDREN.
+        status: Option<u8>,
+        run_id: Option<String>,
+        activation: u64,
+        inputs: Values,
+        time: f64,
+    },
+    StateLeft {
+        machine_id: String,
+        path: StatePath,
+        outcome: OutcomeRef,
+        /// 4 WAIT_FOR_NEXT_STATE.
+        status: u8,
+        run_id: Option<String>,
+        activation: u64,
+        outputs: Values,
+        time: f64,
+    },
+    StateStatus {
+        machine_id: String,
+        path: StatePath,
+        status: u8,
+        status_name: String,
+    },
+    Escalated {
+        machine_id: String,
+        path: StatePath,
+        after_s: f64,
+        attempt: u32,
+    },
+    ExecutionMode {
+        machine_id: String,
+        mode: String,
+        mode_number: u8,
+    },
+    Held {
+        machine_id: String,
+        path: StatePath,
+        breakpoint: bool,
+        /// At a breakpoint: the inputs the state starts with.
+        inputs: Option<Values>,
+    },
+    BreakpointHit {
+        machine_id: String,
+        path: StatePath,
+        inputs: Option<Values>,
+    },
+    Breakpoints {
+        machine_id: String,
+        breakpoints: Vec<BreakpointView>,
+    },
+    SteppedBack {
+        machine_id: String,
+        path: StatePath,
+        name: String,
+        run_id: Option<String>,
+    },
+    /// A log line (`time` set), or how many were not sent (`skipped` set, logger `rafcon.server`).
+    Log {
+        machine_id: String,
+        path: Option<StatePath>,
+        level: String,
+        logger: String,
+        message: String,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        time: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        skipped: Option<u64>,
+    },
+    Edit {
+        machine_id: String,
+        change: ChangeKind,
+        description: String,
+        edit: Box<Edit>,
+        scope: Option<StatePath>,
+        /// The whole state at `scope` after the change.
+        state: Option<Arc<State>>,
+        model_meta: Value,
+        dirty: bool,
+        undo_count: usize,
+        redo_count: usize,
+        by: String,
+    },
+    MachineOpened {
+        machine_id: String,
+        machine: Box<Machine>,
+    },
+    Problems {
+        machine_id: String,
+        problems: Vec<Diagnostic>,
+    },
+    MachineClosed {
+        machine_id: String,
+    },
+    Saved {
+        machine_id: String,
+        path: PathBuf,
+    },
+    GlobalVariable {
+        name: String,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        deleted: bool,
+    },
+    Dialog {
+        machine_id: String,
+        dialog: Dialog,
+    },
+    DialogClosed {
+        machine_id: String,
+        id: u64,
+        /// `answered` or `withdrawn`.
+        reason: String,
+        by: Option<String>,
+    },
+}
+
+impl Event {
+    /// The protocol's events for one event of machine `machine_id`'s engine (a hold at a breakpoint is two:
+    /// `breakpoint_hit` and `held`). `outputs` gives a finished run's outputs.
+    pub fn of_engine(
+        machine_id: &str,
+        ev: &rafcon_engine::Event,
+        outputs: impl FnOnce() -> Option<Values>,
+    ) -> Vec<Event> {
+        let machine_id = machine_id.to_string();
+        let run_id = ev.run.map(run_id);
+        let values = || super::values(ev.kind.named_values());
+        let event = match &ev.kind {
+            EventKind::ModeChanged { mode } => {
+                Event::ExecutionMode { machine_id, mode: mode.name().to_string(), mode_number: mode.number() }
+            }
+            EventKind::RunStarted { root, start_from } => {
+                Event::RunStarted { machine_id, run_id, root: (**root).clone(), start_from: start_from.clone() }
+            }
+            EventKind::RunFinished { outcome, states_executed, exec_s } => Event::RunFinished {
+                machine_id,
+                run_id,
+                outcome: outcome.into(),
+                outputs: outputs(),
+                states_executed: *states_executed,
+                exec_s: *exec_s,
+            },
+            EventKind::StateEntered { activation, path, state, .. } => Event::StateEntered {
+                machine_id,
+                path: (**path).clone(),
+                name: state.name.clone(),
+                state_type: state.state_type().class_name().to_string(),
+                state_type_number: state.state_type().number(),
+                status: ev.kind.status().map(|s| s.number()),
+                run_id,
+                activation: *activation,
+                inputs: values(),
+                time: ev.time,
+            },
+            EventKind::StateLeft { activation, path, outcome, .. } => Event::StateLeft {
+                machine_id,
+                path: (**path).clone(),
+                outcome: outcome.into(),
+                status: rafcon_engine::StateStatus::WaitForNextState.number(),
+                run_id,
+                activation: *activation,
+                outputs: values(),
+                time: ev.time,
+            },
+            EventKind::StatusChanged { path, status } => Event::StateStatus {
+                machine_id,
+                path: (**path).clone(),
+                status: status.number(),
+                status_name: format!("{status:?}"),
+            },
+            EventKind::Log { path, level, logger, message } => Event::Log {
+                machine_id,
+                path: path.as_deref().cloned(),
+                level: level.name().to_string(),
+                logger: logger.clone(),
+                message: message.clone(),
+                time: Some(ev.time),
+                skipped: None,
+            },
+            EventKind::Escalated { path, after_s, attempt } => {
+                Event::Escalated { machine_id, path: (**path).clone(), after_s: *after_s, attempt: *attempt }
+            }
+            EventKind::SteppedBack { path, state } => {
+                Event::SteppedBack { machine_id, path: (**path).clone(), name: state.name.clone(), run_id }
+            }
+            EventKind::Held { path, breakpoint, inputs, .. } => {
+                let inputs = inputs.as_ref().map(|_| values());
+                let held = Event::Held {
+                    machine_id: machine_id.clone(),
+                    path: (**path).clone(),
+                    breakpoint: *breakpoint,
+                    inputs: inputs.clone(),
+                };
+                if !*breakpoint {
+                    return vec![held];
+                }
+                return vec![Event::BreakpointHit { machine_id, path: (**path).clone(), inputs }, held];
+            }
+        };
+        vec![event]
+    }
+}
+
+/// What the snapshot tells of a machine's execution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionView {
+    pub mode: String,
+    pub mode_number: u8,
+    pub active_states: BTreeSet<String>,
+    pub run_id: Option<String>,
+    /// Where execution holds (the last `held` event), until a state runs again or the run ends.
+    pub held: Option<HeldView>,
+}
+
+impl Default for ExecutionView {
+    fn default() -> Self {
+        ExecutionView {
+            mode: "STOPPED".into(),
+            mode_number: 2,
+            active_states: BTreeSet::new(),
+            run_id: None,
+            held: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeldView {
+    pub path: String,
+    pub breakpoint: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BreakpointView {
+    pub path: String,
+    pub enabled: bool,
+}
+
+/// An open machine as the snapshot and `machine_opened` carry it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Machine {
+    pub machine_id: String,
+    pub path: Option<PathBuf>,
+    pub dirty: bool,
+    pub model: ModelText,
+    pub execution: ExecutionView,
+    pub breakpoints: Vec<BreakpointView>,
+    pub undo: Vec<String>,
+    pub redo: Vec<String>,
+    pub problems: Vec<Diagnostic>,
+}
+
+/// A machine's model (docs/protocol.md section 3, "Model") serialised once per model version and shared by
+/// every snapshot that carries it.
+#[derive(Clone, Debug)]
+pub struct ModelText(pub Arc<Box<RawValue>>);
+
+impl PartialEq for ModelText {
+    fn eq(&self, other: &ModelText) -> bool {
+        self.0.get() == other.0.get()
+    }
+}
+
+impl Serialize for ModelText {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ModelText {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let model = rafcon_model::StateMachine::deserialize(d)?;
+        let text = serde_json::to_string(&model).map_err(serde::de::Error::custom)?;
+        RawValue::from_string(text).map(|r| ModelText(Arc::new(r))).map_err(serde::de::Error::custom)
+    }
+}
+
+/// A question of a running state to the operator (the `generic/dialog` libraries).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dialog {
+    /// Unique in the server's process.
+    pub id: u64,
+    pub machine_id: String,
+    pub state_path: String,
+    pub state_name: String,
+    pub title: String,
+    pub text: String,
+    /// The buttons; the answer names one by its index.
+    pub options: Vec<String>,
+    /// The initial text of a text entry; null: the dialog has none.
+    pub entry: Option<String>,
+    pub checkboxes: Vec<String>,
+}

@@ -582,8 +582,20 @@ def ours_side(binary, folder, libraries, commands):
     return {"lines": lines, "exit": p.returncode, "stderr": p.stderr[-2000:]}
 
 
+def from_protocol(v):
+    """A value as the protocol writes it (docs/protocol.md section 3) as `plain` gives RAFCON's: tuples as lists."""
+    if isinstance(v, dict):
+        if v.get("__jsonqualname__") == "__builtin__.tuple" and "items" in v:
+            return [from_protocol(x) for x in v["items"]]
+        return {k: from_protocol(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [from_protocol(x) for x in v]
+    return v
+
+
 def ours_trace(out, commands, root_id):
-    """Our replies, cut per command into the observations of the RAFCON side."""
+    """Our replies, cut per command into the observations of the RAFCON side. Events are the protocol's
+    (`{"kind": "state_left", ...}`), replies the debugger's own `{"type": "result" | "error", ...}` lines."""
     if "error" in out:
         return out
     replies = [j for j in out["lines"] if j.get("type") in ("result", "error")]
@@ -591,7 +603,7 @@ def ours_trace(out, commands, root_id):
     i = 0
     root_left = None
     for j in out["lines"]:
-        if j.get("type") == "left" and j.get("path") == root_id:
+        if j.get("kind") == "state_left" and j.get("path") == root_id:
             root_left = j
     for c in commands:
         reply, wait, status, history = replies[i:i + 4]
@@ -607,8 +619,8 @@ def ours_trace(out, commands, root_id):
     gvm = replies[i] if i < len(replies) else {}
     trace["final"] = {
         "outcome": root_left["outcome"]["name"] if root_left else None,
-        "outputs": root_left["outputs"] if root_left else {},
-        "gvm": gvm.get("global_variables"),
+        "outputs": from_protocol(root_left["outputs"]) if root_left else {},
+        "gvm": from_protocol(gvm.get("global_variables")),
     }
     return trace
 

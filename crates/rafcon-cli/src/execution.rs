@@ -144,17 +144,19 @@ fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
     })
 }
 
-/// A value as JSON, the way Python's `json.dumps(value, default=repr)` would write it: tuples as arrays,
+/// A value as JSON, the way Python's `json.dumps(value, default=repr)` would write it (what `rafcon run
+/// --json` and `rafcon history` print, as a script of RAFCON's would; the protocol and `rafcon debug --json`
+/// write values as `rafcon_server::protocol::value_json`): tuples as arrays,
 /// int keys as strings; what JSON cannot hold (sets, objects, NaN) as its Python `repr`.
-pub fn value_json(v: &Value) -> J {
+pub fn python_json(v: &Value) -> J {
     match v {
         Value::None => J::Null,
         Value::Bool(b) => json!(b),
         Value::Int(i) => json!(i),
         Value::Float(f) if f.is_finite() => json!(f),
         Value::Str(s) => json!(s),
-        Value::List(items) | Value::Tuple(items) => J::Array(items.iter().map(value_json).collect()),
-        Value::Numbers(n) => J::Array(n.iter().map(|v| value_json(&v)).collect()),
+        Value::List(items) | Value::Tuple(items) => J::Array(items.iter().map(python_json).collect()),
+        Value::Numbers(n) => J::Array(n.iter().map(|v| python_json(&v)).collect()),
         Value::Dict(d) => J::Object(
             d.iter()
                 .map(|(k, v)| {
@@ -162,12 +164,12 @@ pub fn value_json(v: &Value) -> J {
                         Key::Int(i) => i.to_string(),
                         Key::Str(s) => s.clone(),
                     };
-                    (key, value_json(v))
+                    (key, python_json(v))
                 })
                 .collect(),
         ),
         Value::Opaque(o) => match o.0.to_value() {
-            Some(plain) => value_json(&plain),
+            Some(plain) => python_json(&plain),
             None => json!(o.0.repr()),
         },
         other => json!(other.repr()),
@@ -254,8 +256,8 @@ mod tests {
     fn values_render_as_python_json_dumps_with_repr_fallback() {
         let d =
             Dict::from_entries(vec![(Key::Int(1), Value::Tuple(vec![Value::Int(2)])), (Key::from("a"), Value::None)]);
-        assert_eq!(value_json(&Value::Dict(d)), json!({"1": [2], "a": null}));
-        assert_eq!(value_json(&Value::Float(f64::NAN)), json!("nan"));
-        assert_eq!(value_json(&Value::Set(vec![Value::Int(1)])), json!("{1}"));
+        assert_eq!(python_json(&Value::Dict(d)), json!({"1": [2], "a": null}));
+        assert_eq!(python_json(&Value::Float(f64::NAN)), json!("nan"));
+        assert_eq!(python_json(&Value::Set(vec![Value::Int(1)])), json!("{1}"));
     }
 }

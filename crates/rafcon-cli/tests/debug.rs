@@ -130,12 +130,31 @@ fn replies(lines: &[J]) -> Vec<&J> {
     lines.iter().filter(|j| j["type"] == "result" || j["type"] == "error").collect()
 }
 
+/// The name of the state an event or result is about: its `name`, or for events without one (`held`,
+/// `state_left`) the name another line gives its `path` (events and results carry both).
+fn name_of(lines: &[J], j: &J) -> String {
+    if let Some(n) = j["name"].as_str() {
+        return n.to_string();
+    }
+    fn find(v: &J, path: &J) -> Option<String> {
+        match v {
+            J::Object(o) if o.get("path") == Some(path) && o.get("name").is_some_and(J::is_string) => {
+                o["name"].as_str().map(str::to_string)
+            }
+            J::Object(o) => o.values().find_map(|x| find(x, path)),
+            J::Array(a) => a.iter().find_map(|x| find(x, path)),
+            _ => None,
+        }
+    }
+    lines.iter().find_map(|l| find(l, &j["path"])).unwrap_or_else(|| panic!("no line names {}", j["path"]))
+}
+
 /// The names of the states entered before each `wait` returned, one list per `wait`.
 fn entered_per_wait(lines: &[J]) -> Vec<Vec<String>> {
     let mut all = Vec::new();
     let mut cur = Vec::new();
     for j in lines {
-        if j["type"] == "entered" {
+        if j["kind"] == "state_entered" {
             cur.push(j["name"].as_str().unwrap().to_string());
         } else if j["command"] == "wait" {
             all.push(std::mem::take(&mut cur));
@@ -174,11 +193,9 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
         (json!("held"), json!(count_path), json!(true))
     );
     assert_eq!(w["mode"], json!("PAUSED"));
-    let held = lines.iter().find(|j| j["type"] == "held").unwrap();
-    assert_eq!(
-        (held["name"].clone(), held["names"].clone()),
-        (json!("Count"), json!("debugged/Counter/Counter/Count"))
-    );
+    let held = lines.iter().find(|j| j["kind"] == "held").unwrap();
+    assert_eq!((held["path"].clone(), held["breakpoint"].clone()), (json!(count_path), json!(true)));
+    assert_eq!((name_of(&lines, held), w["names"].clone()), ("Count".into(), json!("debugged/Counter/Counter/Count")));
     let status = result_of(&lines, "status", 0);
     assert_eq!(status["mode"], json!("PAUSED"));
     assert_eq!(status["holding"][0]["path"], json!(count_path));
@@ -235,11 +252,13 @@ fn a_breakpoint_in_a_library_holds_and_step_next_finish_continue_follow_rafcon()
     assert_eq!(result_of(&lines, "gvm", 0)["value"], json!(2));
 
     // Events carry paths, names, port values and outcomes; log lines come as events too.
-    let left = lines.iter().rfind(|j| j["type"] == "left" && j["name"] == "Check").unwrap();
+    let left = lines.iter().rfind(|j| j["kind"] == "state_left" && name_of(&lines, j) == "Check").unwrap();
     assert_eq!((left["outcome"].clone(), left["outputs"].clone()), (json!({"id": 0, "name": "done"}), json!({"n": 2})));
-    assert!(lines.iter().any(|j| j["type"] == "log" && j["message"] == "counted 2" && j["logger"] == "rafcon.Report"));
-    assert!(lines.iter().any(|j| j["type"] == "mode" && j["mode"] == "FORWARD_OVER" && j["mode_number"] == 7));
-    assert!(lines.iter().any(|j| j["type"] == "run_finished" && j["states_executed"] == 8));
+    assert!(lines.iter().any(|j| j["kind"] == "log" && j["message"] == "counted 2" && j["logger"] == "rafcon.Report"));
+    assert!(
+        lines.iter().any(|j| j["kind"] == "execution_mode" && j["mode"] == "FORWARD_OVER" && j["mode_number"] == 7)
+    );
+    assert!(lines.iter().any(|j| j["kind"] == "run_finished" && j["states_executed"] == 8));
     assert_eq!(lines.last().unwrap(), &json!({"type": "result", "command": "quit", "ok": true}));
 }
 
@@ -261,7 +280,9 @@ fn run_to_start_from_and_run_only_and_errors_let_the_session_go_on() {
     // start-from skips everything before the entry point; Report gets its input's default
     assert_eq!(entered[2], ["debugged", "Report"]);
     assert!(
-        lines.iter().any(|j| j["type"] == "entered" && j["name"] == "Report" && j["inputs"] == json!({"count": 0}))
+        lines
+            .iter()
+            .any(|j| j["kind"] == "state_entered" && j["name"] == "Report" && j["inputs"] == json!({"count": 0}))
     );
     // run-only runs Check alone (inside the library) and stops
     assert_eq!(entered[3], ["debugged", "Counter", "Counter", "Check"]);
@@ -323,7 +344,7 @@ fn a_step_while_running_freely_is_refused_and_end_of_input_stops_the_machine() {
     assert_eq!(r[7]["holding"], json!([]));
     let active: Vec<&str> = r[7]["active"].as_array().unwrap().iter().map(|a| a["name"].as_str().unwrap()).collect();
     assert_eq!(active, ["debugged", "Init"]);
-    let end = lines.iter().find(|j| j["type"] == "run_finished").expect("the run ended before the session");
+    let end = lines.iter().find(|j| j["kind"] == "run_finished").expect("the run ended before the session");
     assert_eq!(end["outcome"]["name"], json!("preempted"));
 }
 
@@ -366,15 +387,15 @@ fn back_steps_into_the_library_and_the_state_stepped_back_runs_again_on_the_rest
     let lines =
         json_session(&m, "run-to Report\nwait 20\nback\nwait 20\nback\nwait 20\nstep\nwait 20\ncontinue\nwait 20\n");
     let stepped: Vec<&str> =
-        lines.iter().filter(|j| j["type"] == "stepped_back").map(|j| j["name"].as_str().unwrap()).collect();
+        lines.iter().filter(|j| j["kind"] == "stepped_back").map(|j| j["name"].as_str().unwrap()).collect();
     // the library state's content is re-entered at its end, then its last child, Check, is taken back
     assert_eq!(stepped, ["Counter", "Check"], "{lines:#?}");
-    let holds: Vec<&str> = lines.iter().filter(|j| j["type"] == "held").map(|j| j["name"].as_str().unwrap()).collect();
+    let holds: Vec<String> = lines.iter().filter(|j| j["kind"] == "held").map(|j| name_of(&lines, j)).collect();
     assert_eq!(holds[..3], ["Report", "Counter", "Check"]);
     // Check runs again with the count it had: the scoped data was restored
     let entered = entered_per_wait(&lines);
     assert_eq!(entered[3], ["Check"]);
-    let check = lines.iter().rev().find(|j| j["type"] == "entered" && j["name"] == "Check").unwrap();
+    let check = lines.iter().rev().find(|j| j["kind"] == "state_entered" && j["name"] == "Check").unwrap();
     assert_eq!(check["inputs"], json!({"n": 2, "limit": 2}));
     assert_eq!(entered[4], ["Report"]);
     assert_eq!(result_of(&lines, "wait", 4)["stopped"], json!("finished"));
@@ -579,7 +600,7 @@ fn a_stop_at_a_breakpoint_never_starts_the_held_state() {
     assert_eq!((end["stopped"].clone(), end["outcome"]["name"].clone()), (json!("finished"), json!("preempted")));
     // Report's script never ran, it was never entered nor counted (8 states run to the end)
     assert_eq!(result_of(&lines, "gvm", 0)["global_variables"].get("reported"), None);
-    assert!(!lines.iter().any(|j| j["type"] == "entered" && j["name"] == "Report"));
+    assert!(!lines.iter().any(|j| j["kind"] == "state_entered" && j["name"] == "Report"));
     assert_eq!(end["states_executed"], json!(7));
     let history = history_of(&lines, 0);
     assert!(!history.iter().any(|r| r.ends_with(" Report")), "{history:?}");
@@ -616,7 +637,7 @@ fn start_from_history_holds_before_the_recorded_state_with_the_data_it_had() {
     assert_eq!((held["name"].clone(), held["mode"].clone()), (json!("Report"), json!("RUN_TO_SELECTED_STATE")));
     // Report gets the count the library state gave it in the first run; nothing before it runs again
     assert_eq!(entered_per_wait(&lines), [vec!["debugged"], vec!["Report"]]);
-    let report = lines.iter().find(|j| j["type"] == "entered" && j["name"] == "Report").unwrap();
+    let report = lines.iter().find(|j| j["kind"] == "state_entered" && j["name"] == "Report").unwrap();
     assert_eq!(report["inputs"], json!({"count": 2}));
     assert_eq!(result_of(&lines, "gvm", 0)["value"], json!(2));
     let bad = lines.iter().rfind(|j| j["type"] == "error").unwrap();

@@ -1,7 +1,7 @@
 //! `rafcon bench SM_DIR`: the benchmark runner of `../shared/bench` (README section 5): loads (and saves,
 //! and runs) one workload and prints one JSON line, so that runs compare side by side with RAFCON's.
 
-use crate::execution::{python_engine, value_json};
+use crate::execution::{python_engine, python_json};
 use rafcon_engine::{EngineConfig, StartOptions};
 use rafcon_format::Loader;
 use rafcon_model::{StateMachine, StatePath};
@@ -157,7 +157,7 @@ fn execute(
     line.insert("us_per_state".into(), if n > 0 { json!(exec_s / n as f64 * 1e6) } else { J::Null });
     line.insert("outcome".into(), json!(result.outcome.name));
     let output = port
-        .and_then(|p| result.outputs.iter().find(|(n, _)| *n == p).map(|(_, v)| value_json(v)))
+        .and_then(|p| result.outputs.iter().find(|(n, _)| *n == p).map(|(_, v)| python_json(v)))
         .map(|v| match v {
             J::Array(_) | J::Object(_) => json!(v.to_string()),
             v => v,

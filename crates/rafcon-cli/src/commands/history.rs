@@ -1,7 +1,7 @@
 //! `rafcon history FILE`: lists the records of an execution history file, readably or as JSON lines; and
 //! the history options of `rafcon run` (where the file goes, whether there is one, start points).
 
-use crate::execution::{timestamp, value_json};
+use crate::execution::{python_json, timestamp};
 use rafcon_engine::Replay;
 use rafcon_format::Config;
 use rafcon_history::{HistoryFile, HistoryPoint, HistoryRecord, HistoryWriter, ItemType, log_file_name};
@@ -115,8 +115,8 @@ fn record_line(r: &HistoryRecord, with_run: bool) -> String {
 /// A record as JSON, with the keys of RAFCON's shelve records (spec 5.13) plus `run`, `scope` and the
 /// scoped data it changed.
 fn record_json(r: &HistoryRecord) -> J {
-    let data: serde_json::Map<String, J> = r.data.iter().map(|(n, v)| (n.clone(), value_json(v))).collect();
-    let scoped: serde_json::Map<String, J> = r.named_changes().into_iter().map(|(n, v)| (n, value_json(v))).collect();
+    let data: serde_json::Map<String, J> = r.data.iter().map(|(n, v)| (n.clone(), python_json(v))).collect();
+    let scoped: serde_json::Map<String, J> = r.named_changes().into_iter().map(|(n, v)| (n, python_json(v))).collect();
     let mut j = json!({
         "run": r.run,
         "history_item_id": r.id,

@@ -3,7 +3,7 @@
 //! stop does (preemption handlers run); a second Ctrl-C exits at once, `--json` still printing a result (outcome
 //! preempted, the states left running).
 
-use crate::execution::{LogPrinter, RunArgs, value_json};
+use crate::execution::{LogPrinter, RunArgs, python_json};
 use crate::machine_args::Runnable;
 use rafcon_engine::{EngineConfig, StartOptions};
 use rafcon_model::{StateLookup, Value};
@@ -178,7 +178,7 @@ fn result_json(
     exec_s: f64,
 ) -> J {
     let named = |values: &[(String, Value)]| -> serde_json::Map<String, J> {
-        values.iter().map(|(k, v)| (k.clone(), value_json(v))).collect()
+        values.iter().map(|(k, v)| (k.clone(), python_json(v))).collect()
     };
     json!({
         "outcome": {"id": outcome.0, "name": outcome.1},

@@ -14,7 +14,7 @@ use serde_json::Value as J;
 /// A command as a client sends it (`{"cmd": "pause", "machine_id": "m1"}`; `id` is the session's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, strum::EnumDiscriminants)]
 #[serde(tag = "cmd", rename_all = "snake_case")]
-#[strum_discriminants(name(CommandName), derive(Serialize, Deserialize, strum::IntoStaticStr))]
+#[strum_discriminants(name(CommandName), derive(Serialize, Deserialize, strum::IntoStaticStr, strum::EnumIter))]
 #[strum_discriminants(serde(rename_all = "snake_case"), strum(serialize_all = "snake_case"))]
 pub enum Command {
     // Session (viewer)

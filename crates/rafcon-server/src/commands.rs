@@ -112,7 +112,7 @@ fn undo_redo(server: &Arc<Server>, caller: &Caller, machine_id: &str, change: Ch
     } else {
         g.history.undone().last().map(|a| a.edit.clone())
     };
-    server.execution.check_live_edit(&g.id, next.as_ref()).map_err(|m| CommandError::new(ErrorCode::EditRefused, m))?;
+    server.execution.check_live_edit(&g.id, next.as_ref())?;
     let r = if undo { machines::undo(&mut g) } else { machines::redo(&mut g) };
     let Some(a) = r.map_err(edit_error)? else {
         let (code, what) = if undo { (ErrorCode::NothingToUndo, "undo") } else { (ErrorCode::NothingToRedo, "redo") };
@@ -299,7 +299,7 @@ fn edit_entry(
     layout: bool,
 ) -> Result<rafcon_model::Applied, CommandError> {
     let mut g = lock(e);
-    server.execution.check_live_edit(&g.id, Some(&edit)).map_err(|m| CommandError::new(ErrorCode::EditRefused, m))?;
+    server.execution.check_live_edit(&g.id, Some(&edit))?;
     check_depth(&g, &edit)?;
     let was_clean = !g.dirty();
     let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;

@@ -641,10 +641,10 @@ impl Execution for EngineExecution {
         }
     }
 
-    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String> {
+    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), CommandError> {
         match (self.existing(machine_id), edit) {
             (Some(engine), Some(edit)) if engine.mode().is_running() => {
-                engine.check_live_edit(edit).map_err(|e| e.to_string())
+                engine.check_live_edit(edit).map_err(|e| CommandError::new(ErrorCode::EditRefused, e.to_string()))
             }
             _ => Ok(()),
         }
@@ -662,11 +662,11 @@ impl Execution for EngineExecution {
         }
     }
 
-    fn stop(&self, machine_id: &str) -> Result<(), String> {
+    fn stop(&self, machine_id: &str) -> Result<(), CommandError> {
         if let Some(engine) = lock(&self.engines).remove(machine_id)
             && engine.mode().is_running()
         {
-            engine.stop().map_err(|e| e.to_string())?;
+            engine.stop().map_err(control)?;
         }
         Ok(())
     }

@@ -14,12 +14,13 @@ use std::sync::Arc;
 pub trait Execution: Send + Sync {
     /// Execution, breakpoint, global-variable and history commands.
     fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: Command) -> CmdResult;
-    /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now.
-    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String>;
+    /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now (`edit_refused`
+    /// if not).
+    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), CommandError>;
     /// The model of `machine_id` changed (containers waiting for a transition re-check it).
     fn model_changed(&self, machine_id: &str);
     /// Stops the machine if it runs and forgets its engine (before closing it).
-    fn stop(&self, machine_id: &str) -> Result<(), String>;
+    fn stop(&self, machine_id: &str) -> Result<(), CommandError>;
     /// The machine was saved: its states' folders (breakpoint keys, script files) are these now.
     fn folders_changed(&self, _machine_id: &str, _folders: &HashMap<StatePath, PathBuf>) {}
 }
@@ -33,13 +34,13 @@ impl Execution for NoExecution {
         Err(CommandError::new(ErrorCode::NotAvailable, format!("{name}: this server cannot execute machines")))
     }
 
-    fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), String> {
+    fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), CommandError> {
         Ok(())
     }
 
     fn model_changed(&self, _: &str) {}
 
-    fn stop(&self, _: &str) -> Result<(), String> {
+    fn stop(&self, _: &str) -> Result<(), CommandError> {
         Ok(())
     }
 }

@@ -43,7 +43,9 @@ fn every_command_and_event_example_of_the_page_parses_as_the_protocols_types() {
     let (mut commands, mut events) = (0, 0);
     for line in code_lines(&page()) {
         let is_command = line.contains("\"cmd\"");
-        let is_event = line.contains("\"type\": \"event\"") || line.contains("\"type\":\"event\"") || line.starts_with("{\"kind\"");
+        let is_event = line.contains("\"type\": \"event\"")
+            || line.contains("\"type\":\"event\"")
+            || line.starts_with("{\"kind\"");
         if !is_command && !is_event {
             continue;
         }
@@ -54,7 +56,8 @@ fn every_command_and_event_example_of_the_page_parses_as_the_protocols_types() {
             commands += 1;
         } else {
             let ev = if j.get("type").is_some() { j["event"].clone() } else { j.clone() };
-            let event: Event = serde_json::from_value(ev.clone()).unwrap_or_else(|e| panic!("not an event: {line}: {e}"));
+            let event: Event =
+                serde_json::from_value(ev.clone()).unwrap_or_else(|e| panic!("not an event: {line}: {e}"));
             loses_nothing(&ev, &serde_json::to_value(&event).unwrap(), &line);
             events += 1;
         }

@@ -362,9 +362,9 @@ fn dismantle(root: Arc<rafcon_model::State>) {
 
 /// An edit made by a script of the running machine (`self.parent.add_state(...)`): the same path as a
 /// client's edit, announced as made by `script`.
-pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result<rafcon_model::Applied, String> {
-    let e = server.machines.get(machine_id).ok_or_else(|| format!("no open machine {machine_id:?}"))?;
-    edit_entry(server, &e, edit, "script", false).map_err(|e| e.message)
+pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result<rafcon_model::Applied, CommandError> {
+    let e = entry(server, machine_id)?;
+    edit_entry(server, &e, edit, "script", false)
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@ use crate::execution::Execution;
 use crate::hub::World;
 use crate::lock;
 use crate::protocol::{
-    self, BreakpointView, Command, CommandError, ErrorCode, Event, ExecutionView, HeldView, OutcomeRef, value_json,
+    self, BreakpointView, Command, CommandError, ErrorCode, Event, ExecutionView, HeldView, HistoryItem, OutcomeRef,
+    value_json,
 };
 use rafcon_engine::{
     ControlError, Engine, EngineConfig, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, RunId,
@@ -59,10 +60,6 @@ impl ControlThread {
             .map_err(|_| gone())?;
         rrx.recv().map_err(|_| gone())
     }
-}
-
-fn named(values: Vec<(String, Value)>) -> J {
-    serde_json::to_value(protocol::values(values)).unwrap_or(J::Null)
 }
 
 impl EngineExecution {
@@ -151,7 +148,7 @@ impl EngineExecution {
             let (edits_server, edits_id) = (weak_server.clone(), id.clone());
             engine.set_script_edit_handler(Arc::new(move |edit| {
                 let server = edits_server.upgrade().ok_or("the server is shutting down")?;
-                crate::commands::script_edit(&server, &edits_id, edit)
+                crate::commands::script_edit(&server, &edits_id, edit).map_err(|e| e.message)
             }));
             engine.set_dialogs(Arc::new(crate::dialogs::ServerDialogs::new(weak_server.clone(), &id)));
             let libs_server = weak_server.clone();
@@ -349,39 +346,6 @@ fn breakpoint_views(engine: &Engine) -> Vec<BreakpointView> {
     out
 }
 
-/// A history record as the protocol carries it.
-pub fn record_json(r: &Record) -> J {
-    let mut j = json!({
-        "id": r.id.0,
-        "prev": r.prev.map(|p| p.0),
-        "path": r.path.to_string(),
-        "name": r.state.name,
-        "state_type": r.state.state_type().class_name(),
-        "activation": r.activation,
-        "time": r.time,
-    });
-    match &r.kind {
-        RecordKind::Start => j["kind"] = json!("start"),
-        RecordKind::Call(ct) => {
-            j["kind"] = json!("call");
-            j["call_type"] = json!(ct.name());
-            j["inputs"] = named(r.data.named_inputs(&r.state));
-        }
-        RecordKind::Return(ct, _) => {
-            j["kind"] = json!("return");
-            j["call_type"] = json!(ct.name());
-            j["outputs"] = named(r.data.named_outputs(&r.state));
-            j["outcome"] = json!(r.outcome().map(|o| OutcomeRef::from(&o)));
-        }
-        RecordKind::Concurrency(branches) => {
-            j["kind"] = json!("concurrency");
-            j["branches"] =
-                J::Array(branches.iter().map(|(s, first)| json!({"state_id": s.as_str(), "first": first.0})).collect());
-        }
-    }
-    j
-}
-
 /// A state path field of an execution command, resolved against the machine as every command resolves
 /// typed paths (`rafcon_model::StateLookup`: ids, names or a mix; a wrong one gets the closest suggested).
 fn resolve(
@@ -563,7 +527,7 @@ impl EngineExecution {
             )));
         }
         let records = self.existing(machine_id).and_then(|e| e.history()).map(|h| h.records()).unwrap_or_default();
-        Ok(json!({"items": records.iter().map(record_json).collect::<Vec<_>>()}))
+        Ok(json!({"items": records.iter().map(HistoryItem::from).collect::<Vec<_>>()}))
     }
 }
 

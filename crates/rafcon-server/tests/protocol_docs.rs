@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use rafcon_server::protocol::{Command, CommandName, Event};
+use rafcon_server::protocol::{Command, CommandName, Event, HistoryItem};
 use serde_json::Value as J;
 use strum::IntoEnumIterator;
 
@@ -104,5 +104,20 @@ fn every_event_kind_of_the_page_is_an_event() {
     for kind in kinds {
         let e = serde_json::from_value::<Event>(serde_json::json!({"kind": kind})).unwrap_err().to_string();
         assert!(!e.contains("unknown variant"), "docs/protocol.md names event {kind:?}, which does not exist: {e}");
+    }
+}
+
+#[test]
+fn the_history_items_of_the_page_parse_as_history_items() {
+    let page = page();
+    let section = &page[page.find("### History items").unwrap()..];
+    let items: Vec<String> =
+        code_lines(&section[..section.find("## 7.").unwrap()]).into_iter().filter(|l| l.starts_with('{')).collect();
+    assert!(items.len() >= 2, "{items:?}");
+    for line in items {
+        let j: J = serde_json::from_str(&line).unwrap_or_else(|e| panic!("not JSON: {line}: {e}"));
+        let item: HistoryItem =
+            serde_json::from_value(j.clone()).unwrap_or_else(|e| panic!("not an item: {line}: {e}"));
+        loses_nothing(&j, &serde_json::to_value(&item).unwrap(), &line);
     }
 }

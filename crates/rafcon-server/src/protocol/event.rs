@@ -357,3 +357,78 @@ pub struct Dialog {
     pub entry: Option<String>,
     pub checkboxes: Vec<String>,
 }
+
+/// One record of a run's execution history, as `get_history` answers it (docs/protocol.md, "History items").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HistoryItem {
+    pub id: u32,
+    pub prev: Option<u32>,
+    pub path: StatePath,
+    pub name: String,
+    /// RAFCON's class name.
+    pub state_type: String,
+    /// RAFCON's run id of the state activation (a call and its return share it).
+    pub activation: u64,
+    pub time: f64,
+    #[serde(flatten)]
+    pub kind: HistoryItemKind,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum HistoryItemKind {
+    Start,
+    Call {
+        call_type: String,
+        inputs: Values,
+    },
+    Return {
+        call_type: String,
+        outputs: Values,
+        outcome: Option<OutcomeRef>,
+    },
+    /// `branches`: the first record of each branch.
+    Concurrency {
+        branches: Vec<HistoryBranch>,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HistoryBranch {
+    pub state_id: String,
+    pub first: u32,
+}
+
+impl From<&rafcon_engine::Record> for HistoryItem {
+    fn from(r: &rafcon_engine::Record) -> HistoryItem {
+        use rafcon_engine::RecordKind;
+        let kind = match &r.kind {
+            RecordKind::Start => HistoryItemKind::Start,
+            RecordKind::Call(ct) => HistoryItemKind::Call {
+                call_type: ct.name().to_string(),
+                inputs: super::values(r.data.named_inputs(&r.state)),
+            },
+            RecordKind::Return(ct, _) => HistoryItemKind::Return {
+                call_type: ct.name().to_string(),
+                outputs: super::values(r.data.named_outputs(&r.state)),
+                outcome: r.outcome().as_ref().map(OutcomeRef::from),
+            },
+            RecordKind::Concurrency(branches) => HistoryItemKind::Concurrency {
+                branches: branches
+                    .iter()
+                    .map(|(s, first)| HistoryBranch { state_id: s.as_str().to_string(), first: first.0 })
+                    .collect(),
+            },
+        };
+        HistoryItem {
+            id: r.id.0,
+            prev: r.prev.map(|p| p.0),
+            path: (*r.path).clone(),
+            name: r.state.name.clone(),
+            state_type: r.state.state_type().class_name().to_string(),
+            activation: r.activation,
+            time: r.time,
+            kind,
+        }
+    }
+}

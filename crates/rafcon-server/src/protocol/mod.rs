@@ -14,7 +14,8 @@ pub mod event;
 pub use command::{Command, CommandName};
 pub use error::{CommandError, ErrorCode};
 pub use event::{
-    BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, Machine, ModelText, OutcomeRef, Values,
+    BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, HistoryBranch, HistoryItem, HistoryItemKind,
+    Machine, ModelText, OutcomeRef, Values,
 };
 
 use rafcon_model::Value;

@@ -248,14 +248,29 @@ impl Command {
     /// A client's message as a command; a missing or mistyped field is `bad_request`, naming the field.
     pub fn from_message(msg: J) -> Result<Command, CommandError> {
         let name = Command::name_of(&msg)?;
-        serde_json::from_value(msg).map_err(|e| CommandError::bad(field_error(name, &e.to_string())))
+        Command::deserialize(&msg).map_err(|e| CommandError::bad(field_error(name, &msg, &e.to_string())))
     }
 }
 
-/// serde's message, worded as the server's: ``field `path` is required`` for a missing field.
-fn field_error(name: CommandName, serde_message: &str) -> String {
-    match serde_message.strip_prefix("missing field ") {
-        Some(field) => format!("{}: field {field} is required", name.as_str()),
+/// serde's message, worded as the server's: ``field `path` is required`` for a missing field, ``field
+/// `path`: invalid type: …`` for a mistyped one. serde does not name the field of a wrong type inside a
+/// tagged enum: it is the one without which the message parses, or lacks just that field.
+fn field_error(name: CommandName, msg: &J, serde_message: &str) -> String {
+    if let Some(field) = serde_message.strip_prefix("missing field ") {
+        return format!("field {field} is required");
+    }
+    let culprit = msg.as_object().and_then(|fields| {
+        fields.keys().filter(|k| *k != "cmd").find(|k| {
+            let mut without = fields.clone();
+            without.remove(*k);
+            match Command::deserialize(&J::Object(without)) {
+                Ok(_) => true,
+                Err(e) => e.to_string() == format!("missing field `{k}`"),
+            }
+        })
+    });
+    match culprit {
+        Some(field) => format!("field `{field}`: {serde_message}"),
         None => format!("{}: {serde_message}", name.as_str()),
     }
 }
@@ -301,6 +316,9 @@ mod tests {
         assert!(e.message.contains("`machine_id` is required"), "{}", e.message);
         let e = Command::from_message(json!({"cmd": "pause", "machine_id": 1})).unwrap_err();
         assert_eq!(e.code, ErrorCode::BadRequest);
+        assert!(e.message.starts_with("field `machine_id`: invalid type"), "{}", e.message);
+        let e = Command::from_message(json!({"cmd": "get_history", "machine_id": "m1", "run_id": 7})).unwrap_err();
+        assert!(e.message.starts_with("field `run_id`: invalid type"), "{}", e.message);
     }
 
     #[test]

@@ -65,7 +65,7 @@ impl Session {
     fn started(&self, run: Option<RunId>, what: &str) -> (Map<String, J>, String) {
         let mut fields = Map::new();
         if let Some(r) = run {
-            fields.insert("run".into(), json!(r.0));
+            fields.insert("run_id".into(), json!(protocol::run_id(r)));
         }
         let text = match run {
             Some(r) => format!("{what} ({r})"),
@@ -441,7 +441,7 @@ impl Session {
             }
             Stop::Finished { run, outcome, states_executed } => {
                 f.insert("stopped".into(), json!("finished"));
-                f.insert("run".into(), json!(run.map(|r| r.0)));
+                f.insert("run_id".into(), json!(run.map(protocol::run_id)));
                 f.insert("outcome".into(), outcome_json(&outcome));
                 f.insert("states_executed".into(), json!(states_executed));
                 format!("the run finished on outcome {} ({})", outcome.name, outcome.id)

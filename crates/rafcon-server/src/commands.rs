@@ -4,26 +4,18 @@
 use crate::Server;
 use crate::auth::Role;
 use crate::files;
-use crate::lock;
 use crate::machines::{self, Change, Entry};
 use crate::protocol::{ChangeKind, Command, CommandName, Event};
+use crate::sync::lock;
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
 use serde_json::{Value as J, json};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-pub use crate::protocol::{CommandError, ErrorCode};
-
-pub type CmdResult = Result<J, CommandError>;
+pub use crate::protocol::{Caller, CmdResult, CommandError, ErrorCode};
 
 fn bad(msg: impl Into<String>) -> CommandError {
     CommandError::bad(msg)
-}
-
-/// Who sends a command.
-pub struct Caller {
-    pub role: Role,
-    pub name: String,
 }
 
 /// The role command `cmd` needs; `None` for unknown commands.
@@ -121,7 +113,7 @@ fn undo_redo(server: &Arc<Server>, caller: &Caller, machine_id: &str, change: Ch
     server.execution.model_changed(&g.id);
     let change = if undo { Change::Undo(&a) } else { Change::Redo(&a) };
     machines::publish_change(&server.hub, &g, change, &caller.name);
-    crate::problems::schedule(server, &g.id, &g.problems_due);
+    server.schedule_check(&g.id, &g.problems_due);
     Ok(json!({"description": a.edit.describe()}))
 }
 
@@ -310,7 +302,7 @@ fn edit_entry(
     }
     server.execution.model_changed(&g.id);
     machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
-    crate::problems::schedule(server, &g.id, &g.problems_due);
+    server.schedule_check(&g.id, &g.problems_due);
     Ok(applied)
 }
 

@@ -2,9 +2,10 @@
 //! `answer_dialog` command answers, a `dialog_closed` event tells every client it is over. Open dialogs are
 //! part of the view, so a client that connects later still sees them.
 
-use crate::commands::{Caller, CmdResult};
+use crate::Server;
+use crate::protocol::{Caller, CmdResult};
 use crate::protocol::{CommandError, Dialog, Event};
-use crate::{Server, lock};
+use crate::sync::lock;
 use rafcon_engine::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
 use serde_json::json;
 use std::collections::HashMap;

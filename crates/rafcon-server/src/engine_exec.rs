@@ -2,14 +2,14 @@
 //! forwarded into the hub as protocol events, the process's global variables shared by all machines.
 
 use crate::Server;
-use crate::commands::{Caller, CmdResult};
-use crate::execution::Execution;
 use crate::hub::World;
-use crate::lock;
 use crate::protocol::{
     self, BreakpointView, Command, CommandError, ErrorCode, Event, ExecutionView, HeldView, HistoryItem, OutcomeRef,
     value_json,
 };
+use crate::protocol::{Caller, CmdResult};
+use crate::server::Execution;
+use crate::sync::lock;
 use rafcon_engine::{
     ControlError, Engine, EngineConfig, EventKind, GlobalVariableManager, GvmChangeKind, Record, RecordKind, RunId,
     ScriptHost, SetOptions, StartOptions,
@@ -192,7 +192,8 @@ impl EngineExecution {
         if self.existing(machine_id).is_some_and(|e| e.mode().is_running()) {
             return Ok(());
         }
-        let errors = crate::problems::errors_now(server, machine_id)
+        let errors = server
+            .errors_now(machine_id)
             .ok_or_else(|| CommandError::not_found(format!("no open machine {machine_id:?}")))?;
         if errors.is_empty() {
             return Ok(());

@@ -4,6 +4,10 @@
 //! Architecture Invariant: no Python here. Execution reaches the server through the [`Execution`] trait;
 //! the CLI wires the engine (and its script host) in.
 //!
+//! The modules import each other without a circle: [`protocol`], `sync`, [`auth`], [`files`], [`problems`]
+//! and [`hub`] are leaves or near them; [`server::Server`] holds what connections share; the commands,
+//! sessions and the execution backend use it; this root only starts the server.
+//!
 //! Architecture Invariant: the server never waits for a client. Events go into the [`hub::Hub`]'s ring;
 //! each client's session reads from it at its own pace and resynchronises from a snapshot if it falls
 //! behind.
@@ -20,96 +24,19 @@ pub mod machines;
 pub mod priority;
 pub mod problems;
 pub mod protocol;
+pub mod server;
 mod session;
+mod sync;
 
 pub use auth::{Role, Tokens};
-pub use execution::{Execution, NoExecution};
+pub use execution::NoExecution;
+pub use server::{Execution, Server};
 
-use protocol::{CommandError, ErrorCode};
 use rafcon_format::{Loader, SaveOptions};
-use rafcon_model::{Diagnostic, State};
+use rafcon_model::Diagnostic;
 use std::net::SocketAddr;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
-
-/// Locks a mutex; a panic elsewhere while it was held leaves data the server can still use.
-pub(crate) fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Everything the server shares between connections.
-pub struct Server {
-    pub hub: hub::Hub,
-    pub tokens: Tokens,
-    pub machines: machines::Machines,
-    pub loader: Loader,
-    /// Folders that may be read and written through the server (canonical).
-    pub roots: Vec<PathBuf>,
-    pub save_options: SaveOptions,
-    pub execution: Box<dyn Execution>,
-    pub problems: problems::Checker,
-}
-
-impl Server {
-    pub fn confine(&self, path: &Path, must_exist: bool) -> Result<PathBuf, CommandError> {
-        files::confine(&self.roots, path, must_exist)
-    }
-
-    /// The libraries under the library roots, for the library manager (those a link leads out to are left
-    /// out: they cannot be loaded through the server).
-    pub fn library_list(&self) -> Vec<serde_json::Value> {
-        self.loader
-            .libraries()
-            .libraries()
-            .into_iter()
-            .filter(|l| std::fs::canonicalize(&l.folder).is_ok_and(|f| files::inside(&self.roots, &f)))
-            .map(|l| serde_json::json!({"library_path": l.library_path, "library_name": l.library_name}))
-            .collect()
-    }
-
-    /// Loads a machine folder, with its problems if it could be built. Refused if the folder, or a folder
-    /// read for it (its libraries' included), leads out of the allowed folders through a symbolic link.
-    pub fn load_machine(
-        &self,
-        folder: &Path,
-    ) -> Result<(rafcon_format::Loaded, Option<problems::Problems>), CommandError> {
-        files::check_links(&self.roots, folder, true)?;
-        let loaded = self.loader.load(folder);
-        files::check_loaded(&self.roots, &loaded)?;
-        let problems = loaded.machine.is_some().then(|| problems::Problems::of_load(&loaded));
-        Ok((loaded, problems))
-    }
-
-    /// Loads a library's root state (cached by the loader).
-    pub async fn load_library(
-        self: &Arc<Self>,
-        library_path: &str,
-        library_name: &str,
-    ) -> Result<(Arc<State>, Option<String>), CommandError> {
-        let (s, lp, ln) = (self.clone(), library_path.to_string(), library_name.to_string());
-        tokio::task::spawn_blocking(move || s.load_library_now(&lp, &ln))
-            .await
-            .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))?
-    }
-
-    /// [`Server::load_library`] on the calling thread.
-    pub fn load_library_now(
-        &self,
-        library_path: &str,
-        library_name: &str,
-    ) -> Result<(Arc<State>, Option<String>), CommandError> {
-        let folder = self.loader.libraries().resolve(library_path, library_name).map_err(CommandError::not_found)?;
-        let (loaded, _) = self.load_machine(&folder)?;
-        match loaded.machine {
-            Some(sm) => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
-            None => Err(CommandError {
-                code: ErrorCode::LoadFailed,
-                message: format!("library {library_path}/{library_name} could not be loaded"),
-                details: serde_json::to_value(&loaded.diagnostics).ok(),
-            }),
-        }
-    }
-}
 
 /// How to start a server.
 pub struct ServeOptions {

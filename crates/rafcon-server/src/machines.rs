@@ -2,9 +2,9 @@
 //! Every change goes through here, so that the hub's view and the events always follow the model.
 
 use crate::hub::{Hub, MachineView};
-use crate::lock;
 use crate::problems::Problems;
 use crate::protocol::{ChangeKind, Event};
+use crate::sync::lock;
 use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -24,7 +24,7 @@ pub struct Entry {
     pub saved_root: Arc<State>,
     /// The folder of each state on disk (breakpoints are keyed by folder name, scripts named by file).
     pub folders: HashMap<StatePath, PathBuf>,
-    /// A check of the machine's problems is on its way (`problems::schedule`).
+    /// A check of the machine's problems is on its way (`Server::schedule_check`).
     pub problems_due: crate::problems::Due,
 }
 

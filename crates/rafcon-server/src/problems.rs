@@ -2,17 +2,15 @@
 //! machine is edited — the model's checks are redone in the background after each change (a `problems`
 //! event when the list changed), what the files showed at loading stays while its state is in the machine.
 
-use crate::Server;
-use crate::protocol::Event;
 use rafcon_model::{Diagnostic, StateMachine, StatePath, StateType};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 /// Edits in quick succession (a drag, a script's insertions) are checked once, this long after the first.
-const SETTLE: Duration = Duration::from_millis(150);
+pub(crate) const SETTLE: Duration = Duration::from_millis(150);
 
 /// A machine's problems as the view holds them.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -35,7 +33,7 @@ impl Problems {
     }
 
     /// The same problems for the machine as it is now.
-    fn recheck(&self, sm: &StateMachine, folders: &HashMap<StatePath, PathBuf>) -> Vec<Diagnostic> {
+    pub(crate) fn recheck(&self, sm: &StateMachine, folders: &HashMap<StatePath, PathBuf>) -> Vec<Diagnostic> {
         let mut now: Vec<Diagnostic> = self
             .of_files
             .iter()
@@ -57,30 +55,11 @@ fn still_there(sm: &StateMachine, path: &StatePath) -> bool {
         .is_some_and(|(n, s)| n == ids.len() || s.state_type() == StateType::Library)
 }
 
-/// The errors of an open machine as it is now, checked afresh (not the last list published): what refuses a
-/// start. `None`: no such machine.
-pub fn errors_now(server: &Server, machine_id: &str) -> Option<Vec<Diagnostic>> {
-    let (_, now) = checked_now(server, machine_id)?;
-    Some(now.into_iter().filter(Diagnostic::is_error).collect())
-}
-
-/// The problems of an open machine as the view has them, and as they are now.
-fn checked_now(server: &Server, machine_id: &str) -> Option<(Problems, Vec<Diagnostic>)> {
-    let e = server.machines.get(machine_id)?;
-    let (sm, folders) = {
-        let g = crate::lock(&e);
-        (g.snapshot(), g.folders.clone())
-    };
-    let known = server.hub.update(|w| w.machines.get(machine_id).map(|v| v.problems.clone()))?;
-    let now = known.recheck(&sm, &folders);
-    Some((known, now))
-}
-
 /// Runs the checks of changed machines in the background, one at a time, so that a later check always sees
 /// a later model than an earlier one.
 pub struct Checker {
-    runtime: tokio::runtime::Handle,
-    one_at_a_time: Arc<tokio::sync::Mutex<()>>,
+    pub(crate) runtime: tokio::runtime::Handle,
+    pub(crate) one_at_a_time: Arc<tokio::sync::Mutex<()>>,
 }
 
 impl Checker {
@@ -92,39 +71,6 @@ impl Checker {
 
 /// Whether a check of a machine is already on its way (shared by its entry and the check).
 pub type Due = Arc<AtomicBool>;
-
-/// Checks machine `machine_id` again soon, unless a check is already on its way (`due`, its entry's);
-/// publishes a `problems` event if the list changed. Called after every change of the model (edit, undo,
-/// redo), from any thread.
-pub fn schedule(server: &Arc<Server>, machine_id: &str, due: &Due) {
-    if due.swap(true, Ordering::AcqRel) {
-        return;
-    }
-    let runtime = server.problems.runtime.clone();
-    let serial = server.problems.one_at_a_time.clone();
-    let (server, id, due) = (server.clone(), machine_id.to_string(), due.clone());
-    runtime.spawn(async move {
-        tokio::time::sleep(SETTLE).await;
-        let _one = serial.lock().await;
-        // Changes from here on schedule a check of their own.
-        due.store(false, Ordering::Release);
-        let (s, id2) = (server.clone(), id.clone());
-        let Ok(Some(problems)) = tokio::task::spawn_blocking(move || {
-            let (known, now) = checked_now(&s, &id2)?;
-            (now != known.now).then_some(now)
-        })
-        .await
-        else {
-            return;
-        };
-        let event = Event::Problems { machine_id: id.clone(), problems: problems.clone() };
-        server.hub.publish(event, |w| {
-            if let Some(v) = w.machines.get_mut(&id) {
-                v.problems.now = problems;
-            }
-        });
-    });
-}
 
 #[cfg(test)]
 mod tests {

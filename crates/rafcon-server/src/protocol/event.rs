@@ -2,17 +2,14 @@
 //! of each open machine (section 4). [`Event::of_engine`] turns an engine's event into the protocol's, for
 //! the server and `rafcon debug --json` alike.
 
-use super::run_id;
+use super::value::{Values, run_id, values};
 use rafcon_engine::EventKind;
 use rafcon_model::{Diagnostic, Edit, Outcome, State, StatePath, Value};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::value::RawValue;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::sync::Arc;
-
-/// Named values (a state's inputs or outputs, the global variables), by name.
-pub type Values = BTreeMap<String, Value>;
 
 /// An outcome as events and history items name it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -190,7 +187,7 @@ impl Event {
     ) -> Vec<Event> {
         let machine_id = machine_id.to_string();
         let run_id = ev.run.map(run_id);
-        let values = || super::values(ev.kind.named_values());
+        let named = || values(ev.kind.named_values());
         let event = match &ev.kind {
             EventKind::ModeChanged { mode } => {
                 Event::ExecutionMode { machine_id, mode: mode.name().to_string(), mode_number: mode.number() }
@@ -215,7 +212,7 @@ impl Event {
                 status: ev.kind.status().map(|s| s.number()),
                 run_id,
                 activation: *activation,
-                inputs: values(),
+                inputs: named(),
                 time: ev.time,
             },
             EventKind::StateLeft { activation, path, outcome, .. } => Event::StateLeft {
@@ -225,7 +222,7 @@ impl Event {
                 status: rafcon_engine::StateStatus::WaitForNextState.number(),
                 run_id,
                 activation: *activation,
-                outputs: values(),
+                outputs: named(),
                 time: ev.time,
             },
             EventKind::StatusChanged { path, status } => Event::StateStatus {
@@ -250,7 +247,7 @@ impl Event {
                 Event::SteppedBack { machine_id, path: (**path).clone(), name: state.name.clone(), run_id }
             }
             EventKind::Held { path, breakpoint, inputs, .. } => {
-                let inputs = inputs.as_ref().map(|_| values());
+                let inputs = inputs.as_ref().map(|_| named());
                 let held = Event::Held {
                     machine_id: machine_id.clone(),
                     path: (**path).clone(),
@@ -406,11 +403,11 @@ impl From<&rafcon_engine::Record> for HistoryItem {
             RecordKind::Start => HistoryItemKind::Start,
             RecordKind::Call(ct) => HistoryItemKind::Call {
                 call_type: ct.name().to_string(),
-                inputs: super::values(r.data.named_inputs(&r.state)),
+                inputs: values(r.data.named_inputs(&r.state)),
             },
             RecordKind::Return(ct, _) => HistoryItemKind::Return {
                 call_type: ct.name().to_string(),
-                outputs: super::values(r.data.named_outputs(&r.state)),
+                outputs: values(r.data.named_outputs(&r.state)),
                 outcome: r.outcome().as_ref().map(OutcomeRef::from),
             },
             RecordKind::Concurrency(branches) => HistoryItemKind::Concurrency {

@@ -10,31 +10,23 @@
 pub mod command;
 pub mod error;
 pub mod event;
+pub mod value;
 
 pub use command::{Command, CommandName};
 pub use error::{CommandError, ErrorCode};
 pub use event::{
     BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, HistoryBranch, HistoryItem, HistoryItemKind,
-    Machine, ModelText, OutcomeRef, Values,
+    Machine, ModelText, OutcomeRef,
 };
+pub use value::{Values, run_id, value_json, values};
 
-use rafcon_model::Value;
 use serde_json::Value as J;
 
-/// A value as the protocol carries it: RAFCON's JSON conventions (docs/protocol.md section 3: tuples and
-/// types as `__jsonqualname__`/`__type__` objects, Python objects without a JSON form as their `repr`,
-/// `NaN`/`Infinity` as strings). Every value the server or the debugger sends is written by this function
-/// (or by `Value`'s `Serialize`, which is the same).
-pub fn value_json(v: &Value) -> J {
-    serde_json::to_value(v).unwrap_or(J::Null)
+/// Who sends a command: the role of its connection and the name its `hello` gave (`by` of `edit` events).
+pub struct Caller {
+    pub role: crate::auth::Role,
+    pub name: String,
 }
 
-/// Named values (port values, global variables) as the protocol carries them, by name.
-pub fn values(named: impl IntoIterator<Item = (String, Value)>) -> Values {
-    named.into_iter().collect()
-}
-
-/// The protocol's name of a run (`r1`, `r2`, … per engine).
-pub fn run_id(run: rafcon_engine::RunId) -> String {
-    format!("r{}", run.0)
-}
+/// A command's `result`, or its error reply.
+pub type CmdResult = Result<J, CommandError>;

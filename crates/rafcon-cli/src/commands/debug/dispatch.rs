@@ -1,6 +1,6 @@
 //! What each `rafcon debug` command does to the engine, and the fields and text of its result.
 
-use super::grammar::{Command, CommandError, parse_json_value};
+use super::grammar::{Command, CommandError, HELP, parse_json_value};
 use super::lookup::StateIndex;
 use super::print::{Out, Stop, Tracker, mode_fields, outcome_json, values_json, values_text};
 use rafcon_engine::{ControlError, Engine, EngineMode, RecordKind, RunId, StartMode, StartOptions, Step};
@@ -226,8 +226,8 @@ impl Session {
             Command::Wait(timeout) => self.wait(timeout),
             Command::Help => {
                 let mut f = Map::new();
-                f.insert("help".into(), json!(super::HELP));
-                Ok((f, super::HELP.to_string()))
+                f.insert("help".into(), json!(HELP));
+                Ok((f, HELP.to_string()))
             }
             Command::Quit => Ok((Map::new(), String::new())),
         }

@@ -6,6 +6,37 @@ use rafcon_model::{LookupError, Value};
 use serde_json::Value as J;
 use std::time::Duration;
 
+/// What `help` prints.
+pub(super) const HELP: &str = "\
+Commands (PATH: state ids from the root `ROOT/A/B`, ids below the root `A/B`, or state names `Counter/Check`;
+a library's content may be left out of a path of names; a single name is looked up anywhere when unique):
+  start                 start the machine (with the --input values); while it holds: continue
+  pause                 hold at the next decision point
+  continue (c)          run on freely
+  stop                  stop the run (preemption handlers run)
+  step (s)              step into: run exactly one more state; entering a container is the step
+  next (n)              step over: run the next state of the holding container whole
+  finish                step out: run until the parent of the holding container holds
+  back                  step backwards
+  run-to PATH           run until execution is about to start PATH, and hold before it
+  run-only PATH         run just the state PATH, then stop
+  run-selected PATH     run the state PATH, then hold before its next sibling
+  start-from PATH       start at PATH instead of the start state (custom entry point)
+  start-from-history FILE:ITEM
+                        hold before the state of record ITEM of history FILE (`rafcon history` lists them)
+                        with the data it had then; `continue` runs on from there
+  break (b) PATH        breakpoint before PATH (in a library: in every use of it)
+  delete PATH           remove its breakpoint (`delete` alone: every breakpoint)
+  disable PATH / enable PATH
+  status                mode, where execution holds, active states, breakpoints
+  inputs PATH           the inputs of PATH's running or last activation
+  history               the execution history of the run (records taken back by backward steps left out)
+  gvm [NAME [= JSON]]   list, get or set global variables
+  wait [SECONDS]        block until execution comes to rest (every concurrent branch holds, waits without
+                        a time limit or has ended) or the run ends, at most SECONDS; says where it holds
+  help, quit (q)        quit (also end of input) stops a running machine
+Steps, `start`, `run-to` and the like return at once: a script waits for their effect with `wait`.";
+
 /// One command line, parsed.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Command {

@@ -18,6 +18,7 @@ pub mod dialogs;
 pub mod engine_exec;
 pub mod execution;
 pub mod files;
+mod forward;
 mod http;
 pub mod hub;
 pub mod machines;

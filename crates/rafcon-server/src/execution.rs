@@ -1,42 +1,29 @@
-//! The execution side of the protocol (execution control, breakpoints, global variables, history),
-//! behind a trait so that the protocol layer does not depend on how machines are run.
+//! [`NoExecution`]: the execution backend of a server that only edits, which the tests of files, links and
+//! hostile input run against (no engine, no Python). The real one is `engine_exec::EngineExecution`; the
+//! trait is `server::Execution`.
 
-use crate::Server;
-use crate::commands::{Caller, CmdResult, CommandError};
-use rafcon_model::{Edit, StatePath};
-use serde_json::Value as J;
-use std::collections::HashMap;
-use std::path::PathBuf;
+use crate::protocol::{Caller, CmdResult};
+use crate::protocol::{Command, CommandError, ErrorCode};
+use crate::server::{Execution, Server};
+use rafcon_model::Edit;
 use std::sync::Arc;
-
-pub trait Execution: Send + Sync {
-    /// Execution, breakpoint, global-variable and history commands.
-    fn command(&self, server: &Arc<Server>, caller: &Caller, cmd: &str, msg: &J) -> CmdResult;
-    /// Whether an edit (or undo/redo, `None`) may be applied to machine `machine_id` now.
-    fn check_live_edit(&self, machine_id: &str, edit: Option<&Edit>) -> Result<(), String>;
-    /// The model of `machine_id` changed (containers waiting for a transition re-check it).
-    fn model_changed(&self, machine_id: &str);
-    /// Stops the machine if it runs and forgets its engine (before closing it).
-    fn stop(&self, machine_id: &str) -> Result<(), String>;
-    /// The machine was saved: its states' folders (breakpoint keys, script files) are these now.
-    fn folders_changed(&self, _machine_id: &str, _folders: &HashMap<StatePath, PathBuf>) {}
-}
 
 /// A server that only edits: every execution command is refused.
 pub struct NoExecution;
 
 impl Execution for NoExecution {
-    fn command(&self, _: &Arc<Server>, _: &Caller, cmd: &str, _: &J) -> CmdResult {
-        Err(CommandError::new("not_available", format!("{cmd}: this server cannot execute machines")))
+    fn command(&self, _: &Arc<Server>, _: &Caller, cmd: Command) -> CmdResult {
+        let name = cmd.name().as_str();
+        Err(CommandError::new(ErrorCode::NotAvailable, format!("{name}: this server cannot execute machines")))
     }
 
-    fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), String> {
+    fn check_live_edit(&self, _: &str, _: Option<&Edit>) -> Result<(), CommandError> {
         Ok(())
     }
 
     fn model_changed(&self, _: &str) {}
 
-    fn stop(&self, _: &str) -> Result<(), String> {
+    fn stop(&self, _: &str) -> Result<(), CommandError> {
         Ok(())
     }
 }

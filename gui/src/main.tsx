@@ -4,7 +4,6 @@ import { App } from './App';
 import { Actions } from './actions';
 import { Store } from './model/store';
 import { Client, wsUrlFromPage } from './net/client';
-import { ElkRunner } from './worker/elk-runner';
 import './styles.css';
 
 const store = new Store();
@@ -14,14 +13,6 @@ const client = new Client(wsUrlFromPage(window.location), {
   onMessage: (msg) => store.handleMessage(msg),
 });
 store.send = (cmd, fields) => client.command(cmd, fields ?? {});
-const elk = new ElkRunner();
-store.requestElk = (m, done) => {
-  elk.layout(m.model.root).then((r) => {
-    if (!r) return;
-    if (done) done(r);
-    else store.elkDone(m.id, r);
-  });
-};
 // for the end-to-end tests and benchmarks
 (window as any).__rafcon = { store, actions, client };
 client.start();

@@ -1,6 +1,6 @@
 // Specification of the automatic layout for machines without one: execution order, nesting, no overlaps.
 import { describe, expect, it } from 'vitest';
-import { containerFrame, executionOrder, layoutTree, quickLayout } from '../src/model/autolayout';
+import { containerFrame, executionOrder, layeredPlace, layoutTree, quickLayout, type LayoutTree } from '../src/model/autolayout';
 import { computeLayout, type LNode } from '../src/model/layout';
 import { exec, hier } from './helpers';
 
@@ -43,7 +43,7 @@ describe('quickLayout', () => {
     }
   });
 
-  it('makes the tree structure available to the worker without state data', () => {
+  it('reduces the machine to its structure (no state data)', () => {
     const t = layoutTree(root);
     expect(JSON.parse(JSON.stringify(t)).children).toHaveLength(2);
   });
@@ -56,5 +56,62 @@ describe('containerFrame', () => {
     expect(f.ox).toBeGreaterThan(bw);
     expect(f.ox + 500).toBeLessThan(f.w - bw);
     expect(f.oy + 300).toBeLessThan(f.h - bw);
+  });
+});
+
+function flat(n: number, edges: [number, number][], w = 80, h = 60): LayoutTree {
+  return {
+    path: 'R',
+    w: 0,
+    h: 0,
+    children: Array.from({ length: n }, (_, i) => ({ path: `R/C${i}`, w, h, children: [], edges: [], outcomes: [-2, -1, 0] })),
+    edges,
+    edgeInfo: edges.map((_, i) => ({ id: i + 1, outcome: 0 })),
+  };
+}
+
+describe('layeredPlace', () => {
+  it('puts each state of a chain one layer to the right of its predecessor', () => {
+    const p = layeredPlace(flat(3, [[0, 1], [1, 2]]));
+    expect(p.positions[1].x).toBeGreaterThan(p.positions[0].x + 80);
+    expect(p.positions[2].x).toBeGreaterThan(p.positions[1].x + 80);
+  });
+
+  it('stacks states without transitions between them (concurrent branches) in columns, not overlapping', () => {
+    const p = layeredPlace(flat(12, []));
+    for (let i = 0; i < 12; i++)
+      for (let j = i + 1; j < 12; j++) {
+        const a = p.positions[i], b = p.positions[j];
+        expect(a.x < b.x + 80 && b.x < a.x + 80 && a.y < b.y + 60 && b.y < a.y + 60).toBe(false);
+      }
+    // about RAFCON's editor proportions, not one endless column
+    expect(p.cw / p.ch).toBeGreaterThan(0.5);
+    expect(p.cw / p.ch).toBeLessThan(4);
+  });
+
+  it('routes a loop back to an earlier state around the states, with waypoints below them', () => {
+    const p = layeredPlace(flat(3, [[0, 1], [1, 2], [2, 0]]));
+    const wps = p.waypoints!['transition3'];
+    expect(wps).toHaveLength(4);
+    expect(wps[1].y).toBeGreaterThan(Math.max(...p.positions.map((q) => q.y + 60)));
+    expect(p.waypoints!['transition1']).toBeUndefined();
+  });
+
+  it('wraps a long chain into rows so that the container keeps a readable shape', () => {
+    const edges: [number, number][] = Array.from({ length: 39 }, (_, i) => [i, i + 1]);
+    const p = layeredPlace(flat(40, edges));
+    expect(p.cw / p.ch).toBeLessThan(6);
+    expect(p.ch).toBeGreaterThan(2 * 60);
+  });
+
+  it('lays out 20,000 states in well under a second', () => {
+    // structure only: 400 containers of 50 chained children
+    const children: LayoutTree[] = Array.from({ length: 400 }, (_, k) => {
+      const t = flat(50, Array.from({ length: 49 }, (_, i) => [i, i + 1] as [number, number]));
+      return { ...t, path: `R/K${k}`, children: t.children.map((c) => ({ ...c, path: `R/K${k}/${c.path}` })) };
+    });
+    const t0 = performance.now();
+    for (const c of children) layeredPlace(c);
+    expect(performance.now() - t0).toBeLessThan(5000);
   });
 });

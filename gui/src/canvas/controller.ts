@@ -6,7 +6,7 @@ import type { LConn, LNode, LPort, Layout } from '../model/layout';
 import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
 import { problemMarks, type MachineState, type Store } from '../model/store';
 import { fitRect, pan, toWorld, wheelFactor, zoomAt, type Camera } from '../model/view';
-import { Renderer } from './renderer';
+import { COLORS, Renderer } from './renderer';
 
 type Drag =
   | { type: 'pan'; sx: number; sy: number; cam: Camera; moved: boolean; hit: Hit }
@@ -41,8 +41,23 @@ export class CanvasController {
   onFrame: ((ms: number) => void) | null = null;
   onMenu: ((r: MenuRequest | null) => void) | null = null;
 
+  /** the canvas the scene is drawn into; the visible canvas shows it (scaled and moved while the camera moves) */
+  private scene: HTMLCanvasElement;
+  private screenCtx: CanvasRenderingContext2D;
+  /** what the scene canvas holds: the camera it was drawn with and the margin (CSS px) around the viewport */
+  private cached: { cam: Camera; margin: number; vw: number; vh: number } | null = null;
+  /** something other than the camera changed since the scene was drawn */
+  private sceneDirty = true;
+  private lastCameraMove = 0;
+  private lastCam: Camera | null = null;
+  private settle: ReturnType<typeof setTimeout> | null = null;
+  /** full scene draws and cheap frames (the scene moved or scaled) since the start, for the benchmarks */
+  counts = { full: 0, moved: 0 };
+
   constructor(private canvas: HTMLCanvasElement, private store: Store, private actions: Actions) {
-    this.renderer = new Renderer(canvas);
+    this.scene = document.createElement('canvas');
+    this.renderer = new Renderer(this.scene);
+    this.screenCtx = canvas.getContext('2d', { alpha: false })!;
     this.unsub = store.subscribe(() => this.schedule());
     this.ro = new ResizeObserver(() => this.resize());
     this.ro.observe(canvas.parentElement!);
@@ -64,6 +79,7 @@ export class CanvasController {
   }
 
   dispose() {
+    if (this.settle) clearTimeout(this.settle);
     this.unsub();
     this.ro.disconnect();
     cancelAnimationFrame(this.raf);
@@ -81,7 +97,9 @@ export class CanvasController {
     this.schedule();
   }
 
-  schedule() {
+  /** Asks for a frame; `scene` false when only the camera changed (the drawn scene can be reused). */
+  schedule(scene = true) {
+    if (scene) this.sceneDirty = true;
     if (this.raf) return;
     this.raf = requestAnimationFrame(() => {
       this.raf = 0;
@@ -116,19 +134,57 @@ export class CanvasController {
       this.m.camera = c;
       this.m.cameraByUser = true;
     }
-    this.schedule();
+    this.lastCameraMove = performance.now();
+    this.schedule(false);
   }
 
+  /**
+   * Draws a frame. The scene (the machine at one camera) is drawn into an offscreen canvas and shown from there;
+   * while only the camera moves, frames show that scene moved and scaled (a few hundred microseconds, whatever the
+   * machine's size) as long as it covers the view at no more than 1.6× magnification, and the scene is drawn anew
+   * (with a margin around the view, for panning) when it does not, when anything else changed, and 120 ms after the
+   * camera stopped, at full sharpness.
+   */
   drawNow() {
     const t0 = performance.now();
     const m = this.m;
     const lay = this.layout();
+    const cam = this.camera();
+    const w = window as any;
+    const lc = this.lastCam;
+    if (!lc || lc.x !== cam.x || lc.y !== cam.y || lc.zoom !== cam.zoom) {
+      if (lc) this.lastCameraMove = performance.now();
+      this.lastCam = cam;
+    }
+    if (!this.sceneDirty && this.cached && lay && !w.__rafconCollect && this.covers(cam)) {
+      this.show(cam);
+      this.counts.moved++;
+      this.settleLater();
+      const ms = performance.now() - t0;
+      this.onFrame?.(ms);
+      w.__rafconDraw = { ...w.__rafconDraw, ms, zoom: cam.zoom, cached: true };
+      return;
+    }
+    this.sceneDirty = false;
+    this.counts.full++;
+    // while the camera moves, draw a margin around the view so that the next frames can pan over it
+    const moving = performance.now() - this.lastCameraMove < 150 && !w.__rafconCollect;
+    const margin = moving ? 0.25 : 0;
+    const sw = this.vw * (1 + 2 * margin);
+    const sh = this.vh * (1 + 2 * margin);
+    const pw = Math.round(sw * this.dpr);
+    const ph = Math.round(sh * this.dpr);
+    if (this.scene.width !== pw || this.scene.height !== ph) {
+      this.scene.width = pw;
+      this.scene.height = ph;
+    }
+    const sceneCam: Camera = { zoom: cam.zoom, x: cam.x - (margin * this.vw) / cam.zoom, y: cam.y - (margin * this.vh) / cam.zoom };
     const sel = new Set(this.store.selectedStatePaths());
     const sc = this.store.selection.find((s) => s.type === 'conn') as any;
     const d = this.drag;
     const shown = m ? this.store.shown(m) : null;
     this.renderer.collect = !!(window as any).__rafconCollect;
-    this.renderer.draw(lay, this.camera(), this.vw, this.vh, {
+    this.renderer.draw(lay, sceneCam, sw, sh, {
       selectedStates: sel,
       selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
       active: shown?.active ?? new Set(),
@@ -152,10 +208,75 @@ export class CanvasController {
       values: shown?.values,
       dpr: this.dpr,
     });
+    this.cached = { cam: sceneCam, margin, vw: sw, vh: sh };
+    this.show(cam);
+    if (moving) this.settleLater();
     const ms = performance.now() - t0;
-    if (lay && !(window as any).__rafconFirstPaint) (window as any).__rafconFirstPaint = { at: performance.now(), states: lay.nodes.length, drawMs: ms };
+    if (lay && m) this.noteFinalLayout(lay, m, ms);
     this.onFrame?.(ms);
-    (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+  }
+
+  /** Whether the drawn scene covers the view of `cam` without magnifying it more than 1.6× (or shrinking below 0.7×). */
+  private covers(cam: Camera): boolean {
+    const c = this.cached!;
+    const r = cam.zoom / c.cam.zoom;
+    if (r > 1.6 || r < 0.7) return false;
+    const x1 = c.cam.x + c.vw / c.cam.zoom;
+    const y1 = c.cam.y + c.vh / c.cam.zoom;
+    const e = 0.5 / cam.zoom;
+    return cam.x >= c.cam.x - e && cam.y >= c.cam.y - e && cam.x + this.vw / cam.zoom <= x1 + e && cam.y + this.vh / cam.zoom <= y1 + e;
+  }
+
+  /** Shows the drawn scene on the visible canvas at camera `cam`. */
+  private show(cam: Camera) {
+    const c = this.cached!;
+    const ctx = this.screenCtx;
+    const r = cam.zoom / c.cam.zoom;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    if (r !== 1 || c.cam.x !== cam.x - (c.margin * this.vw) / cam.zoom) {
+      ctx.fillStyle = COLORS.background;
+      ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    }
+    const dx = (c.cam.x - cam.x) * cam.zoom * this.dpr;
+    const dy = (c.cam.y - cam.y) * cam.zoom * this.dpr;
+    ctx.imageSmoothingEnabled = r !== 1;
+    ctx.drawImage(this.scene, dx, dy, this.scene.width * r, this.scene.height * r);
+  }
+
+  /** The full-sharpness scene once the camera has come to rest. */
+  private settleLater() {
+    if (this.settle) clearTimeout(this.settle);
+    this.settle = setTimeout(() => {
+      this.settle = null;
+      if (performance.now() - this.lastCameraMove < 100) return this.settleLater();
+      const c = this.cached;
+      const cam = this.m ? this.camera() : null;
+      if (c && cam && c.margin === 0 && c.cam.zoom === cam.zoom && c.cam.x === cam.x && c.cam.y === cam.y) return;
+      this.schedule(true);
+    }, 120);
+  }
+
+
+  private firstBoxes: Map<string, [number, number, number, number]> | null = null;
+
+  /** For the benchmarks: when the first drawing and the final layout were drawn, and how far states moved between. */
+  private noteFinalLayout(lay: Layout, m: MachineState, ms: number) {
+    const w = window as any;
+    if (w.__rafconFinalLayout) return;
+    if (!w.__rafconFirstPaint) {
+      w.__rafconFirstPaint = { at: performance.now(), states: lay.nodes.length, drawMs: ms };
+      this.firstBoxes = new Map(lay.nodes.map((n) => [n.path, [n.x, n.y, n.w, n.h]]));
+    }
+    if (m.autoWins) return;
+    let jump = 0;
+    const r = Math.max(lay.root.w, lay.root.h);
+    for (const n of lay.nodes) {
+      const b = this.firstBoxes?.get(n.path);
+      if (b) jump = Math.max(jump, Math.abs(b[0] - n.x) / r, Math.abs(b[1] - n.y) / r, Math.abs(b[2] - n.w) / r, Math.abs(b[3] - n.h) / r);
+    }
+    w.__rafconFinalLayout = { at: performance.now(), jump };
+    this.firstBoxes = null;
   }
 
   // ------------------------------------------------------------------ camera helpers
@@ -212,7 +333,11 @@ export class CanvasController {
   private onDown = (e: PointerEvent) => {
     this.onMenu?.(null);
     if (!this.m) return;
-    this.canvas.setPointerCapture(e.pointerId);
+    try {
+      this.canvas.setPointerCapture(e.pointerId);
+    } catch {
+      // a pointer that is not active any more (or a synthetic one): nothing to capture
+    }
     this.canvas.focus();
     const sp = this.local(e);
     const w = toWorld(this.camera(), sp);

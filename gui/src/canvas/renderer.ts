@@ -580,7 +580,22 @@ export class Renderer {
     ctx.textBaseline = 'alphabetic';
   }
 
+  /**
+   * Level of detail of a connection: drawn when a state it connects (other than its owner) is drawn, or, between the
+   * owner's own ports, when the owner is large enough to show its inside. Connections of containers whose children
+   * are too small to be drawn would only be a haze of hairlines.
+   */
+  private connVisible(c: LConn): boolean {
+    const z = this.cam.zoom;
+    const a = c.from.node;
+    const b = c.to.node;
+    if (a !== c.owner && stateVisible(a, z)) return true;
+    if (b !== c.owner && stateVisible(b, z)) return true;
+    return a === c.owner && b === c.owner && Math.min(c.owner.w, c.owner.h) * z >= 40;
+  }
+
   private drawConn(c: LConn) {
+    if (!this.connVisible(c)) return;
     const pts = c.points;
     let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
     for (const p of pts) {

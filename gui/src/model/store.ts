@@ -141,8 +141,6 @@ export class Store {
   private layoutCache = new Map<string, { v: number; pv: Map<string, MetaPatch> | null; auto: unknown; layout: Layout }>();
   private toastId = 0;
   send: Sender = () => Promise.reject(new Error('not connected'));
-  /** asks for an ELK layout in the worker; set by the app (absent in unit tests) */
-  requestElk: ((m: MachineState, done?: (patches: Map<string, MetaPatch>) => void) => void) | null = null;
 
   subscribe = (f: () => void) => {
     this.listeners.add(f);
@@ -405,35 +403,22 @@ export class Store {
       }
       return;
     }
-    if (!needsAutoLayout(m.model.root)) {
-      m.autoDone = true;
-      return;
-    }
     m.autoDone = true;
+    if (!needsAutoLayout(m.model.root)) return;
+    // the layered layout is computed at once, so the first drawing is already the final one; an editor stores it
     m.autoWins = true;
-    // instant grid layout first; ELK refines it in a worker
+    const t0 = typeof performance !== 'undefined' ? performance.now() : 0;
     m.auto = quickLayout(m.model.root);
+    if (typeof window !== 'undefined') (window as any).__rafconAutoLayoutMs = performance.now() - t0;
     m.modelVersion++;
-    this.requestElk?.(m);
+    if (this.role === 'editor') queueMicrotask(() => this.writeAutoLayout(m, m.auto, true));
   }
 
-  /** Called with the ELK result: show it, and (for editors) write it into the machine's meta data. */
-  elkDone(machineId: string, patches: Map<string, MetaPatch>) {
-    const m = this.machines.get(machineId);
-    if (!m || !m.autoWins) return;
-    m.auto = patches;
-    m.modelVersion++;
-    this.changed();
-    if (this.role === 'editor') this.writeAutoLayout(m, patches, true);
-  }
-
-  /** Lays out the current machine anew with ELK (RAFCON's "Auto Layout"), as one undoable edit. */
+  /** Lays out the current machine anew (RAFCON's "Auto Layout"), as one undoable edit. */
   autoLayoutNow(machineId: string) {
     const m = this.machines.get(machineId);
-    if (!m || !this.requestElk) return;
-    this.toast('info', 'laying out the machine (ELK)…');
-    this.changed();
-    this.requestElk(m, (patches) => this.writeAutoLayout(m, patches));
+    if (!m) return;
+    this.writeAutoLayout(m, quickLayout(m.model.root));
   }
 
   /**
@@ -459,7 +444,7 @@ export class Store {
     walk(m.model.root, m.model.root.id);
     if (!edits.length) return;
     this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }, onOpen).then((ok) => {
-      if (ok) this.toast('info', `laid out ${edits.length} states automatically (ELK)`);
+      if (ok && !onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
     });
   }
 

@@ -150,9 +150,10 @@ async function selectInTree(page) {
     // a state three levels down (its ancestors get expanded by selecting it first from the canvas side)
     const lay = window.__rafconCanvas.layout();
     const deep = lay.nodes.filter((n) => n.depth === 3);
+    const pool = deep.length ? deep : lay.nodes.filter((n) => n.parent);
     const times = [];
     for (let i = 0; i < 5; i++) {
-      const target = (deep.length ? deep : lay.nodes)[Math.floor(((i + 1) * (deep.length || lay.nodes.length)) / 7)];
+      const target = pool[Math.floor(((i + 1) * pool.length) / 7)];
       s.select([{ type: 'state', path: target.parent.path }]);
       await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 50)));
       const row = document.querySelector(`[data-testid=tree-row][data-path="${CSS.escape(target.path)}"]`);
@@ -176,7 +177,8 @@ async function rename(page) {
       const s = window.__rafcon.store;
       const lay = window.__rafconCanvas.layout();
       const deep = lay.nodes.filter((n) => n.depth === 2);
-      const n = deep[Math.floor(((i + 1) * deep.length) / 5)] ?? lay.nodes[1];
+      const pool = deep.length ? deep : lay.nodes.filter((n) => n.parent);
+      const n = pool[Math.floor(((i + 1) * pool.length) / 5)];
       s.select([{ type: 'state', path: n.path }]);
       await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 100)));
       return n.path;

@@ -1,28 +1,42 @@
 // The window layout as in RAFCON: toolbar and tabs on top, trees left, canvas centre, state editor right, logs below.
 import { useEffect, useState } from 'react';
 import type { Actions } from './actions';
-import { CanvasView } from './canvas/CanvasView';
-import { useStore } from './hooks';
+import { CanvasView as CanvasViewPanel } from './canvas/CanvasView';
+import { live, useStore } from './hooks';
 import type { Store } from './model/store';
 import { FileDialog } from './panels/FileDialog';
-import { ExecutionHistory } from './panels/ExecutionHistory';
-import { GlobalVariables } from './panels/GlobalVariables';
-import { LibraryManager } from './panels/LibraryManager';
-import { LogView } from './panels/LogView';
-import { ModificationHistory } from './panels/ModificationHistory';
+import { ExecutionHistory as ExecutionHistoryPanel } from './panels/ExecutionHistory';
+import { GlobalVariables as GlobalVariablesPanel } from './panels/GlobalVariables';
+import { LibraryManager as LibraryManagerPanel } from './panels/LibraryManager';
+import { LogView as LogViewPanel } from './panels/LogView';
+import { ModificationHistory as ModificationHistoryPanel } from './panels/ModificationHistory';
 import { OperatorDialog } from './panels/OperatorDialog';
-import { Problems } from './panels/Problems';
-import { ReplayBar } from './panels/ReplayBar';
-import { StateEditor } from './panels/StateEditor';
-import { StateTree } from './panels/StateTree';
-import { Tabs } from './panels/Tabs';
-import { Toolbar } from './panels/Toolbar';
+import { Problems as ProblemsPanel } from './panels/Problems';
+import { ReplayBar as ReplayBarPanel } from './panels/ReplayBar';
+import { StateEditor as StateEditorPanel } from './panels/StateEditor';
+import { StateTree as StateTreePanel } from './panels/StateTree';
+import { Tabs as TabsPanel } from './panels/Tabs';
+import { Toolbar as ToolbarPanel } from './panels/Toolbar';
 import { installShortcuts } from './shortcuts';
+
+// each panel re-renders by itself; while a machine runs at most a few times a second (the canvas every frame)
+const CanvasView = live(CanvasViewPanel, 250);
+const ExecutionHistory = live(ExecutionHistoryPanel, 500);
+const GlobalVariables = live(GlobalVariablesPanel, 250);
+const LibraryManager = live(LibraryManagerPanel, 250);
+const LogView = live(LogViewPanel, 250);
+const ModificationHistory = live(ModificationHistoryPanel, 250);
+const Problems = live(ProblemsPanel, 250);
+const ReplayBar = live(ReplayBarPanel, 100);
+const StateEditor = live(StateEditorPanel, 150);
+const StateTree = live(StateTreePanel, 250);
+const Tabs = live(TabsPanel, 250);
+const Toolbar = live(ToolbarPanel, 100);
 
 type LeftTab = 'tree' | 'libraries' | 'globals' | 'history' | 'execution' | 'problems';
 
 export function App({ store, actions }: { store: Store; actions: Actions }) {
-  useStore(store);
+  useStore(store, 250);
   const [left, setLeft] = useState<LeftTab>('tree');
   useEffect(() => installShortcuts(store, actions), [store, actions]);
   const tabs: [LeftTab, string][] = [

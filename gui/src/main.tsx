@@ -3,15 +3,26 @@ import { createRoot } from 'react-dom/client';
 import { App } from './App';
 import { Actions } from './actions';
 import { Store } from './model/store';
+import { BatchedSocket } from './net/batched';
 import { Client, wsUrlFromPage } from './net/client';
 import './styles.css';
 
 const store = new Store();
 const actions = new Actions(store);
-const client = new Client(wsUrlFromPage(window.location), {
-  onStatus: (s, info) => store.setStatus(s, info.attempt, info.role),
-  onMessage: (msg) => store.handleMessage(msg),
-});
+// each browser tab is a client of its own (its edits are its own to undo), also after a reload
+const NAME_KEY = 'rafcon-rs.client';
+const name = sessionStorage.getItem(NAME_KEY) ?? `browser ${Math.random().toString(36).slice(2, 6)}`;
+sessionStorage.setItem(NAME_KEY, name);
+store.clientName = name;
+const client = new Client(
+  wsUrlFromPage(window.location),
+  {
+    onStatus: (s, info) => store.setStatus(s, info.attempt, info.role),
+    onMessage: (msg) => store.handleMessage(msg),
+  },
+  name,
+  typeof Worker !== 'undefined' ? (u) => new BatchedSocket(u) : undefined,
+);
 store.send = (cmd, fields) => client.command(cmd, fields ?? {});
 // for the end-to-end tests and benchmarks
 (window as any).__rafcon = { store, actions, client };

@@ -1,12 +1,10 @@
 // React host of the canvas editor: mounts the controller, shows the view-mode bar and the right-click menu.
 import { useEffect, useRef, useState } from 'react';
 import type { Actions } from '../actions';
-import { useStore } from '../hooks';
 import type { Store } from '../model/store';
 import { CanvasController, type MenuRequest } from './controller';
 
 export function CanvasView({ store, actions }: { store: Store; actions: Actions }) {
-  useStore(store);
   const ref = useRef<HTMLCanvasElement>(null);
   const ctl = useRef<CanvasController | null>(null);
   const [menu, setMenu] = useState<MenuRequest | null>(null);

@@ -6,7 +6,10 @@ import type { LConn, LNode, LPort, Layout } from '../model/layout';
 import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
 import { problemMarks, type MachineState, type Store } from '../model/store';
 import { fitRect, pan, toWorld, wheelFactor, zoomAt, type Camera } from '../model/view';
-import { COLORS, Renderer } from './renderer';
+import { COLORS, Renderer, type DrawOptions } from './renderer';
+
+/** How often the canvas shows the execution's progress at most (ms between frames showing new state colours). */
+const EXEC_FRAME_MS = 80;
 
 type Drag =
   | { type: 'pan'; sx: number; sy: number; cam: Camera; moved: boolean; hit: Hit }
@@ -52,7 +55,7 @@ export class CanvasController {
   private lastCam: Camera | null = null;
   private settle: ReturnType<typeof setTimeout> | null = null;
   /** full scene draws and cheap frames (the scene moved or scaled) since the start, for the benchmarks */
-  counts = { full: 0, moved: 0 };
+  counts = { full: 0, moved: 0, partial: 0 };
 
   constructor(private canvas: HTMLCanvasElement, private store: Store, private actions: Actions) {
     this.scene = document.createElement('canvas');
@@ -80,6 +83,7 @@ export class CanvasController {
 
   dispose() {
     if (this.settle) clearTimeout(this.settle);
+    if (this.execTimer) clearTimeout(this.execTimer);
     this.unsub();
     this.ro.disconnect();
     cancelAnimationFrame(this.raf);
@@ -156,20 +160,46 @@ export class CanvasController {
       if (lc) this.lastCameraMove = performance.now();
       this.lastCam = cam;
     }
+    const done = (extra: object) => {
+      const ms = performance.now() - t0;
+      this.onFrame?.(ms);
+      w.__rafconDraw = { ...w.__rafconDraw, ms, zoom: cam.zoom, ...extra };
+    };
     if (!this.sceneDirty && this.cached && lay && !w.__rafconCollect && this.covers(cam)) {
       this.show(cam);
       this.counts.moved++;
       this.settleLater();
-      const ms = performance.now() - t0;
-      this.onFrame?.(ms);
-      w.__rafconDraw = { ...w.__rafconDraw, ms, zoom: cam.zoom, cached: true };
-      return;
+      return done({ cached: true });
     }
     this.sceneDirty = false;
+    const o = this.drawOptions(m);
+    const key = this.sceneKey(lay, o);
+    // only the execution changed (states entered or left) and the camera did not move: the states that changed
+    // are drawn anew, the rest of the scene stays
+    if (this.cached && lay && !w.__rafconCollect && key === this.drawnKey && this.drawnExec && this.sameCamera(cam)) {
+      const changed = execChanges(this.drawnExec, o);
+      if (!changed.length) return done({ unchanged: true });
+      // a running machine changes states thousands of times a second: its colours are shown 12 times a second
+      const since = performance.now() - this.lastExecDraw;
+      if (since < EXEC_FRAME_MS) {
+        this.sceneDirty = true;
+        if (!this.execTimer) this.execTimer = setTimeout(() => ((this.execTimer = null), this.schedule(true)), EXEC_FRAME_MS - since);
+        return done({ deferred: true });
+      }
+      this.lastExecDraw = performance.now();
+      this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
+      const rects = this.dirtyRects(lay, changed);
+      if (rects) {
+        for (const r of rects) this.renderer.draw(lay, this.cached.cam, this.cached.vw, this.cached.vh, o, r);
+        this.counts.partial++;
+        this.showRects(rects);
+        return done({ partial: rects.length });
+      }
+    }
     this.counts.full++;
     // while the camera moves, draw a margin around the view so that the next frames can pan over it
     const moving = performance.now() - this.lastCameraMove < 150 && !w.__rafconCollect;
-    const margin = moving ? 0.25 : 0;
+    const margin = moving ? 0.15 : 0;
     const sw = this.vw * (1 + 2 * margin);
     const sh = this.vh * (1 + 2 * margin);
     const pw = Math.round(sw * this.dpr);
@@ -179,12 +209,97 @@ export class CanvasController {
       this.scene.height = ph;
     }
     const sceneCam: Camera = { zoom: cam.zoom, x: cam.x - (margin * this.vw) / cam.zoom, y: cam.y - (margin * this.vh) / cam.zoom };
+    this.renderer.collect = !!w.__rafconCollect;
+    this.renderer.draw(lay, sceneCam, sw, sh, o);
+    this.cached = { cam: sceneCam, margin, vw: sw, vh: sh };
+    this.drawnKey = key;
+    this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
+    this.show(cam);
+    if (moving) this.settleLater();
+    const ms = performance.now() - t0;
+    if (lay && m) this.noteFinalLayout(lay, m, ms);
+    this.onFrame?.(ms);
+    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+  }
+
+  private drawnKey = '';
+  private lastExecDraw = 0;
+  private execTimer: ReturnType<typeof setTimeout> | null = null;
+  private drawnExec: { active: Set<string>; waiting: Set<string>; held: string | null } | null = null;
+  private layoutIds = new WeakMap<Layout, number>();
+  private nextLayoutId = 1;
+
+  /** Everything a scene shows besides the execution (states' status, values), as a key to compare scenes by. */
+  private sceneKey(lay: Layout | null, o: DrawOptions): string {
+    let id = 0;
+    if (lay) {
+      id = this.layoutIds.get(lay) ?? 0;
+      if (!id) this.layoutIds.set(lay, (id = this.nextLayoutId++));
+    }
+    const bp = [...o.breakpoints].join(',') + '|' + [...(o.disabledBreakpoints ?? [])].join(',');
+    return [
+      id, this.store.current, [...o.selectedStates].join(','), o.selectedConn, bp, o.problems ? this.problemsId(o.problems) : 0,
+      o.showTransitions, o.showDataFlows, o.onlySelectedDataFlows, o.hover?.path, o.hoverPort ? `${o.hoverPort.node.path}|${o.hoverPort.key}` : '',
+      o.band ? 'band' + Math.random() : '', o.draft ? 'draft' + Math.random() : '', this.store.replay ? `replay${this.store.replay.index}` : '', this.vw, this.vh, this.dpr,
+    ].join(';');
+  }
+
+  private problemIds = new WeakMap<object, number>();
+  private problemsId(p: object): number {
+    let id = this.problemIds.get(p);
+    if (!id) this.problemIds.set(p, (id = this.nextLayoutId++));
+    return id;
+  }
+
+  private sameCamera(cam: Camera): boolean {
+    const c = this.cached!;
+    return c.cam.zoom === cam.zoom && c.cam.x === cam.x - (c.margin * this.vw) / cam.zoom && c.cam.y === cam.y - (c.margin * this.vh) / cam.zoom;
+  }
+
+  /**
+   * The canvas rectangles to draw anew for states whose execution status changed: each state's box with room for its
+   * port labels and value boxes; null when they cover so much of the view that drawing it all is as cheap.
+   */
+  private dirtyRects(lay: Layout, paths: string[]): { x0: number; y0: number; x1: number; y1: number }[] | null {
+    const c = this.cached!;
+    const vx0 = c.cam.x, vy0 = c.cam.y, vx1 = c.cam.x + c.vw / c.cam.zoom, vy1 = c.cam.y + c.vh / c.cam.zoom;
+    const rects: { x0: number; y0: number; x1: number; y1: number }[] = [];
+    let area = 0;
+    for (const p of paths) {
+      const n = lay.byPath.get(p);
+      if (!n) continue;
+      const e = Math.max(n.w, n.h) * 0.6 + 2 * n.bw;
+      const r = { x0: Math.max(vx0, n.x - e), y0: Math.max(vy0, n.y - n.bw * 2), x1: Math.min(vx1, n.x + n.w + e), y1: Math.min(vy1, n.y + n.h + n.bw * 2) };
+      if (r.x1 <= r.x0 || r.y1 <= r.y0) continue;
+      rects.push(r);
+      area += (r.x1 - r.x0) * (r.y1 - r.y0);
+    }
+    if (area > 0.3 * (vx1 - vx0) * (vy1 - vy0) || rects.length > 40) return null;
+    return rects;
+  }
+
+  /** Copies rectangles of the scene onto the visible canvas (the scene was drawn at the current camera). */
+  private showRects(rects: { x0: number; y0: number; x1: number; y1: number }[]) {
+    const c = this.cached!;
+    const z = c.cam.zoom * this.dpr;
+    const mx = c.margin * this.vw * this.dpr;
+    const my = c.margin * this.vh * this.dpr;
+    const ctx = this.screenCtx;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.imageSmoothingEnabled = false;
+    for (const r of rects) {
+      const sx = Math.floor((r.x0 - c.cam.x) * z), sy = Math.floor((r.y0 - c.cam.y) * z);
+      const sw = Math.ceil((r.x1 - c.cam.x) * z) - sx, sh = Math.ceil((r.y1 - c.cam.y) * z) - sy;
+      if (sw > 0 && sh > 0) ctx.drawImage(this.scene, sx, sy, sw, sh, sx - mx, sy - my, sw, sh);
+    }
+  }
+
+  private drawOptions(m: MachineState | null): DrawOptions {
     const sel = new Set(this.store.selectedStatePaths());
     const sc = this.store.selection.find((s) => s.type === 'conn') as any;
     const d = this.drag;
     const shown = m ? this.store.shown(m) : null;
-    this.renderer.collect = !!(window as any).__rafconCollect;
-    this.renderer.draw(lay, sceneCam, sw, sh, {
+    return {
       selectedStates: sel,
       selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
       active: shown?.active ?? new Set(),
@@ -207,14 +322,7 @@ export class CanvasController {
             : null,
       values: shown?.values,
       dpr: this.dpr,
-    });
-    this.cached = { cam: sceneCam, margin, vw: sw, vh: sh };
-    this.show(cam);
-    if (moving) this.settleLater();
-    const ms = performance.now() - t0;
-    if (lay && m) this.noteFinalLayout(lay, m, ms);
-    this.onFrame?.(ms);
-    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+    };
   }
 
   /** Whether the drawn scene covers the view of `cam` without magnifying it more than 1.6× (or shrinking below 0.7×). */
@@ -680,4 +788,21 @@ export class CanvasController {
       this.store.cmd('insert_library', { machine_id: m.id, parent: target.path, library_path: item.library_path, library_name: item.library_name, meta: patchMeta({}, { relPos: rel, size: { x: s, y: s } }) });
     }
   };
+}
+
+/** The states whose execution status changed between two scenes (entered, left, held before). */
+export function execChanges(prev: { active: Set<string>; waiting: Set<string>; held: string | null }, next: { active: Set<string>; waiting?: Set<string>; held: string | null }): string[] {
+  const out = new Set<string>();
+  const diff = (a: Set<string>, b: Set<string>) => {
+    if (a === b) return;
+    for (const p of a) if (!b.has(p)) out.add(p);
+    for (const p of b) if (!a.has(p)) out.add(p);
+  };
+  diff(prev.active, next.active);
+  diff(prev.waiting, next.waiting ?? new Set());
+  if (prev.held !== next.held) {
+    if (prev.held) out.add(prev.held);
+    if (next.held) out.add(next.held);
+  }
+  return [...out];
 }

@@ -170,6 +170,8 @@ export class Renderer {
   }
 
   private lastFont = '';
+  /** the colour of the inner area the state being drawn lies on */
+  private innerColor = '';
 
   /** Sets the font size in screen pixels; font strings are parsed by the canvas, so repeat ones are skipped. */
   private font(px: number) {
@@ -190,21 +192,40 @@ export class Renderer {
     this.ctx.setTransform(this.o.dpr, 0, 0, this.o.dpr, 0, 0);
   }
 
-  draw(layout: Layout | null, cam: Camera, vw: number, vh: number, o: DrawOptions) {
+  /**
+   * Draws the machine as seen by `cam` in a vw×vh (CSS px) view; with `region` (canvas units) only that rectangle is
+   * drawn anew (what lies in it), the rest of the canvas is kept.
+   */
+  draw(layout: Layout | null, cam: Camera, vw: number, vh: number, o: DrawOptions, region?: { x0: number; y0: number; x1: number; y1: number }) {
     const ctx = this.ctx;
     this.cam = cam;
     this.o = o;
     this.stats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
     this.drawn = [];
     this.lastFont = '';
+    this.innerColor = '';
     ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.fillStyle = COLORS.background;
-    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
-    if (!layout) return;
     this.vx0 = cam.x;
     this.vy0 = cam.y;
     this.vx1 = cam.x + vw / cam.zoom;
     this.vy1 = cam.y + vh / cam.zoom;
+    if (region) {
+      this.vx0 = Math.max(this.vx0, region.x0);
+      this.vy0 = Math.max(this.vy0, region.y0);
+      this.vx1 = Math.min(this.vx1, region.x1);
+      this.vy1 = Math.min(this.vy1, region.y1);
+      const z = cam.zoom * o.dpr;
+      ctx.save();
+      ctx.beginPath();
+      ctx.rect((this.vx0 - cam.x) * z, (this.vy0 - cam.y) * z, (this.vx1 - this.vx0) * z, (this.vy1 - this.vy0) * z);
+      ctx.clip();
+    }
+    ctx.fillStyle = COLORS.background;
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    if (!layout) {
+      if (region) ctx.restore();
+      return;
+    }
     this.drawNode(layout.root);
     if (o.band) {
       this.world();
@@ -227,6 +248,7 @@ export class Renderer {
       ctx.stroke();
       ctx.setLineDash([]);
     }
+    if (region) ctx.restore();
   }
 
   private visible(x0: number, y0: number, x1: number, y1: number) {
@@ -254,11 +276,19 @@ export class Renderer {
           ? [COLORS.selBorder, COLORS.selOutline]
           : [COLORS.border, COLORS.outline];
     const bw = n.bw;
+    // the border band as four bars, the inner area only where its colour differs from what is beneath (the parent's
+    // inner area): nested states would otherwise paint the same pixels once per level
     ctx.fillStyle = border;
-    ctx.fillRect(n.x, n.y, n.w, n.h);
-    const bg = readBackground(n);
-    ctx.fillStyle = bg ?? COLORS.base;
-    ctx.fillRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    ctx.fillRect(n.x, n.y, n.w, bw);
+    ctx.fillRect(n.x, n.y + n.h - bw, n.w, bw);
+    ctx.fillRect(n.x, n.y + bw, bw, n.h - 2 * bw);
+    ctx.fillRect(n.x + n.w - bw, n.y + bw, bw, n.h - 2 * bw);
+    const bg = readBackground(n) ?? COLORS.base;
+    const under = this.innerColor;
+    if (bg !== under) {
+      ctx.fillStyle = bg;
+      ctx.fillRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    }
     const olw = Math.max((2 * bw) / 35, 0.5 / this.cam.zoom);
     ctx.lineWidth = olw;
     ctx.strokeStyle = outline;
@@ -315,7 +345,9 @@ export class Renderer {
       const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));
       if (showDf || o.onlySelectedDataFlows)
         for (const c of n.conns) if (c.kind === 'data_flow' && (showDf && (!o.onlySelectedDataFlows || this.touchesSelection(c)) || o.selectedConn === `${n.path}|${c.key}`)) this.drawConn(c);
+      this.innerColor = bg;
       for (const ch of n.children) this.drawNode(ch);
+      this.innerColor = under;
       if (o.showTransitions) for (const c of n.conns) if (c.kind === 'transition') this.drawConn(c);
     }
     if (portsVisible(n, this.cam.zoom)) this.drawPorts(n, sel);

@@ -117,6 +117,8 @@ export class Store {
   status: string = 'connecting';
   attempt = 0;
   role: string | undefined;
+  /** the name this client gives the server (hello's `client`): the edits it made are its own to undo */
+  clientName = 'rafcon-rs gui';
   machines = new Map<string, MachineState>();
   order: string[] = [];
   current: string | null = null;
@@ -150,12 +152,16 @@ export class Store {
   getVersion = () => this.version;
 
   private notifyPending = false;
+  /** the listeners are told about a change of the user's own (answer at once) rather than a burst of events */
+  urgent = false;
 
   /** Marks the store as changed and tells the listeners (React, the canvas) at once: for the user's own actions. */
   changed() {
     this.version++;
     this.notifyPending = false;
+    this.urgent = true;
     for (const f of this.listeners) f();
+    this.urgent = false;
   }
 
   /** Marks the store as changed; listeners are told once per animation frame at most (bursts of server events). */
@@ -332,9 +338,9 @@ export class Store {
         m.problems = e.problems ?? [];
         break;
       case 'log':
+        // appended in place (a copy per line costs too much while a machine logs a lot)
         this.logs.push({ seq, machine_id: e.machine_id ?? null, path: e.path ?? null, level: e.level, logger: e.logger ?? '', message: e.message, time: e.time ?? null });
-        if (this.logs.length > MAX_LOG) this.logs.splice(0, this.logs.length - MAX_LOG);
-        this.logs = [...this.logs];
+        if (this.logs.length > MAX_LOG + 500) this.logs.splice(0, this.logs.length - MAX_LOG);
         break;
     }
   }
@@ -596,6 +602,16 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/**
+ * The engine mode as the GUI shows it: "run to" (RUN_TO_SELECTED_STATE) only while it runs to the target; once the
+ * execution holds there it is paused, as in RAFCON.
+ */
+export function shownMode(m: MachineState): string {
+  const mode = m.execution.mode;
+  if (m.held && (mode === 'RUN_TO_SELECTED_STATE' || mode === 'RUN_SELECTED_STATE')) return 'PAUSED';
+  return mode;
 }
 
 /** RAFCON's state status (spec 5.14): 1 INACTIVE, 2 ACTIVE, 3 EXECUTE_CHILDREN, 4 WAIT_FOR_NEXT_STATE. */

@@ -38,8 +38,19 @@ export function wsUrlFromPage(loc: Location): string {
   return `${proto}//${loc.host}/ws?token=${encodeURIComponent(token)}`;
 }
 
+/** What the client uses of a WebSocket. */
+export interface SocketLike {
+  readyState: number;
+  onopen: (() => void) | null;
+  onmessage: ((ev: { data: unknown }) => void) | null;
+  onclose: (() => void) | null;
+  onerror: (() => void) | null;
+  send(data: string): void;
+  close(): void;
+}
+
 export class Client {
-  private ws: WebSocket | null = null;
+  private ws: SocketLike | null = null;
   private nextId = 1;
   private pending = new Map<number, Pending>();
   private attempt = 0;
@@ -50,7 +61,18 @@ export class Client {
   role: string | undefined;
   status: LinkStatus = 'connecting';
 
-  constructor(private url: string, private h: ClientHandlers, private clientName = 'rafcon-rs gui') {}
+  constructor(
+    private url: string,
+    private h: ClientHandlers,
+    private clientName = 'rafcon-rs gui',
+    /** makes the socket (a WebSocket, or one that batches messages in a worker) */
+    private socket: (url: string) => SocketLike = (u) => new WebSocket(u) as unknown as SocketLike,
+  ) {}
+
+  /** The name this client gives itself in hello (the server names it in the edits it makes). */
+  get name(): string {
+    return this.clientName;
+  }
 
   start() {
     this.closed = false;
@@ -75,9 +97,9 @@ export class Client {
 
   private open() {
     this.setStatus(this.attempt === 0 && this.lastSeq === null ? 'connecting' : 'reconnecting');
-    let ws: WebSocket;
+    let ws: SocketLike;
     try {
-      ws = new WebSocket(this.url);
+      ws = this.socket(this.url);
     } catch {
       this.scheduleReconnect();
       return;
@@ -139,7 +161,7 @@ export class Client {
     if (this.pingTimer) clearInterval(this.pingTimer);
     // A silent link (no reply to pings) counts as lost: close it so that the reconnect logic takes over.
     this.pingTimer = setInterval(() => {
-      if (!this.ws || this.ws.readyState !== WebSocket.OPEN) return;
+      if (!this.ws || this.ws.readyState !== 1) return;
       if (Date.now() - this.lastHeard > 12000) {
         this.ws.close();
         return;
@@ -163,7 +185,7 @@ export class Client {
 
   /** Sends a command and resolves with its result (rejects with ProtocolError on an error reply). */
   command<T = any>(cmd: string, fields: Record<string, unknown> = {}, timeoutMs = 30000): Promise<T> {
-    if (!this.ws || this.ws.readyState !== WebSocket.OPEN || this.status !== 'connected')
+    if (!this.ws || this.ws.readyState !== 1 || this.status !== 'connected')
       return Promise.reject(new ProtocolError({ code: 'disconnected', message: 'not connected to the server' }));
     const id = this.nextId++;
     return new Promise<T>((resolve, reject) => {

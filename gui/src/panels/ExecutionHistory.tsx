@@ -1,5 +1,7 @@
-// Execution history: the runs, each call and return with its data; clicking an item selects and highlights the state.
-import { useEffect, useState } from 'react';
+// Execution history: the runs, each as RAFCON's tree of calls with their data and outcomes; clicking a call selects its
+// state (or, while the run is replayed, shows the run at that point).
+import { memo, useCallback, useEffect, useRef, useState } from 'react';
+import { CallTree, visibleRows, type CallNode } from '../model/calltree';
 import type { Actions } from '../actions';
 import { showValue } from '../format';
 import type { Run, RunItem, Store } from '../model/store';
@@ -29,14 +31,72 @@ function normaliseItem(x: any, i: number): RunItem {
   };
 }
 
-/** How many items of a run the panel lists (the newest). */
-const SHOWN = 500;
+/** How many rows of a run's call tree the panel shows at most (the newest calls first get cut). */
+const SHOWN = 100;
 
 /** The panel lists calls and returns; start and concurrency records only link them. */
 function isCallOrReturn(x: any): boolean {
   const k = String(x?.kind ?? x?.type ?? 'call');
   return k !== 'start' && k !== 'concurrency';
 }
+
+const data = (d: Record<string, unknown> | null | undefined) =>
+  d && Object.keys(d).length ? Object.entries(d).map(([k, v]) => `${k}=${showValue(v as any)}`).join(', ') : '';
+
+interface RowProps {
+  node: CallNode;
+  version: number;
+  folded: boolean;
+  current: boolean;
+  pick(node: CallNode, at: 'call' | 'return'): void;
+  toggle(index: number): void;
+  from(node: CallNode): void;
+}
+
+/** One call with its return (a row of the tree; re-rendered only when it changes). */
+const CallRow = memo(function CallRow({ node, folded, current, pick, toggle, from }: RowProps) {
+  const c = node.call;
+  const r = node.ret;
+  return (
+    <li className={`hitem callnode ${current ? 'current' : ''}`} data-testid="history-item" data-path={c.path} style={{ paddingLeft: 2 + node.depth * 12 }} onClick={() => pick(node, 'call')}>
+      <span
+        className="twisty"
+        data-testid="call-fold"
+        onClick={(e) => {
+          e.stopPropagation();
+          toggle(node.index);
+        }}
+      >
+        {node.children.length ? (folded ? '▸' : '▾') : ' '}
+      </span>
+      <b>{c.name}</b>
+      {c.container ? <span className="muted"> (children)</span> : null}
+      {r ? (
+        <span className="muted" data-testid="call-outcome" onClick={(e) => (e.stopPropagation(), pick(node, 'return'))}>
+          {' '}
+          → {r.outcome?.name ?? 'returned'}
+        </span>
+      ) : (
+        <span className="muted"> (running)</span>
+      )}
+      {c.id && c.startable && (
+        <button
+          data-testid="history-start-from"
+          className="small"
+          title="start a new run from this point of the history"
+          onClick={(e) => {
+            e.stopPropagation();
+            from(node);
+          }}
+        >
+          ▶ from here
+        </button>
+      )}
+      {data(c.data) && <span className="hdata"> in: {data(c.data)}</span>}
+      {r && data(r.data) && <span className="hdata"> out: {data(r.data)}</span>}
+    </li>
+  );
+});
 
 export function ExecutionHistory({ store, actions }: { store: Store; actions: Actions }) {
   const m = store.machine;
@@ -81,8 +141,6 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
           const label = `run ${ids.length - k}`;
           const replaying = store.replay?.machine === m.id && store.replay.run === id;
           const finished = lr ? !!lr.finished : true;
-          // the panel lists the newest SHOWN items; `shownFrom` is the index of the first in `list`
-          const shownFrom = Math.max(0, list.length - SHOWN);
           return (
             <div key={id} className="run" data-testid="run">
               <div className="runhead" onClick={() => load(id)}>
@@ -102,52 +160,49 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
                   </button>
                 )}
               </div>
-              {isOpen && (
-                <ol className="list small">
-                  {shownFrom > 0 && <li className="muted">… {shownFrom} earlier items</li>}
-                  {list.slice(shownFrom).map((it, i) => (
-                    <li
-                      key={i}
-                      className={`hitem ${it.type} ${replaying && store.replay!.index === shownFrom + i ? 'current' : ''}`}
-                      data-testid="history-item"
-                      onClick={() => {
-                        // while this run is replayed, an item is a point to replay it at
-                        if (replaying) store.replayTo(shownFrom + i);
-                        else store.select([{ type: 'state', path: it.path }]);
-                        actions.canvas?.centre(it.path);
-                      }}
-                    >
-                      <b>{it.type === 'call' ? '→' : '←'}</b> {it.name}
-                      {it.container ? <span className="muted"> (children)</span> : null}
-                      {it.outcome ? <span className="muted"> [{it.outcome.name}]</span> : null}
-                      {it.id && it.startable && (
-                        <button
-                          data-testid="history-start-from"
-                          className="small"
-                          title="start a new run from this point of the history"
-                          onClick={(e) => {
-                            e.stopPropagation();
-                            actions.startFromHistory(id, it.id!);
-                          }}
-                        >
-                          ▶ from here
-                        </button>
-                      )}
-                      {it.data && Object.keys(it.data).length > 0 && (
-                        <span className="hdata">
-                          {' '}
-                          {Object.entries(it.data)
-                            .map(([k2, v]) => `${k2}=${showValue(v)}`)
-                            .join(', ')}
-                        </span>
-                      )}
-                    </li>
-                  ))}
-                </ol>
-              )}
+              {isOpen && <RunTree items={list} replaying={replaying} store={store} actions={actions} runId={id} />}
             </div>
           );
         })}
     </div>
+  );
+}
+
+/** A run's calls as a tree (RAFCON's execution history view); the newest SHOWN rows of it, folded calls remembered. */
+function RunTree({ items, replaying, store, actions, runId }: { items: RunItem[]; replaying: boolean; store: Store; actions: Actions; runId: string }) {
+  const [folded, setFolded] = useState<Set<number>>(new Set());
+  const tree = useRef(new CallTree());
+  tree.current.update(items);
+  const ref = useRef({ store, actions, runId, replaying });
+  ref.current = { store, actions, runId, replaying };
+  const toggle = useCallback(
+    (i: number) =>
+      setFolded((f) => {
+        const n = new Set(f);
+        if (n.has(i)) n.delete(i);
+        else n.add(i);
+        return n;
+      }),
+    [],
+  );
+  const pick = useCallback((node: CallNode, at: 'call' | 'return') => {
+    const { store, actions, replaying } = ref.current;
+    const index = at === 'return' && node.retIndex !== null ? node.retIndex : node.index;
+    // while this run is replayed, a call is a point to replay it at
+    if (replaying) store.replayTo(index);
+    else store.select([{ type: 'state', path: node.call.path }]);
+    actions.canvas?.centre(node.call.path);
+  }, []);
+  const from = useCallback((node: CallNode) => ref.current.actions.startFromHistory(ref.current.runId, node.call.id!), []);
+  const rows = visibleRows(tree.current.roots, folded);
+  const first = Math.max(0, rows.length - SHOWN);
+  const cur = replaying ? store.replay!.index : null;
+  return (
+    <ol className="calltree small" data-testid="call-tree">
+      {first > 0 && <li className="muted">… {first} earlier calls</li>}
+      {rows.slice(first).map((n) => (
+        <CallRow key={n.index} node={n} version={n.version} folded={folded.has(n.index)} current={cur !== null && (cur === n.index || cur === n.retIndex)} pick={pick} toggle={toggle} from={from} />
+      ))}
+    </ol>
   );
 }

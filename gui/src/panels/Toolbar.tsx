@@ -1,6 +1,6 @@
 // Top bar: machine files, undo/redo, new states (click or drag), view modes, execution control, mode and link indicator.
 import type { Actions } from '../actions';
-import type { Store } from '../model/store';
+import { shownMode, type Store } from '../model/store';
 
 const NEW_STATES: [string, string, string][] = [
   ['execution', '+ES', 'execution state'],
@@ -11,7 +11,7 @@ const NEW_STATES: [string, string, string][] = [
 
 export function Toolbar({ store, actions: a }: { store: Store; actions: Actions }) {
   const m = store.machine;
-  const mode = m?.execution.mode ?? '—';
+  const mode = m ? shownMode(m) : '—';
   const v = store.view;
   const viewMode = v.showTransitions && v.showDataFlows ? 'both' : v.showTransitions ? 'logic' : v.showDataFlows ? 'data' : 'none';
   const running = mode === 'STARTED' || mode.startsWith('FORWARD') || mode.startsWith('RUN_') || mode === 'BACKWARD';

@@ -147,17 +147,22 @@ async function selectInTree(page) {
   return page.evaluate(async () => {
     const s = window.__rafcon.store;
     const m = s.machine;
-    // a state three levels down (its ancestors get expanded by selecting it first from the canvas side)
+    // a state three levels down
     const lay = window.__rafconCanvas.layout();
     const deep = lay.nodes.filter((n) => n.depth === 3);
     const pool = deep.length ? deep : lay.nodes.filter((n) => n.parent);
     const times = [];
     for (let i = 0; i < 5; i++) {
       const target = pool[Math.floor(((i + 1) * pool.length) / 7)];
-      s.select([{ type: 'state', path: target.parent.path }]);
+      // a sibling selected: the target's row is shown (its ancestors expanded) and scrolled into view
+      const sibling = target.parent.children.find((c) => c !== target) ?? target.parent;
+      s.select([{ type: 'state', path: sibling.path }]);
       await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 50)));
       const row = document.querySelector(`[data-testid=tree-row][data-path="${CSS.escape(target.path)}"]`);
       if (!row) continue;
+      row.scrollIntoView({ block: 'center' });
+      await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(r, 50))));
+      if (!row.isConnected) continue;
       const t0 = performance.now();
       row.dispatchEvent(new MouseEvent('click', { bubbles: true }));
       await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
@@ -282,7 +287,8 @@ for (const name of names) {
   if (want('pan')) console.log(`${line('redraws per second while panning', (r) => r.pan.fps, '/s')} ${ratio((r) => r.pan.fps).toFixed(2)}× |`);
   if (want('zoom')) console.log(`${line('draw time while zooming, median', (r) => r.zoom.drawMedian, 'ms', 2)} |`);
   if (want('zoom')) console.log(`${line('draw time while zooming, p95', (r) => r.zoom.drawP95, 'ms', 2)} |`);
-  if (want('open')) console.log(`${line('opening until the final layout is drawn', (r) => r.openToFinalMs, 'ms', 0)} |`);
+  if (want('open')) console.log(`${line('opening until the first drawing', (r) => r.firstPaintMs, 'ms', 0)} |`);
+  if (want('open')) console.log(`${line('opening until the server stored the automatic layout (or the first drawing of a stored one)', (r) => r.openToFinalMs, 'ms', 0)} |`);
   if (want('open')) console.log(`${line('first drawing → final layout: largest move (share of the root)', (r) => r.jump, '', 3)} |`);
   if (want('select')) console.log(`${line('tree click until the editor shows the state', (r) => r.selectMs, 'ms')} |`);
   if (want('rename')) console.log(`${line('rename until the tree shows it', (r) => r.renameMs, 'ms')} |`);

@@ -161,3 +161,47 @@ describe('snapping while moving', () => {
     expect(snapMove(b, { x: 4.6, y: 47 }, 1).x).toBe(4); // the parent's inner edge (bw = 4)
   });
 });
+
+describe('new and pasted states land in free space', () => {
+  const rectOf = (e: any) => {
+    const g = (e.state ?? e).meta.gui.editor_gaphas;
+    return { x: g.rel_pos.items[0], y: g.rel_pos.items[1], w: g.size.items[0], h: g.size.items[1] };
+  };
+  const overlaps = (a: { x: number; y: number; w: number; h: number }, b: { x: number; y: number; w: number; h: number }) =>
+    a.x < b.x + b.w && a.x + a.w > b.x && a.y < b.y + b.h && a.y + a.h > b.y;
+
+  it('a state added where another one is lies beside it, not on it', () => {
+    const s = hier('R', meta([0, 0], [400, 300]), [exec('A', meta([150, 100], [80, 80]))]);
+    const l = computeLayout(s);
+    const a = l.byPath.get('R/A')!;
+    // asked for the middle of A
+    const e: any = addStateEdit(l.root, 'execution', { x: a.x + 40, y: a.y + 40 });
+    const r = rectOf(e);
+    expect(overlaps(r, { x: 150, y: 100, w: 80, h: 80 })).toBe(false);
+    expect(r.x >= l.root.bw && r.y >= l.root.bw && r.x + r.w <= 400 - l.root.bw && r.y + r.h <= 300 - l.root.bw).toBe(true);
+  });
+
+  it('a state added without a place avoids every child and the transitions between them', () => {
+    const kids = [exec('A', meta([12, 12], [60, 60])), exec('B', meta([200, 12], [60, 60]))];
+    const s = hier('R', meta([0, 0], [300, 200]), kids, { transitions: [['A', 0, 'B', null]] });
+    const l = computeLayout(s);
+    const e: any = addStateEdit(l.root, 'execution', null);
+    const r = rectOf(e);
+    for (const k of l.root.children) expect(overlaps(r, { x: k.rel.x, y: k.rel.y, w: k.w, h: k.h })).toBe(false);
+    // the transition runs from A's right side to B's left side at y ≈ 12..72: the new state is not on that band
+    const t = l.root.conns.find((c) => c.kind === 'transition')!;
+    const ys = t.points.slice(1, -1).map((p) => p.y - l.root.y);
+    expect(r.y > Math.max(...ys) || r.y + r.h < Math.min(...ys)).toBe(true);
+  });
+
+  it('pasted states keep their arrangement and move off the states they were copied from', () => {
+    const s = hier('R', meta([0, 0], [400, 300]), [exec('A', meta([20, 20], [60, 60])), exec('B', meta([100, 20], [60, 60]))]);
+    const l = computeLayout(s);
+    const clip = copySelection(s, [l.byPath.get('R/A')!.state, l.byPath.get('R/B')!.state]);
+    const e: any = pasteEdits(l.root, clip);
+    const [a, b] = e.edits.filter((x: any) => x.op === 'add_state').map(rectOf);
+    expect(b.x - a.x).toBeCloseTo(80);
+    expect(b.y - a.y).toBeCloseTo(0);
+    for (const k of l.root.children) for (const r of [a, b]) expect(overlaps(r, { x: k.rel.x, y: k.rel.y, w: k.w, h: k.h })).toBe(false);
+  });
+});

@@ -1,5 +1,6 @@
-// React host of the canvas editor: mounts the controller, shows the view-mode bar and the right-click menu.
-import { useEffect, useRef, useState } from 'react';
+// React host of the canvas editor: mounts the controller, shows the view-mode bar and the right-click menu (kept
+// inside the window, closed by Escape or a click elsewhere).
+import { useEffect, useLayoutEffect, useRef, useState } from 'react';
 import type { Actions } from '../actions';
 import type { Store } from '../model/store';
 import { CanvasController, type MenuRequest } from './controller';
@@ -15,6 +16,35 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
     (window as any).__rafconCanvas = c;
     return () => c.dispose();
   }, [store, actions]);
+  const menuRef = useRef<HTMLDivElement>(null);
+  const [menuAt, setMenuAt] = useState<{ left: number; top: number } | null>(null);
+  // the menu opens at the pointer, moved up and left as far as it must to stay inside the window
+  useLayoutEffect(() => {
+    const el = menuRef.current;
+    const canvas = ref.current;
+    if (!menu || !el || !canvas) return setMenuAt(null);
+    const r = canvas.getBoundingClientRect();
+    const pos = menuPosition(r.left + menu.x, r.top + menu.y, el.offsetWidth, el.offsetHeight, window.innerWidth, window.innerHeight);
+    setMenuAt((p) => (p && p.left === pos.left && p.top === pos.top ? p : pos));
+  }, [menu]);
+  useEffect(() => {
+    if (!menu) return;
+    const key = (e: KeyboardEvent) => {
+      if (e.key === 'Escape') {
+        e.stopPropagation();
+        setMenu(null);
+      }
+    };
+    const down = (e: PointerEvent) => {
+      if (!menuRef.current?.contains(e.target as Node)) setMenu(null);
+    };
+    window.addEventListener('keydown', key, true);
+    window.addEventListener('pointerdown', down, true);
+    return () => {
+      window.removeEventListener('keydown', key, true);
+      window.removeEventListener('pointerdown', down, true);
+    };
+  }, [menu]);
   const m = store.machine;
   const hit = menu?.hit;
   const node = hit?.type === 'state' ? hit.node : null;
@@ -38,7 +68,12 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
       <canvas ref={ref} tabIndex={0} data-testid="editor-canvas" />
       {!m && <div className="empty">No state machine open. Use “New” or “Open”.</div>}
       {menu && (
-        <div className="menu" style={{ left: menu.x, top: menu.y }} data-testid="context-menu">
+        <div
+          className="menu"
+          ref={menuRef}
+          style={{ position: 'fixed', left: menuAt?.left ?? 0, top: menuAt?.top ?? 0, maxHeight: window.innerHeight - 2 * MENU_MARGIN, visibility: menuAt ? 'visible' : 'hidden' }}
+          data-testid="context-menu"
+        >
           {item('Add execution state', () => actions.addState('execution', at, node?.container ? node : undefined))}
           {item('Add hierarchy state', () => actions.addState('hierarchy', at, node?.container ? node : undefined))}
           {item('Add preemptive concurrency state', () => actions.addState('preemptive_concurrency', at, node?.container ? node : undefined))}
@@ -72,4 +107,13 @@ export function CanvasView({ store, actions }: { store: Store; actions: Actions 
       )}
     </div>
   );
+}
+
+/** Space kept between a menu and the window's edges (CSS px). */
+const MENU_MARGIN = 4;
+
+/** Where a menu of w×h opened at the pointer (x, y) goes so that all of it lies inside a window of vw×vh. */
+export function menuPosition(x: number, y: number, w: number, h: number, vw: number, vh: number): { left: number; top: number } {
+  const clamp = (p: number, size: number, room: number) => Math.max(MENU_MARGIN, Math.min(p, room - size - MENU_MARGIN));
+  return { left: clamp(x, w, vw), top: clamp(y, h, vh) };
 }

@@ -63,16 +63,69 @@ export function newState(type: 'execution' | ContainerType, id: string, name: st
 export function placeNewChild(container: LNode, at: Pt | null): { rel: Pt; size: Pt } {
   const n = container.children.length;
   const d = defaultChildRect(n, container.w, container.h);
-  const size = { x: d.s, y: d.s };
-  if (at) {
-    let x = at.x - container.x - size.x / 2;
-    let y = at.y - container.y - size.y / 2;
-    const bw = container.bw;
-    x = Math.max(bw, Math.min(container.w - bw - size.x, x));
-    y = Math.max(bw, Math.min(container.h - bw - size.y, y));
-    return { rel: { x, y }, size };
+  let size = { x: d.s, y: d.s };
+  const want = at ? { x: at.x - container.x - size.x / 2, y: at.y - container.y - size.y / 2 } : { x: d.x, y: d.y };
+  // in free space near where it was asked for; smaller when the container is full
+  for (let k = 0; k < 3; k++) {
+    const rel = freeSpot(container, size, want);
+    if (rel) return { rel, size };
+    size = { x: size.x / 2, y: size.y / 2 };
   }
-  return { rel: { x: d.x, y: d.y }, size };
+  return { rel: clampInto(container, { x: d.s, y: d.s }, want), size: { x: d.s, y: d.s } };
+}
+
+/** A position (relative to the container) inside its inner area for a box of `size`, as near `want` as allowed. */
+function clampInto(c: LNode, size: Pt, want: Pt): Pt {
+  const bw = c.bw;
+  return { x: Math.max(bw, Math.min(c.w - bw - size.x, want.x)), y: Math.max(bw, Math.min(c.h - bw - size.y, want.y)) };
+}
+
+/**
+ * The free place nearest `want` (relative to the container's top-left) for a box of `size` inside the container: it
+ * overlaps no child state (with a gap of a tenth of the box around it) and no transition or data flow drawn in the
+ * container; null when there is none.
+ */
+export function freeSpot(c: LNode, size: Pt, want: Pt): Pt | null {
+  const gap = Math.min(size.x, size.y) / 10;
+  const boxes = c.children.map((ch) => ({ x0: ch.rel.x - gap, y0: ch.rel.y - gap, x1: ch.rel.x + ch.w + gap, y1: ch.rel.y + ch.h + gap }));
+  // the connections' segments, relative to the container
+  const segs: [Pt, Pt][] = [];
+  for (const cn of c.conns)
+    for (let i = 1; i < cn.points.length; i++)
+      segs.push([{ x: cn.points[i - 1].x - c.x, y: cn.points[i - 1].y - c.y }, { x: cn.points[i].x - c.x, y: cn.points[i].y - c.y }]);
+  const free = (p: Pt) => {
+    const r = { x0: p.x, y0: p.y, x1: p.x + size.x, y1: p.y + size.y };
+    for (const b of boxes) if (r.x0 < b.x1 && r.x1 > b.x0 && r.y0 < b.y1 && r.y1 > b.y0) return false;
+    for (const [a, b] of segs) if (segmentHitsRect(a, b, { x0: r.x0 - gap, y0: r.y0 - gap, x1: r.x1 + gap, y1: r.y1 + gap })) return false;
+    return true;
+  };
+  const first = clampInto(c, size, want);
+  if (free(first)) return first;
+  const bw = c.bw;
+  const step = Math.min(size.x, size.y) / 4;
+  const cands: Pt[] = [];
+  for (let y = bw; y + size.y <= c.h - bw; y += step) for (let x = bw; x + size.x <= c.w - bw; x += step) cands.push({ x, y });
+  cands.sort((a, b) => Math.hypot(a.x - first.x, a.y - first.y) - Math.hypot(b.x - first.x, b.y - first.y));
+  return cands.find(free) ?? null;
+}
+
+/** Whether the segment a–b crosses or lies in the rectangle. */
+function segmentHitsRect(a: Pt, b: Pt, r: { x0: number; y0: number; x1: number; y1: number }): boolean {
+  // Liang–Barsky clipping of the segment against the rectangle
+  let t0 = 0, t1 = 1;
+  const dx = b.x - a.x, dy = b.y - a.y;
+  const edges: [number, number][] = [[-dx, a.x - r.x0], [dx, r.x1 - a.x], [-dy, a.y - r.y0], [dy, r.y1 - a.y]];
+  for (const [p, q] of edges) {
+    if (p === 0) {
+      if (q < 0) return false;
+    } else {
+      const t = q / p;
+      if (p < 0) t0 = Math.max(t0, t);
+      else t1 = Math.min(t1, t);
+      if (t0 > t1) return false;
+    }
+  }
+  return true;
 }
 
 export function addStateEdit(container: LNode, type: 'execution' | ContainerType, at: Pt | null, name?: string): Edit {
@@ -259,9 +312,25 @@ export function pasteEdits(target: LNode, clip: Clip, at: Pt | null = null): Edi
       y0 = Math.min(y0, rp[1]);
     }
   }
+  let x1 = -Infinity, y1 = -Infinity;
+  for (const s of clip.states) {
+    const g = (s.meta as any)?.gui?.editor_gaphas;
+    const rp = g?.rel_pos?.items, sz = g?.size?.items;
+    if (Array.isArray(rp) && Array.isArray(sz)) {
+      x1 = Math.max(x1, rp[0] + sz[0]);
+      y1 = Math.max(y1, rp[1] + sz[1]);
+    }
+  }
   let shift: Pt = { x: 0, y: 0 };
-  if (at && isFinite(x0)) shift = { x: at.x - target.x - x0, y: at.y - target.y - y0 };
-  else if (isFinite(x0)) shift = { x: 2 * target.bw, y: 2 * target.bw };
+  if (isFinite(x0)) {
+    // the pasted states keep their arrangement, moved as one box to the free place nearest the pointer (or the
+    // place they were copied from)
+    const want = at ? { x: at.x - target.x, y: at.y - target.y } : { x: x0, y: y0 };
+    const box = { x: isFinite(x1) ? x1 - x0 : 0, y: isFinite(y1) ? y1 - y0 : 0 };
+    const spot = box.x > 0 && box.y > 0 ? freeSpot(target, box, want) : null;
+    const to = spot ?? (at ? want : { x: 2 * target.bw, y: 2 * target.bw });
+    shift = { x: to.x - x0, y: to.y - y0 };
+  }
   let idx = target.children.length;
   for (const s of clip.states) {
     const id = taken.has(s.id) ? newStateId(taken) : s.id;

@@ -417,7 +417,8 @@ export class Store {
     m.auto = quickLayout(m.model.root);
     if (typeof window !== 'undefined') (window as any).__rafconAutoLayoutMs = performance.now() - t0;
     m.modelVersion++;
-    if (this.role === 'editor') queueMicrotask(() => this.writeAutoLayout(m, m.auto, true));
+    // stored after the first drawing (building and sending 5,000 set_meta edits would delay it)
+    if (this.role === 'editor') afterPaint(() => this.writeAutoLayout(m, m.auto, true));
   }
 
   /** Lays out the current machine anew (RAFCON's "Auto Layout"), as one undoable edit. */
@@ -602,6 +603,13 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** Runs `f` once the next frame has been drawn (in a browser), else after the current task. */
+function afterPaint(f: () => void) {
+  if (typeof requestAnimationFrame === 'undefined') queueMicrotask(f);
+  // two frames: the canvas may be mounted only in the next one
+  else requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(f, 0)));
 }
 
 /**

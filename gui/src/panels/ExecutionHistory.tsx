@@ -13,6 +13,13 @@ interface ServerRun {
   outcome?: { id: number; name: string } | null;
 }
 
+/** A run's start in ms since the epoch, from seconds, ms or a date string (unknown: 0). */
+function startMs(t: string | number | null | undefined): number {
+  if (typeof t === 'number') return t < 1e11 ? t * 1000 : t;
+  if (typeof t === 'string') return Date.parse(t) || 0;
+  return 0;
+}
+
 /** Items of get_history in whatever shape the server sends them, reduced to call/return records. */
 function normaliseItem(x: any, i: number): RunItem {
   const type = String(x.type ?? x.kind ?? x.call_type ?? '').toLowerCase().includes('return') ? 'return' : 'call';
@@ -118,7 +125,11 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
   }, [m?.id, last?.run_id, lastDone, store.status]);
   if (!m) return <div className="muted">no machine</div>;
   const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
-  const ids = [...new Set([...server.map((r) => r.run_id), ...m.runs.map((r) => r.run_id)])];
+  // the runs the server keeps and those seen live, oldest first (by their start)
+  const started = new Map<string, number>();
+  for (const r of server) started.set(r.run_id, startMs(r.started));
+  for (const r of m.runs) started.set(r.run_id, startMs(r.started));
+  const ids = [...started.keys()].sort((a, b) => started.get(a)! - started.get(b)!);
   const load = (id: string) => {
     setOpen(open === id ? null : id);
     const lr = live.get(id);

@@ -200,3 +200,223 @@ test('"run to" shows its mode while running to the target, and paused once the e
     await s.close();
   }
 });
+
+test('the side panels and the log panel are resized by dragging their edge and folded, and keep that after a reload', async () => {
+  const s = await session([fixtureFolder('counter')], { viewport: { width: 1400, height: 800 } });
+  const { page } = s;
+  try {
+    const width = async (sel) => (await page.locator(sel).boundingBox()).width;
+    const left0 = await width('[data-testid=panel-left]');
+    const canvas0 = await width('[data-testid=editor-canvas]');
+    const sp = await page.locator('[data-testid=split-left]').boundingBox();
+    await page.mouse.move(sp.x + sp.width / 2, sp.y + 200);
+    await page.mouse.down();
+    await page.mouse.move(sp.x + sp.width / 2 + 150, sp.y + 200, { steps: 5 });
+    await page.mouse.up();
+    const left1 = await width('[data-testid=panel-left]');
+    assert.ok(Math.abs(left1 - left0 - 150) < 3, `left panel ${left0} → ${left1}`);
+    // the log panel taller: dragged up by 200 px
+    const h0 = (await page.locator('[data-testid=panel-bottom]').boundingBox()).height;
+    const sb = await page.locator('[data-testid=split-bottom]').boundingBox();
+    await page.mouse.move(sb.x + 300, sb.y + sb.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(sb.x + 300, sb.y + sb.height / 2 - 200, { steps: 5 });
+    await page.mouse.up();
+    const h1 = (await page.locator('[data-testid=panel-bottom]').boundingBox()).height;
+    assert.ok(Math.abs(h1 - h0 - 200) < 3, `log panel ${h0} → ${h1}`);
+    // folding the right panel gives its room to the canvas
+    await page.click('[data-testid=fold-right]');
+    await waitFor(async () => (await width('[data-testid=panel-right]')) < 30, { what: 'the folded right panel' });
+    await waitFor(async () => (await width('[data-testid=editor-canvas]')) > canvas0 - 150 + 250, { what: 'the wider canvas' });
+    // after a reload the sizes are as the user left them
+    await page.reload();
+    await page.waitForSelector('[data-testid=link].link-connected');
+    assert.ok(Math.abs((await width('[data-testid=panel-left]')) - left1) < 3);
+    assert.ok((await width('[data-testid=panel-right]')) < 30);
+    await page.click('[data-testid=fold-right]');
+    await waitFor(async () => (await width('[data-testid=panel-right]')) > 200, { what: 'the unfolded right panel' });
+  } finally {
+    await s.close();
+  }
+});
+
+test('the script editor indents Python by 4 spaces and can take the whole window', async () => {
+  const s = await session([fixtureFolder('counter')], { viewport: { width: 1280, height: 720 } });
+  const { page } = s;
+  try {
+    await clickTree(page, 'CNTDMO/INCRBB');
+    const editor = page.locator('[data-testid=script-editor] .cm-content');
+    await editor.waitFor();
+    await editor.click();
+    await page.keyboard.press('Control+End');
+    await page.keyboard.press('Tab');
+    const doc = () => page.locator('[data-testid=script-editor] .cm-content').evaluate((e) => e.cmView?.view?.state.doc.toString() ?? [...e.querySelectorAll('.cm-line')].map((l) => l.textContent).join('\n'));
+    const lines = (await doc()).split('\n');
+    assert.equal(lines.at(-1), '    ', `last line ${JSON.stringify(lines.at(-1))}`);
+    // the editor keeps the focus: typing goes on in it
+    await page.keyboard.type('pass');
+    assert.equal((await doc()).split('\n').at(-1), '    pass');
+    const small = await page.locator('[data-testid=script-editor]').boundingBox();
+    await page.click('[data-testid=script-maximize]');
+    const big = await page.locator('[data-testid=script-editor]').boundingBox();
+    assert.ok(big.width > 1200 && big.height > 600, `maximized editor ${JSON.stringify(big)} (was ${JSON.stringify(small)})`);
+    await page.keyboard.press('Escape');
+    await waitFor(async () => (await page.locator('[data-testid=script-editor]').boundingBox()).width < 600, { what: 'the editor back in the panel' });
+  } finally {
+    await s.close();
+  }
+});
+
+/** A second page on the same server: another user (its own client name). */
+async function secondUser(s) {
+  const b = await openGui(browser, s.srv.url);
+  await waitFor(() => storeEval(b.page, (x) => !!x.machine), { what: 'the machine in the second page' });
+  return b;
+}
+
+test('two users editing one script: the second save finds the first one’s and shows both instead of writing over it', async () => {
+  const s = await session([fixtureFolder('counter')]);
+  const b = await secondUser(s);
+  try {
+    const script = (page) => storeEval(page, (x) => x.machine.model.root.kind.states.INCRBB.kind.script);
+    const typeAtEnd = async (page, text) => {
+      const ed = page.locator('[data-testid=script-editor] .cm-content');
+      await ed.waitFor();
+      await ed.click();
+      await page.keyboard.press('Control+End');
+      await page.keyboard.type(text);
+    };
+    for (const p of [s.page, b.page]) await clickTree(p, 'CNTDMO/INCRBB');
+    await typeAtEnd(s.page, '# from A\n');
+    await typeAtEnd(b.page, '# from B\n');
+    await b.page.click('[data-testid=script-save]');
+    await waitFor(async () => (await script(s.page)).includes('# from B'), { what: 'B’s save reaching A' });
+    await s.page.click('[data-testid=script-save]');
+    await s.page.waitForSelector('[data-testid=script-conflict]');
+    assert.match(await s.page.textContent('[data-testid=conflict-theirs]'), /# from B/);
+    assert.match(await s.page.textContent('[data-testid=conflict-mine]'), /# from A/);
+    // nothing was written over B's text
+    await s.page.waitForTimeout(300);
+    assert.ok(!(await script(b.page)).includes('# from A'), 'B’s script is kept');
+    // A decides to keep theirs… no: to write A's text
+    await s.page.click('[data-testid=conflict-keep-mine]');
+    await waitFor(async () => (await script(b.page)).includes('# from A'), { what: 'A’s text saved' });
+  } finally {
+    await b.context.close();
+    await s.close();
+  }
+});
+
+test('undo takes back the user’s own edits, not another user’s; the history says who did what, naming states by name', async () => {
+  const s = await session([fixtureFolder('counter')]);
+  const b = await secondUser(s);
+  try {
+    await clickTree(s.page, 'CNTDMO/INCRBB');
+    await s.page.fill('[data-testid=state-name]', 'Count up');
+    await s.page.press('[data-testid=state-name]', 'Enter');
+    await waitFor(async () => (await storeEval(b.page, (x) => x.machine.undo.length)) === 1, { what: 'the edit reaching B' });
+    // B cannot undo A's rename: the history names A as the one who made it
+    await b.page.click('[data-tab=history]');
+    const entry = await b.page.textContent('[data-testid=undo-list] li');
+    const aName = await storeEval(s.page, (x) => x.clientName);
+    assert.ok(entry.includes(aName), `B's history entry: ${entry}`);
+    assert.match(entry, /Count up/);
+    assert.doesNotMatch(entry, /CNTDMO|INCRBB/);
+    assert.equal(await b.page.isDisabled('[data-testid=hist-undo]'), true);
+    await b.page.locator('[data-testid=editor-canvas]').click({ position: { x: 5, y: 5 } });
+    await b.page.keyboard.press('Control+z');
+    await b.page.waitForTimeout(500);
+    assert.equal(await storeEval(s.page, (x) => x.machine.model.root.kind.states.INCRBB.name), 'Count up', 'B’s Ctrl-Z did not undo A’s edit');
+    // A's own history says "you", and A's undo takes the rename back
+    await s.page.click('[data-tab=history]');
+    assert.match(await s.page.textContent('[data-testid=undo-list] li'), /you/);
+    await s.page.click('[data-testid=hist-undo]');
+    await waitFor(async () => (await storeEval(b.page, (x) => x.machine.model.root.kind.states.INCRBB.name)) === 'Increment', { what: 'A’s undo' });
+  } finally {
+    await b.context.close();
+    await s.close();
+  }
+});
+
+test('a new state added to a container lands in free space, not on its states or transitions', async () => {
+  const s = await session([fixtureFolder('counter')]);
+  const { page } = s;
+  try {
+    await clickTree(page, 'CNTDMO');
+    const before = await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states));
+    for (let i = 0; i < 3; i++) {
+      const n = before.length + i;
+      await page.click('[data-testid=add-execution]');
+      await waitFor(async () => (await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states).length)) === n + 1, { what: 'the new state' });
+    }
+    const boxes = await storeEval(page, (x) => {
+      const l = x.layout(x.machine);
+      return l.root.children.map((c) => ({ id: c.id, x: c.x, y: c.y, w: c.w, h: c.h }));
+    });
+    const added = boxes.filter((b) => !before.includes(b.id));
+    assert.equal(added.length, 3);
+    for (const a of added)
+      for (const o of boxes)
+        if (o !== a) assert.ok(a.x + a.w <= o.x || o.x + o.w <= a.x || a.y + a.h <= o.y || o.y + o.h <= a.y, `${a.id} overlaps ${o.id}`);
+  } finally {
+    await s.close();
+  }
+});
+
+const overlap = (a, b) => a.x0 < b.x1 - 1e-9 && b.x0 < a.x1 - 1e-9 && a.y0 < b.y1 - 1e-9 && b.y0 < a.y1 - 1e-9;
+
+test('a container’s name is drawn above its children, also when a child is moved up under it', async () => {
+  const s = await session([fixtureFolder('counter')], { viewport: { width: 1400, height: 900 } });
+  const { page } = s;
+  try {
+    await page.evaluate(() => (window.__rafconCollect = true));
+    await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+    await page.waitForTimeout(300);
+    // the user drags Init up to the top of the container, into the name's box
+    const root = await nodeGeom(page, 'CNTDMO');
+    const init = await nodeGeom(page, 'CNTDMO/INITAA');
+    const from = await canvasPoint(page, { x: init.x + init.w / 2, y: init.y + init.h / 2 });
+    const to = await canvasPoint(page, { x: init.x + init.w / 2, y: root.y + root.h * 0.12 + init.h / 2 });
+    await page.mouse.move(from.x, from.y);
+    await page.mouse.down();
+    await page.mouse.move(to.x, to.y, { steps: 8 });
+    await page.mouse.up();
+    await waitFor(async () => (await nodeGeom(page, 'CNTDMO/INITAA')).y < init.y - 1, { what: 'Init moved up' });
+    await page.waitForTimeout(300);
+    const d = await page.evaluate(() => window.__rafconDraw);
+    const name = d.texts.find((t) => t.kind === 'name' && t.path === 'CNTDMO');
+    assert.ok(name, 'the root’s name is drawn');
+    const kids = await storeEval(page, (x) => x.layout(x.machine).root.children.map((c) => ({ path: c.path, x0: c.x, y0: c.y, x1: c.x + c.w, y1: c.y + c.h })));
+    for (const k of kids) assert.ok(!overlap(name, k), `the name ${JSON.stringify(name)} runs into ${k.path} ${JSON.stringify(k)}`);
+    // and it is not drawn larger than the band the automatic layout leaves for a name (2.5 border widths)
+    assert.ok(name.y1 - name.y0 <= ((2.5 * Math.min(root.w, root.h)) / 25) * 1.2, `name height ${name.y1 - name.y0}`);
+  } finally {
+    await s.close();
+  }
+});
+
+test('the values shown after a run leave the port names readable', async () => {
+  const s = await session([fixtureFolder('counter')], { viewport: { width: 1400, height: 900 } });
+  const { page } = s;
+  try {
+    await page.evaluate(() => (window.__rafconCollect = true));
+    const frame = async () => {
+      await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
+      await page.waitForTimeout(300);
+      return page.evaluate(() => window.__rafconDraw);
+    };
+    let d;
+    // after a run the data ports show their last values beside their names
+    await page.click('[data-testid=exec-start]');
+    await waitFor(async () => (await mode(page)) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
+    await clickTree(page, 'CNTDMO/INCRBB');
+    d = await frame();
+    const values = d.texts.filter((t) => t.kind === 'value');
+    const labels = d.texts.filter((t) => t.kind === 'label');
+    assert.ok(values.length >= 2, `${values.length} values drawn`);
+    for (const v of values)
+      for (const l of labels) if (l.path === v.path) assert.ok(!overlap(v, l), `the value of ${v.path} ${v.key} covers the name of ${l.key}`);
+  } finally {
+    await s.close();
+  }
+});

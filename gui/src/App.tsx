@@ -1,5 +1,6 @@
-// The window layout as in RAFCON: toolbar and tabs on top, trees left, canvas centre, state editor right, logs below.
-import { useEffect, useState } from 'react';
+// The window layout as in RAFCON: toolbar and tabs on top, trees left, canvas centre, state editor right, logs below;
+// the side panels and the log panel can be resized (drag their edge) and folded, and keep their sizes across reloads.
+import { useEffect, useRef, useState, type PointerEvent as ReactPointerEvent } from 'react';
 import type { Actions } from './actions';
 import { CanvasView as CanvasViewPanel } from './canvas/CanvasView';
 import { live, useStore } from './hooks';
@@ -35,9 +36,87 @@ const Toolbar = live(ToolbarPanel, 100);
 
 type LeftTab = 'tree' | 'libraries' | 'globals' | 'history' | 'execution' | 'problems';
 
+/** Sizes (CSS px) and folding of the panels around the canvas. */
+export interface PanelSizes {
+  left: number;
+  right: number;
+  bottom: number;
+  leftFolded: boolean;
+  rightFolded: boolean;
+  bottomFolded: boolean;
+}
+
+const PANELS_KEY = 'rafcon-rs.panels';
+const DEFAULT_PANELS: PanelSizes = { left: 270, right: 330, bottom: 170, leftFolded: false, rightFolded: false, bottomFolded: false };
+/** width or height of a folded panel: room for its unfold button */
+const FOLDED = 22;
+const MIN_PANEL = 120;
+
+/** A panel's new size while its edge is dragged by `delta` px, kept between MIN_PANEL and most of the window. */
+export function dragSize(start: number, delta: number, windowSize: number): number {
+  return Math.round(Math.max(MIN_PANEL, Math.min(windowSize * 0.75, start + delta)));
+}
+
+function loadPanels(): PanelSizes {
+  try {
+    return { ...DEFAULT_PANELS, ...JSON.parse(localStorage.getItem(PANELS_KEY) ?? '{}') };
+  } catch {
+    return DEFAULT_PANELS;
+  }
+}
+
+/** The bar between two panels: dragging it resizes the panel on its `side`. */
+function Splitter({ side, sizes, set }: { side: 'left' | 'right' | 'bottom'; sizes: PanelSizes; set(p: PanelSizes): void }) {
+  const drag = useRef<{ at: number; size: number } | null>(null);
+  const folded = sizes[`${side}Folded`];
+  const vertical = side !== 'bottom';
+  const down = (e: ReactPointerEvent) => {
+    if (folded) return;
+    (e.target as HTMLElement).setPointerCapture(e.pointerId);
+    drag.current = { at: vertical ? e.clientX : e.clientY, size: sizes[side] };
+  };
+  const move = (e: ReactPointerEvent) => {
+    const d = drag.current;
+    if (!d) return;
+    const now = vertical ? e.clientX : e.clientY;
+    // the left panel grows to the right, the right and bottom panels grow towards the canvas
+    const delta = side === 'left' ? now - d.at : d.at - now;
+    set({ ...sizes, [side]: dragSize(d.size, delta, vertical ? window.innerWidth : window.innerHeight) });
+  };
+  return (
+    <div
+      className={`splitter ${vertical ? 'v' : 'h'} ${folded ? 'off' : ''}`}
+      data-testid={`split-${side}`}
+      title={folded ? '' : 'drag to resize'}
+      onPointerDown={down}
+      onPointerMove={move}
+      onPointerUp={() => (drag.current = null)}
+    />
+  );
+}
+
+function FoldButton({ side, sizes, set }: { side: 'left' | 'right' | 'bottom'; sizes: PanelSizes; set(p: PanelSizes): void }) {
+  const k = `${side}Folded` as const;
+  const folded = sizes[k];
+  const icon = side === 'left' ? (folded ? '»' : '«') : side === 'right' ? (folded ? '«' : '»') : folded ? '︽' : '︾';
+  return (
+    <button className={`fold fold-${side}`} data-testid={`fold-${side}`} title={folded ? 'show the panel' : 'fold the panel'} onClick={() => set({ ...sizes, [k]: !folded })}>
+      {icon}
+    </button>
+  );
+}
+
 export function App({ store, actions }: { store: Store; actions: Actions }) {
   useStore(store, 250);
   const [left, setLeft] = useState<LeftTab>('tree');
+  const [sizes, setSizesState] = useState<PanelSizes>(loadPanels);
+  const setSizes = (p: PanelSizes) => {
+    setSizesState(p);
+    localStorage.setItem(PANELS_KEY, JSON.stringify(p));
+  };
+  const lw = sizes.leftFolded ? FOLDED : sizes.left;
+  const rw = sizes.rightFolded ? FOLDED : sizes.right;
+  const bh = sizes.bottomFolded ? FOLDED : sizes.bottom;
   useEffect(() => installShortcuts(store, actions), [store, actions]);
   const tabs: [LeftTab, string][] = [
     ['tree', 'State machine'],
@@ -50,11 +129,12 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
   const problems = store.machine?.problems ?? [];
   const errors = problems.filter((p) => p.severity === 'error').length;
   return (
-    <div className="app">
+    <div className="app" style={{ gridTemplateRows: `auto auto 1fr 5px ${bh}px` }}>
       <Toolbar store={store} actions={actions} />
       <Tabs store={store} actions={actions} />
-      <div className="main">
-        <div className="left panel">
+      <div className="main" style={{ gridTemplateColumns: `${lw}px 5px 1fr 5px ${rw}px` }}>
+        <div className={`left panel ${sizes.leftFolded ? 'folded' : ''}`} data-testid="panel-left">
+          <FoldButton side="left" sizes={sizes} set={setSizes} />
           <div className="paneltabs">
             {tabs.map(([k, label]) => (
               <button key={k} className={left === k ? 'on' : ''} data-tab={k} onClick={() => setLeft(k)}>
@@ -76,15 +156,20 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
             {left === 'problems' && <Problems store={store} actions={actions} />}
           </div>
         </div>
+        <Splitter side="left" sizes={sizes} set={setSizes} />
         <div className="centre">
           <ReplayBar store={store} />
           <CanvasView store={store} actions={actions} />
         </div>
-        <div className="right panel">
+        <Splitter side="right" sizes={sizes} set={setSizes} />
+        <div className={`right panel ${sizes.rightFolded ? 'folded' : ''}`} data-testid="panel-right">
+          <FoldButton side="right" sizes={sizes} set={setSizes} />
           <StateEditor store={store} actions={actions} />
         </div>
       </div>
-      <div className="bottom panel">
+      <Splitter side="bottom" sizes={sizes} set={setSizes} />
+      <div className={`bottom panel ${sizes.bottomFolded ? 'folded' : ''}`} data-testid="panel-bottom">
+        <FoldButton side="bottom" sizes={sizes} set={setSizes} />
         <LogView store={store} />
       </div>
       {store.dialog && (

@@ -2,7 +2,7 @@
 import { addStateEdit, copySelection, freeId, groupEdit, pasteEdits, removeEdits, ungroupEdit, uniqueName, type Clip } from './model/edits';
 import { parentPath, type LNode } from './model/layout';
 import type { Pt } from './model/meta';
-import type { Store } from './model/store';
+import { otherUsersEdit, type Store } from './model/store';
 import { parentFolder } from './panels/FileDialog';
 import { isContainer, type ContainerType, type Json } from './model/types';
 
@@ -163,12 +163,18 @@ export class Actions {
 
   undo() {
     const m = this.m();
-    if (m) this.s.cmd('undo', { machine_id: m.id });
+    if (!m) return;
+    const other = otherUsersEdit(m, 'undo', this.s.clientName);
+    if (other) return this.s.toast('error', `the newest edit (${m.undo.at(-1)}) was made by ${other}: it is theirs to undo`);
+    this.s.cmd('undo', { machine_id: m.id });
   }
 
   redo() {
     const m = this.m();
-    if (m) this.s.cmd('redo', { machine_id: m.id });
+    if (!m) return;
+    const other = otherUsersEdit(m, 'redo', this.s.clientName);
+    if (other) return this.s.toast('error', `the newest undone edit (${m.redo.at(-1)}) was made by ${other}: it is theirs to redo`);
+    this.s.cmd('redo', { machine_id: m.id });
   }
 
   save() {

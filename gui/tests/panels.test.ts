@@ -7,7 +7,11 @@ import { CallTree, callTree, visibleRows } from '../src/model/calltree';
 import { shownMode, type MachineState, type RunItem } from '../src/model/store';
 import { namePath } from '../src/panels/LogView';
 import { treeRows } from '../src/panels/StateTree';
-import { exec, hier } from './helpers';
+import { exec, hier, meta } from './helpers';
+import { saveDecision } from '../src/panels/ScriptEditor';
+import { dragSize } from '../src/App';
+import { nameHeight } from '../src/canvas/renderer';
+import { computeLayout } from '../src/model/layout';
 
 const machine = () => hier('R', null, [hier('A', null, [exec('A1', null), exec('A2', null)]), exec('B', null)]);
 
@@ -110,5 +114,37 @@ describe('menus stay inside the window', () => {
   it('keeps the top left corner inside a window smaller than the menu', () => {
     const p = menuPosition(50, 300, 220, 900, 1200, 600);
     expect(p.top).toBeGreaterThanOrEqual(0);
+  });
+});
+
+describe('saving a script two users edit', () => {
+  it('saves when the server still has the text the editing began from', () => {
+    expect(saveDecision('a', 'a', 'b')).toBe('save');
+  });
+  it('finds a conflict when someone else saved meanwhile', () => {
+    expect(saveDecision('a', 'c', 'b')).toBe('conflict');
+  });
+  it('has nothing to save when both came to the same text', () => {
+    expect(saveDecision('a', 'b', 'b')).toBe('nothing');
+  });
+});
+
+describe('resizing panels', () => {
+  it('follows the pointer, not below a minimum nor over three quarters of the window', () => {
+    expect(dragSize(270, 100, 1600)).toBe(370);
+    expect(dragSize(270, -500, 1600)).toBe(120);
+    expect(dragSize(270, 5000, 1600)).toBe(1200);
+  });
+});
+
+describe('container names', () => {
+  it('are fitted into the band above their children', () => {
+    const root = computeLayout(hier('R', meta([0, 0], [400, 300]), [exec('A', meta([20, 60], [80, 80]))]));
+    expect(root.root.nameSize.y).toBeCloseTo(120);
+    expect(nameHeight(root.root)).toBeLessThan(60 - root.root.nameRel.y);
+  });
+  it('keep their name box when no child lies under it', () => {
+    const l = computeLayout(hier('R', meta([0, 0], [400, 300]), [exec('A', meta([20, 200], [80, 80]))]));
+    expect(nameHeight(l.root)).toBeCloseTo(l.root.nameSize.y);
   });
 });

@@ -1,7 +1,8 @@
 // Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
 import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
-import { problemMarks, Store } from '../src/model/store';
+import { otherUsersEdit, problemMarks, Store } from '../src/model/store';
+import { describe as describeEdit } from '../src/panels/ModificationHistory';
 import type { MachineInfo } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
 
@@ -280,5 +281,45 @@ describe('dialogs of running states', () => {
     const s = new Store();
     s.handleMessage({ type: 'snapshot', seq: 3, resync: false, machines: [machine()], global_variables: {}, libraries: [], dialogs: [q(5)] });
     expect(s.questions.map((x) => x.id)).toEqual([5]);
+  });
+});
+
+describe('each user undoes their own edits', () => {
+  const edit = (s: Store, seq: number, change: string, by: string, u: number, r: number) =>
+    s.handleMessage(ev(seq, { kind: 'edit', change, description: `edit ${seq}`, scope: null, dirty: true, undo_count: u, redo_count: r, by }));
+  it('knows who made the newest edit: another user’s is not this client’s to undo', () => {
+    const s = storeWith();
+    s.clientName = 'me';
+    edit(s, 11, 'edit', 'me', 1, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+    edit(s, 12, 'edit', 'them', 2, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBe('them');
+    expect(s.machine!.undoBy).toEqual(['me', 'them']);
+  });
+  it('moves the maker along with an undone edit to the redo list and back', () => {
+    const s = storeWith();
+    edit(s, 11, 'edit', 'them', 1, 0);
+    edit(s, 12, 'undo', 'them', 0, 1);
+    expect(s.machine!.undoBy).toEqual([]);
+    expect(otherUsersEdit(s.machine!, 'redo', 'me')).toBe('them');
+    edit(s, 13, 'redo', 'them', 1, 0);
+    expect(s.machine!.undoBy).toEqual(['them']);
+  });
+  it('the running machine’s own edits and edits from before the client connected can be undone by anyone', () => {
+    const s = storeWith({ ...machine(), undo: ['old edit'] });
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+    edit(s, 11, 'edit', 'script', 2, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+  });
+});
+
+describe('the modification history names states by name', () => {
+  it('replaces the state paths in an edit’s description by paths of names', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const sing = stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name;
+    expect(describeEdit(m, 'rename GLSUJY/PXTKIH to "x"')).toBe(`rename “${sing}” to "x"`);
+    expect(describeEdit(m, 'add transition in GLSUJY')).toBe(`add transition in “${m.model.root.name}”`);
+    expect(describeEdit(m, 'nothing here')).toBe('nothing here');
   });
 });

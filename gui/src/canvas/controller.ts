@@ -219,7 +219,7 @@ export class CanvasController {
     const ms = performance.now() - t0;
     if (lay && m) this.noteFinalLayout(lay, m, ms);
     this.onFrame?.(ms);
-    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined, texts: this.renderer.collect ? this.renderer.texts : undefined };
   }
 
   private drawnKey = '';

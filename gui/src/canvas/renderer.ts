@@ -118,7 +118,7 @@ function wrap(ctx: CanvasRenderingContext2D, words: string[], fs: number, maxW: 
 export function fitName(ctx: CanvasRenderingContext2D, n: LNode): { fs: number; lines: string[] } {
   const text = n.state.name;
   const bw = n.nameSize.x * 0.98;
-  const bh = n.nameSize.y * 0.98;
+  const bh = nameHeight(n) * 0.98;
   const c = n.nameFit;
   if (c && c.text === text && c.w === bw && c.h === bh) return c;
   const words = text.split(/\s+/).filter(Boolean);
@@ -139,6 +139,29 @@ export function fitName(ctx: CanvasRenderingContext2D, n: LNode): { fs: number; 
   return n.nameFit;
 }
 
+/** The height of a container's name at most, in border widths (the band the automatic layout leaves for it). */
+const CONTAINER_NAME_BWS = 2.5;
+
+/**
+ * The height a state's name is fitted into: its name box; for a container at most 2.5 border widths and only the band
+ * above its children (RAFCON fits a container's name into 40 % of its height and draws its children over it; here the
+ * name stays readable above them), but never less than 1.5 border widths.
+ */
+export function nameHeight(n: LNode): number {
+  let h = n.nameSize.y;
+  if (n.container) h = Math.min(h, CONTAINER_NAME_BWS * n.bw);
+  if (n.children.length) {
+    let top = Infinity;
+    for (const c of n.children) {
+      // only children lying below the name box's top and across its width limit it
+      if (c.rel.x < n.nameRel.x + n.nameSize.x && c.rel.x + c.w > n.nameRel.x && c.rel.y + c.h > n.nameRel.y) top = Math.min(top, c.rel.y);
+    }
+    const band = top - n.nameRel.y - 0.1 * n.bw;
+    if (band < h) h = Math.max(band, Math.min(h, 1.5 * n.bw));
+  }
+  return h;
+}
+
 function portColor(p: LPort): string {
   if (p.kind === 'outcome') return p.id === -1 ? COLORS.aborted : p.id === -2 ? COLORS.preempted : COLORS.outcome;
   if (p.kind === 'income') return COLORS.outcome;
@@ -156,6 +179,8 @@ export class Renderer {
   /** when set, the paths of the states drawn in the last frame are collected (tests) */
   collect = false;
   drawn: string[] = [];
+  /** with `collect`: the boxes (canvas units) of the texts drawn in the last frame: names, port labels, values */
+  texts: { kind: 'name' | 'label' | 'value'; path: string; key?: string; x0: number; y0: number; x1: number; y1: number }[] = [];
   stats: DrawStats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
   private ctx: CanvasRenderingContext2D;
   private cam: Camera = { x: 0, y: 0, zoom: 1 };
@@ -202,6 +227,7 @@ export class Renderer {
     this.o = o;
     this.stats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
     this.drawn = [];
+    this.texts = [];
     this.lastFont = '';
     this.innerColor = '';
     ctx.setTransform(1, 0, 0, 1, 0, 0);
@@ -408,6 +434,12 @@ export class Renderer {
     ctx.textBaseline = 'top';
     const x = (n.x + n.nameRel.x + n.nameSize.x * 0.01 - this.cam.x) * z;
     let y = (n.y + n.nameRel.y + n.nameSize.y * 0.01 - this.cam.y) * z;
+    if (this.collect) {
+      const x0 = n.x + n.nameRel.x + n.nameSize.x * 0.01;
+      const y0 = n.y + n.nameRel.y + n.nameSize.y * 0.01;
+      const w = Math.max(...f.lines.map((l) => textWidth(ctx, l))) * f.fs;
+      this.texts.push({ kind: 'name', path: n.path, x0, y0, x1: x0 + w, y1: y0 + f.lines.length * f.fs * 1.15 });
+    }
     for (const l of f.lines) {
       ctx.fillText(l, x, y);
       y += px * 1.15;
@@ -513,6 +545,11 @@ export class Renderer {
     ctx.lineTo(a.x + d.x * h * 0.4 - perp.x * half, a.y + d.y * h * 0.4 - perp.y * half);
     ctx.closePath();
     ctx.stroke();
+    if (this.collect) {
+      // the tag without its pointed start: where the name is written
+      const t0 = { x: a.x + d.x * h * 0.4, y: a.y + d.y * h * 0.4 };
+      this.texts.push({ kind: 'label', path: p.node.path, key: p.key, x0: Math.min(t0.x, b.x) - Math.abs(perp.x) * half, y0: Math.min(t0.y, b.y) - Math.abs(perp.y) * half, x1: Math.max(t0.x, b.x) + Math.abs(perp.x) * half, y1: Math.max(t0.y, b.y) + Math.abs(perp.y) * half });
+    }
     this.screen();
     ctx.fillStyle = col;
     this.font(px);
@@ -531,7 +568,10 @@ export class Renderer {
     }
     ctx.textAlign = 'left';
     ctx.textBaseline = 'alphabetic';
-    if (value !== undefined) this.drawValue(b, d, h, value);
+    if (value !== undefined) {
+      this.drawValue(b, d, h, value);
+      if (this.collect) Object.assign(this.texts[this.texts.length - 1], { path: p.node.path, key: p.key });
+    }
   }
 
   /** The data value box after a port label (rafcon-gui-layout.md 4.7, "Show Data Flow Values"). */
@@ -540,7 +580,8 @@ export class Renderer {
     const z = this.cam.zoom;
     const text = ` ${value} `;
     const tw = textWidth(ctx, text) * h * 0.8;
-    const start = { x: at.x - d.x * h * 0.5, y: at.y - d.y * h * 0.5 };
+    // after the port's label tag, with a small gap (it must not cover the port's name)
+    const start = { x: at.x + d.x * h * 0.15, y: at.y + d.y * h * 0.15 };
     const end = { x: start.x + d.x * (tw + h * 0.4), y: start.y + d.y * (tw + h * 0.4) };
     const half = 0.9 * h * 0.5;
     const x0 = Math.min(start.x, end.x) - (d.x === 0 ? half : 0);
@@ -548,6 +589,7 @@ export class Renderer {
     const w = Math.abs(end.x - start.x) + (d.x === 0 ? 2 * half : 0);
     const hh = Math.abs(end.y - start.y) + (d.y === 0 ? 2 * half : 0);
     this.world();
+    if (this.collect) this.texts.push({ kind: 'value', path: '', x0, y0, x1: x0 + w, y1: y0 + hh });
     ctx.fillStyle = COLORS.valueBg;
     ctx.fillRect(x0, y0, w, hh);
     ctx.strokeStyle = '#000';

@@ -69,6 +69,9 @@ export interface MachineState {
   breakpoints: Breakpoint[];
   undo: string[];
   redo: string[];
+  /** the client that made each entry of `undo` / `redo` (the server's `by`; null when not known) */
+  undoBy: (string | null)[];
+  redoBy: (string | null)[];
   /** what the server's checks find in the machine, kept current while it is edited */
   problems: Problem[];
   /** states running (status ACTIVE or EXECUTE_CHILDREN) */
@@ -204,6 +207,8 @@ export class Store {
       breakpoints: info.breakpoints ?? [],
       undo: info.undo ?? [],
       redo: info.redo ?? [],
+      undoBy: (info.undo ?? []).map(() => null),
+      redoBy: (info.redo ?? []).map(() => null),
       problems: info.problems ?? [],
       active: new Set(info.execution?.active_states ?? []),
       waiting: new Set(),
@@ -389,6 +394,19 @@ export class Store {
       m.redo = fit(m.redo, e.redo_count);
     }
     if (Array.isArray(e.redo)) m.redo = e.redo;
+    // who made each entry of the undo and redo lists (null: from before this client connected)
+    const by = typeof e.by === 'string' ? e.by : null;
+    if (e.change === 'undo') m.redoBy = [...m.redoBy, m.undoBy.at(-1) ?? null];
+    if (e.change === 'undo') m.undoBy = m.undoBy.slice(0, -1);
+    else if (e.change === 'redo') {
+      m.undoBy = [...m.undoBy, m.redoBy.at(-1) ?? null];
+      m.redoBy = m.redoBy.slice(0, -1);
+    } else {
+      m.undoBy = [...m.undoBy, by];
+      m.redoBy = [];
+    }
+    m.undoBy = fitTo(m.undoBy, m.undo.length);
+    m.redoBy = fitTo(m.redoBy, m.redo.length);
     if (this.clearPreviewOnEdit) {
       this.clearPreviewOnEdit = false;
       this.preview = null;
@@ -603,6 +621,21 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** The newest `n` entries of a list, padded with nulls in front when it has fewer. */
+function fitTo<T>(l: (T | null)[], n: number): (T | null)[] {
+  return l.length > n ? l.slice(l.length - n) : l.length < n ? [...Array(n - l.length).fill(null), ...l] : l;
+}
+
+/**
+ * Whose edit an undo (or redo) would take back: null when it is this client's own (or not known, or the running
+ * machine's), else the other client's name. Each user undoes their own edits; another user's newest edit is theirs to undo.
+ */
+export function otherUsersEdit(m: MachineState, which: 'undo' | 'redo', me: string): string | null {
+  const by = (which === 'undo' ? m.undoBy : m.redoBy).at(-1) ?? null;
+  // the running machine's own edits ("script", docs/protocol.md) are anyone's to undo, as in RAFCON
+  return by && by !== me && by !== 'script' ? by : null;
 }
 
 /** Runs `f` once the next frame has been drawn (in a browser), else after the current task. */

@@ -143,8 +143,13 @@ describe('container names', () => {
     expect(root.root.nameSize.y).toBeCloseTo(120);
     expect(nameHeight(root.root)).toBeLessThan(60 - root.root.nameRel.y);
   });
-  it('keep their name box when no child lies under it', () => {
+  it('are at most 2.5 border widths high, when no child lies under them too', () => {
     const l = computeLayout(hier('R', meta([0, 0], [400, 300]), [exec('A', meta([20, 200], [80, 80]))]));
-    expect(nameHeight(l.root)).toBeCloseTo(l.root.nameSize.y);
+    expect(nameHeight(l.root)).toBeCloseTo(2.5 * l.root.bw);
+  });
+  it('of execution states keep their name box', () => {
+    const l = computeLayout(hier('R', meta([0, 0], [400, 300]), [exec('A', meta([20, 200], [80, 80]))]));
+    const a = l.byPath.get('R/A')!;
+    expect(nameHeight(a)).toBeCloseTo(a.nameSize.y);
   });
 });

@@ -1,5 +1,5 @@
 // A library folder for the end-to-end tests, written by the tests themselves: robot/navigation/patrol (a hierarchy
-// of two states) and generic/wait (an execution state with a float input), in RAFCON's folder format.
+// of two states fed by a scoped variable) and generic/wait (an execution state with a float input), in RAFCON's folder format.
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -16,7 +16,9 @@ const patrol = {
   kind: {
     type: 'hierarchy',
     states: {
-      GOTOAA: exec('GOTOAA', 'go to waypoint', 'def execute(self, inputs, outputs, gvm):\n    return 0\n', meta(10, 20, 30, 30)),
+      GOTOAA: exec('GOTOAA', 'go to waypoint', 'def execute(self, inputs, outputs, gvm):\n    return 0\n', meta(10, 20, 30, 30), {
+        1: { id: 1, name: 'waypoint', data_type: 'int', default_value: 0 },
+      }),
       LOOKAR: exec('LOOKAR', 'look around', 'def execute(self, inputs, outputs, gvm):\n    return 0\n', meta(55, 20, 30, 30)),
     },
     transitions: {
@@ -24,8 +26,9 @@ const patrol = {
       2: { id: 2, from_state: 'GOTOAA', from_outcome: 0, to_state: 'LOOKAR', to_outcome: null },
       3: { id: 3, from_state: 'LOOKAR', from_outcome: 0, to_state: 'PATROL', to_outcome: 0 },
     },
-    data_flows: {},
-    scoped_variables: {},
+    // the patrol's scoped waypoint counter feeds the first state (a data flow inside the library's content)
+    data_flows: { 4: { id: 4, from_state: 'PATROL', from_key: 5, to_state: 'GOTOAA', to_key: 1 } },
+    scoped_variables: { 5: { id: 5, name: 'next_waypoint', data_type: 'int', default_value: 0 } },
   },
 };
 const wait = exec('WAITLB', 'wait', 'def execute(self, inputs, outputs, gvm):\n    self.preemptive_wait(inputs["duration"])\n    return 0\n', meta(0, 0, 40, 40), {

@@ -150,6 +150,16 @@ test('library manager: the library tree, and a library dragged into the machine 
     await waitFor(() => storeEval(page, (x, id) => x.machine.model.root.kind.states[id].meta?.gui?.show_content === true, lib.id), { what: 'show_content in the meta data' });
     const inner = () => storeEval(page, (x, id) => x.layout(x.machine).byPath.get(`CNTDMO/${id}`).children.map((c) => c.path), lib.id);
     await waitFor(async () => (await inner()).length === 2, { what: 'the library content' });
+    // the content's connections, the data flow from the library root's scoped variable too, stay inside the box
+    const out = await storeEval(page, (x, id) => {
+      const l = x.layout(x.machine);
+      const L = l.byPath.get(`CNTDMO/${id}`);
+      const inside = (p) => p.x >= L.x - 1e-6 && p.x <= L.x + L.w + 1e-6 && p.y >= L.y - 1e-6 && p.y <= L.y + L.h + 1e-6;
+      const mine = l.conns.filter((c) => c.owner === L || c.owner.path.startsWith(`${L.path}/`));
+      return { flows: mine.filter((c) => c.kind === 'data_flow').length, outside: mine.filter((c) => !c.points.every(inside)).map((c) => c.key) };
+    }, lib.id);
+    assert.equal(out.flows, 1, 'the data flow inside the library is laid out');
+    assert.deepEqual(out.outside, []);
   } finally {
     await s.close();
   }
@@ -222,7 +232,11 @@ test('logging view: filters by level and by the selected state', async () => {
     await page.click('[data-testid=exec-start]');
     await waitFor(async () => (await page.textContent('[data-testid=engine-mode]')) === 'FINISHED', { timeout: 30000, what: 'the end of the run' });
     const lines = () => page.$$eval('[data-testid=log-lines] .logline', (l) => l.map((x) => x.textContent));
-    const all = await lines();
+    // the log view catches up with a burst of lines within half a second
+    const all = await waitFor(async () => {
+      const l = await lines();
+      return l.some((x) => /finished counting/.test(x)) ? l : null;
+    }, { what: 'the run’s last log line' });
     assert.ok(all.some((l) => /counting/.test(l)), all.join('\n'));
     await page.selectOption('[data-testid=log-level]', 'ERROR');
     assert.ok((await lines()).every((l) => l.startsWith('ERROR')));

@@ -181,6 +181,23 @@ describe('library content (rafcon-gui-layout.md 2.7 and 4.5)', () => {
     expect(start.from).toBe(L.portByKey.get('income'));
   });
 
+  it('keeps the data flows of the content inside the library state, also those from the library root’s scoped variables', () => {
+    const withScoped = hier('LIBROOT', meta([0, 0], [100, 60]), [exec('GO', meta([10, 20], [30, 30]), { inputs: [port(1, 'x')] })], {
+      scoped: [port(5, 'counter')],
+      flows: [['LIBROOT', 5, 'GO', 1]],
+    });
+    const l = computeLayout(machine(true), { libraryContent: () => withScoped });
+    const L = l.byPath.get('R/LIBST')!;
+    const flow = l.conns.find((c) => c.kind === 'data_flow')!;
+    expect(flow).toBeDefined();
+    for (const p of flow.points) {
+      expect(p.x).toBeGreaterThanOrEqual(L.x - 1e-9);
+      expect(p.x).toBeLessThanOrEqual(L.x + L.w + 1e-9);
+      expect(p.y).toBeGreaterThanOrEqual(L.y - 1e-9);
+      expect(p.y).toBeLessThanOrEqual(L.y + L.h + 1e-9);
+    }
+  });
+
   it('shows nothing inside when show_content is off or the content has not arrived', () => {
     expect(computeLayout(machine(false), { libraryContent: () => content }).byPath.has('R/LIBST/LIBROOT/GO')).toBe(false);
     expect(computeLayout(machine(true), { libraryContent: () => null }).byPath.has('R/LIBST/LIBROOT/GO')).toBe(false);

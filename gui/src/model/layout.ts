@@ -488,6 +488,9 @@ function showLibraryContent(n: LNode, opts: LayoutOptions, byPath: Map<string, L
     graft(c, n);
     n.children.push(c);
   }
+  // the root's ports that the library state has no counterpart of (its scoped variables) move with the content, so
+  // that connections ending there stay inside the library state's box
+  for (const q of r.ports) movePort(q);
   // connections inside the content (owned by the library root or deeper), scaled
   for (const c of inner.conns) {
     c.points = c.points.map(T);

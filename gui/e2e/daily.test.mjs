@@ -240,6 +240,36 @@ test('the side panels and the log panel are resized by dragging their edge and f
   }
 });
 
+test('a panel detached into a window of its own works there, and selecting in it selects in the main window', async () => {
+  const s = await session([fixtureFolder('counter')], { viewport: { width: 1400, height: 800 } });
+  const { page } = s;
+  try {
+    const [popup] = await Promise.all([page.waitForEvent('popup'), page.click('[data-testid=detach-left]')]);
+    await popup.waitForSelector('[data-testid=detached-left]');
+    // the main window gives the panel's room to the canvas
+    await waitFor(async () => (await page.locator('[data-testid=panel-left]').boundingBox()).width < 30, { what: 'the folded panel' });
+    // the tree in the detached window: a click there selects the state in the main window too
+    await popup.waitForSelector('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]', { timeout: 15000 });
+    await popup.click('[data-testid=tree-row][data-path="CNTDMO/CHECKC"]');
+    await waitFor(async () => JSON.stringify(await storeEval(page, (x) => x.selectedStatePaths())) === '["CNTDMO/CHECKC"]', { what: 'the selection in the main window' });
+    assert.equal(await page.inputValue('[data-testid=state-name]'), 'Check');
+    // and the other way round
+    await clickTreeOrCanvas(page, 'CNTDMO/INITAA');
+    await popup.waitForSelector('[data-testid=tree-row].sel[data-path="CNTDMO/INITAA"]', { timeout: 5000 });
+    await popup.close();
+  } finally {
+    await s.close();
+  }
+});
+
+/** Selects a state in the main window as a click on the canvas does. */
+async function clickTreeOrCanvas(page, path) {
+  const g = await nodeGeom(page, path);
+  const at = await canvasPoint(page, { x: g.x + g.w / 2, y: g.y + g.h * 0.8 });
+  await page.mouse.click(at.x, at.y);
+  await waitFor(async () => (await storeEval(page, (x) => x.selectedStatePaths()))[0] === path, { what: `${path} selected on the canvas` });
+}
+
 test('the script editor indents Python by 4 spaces and can take the whole window', async () => {
   const s = await session([fixtureFolder('counter')], { viewport: { width: 1280, height: 720 } });
   const { page } = s;

@@ -1,5 +1,6 @@
 // The window layout as in RAFCON: toolbar and tabs on top, trees left, canvas centre, state editor right, logs below;
-// the side panels and the log panel can be resized (drag their edge) and folded, and keep their sizes across reloads.
+// the side panels and the log panel can be resized (drag their edge), folded and detached into windows of their own
+// (`?panel=left|right|bottom`), and keep their sizes across reloads.
 import { useEffect, useRef, useState, type PointerEvent as ReactPointerEvent } from 'react';
 import type { Actions } from './actions';
 import { CanvasView as CanvasViewPanel } from './canvas/CanvasView';
@@ -106,7 +107,7 @@ function FoldButton({ side, sizes, set }: { side: 'left' | 'right' | 'bottom'; s
   );
 }
 
-export function App({ store, actions }: { store: Store; actions: Actions }) {
+export function App({ store, actions, detached = null }: { store: Store; actions: Actions; detached?: 'left' | 'right' | 'bottom' | null }) {
   useStore(store, 250);
   const [left, setLeft] = useState<LeftTab>('tree');
   const [sizes, setSizesState] = useState<PanelSizes>(loadPanels);
@@ -128,50 +129,34 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
   ];
   const problems = store.machine?.problems ?? [];
   const errors = problems.filter((p) => p.severity === 'error').length;
-  return (
-    <div className="app" style={{ gridTemplateRows: `auto auto 1fr 5px ${bh}px` }}>
-      <Toolbar store={store} actions={actions} />
-      <Tabs store={store} actions={actions} />
-      <div className="main" style={{ gridTemplateColumns: `${lw}px 5px 1fr 5px ${rw}px` }}>
-        <div className={`left panel ${sizes.leftFolded ? 'folded' : ''}`} data-testid="panel-left">
-          <FoldButton side="left" sizes={sizes} set={setSizes} />
-          <div className="paneltabs">
-            {tabs.map(([k, label]) => (
-              <button key={k} className={left === k ? 'on' : ''} data-tab={k} onClick={() => setLeft(k)}>
-                {label}
-                {k === 'problems' && problems.length > 0 && (
-                  <span className={`count ${errors ? 'error' : 'warning'}`} data-testid="problem-count">
-                    {problems.length}
-                  </span>
-                )}
-              </button>
-            ))}
-          </div>
-          <div className="panelbody">
-            {left === 'tree' && <StateTree store={store} actions={actions} />}
-            {left === 'libraries' && <LibraryManager store={store} actions={actions} />}
-            {left === 'globals' && <GlobalVariables store={store} />}
-            {left === 'history' && <ModificationHistory store={store} actions={actions} />}
-            {left === 'execution' && <ExecutionHistory store={store} actions={actions} />}
-            {left === 'problems' && <Problems store={store} actions={actions} />}
-          </div>
-        </div>
-        <Splitter side="left" sizes={sizes} set={setSizes} />
-        <div className="centre">
-          <ReplayBar store={store} />
-          <CanvasView store={store} actions={actions} />
-        </div>
-        <Splitter side="right" sizes={sizes} set={setSizes} />
-        <div className={`right panel ${sizes.rightFolded ? 'folded' : ''}`} data-testid="panel-right">
-          <FoldButton side="right" sizes={sizes} set={setSizes} />
-          <StateEditor store={store} actions={actions} />
-        </div>
+  const leftBody = (
+    <>
+      <div className="paneltabs">
+        {tabs.map(([k, label]) => (
+          <button key={k} className={left === k ? 'on' : ''} data-tab={k} onClick={() => setLeft(k)}>
+            {label}
+            {k === 'problems' && problems.length > 0 && (
+              <span className={`count ${errors ? 'error' : 'warning'}`} data-testid="problem-count">
+                {problems.length}
+              </span>
+            )}
+          </button>
+        ))}
       </div>
-      <Splitter side="bottom" sizes={sizes} set={setSizes} />
-      <div className={`bottom panel ${sizes.bottomFolded ? 'folded' : ''}`} data-testid="panel-bottom">
-        <FoldButton side="bottom" sizes={sizes} set={setSizes} />
-        <LogView store={store} />
+      <div className="panelbody">
+        {left === 'tree' && <StateTree store={store} actions={actions} />}
+        {left === 'libraries' && <LibraryManager store={store} actions={actions} />}
+        {left === 'globals' && <GlobalVariables store={store} />}
+        {left === 'history' && <ModificationHistory store={store} actions={actions} />}
+        {left === 'execution' && <ExecutionHistory store={store} actions={actions} />}
+        {left === 'problems' && <Problems store={store} actions={actions} />}
       </div>
+    </>
+  );
+  const rightBody = <StateEditor store={store} actions={actions} />;
+  const bottomBody = <LogView store={store} />;
+  const overlays = (
+    <>
       {store.dialog && (
         <FileDialog
           key={store.dialog.mode + (store.dialog.start ?? '')}
@@ -191,6 +176,56 @@ export function App({ store, actions }: { store: Store; actions: Actions }) {
           </div>
         ))}
       </div>
+    </>
+  );
+  // a panel detached into a window of its own: only that panel
+  if (detached)
+    return (
+      <div className="app detached" data-testid={`detached-${detached}`}>
+        <div className={`${detached} panel`}>{detached === 'left' ? leftBody : detached === 'right' ? rightBody : bottomBody}</div>
+        {overlays}
+      </div>
+    );
+  const detach = (side: 'left' | 'right' | 'bottom') => {
+    const u = new URL(window.location.href);
+    u.searchParams.set('panel', side);
+    window.open(u.toString(), `rafcon-rs-${side}`, side === 'bottom' ? 'width=900,height=400' : 'width=480,height=800');
+    setSizes({ ...sizes, [`${side}Folded`]: true });
+  };
+  const detachButton = (side: 'left' | 'right' | 'bottom') => (
+    <button className={`detach detach-${side}`} data-testid={`detach-${side}`} title="detach the panel into a window of its own" onClick={() => detach(side)}>
+      ⧉
+    </button>
+  );
+  return (
+    <div className="app" style={{ gridTemplateRows: `auto auto 1fr 5px ${bh}px` }}>
+      <Toolbar store={store} actions={actions} />
+      <Tabs store={store} actions={actions} />
+      <div className="main" style={{ gridTemplateColumns: `${lw}px 5px 1fr 5px ${rw}px` }}>
+        <div className={`left panel ${sizes.leftFolded ? 'folded' : ''}`} data-testid="panel-left">
+          <FoldButton side="left" sizes={sizes} set={setSizes} />
+          {detachButton('left')}
+          {leftBody}
+        </div>
+        <Splitter side="left" sizes={sizes} set={setSizes} />
+        <div className="centre">
+          <ReplayBar store={store} />
+          <CanvasView store={store} actions={actions} />
+        </div>
+        <Splitter side="right" sizes={sizes} set={setSizes} />
+        <div className={`right panel ${sizes.rightFolded ? 'folded' : ''}`} data-testid="panel-right">
+          <FoldButton side="right" sizes={sizes} set={setSizes} />
+          {detachButton('right')}
+          {rightBody}
+        </div>
+      </div>
+      <Splitter side="bottom" sizes={sizes} set={setSizes} />
+      <div className={`bottom panel ${sizes.bottomFolded ? 'folded' : ''}`} data-testid="panel-bottom">
+        <FoldButton side="bottom" sizes={sizes} set={setSizes} />
+        {detachButton('bottom')}
+        {bottomBody}
+      </div>
+      {overlays}
     </div>
   );
 }

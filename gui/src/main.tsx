@@ -26,5 +26,22 @@ const client = new Client(
 store.send = (cmd, fields) => client.command(cmd, fields ?? {});
 // for the end-to-end tests and benchmarks
 (window as any).__rafcon = { store, actions, client };
+// the windows of one browser tab (a detached panel and the main window) follow each other's selection
+if (typeof BroadcastChannel !== 'undefined') {
+  const ch = new BroadcastChannel(`rafcon-rs.selection.${name}`);
+  let applying = false;
+  store.onSelect = (machine, items) => !applying && ch.postMessage({ machine, items });
+  ch.onmessage = (ev) => {
+    applying = true;
+    try {
+      store.selectFromElsewhere(ev.data.machine, ev.data.items);
+      const states = store.selectedStatePaths();
+      if (states.length === 1) actions.canvas?.centre(states[0]);
+    } finally {
+      applying = false;
+    }
+  };
+}
 client.start();
-createRoot(document.getElementById('root')!).render(<App store={store} actions={actions} />);
+const panel = new URLSearchParams(window.location.search).get('panel');
+createRoot(document.getElementById('root')!).render(<App store={store} actions={actions} detached={panel === 'left' || panel === 'right' || panel === 'bottom' ? panel : null} />);

@@ -323,3 +323,26 @@ describe('the modification history names states by name', () => {
     expect(describeEdit(m, 'nothing here')).toBe('nothing here');
   });
 });
+
+describe('edits that change no geometry', () => {
+  it('a rename patches the layout: the same nodes, the renamed state’s new name, a new layout object', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const before = s.layout(m);
+    const node = before.byPath.get('GLSUJY/PXTKIH')!;
+    const st = { ...stateAt(m.model.root, 'GLSUJY/PXTKIH')!, name: 'Sing louder' };
+    s.handleMessage(ev(11, { kind: 'edit', change: 'edit', description: 'rename', edit: { op: 'set_name', path: 'GLSUJY/PXTKIH', name: 'Sing louder' }, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: 1, redo_count: 0 }));
+    const after = s.layout(m);
+    expect(after === before).toBe(false);
+    expect(after.byPath.get('GLSUJY/PXTKIH') === node).toBe(true);
+    expect(node.state.name).toBe('Sing louder');
+  });
+  it('a move computes the layout anew', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const before = s.layout(m);
+    const st = stateAt(m.model.root, 'GLSUJY/PXTKIH')!;
+    s.handleMessage(ev(11, { kind: 'edit', change: 'edit', description: 'move', edit: { op: 'set_meta', path: 'GLSUJY/PXTKIH', meta: st.meta }, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: 1, redo_count: 0 }));
+    expect(s.layout(m).byPath.get('GLSUJY/PXTKIH') === before.byPath.get('GLSUJY/PXTKIH')).toBe(false);
+  });
+});

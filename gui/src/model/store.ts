@@ -1,6 +1,6 @@
 // The client's copy of the server's world (machines, execution, logs, globals) and the GUI state around it.
 import { quickLayout } from './autolayout';
-import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
+import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type LNode, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
 import { replayAt, type Replay, type Shown } from './replay';
 import type { Camera } from './view';
@@ -95,6 +95,8 @@ export interface MachineState {
   cameraByUser?: boolean;
   cameraFit?: string;
   modelVersion: number;
+  /** the newest edit changed no geometry (model version, scope): the layout is patched, not computed anew */
+  cheapEdit?: { version: number; scope: string } | null;
 }
 
 export type SelItem = { type: 'state'; path: string } | { type: 'conn'; owner: string; kind: 'transition' | 'data_flow'; id: number };
@@ -413,6 +415,9 @@ export class Store {
     }
     m.mods = [...m.mods, { seq, description: e.description ?? e.edit?.op ?? 'edit', by: e.by ?? null, scope: e.scope ?? null }];
     m.modelVersion++;
+    // an edit that changes no geometry (a rename, a script…) patches the layout instead of computing it anew
+    const op = (e.edit as { op?: string } | undefined)?.op;
+    m.cheapEdit = e.change !== 'undo' && op && GEOMETRY_FREE_EDITS.has(op) && typeof e.scope === 'string' ? { version: m.modelVersion, scope: e.scope } : null;
     this.pruneSelection();
     this.checkAutoLayout(m);
   }
@@ -477,6 +482,12 @@ export class Store {
     const c = this.layoutCache.get(m.id);
     const pv = this.current === m.id ? this.preview : null;
     if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
+    const cheap = m.cheapEdit;
+    if (c && !pv && !c.pv && c.auto === m.auto && cheap && cheap.version === m.modelVersion && c.v === m.modelVersion - 1) {
+      const layout = patchLayout(c.layout, m.model.root, cheap.scope);
+      this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
+      return layout;
+    }
     const t0 = performance.now();
     const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins, libraryContent: this.libraryContent };
     // while dragging, only the containers of the dragged states are rebuilt
@@ -553,6 +564,18 @@ export class Store {
   select(items: SelItem[]) {
     this.selection = items;
     this.changed();
+    this.onSelect?.(this.current, items);
+  }
+
+  /** told about the user's selections (the windows of one user follow each other's selection) */
+  onSelect: ((machine: string | null, items: SelItem[]) => void) | null = null;
+
+  /** A selection made in another window of this user: shown here too (not passed on again). */
+  selectFromElsewhere(machine: string | null, items: SelItem[]) {
+    if (machine && this.machines.has(machine)) this.current = machine;
+    this.selection = items;
+    this.pruneSelection();
+    this.changed();
   }
 
   selectedStatePaths(): string[] {
@@ -621,6 +644,27 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** Edits that change what states are called or do, not where anything is drawn. */
+const GEOMETRY_FREE_EDITS = new Set(['set_name', 'set_description', 'set_script', 'set_semantic_data', 'set_runtime_value']);
+
+/**
+ * The layout after an edit that changed no geometry inside `scope`: the same nodes (a new layout object, so that the
+ * canvas draws it anew), those in the scope pointing at the new states.
+ */
+export function patchLayout(l: Layout, root: State, scope: string): Layout {
+  const top = l.byPath.get(scope);
+  if (!top) return l;
+  const stack: LNode[] = [top];
+  while (stack.length) {
+    const n = stack.pop()!;
+    if (n.inLibrary) continue;
+    const s = stateAt(root, n.path);
+    if (s) n.state = s;
+    for (const c of n.children) stack.push(c);
+  }
+  return { ...l };
 }
 
 /** The newest `n` entries of a list, padded with nulls in front when it has fewer. */

@@ -4,12 +4,14 @@
 import { indentWithTab } from '@codemirror/commands';
 import { python } from '@codemirror/lang-python';
 import { indentUnit } from '@codemirror/language';
-import { EditorState } from '@codemirror/state';
+import { EditorState, type Extension } from '@codemirror/state';
 import { EditorView, basicSetup } from 'codemirror';
 import { keymap } from '@codemirror/view';
 import { useEffect, useRef, useState } from 'react';
 
 export interface ScriptEditorProps {
+  /** the script shown (machine and state path): another one starts a fresh document (and undo history) */
+  docKey: string;
   /** the server's current text */
   text: string;
   onSave(text: string): Promise<boolean>;
@@ -23,7 +25,7 @@ export function saveDecision(base: string, server: string, mine: string): 'save'
   return 'conflict';
 }
 
-export default function ScriptEditor({ text, onSave }: ScriptEditorProps) {
+export default function ScriptEditor({ docKey, text, onSave }: ScriptEditorProps) {
   const host = useRef<HTMLDivElement>(null);
   const view = useRef<EditorView | null>(null);
   /** the server's text the user's editing began from */
@@ -54,27 +56,38 @@ export default function ScriptEditor({ text, onSave }: ScriptEditorProps) {
   };
   const saveRef = useRef(save);
   saveRef.current = save;
+  const extensions = useRef<Extension[]>([]);
   useEffect(() => {
-    const v = new EditorView({
-      doc: text,
-      parent: host.current!,
-      extensions: [
-        basicSetup,
-        python(),
-        // Python is indented by 4 spaces (PEP 8, and RAFCON's script editor); Tab indents the selection
-        indentUnit.of('    '),
-        EditorState.tabSize.of(4),
-        keymap.of([indentWithTab]),
-        EditorView.theme({ '&': { height: '100%' }, '.cm-scroller': { fontFamily: 'DejaVu Sans Mono, monospace', fontSize: '12px' } }, { dark: true }),
-        keymap.of([{ key: 'Mod-Enter', run: () => (saveRef.current(), true) }]),
-        EditorView.updateListener.of((u) => {
-          if (u.docChanged) setDirty(u.state.doc.toString() !== base.current);
-        }),
-      ],
-    });
+    extensions.current = [
+      basicSetup,
+      python(),
+      // Python is indented by 4 spaces (PEP 8, and RAFCON's script editor); Tab indents the selection
+      indentUnit.of('    '),
+      EditorState.tabSize.of(4),
+      keymap.of([indentWithTab]),
+      EditorView.theme({ '&': { height: '100%' }, '.cm-scroller': { fontFamily: 'DejaVu Sans Mono, monospace', fontSize: '12px' } }, { dark: true }),
+      keymap.of([{ key: 'Mod-Enter', run: () => (saveRef.current(), true) }]),
+      EditorView.updateListener.of((u) => {
+        if (u.docChanged) setDirty(u.state.doc.toString() !== base.current);
+      }),
+    ];
+    const v = new EditorView({ doc: text, parent: host.current!, extensions: extensions.current });
     view.current = v;
+    shown.current = docKey;
     return () => v.destroy();
   }, []);
+  // one editor for every script (building it costs more than the rest of the state editor): another state's script
+  // replaces the document
+  const shown = useRef(docKey);
+  useEffect(() => {
+    const v = view.current;
+    if (!v || shown.current === docKey) return;
+    shown.current = docKey;
+    base.current = text;
+    v.setState(EditorState.create({ doc: text, extensions: extensions.current }));
+    setDirty(false);
+    setConflict(null);
+  }, [docKey]);
   // take the server's text when it changes and nothing local is pending
   useEffect(() => {
     const v = view.current;

@@ -211,7 +211,7 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
       )}
       {isExecution(s) && scriptText !== null && (
         <Suspense fallback={<div className="muted">loading editor…</div>}>
-          <ScriptEditor key={`${m.id}|${path}`} text={scriptText} onSave={(t) => store.edit(m.id, { op: 'set_script', path, script: t })} />
+          <ScriptEditor docKey={`${m.id}|${path}`} text={scriptText} onSave={(t) => store.edit(m.id, { op: 'set_script', path, script: t })} />
         </Suspense>
       )}
     </div>

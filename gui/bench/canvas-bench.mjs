@@ -47,14 +47,17 @@ async function open(browser, srv) {
   await page.goto(srv.url);
   await page.waitForFunction(() => window.__rafconFirstPaint && window.__rafcon.store.machine, null, { timeout: 120000, polling: 20 });
   // the final layout: stored (no automatic layout pending) and drawn
-  await page.waitForFunction(() => { const m = window.__rafcon.store.machine; return m && !m.autoWins && window.__rafconDraw; }, null, { timeout: 120000, polling: 20 });
+  // (a server that takes longer than that to store the layout is reported as such, not as a failed run)
+  const stored = await page
+    .waitForFunction(() => { const m = window.__rafcon.store.machine; return m && !m.autoWins && window.__rafconDraw; }, null, { timeout: 120000, polling: 20 })
+    .then(() => true, () => false);
   const t = await page.evaluate(async () => {
     const c = window.__rafconCanvas;
     await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
     const lay = c.layout();
     return {
       firstPaint: window.__rafconFirstPaint.at,
-      finalDrawn: window.__rafconFinalLayout?.at ?? window.__rafconFirstPaint.at,
+      finalDrawn: window.__rafconFinalLayout?.at ?? (window.__rafcon.store.machine.autoWins ? NaN : window.__rafconFirstPaint.at),
       jump: window.__rafconFinalLayout?.jump ?? 0,
       autoLayoutMs: window.__rafconAutoLayoutMs ?? null,
       states: lay.nodes.length,

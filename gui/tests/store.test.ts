@@ -1,7 +1,7 @@
 // Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
 import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
-import { otherUsersEdit, problemMarks, Store } from '../src/model/store';
+import { chunkEdits, otherUsersEdit, problemMarks, Store } from '../src/model/store';
 import { describe as describeEdit } from '../src/panels/ModificationHistory';
 import type { MachineInfo } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
@@ -344,5 +344,16 @@ describe('edits that change no geometry', () => {
     const st = stateAt(m.model.root, 'GLSUJY/PXTKIH')!;
     s.handleMessage(ev(11, { kind: 'edit', change: 'edit', description: 'move', edit: { op: 'set_meta', path: 'GLSUJY/PXTKIH', meta: st.meta }, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: 1, redo_count: 0 }));
     expect(s.layout(m).byPath.get('GLSUJY/PXTKIH') === before.byPath.get('GLSUJY/PXTKIH')).toBe(false);
+  });
+});
+
+describe('storing the automatic layout of a very big machine', () => {
+  it('groups the edits into batches below a size, in order, each edit once', () => {
+    const edits = Array.from({ length: 10 }, (_, i) => ({ op: 'set_name', path: `R/S${i}`, name: 'x'.repeat(90) }) as any);
+    const one = JSON.stringify(edits[0]).length + 1;
+    const batches = chunkEdits(edits, one * 3);
+    expect(batches.map((b) => b.length)).toEqual([3, 3, 3, 1]);
+    expect(batches.flat()).toEqual(edits);
+    expect(chunkEdits(edits, 1e9)).toHaveLength(1);
   });
 });

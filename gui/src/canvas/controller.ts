@@ -177,18 +177,22 @@ export class CanvasController {
     // only the execution changed (states entered or left) and the camera did not move: the states that changed
     // are drawn anew, the rest of the scene stays
     if (this.cached && lay && !w.__rafconCollect && key === this.drawnKey && this.drawnExec && this.sameCamera(cam)) {
-      const changed = execChanges(this.drawnExec, o);
+      // states selected or deselected by the user are drawn anew at once, as they are (with room for the port labels a
+      // selected state shows)
+      const selChanged = diffSets(this.drawnSel, o.selectedStates);
+      const changed = [...new Set([...execChanges(this.drawnExec, o), ...selChanged])];
       if (!changed.length) return done({ unchanged: true });
       // a running machine changes states thousands of times a second: its colours are shown 12 times a second
       const since = performance.now() - this.lastExecDraw;
-      if (since < EXEC_FRAME_MS) {
+      if (!selChanged.length && since < EXEC_FRAME_MS) {
         this.sceneDirty = true;
         if (!this.execTimer) this.execTimer = setTimeout(() => ((this.execTimer = null), this.schedule(true)), EXEC_FRAME_MS - since);
         return done({ deferred: true });
       }
       this.lastExecDraw = performance.now();
       this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
-      const rects = this.dirtyRects(lay, changed);
+      this.drawnSel = o.selectedStates;
+      const rects = this.dirtyRects(lay, changed, selChanged.length > 0);
       if (rects) {
         for (const r of rects) this.renderer.draw(lay, this.cached.cam, this.cached.vw, this.cached.vh, o, r);
         this.counts.partial++;
@@ -213,6 +217,7 @@ export class CanvasController {
     this.renderer.draw(lay, sceneCam, sw, sh, o);
     this.cached = { cam: sceneCam, margin, vw: sw, vh: sh };
     this.drawnKey = key;
+    this.drawnSel = o.selectedStates;
     this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
     this.show(cam);
     if (moving) this.settleLater();
@@ -223,6 +228,7 @@ export class CanvasController {
   }
 
   private drawnKey = '';
+  private drawnSel: Set<string> = new Set();
   private lastExecDraw = 0;
   private execTimer: ReturnType<typeof setTimeout> | null = null;
   private drawnExec: { active: Set<string>; waiting: Set<string>; held: string | null } | null = null;
@@ -238,7 +244,9 @@ export class CanvasController {
     }
     const bp = [...o.breakpoints].join(',') + '|' + [...(o.disabledBreakpoints ?? [])].join(',');
     return [
-      id, this.store.current, [...o.selectedStates].join(','), o.selectedConn, bp, o.problems ? this.problemsId(o.problems) : 0,
+      // the selected states are drawn anew where they changed (dirtyRects), unless only the data flows of the
+      // selection are shown: then a selection changes connections anywhere
+      id, this.store.current, o.onlySelectedDataFlows ? [...o.selectedStates].join(',') : '', o.selectedConn, bp, o.problems ? this.problemsId(o.problems) : 0,
       o.showTransitions, o.showDataFlows, o.onlySelectedDataFlows, o.hover?.path, o.hoverPort ? `${o.hoverPort.node.path}|${o.hoverPort.key}` : '',
       o.band ? 'band' + Math.random() : '', o.draft ? 'draft' + Math.random() : '', this.store.replay ? `replay${this.store.replay.index}` : '', this.vw, this.vh, this.dpr,
     ].join(';');
@@ -260,7 +268,7 @@ export class CanvasController {
    * The canvas rectangles to draw anew for states whose execution status changed: each state's box with room for its
    * port labels and value boxes; null when they cover so much of the view that drawing it all is as cheap.
    */
-  private dirtyRects(lay: Layout, paths: string[]): { x0: number; y0: number; x1: number; y1: number }[] | null {
+  private dirtyRects(lay: Layout, paths: string[], labelsAround = false): { x0: number; y0: number; x1: number; y1: number }[] | null {
     const c = this.cached!;
     const vx0 = c.cam.x, vy0 = c.cam.y, vx1 = c.cam.x + c.vw / c.cam.zoom, vy1 = c.cam.y + c.vh / c.cam.zoom;
     const rects: { x0: number; y0: number; x1: number; y1: number }[] = [];
@@ -269,7 +277,9 @@ export class CanvasController {
       const n = lay.byPath.get(p);
       if (!n) continue;
       const e = Math.max(n.w, n.h) * 0.6 + 2 * n.bw;
-      const r = { x0: Math.max(vx0, n.x - e), y0: Math.max(vy0, n.y - n.bw * 2), x1: Math.min(vx1, n.x + n.w + e), y1: Math.min(vy1, n.y + n.h + n.bw * 2) };
+      // a selected state's port labels (and resize handles) reach out on every side
+      const ey = labelsAround ? e : n.bw * 2;
+      const r = { x0: Math.max(vx0, n.x - e), y0: Math.max(vy0, n.y - ey), x1: Math.min(vx1, n.x + n.w + e), y1: Math.min(vy1, n.y + n.h + ey) };
       if (r.x1 <= r.x0 || r.y1 <= r.y0) continue;
       rects.push(r);
       area += (r.x1 - r.x0) * (r.y1 - r.y0);
@@ -408,6 +418,9 @@ export class CanvasController {
     const sw = n.w * c.zoom;
     const sh = n.h * c.zoom;
     if (sw < 60 || sh < 40 || sw > this.vw || sh > this.vh) return this.focus(path);
+    // a state already in view at a readable size stays where it is
+    const x0 = (n.x - c.x) * c.zoom, y0 = (n.y - c.y) * c.zoom;
+    if (x0 >= 0 && y0 >= 0 && x0 + sw <= this.vw && y0 + sh <= this.vh) return;
     this.setCamera({ zoom: c.zoom, x: n.x + n.w / 2 - this.vw / 2 / c.zoom, y: n.y + n.h / 2 - this.vh / 2 / c.zoom });
   }
 
@@ -788,6 +801,15 @@ export class CanvasController {
       this.store.cmd('insert_library', { machine_id: m.id, parent: target.path, library_path: item.library_path, library_name: item.library_name, meta: patchMeta({}, { relPos: rel, size: { x: s, y: s } }) });
     }
   };
+}
+
+/** The members of one set that the other lacks, both ways. */
+function diffSets(a: Set<string>, b: Set<string>): string[] {
+  if (a === b) return [];
+  const out: string[] = [];
+  for (const p of a) if (!b.has(p)) out.push(p);
+  for (const p of b) if (!a.has(p)) out.push(p);
+  return out;
 }
 
 /** The states whose execution status changed between two scenes (entered, left, held before). */

@@ -240,10 +240,18 @@ export class Renderer {
       this.vy0 = Math.max(this.vy0, region.y0);
       this.vx1 = Math.min(this.vx1, region.x1);
       this.vy1 = Math.min(this.vy1, region.y1);
+      // the region snapped outwards to whole device pixels: a clip through pixels would blend the new drawing with
+      // the old one along its edges
       const z = cam.zoom * o.dpr;
+      const px0 = Math.floor((this.vx0 - cam.x) * z), py0 = Math.floor((this.vy0 - cam.y) * z);
+      const px1 = Math.ceil((this.vx1 - cam.x) * z), py1 = Math.ceil((this.vy1 - cam.y) * z);
+      this.vx0 = cam.x + px0 / z;
+      this.vy0 = cam.y + py0 / z;
+      this.vx1 = cam.x + px1 / z;
+      this.vy1 = cam.y + py1 / z;
       ctx.save();
       ctx.beginPath();
-      ctx.rect((this.vx0 - cam.x) * z, (this.vy0 - cam.y) * z, (this.vx1 - this.vx0) * z, (this.vy1 - this.vy0) * z);
+      ctx.rect(px0, py0, px1 - px0, py1 - py0);
       ctx.clip();
     }
     ctx.fillStyle = COLORS.background;

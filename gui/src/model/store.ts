@@ -473,9 +473,13 @@ export class Store {
     };
     walk(m.model.root, m.model.root.id);
     if (!edits.length) return;
-    this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }, onOpen).then((ok) => {
-      if (ok && !onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
-    });
+    // one batch as long as it stays well below the server's limit on a command (16 MB, docs/protocol.md); a bigger
+    // machine's layout (20,000 states) is sent as several batches, one after the other
+    const batches = chunkEdits(edits, AUTO_LAYOUT_BATCH_CHARS);
+    void (async () => {
+      for (const b of batches) if (!(await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b as unknown as Json }, onOpen))) return;
+      if (!onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
+    })();
   }
 
   layout(m: MachineState): Layout {
@@ -644,6 +648,28 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** The most JSON text an automatic layout sends in one batch. */
+const AUTO_LAYOUT_BATCH_CHARS = 6_000_000;
+
+/** Edits in consecutive groups of at most `maxChars` characters of JSON each (an edit larger than that alone). */
+export function chunkEdits(edits: Edit[], maxChars: number): Edit[][] {
+  const out: Edit[][] = [];
+  let cur: Edit[] = [];
+  let size = 0;
+  for (const e of edits) {
+    const n = JSON.stringify(e).length + 1;
+    if (cur.length && size + n > maxChars) {
+      out.push(cur);
+      cur = [];
+      size = 0;
+    }
+    cur.push(e);
+    size += n;
+  }
+  if (cur.length) out.push(cur);
+  return out;
 }
 
 /** Edits that change what states are called or do, not where anything is drawn. */

@@ -48,9 +48,9 @@ async function open(browser, srv) {
   await page.waitForFunction(() => window.__rafconFirstPaint && window.__rafcon.store.machine, null, { timeout: 120000, polling: 20 });
   // the final layout: stored (no automatic layout pending) and drawn
   // (a server that takes longer than that to store the layout is reported as such, not as a failed run)
-  const stored = await page
+  await page
     .waitForFunction(() => { const m = window.__rafcon.store.machine; return m && !m.autoWins && window.__rafconDraw; }, null, { timeout: 120000, polling: 20 })
-    .then(() => true, () => false);
+    .catch(() => {});
   const t = await page.evaluate(async () => {
     const c = window.__rafconCanvas;
     await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));

@@ -97,6 +97,8 @@ export interface MachineState {
   modelVersion: number;
   /** the newest edit changed no geometry (model version, scope): the layout is patched, not computed anew */
   cheapEdit?: { version: number; scope: string } | null;
+  /** the automatic layout is being stored in several batches */
+  storingAuto?: boolean;
 }
 
 export type SelItem = { type: 'state'; path: string } | { type: 'conn'; owner: string; kind: 'transition' | 'data_flow'; id: number };
@@ -426,7 +428,7 @@ export class Store {
 
   checkAutoLayout(m: MachineState) {
     if (m.autoDone) {
-      if (m.autoWins && !needsAutoLayout(m.model.root)) {
+      if (m.autoWins && !m.storingAuto && !needsAutoLayout(m.model.root)) {
         m.auto = null;
         m.autoWins = false;
       }
@@ -476,9 +478,18 @@ export class Store {
     // one batch as long as it stays well below the server's limit on a command (16 MB, docs/protocol.md); a bigger
     // machine's layout (20,000 states) is sent as several batches, one after the other
     const batches = chunkEdits(edits, AUTO_LAYOUT_BATCH_CHARS);
+    // while the batches arrive, the automatic layout stays what is shown (a half-stored machine would jump)
+    m.storingAuto = batches.length > 1;
     void (async () => {
-      for (const b of batches) if (!(await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b as unknown as Json }, onOpen))) return;
-      if (!onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
+      let ok = true;
+      for (const b of batches) if (!(ok = await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b as unknown as Json }, onOpen))) break;
+      if (m.storingAuto) {
+        m.storingAuto = false;
+        this.checkAutoLayout(m);
+        m.modelVersion++;
+        this.changed();
+      }
+      if (ok && !onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
     })();
   }
 

@@ -104,14 +104,20 @@ describe('layeredPlace', () => {
     expect(p.ch).toBeGreaterThan(2 * 60);
   });
 
-  it('lays out 20,000 states in well under a second', () => {
-    // structure only: 400 containers of 50 chained children
+  it('places every one of 20,000 states (400 containers of 50 chained children) inside its container', () => {
+    // the time it takes is measured by gui/bench/canvas-bench.mjs (autoLayoutMs), not asserted here
     const children: LayoutTree[] = Array.from({ length: 400 }, (_, k) => {
       const t = flat(50, Array.from({ length: 49 }, (_, i) => [i, i + 1] as [number, number]));
       return { ...t, path: `R/K${k}`, children: t.children.map((c) => ({ ...c, path: `R/K${k}/${c.path}` })) };
     });
-    const t0 = performance.now();
-    for (const c of children) layeredPlace(c);
-    expect(performance.now() - t0).toBeLessThan(5000);
+    let placed = 0;
+    for (const c of children) {
+      const p = layeredPlace(c);
+      p.positions.forEach((q, i) => {
+        expect(q.x >= 0 && q.y >= 0 && q.x + c.children[i].w <= p.cw + 1e-6 && q.y + c.children[i].h <= p.ch + 1e-6).toBe(true);
+        placed++;
+      });
+    }
+    expect(placed).toBe(20000);
   });
 });

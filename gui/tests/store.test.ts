@@ -1,7 +1,8 @@
 // Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
 import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
-import { problemMarks, Store } from '../src/model/store';
+import { chunkEdits, otherUsersEdit, problemMarks, Store } from '../src/model/store';
+import { describe as describeEdit } from '../src/panels/ModificationHistory';
 import type { MachineInfo } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
 
@@ -280,5 +281,79 @@ describe('dialogs of running states', () => {
     const s = new Store();
     s.handleMessage({ type: 'snapshot', seq: 3, resync: false, machines: [machine()], global_variables: {}, libraries: [], dialogs: [q(5)] });
     expect(s.questions.map((x) => x.id)).toEqual([5]);
+  });
+});
+
+describe('each user undoes their own edits', () => {
+  const edit = (s: Store, seq: number, change: string, by: string, u: number, r: number) =>
+    s.handleMessage(ev(seq, { kind: 'edit', change, description: `edit ${seq}`, scope: null, dirty: true, undo_count: u, redo_count: r, by }));
+  it('knows who made the newest edit: another user’s is not this client’s to undo', () => {
+    const s = storeWith();
+    s.clientName = 'me';
+    edit(s, 11, 'edit', 'me', 1, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+    edit(s, 12, 'edit', 'them', 2, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBe('them');
+    expect(s.machine!.undoBy).toEqual(['me', 'them']);
+  });
+  it('moves the maker along with an undone edit to the redo list and back', () => {
+    const s = storeWith();
+    edit(s, 11, 'edit', 'them', 1, 0);
+    edit(s, 12, 'undo', 'them', 0, 1);
+    expect(s.machine!.undoBy).toEqual([]);
+    expect(otherUsersEdit(s.machine!, 'redo', 'me')).toBe('them');
+    edit(s, 13, 'redo', 'them', 1, 0);
+    expect(s.machine!.undoBy).toEqual(['them']);
+  });
+  it('the running machine’s own edits and edits from before the client connected can be undone by anyone', () => {
+    const s = storeWith({ ...machine(), undo: ['old edit'] });
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+    edit(s, 11, 'edit', 'script', 2, 0);
+    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+  });
+});
+
+describe('the modification history names states by name', () => {
+  it('replaces the state paths in an edit’s description by paths of names', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const sing = stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name;
+    expect(describeEdit(m, 'rename GLSUJY/PXTKIH to "x"')).toBe(`rename “${sing}” to "x"`);
+    expect(describeEdit(m, 'add transition in GLSUJY')).toBe(`add transition in “${m.model.root.name}”`);
+    expect(describeEdit(m, 'nothing here')).toBe('nothing here');
+  });
+});
+
+describe('edits that change no geometry', () => {
+  it('a rename patches the layout: the same nodes, the renamed state’s new name, a new layout object', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const before = s.layout(m);
+    const node = before.byPath.get('GLSUJY/PXTKIH')!;
+    const st = { ...stateAt(m.model.root, 'GLSUJY/PXTKIH')!, name: 'Sing louder' };
+    s.handleMessage(ev(11, { kind: 'edit', change: 'edit', description: 'rename', edit: { op: 'set_name', path: 'GLSUJY/PXTKIH', name: 'Sing louder' }, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: 1, redo_count: 0 }));
+    const after = s.layout(m);
+    expect(after === before).toBe(false);
+    expect(after.byPath.get('GLSUJY/PXTKIH') === node).toBe(true);
+    expect(node.state.name).toBe('Sing louder');
+  });
+  it('a move computes the layout anew', () => {
+    const s = storeWith();
+    const m = s.machine!;
+    const before = s.layout(m);
+    const st = stateAt(m.model.root, 'GLSUJY/PXTKIH')!;
+    s.handleMessage(ev(11, { kind: 'edit', change: 'edit', description: 'move', edit: { op: 'set_meta', path: 'GLSUJY/PXTKIH', meta: st.meta }, scope: 'GLSUJY/PXTKIH', state: st, dirty: true, undo_count: 1, redo_count: 0 }));
+    expect(s.layout(m).byPath.get('GLSUJY/PXTKIH') === before.byPath.get('GLSUJY/PXTKIH')).toBe(false);
+  });
+});
+
+describe('storing the automatic layout of a very big machine', () => {
+  it('groups the edits into batches below a size, in order, each edit once', () => {
+    const edits = Array.from({ length: 10 }, (_, i) => ({ op: 'set_name', path: `R/S${i}`, name: 'x'.repeat(90) }) as any);
+    const one = JSON.stringify(edits[0]).length + 1;
+    const batches = chunkEdits(edits, one * 3);
+    expect(batches.map((b) => b.length)).toEqual([3, 3, 3, 1]);
+    expect(batches.flat()).toEqual(edits);
+    expect(chunkEdits(edits, 1e9)).toHaveLength(1);
   });
 });

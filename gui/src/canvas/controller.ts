@@ -6,7 +6,10 @@ import type { LConn, LNode, LPort, Layout } from '../model/layout';
 import { patchMeta, type MetaPatch, type Pt } from '../model/meta';
 import { problemMarks, type MachineState, type Store } from '../model/store';
 import { fitRect, pan, toWorld, wheelFactor, zoomAt, type Camera } from '../model/view';
-import { Renderer } from './renderer';
+import { COLORS, Renderer, type DrawOptions } from './renderer';
+
+/** How often the canvas shows the execution's progress at most (ms between frames showing new state colours). */
+const EXEC_FRAME_MS = 80;
 
 type Drag =
   | { type: 'pan'; sx: number; sy: number; cam: Camera; moved: boolean; hit: Hit }
@@ -41,8 +44,23 @@ export class CanvasController {
   onFrame: ((ms: number) => void) | null = null;
   onMenu: ((r: MenuRequest | null) => void) | null = null;
 
+  /** the canvas the scene is drawn into; the visible canvas shows it (scaled and moved while the camera moves) */
+  private scene: HTMLCanvasElement;
+  private screenCtx: CanvasRenderingContext2D;
+  /** what the scene canvas holds: the camera it was drawn with and the margin (CSS px) around the viewport */
+  private cached: { cam: Camera; margin: number; vw: number; vh: number } | null = null;
+  /** something other than the camera changed since the scene was drawn */
+  private sceneDirty = true;
+  private lastCameraMove = 0;
+  private lastCam: Camera | null = null;
+  private settle: ReturnType<typeof setTimeout> | null = null;
+  /** full scene draws and cheap frames (the scene moved or scaled) since the start, for the benchmarks */
+  counts = { full: 0, moved: 0, partial: 0 };
+
   constructor(private canvas: HTMLCanvasElement, private store: Store, private actions: Actions) {
-    this.renderer = new Renderer(canvas);
+    this.scene = document.createElement('canvas');
+    this.renderer = new Renderer(this.scene);
+    this.screenCtx = canvas.getContext('2d', { alpha: false })!;
     this.unsub = store.subscribe(() => this.schedule());
     this.ro = new ResizeObserver(() => this.resize());
     this.ro.observe(canvas.parentElement!);
@@ -64,6 +82,8 @@ export class CanvasController {
   }
 
   dispose() {
+    if (this.settle) clearTimeout(this.settle);
+    if (this.execTimer) clearTimeout(this.execTimer);
     this.unsub();
     this.ro.disconnect();
     cancelAnimationFrame(this.raf);
@@ -81,7 +101,9 @@ export class CanvasController {
     this.schedule();
   }
 
-  schedule() {
+  /** Asks for a frame; `scene` false when only the camera changed (the drawn scene can be reused). */
+  schedule(scene = true) {
+    if (scene) this.sceneDirty = true;
     if (this.raf) return;
     this.raf = requestAnimationFrame(() => {
       this.raf = 0;
@@ -116,19 +138,178 @@ export class CanvasController {
       this.m.camera = c;
       this.m.cameraByUser = true;
     }
-    this.schedule();
+    this.lastCameraMove = performance.now();
+    this.schedule(false);
   }
 
+  /**
+   * Draws a frame. The scene (the machine at one camera) is drawn into an offscreen canvas and shown from there;
+   * while only the camera moves, frames show that scene moved and scaled (a few hundred microseconds, whatever the
+   * machine's size) as long as it covers the view at no more than 1.6× magnification, and the scene is drawn anew
+   * (with a margin around the view, for panning) when it does not, when anything else changed, and 120 ms after the
+   * camera stopped, at full sharpness.
+   */
   drawNow() {
     const t0 = performance.now();
     const m = this.m;
     const lay = this.layout();
+    const cam = this.camera();
+    const w = window as any;
+    const lc = this.lastCam;
+    if (!lc || lc.x !== cam.x || lc.y !== cam.y || lc.zoom !== cam.zoom) {
+      if (lc) this.lastCameraMove = performance.now();
+      this.lastCam = cam;
+    }
+    const done = (extra: object) => {
+      const ms = performance.now() - t0;
+      this.onFrame?.(ms);
+      w.__rafconDraw = { ...w.__rafconDraw, ms, zoom: cam.zoom, ...extra };
+    };
+    if (!this.sceneDirty && this.cached && lay && !w.__rafconCollect && this.covers(cam)) {
+      this.show(cam);
+      this.counts.moved++;
+      this.settleLater();
+      return done({ cached: true });
+    }
+    this.sceneDirty = false;
+    const o = this.drawOptions(m);
+    const key = this.sceneKey(lay, o);
+    // only the execution changed (states entered or left) and the camera did not move: the states that changed
+    // are drawn anew, the rest of the scene stays
+    if (this.cached && lay && !w.__rafconCollect && key === this.drawnKey && this.drawnExec && this.sameCamera(cam)) {
+      // states selected or deselected by the user are drawn anew at once, as they are (with room for the port labels a
+      // selected state shows)
+      const selChanged = diffSets(this.drawnSel, o.selectedStates);
+      const changed = [...new Set([...execChanges(this.drawnExec, o), ...selChanged])];
+      if (!changed.length) return done({ unchanged: true });
+      // a running machine changes states thousands of times a second: its colours are shown 12 times a second
+      const since = performance.now() - this.lastExecDraw;
+      if (!selChanged.length && since < EXEC_FRAME_MS) {
+        this.sceneDirty = true;
+        if (!this.execTimer) this.execTimer = setTimeout(() => ((this.execTimer = null), this.schedule(true)), EXEC_FRAME_MS - since);
+        return done({ deferred: true });
+      }
+      this.lastExecDraw = performance.now();
+      this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
+      this.drawnSel = o.selectedStates;
+      const rects = this.dirtyRects(lay, changed, selChanged.length > 0);
+      if (rects) {
+        for (const r of rects) this.renderer.draw(lay, this.cached.cam, this.cached.vw, this.cached.vh, o, r);
+        this.counts.partial++;
+        this.showRects(rects);
+        return done({ partial: rects.length });
+      }
+    }
+    this.counts.full++;
+    // while the camera moves, draw a margin around the view so that the next frames can pan over it
+    const moving = performance.now() - this.lastCameraMove < 150 && !w.__rafconCollect;
+    const margin = moving ? 0.15 : 0;
+    const sw = this.vw * (1 + 2 * margin);
+    const sh = this.vh * (1 + 2 * margin);
+    const pw = Math.round(sw * this.dpr);
+    const ph = Math.round(sh * this.dpr);
+    if (this.scene.width !== pw || this.scene.height !== ph) {
+      this.scene.width = pw;
+      this.scene.height = ph;
+    }
+    const sceneCam: Camera = { zoom: cam.zoom, x: cam.x - (margin * this.vw) / cam.zoom, y: cam.y - (margin * this.vh) / cam.zoom };
+    this.renderer.collect = !!w.__rafconCollect;
+    this.renderer.draw(lay, sceneCam, sw, sh, o);
+    this.cached = { cam: sceneCam, margin, vw: sw, vh: sh };
+    this.drawnKey = key;
+    this.drawnSel = o.selectedStates;
+    this.drawnExec = { active: o.active, waiting: o.waiting ?? new Set(), held: o.held };
+    this.show(cam);
+    if (moving) this.settleLater();
+    const ms = performance.now() - t0;
+    if (lay && m) this.noteFinalLayout(lay, m, ms);
+    this.onFrame?.(ms);
+    w.__rafconDraw = { ms, ...this.renderer.stats, zoom: cam.zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined, texts: this.renderer.collect ? this.renderer.texts : undefined };
+  }
+
+  private drawnKey = '';
+  private drawnSel: Set<string> = new Set();
+  private lastExecDraw = 0;
+  private execTimer: ReturnType<typeof setTimeout> | null = null;
+  private drawnExec: { active: Set<string>; waiting: Set<string>; held: string | null } | null = null;
+  private layoutIds = new WeakMap<Layout, number>();
+  private nextLayoutId = 1;
+
+  /** Everything a scene shows besides the execution (states' status, values), as a key to compare scenes by. */
+  private sceneKey(lay: Layout | null, o: DrawOptions): string {
+    let id = 0;
+    if (lay) {
+      id = this.layoutIds.get(lay) ?? 0;
+      if (!id) this.layoutIds.set(lay, (id = this.nextLayoutId++));
+    }
+    const bp = [...o.breakpoints].join(',') + '|' + [...(o.disabledBreakpoints ?? [])].join(',');
+    return [
+      // the selected states are drawn anew where they changed (dirtyRects), unless only the data flows of the
+      // selection are shown: then a selection changes connections anywhere
+      id, this.store.current, o.onlySelectedDataFlows ? [...o.selectedStates].join(',') : '', o.selectedConn, bp, o.problems ? this.problemsId(o.problems) : 0,
+      o.showTransitions, o.showDataFlows, o.onlySelectedDataFlows, o.hover?.path, o.hoverPort ? `${o.hoverPort.node.path}|${o.hoverPort.key}` : '',
+      o.band ? 'band' + Math.random() : '', o.draft ? 'draft' + Math.random() : '', this.store.replay ? `replay${this.store.replay.index}` : '', this.vw, this.vh, this.dpr,
+    ].join(';');
+  }
+
+  private problemIds = new WeakMap<object, number>();
+  private problemsId(p: object): number {
+    let id = this.problemIds.get(p);
+    if (!id) this.problemIds.set(p, (id = this.nextLayoutId++));
+    return id;
+  }
+
+  private sameCamera(cam: Camera): boolean {
+    const c = this.cached!;
+    return c.cam.zoom === cam.zoom && c.cam.x === cam.x - (c.margin * this.vw) / cam.zoom && c.cam.y === cam.y - (c.margin * this.vh) / cam.zoom;
+  }
+
+  /**
+   * The canvas rectangles to draw anew for states whose execution status changed: each state's box with room for its
+   * port labels and value boxes; null when they cover so much of the view that drawing it all is as cheap.
+   */
+  private dirtyRects(lay: Layout, paths: string[], labelsAround = false): { x0: number; y0: number; x1: number; y1: number }[] | null {
+    const c = this.cached!;
+    const vx0 = c.cam.x, vy0 = c.cam.y, vx1 = c.cam.x + c.vw / c.cam.zoom, vy1 = c.cam.y + c.vh / c.cam.zoom;
+    const rects: { x0: number; y0: number; x1: number; y1: number }[] = [];
+    let area = 0;
+    for (const p of paths) {
+      const n = lay.byPath.get(p);
+      if (!n) continue;
+      const e = Math.max(n.w, n.h) * 0.6 + 2 * n.bw;
+      // a selected state's port labels (and resize handles) reach out on every side
+      const ey = labelsAround ? e : n.bw * 2;
+      const r = { x0: Math.max(vx0, n.x - e), y0: Math.max(vy0, n.y - ey), x1: Math.min(vx1, n.x + n.w + e), y1: Math.min(vy1, n.y + n.h + ey) };
+      if (r.x1 <= r.x0 || r.y1 <= r.y0) continue;
+      rects.push(r);
+      area += (r.x1 - r.x0) * (r.y1 - r.y0);
+    }
+    if (area > 0.3 * (vx1 - vx0) * (vy1 - vy0) || rects.length > 40) return null;
+    return rects;
+  }
+
+  /** Copies rectangles of the scene onto the visible canvas (the scene was drawn at the current camera). */
+  private showRects(rects: { x0: number; y0: number; x1: number; y1: number }[]) {
+    const c = this.cached!;
+    const z = c.cam.zoom * this.dpr;
+    const mx = c.margin * this.vw * this.dpr;
+    const my = c.margin * this.vh * this.dpr;
+    const ctx = this.screenCtx;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.imageSmoothingEnabled = false;
+    for (const r of rects) {
+      const sx = Math.floor((r.x0 - c.cam.x) * z), sy = Math.floor((r.y0 - c.cam.y) * z);
+      const sw = Math.ceil((r.x1 - c.cam.x) * z) - sx, sh = Math.ceil((r.y1 - c.cam.y) * z) - sy;
+      if (sw > 0 && sh > 0) ctx.drawImage(this.scene, sx, sy, sw, sh, sx - mx, sy - my, sw, sh);
+    }
+  }
+
+  private drawOptions(m: MachineState | null): DrawOptions {
     const sel = new Set(this.store.selectedStatePaths());
     const sc = this.store.selection.find((s) => s.type === 'conn') as any;
     const d = this.drag;
     const shown = m ? this.store.shown(m) : null;
-    this.renderer.collect = !!(window as any).__rafconCollect;
-    this.renderer.draw(lay, this.camera(), this.vw, this.vh, {
+    return {
       selectedStates: sel,
       selectedConn: sc ? `${sc.owner}|${sc.kind}${sc.id}` : null,
       active: shown?.active ?? new Set(),
@@ -151,11 +332,69 @@ export class CanvasController {
             : null,
       values: shown?.values,
       dpr: this.dpr,
-    });
-    const ms = performance.now() - t0;
-    if (lay && !(window as any).__rafconFirstPaint) (window as any).__rafconFirstPaint = { at: performance.now(), states: lay.nodes.length, drawMs: ms };
-    this.onFrame?.(ms);
-    (window as any).__rafconDraw = { ms, ...this.renderer.stats, zoom: this.camera().zoom, drawn: this.renderer.collect ? this.renderer.drawn : undefined };
+    };
+  }
+
+  /** Whether the drawn scene covers the view of `cam` without magnifying it more than 1.6× (or shrinking below 0.7×). */
+  private covers(cam: Camera): boolean {
+    const c = this.cached!;
+    const r = cam.zoom / c.cam.zoom;
+    if (r > 1.6 || r < 0.7) return false;
+    const x1 = c.cam.x + c.vw / c.cam.zoom;
+    const y1 = c.cam.y + c.vh / c.cam.zoom;
+    const e = 0.5 / cam.zoom;
+    return cam.x >= c.cam.x - e && cam.y >= c.cam.y - e && cam.x + this.vw / cam.zoom <= x1 + e && cam.y + this.vh / cam.zoom <= y1 + e;
+  }
+
+  /** Shows the drawn scene on the visible canvas at camera `cam`. */
+  private show(cam: Camera) {
+    const c = this.cached!;
+    const ctx = this.screenCtx;
+    const r = cam.zoom / c.cam.zoom;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    if (r !== 1 || c.cam.x !== cam.x - (c.margin * this.vw) / cam.zoom) {
+      ctx.fillStyle = COLORS.background;
+      ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    }
+    const dx = (c.cam.x - cam.x) * cam.zoom * this.dpr;
+    const dy = (c.cam.y - cam.y) * cam.zoom * this.dpr;
+    ctx.imageSmoothingEnabled = r !== 1;
+    ctx.drawImage(this.scene, dx, dy, this.scene.width * r, this.scene.height * r);
+  }
+
+  /** The full-sharpness scene once the camera has come to rest. */
+  private settleLater() {
+    if (this.settle) clearTimeout(this.settle);
+    this.settle = setTimeout(() => {
+      this.settle = null;
+      if (performance.now() - this.lastCameraMove < 100) return this.settleLater();
+      const c = this.cached;
+      const cam = this.m ? this.camera() : null;
+      if (c && cam && c.margin === 0 && c.cam.zoom === cam.zoom && c.cam.x === cam.x && c.cam.y === cam.y) return;
+      this.schedule(true);
+    }, 120);
+  }
+
+
+  private firstBoxes: Map<string, [number, number, number, number]> | null = null;
+
+  /** For the benchmarks: when the first drawing and the final layout were drawn, and how far states moved between. */
+  private noteFinalLayout(lay: Layout, m: MachineState, ms: number) {
+    const w = window as any;
+    if (w.__rafconFinalLayout) return;
+    if (!w.__rafconFirstPaint) {
+      w.__rafconFirstPaint = { at: performance.now(), states: lay.nodes.length, drawMs: ms };
+      this.firstBoxes = new Map(lay.nodes.map((n) => [n.path, [n.x, n.y, n.w, n.h]]));
+    }
+    if (m.autoWins) return;
+    let jump = 0;
+    const r = Math.max(lay.root.w, lay.root.h);
+    for (const n of lay.nodes) {
+      const b = this.firstBoxes?.get(n.path);
+      if (b) jump = Math.max(jump, Math.abs(b[0] - n.x) / r, Math.abs(b[1] - n.y) / r, Math.abs(b[2] - n.w) / r, Math.abs(b[3] - n.h) / r);
+    }
+    w.__rafconFinalLayout = { at: performance.now(), jump };
+    this.firstBoxes = null;
   }
 
   // ------------------------------------------------------------------ camera helpers
@@ -179,6 +418,9 @@ export class CanvasController {
     const sw = n.w * c.zoom;
     const sh = n.h * c.zoom;
     if (sw < 60 || sh < 40 || sw > this.vw || sh > this.vh) return this.focus(path);
+    // a state already in view at a readable size stays where it is
+    const x0 = (n.x - c.x) * c.zoom, y0 = (n.y - c.y) * c.zoom;
+    if (x0 >= 0 && y0 >= 0 && x0 + sw <= this.vw && y0 + sh <= this.vh) return;
     this.setCamera({ zoom: c.zoom, x: n.x + n.w / 2 - this.vw / 2 / c.zoom, y: n.y + n.h / 2 - this.vh / 2 / c.zoom });
   }
 
@@ -212,7 +454,11 @@ export class CanvasController {
   private onDown = (e: PointerEvent) => {
     this.onMenu?.(null);
     if (!this.m) return;
-    this.canvas.setPointerCapture(e.pointerId);
+    try {
+      this.canvas.setPointerCapture(e.pointerId);
+    } catch {
+      // a pointer that is not active any more (or a synthetic one): nothing to capture
+    }
     this.canvas.focus();
     const sp = this.local(e);
     const w = toWorld(this.camera(), sp);
@@ -555,4 +801,30 @@ export class CanvasController {
       this.store.cmd('insert_library', { machine_id: m.id, parent: target.path, library_path: item.library_path, library_name: item.library_name, meta: patchMeta({}, { relPos: rel, size: { x: s, y: s } }) });
     }
   };
+}
+
+/** The members of one set that the other lacks, both ways. */
+function diffSets(a: Set<string>, b: Set<string>): string[] {
+  if (a === b) return [];
+  const out: string[] = [];
+  for (const p of a) if (!b.has(p)) out.push(p);
+  for (const p of b) if (!a.has(p)) out.push(p);
+  return out;
+}
+
+/** The states whose execution status changed between two scenes (entered, left, held before). */
+export function execChanges(prev: { active: Set<string>; waiting: Set<string>; held: string | null }, next: { active: Set<string>; waiting?: Set<string>; held: string | null }): string[] {
+  const out = new Set<string>();
+  const diff = (a: Set<string>, b: Set<string>) => {
+    if (a === b) return;
+    for (const p of a) if (!b.has(p)) out.add(p);
+    for (const p of b) if (!a.has(p)) out.add(p);
+  };
+  diff(prev.active, next.active);
+  diff(prev.waiting, next.waiting ?? new Set());
+  if (prev.held !== next.held) {
+    if (prev.held) out.add(prev.held);
+    if (next.held) out.add(next.held);
+  }
+  return [...out];
 }

@@ -118,7 +118,7 @@ function wrap(ctx: CanvasRenderingContext2D, words: string[], fs: number, maxW: 
 export function fitName(ctx: CanvasRenderingContext2D, n: LNode): { fs: number; lines: string[] } {
   const text = n.state.name;
   const bw = n.nameSize.x * 0.98;
-  const bh = n.nameSize.y * 0.98;
+  const bh = nameHeight(n) * 0.98;
   const c = n.nameFit;
   if (c && c.text === text && c.w === bw && c.h === bh) return c;
   const words = text.split(/\s+/).filter(Boolean);
@@ -139,6 +139,29 @@ export function fitName(ctx: CanvasRenderingContext2D, n: LNode): { fs: number; 
   return n.nameFit;
 }
 
+/** The height of a container's name at most, in border widths (the band the automatic layout leaves for it). */
+const CONTAINER_NAME_BWS = 2.5;
+
+/**
+ * The height a state's name is fitted into: its name box; for a container at most 2.5 border widths and only the band
+ * above its children (RAFCON fits a container's name into 40 % of its height and draws its children over it; here the
+ * name stays readable above them), but never less than 1.5 border widths.
+ */
+export function nameHeight(n: LNode): number {
+  let h = n.nameSize.y;
+  if (n.container) h = Math.min(h, CONTAINER_NAME_BWS * n.bw);
+  if (n.children.length) {
+    let top = Infinity;
+    for (const c of n.children) {
+      // only children lying below the name box's top and across its width limit it
+      if (c.rel.x < n.nameRel.x + n.nameSize.x && c.rel.x + c.w > n.nameRel.x && c.rel.y + c.h > n.nameRel.y) top = Math.min(top, c.rel.y);
+    }
+    const band = top - n.nameRel.y - 0.1 * n.bw;
+    if (band < h) h = Math.max(band, Math.min(h, 1.5 * n.bw));
+  }
+  return h;
+}
+
 function portColor(p: LPort): string {
   if (p.kind === 'outcome') return p.id === -1 ? COLORS.aborted : p.id === -2 ? COLORS.preempted : COLORS.outcome;
   if (p.kind === 'income') return COLORS.outcome;
@@ -156,6 +179,8 @@ export class Renderer {
   /** when set, the paths of the states drawn in the last frame are collected (tests) */
   collect = false;
   drawn: string[] = [];
+  /** with `collect`: the boxes (canvas units) of the texts drawn in the last frame: names, port labels, values */
+  texts: { kind: 'name' | 'label' | 'value'; path: string; key?: string; x0: number; y0: number; x1: number; y1: number }[] = [];
   stats: DrawStats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
   private ctx: CanvasRenderingContext2D;
   private cam: Camera = { x: 0, y: 0, zoom: 1 };
@@ -170,6 +195,8 @@ export class Renderer {
   }
 
   private lastFont = '';
+  /** the colour of the inner area the state being drawn lies on */
+  private innerColor = '';
 
   /** Sets the font size in screen pixels; font strings are parsed by the canvas, so repeat ones are skipped. */
   private font(px: number) {
@@ -190,21 +217,49 @@ export class Renderer {
     this.ctx.setTransform(this.o.dpr, 0, 0, this.o.dpr, 0, 0);
   }
 
-  draw(layout: Layout | null, cam: Camera, vw: number, vh: number, o: DrawOptions) {
+  /**
+   * Draws the machine as seen by `cam` in a vw×vh (CSS px) view; with `region` (canvas units) only that rectangle is
+   * drawn anew (what lies in it), the rest of the canvas is kept.
+   */
+  draw(layout: Layout | null, cam: Camera, vw: number, vh: number, o: DrawOptions, region?: { x0: number; y0: number; x1: number; y1: number }) {
     const ctx = this.ctx;
     this.cam = cam;
     this.o = o;
     this.stats = { states: 0, names: 0, ports: 0, conns: 0, transitions: 0, dataFlows: 0 };
     this.drawn = [];
+    this.texts = [];
     this.lastFont = '';
+    this.innerColor = '';
     ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.fillStyle = COLORS.background;
-    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
-    if (!layout) return;
     this.vx0 = cam.x;
     this.vy0 = cam.y;
     this.vx1 = cam.x + vw / cam.zoom;
     this.vy1 = cam.y + vh / cam.zoom;
+    if (region) {
+      this.vx0 = Math.max(this.vx0, region.x0);
+      this.vy0 = Math.max(this.vy0, region.y0);
+      this.vx1 = Math.min(this.vx1, region.x1);
+      this.vy1 = Math.min(this.vy1, region.y1);
+      // the region snapped outwards to whole device pixels: a clip through pixels would blend the new drawing with
+      // the old one along its edges
+      const z = cam.zoom * o.dpr;
+      const px0 = Math.floor((this.vx0 - cam.x) * z), py0 = Math.floor((this.vy0 - cam.y) * z);
+      const px1 = Math.ceil((this.vx1 - cam.x) * z), py1 = Math.ceil((this.vy1 - cam.y) * z);
+      this.vx0 = cam.x + px0 / z;
+      this.vy0 = cam.y + py0 / z;
+      this.vx1 = cam.x + px1 / z;
+      this.vy1 = cam.y + py1 / z;
+      ctx.save();
+      ctx.beginPath();
+      ctx.rect(px0, py0, px1 - px0, py1 - py0);
+      ctx.clip();
+    }
+    ctx.fillStyle = COLORS.background;
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    if (!layout) {
+      if (region) ctx.restore();
+      return;
+    }
     this.drawNode(layout.root);
     if (o.band) {
       this.world();
@@ -227,6 +282,7 @@ export class Renderer {
       ctx.stroke();
       ctx.setLineDash([]);
     }
+    if (region) ctx.restore();
   }
 
   private visible(x0: number, y0: number, x1: number, y1: number) {
@@ -254,11 +310,19 @@ export class Renderer {
           ? [COLORS.selBorder, COLORS.selOutline]
           : [COLORS.border, COLORS.outline];
     const bw = n.bw;
+    // the border band as four bars, the inner area only where its colour differs from what is beneath (the parent's
+    // inner area): nested states would otherwise paint the same pixels once per level
     ctx.fillStyle = border;
-    ctx.fillRect(n.x, n.y, n.w, n.h);
-    const bg = readBackground(n);
-    ctx.fillStyle = bg ?? COLORS.base;
-    ctx.fillRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    ctx.fillRect(n.x, n.y, n.w, bw);
+    ctx.fillRect(n.x, n.y + n.h - bw, n.w, bw);
+    ctx.fillRect(n.x, n.y + bw, bw, n.h - 2 * bw);
+    ctx.fillRect(n.x + n.w - bw, n.y + bw, bw, n.h - 2 * bw);
+    const bg = readBackground(n) ?? COLORS.base;
+    const under = this.innerColor;
+    if (bg !== under) {
+      ctx.fillStyle = bg;
+      ctx.fillRect(n.x + bw, n.y + bw, n.w - 2 * bw, n.h - 2 * bw);
+    }
     const olw = Math.max((2 * bw) / 35, 0.5 / this.cam.zoom);
     ctx.lineWidth = olw;
     ctx.strokeStyle = outline;
@@ -315,7 +379,9 @@ export class Renderer {
       const showDf = o.showDataFlows || (o.onlySelectedDataFlows && this.dataFlowsOfSelection(n));
       if (showDf || o.onlySelectedDataFlows)
         for (const c of n.conns) if (c.kind === 'data_flow' && (showDf && (!o.onlySelectedDataFlows || this.touchesSelection(c)) || o.selectedConn === `${n.path}|${c.key}`)) this.drawConn(c);
+      this.innerColor = bg;
       for (const ch of n.children) this.drawNode(ch);
+      this.innerColor = under;
       if (o.showTransitions) for (const c of n.conns) if (c.kind === 'transition') this.drawConn(c);
     }
     if (portsVisible(n, this.cam.zoom)) this.drawPorts(n, sel);
@@ -376,6 +442,12 @@ export class Renderer {
     ctx.textBaseline = 'top';
     const x = (n.x + n.nameRel.x + n.nameSize.x * 0.01 - this.cam.x) * z;
     let y = (n.y + n.nameRel.y + n.nameSize.y * 0.01 - this.cam.y) * z;
+    if (this.collect) {
+      const x0 = n.x + n.nameRel.x + n.nameSize.x * 0.01;
+      const y0 = n.y + n.nameRel.y + n.nameSize.y * 0.01;
+      const w = Math.max(...f.lines.map((l) => textWidth(ctx, l))) * f.fs;
+      this.texts.push({ kind: 'name', path: n.path, x0, y0, x1: x0 + w, y1: y0 + f.lines.length * f.fs * 1.15 });
+    }
     for (const l of f.lines) {
       ctx.fillText(l, x, y);
       y += px * 1.15;
@@ -481,6 +553,11 @@ export class Renderer {
     ctx.lineTo(a.x + d.x * h * 0.4 - perp.x * half, a.y + d.y * h * 0.4 - perp.y * half);
     ctx.closePath();
     ctx.stroke();
+    if (this.collect) {
+      // the tag without its pointed start: where the name is written
+      const t0 = { x: a.x + d.x * h * 0.4, y: a.y + d.y * h * 0.4 };
+      this.texts.push({ kind: 'label', path: p.node.path, key: p.key, x0: Math.min(t0.x, b.x) - Math.abs(perp.x) * half, y0: Math.min(t0.y, b.y) - Math.abs(perp.y) * half, x1: Math.max(t0.x, b.x) + Math.abs(perp.x) * half, y1: Math.max(t0.y, b.y) + Math.abs(perp.y) * half });
+    }
     this.screen();
     ctx.fillStyle = col;
     this.font(px);
@@ -499,7 +576,10 @@ export class Renderer {
     }
     ctx.textAlign = 'left';
     ctx.textBaseline = 'alphabetic';
-    if (value !== undefined) this.drawValue(b, d, h, value);
+    if (value !== undefined) {
+      this.drawValue(b, d, h, value);
+      if (this.collect) Object.assign(this.texts[this.texts.length - 1], { path: p.node.path, key: p.key });
+    }
   }
 
   /** The data value box after a port label (rafcon-gui-layout.md 4.7, "Show Data Flow Values"). */
@@ -508,7 +588,8 @@ export class Renderer {
     const z = this.cam.zoom;
     const text = ` ${value} `;
     const tw = textWidth(ctx, text) * h * 0.8;
-    const start = { x: at.x - d.x * h * 0.5, y: at.y - d.y * h * 0.5 };
+    // after the port's label tag, with a small gap (it must not cover the port's name)
+    const start = { x: at.x + d.x * h * 0.15, y: at.y + d.y * h * 0.15 };
     const end = { x: start.x + d.x * (tw + h * 0.4), y: start.y + d.y * (tw + h * 0.4) };
     const half = 0.9 * h * 0.5;
     const x0 = Math.min(start.x, end.x) - (d.x === 0 ? half : 0);
@@ -516,6 +597,7 @@ export class Renderer {
     const w = Math.abs(end.x - start.x) + (d.x === 0 ? 2 * half : 0);
     const hh = Math.abs(end.y - start.y) + (d.y === 0 ? 2 * half : 0);
     this.world();
+    if (this.collect) this.texts.push({ kind: 'value', path: '', x0, y0, x1: x0 + w, y1: y0 + hh });
     ctx.fillStyle = COLORS.valueBg;
     ctx.fillRect(x0, y0, w, hh);
     ctx.strokeStyle = '#000';
@@ -580,7 +662,22 @@ export class Renderer {
     ctx.textBaseline = 'alphabetic';
   }
 
+  /**
+   * Level of detail of a connection: drawn when a state it connects (other than its owner) is drawn, or, between the
+   * owner's own ports, when the owner is large enough to show its inside. Connections of containers whose children
+   * are too small to be drawn would only be a haze of hairlines.
+   */
+  private connVisible(c: LConn): boolean {
+    const z = this.cam.zoom;
+    const a = c.from.node;
+    const b = c.to.node;
+    if (a !== c.owner && stateVisible(a, z)) return true;
+    if (b !== c.owner && stateVisible(b, z)) return true;
+    return a === c.owner && b === c.owner && Math.min(c.owner.w, c.owner.h) * z >= 40;
+  }
+
   private drawConn(c: LConn) {
+    if (!this.connVisible(c)) return;
     const pts = c.points;
     let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
     for (const p of pts) {

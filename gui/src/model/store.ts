@@ -1,6 +1,6 @@
 // The client's copy of the server's world (machines, execution, logs, globals) and the GUI state around it.
 import { quickLayout } from './autolayout';
-import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type Layout } from './layout';
+import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, replaceStateAt, stateAt, type LNode, type Layout } from './layout';
 import { patchMeta, type MetaPatch } from './meta';
 import { replayAt, type Replay, type Shown } from './replay';
 import type { Camera } from './view';
@@ -69,6 +69,9 @@ export interface MachineState {
   breakpoints: Breakpoint[];
   undo: string[];
   redo: string[];
+  /** the client that made each entry of `undo` / `redo` (the server's `by`; null when not known) */
+  undoBy: (string | null)[];
+  redoBy: (string | null)[];
   /** what the server's checks find in the machine, kept current while it is edited */
   problems: Problem[];
   /** states running (status ACTIVE or EXECUTE_CHILDREN) */
@@ -92,6 +95,10 @@ export interface MachineState {
   cameraByUser?: boolean;
   cameraFit?: string;
   modelVersion: number;
+  /** the newest edit changed no geometry (model version, scope): the layout is patched, not computed anew */
+  cheapEdit?: { version: number; scope: string } | null;
+  /** the automatic layout is being stored in several batches */
+  storingAuto?: boolean;
 }
 
 export type SelItem = { type: 'state'; path: string } | { type: 'conn'; owner: string; kind: 'transition' | 'data_flow'; id: number };
@@ -117,6 +124,8 @@ export class Store {
   status: string = 'connecting';
   attempt = 0;
   role: string | undefined;
+  /** the name this client gives the server (hello's `client`): the edits it made are its own to undo */
+  clientName = 'rafcon-rs gui';
   machines = new Map<string, MachineState>();
   order: string[] = [];
   current: string | null = null;
@@ -141,8 +150,6 @@ export class Store {
   private layoutCache = new Map<string, { v: number; pv: Map<string, MetaPatch> | null; auto: unknown; layout: Layout }>();
   private toastId = 0;
   send: Sender = () => Promise.reject(new Error('not connected'));
-  /** asks for an ELK layout in the worker; set by the app (absent in unit tests) */
-  requestElk: ((m: MachineState, done?: (patches: Map<string, MetaPatch>) => void) => void) | null = null;
 
   subscribe = (f: () => void) => {
     this.listeners.add(f);
@@ -152,12 +159,16 @@ export class Store {
   getVersion = () => this.version;
 
   private notifyPending = false;
+  /** the listeners are told about a change of the user's own (answer at once) rather than a burst of events */
+  urgent = false;
 
   /** Marks the store as changed and tells the listeners (React, the canvas) at once: for the user's own actions. */
   changed() {
     this.version++;
     this.notifyPending = false;
+    this.urgent = true;
     for (const f of this.listeners) f();
+    this.urgent = false;
   }
 
   /** Marks the store as changed; listeners are told once per animation frame at most (bursts of server events). */
@@ -200,6 +211,8 @@ export class Store {
       breakpoints: info.breakpoints ?? [],
       undo: info.undo ?? [],
       redo: info.redo ?? [],
+      undoBy: (info.undo ?? []).map(() => null),
+      redoBy: (info.redo ?? []).map(() => null),
       problems: info.problems ?? [],
       active: new Set(info.execution?.active_states ?? []),
       waiting: new Set(),
@@ -334,9 +347,9 @@ export class Store {
         m.problems = e.problems ?? [];
         break;
       case 'log':
+        // appended in place (a copy per line costs too much while a machine logs a lot)
         this.logs.push({ seq, machine_id: e.machine_id ?? null, path: e.path ?? null, level: e.level, logger: e.logger ?? '', message: e.message, time: e.time ?? null });
-        if (this.logs.length > MAX_LOG) this.logs.splice(0, this.logs.length - MAX_LOG);
-        this.logs = [...this.logs];
+        if (this.logs.length > MAX_LOG + 500) this.logs.splice(0, this.logs.length - MAX_LOG);
         break;
     }
   }
@@ -385,12 +398,28 @@ export class Store {
       m.redo = fit(m.redo, e.redo_count);
     }
     if (Array.isArray(e.redo)) m.redo = e.redo;
+    // who made each entry of the undo and redo lists (null: from before this client connected)
+    const by = typeof e.by === 'string' ? e.by : null;
+    if (e.change === 'undo') m.redoBy = [...m.redoBy, m.undoBy.at(-1) ?? null];
+    if (e.change === 'undo') m.undoBy = m.undoBy.slice(0, -1);
+    else if (e.change === 'redo') {
+      m.undoBy = [...m.undoBy, m.redoBy.at(-1) ?? null];
+      m.redoBy = m.redoBy.slice(0, -1);
+    } else {
+      m.undoBy = [...m.undoBy, by];
+      m.redoBy = [];
+    }
+    m.undoBy = fitTo(m.undoBy, m.undo.length);
+    m.redoBy = fitTo(m.redoBy, m.redo.length);
     if (this.clearPreviewOnEdit) {
       this.clearPreviewOnEdit = false;
       this.preview = null;
     }
     m.mods = [...m.mods, { seq, description: e.description ?? e.edit?.op ?? 'edit', by: e.by ?? null, scope: e.scope ?? null }];
     m.modelVersion++;
+    // an edit that changes no geometry (a rename, a script…) patches the layout instead of computing it anew
+    const op = (e.edit as { op?: string } | undefined)?.op;
+    m.cheapEdit = e.change !== 'undo' && op && GEOMETRY_FREE_EDITS.has(op) && typeof e.scope === 'string' ? { version: m.modelVersion, scope: e.scope } : null;
     this.pruneSelection();
     this.checkAutoLayout(m);
   }
@@ -399,41 +428,29 @@ export class Store {
 
   checkAutoLayout(m: MachineState) {
     if (m.autoDone) {
-      if (m.autoWins && !needsAutoLayout(m.model.root)) {
+      if (m.autoWins && !m.storingAuto && !needsAutoLayout(m.model.root)) {
         m.auto = null;
         m.autoWins = false;
       }
       return;
     }
-    if (!needsAutoLayout(m.model.root)) {
-      m.autoDone = true;
-      return;
-    }
     m.autoDone = true;
+    if (!needsAutoLayout(m.model.root)) return;
+    // the layered layout is computed at once, so the first drawing is already the final one; an editor stores it
     m.autoWins = true;
-    // instant grid layout first; ELK refines it in a worker
+    const t0 = typeof performance !== 'undefined' ? performance.now() : 0;
     m.auto = quickLayout(m.model.root);
+    if (typeof window !== 'undefined') (window as any).__rafconAutoLayoutMs = performance.now() - t0;
     m.modelVersion++;
-    this.requestElk?.(m);
+    // stored after the first drawing (building and sending 5,000 set_meta edits would delay it)
+    if (this.role === 'editor') afterPaint(() => this.writeAutoLayout(m, m.auto, true));
   }
 
-  /** Called with the ELK result: show it, and (for editors) write it into the machine's meta data. */
-  elkDone(machineId: string, patches: Map<string, MetaPatch>) {
-    const m = this.machines.get(machineId);
-    if (!m || !m.autoWins) return;
-    m.auto = patches;
-    m.modelVersion++;
-    this.changed();
-    if (this.role === 'editor') this.writeAutoLayout(m, patches, true);
-  }
-
-  /** Lays out the current machine anew with ELK (RAFCON's "Auto Layout"), as one undoable edit. */
+  /** Lays out the current machine anew (RAFCON's "Auto Layout"), as one undoable edit. */
   autoLayoutNow(machineId: string) {
     const m = this.machines.get(machineId);
-    if (!m || !this.requestElk) return;
-    this.toast('info', 'laying out the machine (ELK)…');
-    this.changed();
-    this.requestElk(m, (patches) => this.writeAutoLayout(m, patches));
+    if (!m) return;
+    this.writeAutoLayout(m, quickLayout(m.model.root));
   }
 
   /**
@@ -458,15 +475,34 @@ export class Store {
     };
     walk(m.model.root, m.model.root.id);
     if (!edits.length) return;
-    this.edit(m.id, { op: 'batch', edits: edits as unknown as Json }, onOpen).then((ok) => {
-      if (ok) this.toast('info', `laid out ${edits.length} states automatically (ELK)`);
-    });
+    // one batch as long as it stays well below the server's limit on a command (16 MB, docs/protocol.md); a bigger
+    // machine's layout (20,000 states) is sent as several batches, one after the other
+    const batches = chunkEdits(edits, AUTO_LAYOUT_BATCH_CHARS);
+    // while the batches arrive, the automatic layout stays what is shown (a half-stored machine would jump)
+    m.storingAuto = batches.length > 1;
+    void (async () => {
+      let ok = true;
+      for (const b of batches) if (!(ok = await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b as unknown as Json }, onOpen))) break;
+      if (m.storingAuto) {
+        m.storingAuto = false;
+        this.checkAutoLayout(m);
+        m.modelVersion++;
+        this.changed();
+      }
+      if (ok && !onOpen) this.toast('info', `laid out ${edits.length} states automatically`);
+    })();
   }
 
   layout(m: MachineState): Layout {
     const c = this.layoutCache.get(m.id);
     const pv = this.current === m.id ? this.preview : null;
     if (c && c.v === m.modelVersion && c.pv === pv && c.auto === m.auto) return c.layout;
+    const cheap = m.cheapEdit;
+    if (c && !pv && !c.pv && c.auto === m.auto && cheap && cheap.version === m.modelVersion && c.v === m.modelVersion - 1) {
+      const layout = patchLayout(c.layout, m.model.root, cheap.scope);
+      this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
+      return layout;
+    }
     const t0 = performance.now();
     const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins, libraryContent: this.libraryContent };
     // while dragging, only the containers of the dragged states are rebuilt
@@ -543,6 +579,18 @@ export class Store {
   select(items: SelItem[]) {
     this.selection = items;
     this.changed();
+    this.onSelect?.(this.current, items);
+  }
+
+  /** told about the user's selections (the windows of one user follow each other's selection) */
+  onSelect: ((machine: string | null, items: SelItem[]) => void) | null = null;
+
+  /** A selection made in another window of this user: shown here too (not passed on again). */
+  selectFromElsewhere(machine: string | null, items: SelItem[]) {
+    if (machine && this.machines.has(machine)) this.current = machine;
+    this.selection = items;
+    this.pruneSelection();
+    this.changed();
   }
 
   selectedStatePaths(): string[] {
@@ -611,6 +659,81 @@ export class Store {
       return undefined;
     }
   }
+}
+
+/** The most JSON text an automatic layout sends in one batch. */
+const AUTO_LAYOUT_BATCH_CHARS = 6_000_000;
+
+/** Edits in consecutive groups of at most `maxChars` characters of JSON each (an edit larger than that alone). */
+export function chunkEdits(edits: Edit[], maxChars: number): Edit[][] {
+  const out: Edit[][] = [];
+  let cur: Edit[] = [];
+  let size = 0;
+  for (const e of edits) {
+    const n = JSON.stringify(e).length + 1;
+    if (cur.length && size + n > maxChars) {
+      out.push(cur);
+      cur = [];
+      size = 0;
+    }
+    cur.push(e);
+    size += n;
+  }
+  if (cur.length) out.push(cur);
+  return out;
+}
+
+/** Edits that change what states are called or do, not where anything is drawn. */
+const GEOMETRY_FREE_EDITS = new Set(['set_name', 'set_description', 'set_script', 'set_semantic_data', 'set_runtime_value']);
+
+/**
+ * The layout after an edit that changed no geometry inside `scope`: the same nodes (a new layout object, so that the
+ * canvas draws it anew), those in the scope pointing at the new states.
+ */
+export function patchLayout(l: Layout, root: State, scope: string): Layout {
+  const top = l.byPath.get(scope);
+  if (!top) return l;
+  const stack: LNode[] = [top];
+  while (stack.length) {
+    const n = stack.pop()!;
+    if (n.inLibrary) continue;
+    const s = stateAt(root, n.path);
+    if (s) n.state = s;
+    for (const c of n.children) stack.push(c);
+  }
+  return { ...l };
+}
+
+/** The newest `n` entries of a list, padded with nulls in front when it has fewer. */
+function fitTo<T>(l: (T | null)[], n: number): (T | null)[] {
+  return l.length > n ? l.slice(l.length - n) : l.length < n ? [...Array(n - l.length).fill(null), ...l] : l;
+}
+
+/**
+ * Whose edit an undo (or redo) would take back: null when it is this client's own (or not known, or the running
+ * machine's), else the other client's name. Each user undoes their own edits; another user's newest edit is theirs to undo.
+ */
+export function otherUsersEdit(m: MachineState, which: 'undo' | 'redo', me: string): string | null {
+  const by = (which === 'undo' ? m.undoBy : m.redoBy).at(-1) ?? null;
+  // the running machine's own edits ("script", docs/protocol.md) are anyone's to undo, as in RAFCON
+  return by && by !== me && by !== 'script' ? by : null;
+}
+
+/** Runs `f` once the next frame has been drawn (in a browser), else after the current task. */
+function afterPaint(f: () => void) {
+  if (typeof requestAnimationFrame === 'undefined') queueMicrotask(f);
+  // two frames: the canvas may be mounted only in the next one
+  else requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(f, 0)));
+}
+
+/**
+ * The engine mode as the GUI shows it: "run to" (RUN_TO_SELECTED_STATE) only while it runs to the target; once the
+ * execution holds there it is paused, as in RAFCON.
+ */
+export function shownMode(m: MachineState): string {
+  const mode = m.execution.mode;
+  if (m.held && (mode === 'RUN_TO_SELECTED_STATE' || mode === 'RUN_SELECTED_STATE')) return 'PAUSED';
+  return mode;
 }
 
 /** RAFCON's state status (spec 5.14): 1 INACTIVE, 2 ACTIVE, 3 EXECUTE_CHILDREN, 4 WAIT_FOR_NEXT_STATE. */

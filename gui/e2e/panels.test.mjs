@@ -184,12 +184,17 @@ test('library state: the state editor shows and edits the runtime values of its 
     const kind = () => storeEval(page, (x, id) => x.machine.model.root.kind.states[id].kind, lib.id);
     // the checkbox shows the flag the server set on insertion
     assert.equal(await page.isChecked(`${row} [data-testid=runtime-use]`), (await kind()).use_runtime_value_input_data_ports?.['0'] === true);
-    if (await page.isChecked(`${row} [data-testid=runtime-use]`)) {
-      await page.click(`${row} [data-testid=runtime-use]`);
+    // A click toggles what the checkbox shows: wait until it shows what the server has before clicking again.
+    const use = `${row} [data-testid=runtime-use]`;
+    const shown = (on) => waitFor(async () => (await page.isChecked(use)) === on, { what: `the checkbox ${on ? 'on' : 'off'}` });
+    if (await page.isChecked(use)) {
+      await page.click(use);
       await waitFor(async () => (await kind()).use_runtime_value_input_data_ports?.['0'] === false, { what: 'the use flag off' });
+      await shown(false);
     }
-    await page.click(`${row} [data-testid=runtime-use]`);
+    await page.click(use);
     await waitFor(async () => (await kind()).use_runtime_value_input_data_ports?.['0'] === true, { what: 'the use flag' });
+    await shown(true);
     await page.fill(`${row} [data-testid=runtime-value]`, '2.5');
     await page.press(`${row} [data-testid=runtime-value]`, 'Enter');
     await waitFor(async () => (await kind()).input_data_port_runtime_values?.['0'] === 2.5, { what: 'the runtime value, converted to float' });

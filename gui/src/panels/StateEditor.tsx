@@ -113,12 +113,19 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
             const has = Object.prototype.hasOwnProperty.call(values, id);
             const value = has ? values[id] : p.default_value;
             const set = (v: Json, u: boolean) => edit({ op: 'set_runtime_value', path, kind, id: p.id, value: v, use_runtime_value: u });
+            // the value the server has now: a click right after a value was committed must not send the one drawn before
+            const latest = (): Json => {
+              const now = store.machine && stateAt(store.machine.model.root, path);
+              const nk = now && now.kind.type === 'library' ? now.kind : k;
+              const vs = (kind === 'input' ? nk.input_data_port_runtime_values : nk.output_data_port_runtime_values) ?? {};
+              return Object.prototype.hasOwnProperty.call(vs, id) ? vs[id] : p.default_value;
+            };
             return (
               <tr key={p.id} data-testid="runtime-row" data-port={p.name}>
                 <td>{p.name}</td>
                 <td className="muted">{p.data_type}</td>
                 <td>
-                  <input type="checkbox" checked={use} data-testid="runtime-use" onChange={(e) => set(value ?? null, e.target.checked)} />
+                  <input type="checkbox" checked={use} data-testid="runtime-use" onChange={(e) => set(latest() ?? null, e.target.checked)} />
                 </td>
                 <td className={use ? '' : 'muted'}>
                   <Field value={editText(value)} testid="runtime-value" onCommit={(t) => set(t, true)} />

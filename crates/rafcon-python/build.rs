@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 fn main() {
     pyo3_build_config::add_libpython_rpath_link_args();
+    // `Py_LIMITED_API` and the version cfgs, for the parts that differ in the extension's abi3 build.
+    pyo3_build_config::use_pyo3_cfgs();
     let cfg = pyo3_build_config::get();
     if let Some(exe) = cfg.executable() {
         println!("cargo:rustc-env=RAFCON_EMBED_PYTHON_EXE={exe}");

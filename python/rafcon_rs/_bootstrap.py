@@ -1,7 +1,8 @@
-"""Set-up of the interpreter embedded in the `rafcon` binary, run once at start: a venv of another Python
-installation on the path, RAFCON's VERBOSE level, log records and `print` forwarded to the engine's log
-(tagged with the state running in the thread), the state classes imported, and the interpreter's own
-objects kept out of garbage collection."""
+"""Set-up of Python for the script host, run once when the first script host is made: RAFCON's VERBOSE
+level and the state classes imported; for the `rafcon` command (the binary, or the Python package's command)
+also log records and `print` forwarded to the engine's log (tagged with the state running in the thread), a
+venv of another Python installation on the path (binary only), and the interpreter's own objects kept out of
+garbage collection. A program using the package's API keeps its own `sys.stdout` and logging."""
 
 import gc
 import logging
@@ -21,10 +22,15 @@ class EngineHandler(logging.Handler):
         _native.emit_log(record.levelno, record.name, msg)
 
 
-def setup(site_packages=None, isolated=False):
+def setup(site_packages=None, isolated=False, command=True):
     """`site_packages`: a venv's folder to import from (a venv of another installation of this Python
     version); `isolated`: without the embedded interpreter's own site-packages (the venv's
-    include-system-site-packages = false)."""
+    include-system-site-packages = false); `command`: the `rafcon` command runs in this process."""
+    _logging.COMMAND = command
+    if not command:
+        _logging.add_verbose_level()
+        import rafcon_rs._objects  # noqa: F401
+        return
     if site_packages:
         import site
         if isolated:

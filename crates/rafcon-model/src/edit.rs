@@ -403,6 +403,17 @@ pub fn apply(sm: &mut StateMachine, edit: Edit) -> Result<Applied, EditError> {
     }
 }
 
+/// Applies an edit in place **without** checking the rules and without keeping a snapshot, returning its
+/// normalised form. For callers that checked the same edit (with the same ids filled in) on a view of its
+/// scope holding only the elements it touches — rafcon-python's builder does, so that building a container of
+/// 10,000 states stays linear. Nested batches and machine meta data go through [`apply`].
+pub fn apply_unchecked(sm: &mut StateMachine, edit: Edit) -> Result<Edit, EditError> {
+    match edit {
+        Edit::Batch { .. } | Edit::SetMachineMeta { .. } => apply(sm, edit).map(|a| a.edit),
+        edit => apply_in_place(sm, edit),
+    }
+}
+
 fn restore(sm: &mut StateMachine, scope: &StatePath, snapshot: Arc<State>) {
     // The scope existed before the edit, so putting it back cannot fail.
     let _ = sm.replace_state(scope, snapshot);

@@ -89,6 +89,15 @@ pub fn plain_value(obj: &Bound<'_, PyAny>, depth: usize) -> Option<Value> {
     None
 }
 
+/// The text of a Python string (borrowed where the ABI allows it); `None` if it holds lone surrogates.
+pub fn py_str<'a>(s: &'a Bound<'_, PyString>) -> Option<std::borrow::Cow<'a, str>> {
+    #[cfg(any(Py_3_10, not(Py_LIMITED_API)))]
+    return s.to_str().ok().map(std::borrow::Cow::Borrowed);
+    // The stable ABI of 3.9 has no borrowed UTF-8 view.
+    #[cfg(not(any(Py_3_10, not(Py_LIMITED_API))))]
+    return s.extract::<String>().ok().map(std::borrow::Cow::Owned);
+}
+
 /// None, bool, int (within i64), float and str of exactly these types.
 fn scalar(obj: &Bound<'_, PyAny>) -> Option<Value> {
     if obj.is_none() {
@@ -100,7 +109,7 @@ fn scalar(obj: &Bound<'_, PyAny>) -> Option<Value> {
     } else if let Ok(f) = obj.cast_exact::<PyFloat>() {
         Some(Value::Float(f.value()))
     } else if let Ok(s) = obj.cast_exact::<PyString>() {
-        s.to_str().ok().map(|s| Value::Str(s.to_string()))
+        py_str(s).map(|s| Value::Str(s.into_owned()))
     } else {
         None
     }

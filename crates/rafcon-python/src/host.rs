@@ -2,7 +2,7 @@
 //! every run (RAFCON's recompilation semantics: module globals are reset each run, edits take effect on the
 //! next run), calls `execute(self, inputs, outputs, gvm)` and maps the result (spec 4.1–4.3).
 
-use crate::convert::{from_py, to_py, type_name};
+use crate::convert::{from_py, py_str, to_py, type_name};
 use crate::init::{InitError, PreemptedError, init_python};
 use crate::proxy::{self, GvmProxy, Persistent};
 use crate::state::{Running, recycle, running_self};
@@ -13,9 +13,9 @@ use pyo3::types::{PyDict, PyList, PyModule, PyString};
 
 use rafcon_engine::{GlobalVariableManager, LogLevel, ScriptCall, ScriptError, ScriptHost, ScriptOutcome};
 use rafcon_model::fxhash::FxHashMap;
-use rafcon_model::{State, StatePath, Value};
+use rafcon_model::{Diagnostic, Element, State, StateMachine, StatePath, Value};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Keeps a Python thread state for an engine thread from its first script until the thread ends.
@@ -338,8 +338,9 @@ impl PythonHost {
         recycle(me);
 
         for (k, v) in outputs.iter() {
-            match k.cast::<PyString>().ok().and_then(|n| n.to_str().ok()) {
-                Some(name) => call.set_output(name, from_py(&v)),
+            let key = k.cast::<PyString>().ok();
+            match key.as_ref().and_then(|n| py_str(n)) {
+                Some(name) => call.set_output(&name, from_py(&v)),
                 None => call.unknown_outputs.push((k.repr().map(|r| r.to_string()).unwrap_or_default(), from_py(&v))),
             }
         }
@@ -487,4 +488,67 @@ pub fn compile_error(source: &str, filename: &str) -> Result<Option<CompileError
         Ok(found.map(|(message, line, column)| CompileError { message, line, column }))
     })
     .map_err(|e| InitError::Setup(e.to_string()))
+}
+
+/// Every script of the machine (library contents included) that does not compile, as an error; one
+/// warning if Python cannot be started.
+pub fn script_diagnostics(sm: &StateMachine, folders: &HashMap<StatePath, PathBuf>) -> Vec<Diagnostic> {
+    let mut scripts = Vec::new();
+    collect_scripts(&sm.root, StatePath::root(sm.root.id.clone()), &mut scripts);
+    let mut out = Vec::new();
+    // The same text compiles the same: chains of thousands of states share a few scripts.
+    let mut known: HashMap<Arc<str>, Option<CompileError>> = HashMap::new();
+    for (path, source) in scripts {
+        let file = folders.get(&path).map(|f| f.join("script.py"));
+        let result = match known.get(&source) {
+            Some(r) => r.clone(),
+            None => {
+                let name = file.as_ref().map_or_else(|| format!("<script of {path}>"), |f| f.display().to_string());
+                match compile_error(&source, &name) {
+                    Ok(r) => {
+                        known.insert(source.clone(), r.clone());
+                        r
+                    }
+                    Err(e) => {
+                        out.push(Diagnostic::warning(
+                            "python-unavailable",
+                            format!("the scripts were not compiled: {e}"),
+                        ));
+                        return out;
+                    }
+                }
+            }
+        };
+        if let Some(e) = result {
+            let state =
+                sm.state(&path).map(|s| format!("{} ({:?})", s.id, s.name)).unwrap_or_else(|_| path.to_string());
+            let mut d = Diagnostic::error(
+                "script-syntax-error",
+                format!(
+                    "script.py of state {state} does not compile: {} (line {}, column {})",
+                    e.message, e.line, e.column
+                ),
+            )
+            .at(&path)
+            .on(Element::Script);
+            d.state_names = Some(sm.names_of(&path));
+            if let Some(f) = file {
+                d = d.in_file(f);
+            }
+            out.push(d);
+        }
+    }
+    out
+}
+
+fn collect_scripts(state: &State, path: StatePath, out: &mut Vec<(StatePath, Arc<str>)>) {
+    if let Some(s) = state.script() {
+        out.push((path.clone(), s.clone()));
+    }
+    for child in state.children() {
+        collect_scripts(child, path.child(&child.id), out);
+    }
+    if let Some(content) = state.library().and_then(|l| l.content.as_ref()) {
+        collect_scripts(content, path.child(&content.id), out);
+    }
 }

@@ -1,18 +1,27 @@
-//! Starting the embedded interpreter: the Python this crate was built against (found through the rpath and
-//! `program_name`, no environment variables needed), in the user's virtual environment when there is one
-//! (env.rs); then the Rust module `rafcon_rs._native`, the import hook that serves `rafcon_rs` and the
-//! `rafcon.*` modules from the embedded sources (python/rafcon_rs), and `rafcon_rs._bootstrap` (RAFCON's
-//! logging level `VERBOSE`, `print` routed to the engine's log).
+//! Python for the script host, in one of two modes.
+//!
+//! * **Embedded** (the `rafcon` binary): starts the Python this crate was built against (found through the
+//!   rpath and `program_name`, no environment variables needed), in the user's virtual environment when
+//!   there is one (env.rs); then registers the Rust module `rafcon_rs._native`, installs the import hook
+//!   that serves `rafcon_rs` and the `rafcon.*` modules from the embedded sources (python/rafcon_rs), and
+//!   runs `rafcon_rs._bootstrap` (RAFCON's logging level `VERBOSE`, `print` routed to the engine's log).
+//! * **Extension** (the Python package, crates/rafcon-py): the interpreter is the one that imported
+//!   `rafcon_rs._native` ([`extension_module`] fills that module); `rafcon_rs/__init__.py` installs the import
+//!   hook reading the package's files. Only the `rafcon` command ([`set_command_mode`]) routes `print` and
+//!   logging to the engine's log as the binary does; a program using the API keeps its own `sys.stdout` and
+//!   logging configuration.
 
 use crate::env;
 use crate::proxy::{self, OutStream};
-use crate::{sources, state};
+use crate::{api, sources, state};
 use pyo3::exceptions::PyRuntimeError;
+#[cfg(not(Py_LIMITED_API))]
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 use std::ffi::CString;
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pyo3::create_exception!(
     rafcon,
@@ -32,11 +41,44 @@ pub enum InitError {
 
 static START: OnceLock<Result<(), InitError>> = OnceLock::new();
 
-/// Starts the interpreter once per process and sets it up. Signals stay with Rust (the CLI handles
-/// Ctrl-C); the GIL is released afterwards.
+/// Set when the extension module was imported: Python runs already, this crate lives in it.
+static EXTENSION: AtomicBool = AtomicBool::new(false);
+/// Set by the `rafcon` command of the Python package: scripts print into the engine's log.
+static COMMAND: AtomicBool = AtomicBool::new(false);
+
+/// Whether this crate runs inside a Python that imported the extension module (not the binary's own).
+pub fn is_extension() -> bool {
+    EXTENSION.load(Ordering::SeqCst)
+}
+
+/// A program uses the package's API in this process (the extension, without the `rafcon` command): the
+/// engine's own log lines go to Python's `logging`.
+pub fn library_mode() -> bool {
+    is_extension() && !COMMAND.load(Ordering::SeqCst)
+}
+
+/// The `rafcon` command runs in this process (from the Python package): `print` and logging of scripts go
+/// to the engine's log as in the binary. Call before the first script host is made.
+pub fn set_command_mode() {
+    COMMAND.store(true, Ordering::SeqCst);
+}
+
+/// Fills the extension module `rafcon_rs._native` (crates/rafcon-py's `#[pymodule]`).
+pub fn extension_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    EXTENSION.store(true, Ordering::SeqCst);
+    register_native(m.py(), m)?;
+    m.add("EMBEDDED", false)?;
+    Ok(())
+}
+
+/// Starts (embedded) or finds (extension) the interpreter once per process and sets it up. Signals stay
+/// with Rust in the binary (the CLI handles Ctrl-C); the GIL is released afterwards.
 pub fn init_python() -> Result<(), InitError> {
     START
         .get_or_init(|| {
+            if is_extension() {
+                return Python::attach(setup_extension).map_err(|e| InitError::Setup(e.to_string()));
+            }
             // SAFETY: runs once, before any other use of the interpreter by this crate; the config struct
             // is initialised by CPython before it is read and cleared afterwards.
             unsafe { start_interpreter() }.map_err(InitError::Start)?;
@@ -45,6 +87,12 @@ pub fn init_python() -> Result<(), InitError> {
         .clone()
 }
 
+#[cfg(Py_LIMITED_API)]
+unsafe fn start_interpreter() -> Result<(), String> {
+    Err("this build of rafcon-rs is a Python extension module: import it from Python".into())
+}
+
+#[cfg(not(Py_LIMITED_API))]
 unsafe fn start_interpreter() -> Result<(), String> {
     // SAFETY (whole function): plain CPython start-up calls in the documented order.
     unsafe {
@@ -79,21 +127,68 @@ unsafe fn start_interpreter() -> Result<(), String> {
 /// Where tracebacks say the embedded modules are.
 const ORIGIN: &str = "<rafcon-rs>";
 
-fn setup(py: Python<'_>) -> PyResult<()> {
-    let m = PyModule::new(py, "rafcon_rs._native")?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::gvm, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::control_machine, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::machine_mode, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::python_type, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::current_machine, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(sources::embedded_source, &m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::ask_dialog, &m)?)?;
+/// The functions and classes of `rafcon_rs._native`, in both modes.
+fn register_native(py: Python<'_>, m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::gvm, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::control_machine, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::machine_mode, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(state::python_type, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(state::current_machine, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(sources::embedded_source, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(proxy::ask_dialog, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(state::root_object, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(state::object_at, m)?)?;
+    for f in [
+        pyo3::wrap_pyfunction!(api::load, m)?,
+        pyo3::wrap_pyfunction!(api::save, m)?,
+        pyo3::wrap_pyfunction!(api::validate, m)?,
+        pyo3::wrap_pyfunction!(api::set_header, m)?,
+        pyo3::wrap_pyfunction!(api::storage_id, m)?,
+        pyo3::wrap_pyfunction!(api::load_yaml, m)?,
+        pyo3::wrap_pyfunction!(api::resolve_path, m)?,
+        pyo3::wrap_pyfunction!(api::machine_json, m)?,
+        pyo3::wrap_pyfunction!(api::undo, m)?,
+        pyo3::wrap_pyfunction!(api::keep_history, m)?,
+        pyo3::wrap_pyfunction!(api::doc_status, m)?,
+        pyo3::wrap_pyfunction!(api::doc_header, m)?,
+        pyo3::wrap_pyfunction!(api::set_machine, m)?,
+        pyo3::wrap_pyfunction!(api::set_library_roots, m)?,
+        pyo3::wrap_pyfunction!(api::library_roots, m)?,
+        pyo3::wrap_pyfunction!(api::libraries, m)?,
+        pyo3::wrap_pyfunction!(api::library_folder, m)?,
+        pyo3::wrap_pyfunction!(api::refresh_libraries, m)?,
+        pyo3::wrap_pyfunction!(crate::run::start, m)?,
+    ] {
+        m.add_function(f)?;
+    }
+    m.add_class::<crate::doc::Doc>()?;
+    m.add_class::<crate::run::Execution>()?;
     m.add_class::<OutStream>()?;
     m.add_class::<proxy::GvmProxy>()?;
     m.add_class::<state::StateCore>()?;
     m.add_class::<state::StateEvent>()?;
     m.add("PreemptedError", py.get_type::<PreemptedError>())?;
+    Ok(())
+}
+
+/// The extension's set-up when the first script host is made: `time.sleep` interruptible, the bootstrap
+/// (the import hook is installed by `rafcon_rs/__init__.py`).
+fn setup_extension(py: Python<'_>) -> PyResult<()> {
+    let m = py.import("rafcon_rs._native")?;
+    crate::interrupt::install(py, &m)?;
+    let command = COMMAND.load(Ordering::SeqCst);
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("command", command)?;
+    py.import("rafcon_rs._bootstrap")?.getattr("setup")?.call((), Some(&kwargs))?;
+    Ok(())
+}
+
+/// The binary's set-up: the module, the import hook over the embedded sources, the bootstrap.
+fn setup(py: Python<'_>) -> PyResult<()> {
+    let m = PyModule::new(py, "rafcon_rs._native")?;
+    register_native(py, &m)?;
+    m.add("EMBEDDED", true)?;
     crate::interrupt::install(py, &m)?;
     py.import("sys")?.getattr("modules")?.set_item("rafcon_rs._native", &m)?;
     // The import hook first: from then on `rafcon_rs` and `rafcon` come from the embedded sources.

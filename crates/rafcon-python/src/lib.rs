@@ -7,12 +7,15 @@
 //! Architecture Invariant: the only crate that links Python. The GIL is held only while Python code runs:
 //! every wait a script can call (`preemptive_wait`, locked global variables) releases it.
 
+mod api;
 mod convert;
+mod doc;
 mod env;
 mod host;
 mod init;
 mod interrupt;
 mod proxy;
+mod run;
 mod sources;
 mod state;
 
@@ -20,6 +23,6 @@ pub use convert::{PyHandle, from_py, plain_value, to_py};
 pub use env::{
     PythonEnvironment, PythonReport, Venv, VenvSource, VenvUse, build_python, build_version, environment, report,
 };
-pub use host::{CompileError, PythonHost, compile_error};
-pub use init::{InitError, init_python};
+pub use host::{CompileError, PythonHost, compile_error, script_diagnostics};
+pub use init::{InitError, extension_module, init_python, is_extension, set_command_mode};
 pub use proxy::shared_gvm;

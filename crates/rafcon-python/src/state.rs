@@ -1,12 +1,17 @@
 //! RAFCON's state objects (spec 4.4): `StateCore`, the Rust base of the Python class
 //! `rafcon.core.states.state.State` (python/rafcon_rs/_rafcon/core/states/), and how its objects are made.
 //! One class tree for every use: `self` of a running script, the other states of its machine
-//! (`self.parent`, `get_previously_executed_state()`, children), and states a script makes
-//! (`ExecutionState("name")`) to add to a running container. Which one an object is, its [`Binding`] says.
+//! (`self.parent`, `get_previously_executed_state()`, children), and the states of machines a program
+//! builds, loads, edits and runs (`ExecutionState("name")`, `rafcon_rs.load(...)`). Which one an object is,
+//! its [`Binding`] says.
+//!
+//! The methods here are the primitives; the RAFCON API (argument handling, RAFCON's exception classes) is
+//! the Python classes' business.
 
-use crate::convert::{from_py, resolve_type, to_py, type_name};
+use crate::convert::{from_py, plain_value, resolve_type, to_py, type_name};
+use crate::doc::{Doc, Loc, LocRef, lock_loc, rebase_path};
 use crate::proxy::{self, Persistent, value_error};
-use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -14,9 +19,10 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_engine::{PortValues, ScriptContext, StateRef};
 use rafcon_model::{
-    DataPort, DataPortId, DataType, Edit, IdMap, Outcome, OutcomeId, State, StateId, StateKind, StatePath, StateType,
+    DataFlowId, DataPortId, DataType, Edit, EditError, IdMap, Outcome, OutcomeId, PortKind, State, StateId,
+    StateKind, StateMachine, StatePath, StateType, TransitionId, Value,
 };
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 /// What a state object stands for.
@@ -29,8 +35,8 @@ enum Binding {
     Running(Running),
     /// Another state of a running machine, as a script reached it.
     Live(Live),
-    /// A state a script made, not (yet) part of a machine.
-    Detached(Box<Detached>),
+    /// A state of a machine held for Python (built, loaded or edited by a program, or made by a script).
+    Model(LocRef),
 }
 
 /// `self` of a running script: the engine's context of this run, the dicts it was given.
@@ -58,12 +64,6 @@ struct Live {
     r: StateRef,
 }
 
-/// A state made by a script; a library state's content is resolved when it is added to a container.
-struct Detached {
-    state: State,
-    library: Option<(String, String, Option<String>)>,
-}
-
 /// The Rust base of RAFCON's state classes. Its `__dict__` (for attributes scripts set on `self`) and weak
 /// reference slots are made only when used: a `self` is made for every run.
 #[pyclass(subclass, dict, weakref, module = "rafcon_rs._native", name = "StateCore")]
@@ -74,6 +74,10 @@ pub struct StateCore {
 /// The Python classes the engine makes objects of (python/rafcon_rs/_objects.py).
 struct Classes {
     states: Vec<(StateType, Py<PyType>)>,
+    /// Where the attribute dict and the weak reference list sit in objects of the classes whose `self`
+    /// objects are reused (execution and decider states, [`spare_slot`]): `__dictoffset__` and
+    /// `__weakrefoffset__` of the class (read as attributes: the type struct is opaque in the stable ABI).
+    spare_offsets: [(isize, isize); 2],
     outcome: Py<PyAny>,
     input_port: Py<PyAny>,
     output_port: Py<PyAny>,
@@ -92,23 +96,25 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
         let table = m.getattr("STATE_CLASSES")?;
         let mut states = Vec::new();
         let core = py.get_type::<StateCore>();
-        for t in [
-            StateType::Execution,
-            StateType::Decider,
-            StateType::Hierarchy,
-            StateType::BarrierConcurrency,
-            StateType::PreemptiveConcurrency,
-            StateType::Library,
-        ] {
+        for t in StateType::ALL {
             let cls = table.get_item(t.class_name())?.cast_into::<PyType>()?;
             if !cls.is_subclass(&core)? {
                 return Err(PyTypeError::new_err(format!("{} is no subclass of StateCore", t.class_name())));
             }
             states.push((t, cls.unbind()));
         }
+        let mut spare_offsets = [(0, 0); 2];
+        for (t, cls) in &states {
+            if let Some(i) = spare_slot(*t) {
+                let cls = cls.bind(py);
+                spare_offsets[i] =
+                    (cls.getattr("__dictoffset__")?.extract()?, cls.getattr("__weakrefoffset__")?.extract()?);
+            }
+        }
         let get = |name: &str| m.getattr(name).map(Bound::unbind);
         Ok(Classes {
             states,
+            spare_offsets,
             outcome: get("Outcome")?,
             input_port: get("InputDataPort")?,
             output_port: get("OutputDataPort")?,
@@ -123,7 +129,7 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
 
 /// A new object of `cls` (a subclass of `StateCore`) holding `bind`, made by `StateCore`'s own `tp_new`
 /// without calling the class's `__new__` or `__init__` (a script's `self` is not a state it constructs).
-fn new_state_object<'py>(py: Python<'py>, state_type: StateType, bind: Binding) -> PyResult<Bound<'py, PyAny>> {
+fn new_state_object<'py>(py: Python<'py>, state_type: StateType, bind: Binding) -> PyResult<Bound<'py, StateCore>> {
     let c = classes(py)?;
     let cls = c
         .states
@@ -136,10 +142,16 @@ fn new_state_object<'py>(py: Python<'py>, state_type: StateType, bind: Binding) 
     // checked when the classes were loaded) and returns a new reference or NULL with an exception set.
     let obj = unsafe {
         let core = py.get_type::<StateCore>();
-        let new = (*core.as_type_ptr()).tp_new.ok_or_else(|| PyTypeError::new_err("StateCore without tp_new"))?;
+        // The slot is read through the stable ABI's accessor (StateCore is a heap type).
+        let slot = ffi::PyType_GetSlot(core.as_type_ptr(), ffi::Py_tp_new);
+        if slot.is_null() {
+            return Err(PyTypeError::new_err("StateCore without tp_new"));
+        }
+        let new: ffi::newfunc = std::mem::transmute(slot);
         Bound::from_owned_ptr_or_err(py, new(cls.as_type_ptr(), args.as_ptr(), std::ptr::null_mut()))?
     };
-    obj.cast::<StateCore>()?.borrow_mut().bind = bind;
+    let obj = obj.cast_into::<StateCore>()?;
+    obj.borrow_mut().bind = bind;
     Ok(obj)
 }
 
@@ -180,7 +192,7 @@ pub fn running_self<'py>(py: Python<'py>, running: Running) -> PyResult<RunningS
         obj.borrow_mut().bind = Binding::Running(running);
         return Ok(RunningSelf { obj, slot });
     }
-    let obj = new_state_object(py, t, Binding::Running(running))?.cast_into::<StateCore>()?;
+    let obj = new_state_object(py, t, Binding::Running(running))?;
     Ok(RunningSelf { obj, slot })
 }
 
@@ -189,17 +201,17 @@ pub fn running_self<'py>(py: Python<'py>, running: Running) -> PyResult<RunningS
 /// object. Making and freeing a Python object costs more than a small script.
 pub fn recycle(me: RunningSelf<'_>) {
     let Some(i) = me.slot else { return };
+    let Ok(c) = classes(me.obj.py()) else { return };
+    let (dict_offset, weak_offset) = c.spare_offsets[i];
     let ptr = me.obj.as_ptr();
-    // SAFETY: `ptr` is a live object (held by `me`) of a subclass of StateCore, whose `dict` and `weakref`
-    // slots are at the type's (positive) `tp_dictoffset` / `tp_weaklistoffset` (the dict, if there is one,
-    // is a dict); reading them and the reference count needs the interpreter lock, which `me` proves.
+    // SAFETY: `ptr` is a live object (held by `me`) of the class of slot `i` (running_self made it), whose
+    // `dict` and `weakref` slots are at the class's (positive) `__dictoffset__` / `__weakrefoffset__` (the
+    // dict, if there is one, is a dict); reading them and the reference count needs the interpreter lock,
+    // which `me` proves.
     let unobserved = unsafe {
-        let tp = ffi::Py_TYPE(ptr);
-        let slot = |offset: ffi::Py_ssize_t| {
-            (offset > 0).then(|| *ptr.cast::<u8>().offset(offset).cast::<*mut ffi::PyObject>())
-        };
-        let no_attributes = slot((*tp).tp_dictoffset).is_some_and(|d| d.is_null() || ffi::PyDict_Size(d) == 0);
-        let no_weak_references = slot((*tp).tp_weaklistoffset).is_some_and(|w| w.is_null());
+        let slot = |offset: isize| (offset > 0).then(|| *ptr.cast::<u8>().offset(offset).cast::<*mut ffi::PyObject>());
+        let no_attributes = slot(dict_offset).is_some_and(|d| d.is_null() || ffi::PyDict_Size(d) == 0);
+        let no_weak_references = slot(weak_offset).is_some_and(|w| w.is_null());
         ffi::Py_REFCNT(ptr) == 1 && no_attributes && no_weak_references
     };
     if !unobserved {
@@ -219,33 +231,72 @@ pub fn recycle(me: RunningSelf<'_>) {
 
 fn live_object<'py>(py: Python<'py>, ctx: &ScriptContext, r: StateRef) -> PyResult<Bound<'py, PyAny>> {
     let t = r.state.state_type();
-    new_state_object(py, t, Binding::Live(Live { ctx: ctx.clone(), r }))
+    Ok(new_state_object(py, t, Binding::Live(Live { ctx: ctx.clone(), r }))?.into_any())
 }
 
-/// An `Outcome` object (`outcome_id`, `name`).
-pub fn outcome_object<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyAny>> {
-    classes(py)?.outcome.bind(py).call1((o.id.0, o.name.as_str()))
+/// The object of the state at `path` in `doc`: the registered one, or a new one registered now.
+pub fn model_object<'py>(py: Python<'py>, doc: &Py<Doc>, path: &StatePath) -> PyResult<Bound<'py, StateCore>> {
+    let state_type = {
+        let d = doc.get().lock();
+        if let Some(o) = d.object_at(py, path) {
+            return Ok(o.into_bound(py));
+        }
+        d.sm.state(path).map_err(|e| value_error(e.to_string()))?.state_type()
+    };
+    let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
+    let obj = new_state_object(py, state_type, Binding::Model(loc.clone()))?;
+    doc.get().lock().register(path.clone(), obj.clone().unbind(), loc);
+    Ok(obj)
 }
 
-fn port_object<'py>(py: Python<'py>, cls: &Py<PyAny>, p: &DataPort) -> PyResult<Bound<'py, PyAny>> {
+/// The objects of a doc's registry that moved: rebinds each to `doc` at its new path and registers it.
+fn rebind_all(py: Python<'_>, doc: &Py<Doc>, moved: Vec<(StatePath, Py<StateCore>, LocRef)>) {
+    let mut d = doc.get().lock();
+    for (path, obj, loc) in moved {
+        {
+            let mut l = lock_loc(&loc);
+            l.doc = doc.clone_ref(py);
+            l.path = path.clone();
+        }
+        d.register(path, obj, loc);
+    }
+}
+
+/// An `Outcome` object (`outcome_id`, `name`) of `owner` (a state object or `None`).
+pub fn outcome_object<'py>(
+    py: Python<'py>,
+    o: &Outcome,
+    owner: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let owner = owner.cloned().unwrap_or_else(|| py.None().into_bound(py));
+    classes(py)?.outcome.bind(py).call_method1("_of", (owner, o.id.0, o.name.as_str()))
+}
+
+fn port_object<'py>(
+    py: Python<'py>,
+    cls: &Py<PyAny>,
+    p: &rafcon_model::DataPort,
+    owner: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
     let t = resolve_type(py, &p.data_type).unwrap_or_else(|| PyString::new(py, p.data_type.name()).into_any());
-    cls.bind(py).call1((p.name.as_str(), t, to_py(py, &p.default_value, false)?, p.id.0))
+    cls.bind(py).call_method1("_of", (owner, p.id.0, p.name.as_str(), t, to_py(py, &p.default_value, false)?))
 }
 
 fn ports_dict<'py>(
     py: Python<'py>,
     cls: &Py<PyAny>,
-    ports: &IdMap<DataPortId, DataPort>,
+    ports: &IdMap<DataPortId, rafcon_model::DataPort>,
+    owner: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for p in ports.values() {
-        d.set_item(p.id.0, port_object(py, cls, p)?)?;
+        d.set_item(p.id.0, port_object(py, cls, p, owner)?)?;
     }
     Ok(d)
 }
 
 /// Values by port name (inputs or outputs of `state`, `error` included).
-fn values_dict<'py>(py: Python<'py>, named: Vec<(String, rafcon_model::Value)>) -> PyResult<Bound<'py, PyDict>> {
+fn values_dict<'py>(py: Python<'py>, named: Vec<(String, Value)>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (k, v) in named {
         d.set_item(k, to_py(py, &v, false)?)?;
@@ -262,22 +313,15 @@ fn logger_name(state_name: &str) -> String {
     if state_name.starts_with("rafcon.") { state_name.to_string() } else { format!("rafcon.{state_name}") }
 }
 
-fn detached_only(what: &str) -> PyErr {
+fn running_machine_only(what: &str) -> PyErr {
     PyNotImplementedError::new_err(format!(
-        "{what} is available on states a script makes (before adding them) in rafcon-rs; states of the running \
-         machine change through their container's add_*/remove_* methods"
+        "{what}: states of the running machine change through their container's add_*/remove_* methods in \
+         rafcon-rs (self.parent and the containers reached from it)"
     ))
 }
 
-fn container_only(what: &str) -> PyErr {
-    PyNotImplementedError::new_err(format!(
-        "{what}: rafcon-rs changes containers of the running machine only (self.parent and the containers \
-         reached from it); a container made by a script is added empty"
-    ))
-}
-
-/// A port type given as a Python type or a name.
-fn data_type_of(t: Option<&Bound<'_, PyAny>>) -> PyResult<DataType> {
+/// A port type given as a Python type or a name (`None`: `object`).
+pub fn data_type_of(t: Option<&Bound<'_, PyAny>>) -> PyResult<DataType> {
     match t {
         None => Ok(DataType::new("object")),
         Some(t) if t.is_none() => Ok(DataType::new("object")),
@@ -288,23 +332,62 @@ fn data_type_of(t: Option<&Bound<'_, PyAny>>) -> PyResult<DataType> {
     }
 }
 
+/// A Python value as the model keeps it: plain data as itself, anything else as an opaque object.
+pub fn model_value(v: &Bound<'_, PyAny>) -> Value {
+    plain_value(v, 0).unwrap_or_else(|| from_py(v))
+}
+
+fn port_kind(kind: &str) -> PyResult<PortKind> {
+    match kind {
+        "input" => Ok(PortKind::Input),
+        "output" => Ok(PortKind::Output),
+        "scoped" => Ok(PortKind::Scoped),
+        other => Err(value_error(format!("unknown port kind {other:?}"))),
+    }
+}
+
+/// An edit the model refused, as the exception RAFCON raises for an invalid element: a `ValueError`, whose
+/// `rule` names the broken rule (e.g. `transition-outcome-missing`; `edit-refused` for an edit the model
+/// cannot make at all) and `diagnostics` lists every problem it would add as (rule, message, state path).
+pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
+    let (message, rule, list): (String, String, Vec<(String, String, Option<String>)>) = match &e {
+        EditError::Violates(diags) => (
+            diags.first().map(|d| d.message.clone()).unwrap_or_else(|| "the edit breaks a rule".into()),
+            diags.first().map(|d| d.code.clone()).unwrap_or_default(),
+            diags.iter().map(|d| (d.code.clone(), d.message.clone(), d.state_path.as_ref().map(|p| p.to_string()))).collect(),
+        ),
+        EditError::Refused(m) => (m.clone(), "edit-refused".into(), Vec::new()),
+        EditError::Path(p) => (p.to_string(), "state-path".into(), Vec::new()),
+    };
+    let err = PyValueError::new_err(message);
+    let value = err.value(py);
+    let _ = value.setattr("rule", rule);
+    let _ = value.setattr("diagnostics", list);
+    err
+}
+
 impl StateCore {
-    /// The state as the model has it.
-    fn model(&self) -> PyResult<&State> {
+    /// The state as the model has it now.
+    fn model(&self) -> PyResult<Arc<State>> {
         match &self.bind {
-            Binding::Running(r) => Ok(r.ctx.state()),
-            Binding::Live(l) => Ok(&l.r.state),
-            Binding::Detached(d) => Ok(&d.state),
+            Binding::Running(r) => Ok(r.ctx.state().clone()),
+            Binding::Live(l) => Ok(l.r.state.clone()),
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let d = doc.get().lock();
+                d.sm.state(&path).cloned().map_err(|_| gone(&path))
+            }
             Binding::Empty => Err(PyRuntimeError::new_err(
                 "this state object was not initialised: call its class's __init__ (e.g. ExecutionState(\"name\"))",
             )),
         }
     }
 
-    fn detached_mut(&mut self, what: &str) -> PyResult<&mut Detached> {
-        match &mut self.bind {
-            Binding::Detached(d) => Ok(d),
-            _ => Err(detached_only(what)),
+    /// The doc and path of a state of a held machine.
+    fn place(&self) -> Option<(Py<Doc>, StatePath)> {
+        match &self.bind {
+            Binding::Model(loc) => Some(placed(loc)),
+            _ => None,
         }
     }
 
@@ -325,31 +408,38 @@ impl StateCore {
         }
     }
 
-    /// A container of the running machine, for reading it as it is now and changing it.
-    fn live_container(&self, what: &str) -> PyResult<(&ScriptContext, &StatePath)> {
+    /// Applies an edit to the state's machine: a held machine's doc, or the running machine (a live edit,
+    /// the interpreter lock released meanwhile). `make` gets the state's path.
+    fn edit(&self, py: Python<'_>, what: &str, make: impl FnOnce(&StatePath) -> Edit) -> PyResult<Edit> {
         match &self.bind {
-            Binding::Live(l) => Ok((&l.ctx, &l.r.path)),
-            Binding::Detached(_) => Err(container_only(what)),
-            _ => Err(PyRuntimeError::new_err(format!("{what}: {:?} is not a container", self.model()?.name))),
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let result = doc.get().lock().edit(make(&path));
+                result.map(|a| a.edit).map_err(|e| edit_error(py, e))
+            }
+            Binding::Live(l) => {
+                let edit = make(&l.r.path);
+                let ctx = l.ctx.clone();
+                let applied = py.detach(move || ctx.edit_machine(edit)).map_err(value_error)?;
+                Ok(applied.edit)
+            }
+            Binding::Running(_) => Err(running_machine_only(what)),
+            Binding::Empty => Err(PyRuntimeError::new_err(format!("{what}: the state object was not initialised"))),
         }
     }
 
     /// The container as it is now (edits included).
     fn current(&self, what: &str) -> PyResult<Arc<State>> {
-        let (ctx, path) = self.live_container(what)?;
-        ctx.state_at(path).ok_or_else(|| value_error(format!("{what}: state {path} is no longer in the machine")))
+        match &self.bind {
+            Binding::Live(l) => l
+                .ctx
+                .state_at(&l.r.path)
+                .ok_or_else(|| value_error(format!("{what}: state {} is no longer in the machine", l.r.path))),
+            _ => self.model(),
+        }
     }
 
-    /// Applies an edit to the running machine (the interpreter lock released meanwhile).
-    fn edit(&self, py: Python<'_>, what: &str, make: impl FnOnce(&StatePath) -> Edit) -> PyResult<Edit> {
-        let (ctx, path) = self.live_container(what)?;
-        let edit = make(path);
-        let ctx = ctx.clone();
-        let applied = py.detach(move || ctx.edit_machine(edit)).map_err(value_error)?;
-        Ok(applied.edit)
-    }
-
-    /// The machine object (`StateMachine`) whose root is `root`.
+    /// The machine object (`StateMachine`) of a running machine whose root is `root`.
     fn machine_object<'py>(&self, py: Python<'py>, root: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let ctx = self.ctx().ok_or_else(|| PyRuntimeError::new_err("not part of a running machine"))?;
         let root_path = StatePath::root(ctx.path().ids()[0].clone());
@@ -357,7 +447,7 @@ impl StateCore {
         classes(py)?.state_machine.bind(py).call_method1("_running", (root, folder, ctx.machine_run()))
     }
 
-    /// The object of the machine's root state (`slf` itself if it is the root).
+    /// The object of the running machine's root state (`slf` itself if it is the root).
     fn root_object<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
         let py = slf.py();
         let this = slf.borrow();
@@ -370,32 +460,6 @@ impl StateCore {
         let root_path = StatePath::root(path.ids()[0].clone());
         let r = ctx.state_ref(&root_path).ok_or_else(|| PyRuntimeError::new_err("the machine has no root"))?;
         live_object(py, ctx, r)
-    }
-
-    fn new_state(&self, py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<State> {
-        let core = spec
-            .cast::<StateCore>()
-            .map_err(|_| value_error("add_state needs a state made with RAFCON's state classes"))?
-            .borrow();
-        let Binding::Detached(d) = &core.bind else {
-            return Err(value_error(format!(
-                "add_state needs a new state (ExecutionState(...), LibraryState(...), ...); {:?} is part of a machine \
-                 already",
-                core.model()?.name
-            )));
-        };
-        let mut state = d.state.clone();
-        if let Some((lp, ln, _)) = &d.library {
-            let (ctx, _) = self.live_container("add_state")?;
-            let (lp2, ln2, ctx) = (lp.clone(), ln.clone(), ctx.clone());
-            let (content, version) = py.detach(move || ctx.library(&lp2, &ln2)).map_err(value_error)?;
-            let mut lib = rafcon_model::LibraryState::new(lp.clone(), ln.clone());
-            lib.version = version;
-            let mut made = rafcon_model::edit::library_state(state.name.clone(), lib, content);
-            made.id = state.id.clone();
-            state = made;
-        }
-        Ok(state)
     }
 
     fn flag(&self, which: Flag) -> bool {
@@ -433,7 +497,13 @@ impl StateCore {
                     Wait::Unpause => r.wait_for_unpause(t),
                 })
             }
-            _ => false,
+            // A state that does not run is never preempted: the wait lasts its time.
+            _ => {
+                if let Some(t) = t {
+                    py.detach(|| std::thread::sleep(t.min(Duration::from_secs(86_400))));
+                }
+                false
+            }
         }
     }
 
@@ -445,6 +515,49 @@ impl StateCore {
         };
         StateEvent { source, kind: flag }
     }
+
+    /// What the last run of a held machine left on this state.
+    fn run_info<R>(&self, f: impl FnOnce(&crate::run::RunInfo, &StatePath) -> Option<R>) -> Option<R> {
+        let (doc, path) = self.place()?;
+        let run = doc.get().lock().run.clone()?;
+        let info = run.info();
+        f(&info, &path)
+    }
+
+    /// A new state (of a doc of its own) from a detached object's state: what `add_state` adds.
+    fn state_to_add(spec: &Bound<'_, PyAny>) -> PyResult<(State, Py<Doc>, StatePath)> {
+        let core = spec
+            .cast::<StateCore>()
+            .map_err(|_| PyTypeError::new_err("add_state needs a state made with RAFCON's state classes"))?
+            .borrow();
+        let Binding::Model(loc) = &core.bind else {
+            return Err(value_error(format!(
+                "add_state needs a new state (ExecutionState(...), LibraryState(...), ...); {:?} is part of a \
+                 running machine already",
+                core.model()?.name
+            )));
+        };
+        let (doc, path) = placed(loc);
+        let d = doc.get().lock();
+        if path.len() != 1 || path != d.root_path() {
+            let name = d.sm.state(&path).map(|s| s.name.clone()).unwrap_or_default();
+            return Err(value_error(format!(
+                "state {name:?} ({}) has a parent already: remove it from its container first",
+                path.last().map(|i| i.as_str()).unwrap_or("")
+            )));
+        }
+        Ok((State::clone(&d.sm.root), doc.clone_ref(spec.py()), path))
+    }
+}
+
+fn placed(loc: &LocRef) -> (Py<Doc>, StatePath) {
+    let l = lock_loc(loc);
+    // Cloning a Py needs no interpreter lock since PyO3 0.26 when it is held; the callers hold it.
+    Python::attach(|py| (l.doc.clone_ref(py), l.path.clone()))
+}
+
+fn gone(path: &StatePath) -> PyErr {
+    value_error(format!("state {path} is no longer in its state machine (removed, or an edit was undone)"))
 }
 
 #[derive(Clone, Copy)]
@@ -469,64 +582,133 @@ impl StateCore {
         StateCore { bind: Binding::Empty }
     }
 
-    /// Makes this object a new state of the model type `kind` (the constructors of the state classes).
-    #[pyo3(signature = (kind, name = None, state_id = None))]
-    fn _detach(&mut self, kind: &str, name: Option<String>, state_id: Option<String>) -> PyResult<()> {
+    /// Makes this object a new state of the model type `kind` (the constructors of the state classes): the
+    /// root of a machine of its own until it is added to a container. RAFCON's defaults: outcome 0
+    /// `success` (with `aborted` and `preempted`), an execution state's default script, a barrier state's
+    /// decider.
+    /// `script`: the script of an execution or decider state, and of a barrier state's decider.
+    #[pyo3(signature = (kind, name, state_id, script = None))]
+    fn _new_state(
+        slf: &Bound<'_, Self>,
+        kind: &str,
+        name: String,
+        state_id: String,
+        script: Option<String>,
+    ) -> PyResult<()> {
+        let py = slf.py();
         let t = StateType::parse(kind).ok_or_else(|| value_error(format!("unknown state class {kind}")))?;
         let mut state = if t == StateType::Decider { State::new_decider() } else { State::new(t, "") };
-        if let Some(id) = state_id {
-            state.id = StateId::new(id);
+        state.id = StateId::new(state_id);
+        state.name = name;
+        if let Some(text) = script {
+            let text: Arc<str> = Arc::from(text.as_str());
+            match &mut state.kind {
+                StateKind::Execution { script } | StateKind::Decider { script } => *script = Some(text),
+                StateKind::BarrierConcurrency(c) => {
+                    if let Some(d) = c.states.get_mut(&StateId::decider()) {
+                        let d = Arc::make_mut(d);
+                        if let StateKind::Decider { script } = &mut d.kind {
+                            *script = Some(text);
+                        }
+                    }
+                }
+                _ => {}
+            }
         }
-        state.name = name.unwrap_or_else(|| format!("{} {}", t.class_name(), state.id));
-        self.bind = Binding::Detached(Box::new(Detached { state, library: None }));
+        let path = StatePath::root(state.id.clone());
+        let doc = Doc::new(py, StateMachine::new(state))?;
+        let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
+        slf.borrow_mut().bind = Binding::Model(loc.clone());
+        doc.get().lock().register(path, slf.clone().unbind(), loc);
         Ok(())
     }
 
     /// The outcomes of a new state: `aborted` and `preempted` plus these (RAFCON's `outcomes=` argument).
-    fn _set_outcomes(&mut self, outcomes: Vec<(i64, String)>) -> PyResult<()> {
-        let d = self.detached_mut("outcomes")?;
-        d.state.outcomes = rafcon_model::reserved_outcomes();
+    fn _set_outcomes(&self, outcomes: Vec<(i64, String)>) -> PyResult<()> {
+        let Some((doc, path)) = self.place() else { return Err(running_machine_only("outcomes")) };
+        let mut d = doc.get().lock();
+        let s = d.sm.state_mut(&path).map_err(|e| value_error(e.to_string()))?;
+        s.outcomes = rafcon_model::reserved_outcomes();
         for (id, name) in outcomes {
             let oid = OutcomeId(id);
-            d.state.outcomes.insert(oid, Outcome { id: oid, name });
+            s.outcomes.insert(oid, Outcome { id: oid, name });
         }
         Ok(())
     }
 
-    #[pyo3(signature = (library_path, library_name, version = None))]
+    /// Makes this new state a library state using the library `library_path/library_name`: its content is
+    /// read now — in a script from the running machine's library paths, else from the process's (RAFCON's
+    /// library manager) — and its outcomes and ports are the library's. `LookupError` (with the reason) if
+    /// the library cannot be found or loaded.
+    #[pyo3(signature = (library_path, library_name, version = None, name = None))]
     fn _set_library(
-        &mut self,
-        library_path: Option<String>,
-        library_name: Option<String>,
+        &self,
+        py: Python<'_>,
+        library_path: String,
+        library_name: String,
         version: Option<String>,
+        name: Option<String>,
     ) -> PyResult<()> {
-        let d = self.detached_mut("a library reference")?;
-        let (Some(lp), Some(ln)) = (library_path, library_name) else {
-            return Err(value_error("LibraryState needs library_path and library_name"));
+        let Some((doc, path)) = self.place() else { return Err(running_machine_only("a library reference")) };
+        let (lp, ln) = (library_path.clone(), library_name.clone());
+        let found = match proxy::current_context() {
+            Some(ctx) => py.detach(move || ctx.library(&lp, &ln)),
+            None => py.detach(move || crate::api::process_library(&lp, &ln)),
         };
-        d.library = Some((lp, ln, version));
+        let (content, lib_version) = found.map_err(pyo3::exceptions::PyLookupError::new_err)?;
+        let mut d = doc.get().lock();
+        let old = d.sm.root.clone();
+        let mut lib = rafcon_model::LibraryState::new(library_path, library_name);
+        lib.version = version.or(lib_version);
+        let mut made = rafcon_model::edit::library_state(name.unwrap_or_else(|| old.name.clone()), lib, content);
+        made.id = old.id.clone();
+        if path.len() == 1 {
+            d.sm.root = Arc::new(made);
+        }
         Ok(())
     }
 
     #[getter]
-    fn name(&self) -> PyResult<&str> {
-        Ok(&self.model()?.name)
+    fn name(&self) -> PyResult<String> {
+        Ok(self.model()?.name.clone())
     }
 
-    #[setter]
-    fn set_name(&mut self, name: String) -> PyResult<()> {
-        self.detached_mut("setting name")?.state.name = name;
+    /// Renames the state (a checked edit).
+    fn _set_name(&self, py: Python<'_>, name: String) -> PyResult<()> {
+        self.edit(py, "setting name", |p| Edit::SetName { path: p.clone(), name }).map(|_| ())
+    }
+
+    #[getter]
+    fn state_id(&self) -> PyResult<String> {
+        Ok(self.model()?.id.as_str().to_string())
+    }
+
+    /// Gives a state that is the root of its machine another id (RAFCON's `change_state_id`).
+    fn _set_state_id(&self, state_id: String) -> PyResult<()> {
+        let Some((doc, path)) = self.place() else { return Err(running_machine_only("change_state_id")) };
+        let mut d = doc.get().lock();
+        if path.len() != 1 {
+            return Err(PyNotImplementedError::new_err(
+                "change_state_id of a state inside a container: rafcon-rs gives ids to states before they are added",
+            ));
+        }
+        let new = StateId::new(state_id);
+        Arc::make_mut(&mut d.sm.root).id = new.clone();
+        let moved = d.take_objects(&path);
+        drop(d);
+        let new_root = StatePath::root(new);
+        let moved = moved.into_iter().map(|(p, o, l)| (rebase_path(&p, &path, &new_root), o, l)).collect();
+        Python::attach(|py| rebind_all(py, &doc, moved));
         Ok(())
     }
 
     #[getter]
-    fn state_id(&self) -> PyResult<&str> {
-        Ok(self.model()?.id.as_str())
+    fn description(&self) -> PyResult<Option<String>> {
+        Ok(self.model()?.effective_description().map(str::to_string))
     }
 
-    #[getter]
-    fn description(&self) -> PyResult<Option<&str>> {
-        Ok(self.model()?.effective_description())
+    fn _set_description(&self, py: Python<'_>, description: Option<String>) -> PyResult<()> {
+        self.edit(py, "setting description", |p| Edit::SetDescription { path: p.clone(), description }).map(|_| ())
     }
 
     #[getter]
@@ -534,27 +716,37 @@ impl StateCore {
         to_py(py, &self.model()?.semantic_data, false)
     }
 
+    fn _set_semantic_data(&self, py: Python<'_>, data: &Bound<'_, PyAny>) -> PyResult<()> {
+        let data = model_value(data);
+        self.edit(py, "setting semantic_data", |p| Edit::SetSemanticData { path: p.clone(), data }).map(|_| ())
+    }
+
     /// Outcome id → `Outcome`.
     #[getter]
-    fn outcomes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn outcomes<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let py = slf.py();
+        let state = slf.borrow().model()?;
         let d = PyDict::new(py);
-        for o in self.model()?.outcomes.values() {
-            d.set_item(o.id.0, outcome_object(py, o)?)?;
+        let owner = slf.clone().into_any();
+        for o in state.outcomes.values() {
+            d.set_item(o.id.0, outcome_object(py, o, Some(&owner))?)?;
         }
         Ok(d)
     }
 
     #[getter]
-    fn input_data_ports<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        ports_dict(py, &classes(py)?.input_port, &self.model()?.input_data_ports)
+    fn input_data_ports<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let state = slf.borrow().model()?;
+        ports_dict(slf.py(), &classes(slf.py())?.input_port, &state.input_data_ports, slf.as_any())
     }
 
     #[getter]
-    fn output_data_ports<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        ports_dict(py, &classes(py)?.output_port, &self.model()?.output_data_ports)
+    fn output_data_ports<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let state = slf.borrow().model()?;
+        ports_dict(slf.py(), &classes(slf.py())?.output_port, &state.output_data_ports, slf.as_any())
     }
 
-    /// The containing state; for the root the `StateMachine`; `None` for a state a script made.
+    /// The containing state; for the root the `StateMachine` (if there is one); `None` for a new state.
     #[getter]
     fn parent<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
         let py = slf.py();
@@ -574,24 +766,39 @@ impl StateCore {
                 Some(pp) => Ok(l.ctx.state_ref(&pp).map(|p| live_object(py, &l.ctx, p)).transpose()?),
                 None => Ok(Some(this.machine_object(py, slf.clone().into_any())?)),
             },
-            _ => Ok(None),
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                drop(this);
+                match path.parent() {
+                    Some(pp) => Ok(Some(model_object(py, &doc, &pp)?.into_any())),
+                    None => Ok(doc.get().lock().machine.as_ref().map(|m| m.bind(py).clone())),
+                }
+            }
+            Binding::Empty => Ok(None),
         }
     }
 
     #[getter]
     fn is_root_state(&self) -> bool {
-        self.path().is_none_or(|p| p.len() == 1)
+        match &self.bind {
+            Binding::Model(loc) => lock_loc(loc).path.len() == 1,
+            _ => self.path().is_none_or(|p| p.len() == 1),
+        }
     }
 
     /// The outcome the state last finished with (spec 4.4; docs/scripts.md says when it is known).
     #[getter]
-    fn final_outcome<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let o = match &self.bind {
+    fn final_outcome<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let o = match &this.bind {
             Binding::Running(r) => r.ctx.final_outcome(),
             Binding::Live(l) => l.r.final_outcome.clone(),
-            _ => None,
+            Binding::Model(_) => this.run_info(|info, path| info.final_outcome.get(path).cloned()),
+            Binding::Empty => None,
         };
-        o.map(|o| outcome_object(py, &o)).transpose()
+        drop(this);
+        o.map(|o| outcome_object(py, &o, Some(slf.as_any()))).transpose()
     }
 
     #[getter]
@@ -652,7 +859,8 @@ impl StateCore {
         self.wait(py, Wait::Unpause, timeout)
     }
 
-    /// The inputs of this run (`inputs` itself in a script); a container's inputs of its current or last run.
+    /// The inputs of this run (`inputs` itself in a script); a container's inputs of its current or last run;
+    /// a held machine's state: its inputs of the last run.
     #[getter]
     fn input_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.bind {
@@ -661,12 +869,17 @@ impl StateCore {
                 Some(v) => values_dict(py, v.named_inputs(&l.r.state)),
                 None => Ok(PyDict::new(py)),
             },
-            _ => Ok(PyDict::new(py)),
+            Binding::Model(_) => {
+                let named = self.run_info(|info, path| info.inputs.get(path).map(|(s, v)| v.named_inputs(s)));
+                values_dict(py, named.unwrap_or_default())
+            }
+            Binding::Empty => Ok(PyDict::new(py)),
         }
     }
 
     /// The outputs of this run (`outputs` itself in a script, unless the state has no output ports); a
-    /// container's outputs once it finished, else its output defaults.
+    /// container's outputs once it finished, else its output defaults; a held machine's state: its outputs of
+    /// the last run.
     #[getter]
     fn output_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.bind {
@@ -687,7 +900,11 @@ impl StateCore {
                 };
                 values_dict(py, named)
             }
-            _ => Ok(PyDict::new(py)),
+            Binding::Model(_) => {
+                let named = self.run_info(|info, path| info.outputs.get(path).map(|(s, v)| v.named_outputs(s)));
+                values_dict(py, named.unwrap_or_default())
+            }
+            Binding::Empty => Ok(PyDict::new(py)),
         }
     }
 
@@ -727,9 +944,13 @@ impl StateCore {
         }
     }
 
-    /// The folder the state was loaded from.
+    /// The folder the state was loaded from or saved to.
     #[getter]
     fn file_system_path(&self) -> Option<String> {
+        if let Some((doc, path)) = self.place() {
+            let d = doc.get().lock();
+            return d.folders.get(&path).map(|p| p.display().to_string());
+        }
         let (ctx, path) = (self.ctx()?, self.path()?);
         ctx.state_folder(path).map(|p| p.display().to_string())
     }
@@ -739,7 +960,10 @@ impl StateCore {
         match &self.bind {
             Binding::Running(r) => r.ctx.status().name(),
             Binding::Live(l) => l.r.status().name(),
-            _ => "INACTIVE",
+            Binding::Model(_) => {
+                self.run_info(|info, path| info.status.get(path).map(|s| s.name())).unwrap_or("INACTIVE")
+            }
+            Binding::Empty => "INACTIVE",
         }
     }
 
@@ -749,6 +973,11 @@ impl StateCore {
         let mut path = match &self.bind {
             Binding::Running(r) if by_name => r.ctx.path_names(),
             Binding::Live(l) if by_name => l.ctx.names_of(&l.r.path),
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let d = doc.get().lock();
+                if by_name { d.sm.names_of(&path) } else { path.to_string() }
+            }
             _ => match self.path() {
                 Some(p) => p.to_string(),
                 None => {
@@ -778,65 +1007,174 @@ impl StateCore {
         }
     }
 
-    /// The `StateMachine` the state belongs to (`None` for a state a script made).
+    /// The `StateMachine` the state belongs to (`None` for a state of no machine).
     fn get_state_machine<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let py = slf.py();
+        if let Some((doc, _)) = slf.borrow().place() {
+            return Ok(doc.get().lock().machine.as_ref().map(|m| m.bind(py).clone()));
+        }
         if slf.borrow().ctx().is_none() {
             return Ok(None);
         }
         let root = Self::root_object(slf)?;
-        let m = slf.borrow().machine_object(slf.py(), root)?;
+        let m = slf.borrow().machine_object(py, root)?;
         Ok(Some(m))
     }
 
+    // ----------------------------------------------------------------------------------- outcomes, ports
+
+    /// Adds an outcome and returns its id.
     #[pyo3(signature = (name, outcome_id = None))]
-    fn add_outcome(&mut self, name: String, outcome_id: Option<i64>) -> PyResult<i64> {
-        let d = self.detached_mut("add_outcome")?;
-        if d.state.outcome_by_name(&name).is_some() {
-            return Err(value_error(format!("an outcome named {name:?} exists already")));
+    fn _add_outcome(&self, py: Python<'_>, name: String, outcome_id: Option<i64>) -> PyResult<i64> {
+        match self.edit(py, "add_outcome", |p| Edit::AddOutcome {
+            path: p.clone(),
+            id: outcome_id.map(OutcomeId),
+            name,
+        })? {
+            Edit::AddOutcome { id: Some(id), .. } => Ok(id.0),
+            _ => Err(value_error("add_outcome: no id was assigned")),
         }
-        let id = outcome_id.map(OutcomeId).unwrap_or_else(|| d.state.new_outcome_id());
-        if d.state.outcomes.contains_key(&id) {
-            return Err(value_error(format!("an outcome with id {} exists already", id.0)));
-        }
-        d.state.outcomes.insert(id, Outcome { id, name });
-        Ok(id.0)
     }
 
-    #[pyo3(signature = (name, data_type = None, default_value = None, data_port_id = None))]
-    fn add_input_data_port(
-        &mut self,
+    fn _remove_outcome(&self, py: Python<'_>, outcome_id: i64) -> PyResult<()> {
+        self.edit(py, "remove_outcome", |p| Edit::RemoveOutcome { path: p.clone(), id: OutcomeId(outcome_id) })
+            .map(|_| ())
+    }
+
+    fn _rename_outcome(&self, py: Python<'_>, outcome_id: i64, name: String) -> PyResult<()> {
+        self.edit(py, "renaming an outcome", |p| Edit::RenameOutcome {
+            path: p.clone(),
+            id: OutcomeId(outcome_id),
+            name,
+        })
+        .map(|_| ())
+    }
+
+    /// Adds an input (`kind` "input"), output ("output") port or scoped variable ("scoped") and returns its id.
+    #[pyo3(signature = (kind, name, data_type = None, default_value = None, data_port_id = None))]
+    fn _add_port(
+        &self,
+        py: Python<'_>,
+        kind: &str,
         name: String,
         data_type: Option<&Bound<'_, PyAny>>,
         default_value: Option<&Bound<'_, PyAny>>,
         data_port_id: Option<i64>,
     ) -> PyResult<i64> {
-        self.add_port(true, name, data_type, default_value, data_port_id)
+        let kind = port_kind(kind)?;
+        let data_type = data_type_of(data_type)?;
+        let default_value = default_value.map(model_value).unwrap_or(Value::None);
+        let what = format!("add {}", kind.label());
+        match self.edit(py, &what, |p| Edit::AddPort {
+            path: p.clone(),
+            kind,
+            id: data_port_id.map(DataPortId),
+            name,
+            data_type,
+            default_value,
+        })? {
+            Edit::AddPort { id: Some(id), .. } => Ok(id.0),
+            _ => Err(value_error("add port: no id was assigned")),
+        }
     }
 
-    #[pyo3(signature = (name, data_type = None, default_value = None, data_port_id = None))]
-    fn add_output_data_port(
-        &mut self,
-        name: String,
-        data_type: Option<&Bound<'_, PyAny>>,
+    fn _remove_port(&self, py: Python<'_>, kind: &str, data_port_id: i64) -> PyResult<()> {
+        let kind = port_kind(kind)?;
+        self.edit(py, "remove port", |p| Edit::RemovePort { path: p.clone(), kind, id: DataPortId(data_port_id) })
+            .map(|_| ())
+    }
+
+    fn _rename_port(&self, py: Python<'_>, kind: &str, data_port_id: i64, name: String) -> PyResult<()> {
+        let kind = port_kind(kind)?;
+        self.edit(py, "rename port", |p| Edit::RenamePort { path: p.clone(), kind, id: DataPortId(data_port_id), name })
+            .map(|_| ())
+    }
+
+    /// Changes a port's type (and default value, if given).
+    #[pyo3(signature = (kind, data_port_id, data_type, default_value = None))]
+    fn _set_port_type(
+        &self,
+        py: Python<'_>,
+        kind: &str,
+        data_port_id: i64,
+        data_type: &Bound<'_, PyAny>,
         default_value: Option<&Bound<'_, PyAny>>,
-        data_port_id: Option<i64>,
-    ) -> PyResult<i64> {
-        self.add_port(false, name, data_type, default_value, data_port_id)
+    ) -> PyResult<()> {
+        let kind = port_kind(kind)?;
+        let data_type = data_type_of(Some(data_type))?;
+        let default_value = default_value.map(model_value);
+        self.edit(py, "set port type", |p| Edit::SetPortType {
+            path: p.clone(),
+            kind,
+            id: DataPortId(data_port_id),
+            data_type,
+            default_value,
+        })
+        .map(|_| ())
+    }
+
+    fn _set_port_default(
+        &self,
+        py: Python<'_>,
+        kind: &str,
+        data_port_id: i64,
+        value: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let kind = port_kind(kind)?;
+        let default_value = model_value(value);
+        self.edit(py, "set port default", |p| Edit::SetPortDefault {
+            path: p.clone(),
+            kind,
+            id: DataPortId(data_port_id),
+            default_value,
+        })
+        .map(|_| ())
+    }
+
+    /// A library state's runtime value of an input (`kind` "input") or output port and its use flag.
+    fn _set_runtime_value(
+        &self,
+        py: Python<'_>,
+        kind: &str,
+        data_port_id: i64,
+        value: &Bound<'_, PyAny>,
+        use_runtime_value: bool,
+    ) -> PyResult<()> {
+        let kind = port_kind(kind)?;
+        let value = model_value(value);
+        self.edit(py, "set runtime value", |p| Edit::SetRuntimeValue {
+            path: p.clone(),
+            kind,
+            id: DataPortId(data_port_id),
+            value,
+            use_runtime_value,
+        })
+        .map(|_| ())
+    }
+
+    /// The port object of kind "input", "output" or "scoped" with this id, or `None`.
+    fn _port<'py>(slf: &Bound<'py, Self>, kind: &str, data_port_id: i64) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let py = slf.py();
+        let kind = port_kind(kind)?;
+        let state = slf.borrow().model()?;
+        let c = classes(py)?;
+        let cls = match kind {
+            PortKind::Input => &c.input_port,
+            PortKind::Output => &c.output_port,
+            PortKind::Scoped => &c.scoped_variable,
+        };
+        match state.ports(kind).and_then(|m| m.get(&DataPortId(data_port_id))) {
+            Some(p) => Ok(Some(port_object(py, cls, p, slf.as_any())?)),
+            None => Ok(None),
+        }
     }
 
     fn _get_script_text(&self) -> PyResult<Option<String>> {
         Ok(self.model()?.script().map(|s| s.to_string()))
     }
 
-    fn _set_script_text(&mut self, text: String) -> PyResult<()> {
-        let d = self.detached_mut("setting script_text")?;
-        match &mut d.state.kind {
-            StateKind::Execution { script } | StateKind::Decider { script } => {
-                *script = Some(Arc::from(text.as_str()));
-                Ok(())
-            }
-            _ => Err(PyAttributeError::new_err("only execution states have a script")),
-        }
+    fn _set_script_text(&self, py: Python<'_>, text: Option<String>) -> PyResult<()> {
+        self.edit(py, "setting script_text", |p| Edit::SetScript { path: p.clone(), script: text }).map(|_| ())
     }
 
     // ----------------------------------------------------------------------------------- containers
@@ -844,90 +1182,101 @@ impl StateCore {
     /// The children by id, as they are now (edits included).
     fn _states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        if let Binding::Detached(det) = &self.bind {
-            if det.state.children().next().is_some() {
-                return Err(container_only("children of a state a script made"));
+        match &self.bind {
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let ids: Vec<StateId> = {
+                    let dd = doc.get().lock();
+                    let s = dd.sm.state(&path).map_err(|_| gone(&path))?;
+                    s.children().map(|c| c.id.clone()).collect()
+                };
+                for id in ids {
+                    d.set_item(id.as_str(), model_object(py, &doc, &path.child(&id))?)?;
+                }
             }
-            return Ok(d);
-        }
-        let current = self.current("states")?;
-        let (ctx, path) = self.live_container("states")?;
-        for child in current.children() {
-            if let Some(r) = ctx.state_ref(&path.child(&child.id)) {
-                d.set_item(child.id.as_str(), live_object(py, ctx, r)?)?;
+            Binding::Live(l) => {
+                let current = self.current("states")?;
+                for child in current.children() {
+                    if let Some(r) = l.ctx.state_ref(&l.r.path.child(&child.id)) {
+                        d.set_item(child.id.as_str(), live_object(py, &l.ctx, r)?)?;
+                    }
+                }
             }
+            _ => {}
         }
         Ok(d)
     }
 
+    /// The child with this id, or `None` (without making objects of the others).
+    fn _state<'py>(&self, py: Python<'py>, state_id: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match &self.bind {
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let id = StateId::new(state_id);
+                let exists = doc.get().lock().sm.state(&path).map_err(|_| gone(&path))?.child(&id).is_some();
+                if !exists {
+                    return Ok(None);
+                }
+                Ok(Some(model_object(py, &doc, &path.child(&id))?.into_any()))
+            }
+            _ => Ok(self._states(py)?.get_item(state_id)?),
+        }
+    }
+
     fn _start_state_id(&self) -> PyResult<Option<String>> {
-        let state = match &self.bind {
-            Binding::Detached(d) => Arc::new(d.state.clone()),
-            _ => self.current("start_state_id")?,
-        };
+        let state = self.current("start_state_id")?;
         Ok(state
             .container()
             .and_then(|c| c.start_transition())
             .map(|t| t.to_state.as_ref().unwrap_or(&state.id).as_str().to_string()))
     }
 
-    fn _transitions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn _transitions<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let py = slf.py();
         let d = PyDict::new(py);
-        if let Binding::Detached(_) = &self.bind {
-            return Ok(d);
-        }
-        let state = self.current("transitions")?;
+        let state = slf.borrow().current("transitions")?;
         let cls = classes(py)?.transition.bind(py);
         for t in state.container().map(|c| c.transitions.values()).into_iter().flatten() {
-            let to_state = t.to_state.as_ref().unwrap_or(&state.id);
             let args = (
+                slf,
                 t.from_state.as_ref().map(|s| s.as_str()),
                 t.from_outcome.map(|o| o.0),
-                to_state.as_str(),
+                t.to_state.as_ref().map(|s| s.as_str()),
                 t.to_outcome.map(|o| o.0),
                 t.id.0,
             );
-            d.set_item(t.id.0, cls.call1(args)?)?;
+            d.set_item(t.id.0, cls.call_method1("_of", args)?)?;
         }
         Ok(d)
     }
 
-    fn _data_flows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn _data_flows<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let py = slf.py();
         let d = PyDict::new(py);
-        if let Binding::Detached(_) = &self.bind {
-            return Ok(d);
-        }
-        let state = self.current("data_flows")?;
+        let state = slf.borrow().current("data_flows")?;
         let cls = classes(py)?.data_flow.bind(py);
         for f in state.container().map(|c| c.data_flows.values()).into_iter().flatten() {
-            let args = (f.from_state.as_str(), f.from_key.0, f.to_state.as_str(), f.to_key.0, f.id.0);
-            d.set_item(f.id.0, cls.call1(args)?)?;
+            let args = (slf, f.from_state.as_str(), f.from_key.0, f.to_state.as_str(), f.to_key.0, f.id.0);
+            d.set_item(f.id.0, cls.call_method1("_of", args)?)?;
         }
         Ok(d)
     }
 
-    fn _scoped_variables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn _scoped_variables<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let py = slf.py();
         let cls = &classes(py)?.scoped_variable;
-        match &self.bind {
-            Binding::Detached(d) => match d.state.scoped_variables() {
-                Some(v) => ports_dict(py, cls, v),
-                None => Ok(PyDict::new(py)),
-            },
-            _ => match self.current("scoped_variables")?.scoped_variables() {
-                Some(v) => ports_dict(py, cls, v),
-                None => Ok(PyDict::new(py)),
-            },
+        let state = slf.borrow().current("scoped_variables")?;
+        match state.scoped_variables() {
+            Some(v) => ports_dict(py, cls, v, slf.as_any()),
+            None => Ok(PyDict::new(py)),
         }
     }
 
     /// `str(port id) + state id` → `ScopedData`, as the container's scoped data is now.
     fn _scoped_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        if let Binding::Detached(_) = &self.bind {
-            return Ok(d);
-        }
-        let (ctx, path) = self.live_container("scoped_data")?;
-        let Some(table) = ctx.scoped_data(path) else { return Ok(d) };
+        let Binding::Live(l) = &self.bind else { return Ok(d) };
+        let Some(table) = l.ctx.scoped_data(&l.r.path) else { return Ok(d) };
         let state = self.current("scoped_data")?;
         let cls = classes(py)?.scoped_data.bind(py);
         for ((owner, port), entry) in table.entries() {
@@ -938,13 +1287,13 @@ impl StateCore {
                 }
             } else {
                 match state.child(&owner).and_then(|c| c.output_data_ports.get(&port)) {
-                    Some(p) => (p.name.clone(), rafcon_model::PortKind::Output),
+                    Some(p) => (p.name.clone(), PortKind::Output),
                     None => continue,
                 }
             };
             let port_cls = match kind {
-                rafcon_model::PortKind::Input => &classes(py)?.input_port,
-                rafcon_model::PortKind::Output => &classes(py)?.output_port,
+                PortKind::Input => &classes(py)?.input_port,
+                PortKind::Output => &classes(py)?.output_port,
                 _ => &classes(py)?.scoped_variable,
             };
             let value = to_py(py, &entry.value, false)?;
@@ -955,21 +1304,64 @@ impl StateCore {
         Ok(d)
     }
 
-    /// Adds a state made with RAFCON's classes and returns its id.
-    fn _add_state(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<String> {
-        let new = self.new_state(py, state)?;
-        match self.edit(py, "add_state", |p| Edit::AddState { parent: p.clone(), state: Box::new(new), index: None })? {
+    /// Adds a state made with RAFCON's classes and returns its id; the object now stands for the child.
+    fn _add_state(slf: &Bound<'_, Self>, state: &Bound<'_, PyAny>) -> PyResult<String> {
+        let py = slf.py();
+        let (new, child_doc, child_path) = Self::state_to_add(state)?;
+        let this = slf.borrow();
+        if let Some((doc, path)) = this.place() {
+            drop(this);
+            if doc.is(&child_doc) {
+                return Err(value_error("a state cannot be added to itself"));
+            }
+            let result =
+                doc.get().lock().edit(Edit::AddState { parent: path.clone(), state: Box::new(new), index: None });
+            let id = match result.map_err(|e| edit_error(py, e))?.edit {
+                Edit::AddState { state, .. } => state.id.clone(),
+                _ => return Err(value_error("add_state: unexpected result")),
+            };
+            let moved = child_doc.get().lock().take_objects(&child_path);
+            let to = path.child(&id);
+            let moved = moved.into_iter().map(|(p, o, l)| (rebase_path(&p, &child_path, &to), o, l)).collect();
+            rebind_all(py, &doc, moved);
+            return Ok(id.as_str().to_string());
+        }
+        let edit =
+            this.edit(py, "add_state", |p| Edit::AddState { parent: p.clone(), state: Box::new(new), index: None })?;
+        match edit {
             Edit::AddState { state, .. } => Ok(state.id.as_str().to_string()),
             _ => Err(value_error("add_state: unexpected result")),
         }
     }
 
-    fn _remove_state(&self, py: Python<'_>, state_id: &str) -> PyResult<()> {
-        self.edit(py, "remove_state", |p| Edit::RemoveState { path: p.child(&StateId::new(state_id)) }).map(|_| ())
+    /// Removes a child with its transitions and data flows; returns its object, now the root of a machine
+    /// of its own (a held machine's state) or `None` (a running machine's).
+    fn _remove_state<'py>(slf: &Bound<'py, Self>, state_id: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let Some((doc, path)) = this.place() else {
+            this.edit(py, "remove_state", |p| Edit::RemoveState { path: p.child(&StateId::new(state_id)) })?;
+            return Ok(None);
+        };
+        drop(this);
+        let child = path.child(&StateId::new(state_id));
+        let removed = {
+            let mut d = doc.get().lock();
+            let state = d.sm.state(&child).map_err(|e| value_error(e.to_string()))?.clone();
+            d.edit(Edit::RemoveState { path: child.clone() }).map_err(|e| edit_error(py, e))?;
+            (state, d.take_objects(&child))
+        };
+        let (state, moved) = removed;
+        let new_doc =
+            Doc::new(py, StateMachine { root: state, ..StateMachine::new(State::new(StateType::Execution, "")) })?;
+        let root = StatePath::root(StateId::new(state_id));
+        let moved = moved.into_iter().map(|(p, o, l)| (rebase_path(&p, &child, &root), o, l)).collect();
+        rebind_all(py, &new_doc, moved);
+        Ok(Some(model_object(py, &new_doc, &root)?.into_any()))
     }
 
-    /// Adds a transition; `from_state_id`/`from_outcome` None make it the start transition, `to_state_id`
-    /// None (or this container's id) leads to this container's outcome `to_outcome`.
+    /// Adds a transition and returns its id; `from_state_id`/`from_outcome` None make it the start
+    /// transition, `to_state_id` None (or this container's id) leads to this container's outcome `to_outcome`.
     #[pyo3(signature = (from_state_id, from_outcome, to_state_id, to_outcome, transition_id = None))]
     fn _add_transition(
         &self,
@@ -983,7 +1375,7 @@ impl StateCore {
         let own = self.model()?.id.clone();
         let edit = self.edit(py, "add_transition", |p| Edit::AddTransition {
             container: p.clone(),
-            id: transition_id.map(rafcon_model::TransitionId),
+            id: transition_id.map(TransitionId),
             from_state: from_state_id.map(StateId::new),
             from_outcome: from_outcome.map(OutcomeId),
             to_state: to_state_id.map_or(own, StateId::new),
@@ -996,8 +1388,30 @@ impl StateCore {
     }
 
     fn _remove_transition(&self, py: Python<'_>, transition_id: i64) -> PyResult<()> {
-        let id = rafcon_model::TransitionId(transition_id);
+        let id = TransitionId(transition_id);
         self.edit(py, "remove_transition", |p| Edit::RemoveTransition { container: p.clone(), id }).map(|_| ())
+    }
+
+    /// Rewires transition `transition_id` (all four ends given).
+    fn _modify_transition(
+        &self,
+        py: Python<'_>,
+        transition_id: i64,
+        from_state_id: Option<&str>,
+        from_outcome: Option<i64>,
+        to_state_id: Option<&str>,
+        to_outcome: Option<i64>,
+    ) -> PyResult<()> {
+        let own = self.model()?.id.clone();
+        self.edit(py, "modify transition", |p| Edit::ModifyTransition {
+            container: p.clone(),
+            id: TransitionId(transition_id),
+            from_state: from_state_id.map(StateId::new),
+            from_outcome: from_outcome.map(OutcomeId),
+            to_state: to_state_id.map_or(own, StateId::new),
+            to_outcome: to_outcome.map(OutcomeId),
+        })
+        .map(|_| ())
     }
 
     #[pyo3(signature = (from_state_id, from_data_port_id, to_state_id, to_data_port_id, data_flow_id = None))]
@@ -1012,7 +1426,7 @@ impl StateCore {
     ) -> PyResult<i64> {
         let edit = self.edit(py, "add_data_flow", |p| Edit::AddDataFlow {
             container: p.clone(),
-            id: data_flow_id.map(rafcon_model::DataFlowId),
+            id: data_flow_id.map(DataFlowId),
             from_state: StateId::new(from_state_id),
             from_key: DataPortId(from_data_port_id),
             to_state: StateId::new(to_state_id),
@@ -1025,8 +1439,124 @@ impl StateCore {
     }
 
     fn _remove_data_flow(&self, py: Python<'_>, data_flow_id: i64) -> PyResult<()> {
-        let id = rafcon_model::DataFlowId(data_flow_id);
+        let id = DataFlowId(data_flow_id);
         self.edit(py, "remove_data_flow", |p| Edit::RemoveDataFlow { container: p.clone(), id }).map(|_| ())
+    }
+
+    fn _modify_data_flow(
+        &self,
+        py: Python<'_>,
+        data_flow_id: i64,
+        from_state_id: &str,
+        from_data_port_id: i64,
+        to_state_id: &str,
+        to_data_port_id: i64,
+    ) -> PyResult<()> {
+        self.edit(py, "modify data flow", |p| Edit::ModifyDataFlow {
+            container: p.clone(),
+            id: DataFlowId(data_flow_id),
+            from_state: StateId::new(from_state_id),
+            from_key: DataPortId(from_data_port_id),
+            to_state: StateId::new(to_state_id),
+            to_key: DataPortId(to_data_port_id),
+        })
+        .map(|_| ())
+    }
+
+    /// Moves children (and scoped variables) into a new hierarchy state; returns its object.
+    #[pyo3(signature = (state_ids, scoped_variable_ids = Vec::new(), new_state_id = None, name = None))]
+    fn _group<'py>(
+        slf: &Bound<'py, Self>,
+        state_ids: Vec<String>,
+        scoped_variable_ids: Vec<i64>,
+        new_state_id: Option<String>,
+        name: Option<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("group_states")) };
+        let states: Vec<StateId> = state_ids.iter().map(StateId::new).collect();
+        let edit = Edit::Group {
+            container: path.clone(),
+            states: states.clone(),
+            scoped_variables: scoped_variable_ids.into_iter().map(DataPortId).collect(),
+            new_state_id: new_state_id.map(StateId::new),
+            name,
+        };
+        let mut d = doc.get().lock();
+        let gid = match d.edit(edit).map_err(|e| edit_error(py, e))?.edit {
+            Edit::Group { new_state_id: Some(g), .. } => g,
+            _ => return Err(value_error("group_states: no id was assigned")),
+        };
+        let group = path.child(&gid);
+        let mut moved = Vec::new();
+        for s in &states {
+            let from = path.child(s);
+            moved.extend(
+                d.take_objects(&from).into_iter().map(|(p, o, l)| (rebase_path(&p, &from, &group.child(s)), o, l)),
+            );
+        }
+        drop(d);
+        rebind_all(py, &doc, moved);
+        Ok(model_object(py, &doc, &group)?.into_any())
+    }
+
+    /// Dissolves the hierarchy state `state_id` into this container.
+    fn _ungroup(slf: &Bound<'_, Self>, state_id: &str) -> PyResult<()> {
+        let py = slf.py();
+        let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("ungroup_state")) };
+        let group = path.child(&StateId::new(state_id));
+        let mut d = doc.get().lock();
+        d.edit(Edit::Ungroup { path: group.clone() }).map_err(|e| edit_error(py, e))?;
+        let taken = d.take_objects(&group);
+        let mut moved = Vec::new();
+        let mut orphans = Vec::new();
+        for (p, o, l) in taken {
+            let new = rebase_path(&p, &group, &path);
+            if p != group && d.sm.state(&new).is_ok() {
+                moved.push((new, o, l));
+            } else {
+                orphans.push((p, o, l));
+            }
+        }
+        drop(d);
+        rebind_all(py, &doc, moved);
+        // What is no longer in the machine keeps a copy of its own.
+        detach_all(py, orphans)
+    }
+
+    /// Changes the type of child `state_id` (RAFCON's `change_state_type`): returns the child's new object.
+    fn _change_child_type<'py>(slf: &Bound<'py, Self>, state_id: &str, kind: &str) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let t = StateType::parse(kind).ok_or_else(|| value_error(format!("unknown state class {kind}")))?;
+        let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("change_state_type")) };
+        let child = path.child(&StateId::new(state_id));
+        let mut d = doc.get().lock();
+        let before = d.sm.state(&child).map_err(|e| value_error(e.to_string()))?.clone();
+        d.edit(Edit::ChangeStateType { path: child.clone(), state_type: t }).map_err(|e| edit_error(py, e))?;
+        let taken = d.take_objects(&child);
+        drop(d);
+        let mut keep = Vec::new();
+        let mut old = Vec::new();
+        for (p, o, l) in taken {
+            if p == child {
+                old.push((p, o, l));
+            } else if doc.get().lock().sm.state(&p).is_ok() {
+                keep.push((p, o, l));
+            } else {
+                old.push((p, o, l));
+            }
+        }
+        rebind_all(py, &doc, keep);
+        // The old object keeps the state as it was, in a machine of its own.
+        if let Some((_, o, l)) = old.iter().find(|(p, _, _)| *p == child) {
+            let own = Doc::new(
+                py,
+                StateMachine { root: before.clone(), ..StateMachine::new(State::new(StateType::Execution, "")) },
+            )?;
+            let root = StatePath::root(before.id.clone());
+            rebind_all(py, &own, vec![(root, o.clone_ref(py), l.clone())]);
+        }
+        Ok(model_object(py, &doc, &child)?.into_any())
     }
 
     // ----------------------------------------------------------------------------------- decider
@@ -1042,7 +1572,7 @@ impl StateCore {
                     Some(e) => to_py(py, e, false)?,
                     None => py.None().into_bound(py),
                 };
-                out.append((b.state_id.as_str(), b.name.as_str(), outcome_object(py, &b.outcome)?, error))?;
+                out.append((b.state_id.as_str(), b.name.as_str(), outcome_object(py, &b.outcome, None)?, error))?;
             }
         }
         Ok(out)
@@ -1052,12 +1582,6 @@ impl StateCore {
 
     /// (library_path, library_name, version).
     fn _library(&self) -> PyResult<(Option<String>, Option<String>, Option<String>)> {
-        if let Binding::Detached(d) = &self.bind {
-            return Ok(match &d.library {
-                Some((p, n, v)) => (Some(p.clone()), Some(n.clone()), v.clone()),
-                None => (None, None, None),
-            });
-        }
         Ok(match self.model()?.library() {
             Some(l) => (Some(l.library_path.clone()), Some(l.library_name.clone()), l.version.clone()),
             None => (None, None, None),
@@ -1066,11 +1590,24 @@ impl StateCore {
 
     /// The library's root state as it runs inside this library state.
     fn _state_copy<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Binding::Live(l) = &self.bind else { return Ok(None) };
-        let Some(content) = l.r.state.library().and_then(|lib| lib.content.clone()) else { return Ok(None) };
-        match l.ctx.state_ref(&l.r.path.child(&content.id)) {
-            Some(r) => Ok(Some(live_object(py, &l.ctx, r)?)),
-            None => Ok(None),
+        match &self.bind {
+            Binding::Live(l) => {
+                let Some(content) = l.r.state.library().and_then(|lib| lib.content.clone()) else { return Ok(None) };
+                match l.ctx.state_ref(&l.r.path.child(&content.id)) {
+                    Some(r) => Ok(Some(live_object(py, &l.ctx, r)?)),
+                    None => Ok(None),
+                }
+            }
+            Binding::Model(loc) => {
+                let (doc, path) = placed(loc);
+                let content =
+                    doc.get().lock().sm.state(&path).ok().and_then(|s| s.library().and_then(|l| l.content.clone()));
+                match content {
+                    Some(c) => Ok(Some(model_object(py, &doc, &path.child(&c.id))?.into_any())),
+                    None => Ok(None),
+                }
+            }
+            _ => Ok(None),
         }
     }
 
@@ -1098,16 +1635,34 @@ impl StateCore {
         Ok(dicts)
     }
 
+    /// The held machine this state belongs to (`rafcon_rs._native.Doc`), `None` for a running machine's.
+    fn _doc(&self, py: Python<'_>) -> Option<Py<Doc>> {
+        self.place().map(|(d, _)| d.clone_ref(py))
+    }
+
+    /// The path of state ids of this state in its held machine, `None` for a running machine's.
+    fn _model_path(&self) -> Option<String> {
+        self.place().map(|(_, p)| p.to_string())
+    }
+
     fn __traverse__(&self, visit: PyVisit<'_>) -> Result<(), PyTraverseError> {
-        if let Binding::Running(r) = &self.bind {
-            visit.call(&r.inputs)?;
-            visit.call(&r.outputs)?;
-            if let Some(p) = r.parent.get() {
-                visit.call(p)?;
+        match &self.bind {
+            Binding::Running(r) => {
+                visit.call(&r.inputs)?;
+                visit.call(&r.outputs)?;
+                if let Some(p) = r.parent.get() {
+                    visit.call(p)?;
+                }
+                if let Some(l) = r.logger.get() {
+                    visit.call(l)?;
+                }
             }
-            if let Some(l) = r.logger.get() {
-                visit.call(l)?;
+            Binding::Model(loc) => {
+                if let Ok(l) = loc.try_lock() {
+                    visit.call(&l.doc)?;
+                }
             }
+            _ => {}
         }
         Ok(())
     }
@@ -1117,31 +1672,17 @@ impl StateCore {
     }
 }
 
-impl StateCore {
-    fn add_port(
-        &mut self,
-        input: bool,
-        name: String,
-        data_type: Option<&Bound<'_, PyAny>>,
-        default_value: Option<&Bound<'_, PyAny>>,
-        data_port_id: Option<i64>,
-    ) -> PyResult<i64> {
-        let data_type = data_type_of(data_type)?;
-        let default = default_value.map(from_py).unwrap_or(rafcon_model::Value::None);
-        let d = self.detached_mut(if input { "add_input_data_port" } else { "add_output_data_port" })?;
-        let ports = if input { &d.state.input_data_ports } else { &d.state.output_data_ports };
-        if ports.values().any(|p| p.name == name) {
-            return Err(value_error(format!("a data port named {name:?} exists already")));
-        }
-        let id = data_port_id.map(DataPortId).unwrap_or_else(|| d.state.new_port_id());
-        if d.state.port(id).is_some() {
-            return Err(value_error(format!("a data port with id {} exists already", id.0)));
-        }
-        let port = DataPort { id, name, data_type, default_value: default };
-        let ports = if input { &mut d.state.input_data_ports } else { &mut d.state.output_data_ports };
-        ports.insert(id, port);
-        Ok(id.0)
+/// Objects of states no longer in their machine: each gets a machine of its own with an empty state of its
+/// id, so that reading it fails no worse than saying so.
+fn detach_all(py: Python<'_>, orphans: Vec<(StatePath, Py<StateCore>, LocRef)>) -> PyResult<()> {
+    for (p, o, l) in orphans {
+        let id = p.last().cloned().unwrap_or_else(StateId::random);
+        let mut s = State::new(StateType::Execution, id.as_str());
+        s.id = id.clone();
+        let own = Doc::new(py, StateMachine::new(s))?;
+        rebind_all(py, &own, vec![(StatePath::root(id), o, l)]);
     }
+    Ok(())
 }
 
 /// What an event object of a state reads.
@@ -1245,4 +1786,21 @@ pub fn current_machine(py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
     let root = live_object(py, &ctx, r)?;
     let machine = root.cast::<StateCore>()?.borrow().machine_object(py, root.clone())?;
     Ok(Some(machine.unbind()))
+}
+
+/// The doc's root object (`rafcon_rs._native.root_object(doc)`).
+#[pyfunction]
+pub fn root_object<'py>(py: Python<'py>, doc: Py<Doc>) -> PyResult<Bound<'py, PyAny>> {
+    let root = doc.get().lock().root_path();
+    Ok(model_object(py, &doc, &root)?.into_any())
+}
+
+/// The object of the state at `path` (ids joined by `/`) in `doc`, or `None`.
+#[pyfunction]
+pub fn object_at<'py>(py: Python<'py>, doc: Py<Doc>, path: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let Some(p) = StatePath::parse(path) else { return Ok(None) };
+    if doc.get().lock().sm.state(&p).is_err() {
+        return Ok(None);
+    }
+    Ok(Some(model_object(py, &doc, &p)?.into_any()))
 }

@@ -509,7 +509,7 @@ def execute(self, inputs, outputs, gvm):
     new_id = parent.add_state(added)
     assert new_id == added.state_id and new_id in parent.states, (new_id, list(parent.states))
     parent.add_transition(self.state_id, 0, new_id, None)
-    parent.add_transition(new_id, 0, None, 0)
+    parent.add_transition(new_id, 0, parent.state_id, 0)
     parent.add_data_flow(self.state_id, 0, new_id, x)
     parent.add_data_flow(new_id, y, parent.state_id, 0)
     outputs["n"] = 4
@@ -530,7 +530,7 @@ def execute(self, inputs, outputs, gvm):
 }
 
 #[test]
-fn edits_a_script_makes_are_checked_like_every_edit_and_fail_as_python_exceptions() {
+fn edits_a_script_makes_are_checked_like_every_edit_and_fail_with_rafcons_exception_classes() {
     let (sm, _) = sequence(&[(
         "bad",
         r#"
@@ -544,7 +544,7 @@ def execute(self, inputs, outputs, gvm):
         try:
             call()
             errors.append("accepted")
-        except (ValueError, RuntimeError, NotImplementedError) as e:
+        except Exception as e:
             errors.append(type(e).__name__)
     outputs["out"] = errors
     return 0
@@ -556,8 +556,8 @@ def execute(self, inputs, outputs, gvm):
         plain(&output(&r, "out")),
         Value::List(vec![
             Value::str("ValueError"),
-            Value::str("ValueError"),
-            Value::str("ValueError"),
+            Value::str("AttributeError"),
+            Value::str("AssertionError"),
             Value::str("ValueError"),
             Value::str("NotImplementedError")
         ])

@@ -452,7 +452,7 @@ fn gui_modules_and_modules_rafcon_rs_lacks_fail_with_an_import_error_naming_them
         &root,
         &script(
             "r = []\n\
-             for name in ('rafcon.gui.utils.dialog', 'rafcon.core.storage'):\n\
+             for name in ('rafcon.gui.utils.dialog', 'rafcon.core.execution.consumers'):\n\
              \x20   try:\n\
              \x20       __import__(name)\n\
              \x20   except ImportError as e:\n\
@@ -469,7 +469,7 @@ fn gui_modules_and_modules_rafcon_rs_lacks_fail_with_an_import_error_naming_them
         list(vec![
             // the import stops at the package that is not there
             list(vec![s("ModuleNotFoundError"), s("rafcon.gui"), Value::Bool(true), Value::Bool(false)]),
-            list(vec![s("ModuleNotFoundError"), s("rafcon.core.storage"), Value::Bool(false), Value::Bool(true)]),
+            list(vec![s("ModuleNotFoundError"), s("rafcon.core.execution.consumers"), Value::Bool(false), Value::Bool(true)]),
         ])
     );
 }
@@ -523,7 +523,7 @@ fn a_script_adds_a_state_made_with_rafcons_constructor_that_runs_next() {
          gvm.set_variable('detached', [made.is_root_state, made.parent, type(made).__name__])\n    \
          sid = self.parent.add_state(made)\n    \
          self.parent.add_transition(self.state_id, 0, sid, None)\n    \
-         self.parent.add_transition(sid, 0, None, 0)\n    \
+         self.parent.add_transition(sid, 0, self.parent.state_id, 0)\n    \
          return 0\n",
     )
     .unwrap();

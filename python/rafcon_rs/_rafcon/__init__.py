@@ -1,6 +1,7 @@
-"""RAFCON's module tree as rafcon-rs offers it to scripts: the parts of RAFCON's API that `script.py`
-files use (docs/scripts.md lists them). Importing a module of RAFCON that is not here raises
-`ModuleNotFoundError` naming it."""
+"""RAFCON's module tree as rafcon-rs offers it to scripts and programs: RAFCON's core API (docs/python.md and
+docs/scripts.md list what is there). Importing a module of RAFCON that is not here raises
+`ModuleNotFoundError` naming it; `rafcon.gui.*` says that rafcon-rs has no GTK GUI."""
 
-# The RAFCON version whose file format and script API rafcon-rs implements.
-__version__ = "2.4.0"
+# The RAFCON version whose API rafcon-rs implements (written as `used_rafcon_version` by
+# `storage.save_state_machine_to_path`, as RAFCON 2.5.2 writes it).
+__version__ = "2.5.2"

@@ -3,11 +3,8 @@
 //! runs the machine and only that state fails, as in RAFCON).
 
 use crate::machine_args::LibraryArgs;
-use rafcon_format::Loaded;
-use rafcon_model::{Diagnostic, Element, Severity, State, StatePath};
-use std::collections::HashMap;
+use rafcon_model::{Diagnostic, Severity};
 use std::path::PathBuf;
-use std::sync::Arc;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -32,7 +29,10 @@ pub fn run(args: Args) -> u8 {
         }
     };
     let mut loaded = setup.load(&args.dir);
-    let scripts = script_diagnostics(&loaded);
+    let scripts = match &loaded.machine {
+        Some(sm) => rafcon_python::script_diagnostics(sm, &loaded.folders),
+        None => Vec::new(),
+    };
     loaded.diagnostics.extend(scripts);
     let unusable = loaded.diagnostics.iter().any(|d| d.code == "folder-unreadable" && d.state_path.is_none());
     if args.json {
@@ -65,69 +65,5 @@ pub fn run(args: Args) -> u8 {
 pub fn print_human(diags: &[Diagnostic]) {
     for d in diags {
         crate::output::println(&format!("{d}"));
-    }
-}
-
-/// Every script of the machine (library contents included) that does not compile, as an error; one
-/// warning if Python cannot be started.
-fn script_diagnostics(loaded: &Loaded) -> Vec<Diagnostic> {
-    let Some(sm) = &loaded.machine else { return Vec::new() };
-    let mut scripts = Vec::new();
-    collect_scripts(&sm.root, StatePath::root(sm.root.id.clone()), &mut scripts);
-    let mut out = Vec::new();
-    // The same text compiles the same: chains of thousands of states share a few scripts.
-    let mut known: HashMap<Arc<str>, Option<rafcon_python::CompileError>> = HashMap::new();
-    for (path, source) in scripts {
-        let file = loaded.folders.get(&path).map(|f| f.join("script.py"));
-        let result = match known.get(&source) {
-            Some(r) => r.clone(),
-            None => {
-                let name = file.as_ref().map_or_else(|| format!("<script of {path}>"), |f| f.display().to_string());
-                match rafcon_python::compile_error(&source, &name) {
-                    Ok(r) => {
-                        known.insert(source.clone(), r.clone());
-                        r
-                    }
-                    Err(e) => {
-                        out.push(Diagnostic::warning(
-                            "python-unavailable",
-                            format!("the scripts were not compiled: {e}"),
-                        ));
-                        return out;
-                    }
-                }
-            }
-        };
-        if let Some(e) = result {
-            let state =
-                sm.state(&path).map(|s| format!("{} ({:?})", s.id, s.name)).unwrap_or_else(|_| path.to_string());
-            let mut d = Diagnostic::error(
-                "script-syntax-error",
-                format!(
-                    "script.py of state {state} does not compile: {} (line {}, column {})",
-                    e.message, e.line, e.column
-                ),
-            )
-            .at(&path)
-            .on(Element::Script);
-            d.state_names = Some(sm.names_of(&path));
-            if let Some(f) = file {
-                d = d.in_file(f);
-            }
-            out.push(d);
-        }
-    }
-    out
-}
-
-fn collect_scripts(state: &State, path: StatePath, out: &mut Vec<(StatePath, Arc<str>)>) {
-    if let Some(s) = state.script() {
-        out.push((path.clone(), s.clone()));
-    }
-    for child in state.children() {
-        collect_scripts(child, path.child(&child.id), out);
-    }
-    if let Some(content) = state.library().and_then(|l| l.content.as_ref()) {
-        collect_scripts(content, path.child(&content.id), out);
     }
 }

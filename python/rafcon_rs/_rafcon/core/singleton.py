@@ -1,37 +1,25 @@
-"""`rafcon.core.singleton`: the objects RAFCON keeps once per process, as scripts use them.
+"""`rafcon.core.singleton`: the objects RAFCON keeps once per process.
 
-* `global_variable_manager` — the global variables of the machine whose script calls it (outside a
-  script: the process's).
-* `state_machine_execution_engine` — the engine controls (`pause`, `start`, `stop`, `step_mode`, `status`,
-  `finished_or_stopped`), acting on the machine whose script calls them.
-* `state_machine_manager` — `get_active_state_machine()`: the machine of the calling script.
+* `global_variable_manager` — the global variables (in a running script: those of the script's machine).
+* `library_manager` — the library roots (`initialize()` mounts `LIBRARY_PATHS` and `RAFCON_LIBRARY_PATH`).
+* `state_machine_manager` — the machines of the process and the active one (in a running script,
+  `get_active_state_machine()` is the script's machine).
+* `state_machine_execution_engine` — runs the active machine (`start`, `stop`, `join`, the steps, ...; in a
+  running script: the controls of the script's machine).
 """
+
+import argparse
+import threading
 
 from rafcon_rs import _native
 from rafcon.core.execution.execution_engine import ExecutionEngine
+from rafcon.core.library_manager import LibraryManager
+from rafcon.core.state_machine_manager import StateMachineManager
 
-
-class StateMachineManager(object):
-    """What scripts use of RAFCON's state machine manager."""
-
-    def get_active_state_machine(self):
-        return _native.current_machine()
-
-    @property
-    def active_state_machine_id(self):
-        sm = _native.current_machine()
-        return None if sm is None else sm.state_machine_id
-
-    @property
-    def state_machines(self):
-        sm = _native.current_machine()
-        return {} if sm is None else {sm.state_machine_id: sm}
-
-    def get_state_machine(self, state_machine_id):
-        return self.state_machines.get(state_machine_id)
-
-
+thread_identifier = threading.current_thread().ident
 global_variable_manager = _native.gvm()
-state_machine_manager = StateMachineManager()
-state_machine_execution_engine = ExecutionEngine()
+library_manager = LibraryManager.instance()
+state_machine_manager = StateMachineManager.instance()
+state_machine_execution_engine = ExecutionEngine.instance(state_machine_manager)
 shut_down_signal = None
+argument_parser = argparse.ArgumentParser(description="Start RAFCON", fromfile_prefix_chars="@")

@@ -83,3 +83,7 @@ class log_exceptions(object):
 
 warnings.simplefilter("once", RAFCONDeprecationWarning)
 logging.captureWarnings(True)
+
+# A program using RAFCON's API gets RAFCON's logging configuration; the `rafcon` command logs to its engine.
+if not _logging.COMMAND:
+    _logging.configure_like_rafcon()

@@ -8,7 +8,7 @@ from rafcon.core.state_elements.state_element import StateElement
 class ScopedVariable(DataPort):
     def __init__(self, name=None, data_type=None, default_value=None, scoped_variable_id=None, parent=None,
                  safe_init=True):
-        DataPort.__init__(self, name, data_type, default_value, scoped_variable_id, parent)
+        DataPort.__init__(self, name, data_type, default_value, scoped_variable_id, parent, safe_init=safe_init)
 
     def __str__(self):
         return "ScopedVariable '{0}' [{1}] ({3} {2})".format(self.name, self.data_port_id, self.data_type,
@@ -30,6 +30,10 @@ class ScopedData(StateElement):
     value_type = property(lambda self: self._value_type)
     from_state = property(lambda self: self._from_state)
     data_port_type = property(lambda self: self._data_port_type)
+
+    @property
+    def state_element_id(self):
+        return self._name
 
     def __str__(self):
         return "ScopedData: \n name: %s \n data_type: %s \n value: %s \n from_state %s" % (

@@ -6,4 +6,3 @@ from rafcon.core.states.container_state import ContainerState
 
 class ConcurrencyState(ContainerState):
     __slots__ = ()
-    pass

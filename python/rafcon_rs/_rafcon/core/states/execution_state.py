@@ -1,5 +1,6 @@
 """`rafcon.core.states.execution_state`: `ExecutionState`, the class of `self` in a script."""
 
+from rafcon.core.script import DEFAULT_SCRIPT, Script
 from rafcon.core.states.state import State
 
 
@@ -9,7 +10,15 @@ class ExecutionState(State):
 
     def __init__(self, name=None, state_id=None, input_data_ports=None, output_data_ports=None, income=None,
                  outcomes=None, path=None, filename=None, check_path=True, safe_init=True):
-        State.__init__(self, name, state_id, input_data_ports, output_data_ports, income, outcomes)
+        self._make(type(self)._kind, name, state_id, DEFAULT_SCRIPT)
+        self._take_elements(input_data_ports, output_data_ports, outcomes)
+
+    def __eq__(self, other):
+        if not isinstance(other, self.__class__):
+            return False
+        return str(self) == str(other) and self.script_text == other.script_text
+
+    __hash__ = State.__hash__
 
     @property
     def script_text(self):
@@ -17,4 +26,14 @@ class ExecutionState(State):
 
     @script_text.setter
     def script_text(self, text):
+        if not isinstance(text, str):
+            raise ValueError("The script text needs to be a string")
         self._set_script_text(text)
+
+    @property
+    def script(self):
+        return Script(parent=self)
+
+    @script.setter
+    def script(self, script):
+        self.script_text = script.script if isinstance(script, Script) else script

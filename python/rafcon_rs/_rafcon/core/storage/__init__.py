@@ -1,0 +1,1 @@
+"""`rafcon.core.storage`: reading and writing state machine folders."""

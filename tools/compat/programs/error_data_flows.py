@@ -1,0 +1,36 @@
+"""Invalid data flows raise (class name printed) and leave the model as it was."""
+from rafcon.core.states.execution_state import ExecutionState
+from rafcon.core.states.hierarchy_state import HierarchyState
+
+from _helpers import show, tree, try_call
+
+root = HierarchyState("root", state_id="ROOTDF")
+root.add_input_data_port("n", "int", 1)
+root.add_output_data_port("s", "str", "")
+root.add_scoped_variable("v", "float", 0.0)
+a = ExecutionState("a", state_id="AAAAAA")
+a.add_input_data_port("i", "int")
+a.add_output_data_port("o", "int")
+a.add_output_data_port("t", "str")
+b = ExecutionState("b", state_id="BBBBBB")
+b.add_input_data_port("i", "int")
+b.add_input_data_port("any", "object")
+root.add_state(a)
+root.add_state(b)
+root.add_data_flow("ROOTDF", 0, "AAAAAA", 0)
+tree(root)
+try_call("unknown source state", root.add_data_flow, "NOPEXX", 0, "BBBBBB", 0)
+try_call("unknown target state", root.add_data_flow, "AAAAAA", 1, "NOPEXX", 0)
+try_call("unknown source port", root.add_data_flow, "AAAAAA", 42, "BBBBBB", 0)
+try_call("unknown target port", root.add_data_flow, "AAAAAA", 1, "BBBBBB", 42)
+try_call("input port as source", root.add_data_flow, "AAAAAA", 0, "BBBBBB", 0)
+try_call("output port as target", root.add_data_flow, "AAAAAA", 1, "AAAAAA", 1)
+try_call("str to int", root.add_data_flow, "AAAAAA", 2, "BBBBBB", 0)
+try_call("int to float scoped", root.add_data_flow, "AAAAAA", 1, "ROOTDF", 2)
+try_call("int to object", root.add_data_flow, "AAAAAA", 1, "BBBBBB", 1)
+try_call("second flow into the same input", root.add_data_flow, "ROOTDF", 0, "AAAAAA", 0)
+try_call("container input to container output (int to str)", root.add_data_flow, "ROOTDF", 0, "ROOTDF", 1)
+try_call("duplicate data flow id", root.add_data_flow, "AAAAAA", 1, "BBBBBB", 0, data_flow_id=1)
+try_call("remove unknown data flow", root.remove_data_flow, 999)
+show("-- model after the failed calls")
+tree(root)

@@ -162,8 +162,8 @@ def history(sm, ids=None):
 
 
 def executed(sm, run=-1):
-    """The names of the execution states that ran, in order, from the history of one run (branches of concurrency
-    states in branch order)."""
+    """The names of the states with an EXECUTE call item, in order, from the history of one run (branches of
+    concurrency states in branch order)."""
     names = []
 
     def walk(h):
@@ -179,7 +179,7 @@ def executed(sm, run=-1):
     return names
 
 
-def wait_for(condition, what, timeout=20.0):
+def wait_for(condition, what, timeout=10.0):
     """Polls until condition() is true; a failure is printed (and later output differs anyway)."""
     end = time.time() + timeout
     while not condition():
@@ -188,6 +188,52 @@ def wait_for(condition, what, timeout=20.0):
             return False
         time.sleep(0.005)
     return True
+
+
+def _matches(item, kind, path, call_type):
+    return (type(item).__name__ == kind and item.path == path
+            and (call_type is None or getattr(item, "call_type_str", None) == call_type))
+
+
+def count_items(history, kind, path, call_type=None):
+    """How many items of a class (by name) for a state path the history holds, branches of concurrency items
+    included."""
+    n = 0
+    for item in history:
+        n += _matches(item, kind, path, call_type)
+        for branch in getattr(item, "execution_histories", ()):
+            n += count_items(branch, kind, path, call_type)
+    return n
+
+
+class Stepper:
+    """Drives the engine step by step and prints what each step added to the history. Each step names the item
+    that ends it (RAFCON then waits for the next command), e.g. `step("step_over", "ReturnItem", "ROOT/A")`."""
+
+    def __init__(self, sm, ids=None):
+        import rafcon.core.singleton as core
+        self.engine = core.state_machine_execution_engine
+        self.sm = sm
+        self.ids = ids
+        self.shown = 0
+
+    def history(self):
+        return self.sm.execution_histories[-1] if self.sm.execution_histories else []
+
+    def step(self, command, kind, path, call_type=None, *args):
+        before = count_items(self.history(), kind, path, call_type)
+        getattr(self.engine, command)(*args)
+        wait_for(lambda: count_items(self.history(), kind, path, call_type) > before,
+                 "%s after %s" % (kind, command))
+        time.sleep(0.05)
+        self.report(command)
+
+    def report(self, label):
+        lines = history_lines(self.history(), self.ids)
+        show("%s: mode %s" % (label, self.engine.status.execution_mode.name))
+        for line in lines[self.shown:]:
+            show("  + " + line)
+        self.shown = len(lines)
 
 
 def try_call(label, fn, *args, **kwargs):

@@ -67,7 +67,7 @@ def run_program(python, program, compat, timeout, keep):
         env.pop(name, None)
     cmd = [python, LAUNCH] + (["--compat"] if compat else []) + [program]
     try:
-        p = subprocess.run(cmd, cwd=folder, env=env, capture_output=True, timeout=timeout)
+        p = subprocess.run(cmd, cwd=folder, env=env, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
         out = "".join(line for line in p.stdout.decode("utf-8", "replace").splitlines(True)
                       if not LOG_LINE.match(line))
         r = Run(p.returncode, out, p.stderr.decode("utf-8", "replace"))

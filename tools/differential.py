@@ -7,6 +7,9 @@ Needs RAFCON's core (`../shared/bench/install_rafcon.sh`); run it with that envi
 
     ../.venv-rafcon/bin/python tools/differential.py --count 200 [--seed 1] [--rafcon target/release/rafcon]
 
+With `--compat-python VENV/bin/python` (a venv with rafcon-rs's package) the generator and each run also go
+through `import rafcon_rs.compat` (issue #13): both generators must save the same files, and the runs be alike.
+
 Machines that differ are kept in --out (default: a temporary folder) and listed with both results. The machines
 are deterministic: hierarchies with forward transitions only (every ordinary outcome connected, errors and
 unknown return values on purpose), barrier states whose decider sums its children, preemptive states in
@@ -587,16 +590,83 @@ def normalise(r):
     return out
 
 
+def compat_child(args, python=None, seed=None, folder=None, libraries=None, names=(), theirs=None):
+    """--compat-python: the same generator and RAFCON run through `import rafcon_rs.compat`.
+
+    Called with args it is the child process: `--compat-child generate|rafcon-generate SEED FOLDER LIBRARIES
+    NAMES...` or `--compat-child run FOLDER LIBRARIES`; it imports rafcon_rs.compat first (not for
+    rafcon-generate) and generates or runs. Called in the parent it checks one machine and returns what differs
+    from RAFCON (None if nothing): the generator run in a fresh process by RAFCON and by rafcon_rs.compat must
+    save the same folder byte for byte (transition and data flow ids count per process, so both start fresh;
+    statemachine.json's creation time is masked), and the machine RAFCON saved must run alike (without
+    `executed`: it counts RAFCON's private `_execution_counter`)."""
+    import filecmp
+    import re
+    import shutil
+    if args is not None:
+        if not args[0].startswith("rafcon-"):
+            import rafcon_rs.compat  # noqa: F401  (before any rafcon import: RAFCON's names resolve to rafcon-rs)
+        if args[0].endswith("generate"):
+            mount(args[3])
+            generate(int(args[1]), args[2], args[4:])
+        else:
+            print(json.dumps(run_rafcon(args[1], args[2])), flush=True)
+        sys.stdout.flush()
+        os._exit(0)
+    me = os.path.abspath(__file__)
+    copies = {}
+    for mode, py in (("rafcon-generate", sys.executable), ("generate", python)):
+        copies[mode] = copy = "%s.%s" % (folder, mode)
+        shutil.rmtree(copy, ignore_errors=True)
+        p = subprocess.run([py, me, "--compat-child", mode, str(seed), copy, libraries] + list(names),
+                           capture_output=True, text=True, timeout=120)
+        if p.returncode != 0:
+            return "%s failed: %s" % (mode, p.stderr[-500:])
+    masked = re.compile(r'"(creation_time|last_update)": "[^"]*"')
+    bad = []
+
+    def differ(a, b):
+        c = filecmp.dircmp(a, b, ignore=["__pycache__"])
+        bad.extend(os.path.join(a, n) for n in c.left_only + c.right_only + c.funny_files)
+        for n in c.common_files:
+            x, y = open(os.path.join(a, n), "rb").read(), open(os.path.join(b, n), "rb").read()
+            if n == "statemachine.json":
+                x, y = masked.sub("", x.decode()), masked.sub("", y.decode())
+            if x != y:
+                bad.append(os.path.join(a, n))
+        for sub in c.common_dirs:
+            differ(os.path.join(a, sub), os.path.join(b, sub))
+
+    differ(copies["rafcon-generate"], copies["generate"])
+    for copy in copies.values():
+        shutil.rmtree(copy, ignore_errors=True)
+    if bad:
+        return "generated differently: " + ", ".join(os.path.relpath(b, copies["rafcon-generate"]) for b in bad)
+    p = subprocess.run([python, me, "--compat-child", "run", folder, libraries], capture_output=True, text=True,
+                       timeout=RAFCON_PATIENCE + 60)
+    try:
+        run = json.loads(p.stdout.strip().splitlines()[-1])
+    except (ValueError, IndexError):
+        return "run failed: " + p.stderr[-500:]
+    want = {k: v for k, v in theirs.items() if k != "executed"}
+    got = {k: v for k, v in run.items() if k != "executed"}
+    return None if want == got else "ran differently: %s" % json.dumps(got)
+
 def main():
     if len(sys.argv) == 4 and sys.argv[1] == "--rafcon-run":
         print(json.dumps(run_rafcon(sys.argv[2], sys.argv[3])), flush=True)
         os._exit(0)  # a hung RAFCON leaves threads behind that would keep the process alive
+    if len(sys.argv) >= 2 and sys.argv[1] == "--compat-child":
+        compat_child(sys.argv[2:])
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--count", type=int, default=50)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--rafcon", default=os.path.join(HERE, "..", "target", "release", "rafcon"))
     ap.add_argument("--out", default=None)
     ap.add_argument("--show", action="store_true", help="print both results of every machine")
+    ap.add_argument("--compat-python", metavar="PY",
+                    help="also run the generator and each machine with PY and `import rafcon_rs.compat` first (issue "
+                         "#13): the saved folders must be RAFCON's byte for byte and the runs alike")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="rafcon-differential-")
     libraries = os.path.join(out, "libraries")
@@ -621,6 +691,10 @@ def main():
         files = saved_alike(a.rafcon, folder, libraries)
         if files:
             ours["saved differently"] = files
+        if a.compat_python:
+            problem = compat_child(None, a.compat_python, seed, folder, libraries, names, theirs)
+            if problem:
+                ours["rafcon_rs.compat"] = problem
         if a.show:
             print("%s\n  RAFCON: %s\n  ours:   %s" % (folder, json.dumps(theirs), json.dumps(ours)))
         if normalise(theirs) != normalise(ours):

@@ -1,5 +1,6 @@
 """A preemptive concurrency state: the first branch to finish wins, the others are preempted (preemptive_wait
-returns True), a preempted hierarchy's preemption handler runs behind its -2 outcome."""
+returns True), a preempted hierarchy's preemption handler runs behind its -2 outcome. The winner waits until
+the others wait: RAFCON misses the preemption of a state that starts after it."""
 from rafcon.core.states.execution_state import ExecutionState
 from rafcon.core.states.hierarchy_state import HierarchyState
 from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
@@ -16,7 +17,7 @@ p.add_output_data_port("winner", "str", "")
 fast = ExecutionState("fast", state_id="FASTXX")
 fast.add_output_data_port("winner", "str")
 fast.script_text = ("def execute(self, inputs, outputs, gvm):\n"
-                    "    while not gvm.variable_exist('slow_waiting'):\n"
+                    "    while not (gvm.variable_exist('slow_waiting') and gvm.variable_exist('waiter_waiting')):\n"
                     "        self.preemptive_wait(0.01)\n"
                     "    outputs['winner'] = self.name\n"
                     "    return 0\n")
@@ -30,6 +31,7 @@ slow.script_text = ("def execute(self, inputs, outputs, gvm):\n"
 guarded = HierarchyState("guarded", state_id="GUARDX")
 waiter = ExecutionState("waiter", state_id="WAITER")
 waiter.script_text = ("def execute(self, inputs, outputs, gvm):\n"
+                      "    gvm.set_variable('waiter_waiting', True)\n"
                       "    self.preemptive_wait()\n"
                       "    return 0\n")
 cleanup = ExecutionState("cleanup", state_id="CLEANU")

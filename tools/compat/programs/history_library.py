@@ -3,7 +3,7 @@ from rafcon.core.states.hierarchy_state import HierarchyState
 from rafcon.core.states.library_state import LibraryState
 from rafcon.core.state_machine import StateMachine
 
-from _helpers import fmt, history, run, setup, show
+from _helpers import history, run, setup, show
 from _libraries import make_libraries
 
 setup({"mylib": make_libraries()})

@@ -2,7 +2,7 @@
 from rafcon.core.states.hierarchy_state import HierarchyState
 from rafcon.core.states.library_state import LibraryState
 
-from _helpers import setup, show, tree, try_call
+from _helpers import setup, tree, try_call
 from _libraries import make_libraries
 
 setup({"mylib": make_libraries()})

@@ -1,8 +1,10 @@
 """rafcon.utils.log: get_logger and its levels (what they print is not compared); rafcon.gui is not there (an
-ImportError)."""
+ImportError), neither for the program nor for a state's script."""
+from rafcon.core.states.execution_state import ExecutionState
+from rafcon.core.state_machine import StateMachine
 from rafcon.utils import log
 
-from _helpers import show
+from _helpers import outcome, run, setup, show
 
 logger = log.get_logger("compat.program")
 show("logger", type(logger).__name__, logger.name)
@@ -21,3 +23,16 @@ try:
     show("gui model imported")
 except ImportError:
     show("from rafcon.gui.models...: ImportError")
+
+setup()
+s = ExecutionState("gui user", state_id="GUIUSE")
+s.add_output_data_port("import_error", "bool", False)
+s.script_text = ("def execute(self, inputs, outputs, gvm):\n"
+                 "    try:\n"
+                 "        import rafcon.gui.singleton\n"
+                 "    except ImportError:\n"
+                 "        outputs['import_error'] = True\n"
+                 "    return 0\n")
+sm = StateMachine(s)
+run(sm)
+show("script: outcome", outcome(s), "ImportError", s.output_data["import_error"])

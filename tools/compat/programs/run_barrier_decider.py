@@ -1,11 +1,12 @@
 """A barrier concurrency state: every branch runs, the decider reads their outcomes, errors and outputs
 (get_outcome_for_state_name, get_errors_for_state_name, get_outcome_for_state_id) and picks the outcome."""
+from rafcon.core.state_elements.data_port import OutputDataPort
 from rafcon.core.states.barrier_concurrency_state import BarrierConcurrencyState, UNIQUE_DECIDER_STATE_ID
 from rafcon.core.states.execution_state import ExecutionState
 from rafcon.core.states.hierarchy_state import HierarchyState
 from rafcon.core.state_machine import StateMachine
 
-from _helpers import executed, fmt, outcome, result, run, setup, show
+from _helpers import executed, outcome, result, run, setup, show
 
 setup()
 root = HierarchyState("root", state_id="ROOTBA")
@@ -26,7 +27,7 @@ for i, (sid, name, body) in enumerate(branches):
     s.script_text = "def execute(self, inputs, outputs, gvm):\n" + body
     b.add_state(s)
     port = decider.add_input_data_port("v_" + name, "int", 0)
-    b.add_data_flow(sid, s.get_io_data_port_id_from_name_and_type("v", type(s.output_data_ports[0])), UNIQUE_DECIDER_STATE_ID, port)
+    b.add_data_flow(sid, s.get_io_data_port_id_from_name_and_type("v", OutputDataPort), UNIQUE_DECIDER_STATE_ID, port)
 decider.add_output_data_port("total", "int", 0)
 decider.add_output_data_port("verdict", "str", "")
 decider.add_outcome("partial")

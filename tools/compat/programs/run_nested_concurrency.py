@@ -6,8 +6,7 @@ from rafcon.core.states.hierarchy_state import HierarchyState
 from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
 from rafcon.core.state_machine import StateMachine
 
-import rafcon.core.singleton as core
-from _helpers import fmt, history, outcome, result, run, setup, show
+from _helpers import history, outcome, result, run, setup, show
 
 
 def ex(sid, body, out=None):

@@ -6,7 +6,7 @@ from rafcon.core.state_machine import StateMachine
 from rafcon.core.storage import storage
 
 import rafcon.core.singleton as core
-from _helpers import executed, fmt, result, setup, show, try_call
+from _helpers import executed, result, setup, show, try_call
 
 setup()
 root = HierarchyState("three", state_id="THREEX")

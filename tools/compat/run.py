@@ -121,6 +121,9 @@ def main():
     a = ap.parse_args()
     if not a.only_rafcon and not a.rs_python:
         ap.error("give --rs-python (or --only-rafcon)")
+    for python in [a.rafcon_python] + ([] if a.only_rafcon else [a.rs_python]):
+        if not shutil.which(python):
+            ap.error("no Python at %s (RAFCON's: --rafcon-python or $RAFCON_PYTHON)" % python)
     programs = sorted(p for p in glob.glob(os.path.join(PROGRAMS, "*.py"))
                       if not os.path.basename(p).startswith("_")
                       and (not a.k or any(k in os.path.basename(p) for k in a.k)))

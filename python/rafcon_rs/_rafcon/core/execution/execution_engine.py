@@ -71,8 +71,9 @@ class ExecutionEngine(object):
         if e is not None and not self._finished_seen and e.finished:
             e.join(5.0)
             self._finished_seen = True
-            if self._mode is not _S.STOPPED:
-                self._mode = _S.FINISHED
+            # RAFCON's engine sets FINISHED when the machine's thread ends, after a stop too
+            self._mode = _S.FINISHED
+            self.run_to_states = []
             self._manager()._active_state_machine_id = None
 
     def _current_mode(self):
@@ -181,7 +182,15 @@ class ExecutionEngine(object):
             self._begin("step")
             self._mode = _S.STEP_MODE
             return
-        getattr(self._execution, what)()
+        self._command(what)
+
+    def _command(self, what, *args):
+        """Gives the run a step command. RAFCON's engine keeps a command until execution gets to its next
+        decision point: a run that does not hold yet (it just started, or a state still runs) is waited for."""
+        if not self._execution.holds() and self._current_mode() not in (_S.STARTED, _S.PAUSED):
+            if not self._execution.wait_for_hold(None):
+                return
+        getattr(self._execution, what)(*args)
 
     def step_mode(self, state_machine_id=None):
         if _in_script():
@@ -213,7 +222,7 @@ class ExecutionEngine(object):
             logger.error("Backward stepping is not allowed if the execution histories are disabled")
             return
         if self._execution is not None and not self.finished_or_stopped():
-            self._execution.step_back()
+            self._command("step_back")
 
     def run_to_selected_state(self, path, state_machine_id=None):
         """Runs until right before the state at `path` (state ids from the root, joined by `/`)."""

@@ -13,7 +13,7 @@ class InMemoryExecutionHistory(BaseExecutionHistory, Iterable, Sized):
         self._history_items = []
         self._execution = None
         self._machine = None
-        self._read = 0
+        self._complete = False
         self.destroyed = False
 
     def _attach(self, execution, machine):
@@ -22,11 +22,12 @@ class InMemoryExecutionHistory(BaseExecutionHistory, Iterable, Sized):
         self._machine = machine
 
     def _items(self):
-        if self._execution is not None:
+        if self._execution is not None and not self._complete:
             from rafcon_rs import _history
-            if not self._execution.finished or self._read == 0:
-                self._history_items = _history.items_of(self._execution, self._machine, self)
-                self._read += 1
+            # whether the run had ended is asked before its records are read: that read then has them all
+            finished = self._execution.finished
+            self._history_items = _history.items_of(self._execution, self._machine, self)
+            self._complete = finished
         return self._history_items
 
     def destroy(self):

@@ -35,8 +35,13 @@ def items_of(execution, machine, root_history):
                 o = None if outcome is None else Outcome._of(state, outcome[0], outcome[1])
                 item = items.ReturnItem(state, call, {}, dict(data), _run_id(activation), o, timestamp, path)
             else:
-                item = items.ConcurrencyItem(state, len(branches), _run_id(activation), None, timestamp, path)
-                concurrency_branches[rid] = {first: i for i, (_, first) in enumerate(branches)}
+                # RAFCON: a branch per child in the order of `states`, the barrier's decider too (its branch stays
+                # empty: the decider runs after the branches, outside the history)
+                order = list(state.states) if state is not None else []
+                if any(child not in order for child, _ in branches):
+                    order = [child for child, _ in branches]
+                item = items.ConcurrencyItem(state, len(order), _run_id(activation), None, timestamp, path)
+                concurrency_branches[rid] = {first: order.index(child) for child, first in branches}
         made[rid] = item
         # which branch (history list) the record belongs to
         if prev is None or prev not in made:

@@ -69,25 +69,27 @@ class LibraryState(State):
 
     @property
     def input_data_port_runtime_values(self):
-        return self._runtime_values()[0]
+        return _RuntimeValues(self, "input", False, self._runtime_values()[0])
 
     @property
     def use_runtime_value_input_data_ports(self):
-        return self._runtime_values()[1]
+        return _RuntimeValues(self, "input", True, self._runtime_values()[1])
 
     @property
     def output_data_port_runtime_values(self):
-        return self._runtime_values()[2]
+        return _RuntimeValues(self, "output", False, self._runtime_values()[2])
 
     @property
     def use_runtime_value_output_data_ports(self):
-        return self._runtime_values()[3]
+        return _RuntimeValues(self, "output", True, self._runtime_values()[3])
 
     def _runtime(self, kind, data_port_id, value=None, use=None):
         values, flags = (self._runtime_values()[0:2] if kind == "input" else self._runtime_values()[2:4])
         ports = self.input_data_ports if kind == "input" else self.output_data_ports
         if data_port_id not in ports:
-            raise AttributeError("{0} data port with id {1} does not exist".format(kind, data_port_id))
+            # RAFCON looks the port up in a dict: KeyError
+            raise KeyError("{0} data port with id {1} does not exist in library state {2}".format(
+                kind, data_port_id, self.name))
         if value is None and use is None:
             return
         if value is None:
@@ -131,3 +133,20 @@ class LibraryState(State):
     def get_states_statistics(self, hierarchy_level):
         copy = self.state_copy
         return copy.get_states_statistics(hierarchy_level) if copy is not None else (1, hierarchy_level + 1)
+
+
+class _RuntimeValues(dict):
+    """A library state's runtime values (or their use flags) by port id. RAFCON hands out its own dicts, so
+    a program may write into them (`state.input_data_port_runtime_values[port_id] = 5`): a write here goes
+    to the state."""
+
+    def __init__(self, state, kind, flags, values):
+        dict.__init__(self, values)
+        self._state, self._kind, self._flags = state, kind, flags
+
+    def __setitem__(self, port_id, value):
+        if self._flags:
+            self._state._runtime(self._kind, port_id, use=bool(value))
+        else:
+            self._state._runtime(self._kind, port_id, value=value)
+        dict.__setitem__(self, port_id, value)

@@ -190,7 +190,7 @@ class ContainerState(State):
     def remove_state(self, state_id, recursive=True, force=False, destroy=True):
         """Removes a child with its transitions and data flows; `AttributeError` if there is none. Returns the
         removed state (a state of no machine from then on)."""
-        if self._state(state_id) is None:
+        if not isinstance(state_id, str) or self._state(state_id) is None:
             raise AttributeError("State_id %s does not exist" % state_id)
         if recursive and not destroy:
             raise AttributeError("The recursive flag requires the destroy flag to be set, too.")
@@ -226,8 +226,11 @@ class ContainerState(State):
 
     def ungroup_state(self, state_id):
         """Dissolves the hierarchy state `state_id` into this container, keeping its connections."""
-        if self._state(state_id) is None:
+        child = self._state(state_id) if isinstance(state_id, str) else None
+        if child is None:
             raise AttributeError("State_id %s does not exist" % state_id)
+        # RAFCON asserts that what it ungroups is a container
+        assert isinstance(child, ContainerState), "ungroup_state needs a container state, %s is not one" % state_id
         self._ungroup(state_id)
 
     def change_state_type(self, state, new_state_class):
@@ -280,6 +283,12 @@ class ContainerState(State):
         if to_state_id is None:
             raise ValueError("Transition invalid within state \"{0}\" (id {1}): to_state is not existing".format(
                 self.name, self.state_id))
+        # RAFCON compares what it is given with the ids it has: anything else is a transition that does not fit
+        for what, value, kind in (("from_state", from_state_id, str), ("from_outcome", from_outcome, int),
+                                  ("to_state", to_state_id, str), ("to_outcome", to_outcome, int)):
+            if value is not None and (not isinstance(value, kind) or isinstance(value, bool)):
+                raise ValueError("Transition invalid within state \"{0}\" (id {1}): {2} is not existing: {3!r}".format(
+                    self.name, self.state_id, what, value))
         return self._add_transition(from_state_id, from_outcome, to_state_id, to_outcome, transition_id)
 
     def remove_transition(self, transition_id, destroy=True):
@@ -331,6 +340,11 @@ class ContainerState(State):
         """Adds a data flow and returns its id; `ValueError` if it breaks a rule (a port that does not exist,
         a port connected twice, ...)."""
         data_flow_id = self.check_data_flow_id(data_flow_id)
+        for what, value, kind in (("from_state", from_state_id, str), ("from_key", from_data_port_id, int),
+                                  ("to_state", to_state_id, str), ("to_key", to_data_port_id, int)):
+            if not isinstance(value, kind) or isinstance(value, bool):
+                raise ValueError("Data flow invalid within state \"{0}\" (id {1}): {2} is not existing: {3!r}".format(
+                    self.name, self.state_id, what, value))
         return self._add_data_flow(from_state_id, from_data_port_id, to_state_id, to_data_port_id, data_flow_id)
 
     def remove_data_flow(self, data_flow_id, destroy=True):

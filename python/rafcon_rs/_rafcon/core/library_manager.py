@@ -27,10 +27,12 @@ class LibraryManager(object):
         self._show_dialog = False
         self._open_group_of_state_machines = False
         self._skip_all_broken_libraries = False
+        self._loaded_folders = set()
 
     def initialize(self):
         """Mounts the roots of `LIBRARY_PATHS` (its folders expanded as RAFCON expands them) and of
         `RAFCON_LIBRARY_PATH`, and lists their libraries."""
+        self._loaded_folders = set()
         from rafcon.core.config import global_config
         roots = global_config.get_config_value("LIBRARY_PATHS") or {}
         if not os.environ.get("RAFCON_LIB_PATH"):
@@ -59,6 +61,7 @@ class LibraryManager(object):
         self.initialize()
 
     def clean_loaded_libraries(self):
+        self._loaded_folders = set()
         _native.refresh_libraries()
 
     def prepare_destruction(self):
@@ -99,6 +102,14 @@ class LibraryManager(object):
             return True
         except LookupError:
             return False
+
+    def _loaded(self, lib_os_path):
+        """Notes a library folder a library state has loaded. RAFCON compat: RAFCON's library manager loads each
+        library folder once, as a `StateMachine`, which takes a state machine id."""
+        if lib_os_path is not None and lib_os_path not in self._loaded_folders:
+            from rafcon.core.id_generator import generate_state_machine_id
+            self._loaded_folders.add(lib_os_path)
+            generate_state_machine_id()
 
     def get_library_state_copy_instance(self, lib_os_path):
         from rafcon.core.storage import storage

@@ -90,9 +90,8 @@ class StateMachine(object):
 
     @property
     def marked_dirty(self):
-        doc = self._doc()
-        if doc is not None and _native.doc_status(doc)[2] and self._file_system_path is not None:
-            return True
+        # RAFCON compat: the core only keeps the flag (True when made, False after loading or saving); RAFCON's
+        # GUI sets it on edits
         return self._marked_dirty
 
     @marked_dirty.setter

@@ -28,6 +28,11 @@ class LibraryState(State):
         if version is not None and self.version is not None and str(self.version) != str(version) \
                 and str(self.version) != "None":
             raise AttributeError("Library does not have the correct version!")
+        from rafcon.core.singleton import library_manager
+        library_manager._loaded(self.lib_os_path)
+        if name is None:
+            # RAFCON: the default name is counted, then the library's root state's name replaces it
+            self.name = self.state_copy.name
         for values, flags, kind in ((input_data_port_runtime_values, use_runtime_value_input_data_ports, "input"),
                                     (output_data_port_runtime_values, use_runtime_value_output_data_ports, "output")):
             ports = self.input_data_ports if kind == "input" else self.output_data_ports

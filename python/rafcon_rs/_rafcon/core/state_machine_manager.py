@@ -3,6 +3,9 @@ active one (the one the execution engine runs). In a running script, `get_active
 script's machine."""
 
 from rafcon_rs import _native
+from rafcon.utils import log
+
+logger = log.get_logger(__name__)
 
 
 class StateMachineManager(object):
@@ -21,11 +24,14 @@ class StateMachineManager(object):
             self.add_state_machine(sm)
 
     def delete_all_state_machines(self):
+        """Removes every machine but the active one (RAFCON's rule)."""
         for sm_id in list(self._state_machines):
-            self.remove_state_machine(sm_id)
+            if sm_id != self._active_state_machine_id:
+                self.remove_state_machine(sm_id)
 
     def add_state_machine(self, state_machine):
-        """Registers a machine and returns its id; the first one becomes the active one."""
+        """Registers a machine and returns its id. RAFCON compat: its docstring says the first machine becomes
+        the active one, its code leaves the active machine unset (`engine.start(sm_id)` sets it)."""
         from rafcon.core.state_machine import StateMachine
         if not isinstance(state_machine, StateMachine):
             raise AttributeError("State machine must be of type StateMachine")
@@ -33,8 +39,6 @@ class StateMachineManager(object):
             if self.is_state_machine_open(state_machine.file_system_path):
                 raise AttributeError("The state machine is already open {0}".format(state_machine.file_system_path))
         self._state_machines[state_machine.state_machine_id] = state_machine
-        if self._active_state_machine_id is None:
-            self._active_state_machine_id = state_machine.state_machine_id
         return state_machine.state_machine_id
 
     def remove_state_machine(self, state_machine_id):
@@ -44,9 +48,9 @@ class StateMachineManager(object):
                 engine.stop()
                 engine.join()
             sm = self._state_machines.pop(state_machine_id)
-            if self._active_state_machine_id == state_machine_id:
-                self._active_state_machine_id = None
+            sm.destroy_execution_histories()
             return sm
+        logger.error("There is no state_machine with state_machine_id: %s" % state_machine_id)
         return None
 
     def remove_state_machine_by_path(self, state_machine_path):
@@ -108,6 +112,6 @@ class StateMachineManager(object):
         if state_machine_id is not None:
             if state_machine_id not in self._state_machines:
                 raise AttributeError("State machine not in list of all state machines")
-        if not engine.finished_or_stopped():
+        if not engine.finished_or_stopped() and state_machine_id != self._active_state_machine_id:
             raise AttributeError("Active state machine can not be changed because state machine execution is active.")
         self._active_state_machine_id = state_machine_id

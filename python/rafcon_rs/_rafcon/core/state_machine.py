@@ -79,6 +79,12 @@ class StateMachine(object):
     def clear_execution_histories(self):
         del self._execution_histories[:]
 
+    def join(self):
+        """Waits for the end of this machine's run (RAFCON joins the root state's thread)."""
+        from rafcon.core.singleton import state_machine_execution_engine as engine
+        if engine._running_sm is self and engine._execution is not None:
+            engine._execution.join(None)
+
     def destroy_execution_histories(self):
         self.clear_execution_histories()
 

@@ -46,6 +46,7 @@ class ExecutionEngine(object):
         self._mode = _S.STOPPED
         self._execution = None
         self._running_sm = None
+        self._history = None
         self._finished_seen = True
         self.start_state_paths = []
         self.run_to_states = []
@@ -71,6 +72,8 @@ class ExecutionEngine(object):
         if e is not None and not self._finished_seen and e.finished:
             e.join(5.0)
             self._finished_seen = True
+            # the machine's next run reuses the engine: its history is read now, while it is this run's
+            self._history._items()
             # RAFCON's engine sets FINISHED when the machine's thread ends, after a stop too
             self._mode = _S.FINISHED
             self.run_to_states = []
@@ -119,6 +122,7 @@ class ExecutionEngine(object):
             bool(global_config.get_config_value("IN_MEMORY_EXECUTION_HISTORY_ENABLE", True)),
             bool(global_config.get_config_value("SCRIPT_RECOMPILATION_ON_STATE_EXECUTION", True)))
         history._attach(self._execution, sm)
+        self._history = history
         self._running_sm = sm
         self._finished_seen = False
         self._mode = _S.STARTED

@@ -228,16 +228,25 @@ fn yaml_to_py<'py>(py: Python<'py>, v: &rafcon_format::yaml::YamlValue) -> PyRes
     })
 }
 
-/// Writes the doc to `path` as RAFCON writes it (byte-identical to `rafcon save`); the doc's folders are then
-/// those of `path`.
+/// Writes the doc to `path` as RAFCON writes it (byte-identical to `rafcon save`), its states' folders named
+/// by the config's `STORAGE_PATH_WITH_STATE_NAME` and `MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH`; the doc's
+/// folders are then those of `path`.
 #[pyfunction]
-pub fn save(py: Python<'_>, doc: Py<Doc>, path: PathBuf) -> PyResult<()> {
+#[pyo3(signature = (doc, path, with_state_name = true, max_name_len = None))]
+pub fn save(
+    py: Python<'_>,
+    doc: Py<Doc>,
+    path: PathBuf,
+    with_state_name: bool,
+    max_name_len: Option<usize>,
+) -> PyResult<()> {
+    let opts = rafcon_format::SaveOptions { with_state_name, max_name_len };
     let sm: StateMachine = doc.get().lock().sm.clone();
     let p = path.clone();
-    py.detach(move || rafcon_format::save(&sm, &p)).map_err(|e| PyOSError::new_err(e.to_string()))?;
+    py.detach(move || rafcon_format::save_with(&sm, &p, opts)).map_err(|e| PyOSError::new_err(e.to_string()))?;
     let mut d = doc.get().lock();
     let folder = std::fs::canonicalize(&path).unwrap_or(path);
-    d.folders = rafcon_format::folders_of(&d.sm, &folder, rafcon_format::SaveOptions::default());
+    d.folders = rafcon_format::folders_of(&d.sm, &folder, opts);
     d.file_system_path = Some(folder);
     d.dirty = false;
     Ok(())

@@ -639,7 +639,8 @@ impl StateCore {
     /// Makes this new state a library state using the library `library_path/library_name`: its content is
     /// read now — in a script from the running machine's library paths, else from the process's (RAFCON's
     /// library manager) — and its outcomes and ports are the library's. `LookupError` (with the reason) if
-    /// the library cannot be found or loaded.
+    /// the library cannot be found or loaded. `version` is the library state's (RAFCON keeps what the
+    /// constructor was given, as a string), else the library's; returns the library machine's version.
     #[pyo3(signature = (library_path, library_name, version = None, name = None))]
     fn _set_library(
         &self,
@@ -648,7 +649,7 @@ impl StateCore {
         library_name: String,
         version: Option<String>,
         name: Option<String>,
-    ) -> PyResult<()> {
+    ) -> PyResult<Option<String>> {
         let Some((doc, path)) = self.place() else { return Err(running_machine_only("a library reference")) };
         let (lp, ln) = (library_path.clone(), library_name.clone());
         let found = match proxy::current_context() {
@@ -659,13 +660,13 @@ impl StateCore {
         let mut d = doc.get().lock();
         let old = d.sm.root.clone();
         let mut lib = rafcon_model::LibraryState::new(library_path, library_name);
-        lib.version = version.or(lib_version);
+        lib.version = version.or_else(|| lib_version.clone());
         let mut made = rafcon_model::edit::library_state(name.unwrap_or_else(|| old.name.clone()), lib, content);
         made.id = old.id.clone();
         if path.len() == 1 {
             d.sm.root = Arc::new(made);
         }
-        Ok(())
+        Ok(lib_version)
     }
 
     #[getter]

@@ -22,11 +22,11 @@ class LibraryState(State):
         # The default name counts as in RAFCON, though the library's name replaces it.
         self._make("ExecutionState", name, state_id, None)
         try:
-            self._set_library(library_path, library_name, None, name)
+            # RAFCON compat: the state keeps str(version) of its constructor ("None" if none), not the library's
+            lib_version = self._set_library(library_path, library_name, str(version), name)
         except LookupError as e:
             raise LibraryNotFoundException(str(e))
-        if version is not None and self.version is not None and str(self.version) != str(version) \
-                and str(self.version) != "None":
+        if str(lib_version) != str(version) and str(lib_version) != "None":
             raise AttributeError("Library does not have the correct version!")
         from rafcon.core.singleton import library_manager
         library_manager._loaded(self.lib_os_path)

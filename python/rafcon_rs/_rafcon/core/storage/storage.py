@@ -23,15 +23,24 @@ ID_NAME_DELIMITER = "_"
 def save_state_machine_to_path(state_machine, base_path, delete_old_state_machine=False, as_copy=False):
     """Writes `state_machine` to the folder `base_path` (made if missing); unless `as_copy`, the machine's
     `file_system_path` is then `base_path`."""
+    import errno
     import shutil
+    from rafcon.core.config import global_config
+    if delete_old_state_machine and os.path.exists(base_path):
+        shutil.rmtree(base_path)
+    # as RAFCON: the folder is made first, then the machine is written into it
+    if not os.path.exists(base_path):
+        os.makedirs(base_path)
+    if not os.path.isdir(base_path):
+        raise NotADirectoryError(errno.ENOTDIR, "cannot save a state machine into a file", base_path)
     doc = state_machine._doc()
     if doc is None:
         raise AttributeError("the state machine has no root state")
-    if delete_old_state_machine and os.path.exists(base_path):
-        shutil.rmtree(base_path)
     _native.set_header(doc, None if state_machine.version is None else str(state_machine.version),
                        state_machine.creation_time, rafcon.__version__)
-    _native.save(doc, base_path)
+    max_length = global_config.get_config_value("MAX_LENGTH_FOR_STATE_NAME_IN_STORAGE_PATH")
+    _native.save(doc, base_path, bool(global_config.get_config_value("STORAGE_PATH_WITH_STATE_NAME", True)),
+                 None if max_length in (None, "None") else int(max_length))
     if not as_copy:
         state_machine.file_system_path = base_path
         state_machine.marked_dirty = False

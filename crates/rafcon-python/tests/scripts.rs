@@ -579,7 +579,7 @@ fn a_script_can_insert_a_library_state_resolved_by_the_engines_library_resolver(
 from rafcon.core.states.library_state import LibraryState
 
 def execute(self, inputs, outputs, gvm):
-    lib = LibraryState("generic", "times_two", state_name="doubler")
+    lib = LibraryState("generic", "times_two", "1.0", state_name="doubler")  # the library's version, as RAFCON checks
     lid = self.parent.add_state(lib)
     self.parent.add_transition(self.state_id, -1, lid, None)
     gvm.set_variable("inserted", [s.name for s in self.parent.states.values()])

@@ -56,6 +56,18 @@ def load_state_machine_from_path(base_path, state_machine_id=None):
     if not os.path.exists(os.path.join(path, STATEMACHINE_FILE)) and \
             not os.path.exists(os.path.join(path, STATEMACHINE_FILE_OLD)):
         raise ValueError("Provided path doesn't contain a valid state machine: {0}".format(base_path))
+    if os.path.exists(os.path.join(path, STATEMACHINE_FILE)):
+        import json
+        with open(os.path.join(path, STATEMACHINE_FILE)) as f:
+            header = json.load(f)  # RAFCON's class for a broken file: json.JSONDecodeError
+        root_id = header.get("root_state_storage_id", header.get("root_state_id", "")) \
+            if isinstance(header, dict) else ""
+        root_folder = os.path.join(path, root_id) if root_id else path
+        if not any(os.path.exists(os.path.join(root_folder, f)) for f in (FILE_NAME_CORE_DATA,
+                                                                         FILE_NAME_CORE_DATA_OLD)):
+            # RAFCON compat: RAFCON logs the missing root state's file and returns None
+            logger.error("Data file not found: {0}".format(os.path.join(root_folder, FILE_NAME_CORE_DATA)))
+            return None
     doc, diagnostics = _native.load(path, process_roots=True)
     errors = [d for d in diagnostics if d["severity"] == "error"]
     for d in diagnostics:

@@ -222,7 +222,11 @@ class ContainerState(State):
         scoped_variable_ids = list(scoped_variable_ids or [])
         assert all(p in self.scoped_variables for p in scoped_variable_ids)
         used = list(states) + [self.state_id]
-        return self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used))
+        group = self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used))
+        # RAFCON makes the group as `HierarchyState()`: the default name of the state name counter
+        from rafcon.core.id_generator import generate_state_name_id
+        group.name = "HierarchyState {}".format(generate_state_name_id())
+        return group
 
     def ungroup_state(self, state_id):
         """Dissolves the hierarchy state `state_id` into this container, keeping its connections."""

@@ -426,21 +426,29 @@ impl Execution {
         py.detach(move || e.run_to(p)).map(|_| ()).map_err(control_error)
     }
 
-    fn add_breakpoint(&self, path: &str) -> PyResult<String> {
-        self.view.engine.add_breakpoint(&path_of(path)?).map(|b| b.key).map_err(control_error)
+    // Every engine call below runs without the interpreter lock: the engine's threads take its locks and then
+    // the interpreter lock (scripts, value copies), so holding the interpreter lock while waiting for an
+    // engine lock deadlocks.
+
+    fn add_breakpoint(&self, py: Python<'_>, path: &str) -> PyResult<String> {
+        let (p, e) = (path_of(path)?, self.view.engine.clone());
+        py.detach(move || e.add_breakpoint(&p)).map(|b| b.key).map_err(control_error)
     }
 
-    fn remove_breakpoint(&self, path: &str) -> PyResult<()> {
-        self.view.engine.remove_breakpoint(&path_of(path)?).map_err(control_error)
+    fn remove_breakpoint(&self, py: Python<'_>, path: &str) -> PyResult<()> {
+        let (p, e) = (path_of(path)?, self.view.engine.clone());
+        py.detach(move || e.remove_breakpoint(&p)).map_err(control_error)
     }
 
-    fn enable_breakpoint(&self, path: &str, enabled: bool) -> PyResult<()> {
-        self.view.engine.enable_breakpoint(&path_of(path)?, enabled).map_err(control_error)
+    fn enable_breakpoint(&self, py: Python<'_>, path: &str, enabled: bool) -> PyResult<()> {
+        let (p, e) = (path_of(path)?, self.view.engine.clone());
+        py.detach(move || e.enable_breakpoint(&p, enabled)).map_err(control_error)
     }
 
     /// (key, state name, enabled) of every breakpoint.
-    fn breakpoints(&self) -> Vec<(String, String, bool)> {
-        self.view.engine.breakpoints().into_iter().map(|b| (b.key, b.name, b.enabled)).collect()
+    fn breakpoints(&self, py: Python<'_>) -> Vec<(String, String, bool)> {
+        let e = self.view.engine.clone();
+        py.detach(move || e.breakpoints().into_iter().map(|b| (b.key, b.name, b.enabled)).collect())
     }
 
     /// Stops the run (preemption handlers run); `Ok` also when it has ended already.
@@ -487,19 +495,22 @@ impl Execution {
 
     /// The engine's mode (`STARTED`, `PAUSED`, `STEP_MODE`, `STOPPED`, `FINISHED`, …).
     #[getter]
-    fn mode(&self) -> &'static str {
-        self.view.engine.mode().name()
+    fn mode(&self, py: Python<'_>) -> &'static str {
+        let e = self.view.engine.clone();
+        py.detach(move || e.mode().name())
     }
 
     /// Whether the run has ended.
     #[getter]
-    fn finished(&self) -> bool {
-        !self.view.engine.mode().is_running()
+    fn finished(&self, py: Python<'_>) -> bool {
+        let e = self.view.engine.clone();
+        py.detach(move || !e.mode().is_running())
     }
 
     /// The paths where execution holds now (before which state), with whether it is a breakpoint.
-    fn holds(&self) -> Vec<(String, bool)> {
-        self.view.engine.holds().into_iter().map(|h| (h.before.to_string(), h.breakpoint)).collect()
+    fn holds(&self, py: Python<'_>) -> Vec<(String, bool)> {
+        let e = self.view.engine.clone();
+        py.detach(move || e.holds().into_iter().map(|h| (h.before.to_string(), h.breakpoint)).collect())
     }
 
     /// Waits until execution holds somewhere or the run ends (at most `timeout` seconds): whether it holds.
@@ -507,10 +518,12 @@ impl Execution {
     fn wait_for_hold(&self, py: Python<'_>, timeout: Option<f64>) -> PyResult<bool> {
         let deadline = timeout.map(|t| Instant::now() + Duration::from_secs_f64(t.clamp(0.0, 1e9)));
         loop {
-            if !self.view.engine.holds().is_empty() {
+            let e = self.view.engine.clone();
+            let (holds, running) = py.detach(move || (!e.holds().is_empty(), e.mode().is_running()));
+            if holds {
                 return Ok(true);
             }
-            if !self.view.engine.mode().is_running() {
+            if !running {
                 return Ok(false);
             }
             py.check_signals()?;
@@ -571,8 +584,10 @@ impl Execution {
     /// The in-memory execution history of the run as record tuples (see `RecordTuple`).
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
-        if let Some(h) = self.view.engine.history() {
-            for r in h.records() {
+        let e = self.view.engine.clone();
+        let records = py.detach(move || e.history().map(|h| h.records()));
+        if let Some(records) = records {
+            for r in records {
                 out.append(record_tuple(py, &r)?)?;
             }
         }
@@ -580,13 +595,14 @@ impl Execution {
     }
 
     /// Every running state: (path, name, state type, status).
-    fn active_states(&self) -> Vec<(String, String, &'static str, &'static str)> {
-        self.view
-            .engine
-            .active_states()
-            .into_iter()
-            .map(|a| (a.path.to_string(), a.name, a.state_type.class_name(), a.status.name()))
-            .collect()
+    fn active_states(&self, py: Python<'_>) -> Vec<(String, String, &'static str, &'static str)> {
+        let e = self.view.engine.clone();
+        py.detach(move || {
+            e.active_states()
+                .into_iter()
+                .map(|a| (a.path.to_string(), a.name, a.state_type.class_name(), a.status.name()))
+                .collect()
+        })
     }
 
     /// The run's number within its machine's engine.

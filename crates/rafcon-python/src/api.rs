@@ -317,5 +317,8 @@ pub fn set_machine(doc: Py<Doc>, machine: Option<Py<PyAny>>) {
 #[pyfunction]
 pub fn resolve_path(doc: Py<Doc>, text: &str) -> PyResult<String> {
     let sm = doc.get().lock().sm.clone();
-    rafcon_model::StateLookup::new(&sm).resolve(text).map(|p| p.to_string()).map_err(|e| PyLookupError::new_err(e.to_string()))
+    rafcon_model::StateLookup::new(&sm)
+        .resolve(text)
+        .map(|p| p.to_string())
+        .map_err(|e| PyLookupError::new_err(e.to_string()))
 }

@@ -19,8 +19,8 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_engine::{PortValues, ScriptContext, StateRef};
 use rafcon_model::{
-    DataFlowId, DataPortId, DataType, Edit, EditError, IdMap, Outcome, OutcomeId, PortKind, State, StateId,
-    StateKind, StateMachine, StatePath, StateType, TransitionId, Value,
+    DataFlowId, DataPortId, DataType, Edit, EditError, IdMap, Outcome, OutcomeId, PortKind, State, StateId, StateKind,
+    StateMachine, StatePath, StateType, TransitionId, Value,
 };
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -354,7 +354,10 @@ pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
         EditError::Violates(diags) => (
             diags.first().map(|d| d.message.clone()).unwrap_or_else(|| "the edit breaks a rule".into()),
             diags.first().map(|d| d.code.clone()).unwrap_or_default(),
-            diags.iter().map(|d| (d.code.clone(), d.message.clone(), d.state_path.as_ref().map(|p| p.to_string()))).collect(),
+            diags
+                .iter()
+                .map(|d| (d.code.clone(), d.message.clone(), d.state_path.as_ref().map(|p| p.to_string())))
+                .collect(),
         ),
         EditError::Refused(m) => (m.clone(), "edit-refused".into(), Vec::new()),
         EditError::Path(p) => (p.to_string(), "state-path".into(), Vec::new()),
@@ -1249,6 +1252,18 @@ impl StateCore {
             d.set_item(t.id.0, cls.call_method1("_of", args)?)?;
         }
         Ok(d)
+    }
+
+    /// Whether this container has a transition (`kind` "transition") or a data flow ("data_flow") with the
+    /// id: what RAFCON's id checks ask, without making every element's object (building a chain of 10,000
+    /// states would be quadratic).
+    fn _has_connection(&self, kind: &str, id: i64) -> PyResult<bool> {
+        let state = self.current("transitions")?;
+        let Some(c) = state.container() else { return Ok(false) };
+        Ok(match kind {
+            "transition" => c.transitions.get(&TransitionId(id)).is_some(),
+            _ => c.data_flows.get(&DataFlowId(id)).is_some(),
+        })
     }
 
     fn _data_flows<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {

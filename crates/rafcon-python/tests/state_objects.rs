@@ -469,7 +469,12 @@ fn gui_modules_and_modules_rafcon_rs_lacks_fail_with_an_import_error_naming_them
         list(vec![
             // the import stops at the package that is not there
             list(vec![s("ModuleNotFoundError"), s("rafcon.gui"), Value::Bool(true), Value::Bool(false)]),
-            list(vec![s("ModuleNotFoundError"), s("rafcon.core.execution.consumers"), Value::Bool(false), Value::Bool(true)]),
+            list(vec![
+                s("ModuleNotFoundError"),
+                s("rafcon.core.execution.consumers"),
+                Value::Bool(false),
+                Value::Bool(true)
+            ]),
         ])
     );
 }

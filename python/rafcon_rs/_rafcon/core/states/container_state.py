@@ -183,7 +183,7 @@ class ContainerState(State):
         the object stands for the child from now on."""
         if not isinstance(state, State):
             raise AssertionError("add_state needs a state, got %r" % (state,))
-        while state.state_id == self.state_id or state.state_id in self.states:
+        while state.state_id == self.state_id or self._state(state.state_id) is not None:
             state.change_state_id()
         return self._add_state(state)
 
@@ -266,13 +266,12 @@ class ContainerState(State):
     # ------------------------------------------------------------------------------------------ transitions
 
     def check_transition_id(self, transition_id):
-        transitions = self.transitions
         if transition_id is not None:
-            if transition_id in transitions:
+            if self._has_connection("transition", transition_id):
                 raise AttributeError("The transition id %s already exists. Cannot add transition!" % transition_id)
         else:
             transition_id = generate_transition_id()
-            while transition_id in transitions:
+            while self._has_connection("transition", transition_id):
                 transition_id = generate_transition_id()
         return transition_id
 
@@ -330,13 +329,12 @@ class ContainerState(State):
     # ------------------------------------------------------------------------------------------ data flows
 
     def check_data_flow_id(self, data_flow_id):
-        flows = self.data_flows
         if data_flow_id is not None:
-            if data_flow_id in flows:
+            if self._has_connection("data_flow", data_flow_id):
                 raise AttributeError("The data_flow id %s already exists. Cannot add data_flow!" % data_flow_id)
         else:
             data_flow_id = generate_data_flow_id()
-            while data_flow_id in flows:
+            while self._has_connection("data_flow", data_flow_id):
                 data_flow_id = generate_data_flow_id()
         return data_flow_id
 

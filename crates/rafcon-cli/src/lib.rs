@@ -110,7 +110,7 @@ where
         let _ = Cli::command().print_help();
         return 2;
     };
-    let code = match command {
+    match command {
         Command::Validate(a) => commands::validate::run(a),
         Command::Tree(a) => commands::tree::run(a),
         Command::Save(a) => commands::save::run(a),
@@ -120,6 +120,5 @@ where
         Command::Debug(a) => commands::debug::run(a),
         Command::History(a) => commands::history::run(a),
         Command::Doctor(a) => commands::doctor::run(a),
-    };
-    code
+    }
 }

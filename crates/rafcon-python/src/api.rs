@@ -145,6 +145,9 @@ pub fn diagnostic_dict<'py>(py: Python<'py>, d: &Diagnostic) -> PyResult<Bound<'
     Ok(out)
 }
 
+/// What `load` returns: the doc (`None` if nothing could be loaded) and the diagnostics as dicts.
+type Loaded<'py> = (Option<Py<Doc>>, Vec<Bound<'py, PyDict>>);
+
 /// Loads the machine folder `path`: (the doc, or `None` if there is no readable root; the diagnostics of
 /// loading and checking it as dicts). `libraries`: root key → folder; `config`: a RAFCON config.yaml; neither:
 /// the process's library roots (`process_roots`, RAFCON's library manager) or those of `rafcon run`.
@@ -156,7 +159,7 @@ pub fn load<'py>(
     libraries: Option<Vec<(String, String)>>,
     config: Option<String>,
     process_roots: bool,
-) -> PyResult<(Option<Py<Doc>>, Vec<Bound<'py, PyDict>>)> {
+) -> PyResult<Loaded<'py>> {
     let (loader, mut diags, config) = loader_for(libraries, config.as_deref(), process_roots)?;
     let l = loader.clone();
     let p = path.clone();

@@ -349,8 +349,11 @@ fn port_kind(kind: &str) -> PyResult<PortKind> {
 /// An edit the model refused, as the exception RAFCON raises for an invalid element: a `ValueError`, whose
 /// `rule` names the broken rule (e.g. `transition-outcome-missing`; `edit-refused` for an edit the model
 /// cannot make at all) and `diagnostics` lists every problem it would add as (rule, message, state path).
+/// (rule, message, state path) of one problem an edit would add.
+type ProblemTuple = (String, String, Option<String>);
+
 pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
-    let (message, rule, list): (String, String, Vec<(String, String, Option<String>)>) = match &e {
+    let (message, rule, list): (String, String, Vec<ProblemTuple>) = match &e {
         EditError::Violates(diags) => (
             diags.first().map(|d| d.message.clone()).unwrap_or_else(|| "the edit breaks a rule".into()),
             diags.first().map(|d| d.code.clone()).unwrap_or_default(),
@@ -1261,8 +1264,8 @@ impl StateCore {
         let state = self.current("transitions")?;
         let Some(c) = state.container() else { return Ok(false) };
         Ok(match kind {
-            "transition" => c.transitions.get(&TransitionId(id)).is_some(),
-            _ => c.data_flows.get(&DataFlowId(id)).is_some(),
+            "transition" => c.transitions.contains_key(&TransitionId(id)),
+            _ => c.data_flows.contains_key(&DataFlowId(id)),
         })
     }
 

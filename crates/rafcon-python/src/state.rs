@@ -660,9 +660,9 @@ impl StateCore {
         let (lp, ln) = (library_path.clone(), library_name.clone());
         let found = match proxy::current_context() {
             Some(ctx) => py.detach(move || ctx.library(&lp, &ln)),
-            None => py.detach(move || crate::api::process_library(&lp, &ln)),
+            None => py.detach(move || crate::api::process_library(&lp, &ln).map_err(Into::into)),
         };
-        let (content, lib_version) = found.map_err(pyo3::exceptions::PyLookupError::new_err)?;
+        let (content, lib_version) = found.map_err(|e| pyo3::exceptions::PyLookupError::new_err(e.to_string()))?;
         let mut d = doc.get().lock();
         let old = d.sm.root.clone();
         let mut lib = rafcon_model::LibraryState::new(library_path, library_name);

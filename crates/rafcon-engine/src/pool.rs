@@ -124,7 +124,7 @@ impl Drop for BranchPool {
         };
         self.shared.cond.notify_all();
         let me = std::thread::current().id();
-        // A worker never waits for the pool's owner, so joining cannot deadlock; queued jobs run first.
+        // A worker never waits for the pool's owner, so waiting for it to return cannot deadlock; queued jobs run first.
         // The last owner may be a job on one of the workers: that thread ends on its own. A branch whose
         // script never returns (a blocking call that even escalation cannot interrupt) is given a while
         // and then left running, so that dropping an engine cannot hang its owner.
@@ -136,9 +136,10 @@ impl Drop for BranchPool {
             while !t.is_finished() && std::time::Instant::now() < deadline {
                 std::thread::sleep(Duration::from_millis(2));
             }
-            if t.is_finished() {
-                let _ = t.join();
-            }
+            // Not joined: a worker that has returned may still be running its thread-local destructors, and
+            // for a thread that ran Python those take the interpreter lock, which the thread dropping the
+            // engine may hold (an engine owned by a Python object): joining would wait for it for ever.
+            drop(t);
         }
     }
 }

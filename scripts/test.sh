@@ -92,10 +92,7 @@ py_venv=target/py-venv
 [ -x "$py_venv/bin/python" ] || python3 -m venv "$py_venv"
 "$py_venv/bin/pip" install -q "maturin>=1.5,<2" pytest
 VIRTUAL_ENV="$PWD/$py_venv" CARGO_TARGET_DIR="$PWD/target/py" "$py_venv/bin/maturin" develop -q
-# One process per test for now: a breakpoint run after three runs in the same process hangs (a thread holding
-# the interpreter lock while it waits for a lock; to be fixed in rafcon-python, see docs/python.md).
-for t in $("$py_venv/bin/python" -m pytest -q -p no:cacheprovider --collect-only examples/testing | grep '::'); do
-  "$py_venv/bin/python" -m pytest -q -p no:cacheprovider "$t"
-done
+# Under a time limit: a process that hangs at its end (an engine dropped under the interpreter lock did) fails.
+timeout 600 "$py_venv/bin/python" -m pytest -q -p no:cacheprovider examples/testing
 
 echo "== all tests passed"

@@ -296,11 +296,14 @@ test('run to, run only and start from the selected state', async () => {
     // run to: execution holds before Report
     await page.click('[data-testid=tree-row][data-path="CNTDMO/REPORT"]');
     await page.click('[data-testid=exec-run-to]');
-    // as in RAFCON, the mode stays RUN_TO_SELECTED_STATE while it holds
-    await waitFor(async () => (await mode(page)).includes('RUN_TO_SELECTED_STATE') && (await storeEval(page, (x) => x.machine.held)) === 'CNTDMO/REPORT', {
-      timeout: 20000,
-      what: 'the hold before Report',
-    });
+    // as in RAFCON, the engine's mode stays RUN_TO_SELECTED_STATE while it holds; the toolbar shows PAUSED then
+    await waitFor(
+      async () =>
+        (await storeEval(page, (x) => x.machine.execution.mode)) === 'RUN_TO_SELECTED_STATE' &&
+        (await storeEval(page, (x) => x.machine.held)) === 'CNTDMO/REPORT' &&
+        (await mode(page)) === 'PAUSED',
+      { timeout: 20000, what: 'the hold before Report' },
+    );
     let paths = await runPaths(page);
     assert.ok(paths.includes('CNTDMO/CHECKC'), paths.join());
     assert.ok(!paths.includes('CNTDMO/REPORT'), 'Report has not started');

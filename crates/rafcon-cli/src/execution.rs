@@ -131,15 +131,7 @@ pub fn python_engine(
 fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
     let loader = Arc::new(loader);
     Arc::new(move |library_path: &str, library_name: &str| {
-        let folder = loader.libraries().resolve(library_path, library_name)?;
-        let loaded = loader.load(&folder);
-        match loaded.machine {
-            Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
-            _ => {
-                let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
-                Err(format!("library {library_path}/{library_name} could not be loaded: {why}").into())
-            }
-        }
+        loader.library_content(library_path, library_name).map_err(Into::into)
     })
 }
 

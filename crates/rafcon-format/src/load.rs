@@ -268,6 +268,24 @@ impl Loader {
         self.load_machine(path, &[])
     }
 
+    /// The content (root state) and version of library `library_path/library_name` from this loader's
+    /// library roots, for library states made at run time; an error names the library and its first error.
+    pub fn library_content(
+        &self,
+        library_path: &str,
+        library_name: &str,
+    ) -> Result<(Arc<State>, Option<String>), String> {
+        let folder = self.libraries.resolve(library_path, library_name)?;
+        let loaded = self.load(&folder);
+        match loaded.machine {
+            Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
+            _ => {
+                let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
+                Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
+            }
+        }
+    }
+
     fn load_machine(&self, path: &Path, library_chain: &[PathBuf]) -> Loaded {
         let dir =
             if path.is_file() { path.parent().map(Path::to_path_buf).unwrap_or_default() } else { path.to_path_buf() };

@@ -9,20 +9,6 @@ mod common;
 use common::*;
 use rafcon_format::Loader;
 use rafcon_model::{Severity, Value};
-use std::path::{Path, PathBuf};
-
-fn counting_loop_copy() -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    let m = dir.path().join("counting_loop");
-    copy_dir(&rafcon_saved("counting_loop"), &m);
-    (dir, m)
-}
-
-fn edit_file(path: &Path, from: &str, to: &str) {
-    let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.contains(from), "{} does not contain {from:?}", path.display());
-    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
-}
 
 const EXECUTION: &str = "rafcon.core.states.execution_state.ExecutionState";
 

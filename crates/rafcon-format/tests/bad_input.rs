@@ -6,21 +6,6 @@ mod common;
 
 use common::*;
 use rafcon_model::Severity;
-use std::path::{Path, PathBuf};
-
-/// A writable copy of the counting-loop fixture.
-fn counting_loop_copy() -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    let m = dir.path().join("counting_loop");
-    copy_dir(&rafcon_saved("counting_loop"), &m);
-    (dir, m)
-}
-
-fn edit_file(path: &Path, from: &str, to: &str) {
-    let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.contains(from), "{} does not contain {from:?}", path.display());
-    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
-}
 
 #[test]
 fn malformed_json_names_file_line_and_column_and_the_rest_still_loads() {

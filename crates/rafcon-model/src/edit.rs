@@ -784,7 +784,7 @@ fn port_mut<'a>(
 
 /// RAFCON compat (spec 1.7): a transition from the container itself without an outcome is the start
 /// transition.
-fn normalize_start(
+pub fn normalize_start(
     own: &StateId,
     from_state: Option<StateId>,
     from_outcome: Option<OutcomeId>,

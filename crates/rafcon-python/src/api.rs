@@ -33,23 +33,7 @@ pub fn current_loader() -> Arc<Loader> {
 
 /// The content and version of library `library_path/library_name` from the process's library roots.
 pub fn process_library(library_path: &str, library_name: &str) -> Result<(Arc<State>, Option<String>), String> {
-    load_library(&current_loader(), library_path, library_name)
-}
-
-pub fn load_library(
-    loader: &Loader,
-    library_path: &str,
-    library_name: &str,
-) -> Result<(Arc<State>, Option<String>), String> {
-    let folder = loader.libraries().resolve(library_path, library_name)?;
-    let loaded = loader.load(&folder);
-    match loaded.machine {
-        Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
-        _ => {
-            let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
-            Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
-        }
-    }
+    current_loader().library_content(library_path, library_name)
 }
 
 /// A loader for `libraries` (root key → folder, as LIBRARY_PATHS) and a config file; both `None`: the

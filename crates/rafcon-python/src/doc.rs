@@ -19,8 +19,8 @@ use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{
-    Applied, DataFlowId, DataPortId, Edit, EditError, OutcomeId, PortKind, State, StateId, StateKind, StateMachine,
-    StatePath, StateType, TransitionId, apply, apply_unchecked,
+    Applied, DataFlowId, DataPortId, Edit, EditError, EditHistory, OutcomeId, PortKind, State, StateId, StateKind,
+    StateMachine, StatePath, StateType, TransitionId, apply, apply_unchecked,
 };
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -87,8 +87,7 @@ pub struct DocInner {
     /// single-element edits. Made when first needed; dropped by every edit checked on the whole scope.
     indices: FxHashMap<StatePath, ContainerIndex>,
     /// Applied edits with their inverses (undo) and undone ones (redo), when kept.
-    done: Vec<Applied>,
-    undone: Vec<Applied>,
+    history: EditHistory,
     pub keep_history: bool,
     /// The folder each state was loaded from or saved to (script files, breakpoints).
     pub folders: HashMap<StatePath, PathBuf>,
@@ -114,8 +113,7 @@ impl DocInner {
             sm,
             objects: BTreeMap::new(),
             indices: FxHashMap::default(),
-            done: Vec::new(),
-            undone: Vec::new(),
+            history: EditHistory::new(),
             keep_history: false,
             folders: HashMap::new(),
             file_system_path: None,
@@ -169,60 +167,43 @@ impl DocInner {
         };
         self.dirty = true;
         if self.keep_history {
-            self.undone.clear();
-            self.done.push(applied.clone());
+            self.history.record(applied.clone());
         }
         Ok(applied)
     }
 
     /// Undoes the newest kept edit; `Ok(None)` if there is none.
     pub fn undo(&mut self) -> Result<Option<Edit>, EditError> {
-        let Some(last) = self.done.pop() else { return Ok(None) };
-        match apply(&mut self.sm, last.inverse.clone()) {
-            Ok(_) => {
-                self.indices.clear();
-                let e = last.edit.clone();
-                self.undone.push(last);
-                self.dirty = true;
-                Ok(Some(e))
-            }
-            Err(e) => {
-                self.done.push(last);
-                Err(e)
-            }
-        }
+        let undone = self.history.undo(&mut self.sm)?.map(|a| a.edit.clone());
+        self.changed_by_history(undone.is_some());
+        Ok(undone)
     }
 
     /// Re-applies the newest undone edit; `Ok(None)` if there is none.
     pub fn redo(&mut self) -> Result<Option<Edit>, EditError> {
-        let Some(next) = self.undone.pop() else { return Ok(None) };
-        match apply(&mut self.sm, next.edit.clone()) {
-            Ok(applied) => {
-                self.indices.clear();
-                let e = applied.edit.clone();
-                self.done.push(applied);
-                self.dirty = true;
-                Ok(Some(e))
-            }
-            Err(e) => {
-                self.undone.push(next);
-                Err(e)
-            }
+        let redone = self.history.redo(&mut self.sm)?.map(|a| a.edit.clone());
+        self.changed_by_history(redone.is_some());
+        Ok(redone)
+    }
+
+    fn changed_by_history(&mut self, changed: bool) {
+        if changed {
+            self.indices.clear();
+            self.dirty = true;
         }
     }
 
     pub fn can_undo(&self) -> bool {
-        !self.done.is_empty()
+        self.history.can_undo()
     }
 
     pub fn can_redo(&self) -> bool {
-        !self.undone.is_empty()
+        self.history.can_redo()
     }
 
     /// Forgets the kept edits (after a load or when history keeping is switched off).
     pub fn clear_history(&mut self) {
-        self.done.clear();
-        self.undone.clear();
+        self.history.clear();
     }
 
     // ------------------------------------------------------------------------------ single-element edits
@@ -249,7 +230,8 @@ impl DocInner {
             Edit::AddTransition { container, from_state, from_outcome, to_state, .. } => {
                 let s = self.sm.state(container).ok()?;
                 s.container()?;
-                let (from_state, from_outcome) = normalized_start(&s.id, from_state.clone(), *from_outcome);
+                let (from_state, from_outcome) =
+                    rafcon_model::edit::normalize_start(&s.id, from_state.clone(), *from_outcome);
                 let mut states: Vec<StateId> = Vec::new();
                 if let Some(f) = &from_state {
                     states.push(f.clone());
@@ -472,7 +454,8 @@ impl DocInner {
         let Some(index) = self.indices.get_mut(cpath) else { return };
         match edit {
             Edit::AddTransition { id: Some(id), from_state, from_outcome, to_state, .. } => {
-                let (from_state, from_outcome) = normalized_start(&own, from_state.clone(), *from_outcome);
+                let (from_state, from_outcome) =
+                    rafcon_model::edit::normalize_start(&own, from_state.clone(), *from_outcome);
                 index.add_transition(*id, from_state, from_outcome, Some(to_state.clone()));
             }
             Edit::AddDataFlow { id: Some(id), from_state, from_key, to_state, to_key, .. } => {
@@ -484,18 +467,6 @@ impl DocInner {
             }
             _ => {}
         }
-    }
-}
-
-/// RAFCON compat (spec 1.7): a transition from the container itself without an outcome is the start.
-fn normalized_start(
-    own: &StateId,
-    from_state: Option<StateId>,
-    from_outcome: Option<OutcomeId>,
-) -> (Option<StateId>, Option<OutcomeId>) {
-    match (&from_state, from_outcome) {
-        (Some(f), None) if f == own => (None, None),
-        _ => (from_state, from_outcome),
     }
 }
 

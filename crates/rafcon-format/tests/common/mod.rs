@@ -84,3 +84,18 @@ pub fn find<'a>(l: &'a Loaded, code: &str) -> &'a rafcon_model::Diagnostic {
         .find(|d| d.code == code)
         .unwrap_or_else(|| panic!("no {code} diagnostic; got {:#?}", l.diagnostics))
 }
+
+/// A writable copy of the counting-loop fixture.
+pub fn counting_loop_copy() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("counting_loop");
+    copy_dir(&rafcon_saved("counting_loop"), &m);
+    (dir, m)
+}
+
+/// Replaces the first `from` in the file by `to` (which must be there).
+pub fn edit_file(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{} does not contain {from:?}", path.display());
+    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
+}

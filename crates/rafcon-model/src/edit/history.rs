@@ -17,10 +17,20 @@ impl EditHistory {
 
     /// Applies an edit and records it; a new edit clears the redo list.
     pub fn apply(&mut self, sm: &mut StateMachine, edit: Edit) -> Result<&Applied, EditError> {
-        let applied = apply(sm, edit)?;
+        self.record(apply(sm, edit)?);
+        Ok(self.done.last().expect("just pushed"))
+    }
+
+    /// Records an edit applied elsewhere (by a faster path than [`apply`]); a new edit clears the redo list.
+    pub fn record(&mut self, applied: Applied) {
         self.undone.clear();
         self.done.push(applied);
-        Ok(self.done.last().expect("just pushed"))
+    }
+
+    /// Forgets every recorded edit.
+    pub fn clear(&mut self) {
+        self.done.clear();
+        self.undone.clear();
     }
 
     /// Undoes the newest edit. `Ok(None)` when there is nothing to undo.

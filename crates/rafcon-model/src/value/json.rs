@@ -1,7 +1,9 @@
 //! A JSON tree that keeps what Python's `json` keeps (int vs float, big ints, NaN, key order) and the
 //! jsonconversion encoding of [`Value`]s into it (spec 2.3).
 
-use super::{DataType, Dict, Key, Numbers, ObjectValue, Value, parse_python_int};
+use super::data_type::DataType;
+use super::dynamic::{Dict, Key, Numbers, ObjectValue, Value, parse_python_int};
+use super::list_builder::ListItem;
 use std::sync::Arc;
 
 /// A parsed JSON document. Object entries keep their order; writers emit them in that order, so the
@@ -68,7 +70,7 @@ impl Json {
     }
 }
 
-impl super::ListItem for Json {
+impl ListItem for Json {
     fn number(&self) -> Option<Value> {
         match self {
             Json::Int(i) => Some(Value::Int(*i)),
@@ -475,6 +477,47 @@ impl<'de> serde::de::Visitor<'de> for JsonVisitor {
         }
         Ok(Json::Object(entries))
     }
+}
+
+impl Value {
+    /// The jsonconversion encoding of the value (tuples and types tagged, keys sorted as RAFCON writes them).
+    pub fn to_json(&self) -> Json {
+        encode(self)
+    }
+
+    /// The same encoding, emitted into a sink (written to a file without building the tree).
+    pub fn encode_into(&self, sink: &mut dyn JsonSink) {
+        encode_into(self, sink)
+    }
+
+    /// Decodes a jsonconversion tree (spec 2.3: tags resolved, int-like keys turned into ints).
+    pub fn from_json(j: Json) -> Value {
+        decode(j)
+    }
+
+    /// Decodes GUI meta data (`meta_data.json`, `sm_meta_data.json`): tags resolved, keys kept as written, so
+    /// that unchanged meta data is written back byte for byte.
+    pub fn from_meta_json(j: Json) -> Value {
+        decode_meta(j)
+    }
+}
+
+impl serde::Serialize for Value {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.to_json().serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Value {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(Value::from_json(Json::deserialize(d)?))
+    }
+}
+
+/// Deserialises a meta data field as [`Value::from_meta_json`] decodes it (`#[serde(deserialize_with)]`).
+pub fn deserialize_meta<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Value, D::Error> {
+    use serde::Deserialize;
+    Ok(Value::from_meta_json(Json::deserialize(d)?))
 }
 
 #[cfg(test)]

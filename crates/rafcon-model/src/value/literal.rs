@@ -1,39 +1,9 @@
 //! Python literal parsing: `int()` for keys, `ast.literal_eval` for defaults, and RAFCON's string→type
 //! conversion of default values (spec 1.4).
 
-use super::{DataType, Dict, Key, ListBuilder, Value};
-
-/// Python's `int(s)` for base-10 strings: surrounding whitespace, a sign, digits with single underscores
-/// between them. Values beyond `i64` are not ints here (they stay strings).
-pub fn parse_python_int(s: &str) -> Option<i64> {
-    let t = s.trim_matches(|c: char| c.is_whitespace());
-    let (neg, body) = match t.as_bytes().first()? {
-        b'-' => (true, &t[1..]),
-        b'+' => (false, &t[1..]),
-        _ => (false, t),
-    };
-    let bytes = body.as_bytes();
-    if bytes.is_empty() || bytes[0] == b'_' || bytes[bytes.len() - 1] == b'_' {
-        return None;
-    }
-    let mut digits = String::with_capacity(bytes.len());
-    let mut prev_underscore = false;
-    for &b in bytes {
-        if b == b'_' {
-            if prev_underscore {
-                return None;
-            }
-            prev_underscore = true;
-        } else if b.is_ascii_digit() {
-            prev_underscore = false;
-            digits.push(b as char);
-        } else {
-            return None;
-        }
-    }
-    let n: i64 = digits.parse().ok()?;
-    Some(if neg { -n } else { n })
-}
+use super::data_type::DataType;
+use super::dynamic::{Dict, Key, Value, parse_python_int};
+use super::list_builder::ListBuilder;
 
 /// Python's `float(s)`: decimal and exponent forms, `inf`, `nan`, underscores between digits.
 fn parse_python_float(s: &str) -> Option<f64> {

@@ -1,6 +1,6 @@
 //! Python `repr()` of values, and Python's shortest float repr (also used by the JSON writer).
 
-use super::{Key, Value};
+use super::dynamic::{Key, Value};
 use std::fmt::Write;
 
 /// Python's `repr(float)`: the shortest digits that round-trip, fixed notation for decimal exponents in
@@ -154,10 +154,19 @@ pub fn write_repr(v: &Value, out: &mut String) {
     }
 }
 
+impl Value {
+    /// Python `repr()` of the value.
+    pub fn repr(&self) -> String {
+        let mut s = String::new();
+        write_repr(self, &mut s);
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::value::Dict;
+    use crate::value::dynamic::Dict;
 
     #[test]
     fn floats_print_like_python_repr() {

@@ -1,111 +1,7 @@
-//! Long lists of numbers stored packed: a default value that is a list of millions of ints takes 4 or 8
-//! bytes per item instead of a [`Value`] (32 bytes) each.
+//! Building lists as parsers read them: [`ListBuilder`] packs long lists of numbers into [`Numbers`]
+//! (8 bytes per item instead of a [`Value`]'s 32).
 
-use super::Value;
-
-/// Lists at least this long are packed when all their items are ints (or all floats).
-pub const PACKED_MIN: usize = 4096;
-
-/// A Python list of ints that fit `i64` or of floats, stored packed. It is a `list` like
-/// [`Value::List`], and equal to the list of the same items; only decoding long JSON arrays makes one.
-#[derive(Clone, Debug)]
-pub enum Numbers {
-    /// Ints that all fit `i32`.
-    Small(Vec<i32>),
-    Ints(Vec<i64>),
-    Floats(Vec<f64>),
-}
-
-impl Numbers {
-    /// The items as packed numbers, if they all are ints (not bools) or all floats.
-    pub fn pack(items: &[Value]) -> Option<Numbers> {
-        let mut n = match items.first()? {
-            Value::Int(_) => Numbers::Small(Vec::with_capacity(items.len())),
-            Value::Float(_) => Numbers::Floats(Vec::with_capacity(items.len())),
-            _ => return None,
-        };
-        for v in items {
-            if !n.push(v) {
-                return None;
-            }
-        }
-        Some(n)
-    }
-
-    /// Appends `v` if it is a number of this list's kind (ints widen to `i64` when needed); `false` if not.
-    pub fn push(&mut self, v: &Value) -> bool {
-        match (&mut *self, v) {
-            (Numbers::Small(s), Value::Int(i)) => match i32::try_from(*i) {
-                Ok(small) => s.push(small),
-                Err(_) => {
-                    let mut wide: Vec<i64> = Vec::with_capacity(s.capacity());
-                    wide.extend(s.iter().map(|x| i64::from(*x)));
-                    wide.push(*i);
-                    *self = Numbers::Ints(wide);
-                }
-            },
-            (Numbers::Ints(s), Value::Int(i)) => s.push(*i),
-            (Numbers::Floats(s), Value::Float(f)) => s.push(*f),
-            _ => return false,
-        }
-        true
-    }
-
-    /// Room for `n` more items.
-    pub fn reserve(&mut self, n: usize) {
-        match self {
-            Numbers::Small(s) => s.reserve_exact(n),
-            Numbers::Ints(s) => s.reserve_exact(n),
-            Numbers::Floats(s) => s.reserve_exact(n),
-        }
-    }
-
-    pub fn shrink_to_fit(&mut self) {
-        match self {
-            Numbers::Small(s) => s.shrink_to_fit(),
-            Numbers::Ints(s) => s.shrink_to_fit(),
-            Numbers::Floats(s) => s.shrink_to_fit(),
-        }
-    }
-
-    pub fn len(&self) -> usize {
-        match self {
-            Numbers::Small(s) => s.len(),
-            Numbers::Ints(s) => s.len(),
-            Numbers::Floats(s) => s.len(),
-        }
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Item `i` as a value.
-    pub fn get(&self, i: usize) -> Option<Value> {
-        match self {
-            Numbers::Small(s) => s.get(i).map(|x| Value::Int(i64::from(*x))),
-            Numbers::Ints(s) => s.get(i).map(|x| Value::Int(*x)),
-            Numbers::Floats(s) => s.get(i).map(|x| Value::Float(*x)),
-        }
-    }
-
-    /// The items as values.
-    pub fn iter(&self) -> impl Iterator<Item = Value> + '_ {
-        (0..self.len()).filter_map(|i| self.get(i))
-    }
-
-    /// The list unpacked.
-    pub fn to_values(&self) -> Vec<Value> {
-        self.iter().collect()
-    }
-}
-
-impl PartialEq for Numbers {
-    /// Item by item as [`Value`] compares them (floats bitwise), whatever the packing.
-    fn eq(&self, other: &Numbers) -> bool {
-        self.len() == other.len() && self.iter().zip(other.iter()).all(|(a, b)| a == b)
-    }
-}
+use super::dynamic::{Numbers, PACKED_MIN, Value};
 
 /// An item of a list being built: a [`Value`], or a node of a JSON tree.
 pub trait ListItem: Sized {
@@ -192,13 +88,9 @@ impl<T: ListItem> ListBuilder<T> {
     }
 }
 
-/// Whether a list of values and a packed list hold the same items.
-pub fn same_items(list: &[Value], n: &Numbers) -> bool {
-    list.len() == n.len() && list.iter().zip(n.iter()).all(|(a, b)| *a == b)
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::dynamic::same_items;
     use super::*;
 
     #[test]

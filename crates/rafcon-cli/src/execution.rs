@@ -131,7 +131,7 @@ pub fn python_engine(
 fn library_resolver(loader: rafcon_format::Loader) -> LibraryResolver {
     let loader = Arc::new(loader);
     Arc::new(move |library_path: &str, library_name: &str| {
-        loader.library_content(library_path, library_name).map_err(Into::into)
+        loader.library_content(library_path, library_name).map_err(|e| e.to_string().into())
     })
 }
 

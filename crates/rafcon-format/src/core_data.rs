@@ -315,7 +315,7 @@ impl Reader<'_> {
                 Value::Str(s) => match convert_default(&s, &data_type) {
                     Ok(v) => v,
                     Err(e) => {
-                        self.error("default-value-invalid", format!("{what}: {}", quote(&e)));
+                        self.error("default-value-invalid", format!("{what}: {}", quote(&e.to_string())));
                         Value::Str(s)
                     }
                 },

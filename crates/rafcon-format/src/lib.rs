@@ -15,8 +15,8 @@ mod storage_id;
 pub mod yaml;
 
 pub use library::{
-    Config, ConfigError, DEFAULT_LIBRARY_PATHS, LibraryEntry, LibraryPaths, LibraryRoot, rafcon_lib_path,
-    shipped_libraries,
+    Config, ConfigError, DEFAULT_LIBRARY_PATHS, LibraryEntry, LibraryLookupError, LibraryPaths, LibraryRoot,
+    rafcon_lib_path, shipped_libraries,
 };
 pub use load::{Layout, Loaded, Loader, checked, load};
 pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with, utc_time};

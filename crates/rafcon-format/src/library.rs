@@ -307,6 +307,27 @@ impl Config {
     }
 }
 
+/// Why a library reference (`library_path`, `library_name`) names no library folder.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LibraryLookupError {
+    #[error("library_path {0:?} is malformed")]
+    MalformedPath(String),
+    #[error("library_name {0:?} is malformed")]
+    MalformedName(String),
+    #[error("library_path {library_path:?} may not contain {part:?}")]
+    RelativePart { library_path: String, part: String },
+    #[error(
+        "library root {key:?} is not mounted (mounted: {mounted}); give it with --library-path {key}=DIR, RAFCON_LIBRARY_PATH or LIBRARY_PATHS in --config"
+    )]
+    NotMounted { key: String, mounted: String },
+    /// `holds` names the libraries the category does hold ("; generic holds wait, ..."), or is empty.
+    #[error("library {library} not found: no state machine in {folder}{holds}")]
+    NotFound { library: String, folder: String, holds: String },
+    /// The folder is there, but the machine in it does not load; `why` is its first error.
+    #[error("library {library} could not be loaded: {why}")]
+    NotLoadable { library: String, why: String },
+}
+
 /// The mounted library roots: root key → folder.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LibraryPaths {
@@ -430,30 +451,33 @@ impl LibraryPaths {
     }
 
     /// The folder of `library_path`/`library_name`, or why there is none.
-    pub fn resolve(&self, library_path: &str, library_name: &str) -> Result<PathBuf, String> {
+    pub fn resolve(&self, library_path: &str, library_name: &str) -> Result<PathBuf, LibraryLookupError> {
         if library_path.starts_with('/')
             || library_path.ends_with('/')
             || library_path.contains("//")
             || library_path.is_empty()
         {
-            return Err(format!("library_path {library_path:?} is malformed"));
+            return Err(LibraryLookupError::MalformedPath(library_path.to_string()));
         }
         if library_name.is_empty() || library_name.contains('/') || library_name == ".." || library_name == "." {
-            return Err(format!("library_name {library_name:?} is malformed"));
+            return Err(LibraryLookupError::MalformedName(library_name.to_string()));
         }
         let mut parts = library_path.split('/');
         let key = parts.next().unwrap_or_default();
         let Some((_, root)) = self.roots.iter().find(|(k, _)| k == key) else {
             let known: Vec<&str> = self.roots.iter().map(|(k, _)| k.as_str()).collect();
-            return Err(format!(
-                "library root {key:?} is not mounted (mounted: {}); give it with --library-path {key}=DIR, RAFCON_LIBRARY_PATH or LIBRARY_PATHS in --config",
-                if known.is_empty() { "none".to_string() } else { known.join(", ") }
-            ));
+            return Err(LibraryLookupError::NotMounted {
+                key: key.to_string(),
+                mounted: if known.is_empty() { "none".to_string() } else { known.join(", ") },
+            });
         };
         let mut dir = root.clone();
         for p in parts {
             if p == ".." || p == "." {
-                return Err(format!("library_path {library_path:?} may not contain {p:?}"));
+                return Err(LibraryLookupError::RelativePart {
+                    library_path: library_path.to_string(),
+                    part: p.to_string(),
+                });
             }
             dir.push(p);
         }
@@ -476,7 +500,11 @@ impl LibraryPaths {
             })
             .unwrap_or_default();
         let holds = if here.is_empty() { String::new() } else { format!("; {library_path} holds {}", here.join(", ")) };
-        Err(format!("library {library_path}/{library_name} not found: no state machine in {}{holds}", dir.display()))
+        Err(LibraryLookupError::NotFound {
+            library: format!("{library_path}/{library_name}"),
+            folder: dir.display().to_string(),
+            holds,
+        })
     }
 
     /// The root key and `library_path`/`library_name` under which `folder` (a library) is mounted.
@@ -655,10 +683,10 @@ mod tests {
         let (lp, diags) = LibraryPaths::from_sources(None, None, &[("generic".into(), dir.path().to_path_buf())]);
         assert!(diags.is_empty());
         assert!(lp.resolve("generic/cat", "wait").is_ok());
-        assert!(lp.resolve("generic", "wait").unwrap_err().contains("not found"));
-        assert!(lp.resolve("other", "wait").unwrap_err().contains("not mounted"));
-        assert!(lp.resolve("generic/..", "wait").is_err());
-        assert!(lp.resolve("generic//cat", "wait").is_err());
+        assert!(matches!(lp.resolve("generic", "wait"), Err(LibraryLookupError::NotFound { .. })));
+        assert!(matches!(lp.resolve("other", "wait"), Err(LibraryLookupError::NotMounted { .. })));
+        assert!(matches!(lp.resolve("generic/..", "wait"), Err(LibraryLookupError::RelativePart { .. })));
+        assert!(matches!(lp.resolve("generic//cat", "wait"), Err(LibraryLookupError::MalformedPath(_))));
         let libs = lp.libraries();
         assert_eq!(libs.len(), 1);
         assert_eq!((libs[0].library_path.as_str(), libs[0].library_name.as_str()), ("generic/cat", "wait"));

@@ -4,7 +4,7 @@
 use crate::classes::is_pep440_version;
 use crate::core_data::{Reader, decode_state, state_id_of};
 use crate::json_text;
-use crate::library::LibraryPaths;
+use crate::library::{LibraryLookupError, LibraryPaths};
 use rafcon_model::{
     DataPort, DataPortId, DataType, Diagnostic, Json, PortKind, State, StateId, StateKind, StateMachine, StatePath,
     Value, check_machine, value::convert_default,
@@ -274,14 +274,14 @@ impl Loader {
         &self,
         library_path: &str,
         library_name: &str,
-    ) -> Result<(Arc<State>, Option<String>), String> {
+    ) -> Result<(Arc<State>, Option<String>), LibraryLookupError> {
         let folder = self.libraries.resolve(library_path, library_name)?;
         let loaded = self.load(&folder);
         match loaded.machine {
             Some(sm) if !loaded.has_errors() => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),
             _ => {
                 let why = loaded.diagnostics.iter().find(|d| d.is_error()).map(|d| d.to_string()).unwrap_or_default();
-                Err(format!("library {library_path}/{library_name} could not be loaded: {why}"))
+                Err(LibraryLookupError::NotLoadable { library: format!("{library_path}/{library_name}"), why })
             }
         }
     }

@@ -472,7 +472,7 @@ fn not_library(s: &State, path: &StatePath) -> Result<(), EditError> {
 /// A string default is converted to the port type (spec 1.4).
 fn convert(value: Value, ty: &DataType) -> Result<Value, EditError> {
     match value {
-        Value::Str(s) => convert_default(&s, ty).map_err(EditError::Refused),
+        Value::Str(s) => convert_default(&s, ty).map_err(|e| EditError::Refused(e.to_string())),
         v => Ok(v),
     }
 }

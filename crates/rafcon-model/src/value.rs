@@ -14,7 +14,7 @@ pub use data_type::DataType;
 pub use dynamic::{Dict, Key, Numbers, ObjectValue, Opaque, OpaqueObject, PACKED_MIN, Value, parse_python_int};
 pub use json::{Json, JsonSink, deserialize_meta, emit_json};
 pub use list_builder::{ListBuilder, ListItem};
-pub use literal::{convert_default, literal_eval};
+pub use literal::{LiteralError, convert_default, literal_eval};
 pub use repr::float_repr;
 
 #[cfg(test)]

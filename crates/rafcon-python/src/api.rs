@@ -32,7 +32,10 @@ pub fn current_loader() -> Arc<Loader> {
 }
 
 /// The content and version of library `library_path/library_name` from the process's library roots.
-pub fn process_library(library_path: &str, library_name: &str) -> Result<(Arc<State>, Option<String>), String> {
+pub fn process_library(
+    library_path: &str,
+    library_name: &str,
+) -> Result<(Arc<State>, Option<String>), rafcon_format::LibraryLookupError> {
     current_loader().library_content(library_path, library_name)
 }
 
@@ -108,7 +111,7 @@ pub fn library_folder(library_path: &str, library_name: &str) -> PyResult<String
         .libraries()
         .resolve(library_path, library_name)
         .map(|p| p.display().to_string())
-        .map_err(PyLookupError::new_err)
+        .map_err(|e| PyLookupError::new_err(e.to_string()))
 }
 
 /// Forgets the libraries read so far (a library changed on disk).

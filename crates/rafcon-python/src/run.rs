@@ -158,7 +158,9 @@ fn engine_of(py: Python<'_>, doc: &Py<Doc>, config: EngineConfig) -> PyResult<Ar
     let engine = Engine::new(sm, host, crate::proxy::shared_gvm(), config);
     engine.set_state_folders(folders);
     let loader = loader.unwrap_or_else(crate::api::current_loader);
-    engine.set_library_resolver(Arc::new(move |p: &str, n: &str| loader.library_content(p, n).map_err(Into::into)));
+    engine.set_library_resolver(Arc::new(move |p: &str, n: &str| {
+        loader.library_content(p, n).map_err(|e| e.to_string().into())
+    }));
     let engine = Arc::new(engine);
     let e = engine.clone();
     py.detach(move || e.prepare_scripts());

@@ -90,7 +90,11 @@ impl Server {
         library_path: &str,
         library_name: &str,
     ) -> Result<(Arc<State>, Option<String>), CommandError> {
-        let folder = self.loader.libraries().resolve(library_path, library_name).map_err(CommandError::not_found)?;
+        let folder = self
+            .loader
+            .libraries()
+            .resolve(library_path, library_name)
+            .map_err(|e| CommandError::not_found(e.to_string()))?;
         let (loaded, _) = self.load_machine(&folder)?;
         match loaded.machine {
             Some(sm) => Ok((sm.root.clone(), sm.version.clone().filter(|v| v != "None"))),

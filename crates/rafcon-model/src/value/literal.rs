@@ -27,15 +27,25 @@ fn parse_python_float(s: &str) -> Option<f64> {
 
 /// Python's `ast.literal_eval` for the literals that occur in defaults: numbers, strings, `True`/`False`/
 /// `None`, lists, tuples, dicts and sets, with unary signs.
-pub fn literal_eval(s: &str) -> Result<Value, String> {
+pub fn literal_eval(s: &str) -> Result<Value, LiteralError> {
     let mut p = Parser { s: s.as_bytes(), src: s, i: 0 };
     p.skip_ws();
-    let v = p.expr_list(true)?;
+    let v = p.expr_list(true).map_err(LiteralError::Syntax)?;
     p.skip_ws();
     if p.i != p.s.len() {
-        return Err(format!("invalid syntax at position {}", p.i));
+        return Err(LiteralError::Syntax(format!("invalid syntax at position {}", p.i)));
     }
     Ok(v)
+}
+
+/// Why a text is no Python literal ([`literal_eval`]) or gives no value of a port's type
+/// ([`convert_default`]), in Python's words.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LiteralError {
+    #[error("{0}")]
+    Syntax(String),
+    #[error("can't convert '{text}' to type '{data_type}': {why}")]
+    Conversion { text: String, data_type: String, why: String },
 }
 
 struct Parser<'a> {
@@ -313,14 +323,14 @@ fn truthy(v: &Value) -> bool {
 /// string; `int`/`float` parse; `bool` is the truthiness of the literal; `list`/`dict`/`tuple` must evaluate
 /// to exactly that type; `object` evaluates if it can and keeps the string otherwise. Other classes are
 /// constructed by Python from the string at run time, so the string is kept here.
-pub fn convert_default(s: &str, ty: &DataType) -> Result<Value, String> {
+pub fn convert_default(s: &str, ty: &DataType) -> Result<Value, LiteralError> {
     if s == "None" {
         return Ok(Value::None);
     }
     if s.len() > 1 && s.starts_with('$') {
         return Ok(Value::Str(s.to_string()));
     }
-    let fail = |e: String| format!("can't convert '{s}' to type '{}': {e}", ty.name());
+    let fail = |why: String| LiteralError::Conversion { text: s.to_string(), data_type: ty.name().to_string(), why };
     match ty.name() {
         "str" | "NoneType" | "unicode" => Ok(Value::Str(s.to_string())),
         "int" => match parse_python_int(s) {
@@ -330,9 +340,9 @@ pub fn convert_default(s: &str, ty: &DataType) -> Result<Value, String> {
         "float" => {
             parse_python_float(s).map(Value::Float).ok_or_else(|| fail("could not convert string to float".into()))
         }
-        "bool" => literal_eval(s).map(|v| Value::Bool(truthy(&v))).map_err(fail),
+        "bool" => literal_eval(s).map(|v| Value::Bool(truthy(&v))).map_err(|e| fail(e.to_string())),
         "list" | "dict" | "tuple" => {
-            let v = literal_eval(s).map_err(fail)?;
+            let v = literal_eval(s).map_err(|e| fail(e.to_string()))?;
             let ok = matches!(
                 (ty.name(), &v),
                 ("list", Value::List(_) | Value::Numbers(_)) | ("dict", Value::Dict(_)) | ("tuple", Value::Tuple(_))

@@ -6,6 +6,7 @@
 //! execution.
 
 mod classes;
+mod config;
 mod core_data;
 pub mod json_text;
 mod library;
@@ -14,10 +15,8 @@ mod save;
 mod storage_id;
 pub mod yaml;
 
-pub use library::{
-    Config, ConfigError, DEFAULT_LIBRARY_PATHS, LibraryEntry, LibraryLookupError, LibraryPaths, LibraryRoot,
-    rafcon_lib_path, shipped_libraries,
-};
+pub use config::{Config, ConfigError, DEFAULT_LIBRARY_PATHS, LibraryRoot, rafcon_lib_path, shipped_libraries};
+pub use library::{LibraryEntry, LibraryLookupError, LibraryPaths};
 pub use load::{Layout, Loaded, Loader, checked, load};
 pub use save::{SaveError, SaveOptions, creation_time_now, folder_name, folders_of, save, save_with, utc_time};
 pub use storage_id::{sanitize, storage_id};

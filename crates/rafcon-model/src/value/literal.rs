@@ -381,8 +381,8 @@ mod tests {
         assert_eq!(literal_eval("{1: 'x', 'k': [True]}").unwrap().repr(), "{1: 'x', 'k': [True]}");
         assert_eq!(literal_eval("-3").unwrap(), Value::Int(-3));
         assert_eq!(literal_eval("{1, 2}").unwrap(), Value::Set(vec![Value::Int(1), Value::Int(2)]));
-        assert!(literal_eval("os.system('x')").is_err());
-        assert!(literal_eval("[1,").is_err());
+        assert!(matches!(literal_eval("os.system('x')"), Err(LiteralError::Syntax(_))));
+        assert!(matches!(literal_eval("[1,"), Err(LiteralError::Syntax(_))));
     }
 
     #[test]
@@ -399,8 +399,8 @@ mod tests {
         assert_eq!(convert_default("hello", &t("str")), Ok(Value::str("hello")));
         assert_eq!(convert_default("hello", &t("object")), Ok(Value::str("hello")));
         assert_eq!(convert_default("[1]", &t("object")), Ok(Value::List(vec![Value::Int(1)])));
-        assert!(convert_default("abc", &t("int")).is_err());
-        assert!(convert_default("(1, 2)", &t("list")).is_err());
-        assert!(convert_default("[", &t("list")).is_err());
+        assert!(matches!(convert_default("abc", &t("int")), Err(LiteralError::Conversion { .. })));
+        assert!(matches!(convert_default("(1, 2)", &t("list")), Err(LiteralError::Conversion { .. })));
+        assert!(matches!(convert_default("[", &t("list")), Err(LiteralError::Conversion { .. })));
     }
 }

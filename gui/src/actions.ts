@@ -4,7 +4,7 @@ import { parentPath, type LNode } from './model/layout';
 import type { Pt } from './model/meta';
 import { otherUsersEdit, type Store } from './model/store';
 import { parentFolder } from './panels/FileDialog';
-import { isContainer, type ContainerType, type Json } from './model/types';
+import { isContainer, type ContainerType, type StateType } from './model/types';
 
 export interface CanvasControl {
   focus(path: string): void;
@@ -112,7 +112,7 @@ export class Actions {
     const m = this.m();
     const n = this.selectedNodes()[0];
     if (!m || !n) return;
-    this.s.edit(m.id, { op: 'change_state_type', path: n.path, state_type: type });
+    this.s.edit(m.id, { op: 'change_state_type', path: n.path, state_type: type as StateType });
   }
 
   addOutcome(n?: LNode) {
@@ -197,10 +197,10 @@ export class Actions {
     this.s.cmd('save_machine_as', { machine_id: m.id, path }).then((r) => r && this.s.toast('info', `saved to ${r.path ?? path}`));
   }
 
-  exec(cmd: string, withPath = false) {
+  exec(cmd: 'start' | 'pause' | 'resume' | 'stop' | 'step_back' | 'step_into' | 'step_over' | 'step_out' | 'run_to' | 'run_only' | 'run_selected', withPath = false) {
     const m = this.m();
     if (!m) return;
-    const fields: Record<string, Json> = { machine_id: m.id };
+    const fields: { machine_id: string; start_from?: string; path?: string } = { machine_id: m.id };
     if (withPath) {
       const p = this.s.selectedStatePaths()[0];
       if (!p) return this.s.toast('error', `${cmd.replace(/_/g, ' ')}: select a state first`);
@@ -237,7 +237,7 @@ export class Actions {
   async startFromHistory(runId: string, item: string | number) {
     const m = this.m();
     if (!m) return;
-    const id = typeof item === 'string' && /^\d+$/.test(item) ? Number(item) : item;
+    const id = Number(item);
     try {
       await this.s.send('start_from_history', { machine_id: m.id, run_id: runId, item: id });
       this.s.toast('info', 'started from the history item');

@@ -69,8 +69,8 @@ describe('Client', () => {
     const ws = FakeSocket.all[0];
     ws.open();
     ws.replyHello();
-    const ok = c.command('ping');
-    const bad = c.command('edit', { machine_id: 'm1', edit: { op: 'x' } });
+    const ok = c.command('ping', {});
+    const bad = c.command('edit', { machine_id: 'm1', edit: { op: 'remove_state', path: 'X' } });
     const [p, e] = ws.sent.slice(1);
     ws.recv({ type: 'reply', id: e.id, ok: false, error: { code: 'edit_refused', message: 'no' } });
     ws.recv({ type: 'reply', id: p.id, ok: true, result: { seq: 5 } });
@@ -96,7 +96,7 @@ describe('Client', () => {
     ws.open();
     ws.replyHello();
     ws.recv({ type: 'event', seq: 41, event: { kind: 'log' } });
-    const pending = c.command('ping');
+    const pending = c.command('ping', {});
     ws.close();
     expect(statuses.at(-1)).toBe('reconnecting');
     await expect(pending).rejects.toMatchObject({ code: 'disconnected' });
@@ -121,7 +121,7 @@ describe('Client', () => {
 
   it('refuses commands while not connected', async () => {
     const { c } = client();
-    await expect(c.command('ping')).rejects.toMatchObject({ code: 'disconnected' });
+    await expect(c.command('ping', {})).rejects.toMatchObject({ code: 'disconnected' });
   });
 });
 

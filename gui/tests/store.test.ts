@@ -3,20 +3,26 @@ import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
 import { chunkEdits, otherUsersEdit, problemMarks, Store } from '../src/model/store';
 import { describe as describeEdit } from '../src/panels/ModificationHistory';
-import type { MachineInfo } from '../src/model/types';
+import type { MachineInfo, ServerMessage } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
 
 function machine(root = bottles()): MachineInfo {
-  return { machine_id: 'm1', path: '/x', dirty: false, model: { root }, execution: { mode: 'STOPPED', mode_number: 2, active_states: [], run_id: null }, breakpoints: [], undo: [], redo: [] };
+  const model = { root, creation_time: '2024-05-01 12:00:00', version: null, used_rafcon_version: '2.4.0', meta: {} };
+  const execution = { mode: 'STOPPED', mode_number: 2, active_states: [], run_id: null, held: null };
+  return { machine_id: 'm1', path: '/x', dirty: false, model, execution, breakpoints: [], undo: [], redo: [], problems: [] };
 }
+
+/** A message of the server as the tests write it: only the fields a test is about (the store reads no others). */
+type Incoming = Exclude<ServerMessage, { type: 'reply' }>;
+const msg = (m: object) => m as unknown as Incoming;
 
 function storeWith(info = machine()) {
   const s = new Store();
-  s.handleMessage({ type: 'snapshot', seq: 10, resync: false, machines: [info], global_variables: { g: 1 }, libraries: [] });
+  s.handleMessage(msg({ type: 'snapshot', seq: 10, resync: false, machines: [info], global_variables: { g: 1 }, libraries: [], dialogs: [], instance: 'test' }));
   return s;
 }
 
-const ev = (seq: number, event: any) => ({ type: 'event', seq, event: { machine_id: 'm1', ...event } });
+const ev = (seq: number, event: object) => msg({ type: 'event', seq, event: { machine_id: 'm1', change: 'edit', undo_count: 0, redo_count: 0, by: 'client', ...event } });
 
 describe('snapshot', () => {
   it('opens the machines it lists and selects the first tab', () => {
@@ -29,7 +35,7 @@ describe('snapshot', () => {
 
   it('a resync snapshot replaces what the client had', () => {
     const s = storeWith();
-    s.handleMessage({ type: 'snapshot', seq: 99, resync: true, machines: [{ ...machine(hier('OTHER', null, [])), machine_id: 'm2' }], global_variables: {}, libraries: [] });
+    s.handleMessage(msg({ type: 'snapshot', seq: 99, resync: true, machines: [{ ...machine(hier('OTHER', null, [])), machine_id: 'm2' }], global_variables: {}, libraries: [], dialogs: [], instance: 'test' }));
     expect(s.order).toEqual(['m2']);
     expect(s.current).toBe('m2');
   });
@@ -39,7 +45,7 @@ describe('edit events', () => {
   it('replace the subtree at scope and take dirty, undo and redo from the event', () => {
     const s = storeWith();
     const sing = { ...stateAt(bottles(), 'GLSUJY/PXTKIH')!, name: 'Sing louder' };
-    s.handleMessage(ev(11, { kind: 'edit', description: 'rename', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo: ['rename'], redo: [], by: 'other' }));
+    s.handleMessage(ev(11, { kind: 'edit', description: 'rename', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo_count: 1, redo_count: 0, by: 'other' }));
     const m = s.machine!;
     expect(stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name).toBe('Sing louder');
     expect(stateAt(m.model.root, 'GLSUJY/NDIVLD')).not.toBeNull();
@@ -50,7 +56,7 @@ describe('edit events', () => {
 
   it('an edit at the root scope replaces the whole model', () => {
     const s = storeWith();
-    s.handleMessage(ev(11, { kind: 'edit', description: 'undo', scope: 'GLSUJY', state: hier('GLSUJY', null, [exec('NEWONE', null)]), dirty: false, undo: [], redo: ['x'] }));
+    s.handleMessage(ev(11, { kind: 'edit', change: 'undo', description: 'x', scope: 'GLSUJY', state: hier('GLSUJY', null, [exec('NEWONE', null)]), dirty: false, undo_count: 0, redo_count: 1 }));
     expect(Object.keys((s.machine!.model.root.kind as any).states)).toEqual(['NEWONE']);
     expect(s.machine!.redo).toEqual(['x']);
   });
@@ -58,7 +64,7 @@ describe('edit events', () => {
   it('drops selections of states that no longer exist', () => {
     const s = storeWith();
     s.select([{ type: 'state', path: 'GLSUJY/PXTKIH' }]);
-    s.handleMessage(ev(11, { kind: 'edit', description: 'remove', scope: 'GLSUJY', state: hier('GLSUJY', null, []), dirty: true, undo: ['remove'], redo: [] }));
+    s.handleMessage(ev(11, { kind: 'edit', description: 'remove', scope: 'GLSUJY', state: hier('GLSUJY', null, []), dirty: true, undo_count: 1, redo_count: 0 }));
     expect(s.selection).toEqual([]);
   });
 
@@ -67,7 +73,7 @@ describe('edit events', () => {
     const before = s.layout(s.machine!).byPath.get('GLSUJY/PXTKIH')!.x;
     const sing: any = structuredClone(stateAt(bottles(), 'GLSUJY/PXTKIH')!);
     sing.meta.gui.editor_gaphas.rel_pos.items = [30, 41.26];
-    s.handleMessage(ev(11, { kind: 'edit', description: 'move', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo: [], redo: [] }));
+    s.handleMessage(ev(11, { kind: 'edit', description: 'move', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo_count: 1, redo_count: 0 }));
     const after = s.layout(s.machine!).byPath.get('GLSUJY/PXTKIH')!.x;
     expect(before).toBeCloseTo(14.576);
     expect(after).toBe(30);
@@ -163,8 +169,8 @@ describe('execution events', () => {
   it('collects log lines and global variable changes', () => {
     const s = storeWith();
     s.handleMessage(ev(11, { kind: 'log', path: 'GLSUJY/PXTKIH', level: 'INFO', logger: 'Sing', message: '3 bottles', time: 't' }));
-    s.handleMessage({ type: 'event', seq: 12, event: { kind: 'global_variable', name: 'count', value: 3 } });
-    s.handleMessage({ type: 'event', seq: 13, event: { kind: 'global_variable', name: 'g', deleted: true } });
+    s.handleMessage(msg({ type: 'event', seq: 12, event: { kind: 'global_variable', name: 'count', value: 3 } }));
+    s.handleMessage(msg({ type: 'event', seq: 13, event: { kind: 'global_variable', name: 'g', deleted: true } }));
     expect(s.logs.map((l) => l.message)).toEqual(['3 bottles']);
     expect(s.globals).toEqual({ count: 3 });
   });
@@ -192,12 +198,12 @@ describe('problems', () => {
 describe('machines', () => {
   it('machine_opened adds a tab and selects it; machine_closed removes it; saved clears the dirty mark', () => {
     const s = storeWith();
-    s.handleMessage({ type: 'event', seq: 11, event: { kind: 'machine_opened', machine_id: 'm2', machine: { ...machine(), machine_id: 'm2', dirty: true } } });
+    s.handleMessage(msg({ type: 'event', seq: 11, event: { kind: 'machine_opened', machine_id: 'm2', machine: { ...machine(), machine_id: 'm2', dirty: true } } }));
     expect(s.order).toEqual(['m1', 'm2']);
     expect(s.current).toBe('m2');
-    s.handleMessage({ type: 'event', seq: 12, event: { kind: 'saved', machine_id: 'm2', path: '/y' } });
+    s.handleMessage(msg({ type: 'event', seq: 12, event: { kind: 'saved', machine_id: 'm2', path: '/y' } }));
     expect(s.machines.get('m2')!.dirty).toBe(false);
-    s.handleMessage({ type: 'event', seq: 13, event: { kind: 'machine_closed', machine_id: 'm2' } });
+    s.handleMessage(msg({ type: 'event', seq: 13, event: { kind: 'machine_closed', machine_id: 'm2' } }));
     expect(s.order).toEqual(['m1']);
     expect(s.current).toBe('m1');
   });
@@ -217,13 +223,13 @@ describe('commands', () => {
   it('shows the server’s reason when an edit is refused', async () => {
     const s = storeWith();
     s.send = () => Promise.reject(new Error('outcome done of Sing already has a transition'));
-    const ok = await s.edit('m1', { op: 'add_transition', container: 'GLSUJY' });
+    const ok = await s.edit('m1', { op: 'add_transition', container: 'GLSUJY', from_state: 'PXTKIH', from_outcome: 0, to_state: 'NDIVLD' });
     expect(ok).toBe(false);
     expect(s.toasts.at(-1)!.text).toContain('already has a transition');
   });
 });
 
-describe('servers that send undo_count / redo_count instead of the lists', () => {
+describe('the undo and redo lists follow from change, undo_count and redo_count', () => {
   it('keep the undo and redo lists from the descriptions and the kind of change', () => {
     const s = storeWith();
     const st = stateAt(bottles(), 'GLSUJY/PXTKIH')!;
@@ -244,7 +250,7 @@ describe('writing an automatic layout', () => {
   it('sends one batch of set_meta edits with frames, default ports for the new size and routed waypoints', async () => {
     const s = storeWith();
     const sent: any[] = [];
-    s.send = (cmd, fields) => (sent.push({ cmd, ...fields }), Promise.resolve({}));
+    s.send = ((cmd: string, fields: object) => (sent.push({ cmd, ...fields }), Promise.resolve({}))) as Store['send'];
     const patches = new Map([
       ['GLSUJY', { relPos: { x: 0, y: 0 }, size: { x: 300, y: 200 }, waypoints: { transition2: [{ x: 50, y: 10 }] } }],
       ['GLSUJY/PXTKIH', { relPos: { x: 20, y: 40 }, size: { x: 80, y: 60 } }],
@@ -279,7 +285,7 @@ describe('dialogs of running states', () => {
 
   it('the snapshot brings the questions open when the client connects', () => {
     const s = new Store();
-    s.handleMessage({ type: 'snapshot', seq: 3, resync: false, machines: [machine()], global_variables: {}, libraries: [], dialogs: [q(5)] });
+    s.handleMessage(msg({ type: 'snapshot', seq: 3, resync: false, machines: [machine()], global_variables: {}, libraries: [], dialogs: [q(5)] }));
     expect(s.questions.map((x) => x.id)).toEqual([5]);
   });
 });

@@ -27,6 +27,7 @@ use std::sync::Arc;
 /// One change to a state machine.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "op", rename_all = "snake_case")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum Edit {
     /// Adds a child to the container at `parent`, at `index` in child order (default: last). A clashing id
     /// is replaced by a new random one (RAFCON compat, spec 3.1). In a barrier state, each non-negative
@@ -35,6 +36,7 @@ pub enum Edit {
         parent: StatePath,
         state: Box<State>,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         index: Option<usize>,
     },
     /// Removes a state with every transition and data flow of its parent that refers to it.
@@ -77,6 +79,7 @@ pub enum Edit {
     AddOutcome {
         path: StatePath,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         id: Option<OutcomeId>,
         name: String,
     },
@@ -95,6 +98,7 @@ pub enum Edit {
         path: StatePath,
         kind: PortKind,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         id: Option<DataPortId>,
         name: String,
         data_type: DataType,
@@ -121,6 +125,7 @@ pub enum Edit {
         id: DataPortId,
         data_type: DataType,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         default_value: Option<Value>,
     },
     /// Sets a default value; a string is converted to the port type as RAFCON does (spec 1.4).
@@ -133,11 +138,13 @@ pub enum Edit {
     AddTransition {
         container: StatePath,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         id: Option<TransitionId>,
         from_state: Option<StateId>,
         from_outcome: Option<OutcomeId>,
         to_state: StateId,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         to_outcome: Option<OutcomeId>,
     },
     RemoveTransition {
@@ -152,11 +159,13 @@ pub enum Edit {
         from_outcome: Option<OutcomeId>,
         to_state: StateId,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         to_outcome: Option<OutcomeId>,
     },
     AddDataFlow {
         container: StatePath,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         id: Option<DataFlowId>,
         from_state: StateId,
         from_key: DataPortId,
@@ -189,8 +198,10 @@ pub enum Edit {
         #[serde(default)]
         scoped_variables: Vec<DataPortId>,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         new_state_id: Option<StateId>,
         #[serde(default)]
+        #[cfg_attr(feature = "ts", ts(optional = nullable))]
         name: Option<String>,
     },
     /// Dissolves a hierarchy state into its parent, connecting its children to what it was connected to.

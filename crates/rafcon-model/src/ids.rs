@@ -98,6 +98,7 @@ macro_rules! int_id {
         $(#[$doc])*
         #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
         #[serde(transparent)]
+        #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
         pub struct $name(pub i64);
 
         // Also from strings: ids are the keys of JSON objects (`"outcomes": {"-1": …}`), and a key read

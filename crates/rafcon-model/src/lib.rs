@@ -15,6 +15,8 @@ pub mod lookup;
 mod machine;
 pub mod rules;
 mod state;
+#[cfg(feature = "ts")]
+mod ts;
 pub mod value;
 
 pub use diagnostic::{Diagnostic, Element, Severity};

@@ -10,6 +10,7 @@ use std::sync::Arc;
 pub const RAFCON_FORMAT_VERSION: &str = "2.4.0";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct StateMachine {
     /// The root state. Shared: a snapshot of the machine is a clone of this `Arc`.
     pub root: Arc<State>,

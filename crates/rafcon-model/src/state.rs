@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Outcome {
     pub id: OutcomeId,
     pub name: String,
@@ -17,6 +18,7 @@ pub struct Outcome {
 
 /// An input or output data port, or a scoped variable (same fields).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct DataPort {
     pub id: DataPortId,
     pub name: String,
@@ -26,6 +28,7 @@ pub struct DataPort {
 
 /// A transition inside a container. The start transition has `from_state` and `from_outcome` both null.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Transition {
     pub id: TransitionId,
     pub from_state: Option<StateId>,
@@ -44,6 +47,7 @@ impl Transition {
 /// A data flow inside a container, from a port (`from_state`, `from_key`) to a port (`to_state`, `to_key`);
 /// the container itself is named by its own id.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct DataFlow {
     pub id: DataFlowId,
     pub from_state: StateId,
@@ -55,6 +59,7 @@ pub struct DataFlow {
 /// Which group of ports a port belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum PortKind {
     Input,
     Output,
@@ -74,6 +79,7 @@ impl PortKind {
 /// The state types of spec 1.5. Numbers are those of RAFCON's monitoring wire format (spec 5.14).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum StateType {
     Execution,
     Hierarchy,
@@ -160,11 +166,15 @@ impl StateType {
 
 /// The children and connections of a hierarchy, preemptive or barrier concurrency state.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Container {
     /// Children in insertion (for loaded machines: directory-listing) order. Shared, so that a snapshot of
     /// the machine costs nothing and an edit copies only the states on its path.
+    #[cfg_attr(feature = "ts", ts(as = "std::collections::HashMap<String, State>"))]
     pub states: IndexMap<StateId, Arc<State>, FxBuildHasher>,
+    #[cfg_attr(feature = "ts", ts(as = "std::collections::HashMap<String, Transition>"))]
     pub transitions: BTreeMap<TransitionId, Transition>,
+    #[cfg_attr(feature = "ts", ts(as = "std::collections::HashMap<String, DataFlow>"))]
     pub data_flows: BTreeMap<DataFlowId, DataFlow>,
     pub scoped_variables: IdMap<DataPortId, DataPort>,
 }
@@ -214,6 +224,7 @@ impl Container {
 
 /// A library state's reference to a library and its runtime-value overrides (spec 1.5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct LibraryState {
     /// `<root key>[/<category>/…]`, e.g. `generic` or `unit_test_state_machines/faulty_libraries`.
     pub library_path: String,
@@ -278,6 +289,7 @@ fn effective<'a>(
 /// The part of a state that depends on its type.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum StateKind {
     /// A leaf running its `script.py` (`None`: the file is missing; the state aborts when run).
     Execution {
@@ -295,6 +307,7 @@ pub enum StateKind {
 
 /// A state of any type (spec 1.2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct State {
     pub id: StateId,
     pub name: String,

@@ -5,10 +5,14 @@ use crate::Server;
 use crate::auth::Role;
 use crate::files;
 use crate::machines::{self, Change, Entry};
-use crate::protocol::{ChangeKind, Command, CommandName, Event};
+use crate::protocol::{
+    ChangeKind, Command, CommandName, Done, EditApplied, Event, FolderEntry, FolderListing, FolderRoot, FolderRoots,
+    LibraryContent, LibraryInserted, LibraryList, LibraryRoot, MachineList, MachineOpened, Pong, SavedTo, Script,
+    Undone,
+};
 use crate::sync::lock;
 use rafcon_model::{Edit, LibraryState, StateMachine, StatePath, StateType};
-use serde_json::{Value as J, json};
+use serde_json::Value as J;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
@@ -29,7 +33,7 @@ fn entry(server: &Server, machine_id: &str) -> Result<Arc<Mutex<Entry>>, Command
 
 fn edit_error(e: rafcon_model::EditError) -> CommandError {
     let details = match &e {
-        rafcon_model::EditError::Violates(d) => serde_json::to_value(d).ok(),
+        rafcon_model::EditError::Violates(d) => Some(d.clone()),
         _ => None,
     };
     CommandError { code: ErrorCode::EditRefused, message: e.to_string(), details }
@@ -53,12 +57,15 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: J) -> CmdResult 
     }
     match Command::from_message(msg)? {
         Command::Hello { .. } => Err(bad("hello is the first message of a WebSocket session, and only that")),
-        Command::Ping {} => Ok(json!({"seq": server.hub.seq()})),
-        Command::ListMachines {} => Ok(json!({"machines": server.machines.ids()})),
+        Command::Ping {} => Ok(Pong { seq: server.hub.seq() }.into()),
+        Command::ListMachines {} => Ok(MachineList { machines: server.machines.ids() }.into()),
         Command::GetScript { machine_id, path } => get_script(server, &machine_id, &path),
-        Command::Edit { machine_id, edit, layout } => apply_edit(server, &machine_id, caller, *edit, layout),
+        Command::Edit { machine_id, edit, layout } => {
+            Ok(apply_edit(server, &machine_id, caller, *edit, layout)?.into())
+        }
         Command::SetScript { machine_id, path, script, layout } => {
-            apply_edit(server, &machine_id, caller, Edit::SetScript { path, script: Some(script) }, layout)
+            let edit = Edit::SetScript { path, script: Some(script) };
+            Ok(apply_edit(server, &machine_id, caller, edit, layout)?.into())
         }
         Command::Undo { machine_id } => undo_redo(server, caller, &machine_id, ChangeKind::Undo),
         Command::Redo { machine_id } => undo_redo(server, caller, &machine_id, ChangeKind::Redo),
@@ -69,14 +76,14 @@ pub async fn handle(server: &Arc<Server>, caller: &Caller, msg: J) -> CmdResult 
         Command::SaveMachineAs { machine_id, path } => save_machine(server, &machine_id, Some(&path)).await,
         Command::ListFolder { path } => list_folder(server, path.as_deref()),
         Command::ListLibraries {} => {
-            let libs = server.library_list();
-            let roots: Vec<J> =
-                server.loader.libraries().roots().iter().map(|(n, f)| json!({"name": n, "folder": f})).collect();
-            Ok(json!({"libraries": libs, "roots": roots}))
+            let libraries = server.library_list();
+            let roots = server.loader.libraries().roots().iter();
+            let roots = roots.map(|(n, f)| LibraryRoot { name: n.clone(), folder: f.clone() }).collect();
+            Ok(LibraryList { libraries, roots }.into())
         }
         Command::GetLibraryContent { library_path, library_name } => {
             let (content, _) = server.load_library(&library_path, &library_name).await?;
-            Ok(json!({"state": serde_json::to_value(&*content).unwrap_or(J::Null)}))
+            Ok(LibraryContent { state: content }.into())
         }
         insert @ Command::InsertLibrary { .. } => insert_library(server, caller, insert).await,
         // Execution, breakpoints, global variables and history are the execution backend's.
@@ -88,8 +95,8 @@ fn get_script(server: &Server, machine_id: &str, path: &StatePath) -> CmdResult 
     let e = entry(server, machine_id)?;
     let st = machines::state_at(&lock(&e), path).map_err(|e| CommandError::not_found(e.to_string()))?;
     match st.script() {
-        Some(s) => Ok(json!({"script": &**s})),
-        None if st.state_type().has_script() => Ok(json!({"script": null})),
+        Some(s) => Ok(Script { script: Some(s.to_string()) }.into()),
+        None if st.state_type().has_script() => Ok(Script { script: None }.into()),
         None => Err(bad(format!("state {path} ({:?}) has no script", st.name))),
     }
 }
@@ -114,7 +121,7 @@ fn undo_redo(server: &Arc<Server>, caller: &Caller, machine_id: &str, change: Ch
     let change = if undo { Change::Undo(&a) } else { Change::Redo(&a) };
     machines::publish_change(&server.hub, &g, change, &caller.name);
     server.schedule_check(&g.id, &g.problems_due);
-    Ok(json!({"description": a.edit.describe()}))
+    Ok(Undone { description: a.edit.describe() }.into())
 }
 
 fn new_machine(server: &Server, name: Option<String>, state_type: Option<String>) -> CmdResult {
@@ -134,29 +141,28 @@ fn new_machine(server: &Server, name: Option<String>, state_type: Option<String>
     sm.creation_time = rafcon_format::creation_time_now();
     let problems = crate::problems::Problems::of_new(&sm);
     let id = server.machines.add(&server.hub, sm, None, Default::default(), problems);
-    Ok(json!({"machine_id": id}))
+    Ok(MachineOpened { machine_id: id, already_open: None, diagnostics: None }.into())
 }
 
 async fn open_machine(server: &Arc<Server>, path: &str) -> CmdResult {
     let path = server.confine(Path::new(path), true)?;
     if let Some(id) = server.machines.find_path(&path) {
-        return Ok(json!({"machine_id": id, "already_open": true}));
+        return Ok(MachineOpened { machine_id: id, already_open: Some(true), diagnostics: None }.into());
     }
     let s = server.clone();
     let p = path.clone();
     let (loaded, problems) = tokio::task::spawn_blocking(move || s.load_machine(&p))
         .await
         .map_err(|e| CommandError::new(ErrorCode::IoError, e.to_string()))??;
-    let diags = serde_json::to_value(&loaded.diagnostics).unwrap_or(J::Null);
     let (Some(sm), Some(problems)) = (loaded.machine, problems) else {
         return Err(CommandError {
             code: ErrorCode::LoadFailed,
             message: format!("{} could not be loaded", path.display()),
-            details: Some(diags),
+            details: Some(loaded.diagnostics),
         });
     };
     let id = server.machines.add(&server.hub, sm, Some(path), loaded.folders, problems);
-    Ok(json!({"machine_id": id, "diagnostics": diags}))
+    Ok(MachineOpened { machine_id: id, already_open: None, diagnostics: Some(loaded.diagnostics) }.into())
 }
 
 fn close_machine(server: &Server, machine_id: &str, force: bool) -> CmdResult {
@@ -173,7 +179,7 @@ fn close_machine(server: &Server, machine_id: &str, force: bool) -> CmdResult {
     }
     server.execution.stop(&id).ok();
     server.machines.remove(&server.hub, &id);
-    Ok(json!({}))
+    Ok(Done {}.into())
 }
 
 /// `save_machine` (into the machine's folder) or, with a path, `save_machine_as`.
@@ -217,18 +223,15 @@ async fn save_machine(server: &Arc<Server>, machine_id: &str, save_as: Option<&s
             v.path = Some(saved_path.clone());
         }
     });
-    Ok(json!({"path": saved_path}))
+    Ok(SavedTo { path: saved_path }.into())
 }
 
 fn list_folder(server: &Server, path: Option<&str>) -> CmdResult {
     // Without a path: the folders the server may use.
     let Some(path) = path else {
-        let roots: Vec<J> = server
-            .roots
-            .iter()
-            .map(|r| json!({"path": r, "is_machine": r.join("statemachine.json").is_file()}))
-            .collect();
-        return Ok(json!({"roots": roots}));
+        let roots = server.roots.iter();
+        let roots = roots.map(|r| FolderRoot { path: r.clone(), is_machine: r.join("statemachine.json").is_file() });
+        return Ok(FolderRoots { roots: roots.collect() }.into());
     };
     let dir = server.confine(Path::new(path), true)?;
     let opened = files::Dir::open(&server.roots, &dir, false)?;
@@ -249,10 +252,10 @@ fn list_folder(server: &Server, path: Option<&str>) -> CmdResult {
         if listed {
             let is_machine = opened.child(&name, false).ok().flatten().is_some_and(|d| d.has_file("statemachine.json"))
                 || (ty == rustix::fs::FileType::Symlink && p.join("statemachine.json").is_file());
-            entries.push(json!({"name": name.to_string_lossy(), "path": p, "is_machine": is_machine}));
+            entries.push(FolderEntry { name: name.to_string_lossy().into_owned(), path: p, is_machine });
         }
     }
-    Ok(json!({"path": dir, "is_machine": opened.has_file("statemachine.json"), "folders": entries}))
+    Ok(FolderListing { is_machine: opened.has_file("statemachine.json"), path: dir, folders: entries }.into())
 }
 
 async fn insert_library(server: &Arc<Server>, caller: &Caller, cmd: Command) -> CmdResult {
@@ -270,15 +273,24 @@ async fn insert_library(server: &Arc<Server>, caller: &Caller, cmd: Command) -> 
         );
     }
     let edit = Edit::AddState { parent: parent.clone(), state: Box::new(state), index: None };
-    let reply = apply_edit(server, &machine_id, caller, edit, layout)?;
-    let id = reply["edit"]["state"]["id"].as_str().unwrap_or_default().to_string();
-    Ok(json!({"path": format!("{parent}/{id}"), "edit": reply["edit"], "scope": reply["scope"]}))
+    let EditApplied { edit, scope } = apply_edit(server, &machine_id, caller, edit, layout)?;
+    let id = match &edit {
+        Edit::AddState { state, .. } => state.id.as_str().to_string(),
+        _ => String::new(),
+    };
+    Ok(LibraryInserted { path: format!("{parent}/{id}"), edit, scope }.into())
 }
 
-fn apply_edit(server: &Arc<Server>, machine_id: &str, caller: &Caller, edit: Edit, layout: Option<bool>) -> CmdResult {
+fn apply_edit(
+    server: &Arc<Server>,
+    machine_id: &str,
+    caller: &Caller,
+    edit: Edit,
+    layout: Option<bool>,
+) -> Result<EditApplied, CommandError> {
     let e = entry(server, machine_id)?;
     let applied = edit_entry(server, &e, edit, &caller.name, layout == Some(true))?;
-    Ok(json!({"edit": applied.edit, "scope": applied.scope}))
+    Ok(EditApplied { edit: applied.edit, scope: applied.scope })
 }
 
 /// Applies an edit to an open machine as a client's edit is: checked against the running execution, kept

@@ -7,7 +7,6 @@ use crate::protocol::{Caller, CmdResult};
 use crate::protocol::{CommandError, Dialog, Event};
 use crate::sync::lock;
 use rafcon_engine::{DialogAnswer, DialogReply, DialogRequest, Dialogs};
-use serde_json::json;
 use std::collections::HashMap;
 use std::sync::{Mutex, Weak};
 
@@ -91,5 +90,5 @@ pub fn answer(
     };
     reply.answer(DialogAnswer { option: option.map(|o| o as usize), text, checked: checked.unwrap_or_default() });
     closed(server, &machine_id, id, "answered", Some(&caller.name));
-    Ok(json!({}))
+    Ok(crate::protocol::Done {}.into())
 }

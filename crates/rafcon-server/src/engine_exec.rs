@@ -3,7 +3,8 @@
 
 use crate::Server;
 use crate::protocol::{
-    self, BreakpointView, Command, CommandError, ErrorCode, Event, HistoryItem, OutcomeRef, value_json,
+    self, BreakpointView, Command, CommandError, Done, ErrorCode, Event, GlobalVariables, History, HistoryItem,
+    OutcomeRef, RunList, RunStartedReply, RunSummary,
 };
 use crate::protocol::{Caller, CmdResult};
 use crate::server::Execution;
@@ -13,7 +14,6 @@ use rafcon_engine::{
     SetOptions, StartOptions,
 };
 use rafcon_model::{Edit, LookupError, StateLookup, StatePath, Value};
-use serde_json::{Value as J, json};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, Weak};
 
@@ -79,8 +79,8 @@ impl EngineExecution {
             return;
         }
         *s = Some(Arc::downgrade(server));
-        let initial: Vec<(String, J)> = self.gvm.snapshot().into_iter().map(|(k, v)| (k, value_json(&v))).collect();
-        server.hub.update(|w| w.global_variables = initial.into_iter().collect());
+        let initial = protocol::values(self.gvm.snapshot());
+        server.hub.update(|w| w.global_variables = initial);
         let mut sub = self.gvm.changes().subscribe(self.gvm.changes().next_seq());
         let weak = Arc::downgrade(server);
         let gvm = self.gvm.clone();
@@ -199,7 +199,7 @@ impl EngineExecution {
         Err(CommandError {
             code: ErrorCode::InvalidMachine,
             message: format!("the machine has {} error(s): {}", errors.len(), errors[0].message),
-            details: serde_json::to_value(&errors).ok(),
+            details: Some(errors),
         })
     }
 
@@ -264,10 +264,9 @@ fn control(e: ControlError) -> CommandError {
 
 /// A `global_variable` event for a variable set to `value`.
 fn publish_global_variable(server: &Server, name: String, value: Value) {
-    let json = value_json(&value);
-    let event = Event::GlobalVariable { name: name.clone(), value: Some(value), deleted: false };
+    let event = Event::GlobalVariable { name: name.clone(), value: Some(value.clone()), deleted: false };
     server.hub.publish(event, |w| {
-        w.global_variables.insert(name, json);
+        w.global_variables.insert(name, value);
     });
 }
 
@@ -286,7 +285,7 @@ impl EngineExecution {
         // RAFCON's start on a running machine resumes it (spec 5.10).
         if let Some(engine) = self.existing(machine_id).filter(|e| e.mode().is_running()) {
             engine.resume().map_err(control)?;
-            return Ok(json!({"run_id": null, "resumed": true}));
+            return Ok(RunStartedReply { run_id: None, resumed: Some(true) }.into());
         }
         self.check_startable(server, machine_id)?;
         let engine = self.engine(server, machine_id)?;
@@ -295,14 +294,14 @@ impl EngineExecution {
             .control
             .run(move || engine.start(StartOptions { start_from, ..StartOptions::default() }))?
             .map_err(control)?;
-        Ok(json!({"run_id": protocol::run_id(run)}))
+        Ok(RunStartedReply { run_id: Some(protocol::run_id(run)), resumed: None }.into())
     }
 
     /// Pause, resume, stop or step back a machine whose engine exists.
     fn control(&self, machine_id: &str, f: impl FnOnce(&Engine) -> Result<(), ControlError>) -> CmdResult {
         let engine = self.existing(machine_id).ok_or_else(not_running)?;
         f(&engine).map_err(control)?;
-        Ok(json!({}))
+        Ok(Done {}.into())
     }
 
     /// A step or run command (`path`: the `path` field of `run_to`, `run_only` and `run_selected`, which
@@ -322,7 +321,7 @@ impl EngineExecution {
             None => None,
         };
         let run = self.control.run(move || f(&engine, path))?.map_err(control)?;
-        Ok(json!({"run_id": run.map(protocol::run_id)}))
+        Ok(RunStartedReply { run_id: run.map(protocol::run_id), resumed: None }.into())
     }
 
     fn start_from_history(
@@ -350,7 +349,7 @@ impl EngineExecution {
         replay.hold = true;
         let opts = StartOptions { start_from: Some(path), replay: Some(replay), ..StartOptions::default() };
         let run = self.control.run(move || engine.start(opts))?.map_err(control)?;
-        Ok(json!({"run_id": protocol::run_id(run)}))
+        Ok(RunStartedReply { run_id: Some(protocol::run_id(run)), resumed: None }.into())
     }
 
     /// Adds, removes or enables a breakpoint and announces the machine's breakpoints.
@@ -371,24 +370,23 @@ impl EngineExecution {
                 m.breakpoints = list;
             }
         });
-        Ok(json!({}))
+        Ok(Done {}.into())
     }
 
     fn list_runs(&self, server: &Server, machine_id: &str) -> CmdResult {
-        let runs: Vec<J> = self
+        let runs = self
             .existing(machine_id)
             .and_then(|e| e.history())
             .map(|h| {
                 let records = h.records();
                 let started = records.first().map(|r| r.time);
-                let finished =
-                    records.last().filter(|r| matches!(r.kind, RecordKind::Return(..))).map(|r| r.time);
+                let finished = records.last().filter(|r| matches!(r.kind, RecordKind::Return(..))).map(|r| r.time);
                 let outcome = records.last().and_then(Record::outcome).map(|o| OutcomeRef::from(&o));
-                let run = current_run(server, machine_id);
-                vec![json!({"run_id": run, "started": started, "finished": finished, "outcome": outcome, "items": records.len()})]
+                let run_id = current_run(server, machine_id);
+                vec![RunSummary { run_id, started, finished, outcome, items: records.len() }]
             })
             .unwrap_or_default();
-        Ok(json!({"runs": runs}))
+        Ok(RunList { runs }.into())
     }
 
     fn get_history(&self, server: &Server, machine_id: &str, run_id: Option<String>) -> CmdResult {
@@ -401,7 +399,7 @@ impl EngineExecution {
             )));
         }
         let records = self.existing(machine_id).and_then(|e| e.history()).map(|h| h.records()).unwrap_or_default();
-        Ok(json!({"items": records.iter().map(HistoryItem::from).collect::<Vec<_>>()}))
+        Ok(History { items: records.iter().map(HistoryItem::from).collect() }.into())
     }
 }
 
@@ -415,19 +413,19 @@ impl Execution for EngineExecution {
         match cmd {
             Command::ListGlobalVariables {} => {
                 self.attach(server);
-                Ok(json!({"global_variables": protocol::values(self.gvm.snapshot())}))
+                Ok(GlobalVariables { global_variables: protocol::values(self.gvm.snapshot()) }.into())
             }
             Command::SetGlobalVariable { name, value } => {
                 self.attach(server);
                 self.gvm
                     .set_variable(&name, value.unwrap_or(Value::None), SetOptions::default())
                     .map_err(|e| CommandError::new(ErrorCode::GvmError, e.to_string()))?;
-                Ok(json!({}))
+                Ok(Done {}.into())
             }
             Command::DeleteGlobalVariable { name } => {
                 self.attach(server);
                 self.gvm.delete_variable(&name).map_err(|e| CommandError::new(ErrorCode::GvmError, e.to_string()))?;
-                Ok(json!({}))
+                Ok(Done {}.into())
             }
             Command::AnswerDialog { dialog_id, option, text, checked } => {
                 crate::dialogs::answer(server, caller, dialog_id, option, text, checked)

@@ -3,6 +3,7 @@
 use crate::Server;
 use crate::auth::Role;
 use crate::commands::{self, Caller};
+use crate::protocol::{Reply, ServerMessage};
 use axum::Router;
 use axum::extract::ws::WebSocketUpgrade;
 use axum::extract::{Query, State};
@@ -99,11 +100,8 @@ async fn command(
     };
     let id = msg.get("id").cloned().unwrap_or(serde_json::Value::Null);
     let caller = Caller { role, name: "http".into() };
-    let reply = match commands::handle(&server, &caller, msg).await {
-        Ok(r) => serde_json::json!({"type": "reply", "id": id, "ok": true, "result": r}),
-        Err(e) => serde_json::json!({"type": "reply", "id": id, "ok": false, "error": e.to_json()}),
-    };
-    axum::Json(reply).into_response()
+    let reply = Reply::new(id, commands::handle(&server, &caller, msg).await);
+    axum::Json(ServerMessage::Reply(reply)).into_response()
 }
 
 async fn api_unknown(

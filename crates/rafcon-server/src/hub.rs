@@ -2,7 +2,9 @@
 //! bounded ring for replay; the same lock keeps the *view* a snapshot is made from, so that a snapshot and
 //! the events after its sequence number fit together exactly. Publishing never waits for a client.
 
-use crate::protocol::{BreakpointView, Dialog, ExecutionView, Machine, ModelText};
+use crate::protocol::{
+    BreakpointView, Dialog, Event, ExecutionView, LibraryRef, Machine, ModelText, ServerMessage, Snapshot, Values,
+};
 use axum::extract::ws::Utf8Bytes;
 use rafcon_model::StateMachine;
 use serde::Serialize;
@@ -81,8 +83,8 @@ impl MachineView {
 #[derive(Clone, Debug, Default)]
 pub struct World {
     pub machines: BTreeMap<String, MachineView>,
-    pub global_variables: BTreeMap<String, serde_json::Value>,
-    pub libraries: Vec<serde_json::Value>,
+    pub global_variables: Values,
+    pub libraries: Vec<LibraryRef>,
     /// The dialogs waiting for an answer, by id (`dialog` events).
     pub dialogs: BTreeMap<u64, Dialog>,
 }
@@ -134,10 +136,10 @@ impl Hub {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Emits an event (an [`Event`]; tests publish JSON objects of their own) and changes the view in one
-    /// step. The event gets `seq`.
-    pub fn publish(&self, event: impl Serialize, update: impl FnOnce(&mut World)) -> u64 {
-        let body = to_text(&event);
+    /// Emits an event and changes the view in one step. The event gets `seq`; its message is
+    /// [`ServerMessage::Event`], written around the event's text made before the lock is taken.
+    pub fn publish(&self, event: impl std::borrow::Borrow<Event>, update: impl FnOnce(&mut World)) -> u64 {
+        let body = to_text(event.borrow());
         let seq = {
             let mut inner = self.lock();
             update(&mut inner.world);
@@ -199,16 +201,16 @@ impl Hub {
     /// A snapshot message and the sequence number of the last event it contains.
     pub fn snapshot_with_seq(&self, resync: bool) -> (u64, Utf8Bytes) {
         let (seq, world) = self.view();
-        let machines: Vec<String> = world.machines.values().map(|m| to_text(&m.to_protocol())).collect();
-        let text = format!(
-            "{{\"type\":\"snapshot\",\"seq\":{seq},\"resync\":{resync},\"instance\":\"{}\",\"machines\":[{}],\"global_variables\":{},\"libraries\":{},\"dialogs\":{}}}",
-            self.instance,
-            machines.join(","),
-            to_text(&world.global_variables),
-            to_text(&world.libraries),
-            to_text(&world.dialogs.values().collect::<Vec<_>>()),
-        );
-        (seq, Utf8Bytes::from(text))
+        let snapshot = Snapshot {
+            seq,
+            resync,
+            instance: self.instance.clone(),
+            machines: world.machines.values().map(MachineView::to_protocol).collect(),
+            global_variables: world.global_variables,
+            libraries: world.libraries,
+            dialogs: world.dialogs.into_values().collect(),
+        };
+        (seq, Utf8Bytes::from(to_text(&ServerMessage::Snapshot(snapshot))))
     }
 }
 
@@ -220,13 +222,25 @@ pub fn to_text<T: Serialize + ?Sized>(v: &T) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use serde_json::json;
+    use rafcon_model::Value;
+
+    fn log(message: &str) -> Event {
+        Event::Log {
+            machine_id: "m1".into(),
+            path: None,
+            level: "INFO".into(),
+            logger: "test".into(),
+            message: message.into(),
+            time: Some(1.5),
+            skipped: None,
+        }
+    }
 
     #[test]
     fn events_are_numbered_and_replayed_after_a_sequence_number() {
         let hub = Hub::new();
         for i in 0..5 {
-            hub.publish(json!({"kind": "log", "message": i}), |_| {});
+            hub.publish(log(&i.to_string()), |_| {});
         }
         let Since::Events(ev) = hub.since(2) else { panic!("lagged") };
         assert_eq!(ev.len(), 3);
@@ -237,10 +251,19 @@ mod tests {
     }
 
     #[test]
+    fn an_events_text_is_its_server_message() {
+        let hub = Hub::new();
+        hub.publish(log("hello"), |_| {});
+        let Since::Events(ev) = hub.since(0) else { panic!("lagged") };
+        let typed = ServerMessage::Event { seq: 1, event: log("hello") };
+        assert_eq!(ev[0].as_str(), serde_json::to_string(&typed).unwrap());
+    }
+
+    #[test]
     fn a_client_too_far_behind_is_told_it_lagged() {
         let hub = Hub::new();
         for _ in 0..RING_CAPACITY + 10 {
-            hub.publish(json!({"kind": "log"}), |_| {});
+            hub.publish(log(""), |_| {});
         }
         assert!(matches!(hub.since(3), Since::Lagged));
         assert!(matches!(hub.since(20), Since::Events(_)));
@@ -249,10 +272,12 @@ mod tests {
     #[test]
     fn the_snapshot_carries_the_view_at_its_sequence_number() {
         let hub = Hub::new();
-        hub.publish(json!({"kind": "global_variable", "name": "x", "value": 1}), |w| {
-            w.global_variables.insert("x".into(), json!(1));
+        let event = Event::GlobalVariable { name: "x".into(), value: Some(Value::Int(1)), deleted: false };
+        hub.publish(event, |w| {
+            w.global_variables.insert("x".into(), Value::Int(1));
         });
         let snap: serde_json::Value = serde_json::from_str(hub.snapshot(false).as_str()).unwrap();
+        assert_eq!(snap["type"], "snapshot");
         assert_eq!(snap["seq"], 1);
         assert_eq!(snap["global_variables"]["x"], 1);
         assert_eq!(snap["resync"], false);

@@ -4,7 +4,7 @@
 
 use crate::auth::Tokens;
 use crate::problems::{self, Due, Problems};
-use crate::protocol::{Caller, CmdResult, Command, CommandError, ErrorCode, Event};
+use crate::protocol::{Caller, CmdResult, Command, CommandError, ErrorCode, Event, LibraryRef};
 use crate::sync::lock;
 use crate::{files, hub, machines};
 use rafcon_format::{Loader, SaveOptions};
@@ -52,13 +52,13 @@ impl Server {
 
     /// The libraries under the library roots, for the library manager (those a link leads out to are left
     /// out: they cannot be loaded through the server).
-    pub fn library_list(&self) -> Vec<serde_json::Value> {
+    pub fn library_list(&self) -> Vec<LibraryRef> {
         self.loader
             .libraries()
             .libraries()
             .into_iter()
             .filter(|l| std::fs::canonicalize(&l.folder).is_ok_and(|f| files::inside(&self.roots, &f)))
-            .map(|l| serde_json::json!({"library_path": l.library_path, "library_name": l.library_name}))
+            .map(|l| LibraryRef { library_path: l.library_path, library_name: l.library_name })
             .collect()
     }
 
@@ -97,7 +97,7 @@ impl Server {
             None => Err(CommandError {
                 code: ErrorCode::LoadFailed,
                 message: format!("library {library_path}/{library_name} could not be loaded"),
-                details: serde_json::to_value(&loaded.diagnostics).ok(),
+                details: Some(loaded.diagnostics.clone()),
             }),
         }
     }

@@ -6,10 +6,11 @@ use crate::Server;
 use crate::auth::Role;
 use crate::commands::{self, Caller};
 use crate::hub::Since;
-use crate::protocol::{Command, CommandError, CommandName, ErrorCode};
+use crate::hub::to_text;
+use crate::protocol::{CmdResult, Command, CommandError, CommandName, ErrorCode, Reply, ServerMessage, Welcome};
 use axum::extract::ws::{Message, Utf8Bytes, WebSocket};
 use futures_util::{SinkExt, StreamExt};
-use serde_json::{Value as J, json};
+use serde_json::Value as J;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -18,12 +19,8 @@ pub const MAX_COMMAND_BYTES: usize = 16 * 1024 * 1024;
 /// The protocol version of docs/protocol.md.
 pub const PROTOCOL: u64 = 1;
 
-fn reply(id: &J, result: Result<J, CommandError>) -> Utf8Bytes {
-    let msg = match result {
-        Ok(r) => json!({"type": "reply", "id": id, "ok": true, "result": r}),
-        Err(e) => json!({"type": "reply", "id": id, "ok": false, "error": e.to_json()}),
-    };
-    Utf8Bytes::from(serde_json::to_string(&msg).unwrap_or_default())
+fn reply(id: &J, result: CmdResult) -> Utf8Bytes {
+    Utf8Bytes::from(to_text(&ServerMessage::Reply(Reply::new(id.clone(), result))))
 }
 
 /// Parses one client message: the JSON object and its `id`, or an error reply.
@@ -65,7 +62,7 @@ async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64) -> Result<u64, axum
         }
         // A cursor is never ahead of the hub; treated as lagging if it were.
         Since::Lagged | Since::Ahead => {
-            let lagged = format!("{{\"type\":\"lagged\",\"seq\":{cursor}}}");
+            let lagged = to_text(&ServerMessage::Lagged { seq: cursor });
             tx.feed(Message::Text(Utf8Bytes::from(lagged))).await?;
             let (seq, snap) = server.hub.snapshot_with_seq(true);
             tx.send(Message::Text(snap)).await?;
@@ -130,9 +127,14 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
     let session = format!("s{}", fastrand::u64(..));
     let r = reply(
         &id,
-        Ok(
-            json!({"protocol": PROTOCOL, "role": role.name(), "server": concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")), "session": session, "instance": server.hub.instance()}),
-        ),
+        Ok(Welcome {
+            protocol: PROTOCOL,
+            role: role.name().to_string(),
+            server: concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")).to_string(),
+            session,
+            instance: server.hub.instance().to_string(),
+        }
+        .into()),
     );
     if tx.send(Message::Text(r)).await.is_err() {
         return;

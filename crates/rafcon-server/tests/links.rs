@@ -22,7 +22,7 @@ async fn a_stalled_client_does_not_slow_publishing_and_resynchronises() {
     let n = rafcon_server::hub::RING_CAPACITY + 20_000;
     let t = Instant::now();
     for i in 0..n {
-        s.server.hub.publish(json!({"kind": "log", "message": i, "pad": payload}), |_| {});
+        s.server.hub.publish(log_event(&format!("{i} {payload}")), |_| {});
     }
     let took = t.elapsed();
     assert!(took < Duration::from_secs(20), "publishing never waits for clients ({took:?})");

@@ -100,7 +100,7 @@ async fn fifty_clients(execution: rafcon_server::engine_exec::EngineExecution) {
     eprintln!("with {with:.3} s (phase {:?}), {} events", t1.elapsed(), to - from);
     until.store(to, std::sync::atomic::Ordering::Release);
     // Wake listeners that already saw `to` by a last event.
-    s.server.hub.publish(json!({"kind": "log", "message": "end of test"}), |_| {});
+    s.server.hub.publish(log_event("end of test"), |_| {});
     let t2 = std::time::Instant::now();
     for l in listeners {
         let (first, last, count) = tokio::time::timeout(Duration::from_secs(600), l).await.unwrap().unwrap();

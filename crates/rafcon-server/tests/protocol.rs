@@ -151,7 +151,7 @@ async fn a_client_that_reconnects_gets_exactly_the_events_it_missed() {
 async fn a_client_away_too_long_gets_a_flagged_snapshot() {
     let s = server(vec![testdata("rafcon_saved/counting_loop")], vec![]).await;
     for i in 0..(rafcon_server::hub::RING_CAPACITY + 5) {
-        s.server.hub.publish(json!({"kind": "log", "message": i}), |_| {});
+        s.server.hub.publish(log_event(&i.to_string()), |_| {});
     }
     let mut c = Client::connect(s.addr, VIEWER).await;
     c.request(json!({"cmd": "hello", "protocol": 1, "last_seq": 2})).await;

@@ -38,7 +38,7 @@ export function executionOrder(s: State): string[] {
   let start: string | null = null;
   for (const t of Object.values(s.kind.transitions)) {
     if (t.from_state === null) start = t.to_state;
-    else if (t.to_state !== s.id) {
+    else if (t.to_state !== null && t.to_state !== s.id) {
       const l = next.get(t.from_state) ?? [];
       l.push(t.to_state);
       next.set(t.from_state, l);
@@ -69,7 +69,7 @@ export function layoutTree(s: State, path: string = s.id): LayoutTree {
   const edges: [number, number][] = [];
   const edgeInfo: { id: number; outcome: number }[] = [];
   for (const t of Object.values(s.kind.transitions)) {
-    if (t.from_state === null || t.to_state === s.id || t.from_outcome === null) continue;
+    if (t.from_state === null || t.to_state === null || t.to_state === s.id || t.from_outcome === null) continue;
     const a = index.get(t.from_state);
     const b = index.get(t.to_state);
     if (a !== undefined && b !== undefined && a !== b) {

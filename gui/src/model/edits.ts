@@ -1,7 +1,7 @@
 // Builds protocol EDITs (docs/protocol.md section 6) from GUI gestures: new states, moves, resizes, connections, clipboard.
 import { borderWidth, childPath, defaultChildRect, portSide, snapPort, type LNode, type LPort } from './layout';
 import { patchMeta, type MetaPatch, type Pt } from './meta';
-import { DECIDER_ID, isContainer, type ContainerType, type DataFlow, type Edit, type Json, type JsonObject, type State, type Transition } from './types';
+import { DECIDER_ID, isContainer, type ContainerType, type DataFlow, type Edit, type JsonObject, type State, type Transition } from './types';
 
 export const DEFAULT_SCRIPT = `
 def execute(self, inputs, outputs, gvm):
@@ -134,7 +134,7 @@ export function addStateEdit(container: LNode, type: 'execution' | ContainerType
   const { rel, size } = placeNewChild(container, at);
   const label = type === 'execution' ? 'Execution' : type === 'hierarchy' ? 'Hierarchy' : type === 'barrier_concurrency' ? 'Barrier' : 'Preemptive';
   const st = newState(type, id, name ?? `${label} ${id}`, rel, size);
-  return { op: 'add_state', parent: container.path, state: st as unknown as Json, index: container.children.length };
+  return { op: 'add_state', parent: container.path, state: st, index: container.children.length };
 }
 
 /** The layout patch that fixes a state's displayed position and size (so defaults become stored values). */
@@ -210,7 +210,7 @@ export function resizeEdit(n: LNode, rel: Pt, size: Pt): Edit {
   if (dx || dy)
     for (const c of n.children)
       edits.push({ op: 'set_meta', path: c.path, meta: patchMeta(c.state.meta, { relPos: { x: c.rel.x - dx, y: c.rel.y - dy }, size: { x: c.w, y: c.h } }) });
-  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
+  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits };
 }
 
 /** Moving a port along the border: the point is snapped onto the port track; the side follows the point. */
@@ -269,9 +269,10 @@ export function connectEdit(a: LPort, b: LPort): ConnectResult {
       op: 'add_data_flow',
       container: owner.path,
       from_state: na === owner ? owner.id : na.id,
-      from_key: a.id,
+      // data ports have ids (only incomes and outcomes of the layout have none)
+      from_key: a.id!,
       to_state: nb === owner ? owner.id : nb.id,
-      to_key: b.id,
+      to_key: b.id!,
     },
   };
 }
@@ -290,7 +291,7 @@ export function copySelection(parent: State | null, states: State[]): Clip {
   const data_flows: DataFlow[] = [];
   if (parent && isContainer(parent)) {
     for (const t of Object.values(parent.kind.transitions))
-      if (t.from_state && ids.has(t.from_state) && ids.has(t.to_state)) transitions.push(t);
+      if (t.from_state && t.to_state && ids.has(t.from_state) && ids.has(t.to_state)) transitions.push(t);
     for (const f of Object.values(parent.kind.data_flows)) if (ids.has(f.from_state) && ids.has(f.to_state)) data_flows.push(f);
   }
   return { states: JSON.parse(JSON.stringify(states)), transitions, data_flows };
@@ -347,13 +348,13 @@ export function pasteEdits(target: LNode, clip: Clip, at: Pt | null = null): Edi
       copy.meta = patchMeta(copy.meta, { relPos: { x, y } });
     }
     if (isContainer(copy)) renameInner(copy, s.id, id);
-    edits.push({ op: 'add_state', parent: target.path, state: copy as unknown as Json, index: idx++ });
+    edits.push({ op: 'add_state', parent: target.path, state: copy, index: idx++ });
   }
   for (const t of clip.transitions)
-    edits.push({ op: 'add_transition', container: target.path, from_state: idMap.get(t.from_state!)!, from_outcome: t.from_outcome, to_state: idMap.get(t.to_state)!, to_outcome: t.to_outcome });
+    edits.push({ op: 'add_transition', container: target.path, from_state: idMap.get(t.from_state!)!, from_outcome: t.from_outcome, to_state: idMap.get(t.to_state!)!, to_outcome: t.to_outcome });
   for (const f of clip.data_flows)
     edits.push({ op: 'add_data_flow', container: target.path, from_state: idMap.get(f.from_state)!, from_key: f.from_key, to_state: idMap.get(f.to_state)!, to_key: f.to_key });
-  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
+  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits };
 }
 
 /** A container's own transitions/data flows name it by id; keep them consistent when its id changes. */
@@ -372,7 +373,7 @@ export function removeEdits(sel: { states: LNode[]; conns: { owner: LNode; kind:
     edits.push(c.kind === 'transition' ? { op: 'remove_transition', container: c.owner.path, id: c.id } : { op: 'remove_data_flow', container: c.owner.path, id: c.id });
   for (const n of sel.states) if (n.parent) edits.push({ op: 'remove_state', path: n.path });
   if (!edits.length) return null;
-  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
+  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits };
 }
 
 /** Smallest non-negative id not used by the given ports (RAFCON's rule for new port ids). */
@@ -420,7 +421,7 @@ export function groupEdit(parent: LNode, nodes: LNode[], newId?: string): Edit {
     const y = Math.max(gbw, Math.min(gh - gbw - n.h, n.rel.y - y0));
     edits.push({ op: 'set_meta', path: `${parent.path}/${id}/${n.id}`, meta: patchMeta(n.state.meta, { relPos: { x, y }, size: { x: n.w, y: n.h } }) });
   }
-  return { op: 'batch', edits: edits as unknown as Json };
+  return { op: 'batch', edits: edits };
 }
 
 /** Ungroup: the children move into the parent, keeping their size; their rel_pos is shifted by the state's rel_pos. */
@@ -429,7 +430,7 @@ export function ungroupEdit(n: LNode): Edit {
   const edits: Edit[] = [{ op: 'ungroup', path: n.path }];
   for (const c of n.children)
     edits.push({ op: 'set_meta', path: `${p.path}/${c.id}`, meta: patchMeta(c.state.meta, { relPos: { x: c.rel.x + n.rel.x, y: c.rel.y + n.rel.y }, size: { x: c.w, y: c.h } }) });
-  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits as unknown as Json };
+  return edits.length === 1 ? edits[0] : { op: 'batch', edits: edits };
 }
 
 /**

@@ -372,7 +372,7 @@ function buildConns(c: LNode, opts: LayoutOptions, all: LConn[]) {
   };
   for (const t of Object.values(s.kind.transitions)) {
     const from = t.from_state === null ? c.portByKey.get('income') : byId.get(t.from_state)?.portByKey.get(`outcome${t.from_outcome}`);
-    const to = t.to_state === s.id && t.to_outcome !== null ? c.portByKey.get(`outcome${t.to_outcome}`) : byId.get(t.to_state)?.portByKey.get('income');
+    const to = t.to_state === s.id && t.to_outcome !== null ? c.portByKey.get(`outcome${t.to_outcome}`) : byId.get(t.to_state ?? '')?.portByKey.get('income');
     mk('transition', t.id, from, to, from && from.kind === 'outcome' ? from.name : null);
   }
   for (const f of Object.values(s.kind.data_flows)) {

@@ -32,7 +32,8 @@ function obj(v: Json | undefined): JsonObject | null {
 }
 
 /** `meta[key].gui.editor_gaphas` or `meta.gui.editor_gaphas` (key null), or null. */
-export function gaphas(meta: JsonObject | null | undefined, key: string | null = null): JsonObject | null {
+export function gaphas(value: Json | undefined, key: string | null = null): JsonObject | null {
+  const meta = obj(value);
   if (!meta) return null;
   const base = key === null ? meta : obj(meta[key]);
   return obj(obj(obj(base)?.gui)?.editor_gaphas);
@@ -47,7 +48,8 @@ export interface StateLayoutMeta {
   showContent: boolean;
 }
 
-export function readStateMeta(meta: JsonObject | null | undefined): StateLayoutMeta {
+export function readStateMeta(value: Json | undefined): StateLayoutMeta {
+  const meta = obj(value);
   const g = gaphas(meta);
   const name = obj(g?.name);
   let background: [number, number, number] | null = null;
@@ -68,12 +70,12 @@ export function readStateMeta(meta: JsonObject | null | undefined): StateLayoutM
 }
 
 /** Port centre `rel_pos` of an element entry (`income`, `outcome0`, `input_data_port3`, …). */
-export function readElementPos(meta: JsonObject | null | undefined, key: string): Pt | null {
+export function readElementPos(meta: Json | undefined, key: string): Pt | null {
   return decodePt(gaphas(meta, key)?.rel_pos);
 }
 
 /** Waypoints of `transition<ID>` / `data_flow<ID>`; `{}` or anything invalid means none. */
-export function readWaypoints(meta: JsonObject | null | undefined, key: string): Pt[] {
+export function readWaypoints(meta: Json | undefined, key: string): Pt[] {
   const w = gaphas(meta, key)?.waypoints;
   if (!Array.isArray(w)) return [];
   const out: Pt[] = [];
@@ -116,8 +118,8 @@ export interface MetaPatch {
 }
 
 /** Applies a patch to a copy of `meta`, keeping everything it does not touch (rafcon-gui-layout.md 5.5). */
-export function patchMeta(meta: JsonObject | null | undefined, patch: MetaPatch): JsonObject {
-  const m: JsonObject = cloneJson(meta ?? {}) ?? {};
+export function patchMeta(meta: Json | undefined, patch: MetaPatch): JsonObject {
+  const m: JsonObject = cloneJson(obj(meta) ?? {}) ?? {};
   const g = gaphasMut(m);
   if (patch.relPos) g.rel_pos = tuple(patch.relPos.x, patch.relPos.y);
   if (patch.size) g.size = tuple(patch.size.x, patch.size.y);

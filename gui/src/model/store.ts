@@ -4,7 +4,8 @@ import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, rep
 import { patchMeta, type MetaPatch } from './meta';
 import { replayAt, type Replay, type Shown } from './replay';
 import type { Camera } from './view';
-import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type Problem, type ServerEvent, type Snapshot, type State } from './types';
+import type { CommandFields, CommandName, CommandResults } from '../net/client';
+import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type OperatorDialog, type Problem, type ServerEvent, type ServerMessage, type Snapshot, type State } from './types';
 
 export interface RunItem {
   seq: number;
@@ -115,7 +116,8 @@ export interface ViewModes {
   onlySelectedDataFlows: boolean;
 }
 
-export type Sender = (cmd: string, fields?: Record<string, unknown>) => Promise<any>;
+/** Sends a command to the server; resolves with its result (rejects with the error reply). */
+export type Sender = <C extends CommandName>(cmd: C, fields: CommandFields<C>) => Promise<CommandResults[C]>;
 
 const MAX_LOG = 5000;
 
@@ -134,7 +136,7 @@ export class Store {
   globals: Record<string, Json> = {};
   libraries: LibraryRef[] = [];
   /** questions of running states waiting for an answer, oldest first */
-  questions: import('./types').OperatorDialog[] = [];
+  questions: OperatorDialog[] = [];
   logs: LogLine[] = [];
   toasts: Toast[] = [];
   preview: Map<string, MetaPatch> | null = null;
@@ -187,9 +189,9 @@ export class Store {
 
   // ---------------------------------------------------------------- server messages
 
-  handleMessage(msg: any) {
-    if (msg.type === 'snapshot') this.applySnapshot(msg as Snapshot);
-    else if (msg.type === 'event') this.applyEvent(msg.event as ServerEvent, msg.seq);
+  handleMessage(msg: Exclude<ServerMessage, { type: 'reply' }>) {
+    if (msg.type === 'snapshot') this.applySnapshot(msg);
+    else if (msg.type === 'event') this.applyEvent(msg.event, msg.seq);
     else if (msg.type === 'lagged') this.toast('info', 'the link lagged behind; resynchronising');
     this.changedSoon();
   }
@@ -208,20 +210,20 @@ export class Store {
       dirty: info.dirty,
       model: info.model,
       execution: { ...info.execution },
-      breakpoints: info.breakpoints ?? [],
-      undo: info.undo ?? [],
-      redo: info.redo ?? [],
-      undoBy: (info.undo ?? []).map(() => null),
-      redoBy: (info.redo ?? []).map(() => null),
-      problems: info.problems ?? [],
-      active: new Set(info.execution?.active_states ?? []),
+      breakpoints: info.breakpoints,
+      undo: info.undo,
+      redo: info.redo,
+      undoBy: info.undo.map(() => null),
+      redoBy: info.redo.map(() => null),
+      problems: info.problems,
+      active: new Set(info.execution.active_states),
       waiting: new Set(),
       // where execution holds (protocol.md: execution.held = {path, breakpoint} or null)
-      held: (info.execution as any)?.held?.path ?? null,
-      heldAtBreakpoint: !!(info.execution as any)?.held?.breakpoint,
+      held: info.execution.held?.path ?? null,
+      heldAtBreakpoint: !!info.execution.held?.breakpoint,
       values: prev?.values ?? new Map(),
       runs: prev?.runs ?? [],
-      mods: prev?.mods ?? (info.undo ?? []).map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),
+      mods: prev?.mods ?? info.undo.map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),
       auto: null,
       autoWins: false,
       autoDone: false,
@@ -238,9 +240,9 @@ export class Store {
     this.machines = next;
     this.order = s.machines.map((m) => m.machine_id);
     if (!this.current || !next.has(this.current)) this.current = this.order[0] ?? null;
-    this.globals = { ...(s.global_variables ?? {}) };
-    this.libraries = s.libraries ?? [];
-    this.questions = [...(s.dialogs ?? [])];
+    this.globals = { ...s.global_variables };
+    this.libraries = s.libraries;
+    this.questions = [...s.dialogs];
     this.pruneSelection();
     for (const m of next.values()) this.checkAutoLayout(m);
   }
@@ -249,12 +251,12 @@ export class Store {
     this.lastSeq = seq;
     if (e.kind === 'global_variable') {
       if (e.deleted) delete this.globals[e.name];
-      else this.globals[e.name] = e.value;
+      else this.globals[e.name] = e.value ?? null;
       this.globals = { ...this.globals };
       return;
     }
     if (e.kind === 'machine_opened') {
-      const m = this.machineFrom(e.machine as MachineInfo, this.machines.get(e.machine.machine_id));
+      const m = this.machineFrom(e.machine, this.machines.get(e.machine.machine_id));
       this.machines.set(m.id, m);
       if (!this.order.includes(m.id)) this.order.push(m.id);
       this.current = m.id;
@@ -269,11 +271,7 @@ export class Store {
       this.questions = this.questions.filter((q) => q.id !== e.id);
       return;
     }
-    if (e.kind === 'libraries') {
-      this.libraries = e.libraries ?? [];
-      return;
-    }
-    const m = e.machine_id ? this.machines.get(e.machine_id) : undefined;
+    const m = this.machines.get(e.machine_id);
     if (!m) return;
     switch (e.kind) {
       case 'machine_closed':
@@ -287,7 +285,7 @@ export class Store {
         break;
       case 'saved':
         m.dirty = false;
-        if (e.path) m.path = e.path;
+        m.path = e.path;
         break;
       case 'execution_mode':
         m.execution = { ...m.execution, mode: e.mode, mode_number: e.mode_number };
@@ -301,7 +299,7 @@ export class Store {
         m.execution = { ...m.execution, run_id: e.run_id };
         for (const v of m.values.values()) delete v.outcome;
         clearStatus(m);
-        m.runs = [...m.runs, { run_id: e.run_id, started: Date.now(), finished: null, outcome: null, items: [] }];
+        m.runs = [...m.runs, { run_id: e.run_id ?? `run${m.runs.length + 1}`, started: Date.now(), finished: null, outcome: null, items: [] }];
         break;
       }
       case 'run_finished': {
@@ -309,27 +307,27 @@ export class Store {
         const r = m.runs.find((x) => x.run_id === e.run_id);
         if (r) {
           r.finished = Date.now();
-          r.outcome = e.outcome ?? null;
+          r.outcome = e.outcome;
         }
         m.runs = [...m.runs];
         break;
       }
       case 'state_entered': {
-        setStatus(m, e.path, typeof e.status === 'number' ? e.status : 2);
+        setStatus(m, e.path, e.status ?? 2);
         if (m.held === e.path) m.held = null;
-        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), inputs: e.inputs ?? {} });
-        this.pushRunItem(m, { seq, type: 'call', path: e.path, name: e.name ?? e.path, data: e.inputs ?? null, time: Date.now() }, e.run_id);
+        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), inputs: e.inputs });
+        this.pushRunItem(m, { seq, type: 'call', path: e.path, name: e.name, data: e.inputs, time: Date.now() }, e.run_id ?? undefined);
         break;
       }
       case 'state_left': {
         setStatus(m, e.path, 4);
-        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), outputs: e.outputs ?? {}, outcome: e.outcome });
+        m.values.set(e.path, { ...(m.values.get(e.path) ?? {}), outputs: e.outputs, outcome: e.outcome });
         const st = stateAt(m.model.root, e.path);
-        this.pushRunItem(m, { seq, type: 'return', path: e.path, name: st?.name ?? e.path, data: e.outputs ?? null, outcome: e.outcome ?? null, time: Date.now() });
+        this.pushRunItem(m, { seq, type: 'return', path: e.path, name: st?.name ?? e.path, data: e.outputs, outcome: e.outcome, time: Date.now() });
         break;
       }
       case 'state_status':
-        if (typeof e.status === 'number') setStatus(m, e.path, e.status);
+        setStatus(m, e.path, e.status);
         break;
       case 'breakpoint_hit':
         m.held = e.path;
@@ -338,17 +336,17 @@ export class Store {
         break;
       case 'held':
         m.held = e.path;
-        m.heldAtBreakpoint = !!e.breakpoint;
+        m.heldAtBreakpoint = e.breakpoint;
         break;
       case 'breakpoints':
-        m.breakpoints = e.breakpoints ?? [];
+        m.breakpoints = e.breakpoints;
         break;
       case 'problems':
-        m.problems = e.problems ?? [];
+        m.problems = e.problems;
         break;
       case 'log':
         // appended in place (a copy per line costs too much while a machine logs a lot)
-        this.logs.push({ seq, machine_id: e.machine_id ?? null, path: e.path ?? null, level: e.level, logger: e.logger ?? '', message: e.message, time: e.time ?? null });
+        this.logs.push({ seq, machine_id: e.machine_id, path: e.path, level: e.level, logger: e.logger, message: e.message, time: e.time ?? null });
         if (this.logs.length > MAX_LOG + 500) this.logs.splice(0, this.logs.length - MAX_LOG);
         break;
     }
@@ -369,37 +367,34 @@ export class Store {
   }
 
   /** An `edit` event: replace the subtree at `scope` with the state it carries. */
-  applyEditEvent(m: MachineState, e: ServerEvent, seq: number) {
-    if (e.scope === null || e.scope === undefined) {
-      if (e.model_meta !== undefined) m.model = { ...m.model, meta: e.model_meta };
-      if (e.state && (e.state as State).id) m.model = { ...m.model, root: e.state as State };
+  applyEditEvent(m: MachineState, e: Extract<ServerEvent, { kind: 'edit' }>, seq: number) {
+    if (e.scope === null) {
+      m.model = { ...m.model, meta: e.model_meta };
+      if (e.state) m.model = { ...m.model, root: e.state };
     } else if (e.state) {
-      const st = e.state as State;
+      const st = e.state;
       if (e.scope === m.model.root.id || !e.scope.includes('/')) m.model = { ...m.model, root: st };
       else m.model = { ...m.model, root: replaceStateAt(m.model.root, e.scope, st) };
     }
-    if (typeof e.dirty === 'boolean') m.dirty = e.dirty;
-    if (Array.isArray(e.undo)) m.undo = e.undo;
-    else {
-      // a server that sends only undo_count/redo_count (and change: edit/undo/redo): keep the lists here
-      const d = e.description ?? 'edit';
-      if (e.change === 'undo') {
-        m.undo = m.undo.slice(0, -1);
-        m.redo = [...m.redo, d];
-      } else if (e.change === 'redo') {
-        m.redo = m.redo.slice(0, -1);
-        m.undo = [...m.undo, d];
-      } else {
-        m.undo = [...m.undo, d];
-        m.redo = [];
-      }
-      const fit = (l: string[], n: unknown) => (typeof n === 'number' ? (l.length > n ? l.slice(l.length - n) : [...Array(n - l.length).fill('(earlier edit)'), ...l]) : l);
-      m.undo = fit(m.undo, e.undo_count);
-      m.redo = fit(m.redo, e.redo_count);
+    m.dirty = e.dirty;
+    // the modification history follows from the events (docs/protocol.md, `edit`): the lists are kept here,
+    // their lengths are the server's undo_count and redo_count
+    const d = e.description;
+    if (e.change === 'undo') {
+      m.undo = m.undo.slice(0, -1);
+      m.redo = [...m.redo, d];
+    } else if (e.change === 'redo') {
+      m.redo = m.redo.slice(0, -1);
+      m.undo = [...m.undo, d];
+    } else {
+      m.undo = [...m.undo, d];
+      m.redo = [];
     }
-    if (Array.isArray(e.redo)) m.redo = e.redo;
+    const fit = (l: string[], n: number) => (l.length > n ? l.slice(l.length - n) : [...Array(n - l.length).fill('(earlier edit)'), ...l]);
+    m.undo = fit(m.undo, e.undo_count);
+    m.redo = fit(m.redo, e.redo_count);
     // who made each entry of the undo and redo lists (null: from before this client connected)
-    const by = typeof e.by === 'string' ? e.by : null;
+    const by = e.by;
     if (e.change === 'undo') m.redoBy = [...m.redoBy, m.undoBy.at(-1) ?? null];
     if (e.change === 'undo') m.undoBy = m.undoBy.slice(0, -1);
     else if (e.change === 'redo') {
@@ -415,7 +410,7 @@ export class Store {
       this.clearPreviewOnEdit = false;
       this.preview = null;
     }
-    m.mods = [...m.mods, { seq, description: e.description ?? e.edit?.op ?? 'edit', by: e.by ?? null, scope: e.scope ?? null }];
+    m.mods = [...m.mods, { seq, description: e.description, by: e.by, scope: e.scope }];
     m.modelVersion++;
     // an edit that changes no geometry (a rename, a script…) patches the layout instead of computing it anew
     const op = (e.edit as { op?: string } | undefined)?.op;
@@ -482,7 +477,7 @@ export class Store {
     m.storingAuto = batches.length > 1;
     void (async () => {
       let ok = true;
-      for (const b of batches) if (!(ok = await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b as unknown as Json }, onOpen))) break;
+      for (const b of batches) if (!(ok = await this.edit(m.id, b.length === 1 ? b[0] : { op: 'batch', edits: b }, onOpen))) break;
       if (m.storingAuto) {
         m.storingAuto = false;
         this.checkAutoLayout(m);
@@ -643,18 +638,19 @@ export class Store {
     try {
       await this.send('edit', layout ? { machine_id: machineId, edit, layout: true } : { machine_id: machineId, edit });
       return true;
-    } catch (err: any) {
-      this.toast('error', `${describeEdit(edit)} refused: ${err?.message ?? err}`);
+    } catch (err) {
+      this.toast('error', `${describeEdit(edit)} refused: ${errorText(err)}`);
       this.changed();
       return false;
     }
   }
 
-  async cmd(cmd: string, fields: Record<string, unknown> = {}): Promise<any> {
+  /** Sends a command; an error reply is shown, and the result is then undefined. */
+  async cmd<C extends CommandName>(cmd: C, fields: CommandFields<C>): Promise<CommandResults[C] | undefined> {
     try {
       return await this.send(cmd, fields);
-    } catch (err: any) {
-      this.toast('error', `${cmd}: ${err?.message ?? err}`);
+    } catch (err) {
+      this.toast('error', `${cmd}: ${errorText(err)}`);
       this.changed();
       return undefined;
     }
@@ -768,6 +764,11 @@ function computeLayoutLight(m: MachineState) {
     if (!owner || !('transitions' in owner.kind)) return false;
     return s.kind === 'transition' ? !!owner.kind.transitions[String(s.id)] : !!owner.kind.data_flows[String(s.id)];
   };
+}
+
+/** The message of a failed command (a ProtocolError or another error). */
+export function errorText(err: unknown): string {
+  return err instanceof Error ? err.message : String(err);
 }
 
 export function describeEdit(e: Edit): string {

@@ -1,16 +1,64 @@
 // WebSocket client of the rafcon-rs protocol: hello with last_seq, commands with replies, reconnect, liveness pings.
+import type * as P from './protocol';
+
+/** A command's name, and the fields the command has besides `cmd` (docs/protocol.md section 6). */
+export type CommandName = P.Command['cmd'];
+export type CommandFields<C extends CommandName> = Omit<Extract<P.Command, { cmd: C }>, 'cmd'>;
+
+/** The `result` of each command's successful reply. */
+export interface CommandResults extends Record<CommandName, P.CommandResult> {
+  hello: P.Welcome;
+  ping: P.Pong;
+  list_machines: P.MachineList;
+  list_folder: P.FolderRoots | P.FolderListing;
+  get_script: P.Script;
+  list_libraries: P.LibraryList;
+  get_library_content: P.LibraryContent;
+  list_global_variables: P.GlobalVariables;
+  list_runs: P.RunList;
+  get_history: P.History;
+  start: P.RunStartedReply;
+  step_into: P.RunStartedReply;
+  step_over: P.RunStartedReply;
+  step_out: P.RunStartedReply;
+  run_to: P.RunStartedReply;
+  run_only: P.RunStartedReply;
+  run_selected: P.RunStartedReply;
+  start_from_history: P.RunStartedReply;
+  pause: P.Done;
+  resume: P.Done;
+  stop: P.Done;
+  step_back: P.Done;
+  add_breakpoint: P.Done;
+  remove_breakpoint: P.Done;
+  enable_breakpoint: P.Done;
+  set_global_variable: P.Done;
+  delete_global_variable: P.Done;
+  answer_dialog: P.Done;
+  edit: P.EditApplied;
+  undo: P.Undone;
+  redo: P.Undone;
+  set_script: P.EditApplied;
+  insert_library: P.LibraryInserted;
+  new_machine: P.MachineOpened;
+  open_machine: P.MachineOpened;
+  close_machine: P.Done;
+  save_machine: P.SavedTo;
+  save_machine_as: P.SavedTo;
+}
 
 export type LinkStatus = 'connecting' | 'connected' | 'reconnecting' | 'unauthorized';
 
+/** An error reply's `error`, or one the client makes itself (`disconnected`, `timeout`). */
 export interface CommandError {
-  code: string;
+  code: P.ErrorCode | 'disconnected' | 'timeout' | 'error';
   message: string;
-  diagnostics?: unknown[];
+  diagnostics?: P.Diagnostic[] | null;
 }
 
 export class ProtocolError extends Error {
-  code: string;
-  diagnostics?: unknown[];
+  code: CommandError['code'];
+  diagnostics?: P.Diagnostic[] | null;
   constructor(e: CommandError) {
     super(e.message);
     this.code = e.code;
@@ -21,11 +69,11 @@ export class ProtocolError extends Error {
 export interface ClientHandlers {
   onStatus(s: LinkStatus, info: { attempt: number; role?: string }): void;
   /** snapshot or event or lagged */
-  onMessage(msg: any): void;
+  onMessage(msg: Exclude<P.ServerMessage, { type: 'reply' }>): void;
 }
 
 interface Pending {
-  resolve: (v: any) => void;
+  resolve: (v: P.CommandResult) => void;
   reject: (e: Error) => void;
   timer: ReturnType<typeof setTimeout>;
 }
@@ -113,12 +161,12 @@ export class Client {
       this.pending.set(id, {
         resolve: (r) => {
           helloDone = true;
-          this.role = r?.role;
+          this.role = (r as P.Welcome).role;
           this.attempt = 0;
           this.setStatus('connected');
         },
         reject: (e) => {
-          if ((e as ProtocolError).code === 'unauthorized' || (e as ProtocolError).code === 'forbidden') this.setStatus('unauthorized');
+          if ((e as ProtocolError).code === 'forbidden') this.setStatus('unauthorized');
           ws.close();
         },
         timer: setTimeout(() => ws.close(), 15000),
@@ -126,22 +174,23 @@ export class Client {
     };
     ws.onmessage = (ev) => {
       this.lastHeard = Date.now();
-      let msg: any;
+      let msg: P.ServerMessage;
       try {
-        msg = JSON.parse(ev.data as string);
+        msg = JSON.parse(ev.data as string) as P.ServerMessage;
       } catch {
         return;
       }
       if (msg.type === 'reply') {
-        const p = this.pending.get(msg.id);
+        const id = msg.id;
+        const p = typeof id === 'number' ? this.pending.get(id) : undefined;
         if (!p) return;
-        this.pending.delete(msg.id);
+        this.pending.delete(id as number);
         clearTimeout(p.timer);
         if (msg.ok) p.resolve(msg.result ?? {});
         else p.reject(new ProtocolError(msg.error ?? { code: 'error', message: 'unknown error' }));
         return;
       }
-      if (typeof msg.seq === 'number' && (msg.type === 'event' || msg.type === 'snapshot')) this.lastSeq = msg.seq;
+      if (msg.type === 'event' || msg.type === 'snapshot') this.lastSeq = msg.seq;
       this.h.onMessage(msg);
     };
     ws.onclose = () => {
@@ -184,16 +233,16 @@ export class Client {
   }
 
   /** Sends a command and resolves with its result (rejects with ProtocolError on an error reply). */
-  command<T = any>(cmd: string, fields: Record<string, unknown> = {}, timeoutMs = 30000): Promise<T> {
+  command<C extends CommandName>(cmd: C, fields: CommandFields<C>, timeoutMs = 30000): Promise<CommandResults[C]> {
     if (!this.ws || this.ws.readyState !== 1 || this.status !== 'connected')
       return Promise.reject(new ProtocolError({ code: 'disconnected', message: 'not connected to the server' }));
     const id = this.nextId++;
-    return new Promise<T>((resolve, reject) => {
+    return new Promise<CommandResults[C]>((resolve, reject) => {
       const timer = setTimeout(() => {
         this.pending.delete(id);
         reject(new ProtocolError({ code: 'timeout', message: `no reply to ${cmd}` }));
       }, timeoutMs);
-      this.pending.set(id, { resolve, reject, timer });
+      this.pending.set(id, { resolve: (r) => resolve(r as CommandResults[C]), reject, timer });
       this.sendRaw({ id, cmd, ...fields });
     });
   }

@@ -7,8 +7,8 @@ import { showValue } from '../format';
 import type { Run, RunItem, Store } from '../model/store';
 
 interface ServerRun {
-  run_id: string;
-  started?: string | number;
+  run_id: string | null;
+  started?: string | number | null;
   finished?: string | number | null;
   outcome?: { id: number; name: string } | null;
 }
@@ -127,7 +127,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
   const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
   // the runs the server keeps and those seen live, oldest first (by their start)
   const started = new Map<string, number>();
-  for (const r of server) started.set(r.run_id, startMs(r.started));
+  for (const r of server) if (r.run_id) started.set(r.run_id, startMs(r.started));
   for (const r of m.runs) started.set(r.run_id, startMs(r.started));
   const ids = [...started.keys()].sort((a, b) => started.get(a)! - started.get(b)!);
   const load = (id: string) => {

@@ -50,9 +50,10 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
     }
     store.send('list_folder', { path }).then(
       (r) => {
-        setDir(r.path ?? path);
-        setDirIsMachine(!!r.is_machine);
-        setFolders(r.folders ?? []);
+        if (!('folders' in r)) return;
+        setDir(r.path);
+        setDirIsMachine(r.is_machine);
+        setFolders(r.folders);
       },
       (e: any) => (fallback ? browse(null) : setError(e?.message ?? String(e))),
     );
@@ -61,7 +62,7 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
   useEffect(() => {
     store.send('list_folder', {}).then(
       (r) => {
-        const rs: FolderEntry[] = (r.roots ?? []).map((x: any) => ({ name: x.path, path: x.path, is_machine: !!x.is_machine }));
+        const rs: FolderEntry[] = ('roots' in r ? r.roots : []).map((x) => ({ name: x.path, path: x.path, is_machine: x.is_machine }));
         setRoots(rs);
         // start next to the current machine when the server lets us look there, else at the list of its folders
         const start = req.start ?? null;

@@ -27,7 +27,7 @@ export function LibraryManager({ store, actions }: { store: Store; actions: Acti
   const [roots, setRoots] = useState<{ name: string; folder: string }[]>([]);
   useEffect(() => {
     if (store.status !== 'connected') return;
-    store.send('list_libraries').then((r) => {
+    store.send('list_libraries', {}).then((r) => {
       if (r?.libraries) {
         store.libraries = r.libraries;
         store.changed();

@@ -5,7 +5,7 @@ import { STATE_TYPE_LABEL } from '../model/edits';
 import { editText, showValue } from '../format';
 import { stateAt } from '../model/layout';
 import type { Store } from '../model/store';
-import { isContainer, isExecution, type DataPort, type Edit, type Json, type State } from '../model/types';
+import { isContainer, isExecution, type DataPort, type Edit, type Json, type State, type StateType } from '../model/types';
 
 const ScriptEditor = lazy(() => import('./ScriptEditor'));
 
@@ -154,7 +154,7 @@ export function StateEditor({ store, actions }: { store: Store; actions: Actions
       {!lib && s.kind.type !== 'decider' && (
         <label className="fld">
           type
-          <select value={s.kind.type} data-testid="state-type" onChange={(e) => edit({ op: 'change_state_type', path, state_type: e.target.value })} disabled={path === m.model.root.id && false}>
+          <select value={s.kind.type} data-testid="state-type" onChange={(e) => edit({ op: 'change_state_type', path, state_type: e.target.value as StateType })} disabled={path === m.model.root.id && false}>
             {['execution', 'hierarchy', 'preemptive_concurrency', 'barrier_concurrency'].map((t) => (
               <option key={t} value={t}>
                 {STATE_TYPE_LABEL[t]}

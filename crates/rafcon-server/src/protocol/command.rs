@@ -12,7 +12,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value as J;
 
 /// A command as a client sends it (`{"cmd": "pause", "machine_id": "m1"}`; `id` is the session's).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, strum::EnumDiscriminants)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, strum::EnumDiscriminants, ts_rs::TS)]
 #[serde(tag = "cmd", rename_all = "snake_case")]
 #[strum_discriminants(name(CommandName), derive(Serialize, Deserialize, strum::IntoStaticStr, strum::EnumIter))]
 #[strum_discriminants(serde(rename_all = "snake_case"), strum(serialize_all = "snake_case"))]
@@ -20,12 +20,16 @@ pub enum Command {
     // Session (viewer)
     Hello {
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         protocol: Option<u64>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         last_seq: Option<u64>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         client: Option<String>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         instance: Option<String>,
     },
     Ping {},
@@ -33,6 +37,7 @@ pub enum Command {
     /// Without `path`: the folders the server may use.
     ListFolder {
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     GetScript {
@@ -51,12 +56,14 @@ pub enum Command {
     GetHistory {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         run_id: Option<String>,
     },
     // Execution (operator). State paths are resolved as typed (ids, names or a mix).
     Start {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         start_from: Option<String>,
     },
     Pause {
@@ -84,46 +91,56 @@ pub enum Command {
     RunTo {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     RunOnly {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     RunSelected {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     /// `item` is required: the id of a `call` item of the last run's history.
     StartFromHistory {
         machine_id: String,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         run_id: Option<String>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         item: Option<u64>,
     },
     AddBreakpoint {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     RemoveBreakpoint {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
     },
     EnableBreakpoint {
         machine_id: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         path: Option<String>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         enabled: Option<bool>,
     },
     SetGlobalVariable {
         name: String,
         #[serde(default)]
+        #[ts(optional = nullable)]
         value: Option<Value>,
     },
     DeleteGlobalVariable {
@@ -133,10 +150,13 @@ pub enum Command {
         dialog_id: u64,
         /// The index of the button; null: closed without one.
         #[serde(default)]
+        #[ts(optional = nullable)]
         option: Option<u64>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         text: Option<String>,
         #[serde(default, deserialize_with = "lenient_bools")]
+        #[ts(optional = nullable)]
         checked: Option<Vec<bool>>,
     },
     // Model (editor)
@@ -145,6 +165,7 @@ pub enum Command {
         edit: Box<Edit>,
         /// The automatic layout of a machine opened without one (leaves it unsaved as it was).
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         layout: Option<bool>,
     },
     Undo {
@@ -158,6 +179,7 @@ pub enum Command {
         path: StatePath,
         script: String,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         layout: Option<bool>,
     },
     InsertLibrary {
@@ -166,17 +188,23 @@ pub enum Command {
         library_path: String,
         library_name: String,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         name: Option<String>,
         /// The new state's meta data (its meta_data.json object).
         #[serde(default)]
+        #[ts(optional = nullable)]
+        #[ts(as = "Option<rafcon_model::Value>")]
         meta: Option<J>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         layout: Option<bool>,
     },
     NewMachine {
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         name: Option<String>,
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         state_type: Option<String>,
     },
     OpenMachine {
@@ -186,6 +214,7 @@ pub enum Command {
         machine_id: String,
         /// Discard unsaved changes.
         #[serde(default, deserialize_with = "lenient")]
+        #[ts(optional = nullable)]
         force: Option<bool>,
     },
     SaveMachine {

@@ -1,11 +1,13 @@
 //! The failure of a command: an [`ErrorCode`] clients act on, a message for people and, for load and
 //! validation failures, the diagnostics (`{"ok": false, "error": {"code", "message", "diagnostics"}}`).
 
+use super::message::ErrorBody;
+use rafcon_model::Diagnostic;
 use serde::{Deserialize, Serialize};
-use serde_json::{Value as J, json};
+use ts_rs::TS;
 
 /// The `code` of a failed reply (docs/protocol.md sections 2 and 6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, strum::IntoStaticStr)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, strum::IntoStaticStr, TS)]
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum ErrorCode {
@@ -57,7 +59,7 @@ pub struct CommandError {
     pub code: ErrorCode,
     pub message: String,
     /// Sent as `diagnostics` (a load's or a check's problems, an edit's violations).
-    pub details: Option<J>,
+    pub details: Option<Vec<Diagnostic>>,
 }
 
 impl CommandError {
@@ -74,18 +76,16 @@ impl CommandError {
         CommandError::new(ErrorCode::NotFound, message)
     }
 
-    pub fn to_json(&self) -> J {
-        let mut e = json!({"code": self.code, "message": self.message});
-        if let Some(d) = &self.details {
-            e["diagnostics"] = d.clone();
-        }
-        e
+    /// The `error` of the reply.
+    pub fn body(self) -> ErrorBody {
+        ErrorBody { code: self.code, message: self.message, diagnostics: self.details }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde_json::Value as J;
 
     #[test]
     fn every_code_is_sent_as_its_serde_name() {

@@ -10,9 +10,10 @@ use serde_json::value::RawValue;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::sync::Arc;
+use ts_rs::TS;
 
 /// An outcome as events and history items name it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct OutcomeRef {
     pub id: i64,
     pub name: String,
@@ -25,7 +26,7 @@ impl From<&Outcome> for OutcomeRef {
 }
 
 /// How an `edit` event came about.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, TS)]
 #[serde(rename_all = "snake_case")]
 pub enum ChangeKind {
     Edit,
@@ -35,7 +36,7 @@ pub enum ChangeKind {
 
 /// An event (the `event` of `{"type": "event", "seq": N, "event": …}`). All carry `machine_id` but
 /// `global_variable`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Event {
     RunStarted {
@@ -265,7 +266,7 @@ impl Event {
 }
 
 /// What the snapshot tells of a machine's execution.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct ExecutionView {
     pub mode: String,
     pub mode_number: u8,
@@ -287,24 +288,25 @@ impl Default for ExecutionView {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct HeldView {
     pub path: String,
     pub breakpoint: bool,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct BreakpointView {
     pub path: String,
     pub enabled: bool,
 }
 
 /// An open machine as the snapshot and `machine_opened` carry it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct Machine {
     pub machine_id: String,
     pub path: Option<PathBuf>,
     pub dirty: bool,
+    #[ts(as = "rafcon_model::StateMachine")]
     pub model: ModelText,
     pub execution: ExecutionView,
     pub breakpoints: Vec<BreakpointView>,
@@ -339,7 +341,7 @@ impl<'de> Deserialize<'de> for ModelText {
 }
 
 /// A question of a running state to the operator (the `generic/dialog` libraries).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct Dialog {
     /// Unique in the server's process.
     pub id: u64,
@@ -356,7 +358,7 @@ pub struct Dialog {
 }
 
 /// One record of a run's execution history, as `get_history` answers it (docs/protocol.md, "History items").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct HistoryItem {
     pub id: u32,
     pub prev: Option<u32>,
@@ -371,7 +373,7 @@ pub struct HistoryItem {
     pub kind: HistoryItemKind,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum HistoryItemKind {
     Start,
@@ -390,7 +392,7 @@ pub enum HistoryItemKind {
     },
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
 pub struct HistoryBranch {
     pub state_id: String,
     pub first: u32,

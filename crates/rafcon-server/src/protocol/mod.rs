@@ -3,13 +3,15 @@
 //! of failed replies ([`ErrorCode`]) and how values are written ([`value_json`]). The server dispatches on
 //! these types; `rafcon debug --json` prints the same [`Event`]s.
 //!
-//! The types derive `Serialize` and `Deserialize` only, with plain field types (strings, numbers, options,
-//! vectors, maps and the model's own serde types), so that `schemars::JsonSchema` or `ts_rs::TS` can be
-//! derived beside them to generate the GUI's types.
+//! The types derive `ts_rs::TS` beside serde's traits: the GUI's TypeScript types (gui/src/net/protocol/)
+//! are generated from them by the test `tests/protocol_ts.rs`, which fails when the checked-in files are
+//! stale (`RAFCON_WRITE_TS=1 cargo test -p rafcon-server --test protocol_ts` writes them anew).
 
 pub mod command;
 pub mod error;
 pub mod event;
+pub mod message;
+pub mod reply;
 pub mod value;
 
 pub use command::{Command, CommandName};
@@ -18,9 +20,9 @@ pub use event::{
     BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, HistoryBranch, HistoryItem, HistoryItemKind,
     Machine, ModelText, OutcomeRef,
 };
+pub use message::{ErrorBody, Reply, ServerMessage, Snapshot};
+pub use reply::*;
 pub use value::{Values, run_id, value_json, values};
-
-use serde_json::Value as J;
 
 /// Who sends a command: the role of its connection and the name its `hello` gave (`by` of `edit` events).
 pub struct Caller {
@@ -29,4 +31,4 @@ pub struct Caller {
 }
 
 /// A command's `result`, or its error reply.
-pub type CmdResult = Result<J, CommandError>;
+pub type CmdResult = Result<CommandResult, CommandError>;

@@ -182,3 +182,16 @@ pub fn replace_subtree(model: &mut J, scope: &str, state: J) {
     }
     *cur = state;
 }
+
+/// A `log` event of machine m1 (for tests that publish events of their own into the hub).
+pub fn log_event(message: &str) -> rafcon_server::protocol::Event {
+    rafcon_server::protocol::Event::Log {
+        machine_id: "m1".into(),
+        path: None,
+        level: "INFO".into(),
+        logger: "test".into(),
+        message: message.into(),
+        time: Some(0.0),
+        skipped: None,
+    }
+}

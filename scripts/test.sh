@@ -58,6 +58,8 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== import graph: no circle of module imports in the crates that have none left"
 python3 tools/import_graph.py --strict rafcon-engine --strict rafcon-format --strict rafcon-history --strict rafcon-cli --strict rafcon-server
+echo "== import graph of the GUI: no circle of module imports (gui/tools/import-circles.mjs)"
+node gui/tools/import-circles.mjs
 
 echo "== cargo clippy -D warnings, in the build of the tests"
 # What `cargo clippy --workspace --all-targets -- -D warnings` checks (the libraries, binaries, tests and

@@ -12,7 +12,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readdirSync } from 'node:fs';
 import { loadavg, tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { GUI, REAL, launchBrowser, startServer } from '../e2e/harness.mjs';
+import { GUI, RAFCON_BIN, launchBrowser, startServer } from '../e2e/harness.mjs';
 
 const GEN = process.env.GEN_WORKLOADS ?? join(GUI, '..', '..', 'shared', 'bench', 'gen_workloads.py');
 const names = process.argv.slice(2).length ? process.argv.slice(2) : ['big-5000'];
@@ -268,7 +268,7 @@ const med = (a) => {
 };
 const small = smallMachine();
 const runningDir = workload(process.env.BENCH_RUNNING ?? 'big-1000');
-console.log(`server: ${REAL ? process.env.RAFCON_BIN : 'mock'}; viewport ${VIEWPORT.width}×${VIEWPORT.height}; load average ${loadavg().map((x) => x.toFixed(1)).join(' ')}`);
+console.log(`server: ${RAFCON_BIN}; viewport ${VIEWPORT.width}×${VIEWPORT.height}; load average ${loadavg().map((x) => x.toFixed(1)).join(' ')}`);
 for (const name of names) {
   const dir = workload(name);
   const rows = [];

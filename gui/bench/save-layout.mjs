@@ -2,11 +2,11 @@
 // saves it with `save_machine_as`, so that the benchmark can also open a big machine whose layout is stored.
 // Usage: RAFCON_BIN=… node bench/save-layout.mjs WORKLOAD_DIR OUT_DIR
 import { dirname, resolve } from 'node:path';
-import { launchBrowser, openGui, REAL, startServer } from '../e2e/harness.mjs';
+import { launchBrowser, openGui, startServer } from '../e2e/harness.mjs';
 
 const [src, out] = process.argv.slice(2).map((p) => resolve(p));
 if (!src || !out) throw new Error('usage: node bench/save-layout.mjs WORKLOAD_DIR OUT_DIR');
-const srv = await startServer([src], { extraArgs: REAL ? ['--workspace', dirname(out)] : [] });
+const srv = await startServer([src], { extraArgs: ['--workspace', dirname(out)] });
 const browser = await launchBrowser();
 try {
   const { page } = await openGui(browser, srv.url);

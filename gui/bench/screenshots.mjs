@@ -1,4 +1,4 @@
-// Takes the README screenshots (gui/screenshots/*.png) against the mock or the real server (RAFCON_BIN).
+// Takes the README screenshots (gui/screenshots/*.png) against the real server (RAFCON_BIN, else target/debug/rafcon).
 // Usage: node bench/screenshots.mjs            → editor.png, running.png, replay.png, problems.png, big-1000.png,
 //                                                big-1000-zoom.png
 //        node bench/screenshots.mjs --only NAME… → just those of the above
@@ -51,7 +51,7 @@ try {
       await page.click('[data-tab=execution]');
       await page.evaluate(() => window.__rafcon.actions.canvas.focus('CNTDMO'));
       await page.waitForTimeout(300);
-    }, { stepMs: 400 });
+    });
     if (wanted('replay')) await shot(fixtureFolder('counter'), 'replay', async (page) => {
       // a finished run replayed: item 7 of its history, Check has just returned "again"
       await page.click('[data-testid=exec-start]');

@@ -1,11 +1,7 @@
 // End-to-end: the rough edges a daily user hits (issue #16) — menus inside the window, a big tree, the execution
 // history as a tree of calls, the log view of the selected machine, the "run to" mode.
 import assert from 'node:assert/strict';
-import { mkdtempSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { writeMachineFolder } from '../dev/rafcon-folder.mjs';
 import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, startServer, storeEval, waitFor } from './harness.mjs';
 
 let browser;
@@ -26,24 +22,31 @@ async function session(dirs, opts = {}) {
 const mode = (page) => page.textContent('[data-testid=engine-mode]');
 const clickTree = (page, path) => page.click(`[data-testid=tree-row][data-path="${path}"]`);
 
-/** A machine of `n` execution states side by side in the root, plus one hierarchy with a few children. */
-function wideMachine(n) {
-  const outcomes = { 0: { id: 0, name: 'success' }, '-1': { id: -1, name: 'aborted' }, '-2': { id: -2, name: 'preempted' } };
-  const exec = (id, name) => ({
-    id, name, description: null, outcomes, input_data_ports: {}, output_data_ports: {}, semantic_data: {}, meta: {},
-    kind: { type: 'execution', script: 'def execute(self, inputs, outputs, gvm):\n    return 0\n' },
-  });
-  const hier = (id, name, kids) => ({
-    ...exec(id, name),
-    kind: { type: 'hierarchy', states: Object.fromEntries(kids.map((k) => [k.id, k])), transitions: {}, data_flows: {}, scoped_variables: {} },
-  });
-  const id = (i) => `S${String(i).padStart(5, '0')}`;
-  const kids = Array.from({ length: n }, (_, i) => exec(id(i), `State ${i}`));
-  kids.push(hier('INNERH', 'Inner', [exec('INNERA', 'Inner A'), exec('INNERB', 'Inner B')]));
-  const model = { root: hier('WIDERT', 'wide', kids), creation_time: '2026-01-01 12:00:00', version: null, used_rafcon_version: '2.4.0', meta: {} };
-  const dir = join(mkdtempSync(join(tmpdir(), 'rafcon-e2e-')), 'wide');
-  writeMachineFolder(model, dir);
-  return dir;
+/**
+ * Makes, in the server the page is connected to, a machine of `n` execution states side by side in the root plus one
+ * hierarchy with a few children (new_machine, then one batch of add_state edits); resolves with its root id.
+ */
+async function wideMachine(page, n) {
+  return page.evaluate(async (n) => {
+    const store = window.__rafcon.store;
+    const outcomes = { 0: { id: 0, name: 'success' }, '-1': { id: -1, name: 'aborted' }, '-2': { id: -2, name: 'preempted' } };
+    const exec = (id, name) => ({
+      id, name, description: null, outcomes, input_data_ports: {}, output_data_ports: {}, semantic_data: {}, meta: {},
+      kind: { type: 'execution', script: 'def execute(self, inputs, outputs, gvm):\n    return 0\n' },
+    });
+    const hier = (id, name, kids) => ({
+      ...exec(id, name),
+      kind: { type: 'hierarchy', states: Object.fromEntries(kids.map((k) => [k.id, k])), transitions: {}, data_flows: {}, scoped_variables: {} },
+    });
+    const { machine_id } = await store.send('new_machine', { name: 'wide' });
+    while (!store.machines.has(machine_id)) await new Promise((r) => setTimeout(r, 20));
+    const root = store.machines.get(machine_id).model.root.id;
+    const id = (i) => `S${String(i).padStart(5, '0')}`;
+    const kids = Array.from({ length: n }, (_, i) => exec(id(i), `State ${i}`));
+    kids.push(hier('INNERH', 'Inner', [exec('INNERA', 'Inner A'), exec('INNERB', 'Inner B')]));
+    await store.send('edit', { machine_id, edit: { op: 'batch', edits: kids.map((state) => ({ op: 'add_state', parent: root, state })) } });
+    return root;
+  }, n);
 }
 
 test('the right-click menu of a state in the lower right corner lies inside the window, every item reachable; Escape closes it', async () => {
@@ -84,17 +87,18 @@ test('the right-click menu of a state in the lower right corner lies inside the 
 });
 
 test('a tree of 400 states draws only the rows in view; a state selected on the canvas side is scrolled into view', async () => {
-  const s = await session([wideMachine(400)]);
+  const s = await session([fixtureFolder('counter')]);
   const { page } = s;
   try {
-    await page.waitForSelector('[data-testid=tree-row][data-path="WIDERT/S00000"]');
+    const R = await wideMachine(page, 400);
+    await page.waitForSelector(`[data-testid=tree-row][data-path="${R}/S00000"]`);
     assert.equal(Number(await page.getAttribute('[data-testid=state-tree]', 'data-rows')), 402);
     const drawn = await page.$$eval('[data-testid=tree-row]', (r) => r.length);
     assert.ok(drawn < 100, `${drawn} rows drawn`);
-    assert.equal(await page.$('[data-testid=tree-row][data-path="WIDERT/S00390"]'), null, 'a row far below is not drawn');
+    assert.equal(await page.$(`[data-testid=tree-row][data-path="${R}/S00390"]`), null, 'a row far below is not drawn');
     // selected elsewhere (as a click on the canvas does): the tree scrolls to it, and a click there selects it
-    await storeEval(page, (x) => x.select([{ type: 'state', path: 'WIDERT/S00390' }]));
-    const row = page.locator('[data-testid=tree-row][data-path="WIDERT/S00390"]');
+    await storeEval(page, (x, p) => x.select([{ type: 'state', path: p }]), `${R}/S00390`);
+    const row = page.locator(`[data-testid=tree-row][data-path="${R}/S00390"]`);
     await row.waitFor({ timeout: 5000 });
     const rb = await row.boundingBox();
     const pb = await page.locator('.left .panelbody').boundingBox();
@@ -102,15 +106,15 @@ test('a tree of 400 states draws only the rows in view; a state selected on the 
     assert.match(await row.getAttribute('class'), /\bsel\b/);
     // scrolling the panel by hand draws the rows that come into view
     await page.locator('.left .panelbody').evaluate((e) => (e.scrollTop = 0));
-    await page.waitForSelector('[data-testid=tree-row][data-path="WIDERT"]');
+    await page.waitForSelector(`[data-testid=tree-row][data-path="${R}"]`);
     const third = await page.$$eval('[data-testid=tree-row]', (r) => r[2].dataset.path);
-    assert.notEqual(third, 'WIDERT/S00390');
+    assert.notEqual(third, `${R}/S00390`);
     await clickTree(page, third);
     assert.deepEqual(await storeEval(page, (x) => x.selectedStatePaths()), [third]);
     // a container far down, its children folded: they appear once it is expanded
-    await storeEval(page, (x) => x.select([{ type: 'state', path: 'WIDERT/INNERH' }]));
-    await page.click('[data-testid=tree-row][data-path="WIDERT/INNERH"] .twisty');
-    await page.waitForSelector('[data-testid=tree-row][data-path="WIDERT/INNERH/INNERB"]');
+    await storeEval(page, (x, p) => x.select([{ type: 'state', path: p }]), `${R}/INNERH`);
+    await page.click(`[data-testid=tree-row][data-path="${R}/INNERH"] .twisty`);
+    await page.waitForSelector(`[data-testid=tree-row][data-path="${R}/INNERH/INNERB"]`);
   } finally {
     await s.close();
   }

@@ -1,15 +1,15 @@
 // End-to-end: a state's dialog (the generic dialog libraries, examples/ask_the_operator) asked in the GUI
-// as a modal and answered from it; a stop withdraws it. Needs the real server (the mock has no scripts).
+// as a modal and answered from it; a stop withdraws it.
 import assert from 'node:assert/strict';
 import { cpSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { GUI, REAL, launchBrowser, openGui, startServer, storeEval, waitFor } from './harness.mjs';
+import { GUI, launchBrowser, openGui, startServer, storeEval, waitFor } from './harness.mjs';
 
 let browser;
 before(async () => {
-  if (REAL) browser = await launchBrowser();
+  browser = await launchBrowser();
 });
 after(async () => {
   await browser?.close();
@@ -26,7 +26,7 @@ async function session() {
 
 const lastOutcome = (page) => storeEval(page, (s) => s.machine.runs.at(-1)?.outcome?.name ?? null);
 
-test('a dialog of a running state is shown as a modal and the chosen option decides the outcome', { skip: !REAL }, async () => {
+test('a dialog of a running state is shown as a modal and the chosen option decides the outcome', async () => {
   const s = await session();
   const { page } = s;
   try {
@@ -57,7 +57,7 @@ test('a dialog of a running state is shown as a modal and the chosen option deci
   }
 });
 
-test('a client that connects while a dialog is open sees it; a stop withdraws it everywhere', { skip: !REAL }, async () => {
+test('a client that connects while a dialog is open sees it; a stop withdraws it everywhere', async () => {
   const s = await session();
   try {
     await s.page.click('[data-testid=exec-start]');

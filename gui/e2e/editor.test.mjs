@@ -1,4 +1,4 @@
-// End-to-end: the GUI in headless Chromium against the server (RAFCON_BIN) or the mock: editing, files, undo/redo.
+// End-to-end: the GUI in headless Chromium against the real server (harness.mjs): editing, files, undo/redo.
 import assert from 'node:assert/strict';
 import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
 import { join } from 'node:path';

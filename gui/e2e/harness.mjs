@@ -1,25 +1,26 @@
-// Test harness: starts `$RAFCON_BIN serve` (or the mock server when RAFCON_BIN is unset) and Debian's headless Chromium.
+// Test harness: starts the real `rafcon serve` ($RAFCON_BIN, else target/debug/rafcon) and Debian's headless Chromium.
 import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { cpSync, existsSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { extname } from 'node:path';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { writeMachineFolder } from '../dev/rafcon-folder.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const GUI = join(here, '..');
 export const CHROMIUM = process.env.CHROMIUM_BIN ?? '/usr/bin/chromium';
 export const FLAGS = ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
-export const REAL = !!process.env.RAFCON_BIN;
+/** The server binary: $RAFCON_BIN, else the debug build of the repository. */
+export const RAFCON_BIN = process.env.RAFCON_BIN ?? join(GUI, '..', 'target', 'debug', 'rafcon');
+/** The machine folders of the GUI's tests (testdata/gui). */
+export const FIXTURES = join(GUI, '..', 'testdata', 'gui');
 
-/** Writes a fixture model (tests/fixtures/NAME.json) as a RAFCON machine folder in a fresh temp dir. */
+/** A copy of the fixture machine folder testdata/gui/NAME in a fresh temp dir (tests edit and save it). */
 export function fixtureFolder(name) {
-  const model = JSON.parse(readFileSync(join(GUI, 'tests', 'fixtures', `${name}.json`), 'utf8'));
   const dir = join(mkdtempSync(join(tmpdir(), 'rafcon-e2e-')), name);
-  writeMachineFolder(model, dir);
+  cpSync(join(FIXTURES, name), dir, { recursive: true });
   return dir;
 }
 
@@ -51,12 +52,10 @@ function serveDist() {
 }
 
 /** Starts the server on a free port with the given machine folders; resolves with its URL (token included). */
-export function startServer(machines, { extraArgs = [], stepMs } = {}) {
-  const cmd = REAL ? process.env.RAFCON_BIN : process.execPath;
-  const args = REAL
-    ? ['serve', '--bind', '127.0.0.1:0', ...extraArgs, ...machines]
-    : [join(GUI, 'dev', 'mock-server.mjs'), '--port', '0', ...(stepMs ? ['--step-ms', String(stepMs)] : []), ...extraArgs, ...machines];
-  const proc = spawn(cmd, args, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env } });
+export function startServer(machines, { extraArgs = [] } = {}) {
+  if (!existsSync(RAFCON_BIN)) throw new Error(`${RAFCON_BIN} is missing: build it with cargo build -p rafcon-cli (or set RAFCON_BIN)`);
+  const args = ['serve', '--bind', '127.0.0.1:0', ...extraArgs, ...machines];
+  const proc = spawn(RAFCON_BIN, args, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env } });
   // never leave a server behind, even when this process dies early
   const reap = () => proc.exitCode === null && proc.signalCode === null && proc.kill('SIGTERM');
   process.once('exit', reap);
@@ -73,7 +72,7 @@ export function startServer(machines, { extraArgs = [], stepMs } = {}) {
         clearTimeout(timer);
         const url = m[1];
         const done = (url) => resolve({ url, proc, stop: () => new Promise((r) => (proc.exitCode !== null || proc.signalCode !== null ? r() : (proc.once('exit', r), proc.kill('SIGTERM')))), stderr: () => err });
-        if (REAL && !process.env.RAFCON_GUI_FROM_SERVER) {
+        if (!process.env.RAFCON_GUI_FROM_SERVER) {
           const u = new URL(url);
           serveDist().then((base) => done(`${base}?token=${u.searchParams.get('token')}&ws=${encodeURIComponent(`ws://${u.host}/ws`)}`));
         } else done(url);

@@ -3,7 +3,7 @@ import assert from 'node:assert/strict';
 import { existsSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, REAL, startServer, storeEval, waitFor } from './harness.mjs';
+import { canvasPoint, fixtureFolder, launchBrowser, nodeGeom, openGui, startServer, storeEval, waitFor } from './harness.mjs';
 import { libraryFolder } from './library-fixture.mjs';
 
 let browser;
@@ -16,9 +16,8 @@ after(async () => {
 
 async function session(name = 'counter', { libraries = false, workspace = false } = {}) {
   const dir = fixtureFolder(name);
-  // the server gets a library folder written here, and the folder around the machine as a workspace (the mock
-  // allows the folders around its machines anyway)
-  const extraArgs = [...(libraries ? ['--library-path', `lib=${libraryFolder()}`] : []), ...(workspace && REAL ? ['--workspace', dirname(dir)] : [])];
+  // the server gets a copy of the library folder, and the folder around the machine as a workspace
+  const extraArgs = [...(libraries ? ['--library-path', `lib=${libraryFolder()}`] : []), ...(workspace ? ['--workspace', dirname(dir)] : [])];
   const srv = await startServer([dir], { extraArgs });
   const gui = await openGui(browser, srv.url);
   await waitFor(() => storeEval(gui.page, (s) => !!s.machine), { what: 'the machine' });

@@ -167,6 +167,8 @@ impl StateType {
 /// The children and connections of a hierarchy, preemptive or barrier concurrency state.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+// One file for the three, which name each other.
+#[cfg_attr(feature = "ts", ts(export_to = "State.ts"))]
 pub struct Container {
     /// Children in insertion (for loaded machines: directory-listing) order. Shared, so that a snapshot of
     /// the machine costs nothing and an edit copies only the states on its path.
@@ -290,6 +292,8 @@ fn effective<'a>(
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+// One file for the three, which name each other.
+#[cfg_attr(feature = "ts", ts(export_to = "State.ts"))]
 pub enum StateKind {
     /// A leaf running its `script.py` (`None`: the file is missing; the state aborts when run).
     Execution {
@@ -308,6 +312,8 @@ pub enum StateKind {
 /// A state of any type (spec 1.2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+// One file for the three, which name each other.
+#[cfg_attr(feature = "ts", ts(export_to = "State.ts"))]
 pub struct State {
     pub id: StateId,
     pub name: String,

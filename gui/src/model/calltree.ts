@@ -1,6 +1,6 @@
 // The execution history as RAFCON's tree of calls: each call of a state with the calls made while it ran inside it.
 import { parentPath } from './layout';
-import type { RunItem } from './store';
+import type { RunItem } from './run';
 
 export interface CallNode {
   call: RunItem;

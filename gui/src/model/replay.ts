@@ -1,5 +1,5 @@
 // Replaying a finished run on the canvas: the execution as it was at one item of the run's history.
-import type { MachineState, RunItem } from './store';
+import type { PortValues, RunItem } from './run';
 
 export interface Replay {
   machine: string;
@@ -16,7 +16,7 @@ export interface Shown {
   active: Set<string>;
   waiting: Set<string>;
   held: string | null;
-  values: MachineState['values'];
+  values: PortValues;
 }
 
 const cache = new WeakMap<RunItem[], Map<number, Shown>>();

@@ -4,32 +4,11 @@ import { computeLayout, defaultPortPositions, needsAutoLayout, updateLayout, rep
 import { patchMeta, type MetaPatch } from './meta';
 import { replayAt, type Replay, type Shown } from './replay';
 import type { Camera } from './view';
+
+export type { Run, RunItem } from './run';
 import type { CommandFields, CommandName, CommandResults } from '../net/client';
-import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type OperatorDialog, type Problem, type ServerEvent, type ServerMessage, type Snapshot, type State } from './types';
-
-export interface RunItem {
-  seq: number;
-  /** history item id (items from get_history; start_from_history needs it) */
-  id?: string;
-  type: 'call' | 'return';
-  path: string;
-  name: string;
-  data: Record<string, Json> | null;
-  outcome?: { id: number; name: string } | null;
-  time: number;
-  /** a start_from_history point (a call the server can start from) */
-  startable?: boolean;
-  /** a container's record of running its children (RAFCON's call type CONTAINER), besides its parent's EXECUTE record */
-  container?: boolean;
-}
-
-export interface Run {
-  run_id: string;
-  started: number;
-  finished: number | null;
-  outcome: { id: number; name: string } | null;
-  items: RunItem[];
-}
+import type { PortValues, Run, RunItem } from './run';
+import { isContainer, type Breakpoint, type Edit, type ExecutionInfo, type Json, type LibraryRef, type MachineInfo, type Model, type DialogRequest, type OperatorDialog, type Problem, type ServerEvent, type ServerMessage, type Snapshot, type State } from './types';
 
 export interface LogLine {
   seq: number;
@@ -84,7 +63,7 @@ export interface MachineState {
   /** the hold is a breakpoint's (else a step or run to) */
   heldAtBreakpoint: boolean;
   /** latest port values by state path */
-  values: Map<string, { inputs?: Record<string, Json>; outputs?: Record<string, Json>; outcome?: { id: number; name: string } }>;
+  values: PortValues;
   runs: Run[];
   mods: ModRecord[];
   auto: Map<string, MetaPatch> | null;
@@ -146,7 +125,7 @@ export class Store {
   /** a finished run replayed on the canvas (instead of the live execution) */
   replay: Replay | null = null;
   /** the open / save-as dialog being shown */
-  dialog: import('../panels/FileDialog').DialogRequest | null = null;
+  dialog: DialogRequest | null = null;
   /** a second client's identity that made the latest edit */
   private listeners = new Set<() => void>();
   private layoutCache = new Map<string, { v: number; pv: Map<string, MetaPatch> | null; auto: unknown; layout: Layout }>();

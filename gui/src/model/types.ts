@@ -43,3 +43,14 @@ export function isExecution(s: State): s is State & { kind: ExecutionKind } {
 }
 
 export const DECIDER_ID = 'unique_decider_state_id';
+
+/** The open / save-as dialog the GUI shows (panels/FileDialog). */
+export interface DialogRequest {
+  mode: 'open' | 'save';
+  /** the folder to start in (e.g. the machine's own folder's parent) */
+  start?: string | null;
+  /** proposed folder name for save as */
+  name?: string;
+  done(path: string): void;
+}
+

@@ -1,6 +1,7 @@
 // Open / save-as dialog: browses the server's folders with `list_folder` (only those the server may use).
 import { useEffect, useState } from 'react';
 import type { Store } from '../model/store';
+import type { DialogRequest } from '../model/types';
 
 export interface FolderEntry {
   name: string;
@@ -8,14 +9,7 @@ export interface FolderEntry {
   is_machine: boolean;
 }
 
-export interface DialogRequest {
-  mode: 'open' | 'save';
-  /** the folder to start in (e.g. the machine's own folder's parent) */
-  start?: string | null;
-  /** proposed folder name for save as */
-  name?: string;
-  done(path: string): void;
-}
+export type { DialogRequest };
 
 /** The parent of a server path (either separator), or null at the top. */
 export function parentFolder(path: string): string | null {

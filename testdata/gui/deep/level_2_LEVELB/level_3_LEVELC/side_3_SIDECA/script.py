@@ -1,0 +1,2 @@
+def execute(self, inputs, outputs, gvm):
+    return "success"

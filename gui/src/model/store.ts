@@ -414,7 +414,7 @@ export class Store {
     m.autoWins = true;
     const t0 = typeof performance !== 'undefined' ? performance.now() : 0;
     m.auto = quickLayout(m.model.root);
-    if (typeof window !== 'undefined') (window as any).__rafconAutoLayoutMs = performance.now() - t0;
+    if (typeof window !== 'undefined') (window as unknown as { __rafconAutoLayoutMs?: number }).__rafconAutoLayoutMs = performance.now() - t0;
     m.modelVersion++;
     // stored after the first drawing (building and sending 5,000 set_meta edits would delay it)
     if (this.role === 'editor') afterPaint(() => this.writeAutoLayout(m, m.auto, true));
@@ -481,7 +481,7 @@ export class Store {
     const opts = { preview: pv ?? undefined, auto: m.auto, autoOverridesStored: m.autoWins, libraryContent: this.libraryContent };
     // while dragging, only the containers of the dragged states are rebuilt
     const layout = pv && c && c.v === m.modelVersion && c.auto === m.auto ? updateLayout(c.layout, opts) : computeLayout(m.model.root, opts);
-    if (typeof window !== 'undefined') (window as any).__rafconLayoutMs = performance.now() - t0;
+    if (typeof window !== 'undefined') (window as unknown as { __rafconLayoutMs?: number }).__rafconLayoutMs = performance.now() - t0;
     this.layoutCache.set(m.id, { v: m.modelVersion, pv, auto: m.auto, layout });
     return layout;
   }

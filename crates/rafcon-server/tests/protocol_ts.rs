@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use rafcon_server::protocol::{Command, ServerMessage};
+use rafcon_server::protocol::{Command, CommandResults, ServerMessage};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use ts_rs::{Config, TS};
@@ -29,6 +29,7 @@ fn generate(dir: &Path) -> BTreeMap<String, String> {
     let cfg = Config::new().with_large_int("number").with_out_dir(dir);
     ServerMessage::export_all(&cfg).unwrap();
     Command::export_all(&cfg).unwrap();
+    CommandResults::export_all(&cfg).unwrap();
     let mut files = ts_files(dir);
     let mut index = String::from(
         "// The protocol's types (docs/protocol.md), generated from crates/rafcon-server/src/protocol by ts-rs:\n\

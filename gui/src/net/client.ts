@@ -5,47 +5,8 @@ import type * as P from './protocol';
 export type CommandName = P.Command['cmd'];
 export type CommandFields<C extends CommandName> = Omit<Extract<P.Command, { cmd: C }>, 'cmd'>;
 
-/** The `result` of each command's successful reply. */
-export interface CommandResults extends Record<CommandName, P.CommandResult> {
-  hello: P.Welcome;
-  ping: P.Pong;
-  list_machines: P.MachineList;
-  list_folder: P.FolderRoots | P.FolderListing;
-  get_script: P.Script;
-  list_libraries: P.LibraryList;
-  get_library_content: P.LibraryContent;
-  list_global_variables: P.GlobalVariables;
-  list_runs: P.RunList;
-  get_history: P.History;
-  start: P.RunStartedReply;
-  step_into: P.RunStartedReply;
-  step_over: P.RunStartedReply;
-  step_out: P.RunStartedReply;
-  run_to: P.RunStartedReply;
-  run_only: P.RunStartedReply;
-  run_selected: P.RunStartedReply;
-  start_from_history: P.RunStartedReply;
-  pause: P.Done;
-  resume: P.Done;
-  stop: P.Done;
-  step_back: P.Done;
-  add_breakpoint: P.Done;
-  remove_breakpoint: P.Done;
-  enable_breakpoint: P.Done;
-  set_global_variable: P.Done;
-  delete_global_variable: P.Done;
-  answer_dialog: P.Done;
-  edit: P.EditApplied;
-  undo: P.Undone;
-  redo: P.Undone;
-  set_script: P.EditApplied;
-  insert_library: P.LibraryInserted;
-  new_machine: P.MachineOpened;
-  open_machine: P.MachineOpened;
-  close_machine: P.Done;
-  save_machine: P.SavedTo;
-  save_machine_as: P.SavedTo;
-}
+/** The `result` of each command's successful reply, by command. */
+export type CommandResults = P.CommandResults;
 
 export type LinkStatus = 'connecting' | 'connected' | 'reconnecting' | 'unauthorized';
 

@@ -5,6 +5,7 @@ import { CallTree, visibleRows, type CallNode } from '../model/calltree';
 import type { Actions } from '../actions';
 import { showValue } from '../format';
 import type { Run, RunItem, Store } from '../model/store';
+import type { HistoryItem } from '../net/protocol';
 
 interface ServerRun {
   run_id: string | null;
@@ -21,19 +22,19 @@ function startMs(t: string | number | null | undefined): number {
 }
 
 /** Items of get_history in whatever shape the server sends them, reduced to call/return records. */
-function normaliseItem(x: any, i: number): RunItem {
-  const type = String(x.type ?? x.kind ?? x.call_type ?? '').toLowerCase().includes('return') ? 'return' : 'call';
+/** A call or return item of `get_history` as the panel's run item. */
+function normaliseItem(x: CallOrReturn, i: number): RunItem {
   return {
-    seq: typeof x.seq === 'number' ? x.seq : i,
-    id: typeof x.id === 'string' || typeof x.id === 'number' ? String(x.id) : typeof x.history_item_id === 'string' ? x.history_item_id : undefined,
-    type,
-    path: x.path ?? x.state_path ?? '',
-    name: x.name ?? x.state_name ?? x.path ?? '',
-    data: x.data ?? (type === 'call' ? x.inputs ?? x.input_data : x.outputs ?? x.output_data) ?? null,
-    outcome: x.outcome ?? null,
-    time: x.time ?? x.timestamp ?? 0,
-    // start_from_history takes calls of type EXECUTE (protocol.md); servers without call_type: any call
-    startable: type === 'call' && (x.call_type === undefined || x.call_type === 'EXECUTE'),
+    seq: i,
+    id: String(x.id),
+    type: x.kind,
+    path: x.path,
+    name: x.name,
+    data: x.kind === 'call' ? x.inputs : x.outputs,
+    outcome: x.kind === 'return' ? x.outcome : null,
+    time: x.time,
+    // start_from_history takes calls of type EXECUTE (protocol.md)
+    startable: x.kind === 'call' && x.call_type === 'EXECUTE',
     container: x.call_type === 'CONTAINER',
   };
 }
@@ -41,10 +42,11 @@ function normaliseItem(x: any, i: number): RunItem {
 /** How many rows of a run's call tree the panel shows at most (the newest calls first get cut). */
 const SHOWN = 100;
 
+type CallOrReturn = Extract<HistoryItem, { kind: 'call' | 'return' }>;
+
 /** The panel lists calls and returns; start and concurrency records only link them. */
-function isCallOrReturn(x: any): boolean {
-  const k = String(x?.kind ?? x?.type ?? 'call');
-  return k !== 'start' && k !== 'concurrency';
+function isCallOrReturn(x: HistoryItem): x is CallOrReturn {
+  return x.kind === 'call' || x.kind === 'return';
 }
 
 const data = (d: Record<string, unknown> | null | undefined) =>
@@ -121,7 +123,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
   useEffect(() => {
     if (!m || store.status !== 'connected' || !last || !lastDone) return;
     const id = last.run_id;
-    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: r.items.filter(isCallOrReturn).map(normaliseItem) })), () => {});
   }, [m?.id, last?.run_id, lastDone, store.status]);
   if (!m) return <div className="muted">no machine</div>;
   const live = new Map<string, Run>(m.runs.map((r) => [r.run_id, r]));
@@ -134,7 +136,7 @@ export function ExecutionHistory({ store, actions }: { store: Store; actions: Ac
     setOpen(open === id ? null : id);
     const lr = live.get(id);
     if (items[id] || (lr && !lr.finished)) return;
-    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: (r?.items ?? []).filter(isCallOrReturn).map(normaliseItem) })), () => {});
+    store.send('get_history', { machine_id: m.id, run_id: id }).then((r) => setItems((x) => ({ ...x, [id]: r.items.filter(isCallOrReturn).map(normaliseItem) })), () => {});
   };
   return (
     <div className="exechist">

@@ -230,3 +230,70 @@ results!(
     RunStartedReply,
     Done
 );
+
+/// The result of each command, by the command's name: the table of docs/protocol.md section 6 as a type, for
+/// clients (the GUI's `CommandResults`). Never built; `every_command_has_its_result_type` keeps it complete.
+#[derive(TS)]
+pub struct CommandResults {
+    pub hello: Welcome,
+    pub ping: Pong,
+    pub list_machines: MachineList,
+    pub list_folder: FolderRootsOrListing,
+    pub get_script: Script,
+    pub list_libraries: LibraryList,
+    pub get_library_content: LibraryContent,
+    pub list_global_variables: GlobalVariables,
+    pub list_runs: RunList,
+    pub get_history: History,
+    pub start: RunStartedReply,
+    pub pause: Done,
+    pub resume: Done,
+    pub stop: Done,
+    pub step_into: RunStartedReply,
+    pub step_over: RunStartedReply,
+    pub step_out: RunStartedReply,
+    pub step_back: Done,
+    pub run_to: RunStartedReply,
+    pub run_only: RunStartedReply,
+    pub run_selected: RunStartedReply,
+    pub start_from_history: RunStartedReply,
+    pub add_breakpoint: Done,
+    pub remove_breakpoint: Done,
+    pub enable_breakpoint: Done,
+    pub set_global_variable: Done,
+    pub delete_global_variable: Done,
+    pub answer_dialog: Done,
+    pub edit: EditApplied,
+    pub undo: Undone,
+    pub redo: Undone,
+    pub set_script: EditApplied,
+    pub insert_library: LibraryInserted,
+    pub new_machine: MachineOpened,
+    pub open_machine: MachineOpened,
+    pub close_machine: Done,
+    pub save_machine: SavedTo,
+    pub save_machine_as: SavedTo,
+}
+
+/// `list_folder`: the roots without `path`, the folder's listing with it.
+#[derive(TS)]
+#[ts(untagged)]
+pub enum FolderRootsOrListing {
+    Roots(FolderRoots),
+    Listing(FolderListing),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::CommandName;
+    use strum::IntoEnumIterator;
+
+    #[test]
+    fn every_command_has_its_result_type() {
+        let table = CommandResults::inline(&ts_rs::Config::new());
+        for name in CommandName::iter() {
+            assert!(table.contains(&format!(" {}: ", name.as_str())), "CommandResults has no field {}", name.as_str());
+        }
+    }
+}

@@ -1,7 +1,6 @@
 //! The failure of a command: an [`ErrorCode`] clients act on, a message for people and, for load and
 //! validation failures, the diagnostics (`{"ok": false, "error": {"code", "message", "diagnostics"}}`).
 
-use super::message::ErrorBody;
 use rafcon_model::Diagnostic;
 use serde::{Deserialize, Serialize};
 use ts_rs::TS;
@@ -50,6 +49,16 @@ impl std::fmt::Display for ErrorCode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
     }
+}
+
+/// The `error` of a failed reply.
+#[derive(Clone, Debug, PartialEq, Serialize, TS)]
+pub struct ErrorBody {
+    pub code: ErrorCode,
+    pub message: String,
+    /// A load's or a check's problems, an edit's violations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diagnostics: Option<Vec<Diagnostic>>,
 }
 
 /// A command's failure, sent as `{"ok": false, "error": {...}}`.

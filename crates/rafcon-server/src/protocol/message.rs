@@ -1,10 +1,9 @@
 //! The messages the server sends (docs/protocol.md section 2): replies, events, snapshots and `lagged`.
 
-use super::error::ErrorCode;
+use super::error::{CommandError, ErrorBody};
 use super::event::{Dialog, Event, Machine};
 use super::reply::{CommandResult, LibraryRef};
 use super::value::Values;
-use rafcon_model::Diagnostic;
 use serde::Serialize;
 use serde_json::Value as J;
 use ts_rs::TS;
@@ -40,22 +39,12 @@ pub struct Reply {
 }
 
 impl Reply {
-    pub fn new(id: J, result: Result<CommandResult, super::CommandError>) -> Reply {
+    pub fn new(id: J, result: Result<CommandResult, CommandError>) -> Reply {
         match result {
             Ok(r) => Reply { id, ok: true, result: Some(r), error: None },
             Err(e) => Reply { id, ok: false, result: None, error: Some(e.body()) },
         }
     }
-}
-
-/// The `error` of a failed reply.
-#[derive(Clone, Debug, PartialEq, Serialize, TS)]
-pub struct ErrorBody {
-    pub code: ErrorCode,
-    pub message: String,
-    /// A load's or a check's problems, an edit's violations.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub diagnostics: Option<Vec<Diagnostic>>,
 }
 
 /// Everything a client needs to show the server's open machines (section 4).

@@ -15,12 +15,12 @@ pub mod reply;
 pub mod value;
 
 pub use command::{Command, CommandName};
-pub use error::{CommandError, ErrorCode};
+pub use error::{CommandError, ErrorBody, ErrorCode};
 pub use event::{
     BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, HistoryBranch, HistoryItem, HistoryItemKind,
     Machine, ModelText, OutcomeRef,
 };
-pub use message::{ErrorBody, Reply, ServerMessage, Snapshot};
+pub use message::{Reply, ServerMessage, Snapshot};
 pub use reply::*;
 pub use value::{Values, run_id, value_json, values};
 

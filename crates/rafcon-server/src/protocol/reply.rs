@@ -286,7 +286,7 @@ pub enum FolderRootsOrListing {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::protocol::CommandName;
+    use crate::protocol::command::CommandName;
     use strum::IntoEnumIterator;
 
     #[test]

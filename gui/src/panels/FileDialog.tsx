@@ -1,6 +1,7 @@
 // Open / save-as dialog: browses the server's folders with `list_folder` (only those the server may use).
 import { useEffect, useState } from 'react';
 import type { Store } from '../model/store';
+import type { DialogRequest } from '../model/types';
 
 export interface FolderEntry {
   name: string;
@@ -8,14 +9,7 @@ export interface FolderEntry {
   is_machine: boolean;
 }
 
-export interface DialogRequest {
-  mode: 'open' | 'save';
-  /** the folder to start in (e.g. the machine's own folder's parent) */
-  start?: string | null;
-  /** proposed folder name for save as */
-  name?: string;
-  done(path: string): void;
-}
+export type { DialogRequest };
 
 /** The parent of a server path (either separator), or null at the top. */
 export function parentFolder(path: string): string | null {
@@ -50,9 +44,10 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
     }
     store.send('list_folder', { path }).then(
       (r) => {
-        setDir(r.path ?? path);
-        setDirIsMachine(!!r.is_machine);
-        setFolders(r.folders ?? []);
+        if (!('folders' in r)) return;
+        setDir(r.path);
+        setDirIsMachine(r.is_machine);
+        setFolders(r.folders);
       },
       (e: any) => (fallback ? browse(null) : setError(e?.message ?? String(e))),
     );
@@ -61,7 +56,7 @@ export function FileDialog({ store, req, close }: { store: Store; req: DialogReq
   useEffect(() => {
     store.send('list_folder', {}).then(
       (r) => {
-        const rs: FolderEntry[] = (r.roots ?? []).map((x: any) => ({ name: x.path, path: x.path, is_machine: !!x.is_machine }));
+        const rs: FolderEntry[] = ('roots' in r ? r.roots : []).map((x) => ({ name: x.path, path: x.path, is_machine: x.is_machine }));
         setRoots(rs);
         // start next to the current machine when the server lets us look there, else at the list of its folders
         const start = req.start ?? null;

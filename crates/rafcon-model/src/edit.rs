@@ -871,7 +871,7 @@ fn add_state(
     }
     let new_id = state.id.clone();
     let outcomes: Vec<OutcomeId> = state.outcomes.keys().copied().filter(|o| o.0 >= 0).collect();
-    let is_decider = state.state_type() == StateType::Decider;
+    let is_decider = new_id.is_decider();
     let edit_state = state.clone();
     let c = container_mut(sm, &parent)?;
     let pos = index.unwrap_or(c.states.len()).min(c.states.len());

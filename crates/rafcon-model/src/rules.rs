@@ -204,19 +204,9 @@ impl Checker<'_> {
                     format!("child {} has the id of its parent {}", quote(child), quote(s)),
                 );
             }
-            let is_decider = child.state_type() == StateType::Decider;
-            if is_decider && (st != StateType::BarrierConcurrency || !child.id.is_decider()) {
-                self.err(
-                    "decider-misplaced",
-                    Element::Child(id.clone()),
-                    format!(
-                        "decider state {} may only be the child {} of a barrier concurrency state",
-                        quote(child),
-                        StateId::DECIDER
-                    ),
-                );
-            }
         }
+        // RAFCON compat: a DeciderState is an ExecutionState with the decider's extras; only the child
+        // `unique_decider_state_id` of a barrier state decides, a DeciderState elsewhere runs as a script state.
         if st == StateType::BarrierConcurrency {
             match c.states.get(&StateId::decider()) {
                 Some(d) if d.state_type() == StateType::Decider => {}

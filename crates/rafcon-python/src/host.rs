@@ -336,7 +336,6 @@ impl PythonHost {
             unsafe { ffi::PyThreadState_SetAsyncExc(tid, std::ptr::null_mut()) };
         }
         recycle(me);
-
         for (k, v) in outputs.iter() {
             let key = k.cast::<PyString>().ok();
             match key.as_ref().and_then(|n| py_str(n)) {
@@ -344,6 +343,18 @@ impl PythonHost {
                 None => call.unknown_outputs.push((k.repr().map(|r| r.to_string()).unwrap_or_default(), from_py(&v))),
             }
         }
+        if crate::init::library_mode() {
+            // RAFCON compat (spec 4.2): the state keeps the dicts its script ran with (`input_data`,
+            // `output_data`, undeclared keys included; `error` added when the script raised).
+            if let Err(e) = &result
+                && !e.is_instance_of::<PreemptedError>(py)
+            {
+                let _ = outputs.set_item("error", e.value(py));
+            }
+            let dicts = crate::run::ScriptDicts { inputs: inputs.clone().unbind(), outputs: outputs.clone().unbind() };
+            crate::run::keep_script_dicts(call.inputs, dicts);
+        }
+
         match result {
             Ok(r) => {
                 let v = from_py(&r);

@@ -23,8 +23,33 @@ pub struct RunInfo {
     pub final_outcome: FxHashMap<StatePath, Outcome>,
     pub inputs: FxHashMap<StatePath, (Arc<State>, Arc<PortValues>)>,
     pub outputs: FxHashMap<StatePath, (Arc<State>, Arc<PortValues>)>,
+    /// The `inputs` and `outputs` dicts of a script state's last run, as its script left them (RAFCON keeps
+    /// them as the state's `input_data` and `output_data`).
+    pub script_dicts: FxHashMap<StatePath, ScriptDicts>,
     /// Runs finished since the view was made.
     pub finished_runs: u64,
+}
+
+/// The dicts a script ran with: `self.input_data` and `self.output_data`.
+pub struct ScriptDicts {
+    pub inputs: Py<PyDict>,
+    pub outputs: Py<PyDict>,
+}
+
+/// Dicts of script runs not yet taken in by the view of their engine, by the address of the run's inputs
+/// (the `Arc<PortValues>` of its `StateEntered`, alive until its `StateLeft` is read).
+static SCRIPT_DICTS: Mutex<Option<FxHashMap<usize, ScriptDicts>>> = Mutex::new(None);
+
+/// The script host hands over the dicts of a run that just ended (programs using the API only: the
+/// `rafcon` command keeps none).
+pub fn keep_script_dicts(inputs: &PortValues, dicts: ScriptDicts) {
+    let mut all = SCRIPT_DICTS.lock().unwrap_or_else(PoisonError::into_inner);
+    all.get_or_insert_with(FxHashMap::default).insert(inputs as *const PortValues as usize, dicts);
+}
+
+fn take_script_dicts(inputs: &Arc<PortValues>) -> Option<ScriptDicts> {
+    let mut all = SCRIPT_DICTS.lock().unwrap_or_else(PoisonError::into_inner);
+    all.as_mut()?.remove(&(Arc::as_ptr(inputs) as usize))
 }
 
 impl RunView {
@@ -54,11 +79,17 @@ impl RunView {
                         };
                         info.status.insert(StatePath::clone(path), status);
                         info.inputs.insert(StatePath::clone(path), (state.clone(), inputs.clone()));
+                        info.script_dicts.remove(&**path);
                     }
                     EventKind::StateLeft { path, state, outcome, outputs, .. } => {
                         info.status.insert(StatePath::clone(path), StateStatus::WaitForNextState);
                         info.final_outcome.insert(StatePath::clone(path), outcome.clone());
                         info.outputs.insert(StatePath::clone(path), (state.clone(), outputs.clone()));
+                        if state.state_type().has_script()
+                            && let Some(d) = info.inputs.get(&**path).and_then(|(_, i)| take_script_dicts(i))
+                        {
+                            info.script_dicts.insert(StatePath::clone(path), d);
+                        }
                     }
                     EventKind::StatusChanged { path, status } => {
                         info.status.insert(StatePath::clone(path), *status);

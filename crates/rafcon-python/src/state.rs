@@ -420,8 +420,18 @@ impl StateCore {
         match &self.bind {
             Binding::Model(loc) => {
                 let (doc, path) = placed(loc);
-                let result = doc.get().lock().edit(make(&path));
-                result.map(|a| a.edit).map_err(|e| edit_error(py, e))
+                let (result, run) = {
+                    let mut d = doc.get().lock();
+                    (d.edit(make(&path)), d.run.clone())
+                };
+                let edit = result.map(|a| a.edit).map_err(|e| edit_error(py, e))?;
+                // RAFCON compat: a program editing a machine while it runs edits what runs (one model in
+                // RAFCON): a container waiting for a start state or a transition goes on with it.
+                if let Some(view) = run.filter(|v| v.engine.mode().is_running()) {
+                    let live = edit.clone();
+                    let _ = py.detach(move || view.engine.apply_edit(live));
+                }
+                Ok(edit)
             }
             Binding::Live(l) => {
                 let edit = make(&l.r.path);
@@ -877,6 +887,10 @@ impl StateCore {
                 None => Ok(PyDict::new(py)),
             },
             Binding::Model(_) => {
+                if let Some(d) = self.run_info(|info, path| info.script_dicts.get(path).map(|d| d.inputs.clone_ref(py)))
+                {
+                    return Ok(d.into_bound(py));
+                }
                 let named = self.run_info(|info, path| info.inputs.get(path).map(|(s, v)| v.named_inputs(s)));
                 values_dict(py, named.unwrap_or_default())
             }
@@ -908,6 +922,11 @@ impl StateCore {
                 values_dict(py, named)
             }
             Binding::Model(_) => {
+                if let Some(d) =
+                    self.run_info(|info, path| info.script_dicts.get(path).map(|d| d.outputs.clone_ref(py)))
+                {
+                    return Ok(d.into_bound(py));
+                }
                 let named = self.run_info(|info, path| info.outputs.get(path).map(|(s, v)| v.named_outputs(s)));
                 values_dict(py, named.unwrap_or_default())
             }

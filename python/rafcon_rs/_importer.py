@@ -32,6 +32,24 @@ def _candidates(fullname):
     return [(rel + "/__init__.py", True), (rel + ".py", False)]
 
 
+def _asked_for(fullname):
+    """The module an import statement asked for while its package `fullname` is being found: for `import
+    rafcon.gui.singleton` the finder is asked for `rafcon.gui` first; the error should name the module the
+    program wrote. Read from the import system's frames; `fullname` where they do not say."""
+    asked = fullname
+    try:
+        frame = sys._getframe(1)
+    except (AttributeError, ValueError):
+        return asked
+    while frame is not None:
+        if frame.f_code.co_name == "_find_and_load":
+            name = frame.f_locals.get("name")
+            if isinstance(name, str) and name.startswith(asked + "."):
+                asked = name
+        frame = frame.f_back
+    return asked
+
+
 class EmbeddedLoader(importlib.abc.InspectLoader):
     def __init__(self, path, source, is_package):
         self.path = path
@@ -71,7 +89,8 @@ class RafconFinder(importlib.abc.MetaPathFinder):
         if self.files and top == "rafcon_rs" and not fullname.startswith("rafcon_rs._rafcon"):
             return None  # the installed package, imported as any package
         if fullname == "rafcon.gui" or fullname.startswith("rafcon.gui."):
-            raise ModuleNotFoundError("No module named %r: %s" % (fullname, GUI_HINT), name=fullname)
+            asked = _asked_for(fullname)
+            raise ModuleNotFoundError("No module named %r: %s" % (asked, GUI_HINT), name=asked)
         if fullname == "rafcon_rs._rafcon" or fullname.startswith("rafcon_rs._rafcon."):
             raise ModuleNotFoundError("No module named %r: import %r instead" % (
                 fullname, "rafcon" + fullname[len("rafcon_rs._rafcon"):]), name=fullname)

@@ -8,6 +8,11 @@ VERBOSE = 5
 # Set by the bootstrap when the `rafcon` command runs in this process: logging goes to the engine's log.
 COMMAND = False
 
+# Set by `import rafcon_rs.compat`: the program uses RAFCON's API and gets RAFCON's logging configuration.
+COMPAT = False
+
+_configured = False
+
 
 def add_verbose_level():
     """Adds VERBOSE as RAFCON's `rafcon.utils.log` does; a second call changes nothing."""
@@ -35,6 +40,10 @@ def configure_like_rafcon():
     import logging.config
     import os
     import sys
+    global _configured
+    if _configured:
+        return
+    _configured = True
     add_verbose_level()
     path = os.environ.get("RAFCON_LOGGING_CONF")
     if path:
@@ -50,14 +59,15 @@ def configure_like_rafcon():
         "disable_existing_loggers": False,
         "loggers": {
             "": {"level": "WARNING", "handlers": []},
-            "rafcon": {"level": "VERBOSE", "propagate": True, "handlers": ["stdout", "stderr"]},
-            "py": {"level": "WARNING", "propagate": True, "handlers": ["stdout", "stderr"]},
+            "rafcon": {"level": "VERBOSE", "propagate": True, "handlers": ["stdout", "stderr", "loggingView"]},
+            "py": {"level": "WARNING", "propagate": True, "handlers": ["stdout", "stderr", "loggingView"]},
         },
         "handlers": {
             "stdout": {"formatter": "default", "class": "logging.StreamHandler", "level": "VERBOSE",
                        "stream": sys.stdout, "filters": ["belowErrorLevel"]},
             "stderr": {"formatter": "default", "class": "logging.StreamHandler", "level": "ERROR",
                        "stream": sys.stderr},
+            "loggingView": {"()": LoggingViewHandler, "level": "VERBOSE"},
         },
         "formatters": {
             "default": {"datefmt": "%Y-%m-%d %H:%M:%S", "format": "%(asctime)s: %(levelname)8s - %(name)s:  %(message)s"},
@@ -76,9 +86,11 @@ class NoHigherLevelFilter(object):
         return record.levelno < self.level
 
 
-class LoggingViewHandler(object):
-    """RAFCON's GUI log view handler; without a GUI it drops the records."""
+class LoggingViewHandler(logging.Handler):
+    """RAFCON's handler of the GUI's log view; without a GUI it shows nothing.
 
-    def __new__(cls, *args, **kwargs):
-        import logging
-        return logging.NullHandler()
+    RAFCON compat: it shortens the record's name (`rafcon.` removed) before the record propagates further, so a
+    program's own handlers on the root logger see `core.states.state`, or a state's name, as in RAFCON."""
+
+    def emit(self, record):
+        record.name = record.name.replace("rafcon.", "")

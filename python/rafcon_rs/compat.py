@@ -5,8 +5,16 @@ history, ... — the same classes a script's `self` and `self.parent` are instan
 what is there). A RAFCON module rafcon-rs does not provide raises `ModuleNotFoundError` naming it;
 `rafcon.gui.*` (RAFCON's GTK GUI) says there is none.
 
-Importing RAFCON's modules before this one is refused with an `ImportError` (their objects would be of other
-classes)."""
+RAFCON's logging configuration (its `logging.conf`, or `RAFCON_LOGGING_CONF`) is applied when the program
+first imports a RAFCON module, as RAFCON does. Importing RAFCON's modules before this one is refused with an
+`ImportError` (their objects would be of other classes)."""
 
 import rafcon_rs  # noqa: F401  (installs the import hook)
+from rafcon_rs import _logging
+
+_logging.COMPAT = True
 import rafcon  # noqa: F401,E402  (from here on: rafcon-rs's)
+
+if "rafcon.utils.log" in __import__("sys").modules and not _logging.COMMAND:
+    # imported before by rafcon_rs itself (a run of the native API): RAFCON's configuration now
+    _logging.configure_like_rafcon()

@@ -39,6 +39,8 @@ pub(crate) struct Activation {
     pub path: Arc<StatePath>,
     pub state: Arc<State>,
     preempted: AtomicBool,
+    /// A preemption handler started while its parent was preempted: that preemption is what it handles.
+    handles_preemption: AtomicBool,
     flags: Mutex<Flags>,
     cond: Condvar,
     children: Mutex<Vec<Arc<Activation>>>,
@@ -71,6 +73,7 @@ impl Activation {
             path,
             state,
             preempted: AtomicBool::new(false),
+            handles_preemption: AtomicBool::new(false),
             flags: Mutex::new(Flags::default()),
             cond: Condvar::new(),
             children: Mutex::new(Vec::new()),
@@ -93,8 +96,11 @@ impl Activation {
         self.preempted.load(Ordering::SeqCst)
     }
 
-    /// Preempts several activations: first every flag (recursively), then the wake-ups, so that the threads
-    /// woken first do not hold up the flagging of the others.
+    /// Preempts several activations (a preemptive concurrency state's losing branches): first every flag
+    /// (recursively), then the wake-ups, so that the threads woken first do not hold up the flagging of the
+    /// others. A branch preempted already (by a stop) keeps the preemption handlers it started since: they
+    /// handle that preemption, and this one is the same (RAFCON preempts the branches before a handler
+    /// starts, and a handler's start clears its flag).
     pub fn preempt_all(acts: &[Arc<Activation>]) {
         let mut woken = Vec::with_capacity(acts.len());
         for a in acts {
@@ -108,8 +114,13 @@ impl Activation {
     fn flag_preempted(self: &Arc<Self>, woken: &mut Vec<Arc<Activation>>) {
         let children = {
             let ch = lock(&self.children);
-            self.preempted.store(true, Ordering::SeqCst);
-            ch.clone()
+            let was_preempted = self.preempted.swap(true, Ordering::SeqCst);
+            let mut children = ch.clone();
+            if was_preempted {
+                // RAFCON compat (spec 5.6): see `preempt_all`.
+                children.retain(|c| !c.handles_preemption.load(Ordering::SeqCst));
+            }
+            children
         };
         lock(&self.preempted_at).get_or_insert_with(Instant::now);
         {
@@ -150,7 +161,7 @@ impl Activation {
         if self.preempted() {
             match how {
                 Join::Normal => return false,
-                Join::Handler => {}
+                Join::Handler => child.handles_preemption.store(true, Ordering::SeqCst),
                 Join::Inherit => {
                     child.preempted.store(true, Ordering::SeqCst);
                     lock(&child.preempted_at).get_or_insert_with(Instant::now);
@@ -440,6 +451,27 @@ mod tests {
         let branch = act(4);
         assert!(parent.join_child(&branch, Join::Inherit));
         assert!(branch.preempted());
+    }
+
+    #[test]
+    fn a_losing_branch_preempted_by_a_stop_keeps_its_preemption_handler_running() {
+        let branch = act(1);
+        branch.preempt();
+        let handler = act(2);
+        assert!(branch.join_child(&handler, Join::Handler));
+        Activation::preempt_all(std::slice::from_ref(&branch));
+        assert!(!handler.preempted(), "the handler handles the stop; the race's preemption is the same one");
+        branch.preempt();
+        assert!(handler.preempted(), "a second stop reaches the handler");
+    }
+
+    #[test]
+    fn a_losing_branch_not_preempted_before_preempts_all_it_runs() {
+        let branch = act(1);
+        let child = act(2);
+        assert!(branch.join_child(&child, Join::Handler));
+        Activation::preempt_all(std::slice::from_ref(&branch));
+        assert!(child.preempted());
     }
 
     #[test]

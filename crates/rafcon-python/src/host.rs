@@ -364,6 +364,9 @@ impl PythonHost {
                     if let Err(e) = r.hash()
                         && !call.context.preempted()
                     {
+                        if crate::init::library_mode() {
+                            let _ = outputs.set_item("error", e.value(py));
+                        }
                         return Err(self.script_error(py, &e, None, call.script_file()));
                     }
                     // An object: match it with Python equality (a numpy integer equals an outcome id).

@@ -133,8 +133,27 @@ impl RunView {
     }
 }
 
+/// The lowest level of the engine's own log lines that reach Python's `logging`: INFO (as `rafcon run`
+/// shows them), or the level a program set on the logger `rafcon.engine` itself. The engine's VERBOSE and
+/// DEBUG lines are its own diagnostics, not RAFCON's log: a RAFCON configuration (`rafcon` at VERBOSE to
+/// stdout) would print one or more per state.
+static FORWARD_LEVEL: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(20);
+
+/// Reads the level of the logger `rafcon.engine` for the run that starts now.
+fn update_forward_level(py: Python<'_>) {
+    let explicit = py
+        .import("logging")
+        .and_then(|l| l.getattr("getLogger")?.call1(("rafcon.engine",))?.getattr("level")?.extract::<u32>())
+        .unwrap_or(0);
+    let level = if explicit == 0 { 20 } else { explicit.min(u32::from(u8::MAX)) as u8 };
+    FORWARD_LEVEL.store(level, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// The engine's own log line, to Python's `logging` (a program using the API sees what RAFCON would log).
 fn forward_log(level: rafcon_engine::LogLevel, logger: &str, message: &str) {
+    if level.0 < FORWARD_LEVEL.load(std::sync::atomic::Ordering::Relaxed) {
+        return;
+    }
     Python::attach(|py| {
         let name = if logger.is_empty() { "rafcon.execution" } else { logger };
         let _ = py
@@ -238,6 +257,7 @@ pub fn start(
         ..EngineConfig::default()
     };
     let view = engine_of(py, &doc, config)?;
+    update_forward_level(py);
     if let Some(paths) = breakpoints {
         view.engine.clear_breakpoints();
         for p in paths {

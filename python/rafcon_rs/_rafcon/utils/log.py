@@ -1,5 +1,7 @@
-"""`rafcon.utils.log`: RAFCON's loggers. `get_logger(name)` returns the logger `rafcon.<name>`, which
-prints from INFO (the `--log-level` of `rafcon run`) into the engine's log, tagged with the running state."""
+"""`rafcon.utils.log`: RAFCON's loggers. `get_logger(name)` returns the logger `rafcon.<name>`: in a script of
+the `rafcon` command it prints from INFO (the `--log-level` of `rafcon run`) into the engine's log, tagged with
+the running state; in a program it logs as the program's logging configuration says (RAFCON's own after
+`import rafcon_rs.compat`)."""
 
 import logging
 import warnings
@@ -84,6 +86,8 @@ class log_exceptions(object):
 warnings.simplefilter("once", RAFCONDeprecationWarning)
 logging.captureWarnings(True)
 
-# A program using RAFCON's API gets RAFCON's logging configuration; the `rafcon` command logs to its engine.
-if not _logging.COMMAND:
+# A program using RAFCON's API (`import rafcon_rs.compat`) gets RAFCON's logging configuration when it first
+# imports a `rafcon` module, as RAFCON configures at its first import; the `rafcon` command logs to its engine;
+# a program using only `rafcon_rs` keeps its own logging.
+if _logging.COMPAT and not _logging.COMMAND:
     _logging.configure_like_rafcon()

@@ -21,6 +21,18 @@ class ExecutionState(State):
     __hash__ = State.__hash__
 
     @property
+    def name(self):
+        return State.name.fget(self)
+
+    @name.setter
+    def name(self, name):
+        if name is None:
+            # RAFCON compat: its setter takes None, then making the state's logger of that name fails with
+            # this AttributeError; rafcon-rs keeps the old name (a state's name is a string).
+            raise AttributeError("'NoneType' object has no attribute 'startswith'")
+        State.name.fset(self, name)
+
+    @property
     def script_text(self):
         return self._get_script_text()
 

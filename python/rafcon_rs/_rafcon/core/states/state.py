@@ -90,6 +90,8 @@ class State(ComparedByText, _native.StateCore):
         check_name(name)
         if state_id is None:
             state_id = state_id_generator()
+        elif isinstance(state_id, int) and not isinstance(state_id, bool):
+            state_id = str(state_id)  # RAFCON keeps any id; rafcon-rs's ids are strings
         self._new_state(kind, name, state_id, script)
         # RAFCON compat: a new state's outcomes dict is {0: success} with aborted and preempted added after
         # it; outcomes added later come last (a loaded state's are in id order, as its file).

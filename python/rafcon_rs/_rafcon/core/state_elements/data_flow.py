@@ -5,6 +5,16 @@ from rafcon.core.id_generator import generate_data_flow_id
 from rafcon.core.state_elements.state_element import StateElement
 
 
+def _check_ends(from_state, from_key, to_state, to_key):
+    """RAFCON's type checks of a data flow's ends (`ValueError`)."""
+    for value, what in ((from_state, "from_state must be a string"), (to_state, "to_state must be a string")):
+        if not isinstance(value, str):
+            raise ValueError(what)
+    for value, what in ((from_key, "from_key must be of type int"), (to_key, "to_key must be of type int")):
+        if not isinstance(value, int):
+            raise ValueError(what)
+
+
 class DataFlow(StateElement):
     def __init__(self, from_state=None, from_key=None, to_state=None, to_key=None, data_flow_id=None, parent=None,
                  safe_init=True):
@@ -12,7 +22,9 @@ class DataFlow(StateElement):
         if data_flow_id is None:
             data_flow_id = generate_data_flow_id()
         elif not isinstance(data_flow_id, int):
-            raise TypeError("data_flow_id must be of type int")
+            raise ValueError("data_flow_id must be of type int")
+        if safe_init:
+            _check_ends(from_state, from_key, to_state, to_key)
         self._data_flow_id = data_flow_id
         self._from_state = from_state
         self._from_key = from_key
@@ -31,6 +43,7 @@ class DataFlow(StateElement):
         return f
 
     def _change(self, from_state, from_key, to_state, to_key):
+        _check_ends(from_state, from_key, to_state, to_key)
         owner = self._owner()
         if owner is not None:
             owner._modify_data_flow(self._data_flow_id, from_state, from_key, to_state, to_key)

@@ -5,6 +5,17 @@ from rafcon.core.id_generator import generate_transition_id
 from rafcon.core.state_elements.state_element import StateElement
 
 
+def _check_ends(from_state, from_outcome, to_state, to_outcome):
+    """RAFCON's type checks of a transition's ends (`ValueError`); each may be None."""
+    for value, what in ((from_state, "from_state must be a string"), (to_state, "to_state must be a string")):
+        if value is not None and not isinstance(value, str):
+            raise ValueError(what)
+    for value, what in ((from_outcome, "from_outcome must be of type int"),
+                        (to_outcome, "to_outcome must be of type int")):
+        if value is not None and not isinstance(value, int):
+            raise ValueError(what)
+
+
 class Transition(StateElement):
     def __init__(self, from_state, from_outcome, to_state, to_outcome, transition_id, parent=None, safe_init=True):
         StateElement.__init__(self, None, safe_init)
@@ -12,6 +23,9 @@ class Transition(StateElement):
             transition_id = generate_transition_id()
         elif not isinstance(transition_id, int):
             raise TypeError("transition_id must be of type int")
+        elif safe_init:
+            # RAFCON compat: RAFCON checks the ends only when an id is given (its checks sit in that branch)
+            _check_ends(from_state, from_outcome, to_state, to_outcome)
         self._transition_id = transition_id
         self._from_state = from_state
         self._from_outcome = from_outcome
@@ -30,6 +44,7 @@ class Transition(StateElement):
         return t
 
     def _change(self, from_state, from_outcome, to_state, to_outcome):
+        _check_ends(from_state, from_outcome, to_state, to_outcome)
         owner = self._owner()
         if owner is not None:
             owner._modify_transition(self._transition_id, from_state, from_outcome, to_state, to_outcome)

@@ -68,9 +68,46 @@ class ContainerState(State):
     def transitions(self):
         return self._transitions()
 
+    @transitions.setter
+    def transitions(self, transitions):
+        from rafcon.core.state_elements.transition import Transition
+        self._replace_connections("transition", transitions, Transition, self.transitions,
+                                  lambda t: (t.from_state, t.from_outcome, t.to_state, t.to_outcome),
+                                  self._add_transition, self._remove_transition)
+
     @property
     def data_flows(self):
         return self._data_flows()
+
+    @data_flows.setter
+    def data_flows(self, data_flows):
+        from rafcon.core.state_elements.data_flow import DataFlow
+        self._replace_connections("data_flow", data_flows, DataFlow, self.data_flows,
+                                  lambda d: (d.from_state, d.from_key, d.to_state, d.to_key),
+                                  self._add_data_flow, self._remove_data_flow)
+
+    def _replace_connections(self, kind, new, cls, old, ends, add, remove):
+        """RAFCON's `transitions`/`data_flows` setters: the dict's checks (`TypeError`, `AttributeError`),
+        then all of them in place of the old ones; one that does not fit restores the old ones and raises."""
+        if not isinstance(new, dict):
+            raise TypeError("%ss must be of type dict" % kind)
+        if [k for k, c in new.items() if not isinstance(c, cls)]:
+            raise TypeError("element of %ss must be of type %s" % (kind, cls.__name__))
+        if [k for k, c in new.items() if k != c.state_element_id]:
+            raise AttributeError("The key of the %s dictionary and the id of the %s do not match" % (kind, kind))
+        wanted = [(k, ends(c)) for k, c in new.items()]
+        before = [(k, ends(c)) for k, c in old.items()]
+        for k in list(old):
+            remove(k)
+        try:
+            for k, e in wanted:
+                add(*e, k)
+        except Exception:
+            for k in list(self.transitions if kind == "transition" else self.data_flows):
+                remove(k)
+            for k, e in before:
+                add(*e, k)
+            raise
 
     @property
     def scoped_variables(self):

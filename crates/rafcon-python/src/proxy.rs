@@ -369,8 +369,9 @@ impl GvmProxy {
     }
 
     #[pyo3(signature = (key, access_key, force = false))]
-    fn unlock_variable(&self, key: &Bound<'_, PyAny>, access_key: &str, force: bool) -> PyResult<bool> {
-        match self.gvm().unlock_variable(&key_of(key)?, access_key, force) {
+    fn unlock_variable(&self, key: &Bound<'_, PyAny>, access_key: Option<&str>, force: bool) -> PyResult<bool> {
+        // (None is no key: accepted with `force`, a wrong key without it)
+        match self.gvm().unlock_variable(&key_of(key)?, access_key.unwrap_or_default(), force) {
             Ok(()) => Ok(true),
             Err(e @ GvmError::NotLocked(_)) => {
                 gvm_log(LogLevel::ERROR, e.to_string());

@@ -556,11 +556,11 @@ impl StateCore {
         let (doc, path) = placed(loc);
         let d = doc.get().lock();
         if path.len() != 1 || path != d.root_path() {
-            let name = d.sm.state(&path).map(|s| s.name.clone()).unwrap_or_default();
-            return Err(value_error(format!(
-                "state {name:?} ({}) has a parent already: remove it from its container first",
-                path.last().map(|i| i.as_str()).unwrap_or("")
-            )));
+            // RAFCON compat: a state that has a parent may be added to another container: RAFCON's object is
+            // then in both (its parent the new one); here the new container gets a copy, and the object
+            // stands for the copy from then on.
+            let state = d.sm.state(&path).map_err(|_| gone(&path))?;
+            return Ok((State::clone(state), doc.clone_ref(spec.py()), path));
         }
         Ok((State::clone(&d.sm.root), doc.clone_ref(spec.py()), path))
     }
@@ -1349,7 +1349,7 @@ impl StateCore {
         let this = slf.borrow();
         if let Some((doc, path)) = this.place() {
             drop(this);
-            if doc.is(&child_doc) {
+            if doc.is(&child_doc) && child_path.is_prefix_of(&path) {
                 return Err(value_error("a state cannot be added to itself"));
             }
             let result =

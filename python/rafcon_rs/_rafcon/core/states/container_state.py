@@ -195,24 +195,6 @@ class ContainerState(State):
     def get_data_port_ids(self):
         return list(self.scoped_variables) + list(self.input_data_ports) + list(self.output_data_ports)
 
-    def get_state_by_path(self, path, as_check=False):
-        """The state at `path` below this one (ids joined by `/`, starting with this state's id)."""
-        ids = path.split("/")
-        if not ids or ids[0] != self.state_id:
-            return None
-        state = self
-        for sid in ids[1:]:
-            copy = getattr(state, "state_copy", None)
-            if copy is not None and copy.state_id == sid:
-                state = copy
-                continue
-            if not isinstance(state, ContainerState):
-                return None
-            state = state._state(sid)
-            if state is None:
-                return None
-        return state
-
     # ------------------------------------------------------------------------------------------ states
 
     def add_state(self, state, storage_load=False):

@@ -44,7 +44,12 @@ static SCRIPT_DICTS: Mutex<Option<FxHashMap<usize, ScriptDicts>>> = Mutex::new(N
 /// `rafcon` command keeps none).
 pub fn keep_script_dicts(inputs: &PortValues, dicts: ScriptDicts) {
     let mut all = SCRIPT_DICTS.lock().unwrap_or_else(PoisonError::into_inner);
-    all.get_or_insert_with(FxHashMap::default).insert(inputs as *const PortValues as usize, dicts);
+    let all = all.get_or_insert_with(FxHashMap::default);
+    if all.len() >= 100_000 {
+        // Runs whose view went away before their states ended: nothing will take these any more.
+        all.clear();
+    }
+    all.insert(inputs as *const PortValues as usize, dicts);
 }
 
 fn take_script_dicts(inputs: &Arc<PortValues>) -> Option<ScriptDicts> {

@@ -60,5 +60,6 @@ def test_stopping_the_machine_during_the_search_runs_its_preemption_handler(mach
     result = execution.wait(30)
     assert result.outcome.name == "preempted"
     assert "Stop the motors" in result.state_names, "the preemption handler ran"
+    assert returns(result, "Stop the motors") == ["success"], "the handler is not preempted by the stop it handles"
     assert result.global_variables.get("motors_stopped") is True
     assert "Grasp the ball" not in result.state_names

@@ -307,7 +307,15 @@ fn barrier_states_keep_their_decider_and_connect_new_children_to_it() {
     assert!(msg.contains("decider"));
     // Children of a barrier may only go to the decider (or aborted/preempted to the container's).
     refused(&mut sm, transition("ALLTYP/BARRIR", Some(("BRANC2", 3)), "BARRIR", Some(0)));
-    refused(&mut sm, Edit::AddState { parent: p("ALLTYP"), state: Box::new(State::new_decider()), index: None });
+    // RAFCON compat: a DeciderState is an execution state with the decider's queries; only the barrier's
+    // child `unique_decider_state_id` decides. Another one in a barrier is a child connected to the decider.
+    let mut second = State::new_decider();
+    second.id = id("DECID2");
+    applied(&mut sm, Edit::AddState { parent: p("ALLTYP/BARRIR"), state: Box::new(second), index: None });
+    let c = sm.state(&p("ALLTYP/BARRIR")).unwrap().container().unwrap().clone();
+    let t = c.transition_from(&id("DECID2"), OutcomeId(0)).expect("a second decider is connected to the decider");
+    assert_eq!(t.to_state, Some(StateId::decider()));
+    applied(&mut sm, Edit::AddState { parent: p("ALLTYP"), state: Box::new(State::new_decider()), index: None });
     rules_hold(&sm);
 }
 

@@ -1,6 +1,6 @@
 """execute_state_machine_from_path with a start state path two levels down: the containers above it run from
 that child on (inputs not reached by data keep their defaults), the root's outputs and outcome, which states
-ran; started without waiting, then joined."""
+ran; started without waiting, then joined; a path whose last id names no state (followed as far as it goes)."""
 import os
 
 from rafcon.core.states.execution_state import ExecutionState
@@ -75,5 +75,10 @@ sm = engine.execute_state_machine_from_path(path=folder, start_state_path="ROOTN
                                             wait_for_execution_finished=False)
 show("not waiting: joined", engine.join(30))
 show("from last:", outcome(sm.root_state), fmt(dict(sm.root_state.output_data)), executed(sm))
+engine.stop()
+core.state_machine_manager.remove_state_machine(sm.state_machine_id)
+
+sm = engine.execute_state_machine_from_path(path=folder, start_state_path="ROOTNP/INNERX/NOPEXX")
+show("path ending in no state:", outcome(sm.root_state), fmt(dict(sm.root_state.output_data)), executed(sm))
 engine.stop()
 core.state_machine_manager.remove_state_machine(sm.state_machine_id)

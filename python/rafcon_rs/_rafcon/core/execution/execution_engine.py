@@ -31,6 +31,19 @@ def _control(command):
         raise RuntimeError("state_machine_execution_engine.%s() needs a running state machine" % command)
 
 
+
+def _existing_start(sm, path):
+    """RAFCON compat: a start state path is followed as far as its states exist; from the first id that names no
+    child on, states start from their own start states (RAFCON looks each container's children up in the
+    path's prefixes). `None`: not even the root's child exists."""
+    if sm is None:
+        return path
+    ids = path.split("/")
+    for n in range(len(ids), 1, -1):
+        if sm.get_state_by_path("/".join(ids[:n])) is not None:
+            return "/".join(ids[:n])
+    return None
+
 class ExecutionEngine(object):
     _instance = None
 
@@ -145,6 +158,10 @@ class ExecutionEngine(object):
             logger.warning("An old state machine is still running! Make sure that it terminates, before you can "
                            "start another state machine! {0}".format(self))
             return
+        if start_state_path:
+            sm = self._manager().get_state_machine(state_machine_id) if state_machine_id is not None \
+                else self._manager().get_active_state_machine()
+            start_state_path = _existing_start(sm, start_state_path)
         self._begin("run", start_from=start_state_path, state_machine_id=state_machine_id)
 
     def stop(self):

@@ -23,8 +23,38 @@ pub struct RunInfo {
     pub final_outcome: FxHashMap<StatePath, Outcome>,
     pub inputs: FxHashMap<StatePath, (Arc<State>, Arc<PortValues>)>,
     pub outputs: FxHashMap<StatePath, (Arc<State>, Arc<PortValues>)>,
+    /// The `inputs` and `outputs` dicts of a script state's last run, as its script left them (RAFCON keeps
+    /// them as the state's `input_data` and `output_data`).
+    pub script_dicts: FxHashMap<StatePath, ScriptDicts>,
     /// Runs finished since the view was made.
     pub finished_runs: u64,
+}
+
+/// The dicts a script ran with: `self.input_data` and `self.output_data`.
+pub struct ScriptDicts {
+    pub inputs: Py<PyDict>,
+    pub outputs: Py<PyDict>,
+}
+
+/// Dicts of script runs not yet taken in by the view of their engine, by the address of the run's inputs
+/// (the `Arc<PortValues>` of its `StateEntered`, alive until its `StateLeft` is read).
+static SCRIPT_DICTS: Mutex<Option<FxHashMap<usize, ScriptDicts>>> = Mutex::new(None);
+
+/// The script host hands over the dicts of a run that just ended (programs using the API only: the
+/// `rafcon` command keeps none).
+pub fn keep_script_dicts(inputs: &PortValues, dicts: ScriptDicts) {
+    let mut all = SCRIPT_DICTS.lock().unwrap_or_else(PoisonError::into_inner);
+    let all = all.get_or_insert_with(FxHashMap::default);
+    if all.len() >= 100_000 {
+        // Runs whose view went away before their states ended: nothing will take these any more.
+        all.clear();
+    }
+    all.insert(inputs as *const PortValues as usize, dicts);
+}
+
+fn take_script_dicts(inputs: &Arc<PortValues>) -> Option<ScriptDicts> {
+    let mut all = SCRIPT_DICTS.lock().unwrap_or_else(PoisonError::into_inner);
+    all.as_mut()?.remove(&(Arc::as_ptr(inputs) as usize))
 }
 
 impl RunView {
@@ -54,11 +84,17 @@ impl RunView {
                         };
                         info.status.insert(StatePath::clone(path), status);
                         info.inputs.insert(StatePath::clone(path), (state.clone(), inputs.clone()));
+                        info.script_dicts.remove(&**path);
                     }
                     EventKind::StateLeft { path, state, outcome, outputs, .. } => {
                         info.status.insert(StatePath::clone(path), StateStatus::WaitForNextState);
                         info.final_outcome.insert(StatePath::clone(path), outcome.clone());
                         info.outputs.insert(StatePath::clone(path), (state.clone(), outputs.clone()));
+                        if state.state_type().has_script()
+                            && let Some(d) = info.inputs.get(&**path).and_then(|(_, i)| take_script_dicts(i))
+                        {
+                            info.script_dicts.insert(StatePath::clone(path), d);
+                        }
                     }
                     EventKind::StatusChanged { path, status } => {
                         info.status.insert(StatePath::clone(path), *status);
@@ -102,8 +138,27 @@ impl RunView {
     }
 }
 
+/// The lowest level of the engine's own log lines that reach Python's `logging`: INFO (as `rafcon run`
+/// shows them), or the level a program set on the logger `rafcon.engine` itself. The engine's VERBOSE and
+/// DEBUG lines are its own diagnostics, not RAFCON's log: a RAFCON configuration (`rafcon` at VERBOSE to
+/// stdout) would print one or more per state.
+static FORWARD_LEVEL: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(20);
+
+/// Reads the level of the logger `rafcon.engine` for the run that starts now.
+fn update_forward_level(py: Python<'_>) {
+    let explicit = py
+        .import("logging")
+        .and_then(|l| l.getattr("getLogger")?.call1(("rafcon.engine",))?.getattr("level")?.extract::<u32>())
+        .unwrap_or(0);
+    let level = if explicit == 0 { 20 } else { explicit.min(u32::from(u8::MAX)) as u8 };
+    FORWARD_LEVEL.store(level, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// The engine's own log line, to Python's `logging` (a program using the API sees what RAFCON would log).
 fn forward_log(level: rafcon_engine::LogLevel, logger: &str, message: &str) {
+    if level.0 < FORWARD_LEVEL.load(std::sync::atomic::Ordering::Relaxed) {
+        return;
+    }
     Python::attach(|py| {
         let name = if logger.is_empty() { "rafcon.execution" } else { logger };
         let _ = py
@@ -209,6 +264,7 @@ pub fn start(
         ..EngineConfig::default()
     };
     let view = engine_of(py, &doc, config)?;
+    update_forward_level(py);
     if let Some(paths) = breakpoints {
         view.engine.clear_breakpoints();
         for p in paths {

@@ -499,10 +499,14 @@ fn stop_preempts_the_tree_and_preemption_handlers_still_run() {
     let (sm, host, ran) = with_preemption_handler();
     let e = engine(sm, host);
     e.start(StartOptions::default()).unwrap();
-    std::thread::sleep(Duration::from_millis(50));
-    assert!(e.active_states().iter().any(|a| a.name == "Work"));
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    while !e.active_states().iter().any(|a| a.name == "Work") {
+        assert!(std::time::Instant::now() < deadline, "Work never became active");
+        std::thread::sleep(Duration::from_millis(5));
+    }
     e.stop().unwrap();
-    assert_eq!(e.mode(), EngineMode::Stopped);
+    // Stopped until the run has ended (the handler may already have finished it on a loaded machine).
+    assert!(matches!(e.mode(), EngineMode::Stopped | EngineMode::Finished), "{:?}", e.mode());
     let r = e.join(Some(Duration::from_secs(5))).unwrap();
     assert_eq!(ran.load(Ordering::SeqCst), 1);
     // The handler reached an ordinary transition, but a preempted container always ends preempted.

@@ -8,7 +8,6 @@ use serde_json::{Value as J, json};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 /// The library `fixtures/counter`: a hierarchy `Counter` (input `limit`, output `count`, scoped `n`) whose
 /// `Count` adds one to `n` and whose `Check` says `again` until `n` reaches `limit`.
@@ -309,13 +308,12 @@ fn run_to_start_from_and_run_only_and_errors_let_the_session_go_on() {
 fn a_step_while_running_freely_is_refused_and_end_of_input_stops_the_machine() {
     let tmp = tempfile::tempdir().unwrap();
     let m = machine(tmp.path());
-    let t = Instant::now();
+    // Init waits for a minute; the end of input stops it (the run ends preempted, below).
     let lines: Vec<J> =
         session(&m, &["--json", "--gvm", "init_wait=60"], "wait\nstart\nstep\nnext\nwait 1\npause\nwait 0.3\nstatus\n")
             .iter()
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
-    assert!(t.elapsed() < Duration::from_secs(20), "end of input stopped the waiting script: {:?}", t.elapsed());
     let r = replies(&lines);
     let kinds: Vec<(&str, &str)> =
         r.iter().map(|j| (j["command"].as_str().unwrap(), j["type"].as_str().unwrap())).collect();

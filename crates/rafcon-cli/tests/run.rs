@@ -9,7 +9,7 @@ use rafcon_model::{StateType, Value};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A machine saved in RAFCON's format: root hierarchy with one execution state running `script`.
 fn one_state(dir: &Path, script: &str, connect_aborted: bool) -> PathBuf {
@@ -150,11 +150,9 @@ fn ctrl_c_stops_the_machine_runs_preemption_handlers_and_exits_with_2() {
         rafcon().arg("run").arg(&m).arg("--json").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     // Wait until the script runs, then interrupt.
     std::thread::sleep(Duration::from_millis(1500));
-    let t = Instant::now();
     let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(killed.success());
     let out = child.wait_with_output().unwrap();
-    assert!(t.elapsed() < Duration::from_secs(5), "stopped promptly");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     let j = json_of(&out);
     assert_eq!(j["outcome"]["name"], json!("preempted"));

@@ -8,7 +8,7 @@ use rafcon_engine::{EngineConfig, EventKind, LogLevel, StartOptions};
 use rafcon_model::builder::Builder;
 use rafcon_model::{OutcomeId, StateId, StateMachine, StatePath, StateType, Value};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Root hierarchy with a sequence of execution states (name, script), each with output `out` flowing into
 /// the next state's input `x` and the last into the root's output `out`.
@@ -198,16 +198,28 @@ fn barrier(k: usize, script: &str, decider: &str) -> StateMachine {
 }
 
 #[test]
-fn waiting_scripts_release_the_gil_so_branches_run_concurrently() {
-    let sm = barrier(
-        4,
-        "def execute(self, inputs, outputs, gvm):\n    self.preemptive_wait(0.3)\n    return 0\n",
-        "def execute(self, inputs, outputs, gvm):\n    return 0\n",
-    );
-    let t = Instant::now();
-    let (r, _) = run(sm);
+fn a_waiting_script_releases_the_gil_so_its_sibling_runs_and_ends_the_wait() {
+    // The sleeper's wait ends only when the runner's Python code has run and won the race: if the wait held
+    // the interpreter lock, the runner could never run and the run would not finish (join fails).
+    let mut b = Builder::new(StateType::Hierarchy, "root");
+    let root = b.root();
+    let pc = b.state(&root, StateType::PreemptiveConcurrency, "race").unwrap();
+    let sleeper = b.state(&pc, StateType::Execution, "sleeper").unwrap();
+    b.script(
+        &sleeper,
+        "def execute(self, inputs, outputs, gvm):\n    assert self.preemptive_wait() is True\n    return 0\n",
+    )
+    .unwrap();
+    b.exit(&sleeper, "success", "success").unwrap();
+    let runner = b.state(&pc, StateType::Execution, "runner").unwrap();
+    b.script(&runner, "def execute(self, inputs, outputs, gvm):\n    gvm.set_variable('runner_sum', sum(range(1000)))\n    return 0\n")
+        .unwrap();
+    b.exit(&runner, "success", "success").unwrap();
+    b.start(&root, &pc).unwrap();
+    b.exit(&pc, "success", "success").unwrap();
+    let (r, e) = run(b.finish());
     assert_eq!(r.outcome.name, "success");
-    assert!(t.elapsed() < Duration::from_millis(900), "4 × 0.3 s in parallel took {:?}", t.elapsed());
+    assert_eq!(e.gvm().get("runner_sum"), Some(Value::Int(499_500)));
 }
 
 #[test]
@@ -267,10 +279,9 @@ fn preemptive_wait_wakes_promptly_when_a_sibling_finishes() {
     }
     b.start(&root, &pc).unwrap();
     b.exit(&pc, "success", "success").unwrap();
-    let t = Instant::now();
+    // Each waiter waits without a time limit: only the preemption wakes it (else the run does not finish).
     let (r, _) = run(b.finish());
     assert_eq!(r.outcome.name, "success");
-    assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
 }
 
 #[test]

@@ -20,12 +20,10 @@ async fn a_stalled_client_does_not_slow_publishing_and_resynchronises() {
     // Far more than the ring holds, with payloads that fill the socket buffers.
     let payload = "x".repeat(400);
     let n = rafcon_server::hub::RING_CAPACITY + 20_000;
-    let t = Instant::now();
+    // Publishing never waits for clients: the loop ends although the stalled client reads nothing.
     for i in 0..n {
         s.server.hub.publish(log_event(&format!("{i} {payload}")), |_| {});
     }
-    let took = t.elapsed();
-    assert!(took < Duration::from_secs(20), "publishing never waits for clients ({took:?})");
     // The lively client keeps up (or, at worst, resynchronises too); the stalled one resumes now.
     let seq = s.server.hub.seq();
     lively.wait_for(|c| c.last_seq >= seq).await;

@@ -20,7 +20,7 @@ def items_of(execution, machine, root_history):
     branch_of = {}
     histories = {None: []}
     concurrency_branches = {}
-    for (rid, item_type, call_type, path, state_type, activation, timestamp, data, outcome, prev, branches,
+    for (rid, item_type, call_type, path, state_type, activation, timestamp, (data, scoped), outcome, prev, branches,
          undone) in records:
         if undone:
             continue
@@ -30,10 +30,10 @@ def items_of(execution, machine, root_history):
             state = machine.get_state_by_path(path)
             call = items.CallType[call_type]
             if item_type == "CallItem":
-                item = items.CallItem(state, call, {}, dict(data), _run_id(activation), timestamp, path)
+                item = items.CallItem(state, call, scoped, dict(data), _run_id(activation), timestamp, path)
             elif item_type == "ReturnItem":
                 o = None if outcome is None else Outcome._of(state, outcome[0], outcome[1])
-                item = items.ReturnItem(state, call, {}, dict(data), _run_id(activation), o, timestamp, path)
+                item = items.ReturnItem(state, call, scoped, dict(data), _run_id(activation), o, timestamp, path)
             else:
                 # RAFCON: a branch per child in the order of `states`, the barrier's decider too (its branch stays
                 # empty: the decider runs after the branches, outside the history)

@@ -10,7 +10,7 @@ use crate::options::{LibraryError, ScriptEditError};
 use crate::ports::PortValues;
 use crate::run::outcome::outcome_of;
 use crate::run::scope::RunScope;
-use crate::scoped::ScopedData;
+use crate::scoped::ScopedChange;
 use crate::status::{EngineMode, LogLevel, StateStatus};
 use rafcon_model::{Applied, Edit, Outcome, OutcomeId, State, StateId, StatePath, Value};
 use std::path::Path;
@@ -299,14 +299,14 @@ impl ScriptContext {
         self.shared.final_outcomes.get(&self.act.path)
     }
 
-    /// The scoped data of the running container at `path` as it is now, from the in-memory history
-    /// (`None` if the history is off or the container does not run).
-    pub fn scoped_data(&self, path: &StatePath) -> Option<ScopedData> {
+    /// The writes that made the scoped data of the running container at `path` as it is now, from the
+    /// in-memory history (`None` if the history is off or the container does not run); see
+    /// [`History::scoped_writes`](crate::History::scoped_writes).
+    pub fn scoped_writes(&self, path: &StatePath) -> Option<Vec<(bool, ScopedChange)>> {
         let history = self.shared.history.as_ref().filter(|h| h.keeps_records())?;
         let root = lock(&self.shared.root).clone()?;
         let act = root.find(path)?;
-        let last = history.len().checked_sub(1)?;
-        Some(history.scoped_data_at(act.id, crate::history::RecordId(last as u32)))
+        Some(history.scoped_writes(act.id, None))
     }
 
     /// The folder the state at `path` was loaded from, if known.

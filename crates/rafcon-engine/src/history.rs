@@ -214,6 +214,32 @@ impl History {
         t
     }
 
+    /// The writes into container run `scope`'s scoped data in the order they were made, up to record `at`
+    /// (all if `None`), records taken back left out; each with whether the container made it when it
+    /// started (its `Call CONTAINER` record: scoped variable defaults, inputs). What RAFCON's Python shows
+    /// as `scoped_data` is made from these (keys in the order of their first write).
+    pub fn scoped_writes(&self, scope: u64, at: Option<RecordId>) -> Vec<(bool, ScopedChange)> {
+        let recs = lock(&self.records);
+        let upto = at.map_or(usize::MAX, |a| a.0 as usize + 1);
+        recs.iter()
+            .take(upto)
+            .filter(|r| r.scope == scope && !r.undone)
+            .flat_map(|r| {
+                let setup = matches!(r.kind, RecordKind::Call(CallType::Container));
+                r.changes.iter().map(move |c| (setup, c.clone()))
+            })
+            .collect()
+    }
+
+    /// The newest activation of the container at `path` that wrote records (its scoped data's scope).
+    pub fn last_container_run(&self, path: &StatePath) -> Option<u64> {
+        let recs = lock(&self.records);
+        recs.iter()
+            .rev()
+            .find(|r| r.scope == r.activation && r.scope != 0 && *r.path == *path)
+            .map(|r| r.activation)
+    }
+
     /// Marks records as taken back by a backward step.
     pub(crate) fn mark_undone(&self, ids: &[RecordId]) {
         let mut recs = lock(&self.records);

@@ -114,7 +114,9 @@ pub enum Edit {
         name: String,
     },
     /// Changes a port's type; the default is kept if it still fits, converted between int and float, or
-    /// reset to `None` (RAFCON compat), unless a new default is given.
+    /// reset to `None` (RAFCON compat), unless a new default is given. `keep_default`: the default stays
+    /// as it is even if it no longer fits (RAFCON compat: spec 4.3, the `data_type` setter; `default_value`
+    /// is then ignored).
     SetPortType {
         path: StatePath,
         kind: PortKind,
@@ -122,6 +124,8 @@ pub enum Edit {
         data_type: DataType,
         #[serde(default)]
         default_value: Option<Value>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        keep_default: bool,
     },
     /// Sets a default value; a string is converted to the port type as RAFCON does (spec 1.4).
     SetPortDefault {
@@ -371,6 +375,10 @@ pub fn apply(sm: &mut StateMachine, edit: Edit) -> Result<Applied, EditError> {
             let (scope, depth) = edit.scope(sm)?;
             let snapshot = sm.state(&scope)?.clone();
             let before = violations(sm, &scope, &depth);
+            // RAFCON compat (spec 4.3): the data_type setter leaves a default that no longer fits; the
+            // mismatch stays a warning of `rafcon validate` (and undoing an edit may bring it back).
+            let keeps_default =
+                matches!(edit, Edit::SetPortType { keep_default: true, .. } | Edit::ReplaceState { .. });
             let result = apply_in_place(sm, edit);
             let normalized = match result {
                 Ok(e) => e,
@@ -385,6 +393,9 @@ pub fn apply(sm: &mut StateMachine, edit: Edit) -> Result<Applied, EditError> {
             };
             let after = violations(sm, &scope, &depth);
             let mut new = rules::new_violations(&before, after);
+            if keeps_default {
+                new.retain(|d| d.code != "default-type-mismatch");
+            }
             if !new.is_empty() {
                 restore(sm, &scope, snapshot);
                 for d in &mut new {
@@ -627,18 +638,19 @@ fn apply_in_place(sm: &mut StateMachine, edit: Edit) -> Result<Edit, EditError> 
             p.name = name.clone();
             Ok(Edit::RenamePort { path, kind, id, name })
         }
-        Edit::SetPortType { path, kind, id, data_type, default_value } => {
+        Edit::SetPortType { path, kind, id, data_type, default_value, keep_default } => {
             let s = sm.state_mut(&path)?;
             not_library(s, &path)?;
             let p = port_mut(s, &path, kind, id)?;
             let old_type = p.data_type.clone();
             p.data_type = data_type.clone();
             let new_default = match default_value {
+                _ if keep_default => p.default_value.clone(),
                 Some(v) => convert(v, &data_type)?,
                 None => retyped_default(&p.default_value, &old_type, &data_type),
             };
             p.default_value = new_default.clone();
-            Ok(Edit::SetPortType { path, kind, id, data_type, default_value: Some(new_default) })
+            Ok(Edit::SetPortType { path, kind, id, data_type, default_value: Some(new_default), keep_default })
         }
         Edit::SetPortDefault { path, kind, id, default_value } => {
             let s = sm.state_mut(&path)?;

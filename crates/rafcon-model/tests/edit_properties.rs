@@ -179,7 +179,7 @@ fn build(sm: &StateMachine, r: &Recipe) -> Option<Edit> {
                     default_value: if r.value == 3 { Value::str("7") } else { Value::Int(r.value) },
                 }
             } else {
-                Edit::SetPortType { path, kind, id, data_type: ty, default_value: None }
+                Edit::SetPortType { path, kind, id, data_type: ty, default_value: None, keep_default: false }
             }
         }
         18 => Edit::RenameOutcome {

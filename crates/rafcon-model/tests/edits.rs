@@ -242,6 +242,7 @@ fn port_names_are_unique_per_group_and_defaults_fit_their_type() {
             id: DataPortId(1),
             data_type: DataType::new("str"),
             default_value: None,
+            keep_default: false,
         },
     );
     assert!(msg.contains("cannot match"), "{msg}");
@@ -253,12 +254,29 @@ fn port_names_are_unique_per_group_and_defaults_fit_their_type() {
             id: DataPortId(0),
             data_type: DataType::new("object"),
             default_value: None,
+            keep_default: false,
         },
     );
     assert!(
         matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Int(0)), .. }),
         "a default that fits is kept"
     );
+    // RAFCON compat: the data_type setter changes only the type; a default that no longer fits stays.
+    let added = applied(&mut sm, port("LOOPRT/CHECKS", PortKind::Input, "free", "int"));
+    let Edit::AddPort { id: Some(free), .. } = added.edit else { panic!("the port gets an id") };
+    let retype = |data_type: &str, keep_default: bool| Edit::SetPortType {
+        path: p("LOOPRT/CHECKS"),
+        kind: PortKind::Input,
+        id: free,
+        data_type: DataType::new(data_type),
+        default_value: Some(Value::Float(2.5)),
+        keep_default,
+    };
+    applied(&mut sm, retype("float", false));
+    let a = applied(&mut sm, retype("str", true));
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
+    let a = applied(&mut sm, retype("float", false));
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
 }
 
 #[test]

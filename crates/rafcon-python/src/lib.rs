@@ -16,6 +16,7 @@ mod init;
 mod interrupt;
 mod proxy;
 mod run;
+mod scoped;
 mod sources;
 mod state;
 

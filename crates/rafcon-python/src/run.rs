@@ -117,10 +117,14 @@ fn forward_log(level: rafcon_engine::LogLevel, logger: &str, message: &str) {
 use crate::convert::to_py;
 use crate::doc::Doc;
 use crate::proxy::value_error;
+use crate::scoped::OrderedScoped;
+use crate::state::scoped_data_dict;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rafcon_engine::{ControlError, EngineConfig, Event, Record, RecordKind, RunId, StartMode, StartOptions};
+use rafcon_engine::{
+    CallType, ControlError, EngineConfig, Event, Record, RecordKind, RunId, StartMode, StartOptions,
+};
 use rafcon_model::Value;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 
@@ -334,7 +338,8 @@ fn event_dict<'py>(py: Python<'py>, e: &Event) -> PyResult<Bound<'py, PyDict>> {
 }
 
 /// One history record as a tuple for python/rafcon_rs/_history.py: (record number, item type, call type, path, state type,
-/// run id of the activation, timestamp, data by port name, outcome (id, name) or None, index of the previous
+/// run id of the activation, timestamp, (data by port name, the scoped data of the container the record is
+/// about — RAFCON's `state_for_scoped_data` — or None), outcome (id, name) or None, index of the previous
 /// record or None, concurrency branches [(child id, index of its first record)], whether it was taken back).
 type RecordTuple<'py> = (
     u32,
@@ -344,14 +349,46 @@ type RecordTuple<'py> = (
     &'static str,
     u64,
     f64,
-    Bound<'py, PyDict>,
+    (Bound<'py, PyDict>, Option<Bound<'py, PyDict>>),
     Option<(i64, String)>,
     Option<u32>,
     Vec<(String, u32)>,
     bool,
 );
 
-fn record_tuple<'py>(py: Python<'py>, r: &Record) -> PyResult<RecordTuple<'py>> {
+/// The scoped data each record's item carries, replayed from the records' writes (RAFCON copies the table
+/// into every call and return item).
+#[derive(Default)]
+struct ScopedReplay {
+    /// Per container run (its activation): the container as it ran, its table.
+    runs: FxHashMap<u64, (Arc<State>, OrderedScoped)>,
+}
+
+impl ScopedReplay {
+    /// Applies `r`'s writes and returns the table its item shows: a container's own records show its table,
+    /// a child's the table of the container it runs in; the start record and a root execution state none.
+    fn take<'py>(&mut self, py: Python<'py>, r: &Record) -> PyResult<Option<Bound<'py, PyDict>>> {
+        if r.scope == 0 || r.undone {
+            return Ok(None);
+        }
+        if r.scope == r.activation {
+            self.runs.entry(r.scope).or_insert_with(|| (r.state.clone(), OrderedScoped::default()));
+        }
+        let Some((container, table)) = self.runs.get_mut(&r.scope) else { return Ok(None) };
+        // RAFCON compat: a concurrency state writes a child's return item before the child's outputs
+        // reach its scoped data.
+        let before = matches!(r.kind, RecordKind::Return(CallType::Execute, _)) && container.state_type().is_concurrency();
+        let shown = if before { Some(scoped_data_dict(py, container, table)?) } else { None };
+        table.apply(container, matches!(r.kind, RecordKind::Call(CallType::Container)), &r.changes);
+        match (shown, &r.kind) {
+            (_, RecordKind::Concurrency(_) | RecordKind::Start) => Ok(None),
+            (Some(d), _) => Ok(Some(d)),
+            (None, _) => scoped_data_dict(py, container, table).map(Some),
+        }
+    }
+}
+
+fn record_tuple<'py>(py: Python<'py>, r: &Record, scoped: Option<Bound<'py, PyDict>>) -> PyResult<RecordTuple<'py>> {
     let (item, call) = match &r.kind {
         RecordKind::Start => ("StateMachineStartItem", "EXECUTE"),
         RecordKind::Call(c) => ("CallItem", c.name()),
@@ -375,7 +412,7 @@ fn record_tuple<'py>(py: Python<'py>, r: &Record) -> PyResult<RecordTuple<'py>> 
         r.state.state_type().class_name(),
         r.activation,
         r.time,
-        data,
+        (data, scoped),
         r.outcome().map(|o| outcome_tuple(&o)),
         r.prev.map(|p| p.0),
         branches,
@@ -587,8 +624,10 @@ impl Execution {
         let e = self.view.engine.clone();
         let records = py.detach(move || e.history().map(|h| h.records()));
         if let Some(records) = records {
+            let mut scoped = ScopedReplay::default();
             for r in records {
-                out.append(record_tuple(py, &r)?)?;
+                let table = scoped.take(py, &r)?;
+                out.append(record_tuple(py, &r, table)?)?;
             }
         }
         Ok(out)

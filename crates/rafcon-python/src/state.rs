@@ -11,6 +11,7 @@
 use crate::convert::{from_py, plain_value, resolve_type, to_py, type_name};
 use crate::doc::{Doc, Loc, LocRef, lock_loc, rebase_path};
 use crate::proxy::{self, Persistent, value_error};
+use crate::scoped::OrderedScoped;
 use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::ffi;
 use pyo3::prelude::*;
@@ -125,6 +126,40 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
             state_machine: get("StateMachine")?,
         })
     })
+}
+
+/// RAFCON's scoped data of `container` as a dict: `str(port id) + state id` → `ScopedData(name, value,
+/// value_type, from_state, data_port_type)`. RAFCON compat: entries of the container's own ports (inputs and
+/// scoped variables) have the port type `ScopedVariable`, outputs of children `OutputDataPort`; a
+/// default's value type is its variable's type, any other the value's.
+pub(crate) fn scoped_data_dict<'py>(
+    py: Python<'py>,
+    container: &State,
+    table: &OrderedScoped,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let cls = classes(py)?;
+    for ((owner, port), entry, default) in table.entries() {
+        let (name, port_cls, declared) = if *owner == container.id {
+            match container.port(*port) {
+                Some((_, p)) => (p.name.as_str(), &cls.scoped_variable, Some(&p.data_type)),
+                None => continue,
+            }
+        } else {
+            match container.child(owner).and_then(|c| c.output_data_ports.get(port)) {
+                Some(p) => (p.name.as_str(), &cls.output_port, None),
+                None => continue,
+            }
+        };
+        let value = to_py(py, &entry.value, false)?;
+        let value_type = match declared.filter(|_| default).and_then(|t| resolve_type(py, t)) {
+            Some(t) => t,
+            None => value.get_type().into_any(),
+        };
+        let item = cls.scoped_data.bind(py).call1((name, value, value_type, entry.writer.as_str(), port_cls.bind(py)))?;
+        d.set_item(format!("{}{}", port.0, owner.as_str()), item)?;
+    }
+    Ok(d)
 }
 
 /// A new object of `cls` (a subclass of `StateCore`) holding `bind`, made by `StateCore`'s own `tp_new`
@@ -520,6 +555,14 @@ impl StateCore {
             _ => EventSource::Nothing,
         };
         StateEvent { source, kind: flag }
+    }
+
+    /// The in-memory history of the last run of a held machine, with this state's path.
+    fn run_history<R>(&self, f: impl FnOnce(&rafcon_engine::History, &StatePath) -> Option<R>) -> Option<R> {
+        let (doc, path) = self.place()?;
+        let run = doc.get().lock().run.clone()?;
+        let history = run.engine.history()?;
+        f(&history, &path)
     }
 
     /// What the last run of a held machine left on this state.
@@ -1097,8 +1140,9 @@ impl StateCore {
             .map(|_| ())
     }
 
-    /// Changes a port's type (and default value, if given).
-    #[pyo3(signature = (kind, data_port_id, data_type, default_value = None))]
+    /// Changes a port's type (and default value, if given; `keep_default`: the default stays as it is, as
+    /// RAFCON's `data_type` setter leaves it).
+    #[pyo3(signature = (kind, data_port_id, data_type, default_value = None, keep_default = false))]
     fn _set_port_type(
         &self,
         py: Python<'_>,
@@ -1106,6 +1150,7 @@ impl StateCore {
         data_port_id: i64,
         data_type: &Bound<'_, PyAny>,
         default_value: Option<&Bound<'_, PyAny>>,
+        keep_default: bool,
     ) -> PyResult<()> {
         let kind = port_kind(kind)?;
         let data_type = data_type_of(Some(data_type))?;
@@ -1116,6 +1161,7 @@ impl StateCore {
             id: DataPortId(data_port_id),
             data_type,
             default_value,
+            keep_default,
         })
         .map(|_| ())
     }
@@ -1291,36 +1337,20 @@ impl StateCore {
         }
     }
 
-    /// `str(port id) + state id` → `ScopedData`, as the container's scoped data is now.
+    /// `str(port id) + state id` → `ScopedData`, as the container's scoped data is now (while it runs) or
+    /// was when its last run ended (RAFCON keeps the table on the state object); empty if it never ran.
     fn _scoped_data<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let Binding::Live(l) = &self.bind else { return Ok(d) };
-        let Some(table) = l.ctx.scoped_data(&l.r.path) else { return Ok(d) };
+        let writes = match &self.bind {
+            Binding::Live(l) => l.ctx.scoped_writes(&l.r.path),
+            Binding::Model(_) => self.run_history(|history, path| {
+                let run = history.last_container_run(path)?;
+                Some(history.scoped_writes(run, None))
+            }),
+            _ => None,
+        };
+        let Some(writes) = writes else { return Ok(PyDict::new(py)) };
         let state = self.current("scoped_data")?;
-        let cls = classes(py)?.scoped_data.bind(py);
-        for ((owner, port), entry) in table.entries() {
-            let (name, kind) = if owner == state.id {
-                match state.port(port) {
-                    Some((k, p)) => (p.name.clone(), k),
-                    None => continue,
-                }
-            } else {
-                match state.child(&owner).and_then(|c| c.output_data_ports.get(&port)) {
-                    Some(p) => (p.name.clone(), PortKind::Output),
-                    None => continue,
-                }
-            };
-            let port_cls = match kind {
-                PortKind::Input => &classes(py)?.input_port,
-                PortKind::Output => &classes(py)?.output_port,
-                _ => &classes(py)?.scoped_variable,
-            };
-            let value = to_py(py, &entry.value, false)?;
-            let value_type = value.get_type();
-            let item = cls.call1((name, value, value_type, owner.as_str(), port_cls.bind(py)))?;
-            d.set_item(format!("{}{}", port.0, owner.as_str()), item)?;
-        }
-        Ok(d)
+        scoped_data_dict(py, &state, &OrderedScoped::from_writes(&state, &writes))
     }
 
     /// Adds a state made with RAFCON's classes and returns its id; the object now stands for the child.

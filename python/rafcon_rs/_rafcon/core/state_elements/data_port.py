@@ -119,8 +119,8 @@ class DataPort(StateElement):
             raise ValueError("Could not change data type to '{0}': {1}".format(data_type, e))
         owner = self._owner()
         if owner is not None:
-            owner._set_port_type(self._kind(), self._data_port_id, new)
-            self._default_value = owner._port(self._kind(), self._data_port_id).default_value
+            # RAFCON: only the type changes; a default that no longer fits is kept
+            owner._set_port_type(self._kind(), self._data_port_id, new, None, True)
         self._data_type = new
 
     def change_data_type(self, data_type, default_value=None):

@@ -21,8 +21,11 @@ pub enum RecordKind {
     Start,
     /// `CallItem`.
     Call(CallType),
-    /// `ReturnItem` with the final outcome's id (its name: [`Record::outcome`]).
-    Return(CallType, OutcomeId),
+    /// `ReturnItem` with the outcome's id (its name: [`Record::outcome`]): the final outcome, except that a
+    /// container's own return shows the outcome it had chosen when it ended — `None` if it ended (stopped,
+    /// preempted at a decision point) before choosing one (RAFCON compat: spec 5.13, its `ReturnItem` copies
+    /// `final_outcome` before the preemption sets it).
+    Return(CallType, Option<OutcomeId>),
     /// `ConcurrencyItem`: one sub-history per child, keyed by child id (not by child order, spec 5.12),
     /// each given by its first record.
     Concurrency(Vec<(StateId, RecordId)>),
@@ -56,7 +59,7 @@ impl Record {
     /// The outcome of a return record, with its name from the state.
     pub fn outcome(&self) -> Option<Outcome> {
         match &self.kind {
-            RecordKind::Return(_, id) => {
+            RecordKind::Return(_, Some(id)) => {
                 Some(self.state.outcomes.get(id).cloned().unwrap_or(Outcome { id: *id, name: String::new() }))
             }
             _ => None,

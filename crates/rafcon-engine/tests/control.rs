@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
 use rafcon_engine::{
-    Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, NativeHost, ScriptOutcome, StartOptions,
+    CallType, Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, NativeHost, RecordKind, ScriptOutcome, StartOptions,
     Subscription,
 };
 use rafcon_model::builder::Builder;
@@ -661,8 +661,14 @@ fn a_stop_at_a_breakpoint_never_starts_the_held_state_and_its_container_ends_pre
     assert_eq!(taken(&log), ["A", "X"]);
     let records = s.engine.history().unwrap().records();
     assert!(records.iter().all(|r| r.state.name != "Y"), "Y has no history record");
-    let h_end = records.iter().rfind(|r| r.state.name == "H").unwrap();
-    assert_eq!(h_end.outcome().unwrap().id, OutcomeId::PREEMPTED, "its container ends preempted");
+    let h_end = records
+        .iter()
+        .rfind(|r| r.state.name == "H" && matches!(r.kind, RecordKind::Return(CallType::Container, _)))
+        .unwrap();
+    let h_return = records.iter().rfind(|r| r.state.name == "H").unwrap();
+    assert_eq!(h_return.outcome().unwrap().id, OutcomeId::PREEMPTED, "its container ends preempted");
+    // RAFCON compat: H ends preempted, but its Return CONTAINER shows the outcome it had chosen: none
+    assert!(h_end.outcome().is_none(), "H's return record has no outcome: {:?}", h_end.kind);
 }
 
 #[test]

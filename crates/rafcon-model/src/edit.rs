@@ -810,6 +810,13 @@ pub fn normalize_start(
 /// RAFCON compat (`DataPort.change_data_type`): keep a default that fits the new type, convert between int
 /// and float, otherwise reset to `None`.
 fn retyped_default(old: &Value, old_type: &DataType, new_type: &DataType) -> Value {
+    // RAFCON compat (`change_data_type`): between float and int a `None` default becomes 0 (its check is
+    // whether the type of the default inherits from the new type, and NoneType does not).
+    match (old_type.name(), new_type.name(), old) {
+        ("float", "int", Value::None) => return Value::Int(0),
+        ("int", "float", Value::None) => return Value::Float(0.0),
+        _ => {}
+    }
     if old.fits_type(new_type) != Some(false) {
         return old.clone();
     }

@@ -277,6 +277,21 @@ fn port_names_are_unique_per_group_and_defaults_fit_their_type() {
     assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
     let a = applied(&mut sm, retype("float", false));
     assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
+    // RAFCON compat: change_data_type between int and float turns a None default into 0.
+    let added = applied(&mut sm, port("LOOPRT/CHECKS", PortKind::Input, "empty", "int"));
+    let Edit::AddPort { id: Some(empty), .. } = added.edit else { panic!("the port gets an id") };
+    let a = applied(
+        &mut sm,
+        Edit::SetPortType {
+            path: p("LOOPRT/CHECKS"),
+            kind: PortKind::Input,
+            id: empty,
+            data_type: DataType::new("float"),
+            default_value: None,
+            keep_default: false,
+        },
+    );
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 0.0));
 }
 
 #[test]

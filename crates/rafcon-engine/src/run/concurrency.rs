@@ -3,6 +3,7 @@
 //! thread of the engine's pool.
 
 use super::collector::{Collector, Slot};
+use super::container::Recorded;
 use super::data::put_error;
 use super::outcome::outcome_of;
 use super::{Branch, Extras, Finished, RunShared, panic_message};
@@ -233,7 +234,7 @@ impl RunShared {
             None => OutcomeId::PREEMPTED,
             Some(d) => self.concurrency_outcome(act, &mut idx, &mut seen, d, &mut outputs),
         };
-        Some(self.end_container(br, act, &idx, &scoped, outputs, outcome, delta.unwrap_or_default()))
+        Some(self.end_container(br, act, &idx, &scoped, outputs, (outcome, Recorded::Final), delta.unwrap_or_default()))
     }
 
     /// Joins every branch as the collector hands them over: INACTIVE, outputs merged, Return EXECUTE into

@@ -9,6 +9,7 @@ use crate::activation::Activation;
 use crate::index::ContainerIndex;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
+use crate::history::{NewRecord, RecordKind};
 use crate::status::CallType;
 use rafcon_model::{OutcomeId, State};
 use std::sync::Arc;
@@ -28,7 +29,8 @@ impl RunShared {
     }
 
     /// A container ends with `outcome`: its outputs from the scoped data (a preempted one leaves preempted,
-    /// one whose outputs cannot be read aborted, spec 5.4), then its Return CONTAINER record with `changes`.
+    /// one whose outputs cannot be read aborted, spec 5.4), then its Return CONTAINER record with `changes`,
+    /// showing the outcome `recorded` says.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn end_container(
         &self,
@@ -37,16 +39,16 @@ impl RunShared {
         idx: &ContainerIndex,
         scoped: &ScopedData,
         mut outputs: PortValues,
-        outcome: OutcomeId,
+        (outcome, recorded): (OutcomeId, Recorded),
         changes: Vec<ScopedChange>,
     ) -> (OutcomeId, PortValues) {
-        let outcome = match self.container_outputs(idx, scoped, &mut outputs, &act.path) {
-            Ok(()) if act.preempted() => OutcomeId::PREEMPTED,
-            Ok(()) => outcome,
+        let (outcome, shown) = match self.container_outputs(idx, scoped, &mut outputs, &act.path) {
+            Ok(()) if act.preempted() => (OutcomeId::PREEMPTED, recorded.or(OutcomeId::PREEMPTED)),
+            Ok(()) => (outcome, recorded.or(outcome)),
             // RAFCON compat (spec 5.4): the container's internal error aborts it, also when preempted.
             Err(e) => {
                 put_error(&act.state.output_data_ports, &mut outputs, e);
-                OutcomeId::ABORTED
+                (OutcomeId::ABORTED, Some(OutcomeId::ABORTED))
             }
         };
         let outputs = Arc::new(outputs);
@@ -59,8 +61,29 @@ impl RunShared {
             act.id,
             changes,
         );
+        let r = NewRecord { kind: RecordKind::Return(CallType::Container, shown), ..r };
         self.record(br, r);
         (outcome, Arc::try_unwrap(outputs).unwrap_or_else(|a| (*a).clone()))
+    }
+}
+
+/// The outcome a container's Return CONTAINER record shows (RAFCON compat, spec 5.13: the `final_outcome`
+/// the state had when it wrote its `ReturnItem`, before a preemption set it to preempted).
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Recorded {
+    /// The outcome it ends with (concurrency states set it before they write the item).
+    Final,
+    /// The one it had chosen (a hierarchy: by a transition to its own outcome, or `None` when it was
+    /// stopped or preempted before it chose one).
+    Chosen(Option<OutcomeId>),
+}
+
+impl Recorded {
+    fn or(self, last: OutcomeId) -> Option<OutcomeId> {
+        match self {
+            Recorded::Final => Some(last),
+            Recorded::Chosen(o) => o,
+        }
     }
 }
 

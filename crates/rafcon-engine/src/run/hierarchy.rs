@@ -1,6 +1,7 @@
 //! Hierarchy states (spec 5.5): the decision loop that chooses, holds before and runs one child after
 //! another, and what it keeps of the children it ran.
 
+use super::container::Recorded;
 use super::data::put_error;
 use super::outcome::outcome_of;
 use super::{Branch, Extras, Finished, RunShared};
@@ -57,6 +58,9 @@ enum Flow {
     Next,
     /// Leave by this outcome.
     Leave(OutcomeId),
+    /// Leave preempted before an outcome was chosen (stopped or preempted at a decision point, or while
+    /// waiting for a transition): RAFCON's Return CONTAINER item then has no outcome (spec 5.13).
+    Stopped,
     /// Stepped back past the first child: leave backwards.
     Backwards,
 }
@@ -126,7 +130,8 @@ impl RunShared {
         let final_outcome = loop {
             match self.hierarchy_step(br, act, &mut h, &mut d) {
                 Flow::Next => continue,
-                Flow::Leave(outcome) => break outcome,
+                Flow::Leave(outcome) => break (outcome, Recorded::Chosen(Some(outcome))),
+                Flow::Stopped => break (OutcomeId::PREEMPTED, Recorded::Chosen(None)),
                 Flow::Backwards => return self.leave_backwards(act),
             }
         };
@@ -195,7 +200,7 @@ impl RunShared {
         // transitions (preemption handlers).
         let handler = h.last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
         if act.preempted() && !handler {
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         let Some(child) = child else {
             self.log(
@@ -291,7 +296,7 @@ impl RunShared {
                 format!("state {:?} waits for a transition: {what}", act.state.name),
             );
         }
-        if act.wait_for_change(self.config.wait_recheck) { Flow::Leave(OutcomeId::PREEMPTED) } else { Flow::Next }
+        if act.wait_for_change(self.config.wait_recheck) { Flow::Stopped } else { Flow::Next }
     }
 
     /// Runs the chosen child with its Call EXECUTE record, then takes its result (or its backward step).
@@ -299,7 +304,7 @@ impl RunShared {
         let Next { state: child, pos: child_pos, path: child_path, inputs: child_inputs, handler } = next;
         let child_act = self.new_activation(child_path, child.clone());
         if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         let previous = Some(match &h.last {
             Some((p, oc)) => Previous::Finished(p.clone(), *oc),
@@ -340,7 +345,7 @@ impl RunShared {
             // return), and the run stops.
             h.last = Some((child_act, done.outcome));
             self.request_stop();
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         self.child_finished(br, act, h, child_act, child_pos, call, done);
         Flow::Next

@@ -55,7 +55,7 @@ impl RunShared {
     ) -> NewRecord {
         NewRecord {
             prev: br.last,
-            kind: RecordKind::Return(ct, outcome.id),
+            kind: RecordKind::Return(ct, Some(outcome.id)),
             path: act.path.clone(),
             state: act.state.clone(),
             activation: act.id,

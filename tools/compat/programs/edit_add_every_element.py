@@ -1,0 +1,60 @@
+"""Adding every kind of element through the API — states of each class into hierarchy, barrier and preemptive
+containers, outcomes, input and output ports, scoped variables, transitions, data flows — and removing each
+again: the ids the add_* calls return and the model after every step."""
+from rafcon.core.states.barrier_concurrency_state import BarrierConcurrencyState, UNIQUE_DECIDER_STATE_ID
+from rafcon.core.states.execution_state import ExecutionState
+from rafcon.core.states.hierarchy_state import HierarchyState
+from rafcon.core.states.preemptive_concurrency_state import PreemptiveConcurrencyState
+
+from _helpers import fmt, show, tree, try_call
+
+root = HierarchyState("root", state_id="ROOTAD")
+show("input", root.add_input_data_port("in_a", "int", 3))
+show("input", root.add_input_data_port("in_b", "str", "text"))
+show("output", root.add_output_data_port("out_a", "float", 1.5))
+show("scoped", root.add_scoped_variable("counter", "int", 0))
+show("scoped", root.add_scoped_variable("names", "list", [1, 2]))
+show("outcome", root.add_outcome("done"))
+show("outcome", root.add_outcome("failed", 7))
+ex = ExecutionState("worker", state_id="WORKER")
+show("state", root.add_state(ex))
+show("worker input", ex.add_input_data_port("n", "int"))
+show("worker output", ex.add_output_data_port("m", "int", 4))
+show("worker outcome", ex.add_outcome("again"))
+h = HierarchyState("inner", state_id="INNERH")
+show("state", root.add_state(h))
+b = BarrierConcurrencyState("barrier", state_id="BARRIE")
+show("state", root.add_state(b))
+p = PreemptiveConcurrencyState("preempt", state_id="PREEMP")
+show("state", root.add_state(p))
+for parent, sid in ((h, "HCHILD"), (b, "BCHILD"), (p, "PCHILD")):
+    c = ExecutionState(sid.lower(), state_id=sid)
+    show("child of", parent.state_id, parent.add_state(c))
+show("barrier children", sorted(b.states))
+root.set_start_state("WORKER")
+show("transition", root.add_transition("WORKER", 0, "INNERH", None))
+show("transition", root.add_transition("WORKER", 1, "WORKER", None))
+show("transition", root.add_transition("INNERH", 0, "BARRIE", None))
+show("transition", root.add_transition("BARRIE", 0, "PREEMP", None))
+show("transition", root.add_transition("PREEMP", 0, "ROOTAD", 1))
+show("inner transition", h.add_transition("HCHILD", 0, "INNERH", 0))
+h.set_start_state("HCHILD")
+show("barrier transition", b.add_transition(UNIQUE_DECIDER_STATE_ID, 0, "BARRIE", 0))
+show("preemptive transition", p.add_transition("PCHILD", 0, "PREEMP", 0))
+show("data flow", root.add_data_flow("ROOTAD", 0, "WORKER", 0))
+show("data flow", root.add_data_flow("WORKER", 1, "ROOTAD", 3))
+try_call("data flow int into float", root.add_data_flow, "WORKER", 1, "ROOTAD", 2)
+tree(root)
+show("-- remove each")
+root.remove_data_flow(min(root.data_flows))
+root.remove_transition([t for t, x in root.transitions.items() if x.from_state == "WORKER" and x.from_outcome == 1][0])
+ex.remove_outcome(1)
+ex.remove_output_data_port(1)
+ex.remove_input_data_port(0)
+root.remove_scoped_variable(3)
+root.remove_outcome(7)
+root.remove_input_data_port(1)
+root.remove_state("BARRIE")
+p.remove_state("PCHILD")
+tree(root)
+show("data flows left", fmt({k: (d.from_state, d.from_key, d.to_state, d.to_key) for k, d in root.data_flows.items()}))

@@ -306,7 +306,7 @@ impl ScriptContext {
         let history = self.shared.history.as_ref().filter(|h| h.keeps_records())?;
         let root = lock(&self.shared.root).clone()?;
         let act = root.find(path)?;
-        Some(history.scoped_writes(act.id, None))
+        Some(history.scoped_writes(act.id))
     }
 
     /// The folder the state at `path` was loaded from, if known.

@@ -9,6 +9,7 @@ use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::CallType;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
+use std::collections::HashSet;
 use std::sync::{Arc, Mutex};
 
 /// Index of a record in its history.
@@ -217,16 +218,27 @@ impl History {
         t
     }
 
-    /// The writes into container run `scope`'s scoped data in the order they were made, up to record `at`
-    /// (all if `None`), records taken back left out; each with whether the container made it when it
-    /// started (its `Call CONTAINER` record: scoped variable defaults, inputs). What RAFCON's Python shows
-    /// as `scoped_data` is made from these (keys in the order of their first write).
-    pub fn scoped_writes(&self, scope: u64, at: Option<RecordId>) -> Vec<(bool, ScopedChange)> {
+    /// The writes that make container run `scope`'s scoped data as RAFCON's state object holds it, in the
+    /// order they were made; each with whether the container made it when it started (its `Call CONTAINER`
+    /// record: scoped variable defaults, inputs). What RAFCON's Python shows as `scoped_data` is made from
+    /// these (keys in the order of their first write). Records taken back are left out, except what RAFCON
+    /// keeps on the state while it steps back (spec 5.12): a child being run backwards still counts (its
+    /// return's table is restored until its call is taken back too), and a container that left backwards
+    /// keeps the table it started with.
+    pub fn scoped_writes(&self, scope: u64) -> Vec<(bool, ScopedChange)> {
         let recs = lock(&self.records);
-        let upto = at.map_or(usize::MAX, |a| a.0 as usize + 1);
-        recs.iter()
-            .take(upto)
-            .filter(|r| r.scope == scope && !r.undone)
+        let mine = || recs.iter().filter(|r| r.scope == scope);
+        let live_calls: HashSet<u64> = mine()
+            .filter(|r| !r.undone && matches!(r.kind, RecordKind::Call(CallType::Execute)))
+            .map(|r| r.activation)
+            .collect();
+        mine()
+            .filter(|r| match r.kind {
+                _ if !r.undone => true,
+                RecordKind::Call(CallType::Container) => true,
+                RecordKind::Return(CallType::Execute, _) => live_calls.contains(&r.activation),
+                _ => false,
+            })
             .flat_map(|r| {
                 let setup = matches!(r.kind, RecordKind::Call(CallType::Container));
                 r.changes.iter().map(move |c| (setup, c.clone()))

@@ -359,7 +359,8 @@ fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scope
     // RAFCON compat: backward_execute gets its inputs from the scoped data as it was after the state ran
     // (count == 2 after Inc2); then the data is restored to before it
     assert_eq!(seen.lock().unwrap().as_slice(), [("Inc2".to_string(), Value::Int(2))]);
-    // forward again from here: Inc2 and Inc3 run anew on the restored data
+    // RAFCON compat (spec 5.12): forward again from here, Inc2 (taken back) is skipped: Inc3 runs on the
+    // data restored to before Inc2
     engine.resume().unwrap();
     let r = engine.join(Some(Duration::from_secs(5))).unwrap();
     assert_eq!(r.outcome.name, "success");
@@ -371,7 +372,7 @@ fn a_backward_step_runs_backward_execute_with_the_inputs_restored_from_the_scope
         .map(|r| r.data.named_inputs(&r.state))
         .next_back()
         .unwrap();
-    assert_eq!(inc3_input, [("n".to_string(), Value::Int(2))]);
+    assert_eq!(inc3_input, [("n".to_string(), Value::Int(1))]);
 }
 
 #[test]
@@ -405,7 +406,8 @@ fn a_backward_step_into_a_container_re_enters_it_and_steps_through_its_children(
     s.engine.resume().unwrap();
     assert_eq!(s.finished(), ["Y", "B"]);
 
-    // and backwards out of H: the root holds before H again, which then runs anew
+    // and backwards out of H: the root holds before H again; forward, H (taken back) is skipped and the
+    // root goes on with B (RAFCON compat, spec 5.12)
     let mut s = Session::new(nested());
     s.engine.run_to(s.path("B")).unwrap();
     s.held_before("B");
@@ -414,9 +416,7 @@ fn a_backward_step_into_a_container_re_enters_it_and_steps_through_its_children(
         assert_eq!(stepped_back_until_held(&mut s.events), expected);
     }
     s.engine.step_into().unwrap();
-    assert_eq!(s.held_before("X"), ["H"]);
-    s.engine.resume().unwrap();
-    assert_eq!(s.finished(), ["X", "Y", "B"]);
+    assert_eq!(s.finished(), ["B"]);
 }
 
 #[test]
@@ -604,9 +604,10 @@ fn stepping_back_into_a_finished_concurrency_state_takes_back_one_state_per_bran
         .map(|r| r.state.name.clone())
         .collect();
     assert_eq!(live, ["concurrent", "A", "A"], "what is left: the root's call and A's call and return");
+    // RAFCON compat (spec 5.12): forward again, C (taken back) is skipped: the root goes on with B and ends
     s.engine.step_into().unwrap();
-    assert_eq!(s.rest(), ["X1", "X2"], "forward again, C runs anew");
-    s.engine.stop().unwrap();
+    assert_eq!(s.rest(), Vec::<String>::new());
+    assert_eq!(taken(&log), ["B"]);
 }
 
 #[test]

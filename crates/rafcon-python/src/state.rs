@@ -1344,7 +1344,7 @@ impl StateCore {
             Binding::Live(l) => l.ctx.scoped_writes(&l.r.path),
             Binding::Model(_) => self.run_history(|history, path| {
                 let run = history.last_container_run(path)?;
-                Some(history.scoped_writes(run, None))
+                Some(history.scoped_writes(run))
             }),
             _ => None,
         };

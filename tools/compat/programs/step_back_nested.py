@@ -1,5 +1,6 @@
-"""Backward steps through a nested hierarchy: step into it, step back over its children and out of it; the
-history and the scoped data (of the root and of the inner hierarchy) after each step; then a stop."""
+"""Backward steps through a nested hierarchy: step into it and through it, then back into it, over its
+children and out of it; the history and the scoped data (of the root and of the inner hierarchy) after each
+step; then a stop."""
 import time
 
 from rafcon.core.states.execution_state import ExecutionState
@@ -42,15 +43,20 @@ inner.add_data_flow("XXXXXX", 1, "YYYYYY", 0)
 inner.add_data_flow("XXXXXX", 1, "INNERH", 2)
 inner.add_data_flow("YYYYYY", 1, "INNERH", 1)
 first = adding("FIRSTX", 1)
+last = adding("LASTXX", 1000)
 root.add_state(first)
 root.add_state(inner)
+root.add_state(last)
 root.set_start_state("FIRSTX")
 root.add_transition("FIRSTX", 0, "INNERH", None)
-root.add_transition("INNERH", 0, "ROOTNB", 0)
+root.add_transition("INNERH", 0, "LASTXX", None)
+root.add_transition("LASTXX", 0, "ROOTNB", 0)
 root.add_data_flow("ROOTNB", 0, "FIRSTX", 0)
 root.add_data_flow("FIRSTX", 1, "ROOTNB", 0)
 root.add_data_flow("ROOTNB", 0, "INNERH", 0)
 root.add_data_flow("INNERH", 1, "ROOTNB", 0)
+root.add_data_flow("ROOTNB", 0, "LASTXX", 0)
+root.add_data_flow("LASTXX", 1, "ROOTNB", 0)
 sm = StateMachine(root)
 core.state_machine_manager.add_state_machine(sm)
 
@@ -84,6 +90,9 @@ engine.step_into()
 wait_for(lambda: n("ReturnItem", "ROOTNB/INNERH/YYYYYY") == 1, "YYYYYY")
 report("into YYYYYY")
 engine.backward_step()
+wait_for(lambda: n("ReturnItem", "ROOTNB/INNERH") == 0, "INNERH re-entered backwards")
+report("back into INNERH")
+engine.backward_step()
 wait_for(lambda: gvm.variable_exist("back_YYYYYY"), "YYYYYY backwards")
 report("back YYYYYY")
 engine.backward_step()
@@ -91,4 +100,4 @@ wait_for(lambda: gvm.variable_exist("back_XXXXXX"), "XXXXXX backwards")
 report("back XXXXXX")
 engine.stop()
 show("join ->", engine.join(10))
-show("root outcome", outcome(root), "inner outcome", outcome(inner))
+show("root outcome", outcome(root), "inner outcome", outcome(inner), "LASTXX ran", gvm.variable_exist("LASTXX"))

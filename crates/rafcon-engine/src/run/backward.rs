@@ -65,6 +65,7 @@ impl RunShared {
                 h.last = last;
                 h.last_error = None;
                 h.custom = None;
+                h.taken_back = Some((d.act.clone(), d.outcome));
                 h.last.is_some()
             }
             Back::Forward(done) => {
@@ -174,6 +175,7 @@ impl RunShared {
             last_error: None,
             done: Some(done),
             at_end: true,
+            taken_back: None,
         };
         let result = self.hierarchy_loop(br, act, h, Self::output_defaults(&act.state));
         match result {

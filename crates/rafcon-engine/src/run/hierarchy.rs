@@ -39,6 +39,8 @@ pub(super) struct Hier {
     pub(super) done: Option<Vec<Done>>,
     /// Re-entered backwards (spec 5.12): it first holds at its end, whatever its last child led to.
     pub(super) at_end: bool,
+    /// The child the last backward step took back, with the outcome it had run to (RAFCON's `last_child`).
+    pub(super) taken_back: Option<(Arc<Activation>, OutcomeId)>,
 }
 
 /// What the decision loop carries from one pass to the next besides [`Hier`].
@@ -90,7 +92,18 @@ impl RunShared {
         let scoped = self.start_container(br, act, inputs);
         let custom = self.take_custom_start(&act.path);
         let h =
-            Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None, at_end: false };
+            Hier {
+                idx,
+                seen,
+                scoped,
+                custom,
+                last: None,
+                last_pos: None,
+                last_error: None,
+                done: None,
+                at_end: false,
+                taken_back: None,
+            };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
@@ -164,6 +177,10 @@ impl RunShared {
             return flow;
         }
         d.released = false;
+        let (target, child_path) = match h.taken_back.take() {
+            Some(back) => self.successor_of_taken_back(act, h, back).unwrap_or((target, child_path)),
+            None => (target, child_path),
+        };
         let (child_pos, child_id) = match target {
             Some(Target::Outcome(o)) => return Flow::Leave(o),
             Some(Target::Child(pos)) => (Some(pos), h.idx.child_at(pos).id.clone()),
@@ -216,6 +233,25 @@ impl RunShared {
         h.custom = None;
         let next = Next { state: child, pos: child_pos, path: child_path, inputs: child_inputs, handler };
         self.run_child(br, act, h, next)
+    }
+
+    /// RAFCON compat (spec 5.12): going forward after a backward step, a hierarchy re-checks where its last
+    /// child led — and its last child is the one taken back, so the run goes on with that child's successor
+    /// (it is skipped). Only when that successor is a sibling: one leading to the container's own outcome
+    /// makes RAFCON run the container inside itself, so there the child taken back runs again.
+    fn successor_of_taken_back(
+        &self,
+        act: &Activation,
+        h: &mut Hier,
+        (back, outcome): (Arc<Activation>, OutcomeId),
+    ) -> Option<(Option<Target>, Option<Arc<StatePath>>)> {
+        let pos = h.idx.position(&back.state.id)?;
+        let Some(Target::Child(next)) = h.idx.transition_at(pos, outcome).cloned() else { return None };
+        let path = Arc::new(act.path.child(&h.idx.child_at(next).id));
+        h.last = Some((back, outcome));
+        h.last_pos = Some(pos);
+        h.last_error = None;
+        Some((Some(Target::Child(next)), Some(path)))
     }
 
     /// Where the current transitions lead from where `h` stands (the model re-read if it changed), and the

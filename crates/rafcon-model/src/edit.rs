@@ -186,7 +186,9 @@ pub enum Edit {
         state_type: StateType,
     },
     /// Moves children (and scoped variables) of a container into a new hierarchy state, reconnecting
-    /// everything that crossed the new boundary through new outcomes and ports.
+    /// everything that crossed the new boundary through new outcomes and ports, as RAFCON's
+    /// `group_states` does. New transition ids are drawn from `counters` (RAFCON's process-wide counters;
+    /// without them from the highest ids in use); the normalised edit says where they stand after.
     Group {
         container: StatePath,
         states: Vec<StateId>,
@@ -196,10 +198,21 @@ pub enum Edit {
         new_state_id: Option<StateId>,
         #[serde(default)]
         name: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counters: Option<IdCounters>,
+        /// Output only: the counters after the edit (ignored when applied).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counters_after: Option<IdCounters>,
     },
-    /// Dissolves a hierarchy state into its parent, connecting its children to what it was connected to.
+    /// Dissolves a container state into its parent, connecting its children to what it was connected to,
+    /// as RAFCON's `ungroup_state` does (new transition and data flow ids drawn from `counters`).
     Ungroup {
         path: StatePath,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counters: Option<IdCounters>,
+        /// Output only: the counters after the edit (ignored when applied).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counters_after: Option<IdCounters>,
     },
     /// A library state's runtime value of an input or output port and its use flag.
     SetRuntimeValue {
@@ -234,6 +247,14 @@ pub enum EditError {
     Refused(String),
     #[error("{}", .0.first().map(|d| d.message.clone()).unwrap_or_default())]
     Violates(Vec<Diagnostic>),
+}
+
+/// RAFCON's process-wide counters of transition and data flow ids (`rafcon.core.id_generator`): the last
+/// id each handed out. Edits that make connections as RAFCON's API does draw the next ones from them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IdCounters {
+    pub transition: u64,
+    pub data_flow: u64,
 }
 
 fn refuse<T>(msg: impl Into<String>) -> Result<T, EditError> {
@@ -273,7 +294,7 @@ impl Edit {
             Edit::ModifyDataFlow { container, id, .. } => format!("change data flow {id} in {container}"),
             Edit::ChangeStateType { path, state_type } => format!("change {path} to {}", state_type.class_name()),
             Edit::Group { container, states, .. } => format!("group {} states in {container}", states.len()),
-            Edit::Ungroup { path } => format!("ungroup {path}"),
+            Edit::Ungroup { path, .. } => format!("ungroup {path}"),
             Edit::SetRuntimeValue { path, id, .. } => format!("set runtime value of port {id} of {path}"),
             Edit::Batch { edits } => match edits.len() {
                 1 => edits[0].describe(),
@@ -304,7 +325,7 @@ impl Edit {
             Edit::AddOutcome { path, .. } | Edit::RemoveOutcome { path, .. } | Edit::RenameOutcome { path, .. } => {
                 (parent_or_self(path), Depth::Local)
             }
-            Edit::ChangeStateType { path, .. } | Edit::Ungroup { path } => (parent_or_self(path), Depth::Subtree),
+            Edit::ChangeStateType { path, .. } | Edit::Ungroup { path, .. } => (parent_or_self(path), Depth::Subtree),
             Edit::AddPort { path, kind, .. }
             | Edit::RemovePort { path, kind, .. }
             | Edit::RenamePort { path, kind, .. }
@@ -743,10 +764,10 @@ fn apply_in_place(sm: &mut StateMachine, edit: Edit) -> Result<Edit, EditError> 
             Ok(Edit::ModifyDataFlow { container, id, from_state, from_key, to_state, to_key })
         }
         Edit::ChangeStateType { path, state_type } => change_state_type(sm, path, state_type),
-        Edit::Group { container, states, scoped_variables, new_state_id, name } => {
-            group::group(sm, container, states, scoped_variables, new_state_id, name)
+        Edit::Group { container, states, scoped_variables, new_state_id, name, counters, .. } => {
+            group::group(sm, container, states, scoped_variables, new_state_id, name, counters)
         }
-        Edit::Ungroup { path } => group::ungroup(sm, path),
+        Edit::Ungroup { path, counters, .. } => group::ungroup(sm, path, counters),
         Edit::SetRuntimeValue { path, kind, id, value, use_runtime_value } => {
             let s = sm.state_mut(&path)?;
             let port_type = s.port(id).filter(|(k, _)| *k == kind).map(|(_, p)| p.data_type.clone());

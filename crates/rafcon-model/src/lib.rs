@@ -18,7 +18,7 @@ mod state;
 pub mod value;
 
 pub use diagnostic::{Diagnostic, Element, Severity};
-pub use edit::{Applied, Edit, EditError, EditHistory, apply, apply_unchecked};
+pub use edit::{Applied, Edit, EditError, EditHistory, IdCounters, apply, apply_unchecked};
 pub use id_map::IdMap;
 pub use ids::{DataFlowId, DataPortId, OutcomeId, StateId, StatePath, TransitionId};
 pub use lint::{check_machine, script_defines_execute};

@@ -160,9 +160,17 @@ fn build(sm: &StateMachine, r: &Recipe) -> Option<Edit> {
             let states: Vec<StateId> = kids.iter().cycle().skip(start).take(n.min(kids.len())).cloned().collect();
             let svs: Vec<DataPortId> =
                 sm.state(&c).ok()?.scoped_variables()?.keys().take(r.d.index(2)).copied().collect();
-            Edit::Group { container: c, states, scoped_variables: svs, new_state_id: None, name: Some(r.name.clone()) }
+            Edit::Group {
+                container: c,
+                states,
+                scoped_variables: svs,
+                new_state_id: None,
+                name: Some(r.name.clone()),
+                counters: None,
+                counters_after: None,
+            }
         }
-        15 => Edit::Ungroup { path },
+        15 => Edit::Ungroup { path, counters: None, counters_after: None },
         16 | 17 => {
             let (kind, id) = pick(
                 &KINDS

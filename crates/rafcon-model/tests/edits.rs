@@ -401,6 +401,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: Some(id("GROUPD")),
             name: Some("counting".into()),
+            counters: None,
+            counters_after: None,
         },
     );
     assert!(matches!(a.edit, Edit::Group { .. }));
@@ -427,6 +429,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: None,
             name: None,
+            counters: None,
+            counters_after: None,
         },
     );
     refused(
@@ -437,6 +441,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: None,
             name: None,
+            counters: None,
+            counters_after: None,
         },
     );
 }
@@ -453,10 +459,12 @@ fn ungrouping_dissolves_a_hierarchy_into_its_parent() {
             scoped_variables: vec![],
             new_state_id: Some(id("GROUPD")),
             name: None,
+            counters: None,
+            counters_after: None,
         },
     )
     .unwrap();
-    applied(&mut sm, Edit::Ungroup { path: p("LOOPRT/GROUPD") });
+    applied(&mut sm, Edit::Ungroup { path: p("LOOPRT/GROUPD"), counters: None, counters_after: None });
     rules_hold(&sm);
     let c = sm.root.container().unwrap();
     let orig = original_root.container().unwrap();
@@ -467,8 +475,8 @@ fn ungrouping_dissolves_a_hierarchy_into_its_parent() {
         let b = orig.transition_from(&id(from), OutcomeId(o)).map(|t| (t.to_state.clone(), t.to_outcome));
         assert_eq!(a, b, "transition from {from}.{o}");
     }
-    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT/COUNTU") });
-    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT") });
+    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT/COUNTU"), counters: None, counters_after: None });
+    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT"), counters: None, counters_after: None });
 }
 
 #[test]

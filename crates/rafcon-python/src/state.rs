@@ -20,7 +20,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_engine::{PortValues, ScriptContext, StateRef};
 use rafcon_model::{
-    DataFlowId, DataPortId, DataType, Edit, EditError, IdMap, Outcome, OutcomeId, PortKind, State, StateId, StateKind,
+    DataFlowId, DataPortId, DataType, Edit, EditError, IdCounters, IdMap, Outcome, OutcomeId, PortKind, State, StateId, StateKind,
     StateMachine, StatePath, StateType, TransitionId, Value,
 };
 use std::sync::{Arc, Mutex, OnceLock};
@@ -1512,15 +1512,17 @@ impl StateCore {
         .map(|_| ())
     }
 
-    /// Moves children (and scoped variables) into a new hierarchy state; returns its object.
-    #[pyo3(signature = (state_ids, scoped_variable_ids = Vec::new(), new_state_id = None, name = None))]
+    /// Moves children (and scoped variables) into a new hierarchy state; returns its object and RAFCON's id
+    /// counters `(transition, data flow)` after (new ids are drawn from `counters`, as RAFCON draws them).
+    #[pyo3(signature = (state_ids, scoped_variable_ids = Vec::new(), new_state_id = None, name = None, counters = None))]
     fn _group<'py>(
         slf: &Bound<'py, Self>,
         state_ids: Vec<String>,
         scoped_variable_ids: Vec<i64>,
         new_state_id: Option<String>,
         name: Option<String>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+        counters: Option<(u64, u64)>,
+    ) -> PyResult<(Bound<'py, PyAny>, Option<(u64, u64)>)> {
         let py = slf.py();
         let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("group_states")) };
         let states: Vec<StateId> = state_ids.iter().map(StateId::new).collect();
@@ -1530,10 +1532,12 @@ impl StateCore {
             scoped_variables: scoped_variable_ids.into_iter().map(DataPortId).collect(),
             new_state_id: new_state_id.map(StateId::new),
             name,
+            counters: counters.map(|(transition, data_flow)| IdCounters { transition, data_flow }),
+            counters_after: None,
         };
         let mut d = doc.get().lock();
-        let gid = match d.edit(edit).map_err(|e| edit_error(py, e))?.edit {
-            Edit::Group { new_state_id: Some(g), .. } => g,
+        let (gid, after) = match d.edit(edit).map_err(|e| edit_error(py, e))?.edit {
+            Edit::Group { new_state_id: Some(g), counters_after, .. } => (g, counters_after),
             _ => return Err(value_error("group_states: no id was assigned")),
         };
         let group = path.child(&gid);
@@ -1546,16 +1550,27 @@ impl StateCore {
         }
         drop(d);
         rebind_all(py, &doc, moved);
-        Ok(model_object(py, &doc, &group)?.into_any())
+        let after = after.map(|c| (c.transition, c.data_flow));
+        Ok((model_object(py, &doc, &group)?.into_any(), after))
     }
 
-    /// Dissolves the hierarchy state `state_id` into this container.
-    fn _ungroup(slf: &Bound<'_, Self>, state_id: &str) -> PyResult<()> {
+    /// Dissolves the container state `state_id` into this container; returns RAFCON's id counters
+    /// `(transition, data flow)` after (new ids are drawn from `counters`).
+    #[pyo3(signature = (state_id, counters = None))]
+    fn _ungroup(slf: &Bound<'_, Self>, state_id: &str, counters: Option<(u64, u64)>) -> PyResult<Option<(u64, u64)>> {
         let py = slf.py();
         let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("ungroup_state")) };
         let group = path.child(&StateId::new(state_id));
         let mut d = doc.get().lock();
-        d.edit(Edit::Ungroup { path: group.clone() }).map_err(|e| edit_error(py, e))?;
+        let edit = Edit::Ungroup {
+            path: group.clone(),
+            counters: counters.map(|(transition, data_flow)| IdCounters { transition, data_flow }),
+            counters_after: None,
+        };
+        let after = match d.edit(edit).map_err(|e| edit_error(py, e))?.edit {
+            Edit::Ungroup { counters_after, .. } => counters_after.map(|c| (c.transition, c.data_flow)),
+            _ => None,
+        };
         let taken = d.take_objects(&group);
         let mut moved = Vec::new();
         let mut orphans = Vec::new();
@@ -1570,7 +1585,8 @@ impl StateCore {
         drop(d);
         rebind_all(py, &doc, moved);
         // What is no longer in the machine keeps a copy of its own.
-        detach_all(py, orphans)
+        detach_all(py, orphans)?;
+        Ok(after)
     }
 
     /// Changes the type of child `state_id` (RAFCON's `change_state_type`): returns the child's new object.

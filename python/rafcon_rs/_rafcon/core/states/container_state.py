@@ -222,7 +222,12 @@ class ContainerState(State):
         scoped_variable_ids = list(scoped_variable_ids or [])
         assert all(p in self.scoped_variables for p in scoped_variable_ids)
         used = list(states) + [self.state_id]
-        group = self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used))
+        from rafcon.core import id_generator
+        counters = (id_generator.transition_id_counter, id_generator.data_flow_id_counter)
+        group, after = self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used),
+                                   None, counters)
+        # the new transitions got their ids from RAFCON's process-wide counters
+        id_generator.transition_id_counter, id_generator.data_flow_id_counter = after
         # RAFCON makes the group as `HierarchyState()`: the default name of the state name counter
         from rafcon.core.id_generator import generate_state_name_id
         group.name = "HierarchyState {}".format(generate_state_name_id())
@@ -235,7 +240,9 @@ class ContainerState(State):
             raise AttributeError("State_id %s does not exist" % state_id)
         # RAFCON asserts that what it ungroups is a container
         assert isinstance(child, ContainerState), "ungroup_state needs a container state, %s is not one" % state_id
-        self._ungroup(state_id)
+        from rafcon.core import id_generator
+        counters = (id_generator.transition_id_counter, id_generator.data_flow_id_counter)
+        id_generator.transition_id_counter, id_generator.data_flow_id_counter = self._ungroup(state_id, counters)
 
     def change_state_type(self, state, new_state_class):
         """Changes a child's type, keeping what the new type can hold; returns the child's new object."""

@@ -5,7 +5,7 @@ raise `AttributeError`, as in RAFCON."""
 
 from rafcon.core.id_generator import generate_data_flow_id, generate_data_port_id, generate_transition_id, \
     state_id_generator
-from rafcon.core.states.state import State, _port_type
+from rafcon.core.states.state import State, _Elements, _port_type
 from rafcon.utils import log
 
 logger = log.get_logger(__name__)
@@ -53,7 +53,7 @@ class ContainerState(State):
     @property
     def states(self):
         """The children by id, as they are now (edits included)."""
-        return self._states()
+        return _Elements(self._states(), self._states)
 
     @states.setter
     def states(self, states):
@@ -66,15 +66,15 @@ class ContainerState(State):
 
     @property
     def transitions(self):
-        return self._transitions()
+        return _Elements(self._transitions(), self._transitions)
 
     @property
     def data_flows(self):
-        return self._data_flows()
+        return _Elements(self._data_flows(), self._data_flows)
 
     @property
     def scoped_variables(self):
-        return self._scoped_variables()
+        return _Elements(self._scoped_variables(), self._scoped_variables)
 
     @property
     def scoped_data(self):

@@ -39,6 +39,24 @@ _core_outputs = _native.StateCore.output_data_ports
 _core_parent = _native.StateCore.parent
 
 
+class _Elements(dict):
+    """A state's elements by id (outcomes, ports, children, connections) as they are now. RAFCON hands out the
+    state's own dict, which sees what is added later; this copy looks a key it lacks up again, so that
+    `state.outcomes[state.add_outcome("x")]` (the dict is taken before the call) finds the new element."""
+
+    __slots__ = ("_reread",)
+
+    def __init__(self, items, reread):
+        dict.__init__(self, items)
+        self._reread = reread
+
+    def __missing__(self, key):
+        fresh = self._reread()
+        if key in fresh:
+            return fresh[key]
+        raise KeyError(key)
+
+
 def check_name(name):
     """RAFCON's rules for a state name (`ValueError`, `TypeError`)."""
     if name is not None:
@@ -185,12 +203,12 @@ class State(ComparedByText, _native.StateCore):
         outcomes = _core_outcomes.__get__(self)
         order = self.__dict__.get("_outcome_order")
         if order is None:
-            return outcomes
+            return _Elements(outcomes, lambda: _core_outcomes.__get__(self))
         ordered = {i: outcomes[i] for i in order if i in outcomes}
         for i, o in outcomes.items():
             if i not in ordered:
                 ordered[i] = o
-        return ordered
+        return _Elements(ordered, lambda: _core_outcomes.__get__(self))
 
     @outcomes.setter
     def outcomes(self, outcomes):
@@ -198,7 +216,7 @@ class State(ComparedByText, _native.StateCore):
 
     @property
     def input_data_ports(self):
-        return _core_inputs.__get__(self)
+        return _Elements(_core_inputs.__get__(self), lambda: _core_inputs.__get__(self))
 
     @input_data_ports.setter
     def input_data_ports(self, ports):
@@ -206,7 +224,7 @@ class State(ComparedByText, _native.StateCore):
 
     @property
     def output_data_ports(self):
-        return _core_outputs.__get__(self)
+        return _Elements(_core_outputs.__get__(self), lambda: _core_outputs.__get__(self))
 
     @output_data_ports.setter
     def output_data_ports(self, ports):

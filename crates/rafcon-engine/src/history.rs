@@ -249,10 +249,7 @@ impl History {
     /// The newest activation of the container at `path` that wrote records (its scoped data's scope).
     pub fn last_container_run(&self, path: &StatePath) -> Option<u64> {
         let recs = lock(&self.records);
-        recs.iter()
-            .rev()
-            .find(|r| r.scope == r.activation && r.scope != 0 && *r.path == *path)
-            .map(|r| r.activation)
+        recs.iter().rev().find(|r| r.scope == r.activation && r.scope != 0 && *r.path == *path).map(|r| r.activation)
     }
 
     /// Marks records as taken back by a backward step.

@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions build fixtures; a failure is a test failure
 
 use rafcon_engine::{
-    CallType, Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, NativeHost, RecordKind, ScriptOutcome, StartOptions,
-    Subscription,
+    CallType, Engine, EngineConfig, EngineMode, EventKind, GlobalVariableManager, NativeHost, RecordKind,
+    ScriptOutcome, StartOptions, Subscription,
 };
 use rafcon_model::builder::Builder;
 use rafcon_model::{Edit, OutcomeId, StateMachine, StatePath, StateType, Value};

@@ -122,9 +122,7 @@ use crate::state::scoped_data_dict;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rafcon_engine::{
-    CallType, ControlError, EngineConfig, Event, Record, RecordKind, RunId, StartMode, StartOptions,
-};
+use rafcon_engine::{CallType, ControlError, EngineConfig, Event, Record, RecordKind, RunId, StartMode, StartOptions};
 use rafcon_model::Value;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 
@@ -377,7 +375,8 @@ impl ScopedReplay {
         let Some((container, table)) = self.runs.get_mut(&r.scope) else { return Ok(None) };
         // RAFCON compat: a concurrency state writes a child's return item before the child's outputs
         // reach its scoped data.
-        let before = matches!(r.kind, RecordKind::Return(CallType::Execute, _)) && container.state_type().is_concurrency();
+        let before =
+            matches!(r.kind, RecordKind::Return(CallType::Execute, _)) && container.state_type().is_concurrency();
         let shown = if before { Some(scoped_data_dict(py, container, table)?) } else { None };
         table.apply(container, matches!(r.kind, RecordKind::Call(CallType::Container)), &r.changes);
         match (shown, &r.kind) {

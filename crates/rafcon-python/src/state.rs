@@ -20,8 +20,8 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_engine::{PortValues, ScriptContext, StateRef};
 use rafcon_model::{
-    DataFlowId, DataPortId, DataType, Edit, EditError, IdCounters, IdMap, Outcome, OutcomeId, PortKind, State, StateId, StateKind,
-    StateMachine, StatePath, StateType, TransitionId, Value,
+    DataFlowId, DataPortId, DataType, Edit, EditError, IdCounters, IdMap, Outcome, OutcomeId, PortKind, State, StateId,
+    StateKind, StateMachine, StatePath, StateType, TransitionId, Value,
 };
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -128,6 +128,9 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
     })
 }
 
+/// RAFCON's process-wide id counters as Python holds them: (transition, data flow).
+type Counters = (u64, u64);
+
 /// RAFCON's scoped data of `container` as a dict: `str(port id) + state id` → `ScopedData(name, value,
 /// value_type, from_state, data_port_type)`. RAFCON compat: entries of the container's own ports (inputs and
 /// scoped variables) have the port type `ScopedVariable`, outputs of children `OutputDataPort`; a
@@ -156,7 +159,8 @@ pub(crate) fn scoped_data_dict<'py>(
             Some(t) => t,
             None => value.get_type().into_any(),
         };
-        let item = cls.scoped_data.bind(py).call1((name, value, value_type, entry.writer.as_str(), port_cls.bind(py)))?;
+        let item =
+            cls.scoped_data.bind(py).call1((name, value, value_type, entry.writer.as_str(), port_cls.bind(py)))?;
         d.set_item(format!("{}{}", port.0, owner.as_str()), item)?;
     }
     Ok(d)
@@ -1521,8 +1525,8 @@ impl StateCore {
         scoped_variable_ids: Vec<i64>,
         new_state_id: Option<String>,
         name: Option<String>,
-        counters: Option<(u64, u64)>,
-    ) -> PyResult<(Bound<'py, PyAny>, Option<(u64, u64)>)> {
+        counters: Option<Counters>,
+    ) -> PyResult<(Bound<'py, PyAny>, Option<Counters>)> {
         let py = slf.py();
         let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("group_states")) };
         let states: Vec<StateId> = state_ids.iter().map(StateId::new).collect();
@@ -1557,7 +1561,7 @@ impl StateCore {
     /// Dissolves the container state `state_id` into this container; returns RAFCON's id counters
     /// `(transition, data flow)` after (new ids are drawn from `counters`).
     #[pyo3(signature = (state_id, counters = None))]
-    fn _ungroup(slf: &Bound<'_, Self>, state_id: &str, counters: Option<(u64, u64)>) -> PyResult<Option<(u64, u64)>> {
+    fn _ungroup(slf: &Bound<'_, Self>, state_id: &str, counters: Option<Counters>) -> PyResult<Option<Counters>> {
         let py = slf.py();
         let Some((doc, path)) = slf.borrow().place() else { return Err(running_machine_only("ungroup_state")) };
         let group = path.child(&StateId::new(state_id));

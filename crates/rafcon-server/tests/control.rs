@@ -61,7 +61,9 @@ async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
     assert_eq!(next_hold(&mut c, 2).await, "CHAINR/S00002");
     assert_eq!(last_kind(&c, "stepped_back").unwrap()["path"], "CHAINR/S00002");
 
-    // disabled, the breakpoint no longer holds; resume runs to the end with the right data
+    // disabled, the breakpoint no longer holds; resume runs to the end. RAFCON compat (spec 5.12): it goes on
+    // with the successor of the state taken back, on the data from before that state: S00003 gets its
+    // default (0), and y is 2
     let r = c
         .request(json!({"cmd": "enable_breakpoint", "machine_id": "m1", "path": "CHAINR/S00002", "enabled": false}))
         .await;
@@ -70,7 +72,8 @@ async fn a_breakpoint_holds_the_run_and_steps_go_forward_and_back() {
     c.wait_for(|c| mode_is(c, "FINISHED")).await;
     let finished = last_kind(&c, "run_finished").unwrap();
     assert_eq!(finished["outcome"]["name"], "success");
-    assert_eq!(finished["outputs"]["y"], 5);
+    assert_eq!(finished["outputs"]["y"], 2);
+    assert_eq!(entered(&c).iter().filter(|p| *p == "CHAINR/S00002").count(), 1, "S00002 ran once");
     s.shutdown().await;
 }
 

@@ -91,19 +91,18 @@ impl RunShared {
         let idx = self.indices.get(&act.state);
         let scoped = self.start_container(br, act, inputs);
         let custom = self.take_custom_start(&act.path);
-        let h =
-            Hier {
-                idx,
-                seen,
-                scoped,
-                custom,
-                last: None,
-                last_pos: None,
-                last_error: None,
-                done: None,
-                at_end: false,
-                taken_back: None,
-            };
+        let h = Hier {
+            idx,
+            seen,
+            scoped,
+            custom,
+            last: None,
+            last_pos: None,
+            last_error: None,
+            done: None,
+            at_end: false,
+            taken_back: None,
+        };
         self.hierarchy_loop(br, act, h, outputs)
     }
 

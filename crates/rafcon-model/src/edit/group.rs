@@ -75,6 +75,9 @@ struct Linkage {
 /// Port end → linkage, in insertion order.
 type Linkages = Vec<(End, Linkage)>;
 
+/// Where a transition leads: a sibling (`to_outcome` `None`) or an outcome of the container.
+type Goal = (Option<StateId>, Option<OutcomeId>);
+
 fn entry<'a>(l: &'a mut Linkages, key: &End) -> Option<&'a mut Linkage> {
     l.iter_mut().find(|(k, _)| k == key).map(|(_, v)| v)
 }
@@ -170,8 +173,8 @@ fn group_ports(cs: &State, to: Linkages, from: Linkages) -> Result<Vec<(DataPort
 }
 
 /// Transitions grouped by where they lead, in order of first appearance.
-fn by_destination(ts: &[Transition]) -> Vec<((Option<StateId>, Option<OutcomeId>), Vec<Transition>)> {
-    let mut out: Vec<((Option<StateId>, Option<OutcomeId>), Vec<Transition>)> = Vec::new();
+fn by_destination(ts: &[Transition]) -> Vec<(Goal, Vec<Transition>)> {
+    let mut out: Vec<(Goal, Vec<Transition>)> = Vec::new();
     for t in ts {
         let goal = (t.to_state.clone(), t.to_outcome);
         match out.iter_mut().find(|(g, _)| *g == goal) {
@@ -325,7 +328,7 @@ pub(super) fn group(
     }
     // The group's outcomes: one per destination of the transitions leaving it, named after the outcome of
     // the first of them (an outcome of the group with that name is reused).
-    let mut outcome_of_goal: Vec<((Option<StateId>, Option<OutcomeId>), String)> = Vec::new();
+    let mut outcome_of_goal: Vec<(Goal, String)> = Vec::new();
     let mut new_outcomes: Vec<(String, OutcomeId)> = Vec::new();
     for (goal, list) in by_destination(&outgoing_t) {
         let t = &list[0];
@@ -482,7 +485,8 @@ pub(super) fn ungroup(sm: &mut StateMachine, path: StatePath, counters: Option<I
         match entry(&mut in_links, &key) {
             Some(l) => l.internal.push(f.clone()),
             None => {
-                let external = c.data_flows.values().filter(|e| (e.to_state.clone(), e.to_key) == key).cloned().collect();
+                let external =
+                    c.data_flows.values().filter(|e| (e.to_state.clone(), e.to_key) == key).cloned().collect();
                 in_links.push((key, Linkage { external, internal: vec![f.clone()] }));
             }
         }
@@ -581,7 +585,8 @@ pub(super) fn ungroup(sm: &mut StateMachine, path: StatePath, counters: Option<I
             if (t.to_state.as_ref(), t.to_outcome) == (e.from_state.as_ref(), e.from_outcome) {
                 let from_state = t.from_state.as_ref().map(&moved);
                 // RAFCON logs a transition it cannot add and goes on
-                let taken = nc.transitions.values().any(|x| x.from_state == from_state && x.from_outcome == t.from_outcome);
+                let taken =
+                    nc.transitions.values().any(|x| x.from_state == from_state && x.from_outcome == t.from_outcome);
                 if taken {
                     continue;
                 }
@@ -595,7 +600,10 @@ pub(super) fn ungroup(sm: &mut StateMachine, path: StatePath, counters: Option<I
     // Data flows, each with a new id.
     let mut new_flow = |nc: &mut Container, from: End, to: End| -> Result<(), EditError> {
         let id = draw(&mut ctr.data_flow, &nc.data_flows, DataFlowId);
-        add_flow(nc, DataFlow { id: DataFlowId(id), from_state: from.0, from_key: from.1, to_state: to.0, to_key: to.1 })
+        add_flow(
+            nc,
+            DataFlow { id: DataFlowId(id), from_state: from.0, from_key: from.1, to_state: to.0, to_key: to.1 },
+        )
     };
     for f in &f_enclosed {
         let from = if f.from_state == gid { (own.clone(), sv(f.from_key)) } else { (moved(&f.from_state), f.from_key) };

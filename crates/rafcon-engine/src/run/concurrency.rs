@@ -3,7 +3,6 @@
 //! thread of the engine's pool.
 
 use super::collector::{Collector, Slot};
-use super::container::Recorded;
 use super::data::put_error;
 use super::outcome::outcome_of;
 use super::{Branch, Extras, Finished, RunShared, panic_message};
@@ -230,11 +229,14 @@ impl RunShared {
             }
             Semantics::Barrier => self.decider_decides(br, act, &idx, &mut scoped, delta.as_mut(), results),
         };
-        let outcome = match decided {
-            None => OutcomeId::PREEMPTED,
-            Some(d) => self.concurrency_outcome(act, &mut idx, &mut seen, d, &mut outputs),
+        let (outcome, chosen) = match decided {
+            None => (OutcomeId::PREEMPTED, None),
+            Some(d) => {
+                let o = self.concurrency_outcome(act, &mut idx, &mut seen, d, &mut outputs);
+                (o, Some(o))
+            }
         };
-        Some(self.end_container(br, act, &idx, &scoped, outputs, (outcome, Recorded::Final), delta.unwrap_or_default()))
+        Some(self.end_container(br, act, &idx, &scoped, outputs, (outcome, chosen), delta.unwrap_or_default()))
     }
 
     /// Joins every branch as the collector hands them over: INACTIVE, outputs merged, Return EXECUTE into

@@ -29,8 +29,11 @@ impl RunShared {
     }
 
     /// A container ends with `outcome`: its outputs from the scoped data (a preempted one leaves preempted,
-    /// one whose outputs cannot be read aborted, spec 5.4), then its Return CONTAINER record with `changes`,
-    /// showing the outcome `recorded` says.
+    /// one whose outputs cannot be read aborted, spec 5.4), then its Return CONTAINER record with `changes`.
+    /// RAFCON compat (spec 5.13): the record shows the outcome the container had `chosen` (by a transition,
+    /// or as preempted or aborted when no transition led on), `None` if it ended before choosing one (stopped
+    /// or preempted at a decision point, a barrier preempted before its decider ran): RAFCON's `ReturnItem`
+    /// copies `final_outcome` before a preemption sets it to preempted.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn end_container(
         &self,
@@ -39,12 +42,12 @@ impl RunShared {
         idx: &ContainerIndex,
         scoped: &ScopedData,
         mut outputs: PortValues,
-        (outcome, recorded): (OutcomeId, Recorded),
+        (outcome, chosen): (OutcomeId, Option<OutcomeId>),
         changes: Vec<ScopedChange>,
     ) -> (OutcomeId, PortValues) {
         let (outcome, shown) = match self.container_outputs(idx, scoped, &mut outputs, &act.path) {
-            Ok(()) if act.preempted() => (OutcomeId::PREEMPTED, recorded.or(OutcomeId::PREEMPTED)),
-            Ok(()) => (outcome, recorded.or(outcome)),
+            Ok(()) if act.preempted() => (OutcomeId::PREEMPTED, chosen),
+            Ok(()) => (outcome, chosen),
             // RAFCON compat (spec 5.4): the container's internal error aborts it, also when preempted.
             Err(e) => {
                 put_error(&act.state.output_data_ports, &mut outputs, e);
@@ -64,26 +67,6 @@ impl RunShared {
         let r = NewRecord { kind: RecordKind::Return(CallType::Container, shown), ..r };
         self.record(br, r);
         (outcome, Arc::try_unwrap(outputs).unwrap_or_else(|a| (*a).clone()))
-    }
-}
-
-/// The outcome a container's Return CONTAINER record shows (RAFCON compat, spec 5.13: the `final_outcome`
-/// the state had when it wrote its `ReturnItem`, before a preemption set it to preempted).
-#[derive(Clone, Copy, Debug)]
-pub(super) enum Recorded {
-    /// The outcome it ends with (concurrency states set it before they write the item).
-    Final,
-    /// The one it had chosen (a hierarchy: by a transition to its own outcome, or `None` when it was
-    /// stopped or preempted before it chose one).
-    Chosen(Option<OutcomeId>),
-}
-
-impl Recorded {
-    fn or(self, last: OutcomeId) -> Option<OutcomeId> {
-        match self {
-            Recorded::Final => Some(last),
-            Recorded::Chosen(o) => o,
-        }
     }
 }
 

@@ -1,7 +1,6 @@
 //! Hierarchy states (spec 5.5): the decision loop that chooses, holds before and runs one child after
 //! another, and what it keeps of the children it ran.
 
-use super::container::Recorded;
 use super::data::put_error;
 use super::outcome::outcome_of;
 use super::{Branch, Extras, Finished, RunShared};
@@ -142,8 +141,8 @@ impl RunShared {
         let final_outcome = loop {
             match self.hierarchy_step(br, act, &mut h, &mut d) {
                 Flow::Next => continue,
-                Flow::Leave(outcome) => break (outcome, Recorded::Chosen(Some(outcome))),
-                Flow::Stopped => break (OutcomeId::PREEMPTED, Recorded::Chosen(None)),
+                Flow::Leave(outcome) => break (outcome, Some(outcome)),
+                Flow::Stopped => break (OutcomeId::PREEMPTED, None),
                 Flow::Backwards => return self.leave_backwards(act),
             }
         };

@@ -41,8 +41,9 @@ _core_parent = _native.StateCore.parent
 
 class _Elements(dict):
     """A state's elements by id (outcomes, ports, children, connections) as they are now. RAFCON hands out the
-    state's own dict, which sees what is added later; this copy looks a key it lacks up again, so that
-    `state.outcomes[state.add_outcome("x")]` (the dict is taken before the call) finds the new element."""
+    state's own dict, which sees what is added later; this copy looks a key it lacks up again (`d[key]`,
+    `key in d`, `d.get(key)`), so that `state.outcomes[state.add_outcome("x")]` (the dict is taken before the
+    call) finds the new element."""
 
     __slots__ = ("_reread",)
 
@@ -55,6 +56,14 @@ class _Elements(dict):
         if key in fresh:
             return fresh[key]
         raise KeyError(key)
+
+    def __contains__(self, key):
+        return dict.__contains__(self, key) or key in self._reread()
+
+    def get(self, key, default=None):
+        if dict.__contains__(self, key):
+            return dict.__getitem__(self, key)
+        return self._reread().get(key, default)
 
 
 def check_name(name):

@@ -9,6 +9,7 @@ use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
 use crate::status::CallType;
 use rafcon_model::{Outcome, OutcomeId, State, StateId, StatePath};
+use std::collections::HashSet;
 use std::sync::{Arc, Mutex};
 
 /// Index of a record in its history.
@@ -21,8 +22,11 @@ pub enum RecordKind {
     Start,
     /// `CallItem`.
     Call(CallType),
-    /// `ReturnItem` with the final outcome's id (its name: [`Record::outcome`]).
-    Return(CallType, OutcomeId),
+    /// `ReturnItem` with the outcome's id (its name: [`Record::outcome`]): the final outcome, except that a
+    /// container's own return shows the outcome it had chosen when it ended — `None` if it ended (stopped,
+    /// preempted at a decision point) before choosing one (RAFCON compat: spec 5.13, its `ReturnItem` copies
+    /// `final_outcome` before the preemption sets it).
+    Return(CallType, Option<OutcomeId>),
     /// `ConcurrencyItem`: one sub-history per child, keyed by child id (not by child order, spec 5.12),
     /// each given by its first record.
     Concurrency(Vec<(StateId, RecordId)>),
@@ -56,7 +60,7 @@ impl Record {
     /// The outcome of a return record, with its name from the state.
     pub fn outcome(&self) -> Option<Outcome> {
         match &self.kind {
-            RecordKind::Return(_, id) => {
+            RecordKind::Return(_, Some(id)) => {
                 Some(self.state.outcomes.get(id).cloned().unwrap_or(Outcome { id: *id, name: String::new() }))
             }
             _ => None,
@@ -212,6 +216,40 @@ impl History {
             }
         }
         t
+    }
+
+    /// The writes that make container run `scope`'s scoped data as RAFCON's state object holds it, in the
+    /// order they were made; each with whether the container made it when it started (its `Call CONTAINER`
+    /// record: scoped variable defaults, inputs). What RAFCON's Python shows as `scoped_data` is made from
+    /// these (keys in the order of their first write). Records taken back are left out, except what RAFCON
+    /// keeps on the state while it steps back (spec 5.12): a child being run backwards still counts (its
+    /// return's table is restored until its call is taken back too), and a container that left backwards
+    /// keeps the table it started with.
+    pub fn scoped_writes(&self, scope: u64) -> Vec<(bool, ScopedChange)> {
+        let recs = lock(&self.records);
+        let mine = || recs.iter().filter(|r| r.scope == scope);
+        let live_calls: HashSet<u64> = mine()
+            .filter(|r| !r.undone && matches!(r.kind, RecordKind::Call(CallType::Execute)))
+            .map(|r| r.activation)
+            .collect();
+        mine()
+            .filter(|r| match r.kind {
+                _ if !r.undone => true,
+                RecordKind::Call(CallType::Container) => true,
+                RecordKind::Return(CallType::Execute, _) => live_calls.contains(&r.activation),
+                _ => false,
+            })
+            .flat_map(|r| {
+                let setup = matches!(r.kind, RecordKind::Call(CallType::Container));
+                r.changes.iter().map(move |c| (setup, c.clone()))
+            })
+            .collect()
+    }
+
+    /// The newest activation of the container at `path` that wrote records (its scoped data's scope).
+    pub fn last_container_run(&self, path: &StatePath) -> Option<u64> {
+        let recs = lock(&self.records);
+        recs.iter().rev().find(|r| r.scope == r.activation && r.scope != 0 && *r.path == *path).map(|r| r.activation)
     }
 
     /// Marks records as taken back by a backward step.

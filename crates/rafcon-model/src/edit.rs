@@ -118,7 +118,9 @@ pub enum Edit {
         name: String,
     },
     /// Changes a port's type; the default is kept if it still fits, converted between int and float, or
-    /// reset to `None` (RAFCON compat), unless a new default is given.
+    /// reset to `None` (RAFCON compat), unless a new default is given. `keep_default`: the default stays
+    /// as it is even if it no longer fits (RAFCON compat: spec 4.3, the `data_type` setter; `default_value`
+    /// is then ignored).
     SetPortType {
         path: StatePath,
         kind: PortKind,
@@ -127,6 +129,8 @@ pub enum Edit {
         #[serde(default)]
         #[cfg_attr(feature = "ts", ts(optional = nullable))]
         default_value: Option<Value>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        keep_default: bool,
     },
     /// Sets a default value; a string is converted to the port type as RAFCON does (spec 1.4).
     SetPortDefault {
@@ -191,7 +195,9 @@ pub enum Edit {
         state_type: StateType,
     },
     /// Moves children (and scoped variables) of a container into a new hierarchy state, reconnecting
-    /// everything that crossed the new boundary through new outcomes and ports.
+    /// everything that crossed the new boundary through new outcomes and ports, as RAFCON's
+    /// `group_states` does. New transition ids are drawn from `counters` (RAFCON's process-wide counters;
+    /// without them from the highest ids in use); the normalised edit says where they stand after.
     Group {
         container: StatePath,
         states: Vec<StateId>,
@@ -203,10 +209,25 @@ pub enum Edit {
         #[serde(default)]
         #[cfg_attr(feature = "ts", ts(optional = nullable))]
         name: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "ts", ts(optional))]
+        counters: Option<IdCounters>,
+        /// Output only: the counters after the edit (ignored when applied).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "ts", ts(optional))]
+        counters_after: Option<IdCounters>,
     },
-    /// Dissolves a hierarchy state into its parent, connecting its children to what it was connected to.
+    /// Dissolves a container state into its parent, connecting its children to what it was connected to,
+    /// as RAFCON's `ungroup_state` does (new transition and data flow ids drawn from `counters`).
     Ungroup {
         path: StatePath,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "ts", ts(optional))]
+        counters: Option<IdCounters>,
+        /// Output only: the counters after the edit (ignored when applied).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "ts", ts(optional))]
+        counters_after: Option<IdCounters>,
     },
     /// A library state's runtime value of an input or output port and its use flag.
     SetRuntimeValue {
@@ -241,6 +262,15 @@ pub enum EditError {
     Refused(String),
     #[error("{}", .0.first().map(|d| d.message.clone()).unwrap_or_default())]
     Violates(Vec<Diagnostic>),
+}
+
+/// RAFCON's process-wide counters of transition and data flow ids (`rafcon.core.id_generator`): the last
+/// id each handed out. Edits that make connections as RAFCON's API does draw the next ones from them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct IdCounters {
+    pub transition: u64,
+    pub data_flow: u64,
 }
 
 fn refuse<T>(msg: impl Into<String>) -> Result<T, EditError> {
@@ -280,7 +310,7 @@ impl Edit {
             Edit::ModifyDataFlow { container, id, .. } => format!("change data flow {id} in {container}"),
             Edit::ChangeStateType { path, state_type } => format!("change {path} to {}", state_type.class_name()),
             Edit::Group { container, states, .. } => format!("group {} states in {container}", states.len()),
-            Edit::Ungroup { path } => format!("ungroup {path}"),
+            Edit::Ungroup { path, .. } => format!("ungroup {path}"),
             Edit::SetRuntimeValue { path, id, .. } => format!("set runtime value of port {id} of {path}"),
             Edit::Batch { edits } => match edits.len() {
                 1 => edits[0].describe(),
@@ -311,7 +341,7 @@ impl Edit {
             Edit::AddOutcome { path, .. } | Edit::RemoveOutcome { path, .. } | Edit::RenameOutcome { path, .. } => {
                 (parent_or_self(path), Depth::Local)
             }
-            Edit::ChangeStateType { path, .. } | Edit::Ungroup { path } => (parent_or_self(path), Depth::Subtree),
+            Edit::ChangeStateType { path, .. } | Edit::Ungroup { path, .. } => (parent_or_self(path), Depth::Subtree),
             Edit::AddPort { path, kind, .. }
             | Edit::RemovePort { path, kind, .. }
             | Edit::RenamePort { path, kind, .. }
@@ -382,6 +412,10 @@ pub fn apply(sm: &mut StateMachine, edit: Edit) -> Result<Applied, EditError> {
             let (scope, depth) = edit.scope(sm)?;
             let snapshot = sm.state(&scope)?.clone();
             let before = violations(sm, &scope, &depth);
+            // RAFCON compat (spec 4.3): the data_type setter leaves a default that no longer fits; the
+            // mismatch stays a warning of `rafcon validate` (and undoing an edit may bring it back).
+            let keeps_default =
+                matches!(edit, Edit::SetPortType { keep_default: true, .. } | Edit::ReplaceState { .. });
             let result = apply_in_place(sm, edit);
             let normalized = match result {
                 Ok(e) => e,
@@ -396,6 +430,9 @@ pub fn apply(sm: &mut StateMachine, edit: Edit) -> Result<Applied, EditError> {
             };
             let after = violations(sm, &scope, &depth);
             let mut new = rules::new_violations(&before, after);
+            if keeps_default {
+                new.retain(|d| d.code != "default-type-mismatch");
+            }
             if !new.is_empty() {
                 restore(sm, &scope, snapshot);
                 for d in &mut new {
@@ -638,18 +675,19 @@ fn apply_in_place(sm: &mut StateMachine, edit: Edit) -> Result<Edit, EditError> 
             p.name = name.clone();
             Ok(Edit::RenamePort { path, kind, id, name })
         }
-        Edit::SetPortType { path, kind, id, data_type, default_value } => {
+        Edit::SetPortType { path, kind, id, data_type, default_value, keep_default } => {
             let s = sm.state_mut(&path)?;
             not_library(s, &path)?;
             let p = port_mut(s, &path, kind, id)?;
             let old_type = p.data_type.clone();
             p.data_type = data_type.clone();
             let new_default = match default_value {
+                _ if keep_default => p.default_value.clone(),
                 Some(v) => convert(v, &data_type)?,
                 None => retyped_default(&p.default_value, &old_type, &data_type),
             };
             p.default_value = new_default.clone();
-            Ok(Edit::SetPortType { path, kind, id, data_type, default_value: Some(new_default) })
+            Ok(Edit::SetPortType { path, kind, id, data_type, default_value: Some(new_default), keep_default })
         }
         Edit::SetPortDefault { path, kind, id, default_value } => {
             let s = sm.state_mut(&path)?;
@@ -742,10 +780,10 @@ fn apply_in_place(sm: &mut StateMachine, edit: Edit) -> Result<Edit, EditError> 
             Ok(Edit::ModifyDataFlow { container, id, from_state, from_key, to_state, to_key })
         }
         Edit::ChangeStateType { path, state_type } => change_state_type(sm, path, state_type),
-        Edit::Group { container, states, scoped_variables, new_state_id, name } => {
-            group::group(sm, container, states, scoped_variables, new_state_id, name)
+        Edit::Group { container, states, scoped_variables, new_state_id, name, counters, .. } => {
+            group::group(sm, container, states, scoped_variables, new_state_id, name, counters)
         }
-        Edit::Ungroup { path } => group::ungroup(sm, path),
+        Edit::Ungroup { path, counters, .. } => group::ungroup(sm, path, counters),
         Edit::SetRuntimeValue { path, kind, id, value, use_runtime_value } => {
             let s = sm.state_mut(&path)?;
             let port_type = s.port(id).filter(|(k, _)| *k == kind).map(|(_, p)| p.data_type.clone());
@@ -809,6 +847,13 @@ pub fn normalize_start(
 /// RAFCON compat (`DataPort.change_data_type`): keep a default that fits the new type, convert between int
 /// and float, otherwise reset to `None`.
 fn retyped_default(old: &Value, old_type: &DataType, new_type: &DataType) -> Value {
+    // RAFCON compat (`change_data_type`): between float and int a `None` default becomes 0 (its check is
+    // whether the type of the default inherits from the new type, and NoneType does not).
+    match (old_type.name(), new_type.name(), old) {
+        ("float", "int", Value::None) => return Value::Int(0),
+        ("int", "float", Value::None) => return Value::Float(0.0),
+        _ => {}
+    }
     if old.fits_type(new_type) != Some(false) {
         return old.clone();
     }

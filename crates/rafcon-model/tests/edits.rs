@@ -242,6 +242,7 @@ fn port_names_are_unique_per_group_and_defaults_fit_their_type() {
             id: DataPortId(1),
             data_type: DataType::new("str"),
             default_value: None,
+            keep_default: false,
         },
     );
     assert!(msg.contains("cannot match"), "{msg}");
@@ -253,12 +254,44 @@ fn port_names_are_unique_per_group_and_defaults_fit_their_type() {
             id: DataPortId(0),
             data_type: DataType::new("object"),
             default_value: None,
+            keep_default: false,
         },
     );
     assert!(
         matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Int(0)), .. }),
         "a default that fits is kept"
     );
+    // RAFCON compat: the data_type setter changes only the type; a default that no longer fits stays.
+    let added = applied(&mut sm, port("LOOPRT/CHECKS", PortKind::Input, "free", "int"));
+    let Edit::AddPort { id: Some(free), .. } = added.edit else { panic!("the port gets an id") };
+    let retype = |data_type: &str, keep_default: bool| Edit::SetPortType {
+        path: p("LOOPRT/CHECKS"),
+        kind: PortKind::Input,
+        id: free,
+        data_type: DataType::new(data_type),
+        default_value: Some(Value::Float(2.5)),
+        keep_default,
+    };
+    applied(&mut sm, retype("float", false));
+    let a = applied(&mut sm, retype("str", true));
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
+    let a = applied(&mut sm, retype("float", false));
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 2.5));
+    // RAFCON compat: change_data_type between int and float turns a None default into 0.
+    let added = applied(&mut sm, port("LOOPRT/CHECKS", PortKind::Input, "empty", "int"));
+    let Edit::AddPort { id: Some(empty), .. } = added.edit else { panic!("the port gets an id") };
+    let a = applied(
+        &mut sm,
+        Edit::SetPortType {
+            path: p("LOOPRT/CHECKS"),
+            kind: PortKind::Input,
+            id: empty,
+            data_type: DataType::new("float"),
+            default_value: None,
+            keep_default: false,
+        },
+    );
+    assert!(matches!(a.edit, Edit::SetPortType { default_value: Some(Value::Float(f)), .. } if f == 0.0));
 }
 
 #[test]
@@ -376,6 +409,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: Some(id("GROUPD")),
             name: Some("counting".into()),
+            counters: None,
+            counters_after: None,
         },
     );
     assert!(matches!(a.edit, Edit::Group { .. }));
@@ -402,6 +437,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: None,
             name: None,
+            counters: None,
+            counters_after: None,
         },
     );
     refused(
@@ -412,6 +449,8 @@ fn grouping_moves_states_and_reconnects_the_boundary() {
             scoped_variables: vec![],
             new_state_id: None,
             name: None,
+            counters: None,
+            counters_after: None,
         },
     );
 }
@@ -428,10 +467,12 @@ fn ungrouping_dissolves_a_hierarchy_into_its_parent() {
             scoped_variables: vec![],
             new_state_id: Some(id("GROUPD")),
             name: None,
+            counters: None,
+            counters_after: None,
         },
     )
     .unwrap();
-    applied(&mut sm, Edit::Ungroup { path: p("LOOPRT/GROUPD") });
+    applied(&mut sm, Edit::Ungroup { path: p("LOOPRT/GROUPD"), counters: None, counters_after: None });
     rules_hold(&sm);
     let c = sm.root.container().unwrap();
     let orig = original_root.container().unwrap();
@@ -442,8 +483,8 @@ fn ungrouping_dissolves_a_hierarchy_into_its_parent() {
         let b = orig.transition_from(&id(from), OutcomeId(o)).map(|t| (t.to_state.clone(), t.to_outcome));
         assert_eq!(a, b, "transition from {from}.{o}");
     }
-    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT/COUNTU") });
-    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT") });
+    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT/COUNTU"), counters: None, counters_after: None });
+    refused(&mut sm, Edit::Ungroup { path: p("LOOPRT"), counters: None, counters_after: None });
 }
 
 #[test]

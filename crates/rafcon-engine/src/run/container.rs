@@ -6,6 +6,7 @@ use super::data::put_error;
 use super::outcome::outcome_of;
 use super::{Branch, RunShared};
 use crate::activation::Activation;
+use crate::history::{NewRecord, RecordKind};
 use crate::index::ContainerIndex;
 use crate::ports::PortValues;
 use crate::scoped::{ScopedChange, ScopedData};
@@ -29,6 +30,10 @@ impl RunShared {
 
     /// A container ends with `outcome`: its outputs from the scoped data (a preempted one leaves preempted,
     /// one whose outputs cannot be read aborted, spec 5.4), then its Return CONTAINER record with `changes`.
+    /// RAFCON compat (spec 5.13): the record shows the outcome the container had `chosen` (by a transition,
+    /// or as preempted or aborted when no transition led on), `None` if it ended before choosing one (stopped
+    /// or preempted at a decision point, a barrier preempted before its decider ran): RAFCON's `ReturnItem`
+    /// copies `final_outcome` before a preemption sets it to preempted.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn end_container(
         &self,
@@ -37,16 +42,16 @@ impl RunShared {
         idx: &ContainerIndex,
         scoped: &ScopedData,
         mut outputs: PortValues,
-        outcome: OutcomeId,
+        (outcome, chosen): (OutcomeId, Option<OutcomeId>),
         changes: Vec<ScopedChange>,
     ) -> (OutcomeId, PortValues) {
-        let outcome = match self.container_outputs(idx, scoped, &mut outputs, &act.path) {
-            Ok(()) if act.preempted() => OutcomeId::PREEMPTED,
-            Ok(()) => outcome,
+        let (outcome, shown) = match self.container_outputs(idx, scoped, &mut outputs, &act.path) {
+            Ok(()) if act.preempted() => (OutcomeId::PREEMPTED, chosen),
+            Ok(()) => (outcome, chosen),
             // RAFCON compat (spec 5.4): the container's internal error aborts it, also when preempted.
             Err(e) => {
                 put_error(&act.state.output_data_ports, &mut outputs, e);
-                OutcomeId::ABORTED
+                (OutcomeId::ABORTED, Some(OutcomeId::ABORTED))
             }
         };
         let outputs = Arc::new(outputs);
@@ -59,6 +64,7 @@ impl RunShared {
             act.id,
             changes,
         );
+        let r = NewRecord { kind: RecordKind::Return(CallType::Container, shown), ..r };
         self.record(br, r);
         (outcome, Arc::try_unwrap(outputs).unwrap_or_else(|a| (*a).clone()))
     }

@@ -38,6 +38,8 @@ pub(super) struct Hier {
     pub(super) done: Option<Vec<Done>>,
     /// Re-entered backwards (spec 5.12): it first holds at its end, whatever its last child led to.
     pub(super) at_end: bool,
+    /// The child the last backward step took back, with the outcome it had run to (RAFCON's `last_child`).
+    pub(super) taken_back: Option<(Arc<Activation>, OutcomeId)>,
 }
 
 /// What the decision loop carries from one pass to the next besides [`Hier`].
@@ -57,6 +59,9 @@ enum Flow {
     Next,
     /// Leave by this outcome.
     Leave(OutcomeId),
+    /// Leave preempted before an outcome was chosen (stopped or preempted at a decision point, or while
+    /// waiting for a transition): RAFCON's Return CONTAINER item then has no outcome (spec 5.13).
+    Stopped,
     /// Stepped back past the first child: leave backwards.
     Backwards,
 }
@@ -85,8 +90,18 @@ impl RunShared {
         let idx = self.indices.get(&act.state);
         let scoped = self.start_container(br, act, inputs);
         let custom = self.take_custom_start(&act.path);
-        let h =
-            Hier { idx, seen, scoped, custom, last: None, last_pos: None, last_error: None, done: None, at_end: false };
+        let h = Hier {
+            idx,
+            seen,
+            scoped,
+            custom,
+            last: None,
+            last_pos: None,
+            last_error: None,
+            done: None,
+            at_end: false,
+            taken_back: None,
+        };
         self.hierarchy_loop(br, act, h, outputs)
     }
 
@@ -126,7 +141,8 @@ impl RunShared {
         let final_outcome = loop {
             match self.hierarchy_step(br, act, &mut h, &mut d) {
                 Flow::Next => continue,
-                Flow::Leave(outcome) => break outcome,
+                Flow::Leave(outcome) => break (outcome, Some(outcome)),
+                Flow::Stopped => break (OutcomeId::PREEMPTED, None),
                 Flow::Backwards => return self.leave_backwards(act),
             }
         };
@@ -159,6 +175,10 @@ impl RunShared {
             return flow;
         }
         d.released = false;
+        let (target, child_path) = match h.taken_back.take() {
+            Some(back) => self.successor_of_taken_back(act, h, back).unwrap_or((target, child_path)),
+            None => (target, child_path),
+        };
         let (child_pos, child_id) = match target {
             Some(Target::Outcome(o)) => return Flow::Leave(o),
             Some(Target::Child(pos)) => (Some(pos), h.idx.child_at(pos).id.clone()),
@@ -195,7 +215,7 @@ impl RunShared {
         // transitions (preemption handlers).
         let handler = h.last.as_ref().is_some_and(|(_, oc)| *oc == OutcomeId::PREEMPTED);
         if act.preempted() && !handler {
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         let Some(child) = child else {
             self.log(
@@ -211,6 +231,25 @@ impl RunShared {
         h.custom = None;
         let next = Next { state: child, pos: child_pos, path: child_path, inputs: child_inputs, handler };
         self.run_child(br, act, h, next)
+    }
+
+    /// RAFCON compat (spec 5.12): going forward after a backward step, a hierarchy re-checks where its last
+    /// child led — and its last child is the one taken back, so the run goes on with that child's successor
+    /// (it is skipped). Only when that successor is a sibling: one leading to the container's own outcome
+    /// makes RAFCON run the container inside itself, so there the child taken back runs again.
+    fn successor_of_taken_back(
+        &self,
+        act: &Activation,
+        h: &mut Hier,
+        (back, outcome): (Arc<Activation>, OutcomeId),
+    ) -> Option<(Option<Target>, Option<Arc<StatePath>>)> {
+        let pos = h.idx.position(&back.state.id)?;
+        let Some(Target::Child(next)) = h.idx.transition_at(pos, outcome).cloned() else { return None };
+        let path = Arc::new(act.path.child(&h.idx.child_at(next).id));
+        h.last = Some((back, outcome));
+        h.last_pos = Some(pos);
+        h.last_error = None;
+        Some((Some(Target::Child(next)), Some(path)))
     }
 
     /// Where the current transitions lead from where `h` stands (the model re-read if it changed), and the
@@ -291,7 +330,7 @@ impl RunShared {
                 format!("state {:?} waits for a transition: {what}", act.state.name),
             );
         }
-        if act.wait_for_change(self.config.wait_recheck) { Flow::Leave(OutcomeId::PREEMPTED) } else { Flow::Next }
+        if act.wait_for_change(self.config.wait_recheck) { Flow::Stopped } else { Flow::Next }
     }
 
     /// Runs the chosen child with its Call EXECUTE record, then takes its result (or its backward step).
@@ -299,7 +338,7 @@ impl RunShared {
         let Next { state: child, pos: child_pos, path: child_path, inputs: child_inputs, handler } = next;
         let child_act = self.new_activation(child_path, child.clone());
         if !act.join_child(&child_act, if handler { Join::Handler } else { Join::Normal }) {
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         let previous = Some(match &h.last {
             Some((p, oc)) => Previous::Finished(p.clone(), *oc),
@@ -340,7 +379,7 @@ impl RunShared {
             // return), and the run stops.
             h.last = Some((child_act, done.outcome));
             self.request_stop();
-            return Flow::Leave(OutcomeId::PREEMPTED);
+            return Flow::Stopped;
         }
         self.child_finished(br, act, h, child_act, child_pos, call, done);
         Flow::Next

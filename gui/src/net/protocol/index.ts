@@ -29,6 +29,7 @@ export type * from './HeldView';
 export type * from './History';
 export type * from './HistoryBranch';
 export type * from './HistoryItem';
+export type * from './IdCounters';
 export type * from './LibraryContent';
 export type * from './LibraryInserted';
 export type * from './LibraryList';

@@ -5,7 +5,7 @@ raise `AttributeError`, as in RAFCON."""
 
 from rafcon.core.id_generator import generate_data_flow_id, generate_data_port_id, generate_transition_id, \
     state_id_generator
-from rafcon.core.states.state import State, _port_type
+from rafcon.core.states.state import State, _Elements, _port_type
 from rafcon.utils import log
 
 logger = log.get_logger(__name__)
@@ -53,7 +53,7 @@ class ContainerState(State):
     @property
     def states(self):
         """The children by id, as they are now (edits included)."""
-        return self._states()
+        return _Elements(self._states(), self._states)
 
     @states.setter
     def states(self, states):
@@ -66,7 +66,7 @@ class ContainerState(State):
 
     @property
     def transitions(self):
-        return self._transitions()
+        return _Elements(self._transitions(), self._transitions)
 
     @transitions.setter
     def transitions(self, transitions):
@@ -77,7 +77,7 @@ class ContainerState(State):
 
     @property
     def data_flows(self):
-        return self._data_flows()
+        return _Elements(self._data_flows(), self._data_flows)
 
     @data_flows.setter
     def data_flows(self, data_flows):
@@ -111,7 +111,7 @@ class ContainerState(State):
 
     @property
     def scoped_variables(self):
-        return self._scoped_variables()
+        return _Elements(self._scoped_variables(), self._scoped_variables)
 
     @property
     def scoped_data(self):
@@ -241,7 +241,12 @@ class ContainerState(State):
         scoped_variable_ids = list(scoped_variable_ids or [])
         assert all(p in self.scoped_variables for p in scoped_variable_ids)
         used = list(states) + [self.state_id]
-        group = self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used))
+        from rafcon.core import id_generator
+        counters = (id_generator.transition_id_counter, id_generator.data_flow_id_counter)
+        group, after = self._group(list(state_ids), scoped_variable_ids, state_id_generator(used_state_ids=used),
+                                   None, counters)
+        # the new transitions got their ids from RAFCON's process-wide counters
+        id_generator.transition_id_counter, id_generator.data_flow_id_counter = after
         # RAFCON makes the group as `HierarchyState()`: the default name of the state name counter
         from rafcon.core.id_generator import generate_state_name_id
         group.name = "HierarchyState {}".format(generate_state_name_id())
@@ -254,7 +259,9 @@ class ContainerState(State):
             raise AttributeError("State_id %s does not exist" % state_id)
         # RAFCON asserts that what it ungroups is a container
         assert isinstance(child, ContainerState), "ungroup_state needs a container state, %s is not one" % state_id
-        self._ungroup(state_id)
+        from rafcon.core import id_generator
+        counters = (id_generator.transition_id_counter, id_generator.data_flow_id_counter)
+        id_generator.transition_id_counter, id_generator.data_flow_id_counter = self._ungroup(state_id, counters)
 
     def change_state_type(self, state, new_state_class):
         """Changes a child's type, keeping what the new type can hold; returns the child's new object."""

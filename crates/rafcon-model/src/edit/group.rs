@@ -5,8 +5,9 @@
 //! counters, [`IdCounters`]). Where RAFCON fails half-way (an id it re-adds is still taken), the edit is
 //! refused and nothing changes.
 
-use super::{EditError, IdCounters, container_mut, fresh_id, refuse};
-use crate::Edit;
+use super::access::{container_mut, fresh_id, refuse, rename_self_references};
+use super::kinds::Edit;
+use super::kinds::{EditError, IdCounters};
 use crate::ids::{DataFlowId, DataPortId, OutcomeId, StateId, StatePath, TransitionId};
 use crate::machine::StateMachine;
 use crate::state::{Container, DataFlow, DataPort, Outcome, State, StateKind, StateType, Transition, smallest_free};
@@ -526,7 +527,7 @@ pub(super) fn ungroup(sm: &mut StateMachine, path: StatePath, counters: Option<I
         let st = if new_id != *id {
             let mut copy = State::clone(st);
             copy.id = new_id.clone();
-            super::rename_self_references(&mut copy, id);
+            rename_self_references(&mut copy, id);
             Arc::new(copy)
         } else {
             st.clone()

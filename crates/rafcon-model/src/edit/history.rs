@@ -1,6 +1,7 @@
 //! Undo and redo over applied edits, one history per machine.
 
-use super::{Applied, Edit, EditError, apply};
+use super::apply::apply;
+use super::kinds::{Applied, Edit, EditError};
 use crate::machine::StateMachine;
 
 /// The modification history of one machine: every applied edit with its inverse.

@@ -42,14 +42,19 @@ fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, SaveError> {
     r.map_err(|source| SaveError { path: path.to_path_buf(), source })
 }
 
-fn write_file(path: &Path, content: &str) -> Result<(), SaveError> {
-    refuse_special(path)?;
+/// `fresh`: the folder was made by this save, so nothing special can be there yet.
+fn write_file(path: &Path, content: &str, fresh: bool) -> Result<(), SaveError> {
+    if !fresh {
+        refuse_special(path)?;
+    }
     io(path, std::fs::write(path, content))
 }
 
 /// Writes a JSON file as it is produced (no copy of its text in memory).
-fn write_json(path: &Path, emit: impl FnOnce(&mut dyn JsonSink)) -> Result<(), SaveError> {
-    refuse_special(path)?;
+fn write_json(path: &Path, fresh: bool, emit: impl FnOnce(&mut dyn JsonSink)) -> Result<(), SaveError> {
+    if !fresh {
+        refuse_special(path)?;
+    }
     let file = io(path, std::fs::File::create(path))?;
     let mut w = json_text::Writer::new(std::io::BufWriter::with_capacity(1 << 16, file));
     emit(&mut w);
@@ -90,11 +95,11 @@ pub fn save_with(sm: &StateMachine, dir: &Path, opts: SaveOptions) -> Result<(),
             ),
         ),
     ]);
-    write_file(&dir.join("statemachine.json"), &json_text::write(&header))?;
+    write_file(&dir.join("statemachine.json"), &json_text::write(&header), false)?;
     if matches!(&sm.meta, Value::Dict(d) if !d.is_empty()) {
-        write_json(&dir.join("sm_meta_data.json"), |w| sm.meta.encode_into(w))?;
+        write_json(&dir.join("sm_meta_data.json"), false, |w| sm.meta.encode_into(w))?;
     }
-    save_state(&sm.root, dir, opts)
+    save_state(&sm.root, dir, opts, false)
 }
 
 /// The folder name of a child state.
@@ -125,24 +130,32 @@ pub fn folders_of(
     out
 }
 
-fn save_state(s: &State, dir: &Path, opts: SaveOptions) -> Result<(), SaveError> {
-    write_json(&dir.join("core_data.json"), |w| encode_state(s).emit(w))?;
+/// Writes the state's files into `dir` and its children into sub-folders; `fresh`: `dir` was made by this
+/// save (empty: no file to check, no obsolete child folder to look for).
+fn save_state(s: &State, dir: &Path, opts: SaveOptions, fresh: bool) -> Result<(), SaveError> {
+    write_json(&dir.join("core_data.json"), fresh, |w| encode_state(s).emit(w))?;
     if let StateKind::Execution { script: Some(src) } | StateKind::Decider { script: Some(src) } = &s.kind {
-        write_file(&dir.join("script.py"), src)?;
+        write_file(&dir.join("script.py"), src, fresh)?;
     }
     if matches!(&s.semantic_data, Value::Dict(d) if !d.is_empty()) {
-        write_json(&dir.join("semantic_data.json"), |w| s.semantic_data.encode_into(w))?;
+        write_json(&dir.join("semantic_data.json"), fresh, |w| s.semantic_data.encode_into(w))?;
     }
     if !s.meta.is_none() {
-        write_json(&dir.join("meta_data.json"), |w| s.meta.encode_into(w))?;
+        write_json(&dir.join("meta_data.json"), fresh, |w| s.meta.encode_into(w))?;
     }
     let Some(c) = s.container() else { return Ok(()) };
     let children: Vec<(PathBuf, &State)> =
         c.states.values().map(|ch| (dir.join(folder_name(ch, opts)), &**ch)).collect();
-    remove_obsolete_children(dir, &children)?;
+    if !fresh {
+        remove_obsolete_children(dir, &children)?;
+    }
     children.par_iter().try_for_each(|(child_dir, child)| {
-        io(child_dir, std::fs::create_dir_all(child_dir))?;
-        save_state(child, child_dir, opts)
+        // Made now, or there already (a save over an earlier one) or its parents missing: as before.
+        let made = std::fs::create_dir(child_dir).is_ok();
+        if !made {
+            io(child_dir, std::fs::create_dir_all(child_dir))?;
+        }
+        save_state(child, child_dir, opts, made)
     })
 }
 

@@ -454,8 +454,10 @@ fn common_scope<'a>(scopes: impl Iterator<Item = Option<&'a StatePath>>) -> Opti
 
 fn container_mut<'a>(sm: &'a mut StateMachine, path: &StatePath) -> Result<&'a mut Container, EditError> {
     let s = sm.state_mut(path)?;
-    let name = s.name.clone();
-    s.container_mut().ok_or_else(|| EditError::Refused(format!("state {path} ({name:?}) is not a container state")))
+    if s.container().is_none() {
+        return refuse(format!("state {path} ({:?}) is not a container state", s.name));
+    }
+    s.container_mut().ok_or_else(|| EditError::Refused(format!("state {path} is not a container state")))
 }
 
 /// Rejects element edits on a library state: its outcomes and ports are those of its library.

@@ -2,9 +2,10 @@
 //! introduce a violation; `rafcon validate` reports them for whole machines.
 
 use crate::diagnostic::{Diagnostic, Element, Severity};
+use crate::fxhash::FxHashMap;
 use crate::ids::{OutcomeId, StateId, StatePath};
 use crate::state::{DataPort, PortKind, State, StateKind, StateType};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashSet};
 
 /// Checks one state and, if it is a container, its own elements (transitions, data flows, scoped variables
 /// and how they refer to the children). Children are not descended into.
@@ -66,7 +67,7 @@ impl Checker<'_> {
                 );
             }
         }
-        let mut names: HashMap<&str, OutcomeId> = HashMap::new();
+        let mut names: FxHashMap<&str, OutcomeId> = FxHashMap::default();
         for (id, o) in &s.outcomes {
             if *id != o.id {
                 self.err(
@@ -90,10 +91,10 @@ impl Checker<'_> {
                 );
             }
         }
-        let mut ids: HashMap<i64, PortKind> = HashMap::new();
+        let mut ids: FxHashMap<i64, PortKind> = FxHashMap::default();
         for kind in [PortKind::Input, PortKind::Output, PortKind::Scoped] {
             let Some(ports) = s.ports(kind) else { continue };
-            let mut names: HashMap<&str, i64> = HashMap::new();
+            let mut names: FxHashMap<&str, i64> = FxHashMap::default();
             for (id, p) in ports {
                 let el = Element::Port(kind, *id);
                 if *id != p.id {
@@ -234,7 +235,7 @@ impl Checker<'_> {
     fn transitions(&mut self, s: &State, c: &crate::Container) {
         let st = s.state_type();
         let mut starts = 0;
-        let mut sources: HashMap<(Option<StateId>, Option<OutcomeId>), crate::TransitionId> = HashMap::new();
+        let mut sources: FxHashMap<(Option<StateId>, Option<OutcomeId>), crate::TransitionId> = FxHashMap::default();
         for (id, t) in &c.transitions {
             let el = Element::Transition(*id);
             let what = format!("transition {id} of {}", quote(s));
@@ -454,7 +455,7 @@ impl Checker<'_> {
     }
 
     fn data_flow_rules(&mut self, s: &State, c: &crate::Container) {
-        let mut seen: HashSet<(StateId, i64, StateId, i64)> = HashSet::new();
+        let mut seen: HashSet<(StateId, i64, StateId, i64), crate::fxhash::FxBuildHasher> = Default::default();
         for (id, f) in &c.data_flows {
             let el = Element::DataFlow(*id);
             let what = format!("data flow {id} of {}", quote(s));

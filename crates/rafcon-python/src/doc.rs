@@ -324,7 +324,27 @@ impl DocInner {
         if let (Edit::AddState { index, .. }, Edit::AddState { index: wanted, .. }) = (&mut real, &edit) {
             *index = *wanted;
         }
-        let normalized = apply_unchecked(&mut self.sm, real)?;
+        let normalized = match real {
+            // Checked on the view (which holds the transitions from the same outcome and the start transition):
+            // inserted directly, without the in-place edit's scans of every transition of the container.
+            Edit::AddTransition { container, id: Some(id), from_state, from_outcome, to_state, to_outcome } => {
+                let c = self
+                    .sm
+                    .state_mut(&cpath)?
+                    .container_mut()
+                    .ok_or_else(|| EditError::Refused("not a container".into()))?;
+                let t = rafcon_model::Transition {
+                    id,
+                    from_state: from_state.clone(),
+                    from_outcome,
+                    to_state: Some(to_state.clone()),
+                    to_outcome,
+                };
+                c.transitions.insert(id, t);
+                Edit::AddTransition { container, id: Some(id), from_state, from_outcome, to_state, to_outcome }
+            }
+            real => apply_unchecked(&mut self.sm, real)?,
+        };
         self.note_in_index(&cpath, &normalized);
         Ok(Applied { edit: normalized, inverse, scope: Some(cpath) })
     }
@@ -496,9 +516,9 @@ enum Element {
 /// A container's transitions and data flows by what they connect.
 #[derive(Default)]
 struct ContainerIndex {
-    by_source: HashMap<(Option<StateId>, Option<OutcomeId>), Vec<TransitionId>>,
-    by_state: HashMap<StateId, Vec<Element>>,
-    flows: HashMap<(StateId, DataPortId, StateId, DataPortId), Vec<DataFlowId>>,
+    by_source: FxHashMap<(Option<StateId>, Option<OutcomeId>), Vec<TransitionId>>,
+    by_state: FxHashMap<StateId, Vec<Element>>,
+    flows: FxHashMap<(StateId, DataPortId, StateId, DataPortId), Vec<DataFlowId>>,
 }
 
 impl ContainerIndex {

@@ -90,8 +90,12 @@ fi
 echo "== python package: the extension built into target/py-venv (maturin develop), pytest on examples/testing"
 py_venv=target/py-venv
 [ -x "$py_venv/bin/python" ] || python3 -m venv "$py_venv"
-"$py_venv/bin/pip" install -q "maturin>=1.5,<2" pytest
+"$py_venv/bin/pip" install -q "maturin>=1.5,<2" pytest mypy
 VIRTUAL_ENV="$PWD/$py_venv" CARGO_TARGET_DIR="$PWD/target/py" "$py_venv/bin/maturin" develop -q
+echo "== python package: the stubs (python/rafcon_rs/*.pyi) match the built module (mypy's stubtest)"
+"$py_venv/bin/python" -m mypy.stubtest --mypy-config-file tools/stubtest/mypy.ini rafcon_rs._native
+"$py_venv/bin/python" -m mypy.stubtest --ignore-missing-stub --mypy-config-file tools/stubtest/mypy.ini \
+  --allowlist tools/stubtest/allowlist.txt rafcon_rs
 # Under a time limit: a process that hangs at its end (an engine dropped under the interpreter lock did) fails.
 timeout 600 "$py_venv/bin/python" -m pytest -q -p no:cacheprovider examples/testing
 

@@ -46,6 +46,7 @@ def __getattr__(name):
     import importlib
     places = {
         "State": "rafcon.core.states.state",
+        "ContainerState": "rafcon.core.states.container_state",
         "ExecutionState": "rafcon.core.states.execution_state",
         "HierarchyState": "rafcon.core.states.hierarchy_state",
         "BarrierConcurrencyState": "rafcon.core.states.barrier_concurrency_state",

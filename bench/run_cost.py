@@ -7,7 +7,13 @@ Each round runs, one after the other (so that a busy minute of the machine hits 
 * `run`         — `rafcon run DIR --json` with the crash-safe history on (the default; a fresh file)
 * `run-nohist`  — `rafcon run DIR --json --no-history`
 
-and, with --rafcon-python, RAFCON 2.5.2 on the same workload through ../shared/bench/run_rafcon.py (its default
+with --python PY (the Python of a venv with the rafcon-rs package, e.g. `maturin develop --release`):
+
+* `py-native`   — `rafcon_rs.load(DIR).run()` in that Python (bench/python_run.py native)
+* `py-compat`   — RAFCON's headless recipe through `import rafcon_rs.compat` (bench/python_run.py compat)
+
+(their µs/state is the wall time of the call that runs the machine, as the program sees it), and, with
+--rafcon-python, RAFCON 2.5.2 on the same workload through ../shared/bench/run_rafcon.py (its default
 logging). µs/state is the engine's own execution time (`exec_s`: start until the root finished) divided by
 the states executed; "process s" is the whole process as seen from here (start-up, load, run, and for `run` the
 history writer's last commit). Prints a Markdown table of min / median per variant.
@@ -54,6 +60,8 @@ def main():
     ap.add_argument("--binary", default=os.path.join(REPO, "target", "release", "rafcon"))
     ap.add_argument("--compare", metavar="BINARY", help="another build (e.g. the one before a change): its "
                     "variants run in the same rounds, labelled `before`")
+    ap.add_argument("--python", help="the Python of a venv with the rafcon-rs package: also run the machine "
+                    "from Python each round (native API and RAFCON's API through rafcon_rs.compat)")
     ap.add_argument("--rafcon-python", help="the Python of RAFCON's venv: also run RAFCON each round")
     ap.add_argument("--rafcon-rounds", type=int, help="RAFCON only in the first N rounds (it is slow)")
     ap.add_argument("--realtime", action="store_true",
@@ -82,11 +90,14 @@ def main():
                                  os.path.join(tmp, f"{label.strip()}h{r}.sqlite")]),
                 (label + "run-nohist", [binary, "run", args.workload, "--json", "--no-history"]),
             ]
+        if args.python:
+            variants += [(f"py-{m}", [args.python, os.path.join(HERE, "python_run.py"), m, args.workload])
+                         for m in ("native", "compat")]
         if args.rafcon_python and (args.rafcon_rounds is None or r < args.rafcon_rounds):
             variants.append(("RAFCON", [args.rafcon_python, RUN_RAFCON, args.workload]))
         for name, cmd in variants:
             line, wall = run_json((["chrt", "-f", "1"] if args.realtime else []) + cmd, env)
-            if name.endswith("bench") or name == "RAFCON":
+            if name.endswith("bench") or name == "RAFCON" or name.startswith("py-"):
                 ok = line.get("correct")
             else:
                 ok = expected is None or line.get("outputs", {}).get("y", line.get("outputs")) == expected
@@ -108,7 +119,7 @@ def main():
     print("| variant | runs | µs/state | median ÷ bench's | process s |")
     print("|---|---|---|---|---|")
     names = ["bench", "run-nohist", "run"]
-    for name in names + ["before " + n for n in names] + ["RAFCON"]:
+    for name in names + ["before " + n for n in names] + ["py-native", "py-compat", "RAFCON"]:
         if name not in results:
             continue
         ms = results[name]

@@ -52,8 +52,23 @@ class RunResult(object):
         self.exec_s = result["exec_s"]
         gvm = _native.gvm()
         self.global_variables = {k: gvm.get_variable(k) for k in gvm.get_all_keys()}
-        self.history_items = history
-        self.history = [_record(item) for item in _flatten(history)]
+        self._history = history
+        self._items = None
+        self._records = None
+
+    @property
+    def history_items(self):
+        """RAFCON's history items of the run (made from the run's records when first asked for)."""
+        if self._items is None:
+            self._items = list(self._history)
+        return self._items
+
+    @property
+    def history(self):
+        """The run's execution history: one dict per item, RAFCON's keys."""
+        if self._records is None:
+            self._records = [_record(item) for item in _flatten(self.history_items)]
+        return self._records
 
     @property
     def states(self):
@@ -158,7 +173,8 @@ class Execution(object):
         r = self._native.join(timeout)
         if r is None:
             return None
-        return RunResult(r, self.machine, list(self._history))
+        self._history._run_ended()
+        return RunResult(r, self.machine, self._history)
 
     def events(self, timeout=None):
         """The run's events, as they happen, until its end (the run must be started with `events=True`)."""

@@ -20,6 +20,7 @@ def items_of(execution, machine, root_history):
     branch_of = {}
     histories = {None: []}
     concurrency_branches = {}
+    states = {}
     for (rid, item_type, call_type, path, state_type, activation, timestamp, data, outcome, prev, branches,
          undone) in records:
         if undone:
@@ -27,7 +28,9 @@ def items_of(execution, machine, root_history):
         if item_type == "StateMachineStartItem":
             item = items.StateMachineStartItem(machine, _run_id(activation), timestamp)
         else:
-            state = machine.get_state_by_path(path)
+            state = states.get(path)
+            if state is None:
+                state = states[path] = machine.get_state_by_path(path)
             call = items.CallType[call_type]
             if item_type == "CallItem":
                 item = items.CallItem(state, call, {}, dict(data), _run_id(activation), timestamp, path)

@@ -177,6 +177,8 @@ pub struct Execution {
     events: Mutex<Option<Receiver<Arc<Event>>>>,
     /// Started with events: after the last one, `next_event` says `None`.
     with_events: bool,
+    /// This run's in-memory history (the engine's next run has its own): read only when asked for.
+    history: Option<Arc<rafcon_engine::History>>,
 }
 
 /// Starts a run of `doc`: `mode` "run", "step" (hold before the first state), "run_to" (hold before
@@ -233,7 +235,15 @@ pub fn start(
     let engine = view.engine.clone();
     let run = py.detach(move || engine.start(opts)).map_err(control_error)?;
     let with_events = receiver.is_some();
-    Ok(Execution { view, run: Mutex::new(Some(run)), finished_before, events: Mutex::new(receiver), with_events })
+    let history = view.engine.history();
+    Ok(Execution {
+        view,
+        run: Mutex::new(Some(run)),
+        finished_before,
+        events: Mutex::new(receiver),
+        with_events,
+        history,
+    })
 }
 
 fn outcome_tuple(o: &rafcon_model::Outcome) -> (i64, String) {
@@ -585,7 +595,8 @@ impl Execution {
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
         let e = self.view.engine.clone();
-        let records = py.detach(move || e.history().map(|h| h.records()));
+        let own = self.history.clone();
+        let records = py.detach(move || own.or_else(|| e.history()).map(|h| h.records()));
         if let Some(records) = records {
             for r in records {
                 out.append(record_tuple(py, &r)?)?;

@@ -72,8 +72,8 @@ class ExecutionEngine(object):
         if e is not None and not self._finished_seen and e.finished:
             e.join(5.0)
             self._finished_seen = True
-            # the machine's next run reuses the engine: its history is read now, while it is this run's
-            self._history._items()
+            # the run keeps its own records (the machine's next run has others): read when first asked for
+            self._history._run_ended()
             # RAFCON's engine sets FINISHED when the machine's thread ends, after a stop too
             self._mode = _S.FINISHED
             self.run_to_states = []

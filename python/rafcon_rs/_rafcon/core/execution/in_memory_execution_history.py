@@ -14,6 +14,7 @@ class InMemoryExecutionHistory(BaseExecutionHistory, Iterable, Sized):
         self._execution = None
         self._machine = None
         self._complete = False
+        self._ended = False
         self.destroyed = False
 
     def _attach(self, execution, machine):
@@ -21,11 +22,15 @@ class InMemoryExecutionHistory(BaseExecutionHistory, Iterable, Sized):
         self._execution = execution
         self._machine = machine
 
+    def _run_ended(self):
+        """The run has ended: its records (kept by the run itself) are read when the history is first read."""
+        self._ended = True
+
     def _items(self):
         if self._execution is not None and not self._complete:
             from rafcon_rs import _history
             # whether the run had ended is asked before its records are read: that read then has them all
-            finished = self._execution.finished
+            finished = self._ended or self._execution.finished
             self._history_items = _history.items_of(self._execution, self._machine, self)
             self._complete = finished
         return self._history_items

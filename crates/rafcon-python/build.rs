@@ -44,7 +44,8 @@ fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, PathBuf)>) {
     for e in entries.flatten() {
         let path = e.path();
         if path.is_dir() {
-            if path.file_name().is_some_and(|n| n != "__pycache__") {
+            // `rafcon_rs/libraries` links to the generic libraries (machines, not the package's modules).
+            if path.file_name().is_some_and(|n| n != "__pycache__" && n != "libraries") {
                 collect(root, &path, out);
             }
         } else if path.extension().is_some_and(|x| x == "py")

@@ -20,10 +20,10 @@ if not _native.EMBEDDED:
 
 
 def _package_libraries():
-    """The folder of the libraries rafcon-rs ships (it holds `generic`): beside the installed package (the
-    wheel's `libraries/`, pyproject.toml), else in the source tree; `None` if neither exists."""
+    """The folder of the libraries rafcon-rs ships (it holds `generic`): `rafcon_rs/libraries` of the package
+    (the repository's `libraries/` links to it), else the source tree's `libraries/`; `None` if neither exists."""
     here = _os.path.dirname(_os.path.abspath(__file__))
-    for folder in (_os.path.join(here, "..", "libraries"), _os.path.join(here, "..", "..", "libraries")):
+    for folder in (_os.path.join(here, "libraries"), _os.path.join(here, "..", "..", "libraries")):
         if _os.path.isdir(_os.path.join(folder, "generic")):
             return _os.path.realpath(folder)
     return None

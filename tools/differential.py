@@ -335,11 +335,15 @@ class Gen:
 
 
 def raw_data_flow(container, from_state, from_key, to_state, to_key):
-    """Adds a data flow without RAFCON's checks (as its loader attaches data flows)."""
+    """Adds a data flow without RAFCON's checks (as its loader attaches data flows): RAFCON's private dict of
+    them, or (through rafcon_rs.compat) rafcon-rs's private hook for the same."""
     from weakref import ref
     from rafcon.core.state_elements.data_flow import DataFlow
 
     fid = max(list(container.data_flows) + [0]) + 1
+    if hasattr(container, "_attach_data_flow"):
+        container._attach_data_flow(from_state, from_key, to_state, to_key, fid)
+        return
     f = DataFlow(from_state, from_key, to_state, to_key, fid, safe_init=False)
     container._data_flows[fid] = f
     f._parent = ref(container)

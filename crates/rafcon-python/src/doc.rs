@@ -172,6 +172,15 @@ impl DocInner {
         Ok(applied)
     }
 
+    /// Applies an edit without the model's rules (as the loader builds a machine from its files); not kept
+    /// for undo.
+    pub fn edit_unchecked(&mut self, edit: Edit) -> Result<Edit, EditError> {
+        let applied = apply_unchecked(&mut self.sm, edit)?;
+        self.indices.clear();
+        self.dirty = true;
+        Ok(applied)
+    }
+
     /// Undoes the newest kept edit; `Ok(None)` if there is none.
     pub fn undo(&mut self) -> Result<Option<Edit>, EditError> {
         let undone = self.history.undo(&mut self.sm)?.map(|a| a.edit.clone());

@@ -530,6 +530,15 @@ impl StateCore {
         f(&info, &path)
     }
 
+    /// Whether the problems `found` when adding the root of `child_doc` below `parent` are all the child's own
+    /// (it had them in its own doc already).
+    fn only_its_own(child_doc: &Py<Doc>, parent: &StatePath, found: &[rafcon_model::Diagnostic]) -> bool {
+        let d = child_doc.get().lock();
+        let mut own = Vec::new();
+        rafcon_model::rules::check_tree(&d.sm.root, &parent.child(&d.sm.root.id), &mut own);
+        rafcon_model::rules::new_violations(&own, found.to_vec()).is_empty()
+    }
+
     /// A new state (of a doc of its own) from a detached object's state: what `add_state` adds.
     fn state_to_add(spec: &Bound<'_, PyAny>) -> PyResult<(State, Py<Doc>, StatePath)> {
         let core = spec
@@ -1333,9 +1342,22 @@ impl StateCore {
             if doc.is(&child_doc) {
                 return Err(value_error("a state cannot be added to itself"));
             }
-            let result =
-                doc.get().lock().edit(Edit::AddState { parent: path.clone(), state: Box::new(new), index: None });
-            let id = match result.map_err(|e| edit_error(py, e))?.edit {
+            let result = doc
+                .get()
+                .lock()
+                .edit(Edit::AddState { parent: path.clone(), state: Box::new(new), index: None })
+                .map(|a| a.edit);
+            let result = match result {
+                Err(EditError::Violates(found)) if Self::only_its_own(&child_doc, &path, &found) => {
+                    // RAFCON compat: spec 2.10: adding a state does not check its content again; what it holds
+                    // already (data flows attached as the loader attaches them) comes along.
+                    let again = State::clone(&child_doc.get().lock().sm.root);
+                    let add = Edit::AddState { parent: path.clone(), state: Box::new(again), index: None };
+                    doc.get().lock().edit_unchecked(add)
+                }
+                other => other,
+            };
+            let id = match result.map_err(|e| edit_error(py, e))? {
                 Edit::AddState { state, .. } => state.id.clone(),
                 _ => return Err(value_error("add_state: unexpected result")),
             };
@@ -1455,6 +1477,33 @@ impl StateCore {
             Edit::AddDataFlow { id: Some(id), .. } => Ok(id.0),
             _ => Err(value_error("add_data_flow: no id was assigned")),
         }
+    }
+
+    /// Attaches a data flow without the model's rules, as the loader attaches the data flows of a file (they
+    /// may name states or ports that do not exist: spec 2.10). For tools that make such machines through the
+    /// API (tools/differential.py); held machines only.
+    fn _attach_data_flow(
+        &self,
+        py: Python<'_>,
+        from_state_id: &str,
+        from_data_port_id: i64,
+        to_state_id: &str,
+        to_data_port_id: i64,
+        data_flow_id: i64,
+    ) -> PyResult<()> {
+        let Some((doc, path)) = self.place() else {
+            return Err(value_error("_attach_data_flow: only for states of a held machine"));
+        };
+        let edit = Edit::AddDataFlow {
+            container: path,
+            id: Some(DataFlowId(data_flow_id)),
+            from_state: StateId::new(from_state_id),
+            from_key: DataPortId(from_data_port_id),
+            to_state: StateId::new(to_state_id),
+            to_key: DataPortId(to_data_port_id),
+        };
+        let result = doc.get().lock().edit_unchecked(edit);
+        result.map(|_| ()).map_err(|e| edit_error(py, e))
     }
 
     fn _remove_data_flow(&self, py: Python<'_>, data_flow_id: i64) -> PyResult<()> {

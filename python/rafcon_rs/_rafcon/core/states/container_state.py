@@ -183,8 +183,10 @@ class ContainerState(State):
         the object stands for the child from now on."""
         if not isinstance(state, State):
             raise AssertionError("add_state needs a state, got %r" % (state,))
-        while state.state_id == self.state_id or self._state(state.state_id) is not None:
+        own, state_id = self.state_id, state.state_id
+        while state_id == own or self._state(state_id) is not None:
             state.change_state_id()
+            state_id = state.state_id
         return self._add_state(state)
 
     def remove_state(self, state_id, recursive=True, force=False, destroy=True):
@@ -287,11 +289,15 @@ class ContainerState(State):
             raise ValueError("Transition invalid within state \"{0}\" (id {1}): to_state is not existing".format(
                 self.name, self.state_id))
         # RAFCON compares what it is given with the ids it has: anything else is a transition that does not fit
-        for what, value, kind in (("from_state", from_state_id, str), ("from_outcome", from_outcome, int),
-                                  ("to_state", to_state_id, str), ("to_outcome", to_outcome, int)):
-            if value is not None and (not isinstance(value, kind) or isinstance(value, bool)):
-                raise ValueError("Transition invalid within state \"{0}\" (id {1}): {2} is not existing: {3!r}".format(
-                    self.name, self.state_id, what, value))
+        # (the common case, ids of the right types, is told apart without a loop)
+        if not ((from_state_id is None or type(from_state_id) is str) and type(to_state_id) is str
+                and (from_outcome is None or type(from_outcome) is int)
+                and (to_outcome is None or type(to_outcome) is int)):
+            for what, value, kind in (("from_state", from_state_id, str), ("from_outcome", from_outcome, int),
+                                      ("to_state", to_state_id, str), ("to_outcome", to_outcome, int)):
+                if value is not None and (not isinstance(value, kind) or isinstance(value, bool)):
+                    raise ValueError("Transition invalid within state \"{0}\" (id {1}): {2} is not existing: "
+                                     "{3!r}".format(self.name, self.state_id, what, value))
         return self._add_transition(from_state_id, from_outcome, to_state_id, to_outcome, transition_id)
 
     def remove_transition(self, transition_id, destroy=True):

@@ -98,5 +98,10 @@ echo "== python package: the stubs (python/rafcon_rs/*.pyi) match the built modu
   --allowlist tools/stubtest/allowlist.txt rafcon_rs
 # Under a time limit: a process that hangs at its end (an engine dropped under the interpreter lock did) fails.
 timeout 600 "$py_venv/bin/python" -m pytest -q -p no:cacheprovider examples/testing
+if "$venv/bin/python" -c "import rafcon" >/dev/null 2>&1; then
+  echo "== differential test through rafcon_rs.compat: RAFCON's API generator in both, saved folders byte for byte, runs alike"
+  "$venv/bin/python" tools/differential.py --count 20 --seed 30000 --rafcon target/debug/rafcon \
+    --compat-python "$PWD/$py_venv/bin/python"
+fi
 
 echo "== all tests passed"

@@ -583,3 +583,34 @@ fn a_self_kept_by_a_script_stays_the_state_it_was() {
         assert_eq!(global(&e, &format!("seen_{name}")), list(vec![Value::Bool(false), s(&name)]));
     }
 }
+
+/// `add_state` of a state that holds a data flow RAFCON's loader keeps (spec 2.10, attached as the loader
+/// attaches it) brings the flow along, as RAFCON does not check the content of an added state again; edits
+/// of the added state are checked as before (a transition from a state that is no child is refused).
+#[test]
+fn an_added_state_keeps_the_data_flows_it_holds_and_its_later_edits_are_still_checked() {
+    let body = r#"from rafcon.core.states.hierarchy_state import HierarchyState
+from rafcon.core.states.execution_state import ExecutionState
+h = HierarchyState('h', state_id='HHHHHH')
+c = ExecutionState('c', state_id='CCCCCC')
+x = c.add_input_data_port('x', 'int', 0)
+h.add_state(c)
+h._attach_data_flow('NOSUCH', 0, 'CCCCCC', x, 1)
+top = HierarchyState('top', state_id='TOPTOP')
+added = top.add_state(h)
+flows = [(f.from_state, f.to_state) for f in top.states['HHHHHH'].data_flows.values()]
+try:
+    top.states['HHHHHH'].add_transition('NOSUCH', 0, 'HHHHHH', 0)
+    later = 'added'
+except ValueError as e:
+    later = type(e).__name__
+gvm.set_variable('r', [added, flows, later])
+return 0"#;
+    let mut b = Builder::new(StateType::Execution, "builder");
+    let root = b.root();
+    b.script(&root, &script(body)).unwrap();
+    let (r, e) = run(b.finish());
+    assert_eq!(r.outcome.name, "success", "{:?}", logs(&e));
+    let flow = Value::Tuple(vec![s("NOSUCH"), s("CCCCCC")]);
+    assert_eq!(global(&e, "r"), list(vec![s("HHHHHH"), list(vec![flow]), s("ValueError")]));
+}

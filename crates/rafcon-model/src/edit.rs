@@ -248,42 +248,48 @@ fn refuse<T>(msg: impl Into<String>) -> Result<T, EditError> {
 }
 
 impl Edit {
-    /// A short human description, for the modification history.
+    /// A short human description, for the modification history, with state paths as ids.
     pub fn describe(&self) -> String {
+        self.describe_with(&|p| p.to_string())
+    }
+
+    /// A short human description naming each state path as `state` writes it (e.g. as a path of names).
+    pub fn describe_with(&self, state: &dyn Fn(&StatePath) -> String) -> String {
+        let s = state;
         match self {
             Edit::AddState { parent, state, .. } => {
-                format!("add {} {:?} to {parent}", state.state_type().class_name(), state.name)
+                format!("add {} {:?} to {}", state.state_type().class_name(), state.name, s(parent))
             }
-            Edit::RemoveState { path } => format!("remove state {path}"),
-            Edit::ReplaceState { path, .. } => format!("restore state {path}"),
-            Edit::SetName { path, name } => format!("rename {path} to {name:?}"),
-            Edit::SetDescription { path, .. } => format!("change description of {path}"),
-            Edit::SetScript { path, .. } => format!("change script of {path}"),
-            Edit::SetSemanticData { path, .. } => format!("change semantic data of {path}"),
-            Edit::SetMeta { path, .. } => format!("change layout of {path}"),
+            Edit::RemoveState { path } => format!("remove state {}", s(path)),
+            Edit::ReplaceState { path, .. } => format!("restore state {}", s(path)),
+            Edit::SetName { path, name } => format!("rename {} to {name:?}", s(path)),
+            Edit::SetDescription { path, .. } => format!("change description of {}", s(path)),
+            Edit::SetScript { path, .. } => format!("change script of {}", s(path)),
+            Edit::SetSemanticData { path, .. } => format!("change semantic data of {}", s(path)),
+            Edit::SetMeta { path, .. } => format!("change layout of {}", s(path)),
             Edit::SetMachineMeta { .. } => "change state machine meta data".into(),
-            Edit::AddOutcome { path, name, .. } => format!("add outcome {name:?} to {path}"),
-            Edit::RemoveOutcome { path, id } => format!("remove outcome {id} of {path}"),
-            Edit::RenameOutcome { path, id, name } => format!("rename outcome {id} of {path} to {name:?}"),
-            Edit::AddPort { path, kind, name, .. } => format!("add {} {name:?} to {path}", kind.label()),
-            Edit::RemovePort { path, kind, id } => format!("remove {} {id} of {path}", kind.label()),
-            Edit::RenamePort { path, kind, id, name } => format!("rename {} {id} of {path} to {name:?}", kind.label()),
+            Edit::AddOutcome { path, name, .. } => format!("add outcome {name:?} to {}", s(path)),
+            Edit::RemoveOutcome { path, id } => format!("remove outcome {id} of {}", s(path)),
+            Edit::RenameOutcome { path, id, name } => format!("rename outcome {id} of {} to {name:?}", s(path)),
+            Edit::AddPort { path, kind, name, .. } => format!("add {} {name:?} to {}", kind.label(), s(path)),
+            Edit::RemovePort { path, kind, id } => format!("remove {} {id} of {}", kind.label(), s(path)),
+            Edit::RenamePort { path, kind, id, name } => format!("rename {} {id} of {} to {name:?}", kind.label(), s(path)),
             Edit::SetPortType { path, kind, id, data_type, .. } => {
-                format!("set type of {} {id} of {path} to {data_type}", kind.label())
+                format!("set type of {} {id} of {} to {data_type}", kind.label(), s(path))
             }
-            Edit::SetPortDefault { path, kind, id, .. } => format!("set default of {} {id} of {path}", kind.label()),
-            Edit::AddTransition { container, .. } => format!("add transition in {container}"),
-            Edit::RemoveTransition { container, id } => format!("remove transition {id} in {container}"),
-            Edit::ModifyTransition { container, id, .. } => format!("change transition {id} in {container}"),
-            Edit::AddDataFlow { container, .. } => format!("add data flow in {container}"),
-            Edit::RemoveDataFlow { container, id } => format!("remove data flow {id} in {container}"),
-            Edit::ModifyDataFlow { container, id, .. } => format!("change data flow {id} in {container}"),
-            Edit::ChangeStateType { path, state_type } => format!("change {path} to {}", state_type.class_name()),
-            Edit::Group { container, states, .. } => format!("group {} states in {container}", states.len()),
-            Edit::Ungroup { path } => format!("ungroup {path}"),
-            Edit::SetRuntimeValue { path, id, .. } => format!("set runtime value of port {id} of {path}"),
+            Edit::SetPortDefault { path, kind, id, .. } => format!("set default of {} {id} of {}", kind.label(), s(path)),
+            Edit::AddTransition { container, .. } => format!("add transition in {}", s(container)),
+            Edit::RemoveTransition { container, id } => format!("remove transition {id} in {}", s(container)),
+            Edit::ModifyTransition { container, id, .. } => format!("change transition {id} in {}", s(container)),
+            Edit::AddDataFlow { container, .. } => format!("add data flow in {}", s(container)),
+            Edit::RemoveDataFlow { container, id } => format!("remove data flow {id} in {}", s(container)),
+            Edit::ModifyDataFlow { container, id, .. } => format!("change data flow {id} in {}", s(container)),
+            Edit::ChangeStateType { path, state_type } => format!("change {} to {}", s(path), state_type.class_name()),
+            Edit::Group { container, states, .. } => format!("group {} states in {}", states.len(), s(container)),
+            Edit::Ungroup { path } => format!("ungroup {}", s(path)),
+            Edit::SetRuntimeValue { path, id, .. } => format!("set runtime value of port {id} of {}", s(path)),
             Edit::Batch { edits } => match edits.len() {
-                1 => edits[0].describe(),
+                1 => edits[0].describe_with(s),
                 n => format!("{n} changes"),
             },
         }

@@ -101,27 +101,31 @@ fn get_script(server: &Server, machine_id: &str, path: &StatePath) -> CmdResult 
     }
 }
 
+fn undo_error(e: crate::undo::UndoError) -> CommandError {
+    match e {
+        crate::undo::UndoError::Edit(e) => edit_error(e),
+        conflict => CommandError::new(ErrorCode::UndoConflict, conflict.to_string()),
+    }
+}
+
+/// Undoes or redoes the caller's own newest edit (docs/protocol.md, "undo"): planned on a copy, judged by the
+/// running engine, then made, or refused with nothing changed.
 fn undo_redo(server: &Arc<Server>, caller: &Caller, machine_id: &str, change: ChangeKind) -> CmdResult {
     let e = entry(server, machine_id)?;
     let mut g = lock(&e);
     let undo = change == ChangeKind::Undo;
-    // What undo or redo will apply, for the running engine to judge.
-    let next = if undo {
-        g.history.done().last().map(|a| a.inverse.clone())
-    } else {
-        g.history.undone().last().map(|a| a.edit.clone())
-    };
-    server.execution.check_live_edit(&g.id, next.as_ref())?;
-    let r = if undo { machines::undo(&mut g) } else { machines::redo(&mut g) };
-    let Some(a) = r.map_err(edit_error)? else {
+    let Some(plan) = machines::plan(&g, &caller.name, undo).map_err(undo_error)? else {
         let (code, what) = if undo { (ErrorCode::NothingToUndo, "undo") } else { (ErrorCode::NothingToRedo, "redo") };
-        return Err(CommandError::new(code, format!("nothing to {what}")));
+        return Err(CommandError::new(code, format!("{} has nothing to {what}", caller.name)));
     };
+    server.execution.check_live_edit(&g.id, Some(&plan.edit))?;
+    let change = Change::of_plan(change, &plan);
+    let description = plan.description.clone();
+    machines::commit(&mut g, plan);
     server.execution.model_changed(&g.id);
-    let change = if undo { Change::Undo(&a) } else { Change::Redo(&a) };
     machines::publish_change(&server.hub, &g, change, &caller.name);
     server.schedule_check(&g.id, &g.problems_due);
-    Ok(Undone { description: a.edit.describe() }.into())
+    Ok(Undone { description }.into())
 }
 
 fn new_machine(server: &Server, name: Option<String>, state_type: Option<String>) -> CmdResult {
@@ -289,31 +293,31 @@ fn apply_edit(
     layout: Option<bool>,
 ) -> Result<EditApplied, CommandError> {
     let e = entry(server, machine_id)?;
-    let applied = edit_entry(server, &e, edit, &caller.name, layout == Some(true))?;
+    let applied = edit_entry(server, &e, edit, Some(&caller.name), layout == Some(true))?;
     Ok(EditApplied { edit: applied.edit, scope: applied.scope })
 }
 
 /// Applies an edit to an open machine as a client's edit is: checked against the running execution, kept
-/// in the undo history, announced to every client.
+/// in the modification history (in `user`'s undo; `None`: a script's, nobody's), announced to every client.
 fn edit_entry(
     server: &Arc<Server>,
     e: &Arc<Mutex<Entry>>,
     edit: Edit,
-    by: &str,
+    user: Option<&str>,
     layout: bool,
 ) -> Result<rafcon_model::Applied, CommandError> {
     let mut g = lock(e);
     server.execution.check_live_edit(&g.id, Some(&edit))?;
     check_depth(&g, &edit)?;
     let was_clean = !g.dirty();
-    let applied = machines::apply_edit(&mut g, edit).map_err(edit_error)?;
+    let (applied, change) = machines::apply_edit(&mut g, edit, user).map_err(edit_error)?;
     // The automatic layout of a machine opened without one leaves it unsaved as it was (RAFCON does
     // not mark a machine changed for the layout it makes up on opening).
     if was_clean && layout {
         g.saved_root = g.snapshot().root.clone();
     }
     server.execution.model_changed(&g.id);
-    machines::publish_change(&server.hub, &g, Change::Edit(&applied), by);
+    machines::publish_change(&server.hub, &g, change, user.unwrap_or(crate::auth::SCRIPT_USER));
     server.schedule_check(&g.id, &g.problems_due);
     Ok(applied)
 }
@@ -365,10 +369,10 @@ fn dismantle(root: Arc<rafcon_model::State>) {
 }
 
 /// An edit made by a script of the running machine (`self.parent.add_state(...)`): the same path as a
-/// client's edit, announced as made by `script`.
+/// client's edit, announced as made by `script`, in nobody's undo.
 pub fn script_edit(server: &Arc<Server>, machine_id: &str, edit: Edit) -> Result<rafcon_model::Applied, CommandError> {
     let e = entry(server, machine_id)?;
-    edit_entry(server, &e, edit, "script", false)
+    edit_entry(server, &e, edit, None, false)
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! HTTP routes: the WebSocket, a few JSON endpoints, and the embedded GUI for every other path.
 
 use crate::Server;
-use crate::auth::Role;
+use crate::auth::Grant;
 use crate::commands::{self, Caller};
 use crate::protocol::{Reply, ServerMessage};
 use axum::Router;
@@ -46,9 +46,9 @@ fn presented_token(query: &HashMap<String, String>, headers: &HeaderMap) -> Opti
     protocols.split(',').map(str::trim).find_map(|p| p.strip_prefix("token.")).map(String::from)
 }
 
-fn authorize(server: &Server, query: &HashMap<String, String>, headers: &HeaderMap) -> Result<Role, Response> {
+fn authorize(server: &Server, query: &HashMap<String, String>, headers: &HeaderMap) -> Result<Grant, Response> {
     presented_token(query, headers)
-        .and_then(|t| server.tokens.role_of(&t))
+        .and_then(|t| server.tokens.grant_of(&t))
         .ok_or_else(|| (StatusCode::UNAUTHORIZED, "a valid token is required (?token=…)\n").into_response())
 }
 
@@ -58,8 +58,8 @@ async fn ws(
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Response {
-    let role = match authorize(&server, &q, &headers) {
-        Ok(r) => r,
+    let grant = match authorize(&server, &q, &headers) {
+        Ok(g) => g,
         Err(resp) => return resp,
     };
     // Messages above the protocol's limit get an error reply; ones above twice the limit close the
@@ -69,7 +69,7 @@ async fn ws(
         .max_frame_size(crate::session::MAX_COMMAND_BYTES * 2);
     let upgrade =
         if headers.get(header::SEC_WEBSOCKET_PROTOCOL).is_some() { upgrade.protocols(["rafcon.v1"]) } else { upgrade };
-    upgrade.on_upgrade(move |socket| crate::session::run(server, role, socket))
+    upgrade.on_upgrade(move |socket| crate::session::run(server, grant, socket))
 }
 
 async fn snapshot(
@@ -77,10 +77,12 @@ async fn snapshot(
     Query(q): Query<HashMap<String, String>>,
     headers: HeaderMap,
 ) -> Response {
-    if let Err(resp) = authorize(&server, &q, &headers) {
-        return resp;
-    }
-    ([(header::CONTENT_TYPE, "application/json")], server.hub.snapshot(false).to_string()).into_response()
+    let grant = match authorize(&server, &q, &headers) {
+        Ok(g) => g,
+        Err(resp) => return resp,
+    };
+    let user = grant.user.as_deref().unwrap_or("http");
+    ([(header::CONTENT_TYPE, "application/json")], server.hub.snapshot(false, user).to_string()).into_response()
 }
 
 /// One command over plain HTTP (for scripts without a WebSocket library); the body is the command.
@@ -90,8 +92,8 @@ async fn command(
     headers: HeaderMap,
     body: String,
 ) -> Response {
-    let role = match authorize(&server, &q, &headers) {
-        Ok(r) => r,
+    let grant = match authorize(&server, &q, &headers) {
+        Ok(g) => g,
         Err(resp) => return resp,
     };
     let msg: serde_json::Value = match serde_json::from_str(&body) {
@@ -99,7 +101,8 @@ async fn command(
         _ => return (StatusCode::BAD_REQUEST, "the body must be one JSON command object\n").into_response(),
     };
     let id = msg.get("id").cloned().unwrap_or(serde_json::Value::Null);
-    let caller = Caller { role, name: "http".into() };
+    // A token without a user: all its HTTP commands are one user's, "http".
+    let caller = Caller { role: grant.role, name: grant.user.unwrap_or_else(|| "http".into()) };
     let reply = Reply::new(id, commands::handle(&server, &caller, msg).await);
     axum::Json(ServerMessage::Reply(reply)).into_response()
 }

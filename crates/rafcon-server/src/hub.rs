@@ -3,7 +3,8 @@
 //! the events after its sequence number fit together exactly. Publishing never waits for a client.
 
 use crate::protocol::{
-    BreakpointView, Dialog, Event, ExecutionView, LibraryRef, Machine, ModelText, ServerMessage, Snapshot, Values,
+    BreakpointView, Dialog, Event, ExecutionView, LibraryRef, Machine, ModelText, Modification, ServerMessage,
+    Snapshot, Values,
 };
 use axum::extract::ws::Utf8Bytes;
 use rafcon_model::StateMachine;
@@ -28,8 +29,10 @@ pub struct MachineView {
     pub model_json: Arc<OnceLock<Arc<Box<RawValue>>>>,
     pub execution: ExecutionView,
     pub breakpoints: Vec<BreakpointView>,
-    pub undo: Vec<String>,
-    pub redo: Vec<String>,
+    /// Each user's undo and redo lists (a snapshot carries its receiver's).
+    pub lists: BTreeMap<String, (Vec<String>, Vec<String>)>,
+    /// Every edit in effect, of every user.
+    pub modifications: Vec<Modification>,
     pub problems: crate::problems::Problems,
 }
 
@@ -43,8 +46,8 @@ impl MachineView {
             model_json: Arc::new(OnceLock::new()),
             execution: ExecutionView::default(),
             breakpoints: Vec::new(),
-            undo: Vec::new(),
-            redo: Vec::new(),
+            lists: BTreeMap::new(),
+            modifications: Vec::new(),
             problems: Default::default(),
         }
     }
@@ -63,8 +66,9 @@ impl MachineView {
             .clone()
     }
 
-    /// The machine as the snapshot and `machine_opened` carry it.
-    pub fn to_protocol(&self) -> Machine {
+    /// The machine as the snapshot for `user` (and, with `None`, `machine_opened`) carries it.
+    pub fn to_protocol(&self, user: Option<&str>) -> Machine {
+        let (undo, redo) = user.and_then(|u| self.lists.get(u)).cloned().unwrap_or_default();
         Machine {
             machine_id: self.machine_id.clone(),
             path: self.path.clone(),
@@ -72,8 +76,9 @@ impl MachineView {
             model: ModelText(self.model_json()),
             execution: self.execution.clone(),
             breakpoints: self.breakpoints.clone(),
-            undo: self.undo.clone(),
-            redo: self.redo.clone(),
+            undo,
+            redo,
+            modifications: self.modifications.clone(),
             problems: self.problems.now.clone(),
         }
     }
@@ -193,19 +198,19 @@ impl Hub {
         (inner.seq, inner.world.clone())
     }
 
-    /// A snapshot message.
-    pub fn snapshot(&self, resync: bool) -> Utf8Bytes {
-        self.snapshot_with_seq(resync).1
+    /// A snapshot message for `user` (whose undo and redo lists it carries).
+    pub fn snapshot(&self, resync: bool, user: &str) -> Utf8Bytes {
+        self.snapshot_with_seq(resync, user).1
     }
 
-    /// A snapshot message and the sequence number of the last event it contains.
-    pub fn snapshot_with_seq(&self, resync: bool) -> (u64, Utf8Bytes) {
+    /// A snapshot message for `user` and the sequence number of the last event it contains.
+    pub fn snapshot_with_seq(&self, resync: bool, user: &str) -> (u64, Utf8Bytes) {
         let (seq, world) = self.view();
         let snapshot = Snapshot {
             seq,
             resync,
             instance: self.instance.clone(),
-            machines: world.machines.values().map(MachineView::to_protocol).collect(),
+            machines: world.machines.values().map(|m| m.to_protocol(Some(user))).collect(),
             global_variables: world.global_variables,
             libraries: world.libraries,
             dialogs: world.dialogs.into_values().collect(),
@@ -276,7 +281,7 @@ mod tests {
         hub.publish(event, |w| {
             w.global_variables.insert("x".into(), Value::Int(1));
         });
-        let snap: serde_json::Value = serde_json::from_str(hub.snapshot(false).as_str()).unwrap();
+        let snap: serde_json::Value = serde_json::from_str(hub.snapshot(false, "ada").as_str()).unwrap();
         assert_eq!(snap["type"], "snapshot");
         assert_eq!(snap["seq"], 1);
         assert_eq!(snap["global_variables"]["x"], 1);

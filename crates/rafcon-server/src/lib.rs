@@ -28,6 +28,7 @@ pub mod protocol;
 pub mod server;
 mod session;
 mod sync;
+pub mod undo;
 
 pub use auth::{Role, Tokens};
 pub use execution::NoExecution;

@@ -5,7 +5,8 @@ use crate::hub::{Hub, MachineView};
 use crate::problems::Problems;
 use crate::protocol::{ChangeKind, Event};
 use crate::sync::lock;
-use rafcon_model::{Applied, Edit, EditError, EditHistory, State, StateMachine, StatePath};
+use crate::undo::{Modifications, Plan, UndoError};
+use rafcon_model::{Applied, Edit, EditError, State, StateMachine, StatePath};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -19,7 +20,8 @@ pub struct Entry {
     pub id: String,
     pub path: Option<PathBuf>,
     pub sm: SharedMachine,
-    pub history: EditHistory,
+    /// The modification history: every user's edits, each user's undo and redo.
+    pub history: Modifications,
     /// The root as last saved (or loaded): the machine is dirty when its root is another one.
     pub saved_root: Arc<State>,
     /// The folder of each state on disk (breakpoints are keyed by folder name, scripts named by file).
@@ -37,20 +39,12 @@ impl Entry {
         !Arc::ptr_eq(&self.snapshot().root, &self.saved_root)
     }
 
-    fn undo_list(&self) -> Vec<String> {
-        self.history.done().iter().map(|a| a.edit.describe()).collect()
-    }
-
-    fn redo_list(&self) -> Vec<String> {
-        self.history.undone().iter().rev().map(|a| a.edit.describe()).collect()
-    }
-
     /// The view of this machine for snapshots.
     pub fn view(&self) -> MachineView {
         let mut v = MachineView::new(&self.id, self.path.clone(), self.snapshot());
         v.dirty = self.dirty();
-        v.undo = self.undo_list();
-        v.redo = self.redo_list();
+        v.lists = self.history.lists();
+        v.modifications = self.history.modifications();
         v
     }
 }
@@ -61,11 +55,28 @@ pub struct Machines {
     entries: Mutex<BTreeMap<String, Arc<Mutex<Entry>>>>,
 }
 
-/// How an edit came about, for the event.
-pub enum Change<'a> {
-    Edit(&'a Applied),
-    Undo(&'a Applied),
-    Redo(&'a Applied),
+/// A change of the model, for its event.
+pub struct Change {
+    pub kind: ChangeKind,
+    /// What was applied.
+    pub edit: Edit,
+    pub scope: Option<StatePath>,
+    /// The description of the edit made, undone or redone.
+    pub description: String,
+    /// Its entry in the modification history.
+    pub entry: u64,
+}
+
+impl Change {
+    pub fn of_plan(kind: ChangeKind, plan: &Plan) -> Change {
+        Change {
+            kind,
+            edit: plan.edit.clone(),
+            scope: plan.scope.clone(),
+            description: plan.description.clone(),
+            entry: plan.id,
+        }
+    }
 }
 
 impl Machines {
@@ -89,14 +100,14 @@ impl Machines {
             id: id.clone(),
             path,
             sm,
-            history: EditHistory::new(),
+            history: Modifications::new(),
             saved_root,
             folders,
             problems_due: Default::default(),
         };
         let mut view = entry.view();
         view.problems = problems;
-        let event = Event::MachineOpened { machine_id: id.clone(), machine: Box::new(view.to_protocol()) };
+        let event = Event::MachineOpened { machine_id: id.clone(), machine: Box::new(view.to_protocol(None)) };
         lock(&self.entries).insert(id.clone(), Arc::new(Mutex::new(entry)));
         hub.publish(event, |w| {
             w.machines.insert(view.machine_id.clone(), view);
@@ -132,61 +143,64 @@ impl Machines {
     }
 }
 
-/// Applies an edit (or undo/redo) to an entry and publishes it. The entry's lock must be held by the caller
-/// (`entry`), which makes edits of one machine strictly ordered.
-pub fn publish_change(hub: &Hub, entry: &Entry, change: Change<'_>, by: &str) {
+/// Publishes a change made to an entry (an edit, undo or redo) by user `by` ("script": the running
+/// machine). The entry's lock must be held by the caller (`entry`), which makes changes of one machine
+/// strictly ordered.
+pub fn publish_change(hub: &Hub, entry: &Entry, change: Change, by: &str) {
     let sm = entry.snapshot();
-    let applied = match change {
-        Change::Edit(a) | Change::Undo(a) | Change::Redo(a) => a,
-    };
-    let (change, edit) = match change {
-        Change::Edit(a) => (ChangeKind::Edit, &a.edit),
-        // Undo applies the inverse, whose scope is the scope of the edit.
-        Change::Undo(a) => (ChangeKind::Undo, &a.inverse),
-        Change::Redo(a) => (ChangeKind::Redo, &a.edit),
-    };
-    let scope = applied.scope.clone();
     let dirty = entry.dirty();
-    let undo = entry.undo_list();
-    let redo = entry.redo_list();
+    let lists = entry.history.lists();
+    let (undo_count, redo_count) = lists.get(by).map_or((0, 0), |(u, r)| (u.len(), r.len()));
+    let modifications = entry.history.modifications();
     let event = Event::Edit {
         machine_id: entry.id.clone(),
-        change,
-        description: applied.edit.describe(),
-        edit: Box::new(edit.clone()),
-        state: scope.as_ref().and_then(|p| sm.state(p).ok()).cloned(),
-        scope,
+        change: change.kind,
+        description: change.description,
+        edit: Box::new(change.edit),
+        state: change.scope.as_ref().and_then(|p| sm.state(p).ok()).cloned(),
+        scope: change.scope,
         model_meta: sm.meta.clone(),
         dirty,
-        undo_count: undo.len(),
-        redo_count: redo.len(),
+        undo_count,
+        redo_count,
         by: by.to_string(),
+        entry: change.entry,
     };
     let id = entry.id.clone();
     hub.publish(event, move |w| {
         if let Some(v) = w.machines.get_mut(&id) {
             v.set_model(sm);
             v.dirty = dirty;
-            v.undo = undo;
-            v.redo = redo;
+            v.lists = lists;
+            v.modifications = modifications;
         }
     });
 }
 
-/// Applies an edit to the shared model of an entry.
-pub fn apply_edit(entry: &mut Entry, edit: Edit) -> Result<Applied, EditError> {
+/// Applies user `user`'s edit (`None`: a script's) to the shared model of an entry; the change to publish.
+pub fn apply_edit(entry: &mut Entry, edit: Edit, user: Option<&str>) -> Result<(Applied, Change), EditError> {
     let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
-    entry.history.apply(&mut sm, edit).cloned()
+    let (applied, entry_id, description) = entry.history.apply(&mut sm, edit, user)?;
+    let change = Change {
+        kind: ChangeKind::Edit,
+        edit: applied.edit.clone(),
+        scope: applied.scope.clone(),
+        description,
+        entry: entry_id,
+    };
+    Ok((applied, change))
 }
 
-pub fn undo(entry: &mut Entry) -> Result<Option<Applied>, EditError> {
-    let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
-    entry.history.undo(&mut sm).map(|a| a.cloned())
+/// The undo (`undo`) or redo of `user`'s newest edit, computed without making it.
+pub fn plan(entry: &Entry, user: &str, undo: bool) -> Result<Option<Plan>, UndoError> {
+    let sm = entry.snapshot();
+    if undo { entry.history.plan_undo(&sm, user) } else { entry.history.plan_redo(&sm, user) }
 }
 
-pub fn redo(entry: &mut Entry) -> Result<Option<Applied>, EditError> {
+/// Makes a planned undo or redo.
+pub fn commit(entry: &mut Entry, plan: Plan) {
     let mut sm = entry.sm.write().unwrap_or_else(|e| e.into_inner());
-    entry.history.redo(&mut sm).map(|a| a.cloned())
+    entry.history.commit(&mut sm, plan);
 }
 
 /// The state at `path` of an entry.

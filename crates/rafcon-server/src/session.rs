@@ -3,7 +3,7 @@
 //! ring, is told it lagged and gets a fresh snapshot.
 
 use crate::Server;
-use crate::auth::Role;
+use crate::auth::{Grant, SCRIPT_USER};
 use crate::commands::{self, Caller};
 use crate::hub::Since;
 use crate::hub::to_text;
@@ -50,7 +50,7 @@ fn is_hello(msg: &J) -> bool {
 type Tx = futures_util::stream::SplitSink<WebSocket, Message>;
 
 /// Sends every event after `cursor` (or, if they are gone, `lagged` and a snapshot); returns the new cursor.
-async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64) -> Result<u64, axum::Error> {
+async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64, user: &str) -> Result<u64, axum::Error> {
     match server.hub.since(cursor) {
         Since::Events(events) => {
             let n = events.len() as u64;
@@ -64,14 +64,15 @@ async fn catch_up(server: &Server, tx: &mut Tx, cursor: u64) -> Result<u64, axum
         Since::Lagged | Since::Ahead => {
             let lagged = to_text(&ServerMessage::Lagged { seq: cursor });
             tx.feed(Message::Text(Utf8Bytes::from(lagged))).await?;
-            let (seq, snap) = server.hub.snapshot_with_seq(true);
+            let (seq, snap) = server.hub.snapshot_with_seq(true, user);
             tx.send(Message::Text(snap)).await?;
             Ok(seq)
         }
     }
 }
 
-pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
+pub async fn run(server: Arc<Server>, grant: Grant, socket: WebSocket) {
+    let role = grant.role;
     let (mut tx, mut rx) = socket.split();
     // Until hello, commands are refused; after 30 s without hello the connection is closed.
     let hello = tokio::time::timeout(Duration::from_secs(30), async {
@@ -123,7 +124,12 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
         let _ = tx.send(Message::Text(r)).await;
         return;
     }
-    let caller = Caller { role, name: client.as_deref().unwrap_or("client").chars().take(100).collect() };
+    // The session's user: the token's, else the name hello gives (never the running machine's "script").
+    let name = grant.user.unwrap_or_else(|| {
+        let client: String = client.as_deref().unwrap_or("client").chars().take(100).collect();
+        if client == SCRIPT_USER { format!("{client} (client)") } else { client }
+    });
+    let caller = Caller { role, name };
     let session = format!("s{}", fastrand::u64(..));
     let r = reply(
         &id,
@@ -133,6 +139,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
             server: concat!("rafcon-rs ", env!("CARGO_PKG_VERSION")).to_string(),
             session,
             instance: server.hub.instance().to_string(),
+            user: caller.name.clone(),
         }
         .into()),
     );
@@ -155,7 +162,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
         }
         _ => {
             // Resync whenever the client knew anything before: events it missed, or another server run.
-            let (seq, snap) = server.hub.snapshot_with_seq(last_seq.is_some());
+            let (seq, snap) = server.hub.snapshot_with_seq(last_seq.is_some(), &caller.name);
             if tx.feed(Message::Text(snap)).await.is_err() {
                 return;
             }
@@ -186,7 +193,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
                     Ok((v, id)) => reply(&id, commands::handle(&server, &caller, v).await),
                 };
                 // Events published by the command go out before its reply.
-                match catch_up(&server, &mut tx, cursor).await {
+                match catch_up(&server, &mut tx, cursor, &caller.name).await {
                     Ok(c) => cursor = c,
                     Err(_) => break,
                 }
@@ -194,7 +201,7 @@ pub async fn run(server: Arc<Server>, role: Role, socket: WebSocket) {
             }
             changed = wake.changed() => {
                 if changed.is_err() { break; }
-                match catch_up(&server, &mut tx, cursor).await {
+                match catch_up(&server, &mut tx, cursor, &caller.name).await {
                     Ok(c) => cursor = c,
                     Err(_) => break,
                 }

@@ -285,7 +285,7 @@ impl rafcon_engine::ScriptHost for Inserter {
 }
 
 #[tokio::test]
-async fn edits_made_by_a_running_script_reach_every_client_and_can_be_undone() {
+async fn edits_made_by_a_running_script_reach_every_client_and_are_nobodys_to_undo() {
     let dir = tempfile::tempdir().unwrap();
     let execution = rafcon_server::engine_exec::EngineExecution::new(
         std::sync::Arc::new(Inserter),
@@ -303,10 +303,11 @@ async fn edits_made_by_a_running_script_reach_every_client_and_can_be_undone() {
     assert_eq!(last_kind(&c, "run_finished").unwrap()["outputs"]["y"], 3, "the run went on as before");
     let snap = c.request(json!({"cmd": "get_script", "machine_id": "m1", "path": "CHAINR/ADDED1"})).await;
     assert_eq!(snap["ok"], true, "the added state is in the server's machine: {snap}");
+    assert_eq!((&edit["undo_count"], &edit["redo_count"]), (&json!(0), &json!(0)), "{edit}");
     let undo = c.request(json!({"cmd": "undo", "machine_id": "m1"})).await;
-    assert_eq!(undo["ok"], true, "{undo}");
-    let gone = c.request(json!({"cmd": "get_script", "machine_id": "m1", "path": "CHAINR/ADDED1"})).await;
-    assert_eq!(gone["ok"], false, "undone like a client's edit: {gone}");
+    assert_eq!(undo["error"]["code"], "nothing_to_undo", "{undo}");
+    let kept = c.request(json!({"cmd": "get_script", "machine_id": "m1", "path": "CHAINR/ADDED1"})).await;
+    assert_eq!(kept["ok"], true, "the script's edit stays: {kept}");
     s.shutdown().await;
 }
 

@@ -24,6 +24,8 @@ pub enum ErrorCode {
     EditRefused,
     NothingToUndo,
     NothingToRedo,
+    /// An undo another user's later edit makes impossible (it removed the state, or depends on the edit).
+    UndoConflict,
     UnsavedChanges,
     IoError,
     LoadFailed,

@@ -140,9 +140,14 @@ pub enum Event {
         state: Option<Arc<State>>,
         model_meta: Value,
         dirty: bool,
+        /// The lengths of the undo and redo lists of the user `by` after the change (each user undoes
+        /// their own edits; the running machine's own edits, `by` = "script", are nobody's: both 0).
         undo_count: usize,
         redo_count: usize,
+        /// The user who made the edit, undid or redid it ("script": the running machine's scripts).
         by: String,
+        /// The id of the entry of the modification history the change adds (edit, redo) or takes out (undo).
+        entry: u64,
     },
     MachineOpened {
         machine_id: String,
@@ -310,9 +315,24 @@ pub struct Machine {
     pub model: ModelText,
     pub execution: ExecutionView,
     pub breakpoints: Vec<BreakpointView>,
+    /// The receiving user's own edits they can undo, oldest first (the next undo is the last).
     pub undo: Vec<String>,
+    /// The receiving user's undone edits, the next redo last.
     pub redo: Vec<String>,
+    /// The modification history: every edit in effect, of every user, oldest first.
+    pub modifications: Vec<Modification>,
     pub problems: Vec<Diagnostic>,
+}
+
+/// One edit in effect in the modification history: who made it and what it did (states named by their
+/// names, as paths of names).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, TS)]
+pub struct Modification {
+    /// Numbers the edits of one machine (the `entry` of `edit` events); a redone edit keeps its number.
+    pub id: u64,
+    /// The user ("script": the running machine's scripts).
+    pub by: String,
+    pub description: String,
 }
 
 /// A machine's model (docs/protocol.md section 3, "Model") serialised once per model version and shared by

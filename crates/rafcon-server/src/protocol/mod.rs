@@ -18,13 +18,14 @@ pub use command::{Command, CommandName};
 pub use error::{CommandError, ErrorBody, ErrorCode};
 pub use event::{
     BreakpointView, ChangeKind, Dialog, Event, ExecutionView, HeldView, HistoryBranch, HistoryItem, HistoryItemKind,
-    Machine, ModelText, OutcomeRef,
+    Machine, ModelText, Modification, OutcomeRef,
 };
 pub use message::{Reply, ServerMessage, Snapshot};
 pub use reply::*;
 pub use value::{Values, run_id, value_json, values};
 
-/// Who sends a command: the role of its connection and the name its `hello` gave (`by` of `edit` events).
+/// Who sends a command: the role of its connection and its user (the token's name, else the name its `hello`
+/// gave; `by` of `edit` events, the owner of an undo history).
 pub struct Caller {
     pub role: crate::auth::Role,
     pub name: String,

@@ -20,6 +20,8 @@ pub struct Welcome {
     pub session: String,
     /// Names this run of the server; snapshots carry it too.
     pub instance: String,
+    /// The session's user: the token's name, else hello's `client`. Its edits are its own to undo.
+    pub user: String,
 }
 
 /// `ping`.

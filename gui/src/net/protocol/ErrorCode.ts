@@ -3,4 +3,4 @@
 /**
  * The `code` of a failed reply (docs/protocol.md sections 2 and 6).
  */
-export type ErrorCode = "bad_request" | "unknown_command" | "forbidden" | "forbidden_path" | "too_large" | "hello_first" | "protocol_mismatch" | "not_found" | "edit_refused" | "nothing_to_undo" | "nothing_to_redo" | "unsaved_changes" | "io_error" | "load_failed" | "invalid_machine" | "already_running" | "not_running" | "refused" | "not_available" | "engine_error" | "gvm_error";
+export type ErrorCode = "bad_request" | "unknown_command" | "forbidden" | "forbidden_path" | "too_large" | "hello_first" | "protocol_mismatch" | "not_found" | "edit_refused" | "nothing_to_undo" | "nothing_to_redo" | "undo_conflict" | "unsaved_changes" | "io_error" | "load_failed" | "invalid_machine" | "already_running" | "not_running" | "refused" | "not_available" | "engine_error" | "gvm_error";

@@ -38,7 +38,20 @@ inputs: { [key in string]: Value } | null, } | { "kind": "breakpoint_hit", machi
 /**
  * The whole state at `scope` after the change.
  */
-state: State | null, model_meta: Value, dirty: boolean, undo_count: number, redo_count: number, by: string, } | { "kind": "machine_opened", machine_id: string, machine: Machine, } | { "kind": "problems", machine_id: string, problems: Array<Diagnostic>, } | { "kind": "machine_closed", machine_id: string, } | { "kind": "saved", machine_id: string, path: string, } | { "kind": "global_variable", name: string, value?: Value | null, deleted: boolean, } | { "kind": "dialog", machine_id: string, dialog: Dialog, } | { "kind": "dialog_closed", machine_id: string, id: number, 
+state: State | null, model_meta: Value, dirty: boolean, 
+/**
+ * The lengths of the undo and redo lists of the user `by` after the change (each user undoes
+ * their own edits; the running machine's own edits, `by` = "script", are nobody's: both 0).
+ */
+undo_count: number, redo_count: number, 
+/**
+ * The user who made the edit, undid or redid it ("script": the running machine's scripts).
+ */
+by: string, 
+/**
+ * The id of the entry of the modification history the change adds (edit, redo) or takes out (undo).
+ */
+entry: number, } | { "kind": "machine_opened", machine_id: string, machine: Machine, } | { "kind": "problems", machine_id: string, problems: Array<Diagnostic>, } | { "kind": "machine_closed", machine_id: string, } | { "kind": "saved", machine_id: string, path: string, } | { "kind": "global_variable", name: string, value?: Value | null, deleted: boolean, } | { "kind": "dialog", machine_id: string, dialog: Dialog, } | { "kind": "dialog_closed", machine_id: string, id: number, 
 /**
  * `answered` or `withdrawn`.
  */

@@ -2,9 +2,22 @@
 import type { BreakpointView } from "./BreakpointView";
 import type { Diagnostic } from "./Diagnostic";
 import type { ExecutionView } from "./ExecutionView";
+import type { Modification } from "./Modification";
 import type { StateMachine } from "./StateMachine";
 
 /**
  * An open machine as the snapshot and `machine_opened` carry it.
  */
-export type Machine = { machine_id: string, path: string | null, dirty: boolean, model: StateMachine, execution: ExecutionView, breakpoints: Array<BreakpointView>, undo: Array<string>, redo: Array<string>, problems: Array<Diagnostic>, };
+export type Machine = { machine_id: string, path: string | null, dirty: boolean, model: StateMachine, execution: ExecutionView, breakpoints: Array<BreakpointView>, 
+/**
+ * The receiving user's own edits they can undo, oldest first (the next undo is the last).
+ */
+undo: Array<string>, 
+/**
+ * The receiving user's undone edits, the next redo last.
+ */
+redo: Array<string>, 
+/**
+ * The modification history: every edit in effect, of every user, oldest first.
+ */
+modifications: Array<Modification>, problems: Array<Diagnostic>, };

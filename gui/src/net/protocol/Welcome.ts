@@ -15,4 +15,8 @@ server: string, session: string,
 /**
  * Names this run of the server; snapshots carry it too.
  */
-instance: string, };
+instance: string, 
+/**
+ * The session's user: the token's name, else hello's `client`. Its edits are its own to undo.
+ */
+user: string, };

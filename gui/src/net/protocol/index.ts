@@ -38,6 +38,7 @@ export type * from './LibraryState';
 export type * from './Machine';
 export type * from './MachineList';
 export type * from './MachineOpened';
+export type * from './Modification';
 export type * from './Outcome';
 export type * from './OutcomeId';
 export type * from './OutcomeRef';

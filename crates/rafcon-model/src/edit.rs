@@ -273,11 +273,15 @@ impl Edit {
             Edit::RenameOutcome { path, id, name } => format!("rename outcome {id} of {} to {name:?}", s(path)),
             Edit::AddPort { path, kind, name, .. } => format!("add {} {name:?} to {}", kind.label(), s(path)),
             Edit::RemovePort { path, kind, id } => format!("remove {} {id} of {}", kind.label(), s(path)),
-            Edit::RenamePort { path, kind, id, name } => format!("rename {} {id} of {} to {name:?}", kind.label(), s(path)),
+            Edit::RenamePort { path, kind, id, name } => {
+                format!("rename {} {id} of {} to {name:?}", kind.label(), s(path))
+            }
             Edit::SetPortType { path, kind, id, data_type, .. } => {
                 format!("set type of {} {id} of {} to {data_type}", kind.label(), s(path))
             }
-            Edit::SetPortDefault { path, kind, id, .. } => format!("set default of {} {id} of {}", kind.label(), s(path)),
+            Edit::SetPortDefault { path, kind, id, .. } => {
+                format!("set default of {} {id} of {}", kind.label(), s(path))
+            }
             Edit::AddTransition { container, .. } => format!("add transition in {}", s(container)),
             Edit::RemoveTransition { container, id } => format!("remove transition {id} in {}", s(container)),
             Edit::ModifyTransition { container, id, .. } => format!("change transition {id} in {}", s(container)),

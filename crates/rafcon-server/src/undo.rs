@@ -38,13 +38,13 @@ pub enum UndoError {
     #[error("cannot undo {edit}: the state {state} no longer exists")]
     StateGone { edit: String, state: String },
     #[error("cannot undo {edit}: {by}'s later edit ({later}) depends on it{}", reason_text(.reason))]
-    LaterEditDepends { edit: String, by: String, later: String, reason: Option<EditError> },
+    LaterEditDepends { edit: String, by: String, later: String, reason: Option<Box<EditError>> },
     /// The edit itself is refused (undoing the newest edit, redoing one).
     #[error(transparent)]
     Edit(#[from] EditError),
 }
 
-fn reason_text(reason: &Option<EditError>) -> String {
+fn reason_text(reason: &Option<Box<EditError>>) -> String {
     reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
 }
 
@@ -65,8 +65,15 @@ pub struct Plan {
 
 enum Step {
     /// Takes out entry `index`; the entries after it become `rebased`.
-    Undo { user: String, index: usize, rebased: Vec<Done> },
-    Redo { user: String, done: Done },
+    Undo {
+        user: String,
+        index: usize,
+        rebased: Vec<Done>,
+    },
+    Redo {
+        user: String,
+        done: Box<Done>,
+    },
 }
 
 /// The machine's modification history.
@@ -161,7 +168,7 @@ impl Modifications {
                 later: d.description.clone(),
                 reason,
             };
-            let applied = apply(&mut machine, d.applied.edit.clone()).map_err(|e| refused(Some(e)))?;
+            let applied = apply(&mut machine, d.applied.edit.clone()).map_err(|e| refused(Some(Box::new(e))))?;
             if applied.edit != d.applied.edit {
                 return Err(refused(None));
             }
@@ -197,7 +204,7 @@ impl Modifications {
             scope: applied.scope,
             description: next.description.clone(),
             id: next.id,
-            step: Step::Redo { user: user.to_string(), done },
+            step: Step::Redo { user: user.to_string(), done: Box::new(done) },
         }))
     }
 
@@ -217,7 +224,7 @@ impl Modifications {
                 if let Some(list) = self.undone.get_mut(&user) {
                     list.pop();
                 }
-                self.done.push(done);
+                self.done.push(*done);
             }
         }
     }
@@ -240,7 +247,8 @@ impl Modifications {
 
     /// Every edit in effect, oldest first.
     pub fn modifications(&self) -> Vec<Modification> {
-        let item = |d: &Done| Modification { id: d.id, by: by_name(&d.user).to_string(), description: d.description.clone() };
+        let item =
+            |d: &Done| Modification { id: d.id, by: by_name(&d.user).to_string(), description: d.description.clone() };
         self.done.iter().map(item).collect()
     }
 }
@@ -291,7 +299,9 @@ fn difference(from: &StateMachine, to: &StateMachine, scopes: &[Option<StatePath
     for s in scopes.iter().flatten() {
         common = Some(match common {
             None => s.clone(),
-            Some(c) => StatePath(c.ids().iter().zip(s.ids()).take_while(|(a, b)| a == b).map(|(a, _)| a.clone()).collect()),
+            Some(c) => {
+                StatePath(c.ids().iter().zip(s.ids()).take_while(|(a, b)| a == b).map(|(a, _)| a.clone()).collect())
+            }
         });
     }
     let Some(mut path) = common else { return (Edit::SetMachineMeta { meta: to.meta.clone() }, None) };
@@ -352,7 +362,10 @@ mod tests {
         h.apply(&mut sm, Edit::RemoveState { path: a.clone() }, Some("bob")).unwrap();
         let before = sm.clone();
         let err = h.plan_undo(&sm, "ada").err().expect("refused");
-        assert!(matches!(&err, UndoError::StateRemoved { state, by, .. } if state == "\"Root/A\"" && by == "bob"), "{err}");
+        assert!(
+            matches!(&err, UndoError::StateRemoved { state, by, .. } if state == "\"Root/A\"" && by == "bob"),
+            "{err}"
+        );
         assert!(Arc::ptr_eq(&sm.root, &before.root));
         assert_eq!(h.undo_list("ada").len(), 1, "the edit stays undoable once bob's removal is undone");
     }

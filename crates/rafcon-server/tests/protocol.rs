@@ -106,7 +106,7 @@ async fn two_editors_editing_at_once_end_with_the_servers_model() {
     let outcomes = server_model["outcomes"].as_object().unwrap().len();
     assert_eq!(outcomes, 3, "the root untouched");
     assert_eq!(server_model["kind"]["states"]["CHECKS"]["outcomes"].as_object().unwrap().len(), 14);
-    // Undo is per machine: it takes back the newest edit, whoever made it.
+    // One token without a user and one client name: both clients are one user, with one undo history.
     let r = a.request(json!({"cmd": "undo", "machine_id": "m1"})).await;
     assert_eq!(r["ok"], true, "{r}");
     let r = b.request(json!({"cmd": "undo", "machine_id": "m1"})).await;

@@ -3,6 +3,8 @@
 //! makes impossible is refused with `undo_conflict` and changes nothing; the modification history names the
 //! user and the states by name.
 
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use common::{Client, EDITOR, testdata};

@@ -348,14 +348,15 @@ test('undo takes back the user’s own edits, not another user’s; the history 
     await clickTree(s.page, 'CNTDMO/INCRBB');
     await s.page.fill('[data-testid=state-name]', 'Count up');
     await s.page.press('[data-testid=state-name]', 'Enter');
-    await waitFor(async () => (await storeEval(b.page, (x) => x.machine.undo.length)) === 1, { what: 'the edit reaching B' });
-    // B cannot undo A's rename: the history names A as the one who made it
+    await waitFor(async () => (await storeEval(b.page, (x) => x.machine.mods.length)) >= 1, { what: 'the edit reaching B' });
+    // B's history names A as the one who renamed the state, and the state by its names; it is not B's to undo
     await b.page.click('[data-tab=history]');
-    const entry = await b.page.textContent('[data-testid=undo-list] li');
-    const aName = await storeEval(s.page, (x) => x.clientName);
+    const entry = await b.page.textContent('[data-testid=mods-list] li:last-child');
+    const aName = await storeEval(s.page, (x) => x.me);
     assert.ok(entry.includes(aName), `B's history entry: ${entry}`);
-    assert.match(entry, /Count up/);
+    assert.match(entry, /rename "[^"]*\/Increment" to "Count up"/);
     assert.doesNotMatch(entry, /CNTDMO|INCRBB/);
+    assert.equal(await b.page.$$eval('[data-testid=undo-list] li', (l) => l.length), 0, 'B has no edit of its own');
     assert.equal(await b.page.isDisabled('[data-testid=hist-undo]'), true);
     await b.page.locator('[data-testid=editor-canvas]').click({ position: { x: 5, y: 5 } });
     await b.page.keyboard.press('Control+z');
@@ -363,12 +364,66 @@ test('undo takes back the user’s own edits, not another user’s; the history 
     assert.equal(await storeEval(s.page, (x) => x.machine.model.root.kind.states.INCRBB.name), 'Count up', 'B’s Ctrl-Z did not undo A’s edit');
     // A's own history says "you", and A's undo takes the rename back
     await s.page.click('[data-tab=history]');
-    assert.match(await s.page.textContent('[data-testid=undo-list] li'), /you/);
+    assert.match(await s.page.textContent('[data-testid=mods-list] li:last-child'), /\(you\)/);
     await s.page.click('[data-testid=hist-undo]');
     await waitFor(async () => (await storeEval(b.page, (x) => x.machine.model.root.kind.states.INCRBB.name)) === 'Increment', { what: 'A’s undo' });
   } finally {
     await b.context.close();
     await s.close();
+  }
+});
+
+test('two named users: A’s undo takes back A’s rename beneath B’s new state, which stays; B’s undo removes B’s state', async () => {
+  const { writeFileSync, mkdtempSync } = await import('node:fs');
+  const { tmpdir } = await import('node:os');
+  const { join } = await import('node:path');
+  const tf = join(mkdtempSync(join(tmpdir(), 'rafcon-tokens-')), 'tokens');
+  writeFileSync(tf, '# two users\neditor ada-token-0123456789 Ada\neditor bob-token-0123456789 Bob\n');
+  const srv = await startServer([fixtureFolder('counter')], { extraArgs: ['--token-file', tf] });
+  const open = async (token) => {
+    const gui = await openGui(browser, srv.url.replace(/token=[^&]+/, `token=${token}`));
+    await waitFor(() => storeEval(gui.page, (x) => !!x.machine), { what: 'the machine' });
+    return gui;
+  };
+  const a = await open('ada-token-0123456789');
+  const b = await open('bob-token-0123456789');
+  const states = (page) => storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states).sort().join());
+  const name = (page) => storeEval(page, (x) => x.machine.model.root.kind.states.INCRBB.name);
+  try {
+    assert.equal(await storeEval(a.page, (x) => x.me), 'Ada', 'the token’s user');
+    assert.equal(await storeEval(b.page, (x) => x.me), 'Bob');
+    const before = await states(b.page);
+    // A renames a state
+    await clickTree(a.page, 'CNTDMO/INCRBB');
+    await a.page.fill('[data-testid=state-name]', 'Count up');
+    await a.page.press('[data-testid=state-name]', 'Enter');
+    await waitFor(async () => (await name(b.page)) === 'Count up', { what: 'A’s rename reaching B' });
+    // B adds a state
+    await clickTree(b.page, 'CNTDMO');
+    await b.page.click('[data-testid=add-execution]');
+    await waitFor(async () => (await states(a.page)) !== before, { what: 'B’s new state reaching A' });
+    const withB = await states(a.page);
+    // A's Ctrl+Z reverts A's rename only: B's state stays
+    await a.page.locator('[data-testid=editor-canvas]').click({ position: { x: 5, y: 5 } });
+    await a.page.keyboard.press('Control+z');
+    await waitFor(async () => (await name(b.page)) === 'Increment', { what: 'A’s undo' });
+    assert.equal(await states(a.page), withB, 'B’s state stays after A’s undo');
+    assert.equal(await states(b.page), withB);
+    // the history panel says who did what, by the states' names
+    await a.page.click('[data-tab=history]');
+    const rows = await a.page.$$eval('[data-testid=mods-list] li', (l) => l.map((x) => x.textContent));
+    assert.ok(rows.some((r) => /^add ExecutionState "[^"]+" to "[^"]+" — Bob$/.test(r)), rows.join(' | '));
+    assert.ok(!rows.some((r) => /Count up/.test(r)), 'A’s undone rename left the history');
+    assert.match(await a.page.textContent('[data-testid=redo-list] li'), /rename "[^"]*\/Increment" to "Count up"/);
+    // B's undo removes B's state
+    await b.page.click('[data-tab=history]');
+    await b.page.click('[data-testid=hist-undo]');
+    await waitFor(async () => (await states(a.page)) === before, { what: 'B’s undo' });
+    assert.equal(await name(a.page), 'Increment');
+  } finally {
+    await a.context.close();
+    await b.context.close();
+    await srv.stop();
   }
 });
 

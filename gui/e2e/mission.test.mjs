@@ -364,7 +364,7 @@ test('roles: a viewer watches but can neither edit nor control the execution', a
   }
 });
 
-test('a script that adds a state to its machine while it runs: the tree, the canvas and the history show it, and undo takes it back', async () => {
+test('a script that adds a state to its machine while it runs: the tree, the canvas and the history show it, and it is nobody’s to undo', async () => {
   const s = await session('self_editing');
   const { page } = s;
   try {
@@ -378,14 +378,12 @@ test('a script that adds a state to its machine while it runs: the tree, the can
     assert.ok(await storeEval(page, (x) => x.logs.some((l) => /the added state ran/.test(l.message))), 'the added state ran in this run');
     await page.waitForSelector('[data-testid=dirty]', { timeout: 5000 });
     await page.click('[data-tab=history]');
-    await page.waitForSelector('text=— script', { timeout: 5000 });
-    const edits = await storeEval(page, (x) => x.machine.undo.length);
+    await page.waitForSelector('text=— the running machine', { timeout: 5000 });
+    const edits = await storeEval(page, (x) => x.machine.mods.filter((m) => m.by === 'script').length);
     assert.equal(edits, 3, 'add_state and two add_transition calls');
-    for (let i = 0; i < edits; i++) await page.click('[data-testid=hist-undo]');
-    await waitFor(async () => (await storeEval(page, (x) => Object.keys(x.machine.model.root.kind.states).join())) === 'INSERT', { what: 'the undo of the script edits' });
-    await page.click('[data-tab=tree]');
-    await page.waitForSelector('[data-testid=tree-row][data-path="SELFED/INSERT"]');
-    assert.equal(await page.$('[data-testid=tree-row]:has-text("Added")'), null, 'the added state is gone from the tree');
+    // the running machine's edits belong to no user's undo
+    assert.equal(await storeEval(page, (x) => x.machine.undo.length), 0);
+    assert.equal(await page.isDisabled('[data-testid=hist-undo]'), true);
   } finally {
     await s.close();
   }

@@ -2,7 +2,7 @@
 import { addStateEdit, copySelection, freeId, groupEdit, pasteEdits, removeEdits, ungroupEdit, uniqueName, type Clip } from './model/edits';
 import { parentPath, type LNode } from './model/layout';
 import type { Pt } from './model/meta';
-import { otherUsersEdit, type Store } from './model/store';
+import type { Store } from './model/store';
 import { parentFolder } from './panels/FileDialog';
 import { isContainer, type ContainerType, type StateType } from './model/types';
 
@@ -161,19 +161,18 @@ export class Actions {
     this.s.edit(m.id, { op: 'set_meta', path: n.path, meta });
   }
 
+  /** Undoes this user's own newest edit, also beneath other users' later ones (the server refuses it, saying
+   * why, when a later edit made it impossible). */
   undo() {
     const m = this.m();
     if (!m) return;
-    const other = otherUsersEdit(m, 'undo', this.s.clientName);
-    if (other) return this.s.toast('error', `the newest edit (${m.undo.at(-1)}) was made by ${other}: it is theirs to undo`);
     this.s.cmd('undo', { machine_id: m.id });
   }
 
+  /** Redoes this user's own newest undone edit. */
   redo() {
     const m = this.m();
     if (!m) return;
-    const other = otherUsersEdit(m, 'redo', this.s.clientName);
-    if (other) return this.s.toast('error', `the newest undone edit (${m.redo.at(-1)}) was made by ${other}: it is theirs to redo`);
     this.s.cmd('redo', { machine_id: m.id });
   }
 

@@ -9,7 +9,8 @@ import './styles.css';
 
 const store = new Store();
 const actions = new Actions(store);
-// each browser tab is a client of its own (its edits are its own to undo), also after a reload
+// each browser tab is a client of its own, also after a reload: with a token that names no user, the tab is the
+// user (its edits are its own to undo; docs/protocol.md section 1)
 const NAME_KEY = 'rafcon-rs.client';
 const name = sessionStorage.getItem(NAME_KEY) ?? `browser ${Math.random().toString(36).slice(2, 6)}`;
 sessionStorage.setItem(NAME_KEY, name);
@@ -17,7 +18,7 @@ store.clientName = name;
 const client = new Client(
   wsUrlFromPage(window.location),
   {
-    onStatus: (s, info) => store.setStatus(s, info.attempt, info.role),
+    onStatus: (s, info) => store.setStatus(s, info.attempt, info.role, info.user),
     onMessage: (msg) => store.handleMessage(msg),
   },
   name,

@@ -1,15 +1,15 @@
 // Specification of how the client applies snapshots and events: edits replace subtrees, execution lights states up.
 import { describe, expect, it } from 'vitest';
 import { stateAt } from '../src/model/layout';
-import { chunkEdits, otherUsersEdit, problemMarks, Store } from '../src/model/store';
-import { describe as describeEdit } from '../src/panels/ModificationHistory';
+import { chunkEdits, problemMarks, Store } from '../src/model/store';
+import { userLabel } from '../src/panels/ModificationHistory';
 import type { MachineInfo, ServerMessage } from '../src/model/types';
 import { bottles, exec, hier } from './helpers';
 
 function machine(root = bottles()): MachineInfo {
   const model = { root, creation_time: '2024-05-01 12:00:00', version: null, used_rafcon_version: '2.4.0', meta: {} };
   const execution = { mode: 'STOPPED', mode_number: 2, active_states: [], run_id: null, held: null };
-  return { machine_id: 'm1', path: '/x', dirty: false, model, execution, breakpoints: [], undo: [], redo: [], problems: [] };
+  return { machine_id: 'm1', path: '/x', dirty: false, model, execution, breakpoints: [], undo: [], redo: [], modifications: [], problems: [] };
 }
 
 /** A message of the server as the tests write it: only the fields a test is about (the store reads no others). */
@@ -22,7 +22,8 @@ function storeWith(info = machine()) {
   return s;
 }
 
-const ev = (seq: number, event: object) => msg({ type: 'event', seq, event: { machine_id: 'm1', change: 'edit', undo_count: 0, redo_count: 0, by: 'client', ...event } });
+/** An event of the server; edits are this client's own (`by` its default name) unless a test says otherwise. */
+const ev = (seq: number, event: object) => msg({ type: 'event', seq, event: { machine_id: 'm1', change: 'edit', undo_count: 0, redo_count: 0, by: 'rafcon-rs gui', entry: seq, ...event } });
 
 describe('snapshot', () => {
   it('opens the machines it lists and selects the first tab', () => {
@@ -42,7 +43,7 @@ describe('snapshot', () => {
 });
 
 describe('edit events', () => {
-  it('replace the subtree at scope and take dirty, undo and redo from the event', () => {
+  it('replace the subtree at scope and take dirty from the event; another user’s edit joins the history, not this user’s undo', () => {
     const s = storeWith();
     const sing = { ...stateAt(bottles(), 'GLSUJY/PXTKIH')!, name: 'Sing louder' };
     s.handleMessage(ev(11, { kind: 'edit', description: 'rename', scope: 'GLSUJY/PXTKIH', state: sing, dirty: true, undo_count: 1, redo_count: 0, by: 'other' }));
@@ -50,8 +51,8 @@ describe('edit events', () => {
     expect(stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name).toBe('Sing louder');
     expect(stateAt(m.model.root, 'GLSUJY/NDIVLD')).not.toBeNull();
     expect(m.dirty).toBe(true);
-    expect(m.undo).toEqual(['rename']);
-    expect(m.mods.at(-1)).toMatchObject({ description: 'rename', by: 'other' });
+    expect(m.undo).toEqual([]);
+    expect(m.mods.at(-1)).toEqual({ id: 11, description: 'rename', by: 'other' });
   });
 
   it('an edit at the root scope replaces the whole model', () => {
@@ -291,42 +292,41 @@ describe('dialogs of running states', () => {
 });
 
 describe('each user undoes their own edits', () => {
-  const edit = (s: Store, seq: number, change: string, by: string, u: number, r: number) =>
-    s.handleMessage(ev(seq, { kind: 'edit', change, description: `edit ${seq}`, scope: null, dirty: true, undo_count: u, redo_count: r, by }));
-  it('knows who made the newest edit: another user’s is not this client’s to undo', () => {
+  const edit = (s: Store, seq: number, change: string, by: string, u: number, r: number, entry = seq) =>
+    s.handleMessage(ev(seq, { kind: 'edit', change, description: `edit ${entry}`, scope: null, dirty: true, undo_count: u, redo_count: r, by, entry }));
+  it('keeps only this user’s edits in the undo and redo lists; the server’s user name wins over the client name', () => {
     const s = storeWith();
-    s.clientName = 'me';
-    edit(s, 11, 'edit', 'me', 1, 0);
-    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
-    edit(s, 12, 'edit', 'them', 2, 0);
-    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBe('them');
-    expect(s.machine!.undoBy).toEqual(['me', 'them']);
+    s.clientName = 'tab 1';
+    s.setStatus('connected', 0, 'editor', 'Ada');
+    edit(s, 11, 'edit', 'Ada', 1, 0);
+    edit(s, 12, 'edit', 'Bob', 1, 0);
+    expect(s.machine!.undo).toEqual(['edit 11']);
+    edit(s, 13, 'undo', 'Ada', 0, 1, 11);
+    expect(s.machine!.undo).toEqual([]);
+    expect(s.machine!.redo).toEqual(['edit 11']);
+    edit(s, 14, 'undo', 'Bob', 0, 1, 12);
+    expect(s.machine!.redo).toEqual(['edit 11']); // Bob's undo leaves Ada's lists
   });
-  it('moves the maker along with an undone edit to the redo list and back', () => {
-    const s = storeWith();
-    edit(s, 11, 'edit', 'them', 1, 0);
-    edit(s, 12, 'undo', 'them', 0, 1);
-    expect(s.machine!.undoBy).toEqual([]);
-    expect(otherUsersEdit(s.machine!, 'redo', 'me')).toBe('them');
-    edit(s, 13, 'redo', 'them', 1, 0);
-    expect(s.machine!.undoBy).toEqual(['them']);
+  it('the modification history loses an undone entry from where it was and gets a redone one back at the end', () => {
+    const s = storeWith({ ...machine(), modifications: [{ id: 1, by: 'Bob', description: 'edit 1' }] });
+    edit(s, 11, 'edit', 'Ada', 1, 0, 2);
+    edit(s, 12, 'edit', 'Bob', 2, 0, 3);
+    expect(s.machine!.mods.map((x) => x.id)).toEqual([1, 2, 3]);
+    edit(s, 13, 'undo', 'Ada', 0, 1, 2);
+    expect(s.machine!.mods.map((x) => x.id)).toEqual([1, 3]);
+    edit(s, 14, 'redo', 'Ada', 1, 0, 2);
+    expect(s.machine!.mods.map((x) => `${x.id} ${x.by}`)).toEqual(['1 Bob', '3 Bob', '2 Ada']);
   });
-  it('the running machine’s own edits and edits from before the client connected can be undone by anyone', () => {
+  it('the running machine’s own edits are in the history and in nobody’s undo', () => {
     const s = storeWith({ ...machine(), undo: ['old edit'] });
-    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
-    edit(s, 11, 'edit', 'script', 2, 0);
-    expect(otherUsersEdit(s.machine!, 'undo', 'me')).toBeNull();
+    edit(s, 11, 'edit', 'script', 0, 0);
+    expect(s.machine!.undo).toEqual(['old edit']);
+    expect(s.machine!.mods.at(-1)!.by).toBe('script');
   });
-});
-
-describe('the modification history names states by name', () => {
-  it('replaces the state paths in an edit’s description by paths of names', () => {
-    const s = storeWith();
-    const m = s.machine!;
-    const sing = stateAt(m.model.root, 'GLSUJY/PXTKIH')!.name;
-    expect(describeEdit(m, 'rename GLSUJY/PXTKIH to "x"')).toBe(`rename “${sing}” to "x"`);
-    expect(describeEdit(m, 'add transition in GLSUJY')).toBe(`add transition in “${m.model.root.name}”`);
-    expect(describeEdit(m, 'nothing here')).toBe('nothing here');
+  it('names the users: this one as “you”, scripts as the running machine', () => {
+    expect(userLabel('Ada', 'Ada')).toBe('Ada (you)');
+    expect(userLabel('Bob', 'Ada')).toBe('Bob');
+    expect(userLabel('script', 'Ada')).toBe('the running machine');
   });
 });
 

@@ -20,11 +20,11 @@ export interface LogLine {
   time: string | number | null;
 }
 
+/** An edit in effect in the modification history (docs/protocol.md, MACHINE `modifications`). */
 export interface ModRecord {
-  seq: number;
+  id: number;
+  by: string;
   description: string;
-  by: string | null;
-  scope: string | null;
 }
 
 const marks = new WeakMap<Problem[], Map<string, Problem['severity']>>();
@@ -47,11 +47,9 @@ export interface MachineState {
   model: Model;
   execution: ExecutionInfo;
   breakpoints: Breakpoint[];
+  /** this user's own edits to undo (the next undo last) and undone edits (the next redo last) */
   undo: string[];
   redo: string[];
-  /** the client that made each entry of `undo` / `redo` (the server's `by`; null when not known) */
-  undoBy: (string | null)[];
-  redoBy: (string | null)[];
   /** what the server's checks find in the machine, kept current while it is edited */
   problems: Problem[];
   /** states running (status ACTIVE or EXECUTE_CHILDREN) */
@@ -65,6 +63,7 @@ export interface MachineState {
   /** latest port values by state path */
   values: PortValues;
   runs: Run[];
+  /** the modification history: every edit in effect, of every user, oldest first */
   mods: ModRecord[];
   auto: Map<string, MetaPatch> | null;
   autoWins: boolean;
@@ -105,8 +104,14 @@ export class Store {
   status: string = 'connecting';
   attempt = 0;
   role: string | undefined;
-  /** the name this client gives the server (hello's `client`): the edits it made are its own to undo */
+  /** the name this client gives the server (hello's `client`) */
   clientName = 'rafcon-rs gui';
+  /** the session's user as the server names it (the token's name, else `clientName`): whose edits it undoes */
+  user: string | undefined;
+  /** who this client is in the modification history */
+  get me(): string {
+    return this.user ?? this.clientName;
+  }
   machines = new Map<string, MachineState>();
   order: string[] = [];
   current: string | null = null;
@@ -175,10 +180,11 @@ export class Store {
     this.changedSoon();
   }
 
-  setStatus(s: string, attempt: number, role?: string) {
+  setStatus(s: string, attempt: number, role?: string, user?: string) {
     this.status = s;
     this.attempt = attempt;
     if (role) this.role = role;
+    if (user) this.user = user;
     this.changed();
   }
 
@@ -192,8 +198,6 @@ export class Store {
       breakpoints: info.breakpoints,
       undo: info.undo,
       redo: info.redo,
-      undoBy: info.undo.map(() => null),
-      redoBy: info.redo.map(() => null),
       problems: info.problems,
       active: new Set(info.execution.active_states),
       waiting: new Set(),
@@ -202,7 +206,7 @@ export class Store {
       heldAtBreakpoint: !!info.execution.held?.breakpoint,
       values: prev?.values ?? new Map(),
       runs: prev?.runs ?? [],
-      mods: prev?.mods ?? info.undo.map((d, i) => ({ seq: -i - 1, description: d, by: null, scope: null })),
+      mods: info.modifications ?? [],
       auto: null,
       autoWins: false,
       autoDone: false,
@@ -356,40 +360,30 @@ export class Store {
       else m.model = { ...m.model, root: replaceStateAt(m.model.root, e.scope, st) };
     }
     m.dirty = e.dirty;
-    // the modification history follows from the events (docs/protocol.md, `edit`): the lists are kept here,
-    // their lengths are the server's undo_count and redo_count
+    // the modification history follows from the events (docs/protocol.md, `edit`): every user's edits in effect,
+    // and this user's own undo and redo lists, whose lengths are the server's undo_count and redo_count
     const d = e.description;
-    if (e.change === 'undo') {
-      m.undo = m.undo.slice(0, -1);
-      m.redo = [...m.redo, d];
-    } else if (e.change === 'redo') {
-      m.redo = m.redo.slice(0, -1);
-      m.undo = [...m.undo, d];
-    } else {
-      m.undo = [...m.undo, d];
-      m.redo = [];
+    if (e.change === 'undo') m.mods = m.mods.filter((x) => x.id !== e.entry);
+    else m.mods = [...m.mods, { id: e.entry, by: e.by, description: d }];
+    if (e.by === this.me) {
+      if (e.change === 'undo') {
+        m.undo = m.undo.slice(0, -1);
+        m.redo = [...m.redo, d];
+      } else if (e.change === 'redo') {
+        m.redo = m.redo.slice(0, -1);
+        m.undo = [...m.undo, d];
+      } else {
+        m.undo = [...m.undo, d];
+        m.redo = [];
+      }
+      const fit = (l: string[], n: number) => (l.length > n ? l.slice(l.length - n) : [...Array(n - l.length).fill('(earlier edit)'), ...l]);
+      m.undo = fit(m.undo, e.undo_count);
+      m.redo = fit(m.redo, e.redo_count);
     }
-    const fit = (l: string[], n: number) => (l.length > n ? l.slice(l.length - n) : [...Array(n - l.length).fill('(earlier edit)'), ...l]);
-    m.undo = fit(m.undo, e.undo_count);
-    m.redo = fit(m.redo, e.redo_count);
-    // who made each entry of the undo and redo lists (null: from before this client connected)
-    const by = e.by;
-    if (e.change === 'undo') m.redoBy = [...m.redoBy, m.undoBy.at(-1) ?? null];
-    if (e.change === 'undo') m.undoBy = m.undoBy.slice(0, -1);
-    else if (e.change === 'redo') {
-      m.undoBy = [...m.undoBy, m.redoBy.at(-1) ?? null];
-      m.redoBy = m.redoBy.slice(0, -1);
-    } else {
-      m.undoBy = [...m.undoBy, by];
-      m.redoBy = [];
-    }
-    m.undoBy = fitTo(m.undoBy, m.undo.length);
-    m.redoBy = fitTo(m.redoBy, m.redo.length);
     if (this.clearPreviewOnEdit) {
       this.clearPreviewOnEdit = false;
       this.preview = null;
     }
-    m.mods = [...m.mods, { seq, description: e.description, by: e.by, scope: e.scope }];
     m.modelVersion++;
     // an edit that changes no geometry (a rename, a script…) patches the layout instead of computing it anew
     const op = (e.edit as { op?: string } | undefined)?.op;
@@ -677,21 +671,6 @@ export function patchLayout(l: Layout, root: State, scope: string): Layout {
     for (const c of n.children) stack.push(c);
   }
   return { ...l };
-}
-
-/** The newest `n` entries of a list, padded with nulls in front when it has fewer. */
-function fitTo<T>(l: (T | null)[], n: number): (T | null)[] {
-  return l.length > n ? l.slice(l.length - n) : l.length < n ? [...Array(n - l.length).fill(null), ...l] : l;
-}
-
-/**
- * Whose edit an undo (or redo) would take back: null when it is this client's own (or not known, or the running
- * machine's), else the other client's name. Each user undoes their own edits; another user's newest edit is theirs to undo.
- */
-export function otherUsersEdit(m: MachineState, which: 'undo' | 'redo', me: string): string | null {
-  const by = (which === 'undo' ? m.undoBy : m.redoBy).at(-1) ?? null;
-  // the running machine's own edits ("script", docs/protocol.md) are anyone's to undo, as in RAFCON
-  return by && by !== me && by !== 'script' ? by : null;
 }
 
 /** Runs `f` once the next frame has been drawn (in a browser), else after the current task. */

@@ -28,7 +28,7 @@ export class ProtocolError extends Error {
 }
 
 export interface ClientHandlers {
-  onStatus(s: LinkStatus, info: { attempt: number; role?: string }): void;
+  onStatus(s: LinkStatus, info: { attempt: number; role?: string; user?: string }): void;
   /** snapshot or event or lagged */
   onMessage(msg: Exclude<P.ServerMessage, { type: 'reply' }>): void;
 }
@@ -68,6 +68,8 @@ export class Client {
   private closed = false;
   lastSeq: number | null = null;
   role: string | undefined;
+  /** the session's user, as the server names it (hello's reply): whose edits this client undoes */
+  user: string | undefined;
   status: LinkStatus = 'connecting';
 
   constructor(
@@ -101,7 +103,7 @@ export class Client {
 
   private setStatus(s: LinkStatus) {
     this.status = s;
-    this.h.onStatus(s, { attempt: this.attempt, role: this.role });
+    this.h.onStatus(s, { attempt: this.attempt, role: this.role, user: this.user });
   }
 
   private open() {
@@ -123,6 +125,7 @@ export class Client {
         resolve: (r) => {
           helloDone = true;
           this.role = (r as P.Welcome).role;
+          this.user = (r as P.Welcome).user;
           this.attempt = 0;
           this.setStatus('connected');
         },

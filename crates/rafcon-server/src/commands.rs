@@ -104,6 +104,9 @@ fn get_script(server: &Server, machine_id: &str, path: &StatePath) -> CmdResult 
 fn undo_error(e: crate::undo::UndoError) -> CommandError {
     match e {
         crate::undo::UndoError::Edit(e) => edit_error(e),
+        crate::undo::UndoError::Redo { edit, reason } => {
+            CommandError { message: format!("cannot redo {edit}: {reason}"), ..edit_error(*reason) }
+        }
         conflict => CommandError::new(ErrorCode::UndoConflict, conflict.to_string()),
     }
 }

@@ -39,7 +39,9 @@ pub enum UndoError {
     StateGone { edit: String, state: String },
     #[error("cannot undo {edit}: {by}'s later edit ({later}) depends on it{}", reason_text(.reason))]
     LaterEditDepends { edit: String, by: String, later: String, reason: Option<Box<EditError>> },
-    /// The edit itself is refused (undoing the newest edit, redoing one).
+    #[error("cannot redo {edit}: {reason}")]
+    Redo { edit: String, reason: Box<EditError> },
+    /// The inverse of the newest edit is refused.
     #[error(transparent)]
     Edit(#[from] EditError),
 }
@@ -190,7 +192,8 @@ impl Modifications {
     pub fn plan_redo(&self, sm: &StateMachine, user: &str) -> Result<Option<Plan>, UndoError> {
         let Some(next) = self.undone.get(user).and_then(|u| u.last()) else { return Ok(None) };
         let mut machine = sm.clone();
-        let applied = apply(&mut machine, next.edit.clone())?;
+        let applied = apply(&mut machine, next.edit.clone())
+            .map_err(|e| UndoError::Redo { edit: next.description.clone(), reason: Box::new(e) })?;
         let done = Done {
             id: next.id,
             user: Some(user.to_string()),

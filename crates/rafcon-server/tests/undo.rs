@@ -157,6 +157,23 @@ async fn a_new_edit_clears_only_its_own_users_redo_list() {
 }
 
 #[tokio::test]
+async fn a_redo_that_no_longer_applies_is_refused_naming_the_edit() {
+    let s = server().await;
+    let mut ada = Client::hello(s.addr, ADA, None).await;
+    let mut bob = Client::hello(s.addr, BOB, None).await;
+    assert_eq!(ada.request(rename("LOOPRT/COUNTU", "Count")).await["ok"], true);
+    assert_eq!(undo(&mut ada).await["ok"], true);
+    assert_eq!(bob.request(edit(json!({"op": "remove_state", "path": "LOOPRT/COUNTU"}))).await["ok"], true);
+    let before = model(&s);
+    let r = redo(&mut ada).await;
+    assert_eq!(r["error"]["code"], "edit_refused", "{r}");
+    let message = r["error"]["message"].as_str().unwrap();
+    assert!(message.starts_with("cannot redo rename \"counting loop/Count up\" to \"Count\""), "{message}");
+    assert_eq!(model(&s), before);
+    s.shutdown().await;
+}
+
+#[tokio::test]
 async fn the_snapshot_carries_the_receivers_own_lists_and_everyones_modifications_by_name() {
     let s = server().await;
     let mut ada = Client::hello(s.addr, ADA, None).await;

@@ -18,7 +18,8 @@ pub struct Args {
     /// random one).
     #[arg(long, value_name = "TOKEN")]
     pub token: Option<String>,
-    /// File with `ROLE TOKEN` lines (roles: viewer, operator, editor) for more tokens.
+    /// File with `ROLE TOKEN [NAME]` lines (roles: viewer, operator, editor) for more tokens; NAME names the
+    /// token's user (the history's "who", the owner of an undo history).
     #[arg(long, value_name = "F")]
     pub token_file: Option<PathBuf>,
     /// A folder in which machines may be opened and saved (repeatable), besides the opened machines'

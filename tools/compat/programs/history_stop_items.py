@@ -46,6 +46,8 @@ sm = StateMachine(root)
 core.state_machine_manager.add_state_machine(sm)
 engine.start(sm.state_machine_id)
 wait_for(lambda: gvm.variable_exist("waiting"), "the waiter")
+# The short branch has ended before the stop (on a loaded machine it may still run when the waiter waits).
+wait_for(lambda: bar.states["SHORTX"].final_outcome is not None, "the short branch")
 engine.stop()
 show("join ->", engine.join(10))
 for s in (root, bar, h, h.states["WAITER"], bar.states["SHORTX"]):

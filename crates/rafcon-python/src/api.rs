@@ -188,7 +188,7 @@ pub fn storage_id(name: &str, state_id: &str, with_name: bool, max_name_len: Opt
 /// A YAML text read as PyYAML's `safe_load` reads it (RAFCON's config files), as Python values.
 #[pyfunction]
 pub fn load_yaml<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
-    let v = rafcon_format::yaml::load(text).map_err(|e| crate::proxy::value_error(e.to_string()))?;
+    let v = rafcon_format::yaml::load(text).map_err(|e| crate::errors::value_error(e.to_string()))?;
     yaml_to_py(py, &v)
 }
 
@@ -260,7 +260,7 @@ pub fn validate<'py>(py: Python<'py>, doc: Py<Doc>) -> PyResult<Vec<Bound<'py, P
 #[pyfunction]
 pub fn machine_json(doc: Py<Doc>) -> PyResult<String> {
     let sm = doc.get().lock().sm.clone();
-    serde_json::to_string(&sm).map_err(|e| crate::proxy::value_error(e.to_string()))
+    serde_json::to_string(&sm).map_err(|e| crate::errors::value_error(e.to_string()))
 }
 
 /// Undoes (`redo` false) or redoes the doc's newest edit; whether there was one.
@@ -268,7 +268,7 @@ pub fn machine_json(doc: Py<Doc>) -> PyResult<String> {
 pub fn undo(py: Python<'_>, doc: Py<Doc>, redo: bool) -> PyResult<bool> {
     let mut d = doc.get().lock();
     let r = if redo { d.redo() } else { d.undo() };
-    r.map(|e| e.is_some()).map_err(|e| crate::state::edit_error(py, e))
+    r.map(|e| e.is_some()).map_err(|e| crate::errors::edit_error(py, e))
 }
 
 /// Keeps (or stops keeping) the doc's edits for undo.

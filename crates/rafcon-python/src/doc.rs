@@ -96,7 +96,7 @@ pub struct DocInner {
     /// The `StateMachine` object whose root this doc's root is, if any.
     pub machine: Option<Py<PyAny>>,
     /// What the last run left on the states (final outcomes, inputs, outputs), if the doc ran.
-    pub run: Option<Arc<crate::run::RunView>>,
+    pub run: Option<Arc<crate::view::RunView>>,
     /// Changed since loaded or saved (RAFCON's `marked_dirty`).
     pub dirty: bool,
     /// The loader it was loaded with (its library roots resolve library states made later).

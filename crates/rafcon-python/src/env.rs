@@ -283,10 +283,10 @@ pub fn report() -> Result<PythonReport, crate::InitError> {
     crate::init_python()?;
     Python::attach(|py| -> PyResult<PythonReport> {
         let globals = pyo3::types::PyDict::new(py);
-        let code = std::ffi::CString::new(REPORT).map_err(crate::proxy::value_error)?;
+        let code = std::ffi::CString::new(REPORT).map_err(crate::errors::value_error)?;
         py.run(&code, Some(&globals), None)?;
         let (version, executable, prefix, base_prefix, site_packages, rafcon_installed) =
-            globals.get_item("result")?.ok_or_else(|| crate::proxy::value_error("no report"))?.extract()?;
+            globals.get_item("result")?.ok_or_else(|| crate::errors::value_error("no report"))?.extract()?;
         Ok(PythonReport {
             environment: environment(),
             version,

@@ -3,7 +3,8 @@
 //! next run), calls `execute(self, inputs, outputs, gvm)` and maps the result (spec 4.1–4.3).
 
 use crate::convert::{from_py, py_str, to_py, type_name};
-use crate::init::{InitError, PreemptedError, init_python};
+use crate::errors::PreemptedError;
+use crate::init::{InitError, init_python};
 use crate::proxy::{self, GvmProxy, Persistent};
 use crate::state::{Running, recycle, running_self};
 use pyo3::ffi;
@@ -351,8 +352,8 @@ impl PythonHost {
             {
                 let _ = outputs.set_item("error", e.value(py));
             }
-            let dicts = crate::run::ScriptDicts { inputs: inputs.clone().unbind(), outputs: outputs.clone().unbind() };
-            crate::run::keep_script_dicts(call.inputs, dicts);
+            let dicts = crate::view::ScriptDicts { inputs: inputs.clone().unbind(), outputs: outputs.clone().unbind() };
+            crate::view::keep_script_dicts(call.inputs, dicts);
         }
 
         match result {

@@ -12,6 +12,7 @@
 //!   logging configuration.
 
 use crate::env;
+use crate::errors::PreemptedError;
 use crate::proxy::{self, OutStream};
 use crate::{api, sources, state};
 use pyo3::exceptions::PyRuntimeError;
@@ -22,13 +23,6 @@ use pyo3::types::PyModule;
 use std::ffi::CString;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-pyo3::create_exception!(
-    rafcon,
-    PreemptedError,
-    pyo3::exceptions::PyBaseException,
-    "Raised into a script that keeps running after its state was preempted (the engine's escalation)."
-);
 
 /// Why the interpreter could not be started.
 #[derive(Debug, Clone, thiserror::Error)]

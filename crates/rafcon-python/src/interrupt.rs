@@ -15,7 +15,7 @@
 //! nobody else handles that signal) so that a C call blocked in a system call returns. What still blocks is
 //! reported by the engine as "still blocked in a call that cannot be interrupted".
 
-use crate::init::PreemptedError;
+use crate::errors::PreemptedError;
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;

@@ -11,6 +11,7 @@ mod api;
 mod convert;
 mod doc;
 mod env;
+mod errors;
 mod host;
 mod init;
 mod interrupt;
@@ -19,6 +20,7 @@ mod run;
 mod scoped;
 mod sources;
 mod state;
+mod view;
 
 pub use convert::{PyHandle, from_py, plain_value, to_py};
 pub use env::{

@@ -2,6 +2,7 @@
 //! controls of `rafcon.core.singleton`, and the `sys.stdout`/`sys.stderr` replacement that turns `print`
 //! into log lines of the running state.
 
+use crate::errors::value_error;
 use crate::convert::{deepcopy, from_py, resolve_type, to_py, type_name};
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -43,10 +44,6 @@ fn with_current<R>(f: impl FnOnce(Option<&ScriptContext>) -> R) -> R {
 /// The context of the state whose script runs on this thread, if any.
 pub fn current_context() -> Option<ScriptContext> {
     with_current(|c| c.cloned())
-}
-
-pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
-    pyo3::exceptions::PyValueError::new_err(e.to_string())
 }
 
 /// A log line from Python code: to the running state's log, or to stderr when no state runs on this

@@ -10,9 +10,10 @@
 
 use crate::convert::{from_py, plain_value, resolve_type, to_py, type_name};
 use crate::doc::{Doc, Loc, LocRef, lock_loc, rebase_path};
-use crate::proxy::{self, Persistent, value_error};
+use crate::errors::{edit_error, value_error};
+use crate::proxy::{self, Persistent};
 use crate::scoped::OrderedScoped;
-use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -385,32 +386,6 @@ fn port_kind(kind: &str) -> PyResult<PortKind> {
     }
 }
 
-/// An edit the model refused, as the exception RAFCON raises for an invalid element: a `ValueError`, whose
-/// `rule` names the broken rule (e.g. `transition-outcome-missing`; `edit-refused` for an edit the model
-/// cannot make at all) and `diagnostics` lists every problem it would add as (rule, message, state path).
-/// (rule, message, state path) of one problem an edit would add.
-type ProblemTuple = (String, String, Option<String>);
-
-pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
-    let (message, rule, list): (String, String, Vec<ProblemTuple>) = match &e {
-        EditError::Violates(diags) => (
-            diags.first().map(|d| d.message.clone()).unwrap_or_else(|| "the edit breaks a rule".into()),
-            diags.first().map(|d| d.code.clone()).unwrap_or_default(),
-            diags
-                .iter()
-                .map(|d| (d.code.clone(), d.message.clone(), d.state_path.as_ref().map(|p| p.to_string())))
-                .collect(),
-        ),
-        EditError::Refused(m) => (m.clone(), "edit-refused".into(), Vec::new()),
-        EditError::Path(p) => (p.to_string(), "state-path".into(), Vec::new()),
-    };
-    let err = PyValueError::new_err(message);
-    let value = err.value(py);
-    let _ = value.setattr("rule", rule);
-    let _ = value.setattr("diagnostics", list);
-    err
-}
-
 impl StateCore {
     /// The state as the model has it now.
     fn model(&self) -> PyResult<Arc<State>> {
@@ -580,7 +555,7 @@ impl StateCore {
     }
 
     /// What the last run of a held machine left on this state.
-    fn run_info<R>(&self, f: impl FnOnce(&crate::run::RunInfo, &StatePath) -> Option<R>) -> Option<R> {
+    fn run_info<R>(&self, f: impl FnOnce(&crate::view::RunInfo, &StatePath) -> Option<R>) -> Option<R> {
         let (doc, path) = self.place()?;
         let run = doc.get().lock().run.clone()?;
         let info = run.info();

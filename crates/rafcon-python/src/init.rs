@@ -14,7 +14,7 @@
 use crate::env;
 use crate::errors::PreemptedError;
 use crate::proxy::{self, OutStream};
-use crate::{api, sources, state};
+use crate::{api, libraries, sources, state};
 use pyo3::exceptions::PyRuntimeError;
 #[cfg(not(Py_LIMITED_API))]
 use pyo3::ffi;
@@ -147,11 +147,11 @@ fn register_native(py: Python<'_>, m: &Bound<'_, PyModule>) -> PyResult<()> {
         pyo3::wrap_pyfunction!(api::doc_status, m)?,
         pyo3::wrap_pyfunction!(api::doc_header, m)?,
         pyo3::wrap_pyfunction!(api::set_machine, m)?,
-        pyo3::wrap_pyfunction!(api::set_library_roots, m)?,
-        pyo3::wrap_pyfunction!(api::library_roots, m)?,
-        pyo3::wrap_pyfunction!(api::libraries, m)?,
-        pyo3::wrap_pyfunction!(api::library_folder, m)?,
-        pyo3::wrap_pyfunction!(api::refresh_libraries, m)?,
+        pyo3::wrap_pyfunction!(libraries::set_library_roots, m)?,
+        pyo3::wrap_pyfunction!(libraries::library_roots, m)?,
+        pyo3::wrap_pyfunction!(libraries::libraries, m)?,
+        pyo3::wrap_pyfunction!(libraries::library_folder, m)?,
+        pyo3::wrap_pyfunction!(libraries::refresh_libraries, m)?,
         pyo3::wrap_pyfunction!(crate::run::start, m)?,
     ] {
         m.add_function(f)?;

@@ -15,6 +15,7 @@ mod errors;
 mod host;
 mod init;
 mod interrupt;
+mod libraries;
 mod proxy;
 mod run;
 mod scoped;

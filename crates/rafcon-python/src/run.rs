@@ -52,7 +52,7 @@ fn engine_of(py: Python<'_>, doc: &Py<Doc>, config: EngineConfig) -> PyResult<Ar
     let host = crate::host::PythonHost::shared().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let engine = Engine::new(sm, host, crate::proxy::shared_gvm(), config);
     engine.set_state_folders(folders);
-    let loader = loader.unwrap_or_else(crate::api::current_loader);
+    let loader = loader.unwrap_or_else(crate::libraries::current_loader);
     engine.set_library_resolver(Arc::new(move |p: &str, n: &str| {
         loader.library_content(p, n).map_err(|e| e.to_string().into())
     }));

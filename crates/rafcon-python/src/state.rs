@@ -701,7 +701,7 @@ impl StateCore {
         let (lp, ln) = (library_path.clone(), library_name.clone());
         let found = match proxy::current_context() {
             Some(ctx) => py.detach(move || ctx.library(&lp, &ln)),
-            None => py.detach(move || crate::api::process_library(&lp, &ln).map_err(|e| e.to_string().into())),
+            None => py.detach(move || crate::libraries::process_library(&lp, &ln).map_err(|e| e.to_string().into())),
         };
         let (content, lib_version) = found.map_err(|e| pyo3::exceptions::PyLookupError::new_err(e.to_string()))?;
         let mut d = doc.get().lock();

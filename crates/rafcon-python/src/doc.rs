@@ -14,7 +14,6 @@
 //! index), then applied in place: building a container of 10,000 states costs the same per state as one of
 //! ten. Every other edit is checked on the whole scope as the model always does.
 
-use crate::state::StateCore;
 use pyo3::prelude::*;
 use pyo3::{PyTraverseError, PyVisit};
 use rafcon_model::fxhash::FxHashMap;
@@ -81,8 +80,8 @@ impl Doc {
 /// The contents of a [`Doc`].
 pub struct DocInner {
     pub sm: StateMachine,
-    /// The Python object of each state asked for, by path, with its place.
-    objects: BTreeMap<StatePath, (Py<StateCore>, LocRef)>,
+    /// The Python object of each state asked for (a `StateCore`, state.rs), by path, with its place.
+    objects: BTreeMap<StatePath, (Py<PyAny>, LocRef)>,
     /// Per container (by path): its transitions and data flows by what they connect, for the checks of
     /// single-element edits. Made when first needed; dropped by every edit checked on the whole scope.
     indices: FxHashMap<StatePath, ContainerIndex>,
@@ -131,16 +130,16 @@ impl DocInner {
     }
 
     /// The registered object at `path`.
-    pub fn object_at(&self, py: Python<'_>, path: &StatePath) -> Option<Py<StateCore>> {
+    pub fn object_at(&self, py: Python<'_>, path: &StatePath) -> Option<Py<PyAny>> {
         self.objects.get(path).map(|(o, _)| o.clone_ref(py))
     }
 
-    pub fn register(&mut self, path: StatePath, obj: Py<StateCore>, loc: LocRef) {
+    pub fn register(&mut self, path: StatePath, obj: Py<PyAny>, loc: LocRef) {
         self.objects.insert(path, (obj, loc));
     }
 
     /// Takes the registered objects at `from` and below, for moving them.
-    pub fn take_objects(&mut self, from: &StatePath) -> Vec<(StatePath, Py<StateCore>, LocRef)> {
+    pub fn take_objects(&mut self, from: &StatePath) -> Vec<(StatePath, Py<PyAny>, LocRef)> {
         let keys: Vec<StatePath> = self
             .objects
             .range(from.clone()..)
@@ -148,11 +147,6 @@ impl DocInner {
             .map(|(p, _)| p.clone())
             .collect();
         keys.into_iter().filter_map(|k| self.objects.remove(&k).map(|(o, l)| (k, o, l))).collect()
-    }
-
-    /// Every registered object with its path (for rebinding after structural edits).
-    pub fn all_objects(&self) -> impl Iterator<Item = (&StatePath, &Py<StateCore>, &LocRef)> {
-        self.objects.iter().map(|(p, (o, l))| (p, o, l))
     }
 
     /// Applies an edit with the model's rules (see the module documentation); `record`: keep it for undo.

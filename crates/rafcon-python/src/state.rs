@@ -279,18 +279,18 @@ pub fn model_object<'py>(py: Python<'py>, doc: &Py<Doc>, path: &StatePath) -> Py
     let state_type = {
         let d = doc.get().lock();
         if let Some(o) = d.object_at(py, path) {
-            return Ok(o.into_bound(py));
+            return Ok(o.into_bound(py).cast_into::<StateCore>()?);
         }
         d.sm.state(path).map_err(|e| value_error(e.to_string()))?.state_type()
     };
     let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
     let obj = new_state_object(py, state_type, Binding::Model(loc.clone()))?;
-    doc.get().lock().register(path.clone(), obj.clone().unbind(), loc);
+    doc.get().lock().register(path.clone(), obj.clone().into_any().unbind(), loc);
     Ok(obj)
 }
 
 /// The objects of a doc's registry that moved: rebinds each to `doc` at its new path and registers it.
-fn rebind_all(py: Python<'_>, doc: &Py<Doc>, moved: Vec<(StatePath, Py<StateCore>, LocRef)>) {
+fn rebind_all(py: Python<'_>, doc: &Py<Doc>, moved: Vec<(StatePath, Py<PyAny>, LocRef)>) {
     let mut d = doc.get().lock();
     for (path, obj, loc) in moved {
         {
@@ -666,7 +666,7 @@ impl StateCore {
         let doc = Doc::new(py, StateMachine::new(state))?;
         let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
         slf.borrow_mut().bind = Binding::Model(loc.clone());
-        doc.get().lock().register(path, slf.clone().unbind(), loc);
+        doc.get().lock().register(path, slf.clone().into_any().unbind(), loc);
         Ok(())
     }
 
@@ -1786,7 +1786,7 @@ impl StateCore {
 
 /// Objects of states no longer in their machine: each gets a machine of its own with an empty state of its
 /// id, so that reading it fails no worse than saying so.
-fn detach_all(py: Python<'_>, orphans: Vec<(StatePath, Py<StateCore>, LocRef)>) -> PyResult<()> {
+fn detach_all(py: Python<'_>, orphans: Vec<(StatePath, Py<PyAny>, LocRef)>) -> PyResult<()> {
     for (p, o, l) in orphans {
         let id = p.last().cloned().unwrap_or_else(StateId::random);
         let mut s = State::new(StateType::Execution, id.as_str());

@@ -57,7 +57,7 @@ gui_build npm run build
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== import graph: no circle of module imports in the crates that have none left"
-python3 tools/import_graph.py --strict rafcon-engine --strict rafcon-format --strict rafcon-history --strict rafcon-cli --strict rafcon-server
+python3 tools/import_graph.py --strict rafcon-engine --strict rafcon-format --strict rafcon-history --strict rafcon-cli --strict rafcon-server --strict rafcon-python --strict rafcon-model
 echo "== import graph of the GUI: no circle of module imports (gui/tools/import-circles.mjs)"
 node gui/tools/import-circles.mjs
 

@@ -142,7 +142,7 @@ pub fn validate<'py>(py: Python<'py>, doc: Py<Doc>) -> PyResult<Vec<Bound<'py, P
     };
     let checked = py.detach(|| rafcon_format::checked(&sm, &folders));
     diags.extend(checked);
-    diags.extend(crate::host::script_diagnostics(&sm, &folders));
+    diags.extend(crate::host::script_diagnostics_after(crate::init::ready, &sm, &folders));
     diags.iter().map(|d| diagnostic_dict(py, d)).collect()
 }
 

@@ -277,25 +277,21 @@ if spec is not None:
 result = (sys.version.split('\n')[0], sys.executable, sys.prefix, sys.base_prefix, site, rafcon)
 "#;
 
-/// Starts the interpreter (if it is not yet) and asks it about its environment.
-pub fn report() -> Result<PythonReport, crate::InitError> {
+/// Asks the running interpreter about its environment ([`report`](crate::report) starts it first).
+pub(crate) fn ask(py: pyo3::Python<'_>) -> pyo3::PyResult<PythonReport> {
     use pyo3::prelude::*;
-    crate::init_python()?;
-    Python::attach(|py| -> PyResult<PythonReport> {
-        let globals = pyo3::types::PyDict::new(py);
-        let code = std::ffi::CString::new(REPORT).map_err(crate::errors::value_error)?;
-        py.run(&code, Some(&globals), None)?;
-        let (version, executable, prefix, base_prefix, site_packages, rafcon_installed) =
-            globals.get_item("result")?.ok_or_else(|| crate::errors::value_error("no report"))?.extract()?;
-        Ok(PythonReport {
-            environment: environment(),
-            version,
-            executable,
-            prefix,
-            base_prefix,
-            site_packages,
-            rafcon_installed,
-        })
+    let globals = pyo3::types::PyDict::new(py);
+    let code = std::ffi::CString::new(REPORT).map_err(crate::errors::value_error)?;
+    py.run(&code, Some(&globals), None)?;
+    let (version, executable, prefix, base_prefix, site_packages, rafcon_installed) =
+        globals.get_item("result")?.ok_or_else(|| crate::errors::value_error("no report"))?.extract()?;
+    Ok(PythonReport {
+        environment: environment(),
+        version,
+        executable,
+        prefix,
+        base_prefix,
+        site_packages,
+        rafcon_installed,
     })
-    .map_err(|e| crate::InitError::Setup(e.to_string()))
 }

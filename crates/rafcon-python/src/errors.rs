@@ -42,4 +42,3 @@ pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
     let _ = value.setattr("diagnostics", list);
     err
 }
-

@@ -4,7 +4,7 @@
 
 use crate::convert::{from_py, py_str, to_py, type_name};
 use crate::errors::PreemptedError;
-use crate::init::{InitError, init_python};
+use crate::init::InitError;
 use crate::proxy::{self, GvmProxy, Persistent};
 use crate::state::{Running, recycle, running_self};
 use pyo3::ffi;
@@ -116,9 +116,10 @@ fn cached<'py>(
 }
 
 impl PythonHost {
-    /// Starts the interpreter (once per process) and returns a host.
-    pub fn new() -> Result<PythonHost, InitError> {
-        init_python()?;
+    /// A host for the interpreter that `start` started (init.rs); [`PythonHost::new`] (module.rs) starts it
+    /// first.
+    pub(crate) fn after(start: fn() -> Result<(), InitError>) -> Result<PythonHost, InitError> {
+        start()?;
         Ok(PythonHost {
             compiled: Mutex::new(FxHashMap::default()),
             names: Mutex::new(FxHashMap::default()),
@@ -128,10 +129,11 @@ impl PythonHost {
         })
     }
 
-    /// The process-wide host.
-    pub fn shared() -> Result<Arc<PythonHost>, InitError> {
+    /// The process-wide host, made at the first call after `start` ([`PythonHost::shared`] in module.rs, or
+    /// [`init::ready`](crate::init::ready) from Python).
+    pub(crate) fn shared_after(start: fn() -> Result<(), InitError>) -> Result<Arc<PythonHost>, InitError> {
         static HOST: OnceLock<Result<Arc<PythonHost>, InitError>> = OnceLock::new();
-        HOST.get_or_init(|| PythonHost::new().map(Arc::new)).clone()
+        HOST.get_or_init(|| PythonHost::after(start).map(Arc::new)).clone()
     }
 
     /// Sets the level of the `rafcon` Python loggers (state loggers are `rafcon.<state name>`).
@@ -502,9 +504,14 @@ pub struct CompileError {
     pub column: u32,
 }
 
-/// Compiles `source` as RAFCON does when the state runs (`rafcon validate`): `None` if it compiles.
-pub fn compile_error(source: &str, filename: &str) -> Result<Option<CompileError>, InitError> {
-    init_python()?;
+/// Compiles `source` as RAFCON does when the state runs (`rafcon validate`), after `start`: `None` if it
+/// compiles.
+pub(crate) fn compile_error_after(
+    start: fn() -> Result<(), InitError>,
+    source: &str,
+    filename: &str,
+) -> Result<Option<CompileError>, InitError> {
+    start()?;
     Python::attach(|py| -> PyResult<Option<CompileError>> {
         let r = py.import("rafcon_rs._scripts")?.getattr("compile_error")?.call1((source, filename))?;
         let found: Option<(String, u32, u32)> = r.extract()?;
@@ -514,8 +521,12 @@ pub fn compile_error(source: &str, filename: &str) -> Result<Option<CompileError
 }
 
 /// Every script of the machine (library contents included) that does not compile, as an error; one
-/// warning if Python cannot be started.
-pub fn script_diagnostics(sm: &StateMachine, folders: &HashMap<StatePath, PathBuf>) -> Vec<Diagnostic> {
+/// warning if Python cannot be started (by `start`).
+pub(crate) fn script_diagnostics_after(
+    start: fn() -> Result<(), InitError>,
+    sm: &StateMachine,
+    folders: &HashMap<StatePath, PathBuf>,
+) -> Vec<Diagnostic> {
     let mut scripts = Vec::new();
     collect_scripts(&sm.root, StatePath::root(sm.root.id.clone()), &mut scripts);
     let mut out = Vec::new();
@@ -527,7 +538,7 @@ pub fn script_diagnostics(sm: &StateMachine, folders: &HashMap<StatePath, PathBu
             Some(r) => r.clone(),
             None => {
                 let name = file.as_ref().map_or_else(|| format!("<script of {path}>"), |f| f.display().to_string());
-                match compile_error(&source, &name) {
+                match compile_error_after(start, &source, &name) {
                     Ok(r) => {
                         known.insert(source.clone(), r.clone());
                         r

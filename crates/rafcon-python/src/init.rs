@@ -2,7 +2,7 @@
 //!
 //! * **Embedded** (the `rafcon` binary): starts the Python this crate was built against (found through the
 //!   rpath and `program_name`, no environment variables needed), in the user's virtual environment when
-//!   there is one (env.rs); then registers the Rust module `rafcon_rs._native`, installs the import hook
+//!   there is one (env.rs); then makes the Rust module `rafcon_rs._native` (filled by module.rs), installs the import hook
 //!   that serves `rafcon_rs` and the `rafcon.*` modules from the embedded sources (python/rafcon_rs), and
 //!   runs `rafcon_rs._bootstrap` (RAFCON's logging level `VERBOSE`, `print` routed to the engine's log).
 //! * **Extension** (the Python package, crates/rafcon-py): the interpreter is the one that imported
@@ -12,9 +12,7 @@
 //!   logging configuration.
 
 use crate::env;
-use crate::errors::PreemptedError;
-use crate::proxy::{self, OutStream};
-use crate::{api, libraries, sources, state};
+use crate::{interrupt, sources};
 use pyo3::exceptions::PyRuntimeError;
 #[cfg(not(Py_LIMITED_API))]
 use pyo3::ffi;
@@ -57,28 +55,42 @@ pub fn set_command_mode() {
     COMMAND.store(true, Ordering::SeqCst);
 }
 
-/// Fills the extension module `rafcon_rs._native` (crates/rafcon-py's `#[pymodule]`).
-pub fn extension_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+/// Marks this process as one whose Python imported the extension module (module.rs fills it).
+pub(crate) fn set_extension() {
     EXTENSION.store(true, Ordering::SeqCst);
-    register_native(m.py(), m)?;
-    m.add("EMBEDDED", false)?;
-    Ok(())
 }
 
-/// Starts (embedded) or finds (extension) the interpreter once per process and sets it up. Signals stay
-/// with Rust in the binary (the CLI handles Ctrl-C); the GIL is released afterwards.
-pub fn init_python() -> Result<(), InitError> {
+/// What fills `rafcon_rs._native` with its functions and classes (module.rs).
+pub type FillNative = fn(Python<'_>, &Bound<'_, PyModule>) -> PyResult<()>;
+
+/// Starts (embedded) or finds (extension) the interpreter once per process and sets it up, the embedded
+/// module filled by `fill`. Signals stay with Rust in the binary (the CLI handles Ctrl-C); the GIL is
+/// released afterwards. Rust callers use [`init_python`](crate::init_python) (module.rs).
+pub fn start(fill: FillNative) -> Result<(), InitError> {
     START
         .get_or_init(|| {
             if is_extension() {
-                return Python::attach(setup_extension).map_err(|e| InitError::Setup(e.to_string()));
+                return setup_extension_once();
             }
             // SAFETY: runs once, before any other use of the interpreter by this crate; the config struct
             // is initialised by CPython before it is read and cleared afterwards.
             unsafe { start_interpreter() }.map_err(InitError::Start)?;
-            Python::attach(setup).map_err(|e| InitError::Setup(e.to_string()))
+            Python::attach(|py| setup(py, fill)).map_err(|e| InitError::Setup(e.to_string()))
         })
         .clone()
+}
+
+/// For code that Python calls (`rafcon_rs._native`): the interpreter runs, so it only needs to be set up —
+/// the extension at its first use; the embedded one was by [`start`] before any Python code ran.
+pub fn ready() -> Result<(), InitError> {
+    if is_extension() {
+        return START.get_or_init(setup_extension_once).clone();
+    }
+    START.get().cloned().unwrap_or_else(|| Err(InitError::Start("the embedded Python was not started".into())))
+}
+
+fn setup_extension_once() -> Result<(), InitError> {
+    Python::attach(setup_extension).map_err(|e| InitError::Setup(e.to_string()))
 }
 
 #[cfg(Py_LIMITED_API)]
@@ -121,56 +133,11 @@ unsafe fn start_interpreter() -> Result<(), String> {
 /// Where tracebacks say the embedded modules are.
 const ORIGIN: &str = "<rafcon-rs>";
 
-/// The functions and classes of `rafcon_rs._native`, in both modes.
-fn register_native(py: Python<'_>, m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(pyo3::wrap_pyfunction!(proxy::emit_log, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::gvm, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::control_machine, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::machine_mode, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::python_type, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::current_machine, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(sources::embedded_source, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(proxy::ask_dialog, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::root_object, m)?)?;
-    m.add_function(pyo3::wrap_pyfunction!(state::object_at, m)?)?;
-    for f in [
-        pyo3::wrap_pyfunction!(api::load, m)?,
-        pyo3::wrap_pyfunction!(api::save, m)?,
-        pyo3::wrap_pyfunction!(api::validate, m)?,
-        pyo3::wrap_pyfunction!(api::set_header, m)?,
-        pyo3::wrap_pyfunction!(api::storage_id, m)?,
-        pyo3::wrap_pyfunction!(api::load_yaml, m)?,
-        pyo3::wrap_pyfunction!(api::resolve_path, m)?,
-        pyo3::wrap_pyfunction!(api::machine_json, m)?,
-        pyo3::wrap_pyfunction!(api::undo, m)?,
-        pyo3::wrap_pyfunction!(api::keep_history, m)?,
-        pyo3::wrap_pyfunction!(api::doc_status, m)?,
-        pyo3::wrap_pyfunction!(api::doc_header, m)?,
-        pyo3::wrap_pyfunction!(api::set_machine, m)?,
-        pyo3::wrap_pyfunction!(libraries::set_library_roots, m)?,
-        pyo3::wrap_pyfunction!(libraries::library_roots, m)?,
-        pyo3::wrap_pyfunction!(libraries::libraries, m)?,
-        pyo3::wrap_pyfunction!(libraries::library_folder, m)?,
-        pyo3::wrap_pyfunction!(libraries::refresh_libraries, m)?,
-        pyo3::wrap_pyfunction!(crate::run::start, m)?,
-    ] {
-        m.add_function(f)?;
-    }
-    m.add_class::<crate::doc::Doc>()?;
-    m.add_class::<crate::run::Execution>()?;
-    m.add_class::<OutStream>()?;
-    m.add_class::<proxy::GvmProxy>()?;
-    m.add_class::<state::StateCore>()?;
-    m.add_class::<state::StateEvent>()?;
-    m.add("PreemptedError", py.get_type::<PreemptedError>())?;
-    Ok(())
-}
-
 /// The extension's set-up when the first script host is made: `time.sleep` interruptible, the bootstrap
 /// (the import hook is installed by `rafcon_rs/__init__.py`).
 fn setup_extension(py: Python<'_>) -> PyResult<()> {
     let m = py.import("rafcon_rs._native")?;
-    crate::interrupt::install(py, &m)?;
+    interrupt::install(py, &m)?;
     let command = COMMAND.load(Ordering::SeqCst);
     let kwargs = pyo3::types::PyDict::new(py);
     kwargs.set_item("command", command)?;
@@ -179,11 +146,11 @@ fn setup_extension(py: Python<'_>) -> PyResult<()> {
 }
 
 /// The binary's set-up: the module, the import hook over the embedded sources, the bootstrap.
-fn setup(py: Python<'_>) -> PyResult<()> {
+fn setup(py: Python<'_>, fill: FillNative) -> PyResult<()> {
     let m = PyModule::new(py, "rafcon_rs._native")?;
-    register_native(py, &m)?;
+    fill(py, &m)?;
     m.add("EMBEDDED", true)?;
-    crate::interrupt::install(py, &m)?;
+    interrupt::install(py, &m)?;
     py.import("sys")?.getattr("modules")?.set_item("rafcon_rs._native", &m)?;
     // The import hook first: from then on `rafcon_rs` and `rafcon` come from the embedded sources.
     let text = sources::source("rafcon_rs/_importer.py")

@@ -16,6 +16,7 @@ mod host;
 mod init;
 mod interrupt;
 mod libraries;
+mod module;
 mod proxy;
 mod run;
 mod scoped;
@@ -24,9 +25,8 @@ mod state;
 mod view;
 
 pub use convert::{PyHandle, from_py, plain_value, to_py};
-pub use env::{
-    PythonEnvironment, PythonReport, Venv, VenvSource, VenvUse, build_python, build_version, environment, report,
-};
-pub use host::{CompileError, PythonHost, compile_error, script_diagnostics};
-pub use init::{InitError, extension_module, init_python, is_extension, set_command_mode};
+pub use env::{PythonEnvironment, PythonReport, Venv, VenvSource, VenvUse, build_python, build_version, environment};
+pub use host::{CompileError, PythonHost};
+pub use init::{InitError, is_extension, set_command_mode};
+pub use module::{compile_error, extension_module, init_python, report, script_diagnostics};
 pub use proxy::shared_gvm;

@@ -2,8 +2,8 @@
 //! controls of `rafcon.core.singleton`, and the `sys.stdout`/`sys.stderr` replacement that turns `print`
 //! into log lines of the running state.
 
-use crate::errors::value_error;
 use crate::convert::{deepcopy, from_py, resolve_type, to_py, type_name};
+use crate::errors::value_error;
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyType};

@@ -6,8 +6,8 @@ use crate::convert::to_py;
 use crate::doc::Doc;
 use crate::errors::value_error;
 use crate::scoped::OrderedScoped;
-use crate::view::{RunView, update_forward_level};
 use crate::state::scoped_data_dict;
+use crate::view::{RunView, update_forward_level};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -15,9 +15,9 @@ use rafcon_engine::{CallType, ControlError, EngineConfig, Event, Record, RecordK
 use rafcon_engine::{Engine, EventKind};
 use rafcon_model::fxhash::FxHashMap;
 use rafcon_model::{State, StatePath, Value};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
 
 fn control_error(e: ControlError) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
@@ -49,7 +49,8 @@ fn engine_of(py: Python<'_>, doc: &Py<Doc>, config: EngineConfig) -> PyResult<Ar
             return Ok(view);
         }
     }
-    let host = crate::host::PythonHost::shared().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let host = crate::host::PythonHost::shared_after(crate::init::ready)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let engine = Engine::new(sm, host, crate::proxy::shared_gvm(), config);
     engine.set_state_folders(folders);
     let loader = loader.unwrap_or_else(crate::libraries::current_loader);

@@ -2,14 +2,15 @@
 //!
 //! * **Embedded** (the `rafcon` binary): starts the Python this crate was built against (found through the
 //!   rpath and `program_name`, no environment variables needed), in the user's virtual environment when
-//!   there is one (env.rs); then makes the Rust module `rafcon_rs._native` (filled by module.rs), installs the import hook
-//!   that serves `rafcon_rs` and the `rafcon.*` modules from the embedded sources (python/rafcon_rs), and
-//!   runs `rafcon_rs._bootstrap` (RAFCON's logging level `VERBOSE`, `print` routed to the engine's log).
+//!   there is one (env.rs); then makes the Rust module `rafcon_rs._native` (filled by module.rs), installs
+//!   the import hook that serves `rafcon_rs` and the `rafcon.*` modules from the embedded sources
+//!   (python/rafcon_rs), and runs `rafcon_rs._bootstrap` (RAFCON's logging level `VERBOSE`, `print` routed
+//!   to the engine's log).
 //! * **Extension** (the Python package, crates/rafcon-py): the interpreter is the one that imported
-//!   `rafcon_rs._native` ([`extension_module`] fills that module); `rafcon_rs/__init__.py` installs the import
-//!   hook reading the package's files. Only the `rafcon` command ([`set_command_mode`]) routes `print` and
-//!   logging to the engine's log as the binary does; a program using the API keeps its own `sys.stdout` and
-//!   logging configuration.
+//!   `rafcon_rs._native` ([`extension_module`](crate::extension_module) fills that module);
+//!   `rafcon_rs/__init__.py` installs the import hook reading the package's files. Only the `rafcon` command
+//!   ([`set_command_mode`]) routes `print` and logging to the engine's log as the binary does; a program
+//!   using the API keeps its own `sys.stdout` and logging configuration.
 
 use crate::env;
 use crate::{interrupt, sources};

@@ -10,9 +10,10 @@
 
 use crate::convert::{from_py, plain_value, resolve_type, to_py, type_name};
 use crate::doc::{Doc, Loc, LocRef, lock_loc, rebase_path};
-use crate::proxy::{self, Persistent, value_error};
+use crate::errors::{edit_error, value_error};
+use crate::proxy::{self, Persistent};
 use crate::scoped::OrderedScoped;
-use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyRuntimeError, PyTypeError};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -278,18 +279,18 @@ pub fn model_object<'py>(py: Python<'py>, doc: &Py<Doc>, path: &StatePath) -> Py
     let state_type = {
         let d = doc.get().lock();
         if let Some(o) = d.object_at(py, path) {
-            return Ok(o.into_bound(py));
+            return Ok(o.into_bound(py).cast_into::<StateCore>()?);
         }
         d.sm.state(path).map_err(|e| value_error(e.to_string()))?.state_type()
     };
     let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
     let obj = new_state_object(py, state_type, Binding::Model(loc.clone()))?;
-    doc.get().lock().register(path.clone(), obj.clone().unbind(), loc);
+    doc.get().lock().register(path.clone(), obj.clone().into_any().unbind(), loc);
     Ok(obj)
 }
 
 /// The objects of a doc's registry that moved: rebinds each to `doc` at its new path and registers it.
-fn rebind_all(py: Python<'_>, doc: &Py<Doc>, moved: Vec<(StatePath, Py<StateCore>, LocRef)>) {
+fn rebind_all(py: Python<'_>, doc: &Py<Doc>, moved: Vec<(StatePath, Py<PyAny>, LocRef)>) {
     let mut d = doc.get().lock();
     for (path, obj, loc) in moved {
         {
@@ -383,32 +384,6 @@ fn port_kind(kind: &str) -> PyResult<PortKind> {
         "scoped" => Ok(PortKind::Scoped),
         other => Err(value_error(format!("unknown port kind {other:?}"))),
     }
-}
-
-/// An edit the model refused, as the exception RAFCON raises for an invalid element: a `ValueError`, whose
-/// `rule` names the broken rule (e.g. `transition-outcome-missing`; `edit-refused` for an edit the model
-/// cannot make at all) and `diagnostics` lists every problem it would add as (rule, message, state path).
-/// (rule, message, state path) of one problem an edit would add.
-type ProblemTuple = (String, String, Option<String>);
-
-pub fn edit_error(py: Python<'_>, e: EditError) -> PyErr {
-    let (message, rule, list): (String, String, Vec<ProblemTuple>) = match &e {
-        EditError::Violates(diags) => (
-            diags.first().map(|d| d.message.clone()).unwrap_or_else(|| "the edit breaks a rule".into()),
-            diags.first().map(|d| d.code.clone()).unwrap_or_default(),
-            diags
-                .iter()
-                .map(|d| (d.code.clone(), d.message.clone(), d.state_path.as_ref().map(|p| p.to_string())))
-                .collect(),
-        ),
-        EditError::Refused(m) => (m.clone(), "edit-refused".into(), Vec::new()),
-        EditError::Path(p) => (p.to_string(), "state-path".into(), Vec::new()),
-    };
-    let err = PyValueError::new_err(message);
-    let value = err.value(py);
-    let _ = value.setattr("rule", rule);
-    let _ = value.setattr("diagnostics", list);
-    err
 }
 
 impl StateCore {
@@ -580,7 +555,7 @@ impl StateCore {
     }
 
     /// What the last run of a held machine left on this state.
-    fn run_info<R>(&self, f: impl FnOnce(&crate::run::RunInfo, &StatePath) -> Option<R>) -> Option<R> {
+    fn run_info<R>(&self, f: impl FnOnce(&crate::view::RunInfo, &StatePath) -> Option<R>) -> Option<R> {
         let (doc, path) = self.place()?;
         let run = doc.get().lock().run.clone()?;
         let info = run.info();
@@ -691,7 +666,7 @@ impl StateCore {
         let doc = Doc::new(py, StateMachine::new(state))?;
         let loc: LocRef = Arc::new(Mutex::new(Loc { doc: doc.clone_ref(py), path: path.clone() }));
         slf.borrow_mut().bind = Binding::Model(loc.clone());
-        doc.get().lock().register(path, slf.clone().unbind(), loc);
+        doc.get().lock().register(path, slf.clone().into_any().unbind(), loc);
         Ok(())
     }
 
@@ -726,7 +701,7 @@ impl StateCore {
         let (lp, ln) = (library_path.clone(), library_name.clone());
         let found = match proxy::current_context() {
             Some(ctx) => py.detach(move || ctx.library(&lp, &ln)),
-            None => py.detach(move || crate::api::process_library(&lp, &ln).map_err(|e| e.to_string().into())),
+            None => py.detach(move || crate::libraries::process_library(&lp, &ln).map_err(|e| e.to_string().into())),
         };
         let (content, lib_version) = found.map_err(|e| pyo3::exceptions::PyLookupError::new_err(e.to_string()))?;
         let mut d = doc.get().lock();
@@ -1811,7 +1786,7 @@ impl StateCore {
 
 /// Objects of states no longer in their machine: each gets a machine of its own with an empty state of its
 /// id, so that reading it fails no worse than saying so.
-fn detach_all(py: Python<'_>, orphans: Vec<(StatePath, Py<StateCore>, LocRef)>) -> PyResult<()> {
+fn detach_all(py: Python<'_>, orphans: Vec<(StatePath, Py<PyAny>, LocRef)>) -> PyResult<()> {
     for (p, o, l) in orphans {
         let id = p.last().cloned().unwrap_or_else(StateId::random);
         let mut s = State::new(StateType::Execution, id.as_str());

@@ -7,5 +7,6 @@ pub mod history;
 pub mod run;
 pub mod save;
 pub mod serve;
+pub mod station;
 pub mod tree;
 pub mod validate;

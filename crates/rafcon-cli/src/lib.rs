@@ -67,6 +67,9 @@ enum Command {
     History(commands::history::Args),
     /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
     Serve(commands::serve::Args),
+    /// A ground station for a fleet of robots over Zenoh: keeps every robot's events, serves the fleet
+    /// page and `/api/fleet` (docs/fleet.md).
+    Station(commands::station::Args),
     /// Benchmark runner: time loading, saving and running one workload of ../shared/bench and print
     /// one JSON line (see bench/README.md).
     Bench(commands::bench::Args),
@@ -117,6 +120,7 @@ where
         Command::Bench(a) => commands::bench::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Serve(a) => commands::serve::run(a),
+        Command::Station(a) => commands::station::run(a),
         Command::Debug(a) => commands::debug::run(a),
         Command::History(a) => commands::history::run(a),
         Command::Doctor(a) => commands::doctor::run(a),

@@ -95,11 +95,16 @@ struct Inner {
     world: World,
 }
 
+/// Sees every event as it is published, in order, under the hub's lock (the fleet link's cache,
+/// crates/rafcon-fleet): it must only queue.
+pub type Tap = Box<dyn Fn(u64, &Event, &Utf8Bytes) + Send + Sync>;
+
 pub struct Hub {
     inner: Mutex<Inner>,
     wake: watch::Sender<u64>,
     /// Names this run of the server: sequence numbers of another run mean nothing here.
     instance: String,
+    tap: OnceLock<Tap>,
 }
 
 /// Events after a sequence number, or the news that they are gone.
@@ -123,6 +128,7 @@ impl Hub {
             inner: Mutex::new(Inner { seq: 0, ring: VecDeque::new(), world: World::default() }),
             wake,
             instance: format!("{:016x}", fastrand::u64(..)),
+            tap: OnceLock::new(),
         }
     }
 
@@ -145,8 +151,11 @@ impl Hub {
             update(&mut inner.world);
             inner.seq += 1;
             let seq = inner.seq;
-            let text = format!("{{\"type\":\"event\",\"seq\":{seq},\"event\":{body}}}");
-            inner.ring.push_back((seq, Utf8Bytes::from(text)));
+            let text = Utf8Bytes::from(format!("{{\"type\":\"event\",\"seq\":{seq},\"event\":{body}}}"));
+            if let Some(tap) = self.tap.get() {
+                tap(seq, event.borrow(), &text);
+            }
+            inner.ring.push_back((seq, text));
             if inner.ring.len() > RING_CAPACITY {
                 inner.ring.pop_front();
             }
@@ -154,6 +163,11 @@ impl Hub {
         };
         self.wake.send_replace(seq);
         seq
+    }
+
+    /// Sets the one [`Tap`] (false if one is set already).
+    pub fn set_tap(&self, tap: Tap) -> bool {
+        self.tap.set(tap).is_ok()
     }
 
     /// Changes the view without an event (state only the snapshot carries).

@@ -87,6 +87,15 @@ impl Running {
 /// opened (so that they can be fixed in the GUI) but cannot run; a machine that cannot be loaded at all is
 /// an error.
 pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), ServeError> {
+    start_tapped(opts, None).await
+}
+
+/// [`start`] with a [`hub::Tap`] that sees every event from the first on (the fleet link's cache,
+/// crates/rafcon-fleet).
+pub async fn start_tapped(
+    opts: ServeOptions,
+    hub_tap: Option<hub::Tap>,
+) -> Result<(Running, Vec<Diagnostic>), ServeError> {
     let mut roots = Vec::new();
     for m in opts.machines.iter().chain(&opts.workspaces) {
         roots.push(std::fs::canonicalize(m).map_err(|e| ServeError::Folder(m.clone(), e))?);
@@ -104,6 +113,9 @@ pub async fn start(opts: ServeOptions) -> Result<(Running, Vec<Diagnostic>), Ser
         execution: opts.execution,
         problems: problems::Checker::new(tokio::runtime::Handle::current()),
     });
+    if let Some(tap) = hub_tap {
+        server.hub.set_tap(tap);
+    }
     let libraries = server.library_list();
     server.hub.update(|w| w.libraries = libraries);
     let mut diagnostics = Vec::new();

@@ -27,11 +27,69 @@ pub struct Args {
     pub workspace: Vec<PathBuf>,
     #[command(flatten)]
     pub libs: LibraryArgs,
+    #[command(flatten)]
+    pub fleet: FleetArgs,
+}
+
+/// Joining a fleet (docs/fleet.md).
+#[derive(clap::Args)]
+pub struct FleetArgs {
+    /// Join a fleet over Zenoh: connect to this endpoint (`tcp/10.0.0.5:7447`, `tls/station:7447`;
+    /// repeatable). Needs --robot.
+    #[arg(long, value_name = "ENDPOINT", requires = "robot")]
+    pub fleet_connect: Vec<String>,
+    /// A Zenoh JSON5 configuration file (TLS certificates, access control, endpoints). Needs --robot.
+    #[arg(long, value_name = "FILE", requires = "robot")]
+    pub fleet_config: Option<PathBuf>,
+    /// This robot's name in the fleet (letters, digits, '-', '_', '.').
+    #[arg(long, value_name = "NAME")]
+    pub robot: Option<String>,
+    /// How much event text the robot keeps for stations that missed events, in MiB.
+    #[arg(long, value_name = "MIB", default_value_t = rafcon_fleet::cache::DEFAULT_BYTES / (1024 * 1024))]
+    pub fleet_cache_mib: usize,
+}
+
+impl FleetArgs {
+    fn options(&self) -> Option<rafcon_fleet::RobotOptions> {
+        let robot = self.robot.clone()?;
+        let link = rafcon_fleet::LinkOptions {
+            connect: self.fleet_connect.clone(),
+            listen: Vec::new(),
+            config_file: self.fleet_config.clone(),
+        };
+        Some(rafcon_fleet::RobotOptions { robot, link, cache_bytes: self.fleet_cache_mib.max(1) * 1024 * 1024 })
+    }
+}
+
+/// The tokens of `--token` (role editor) and `--token-file`s, and the editor token the printed URL
+/// carries: the first `--token`, else one of the files, else a random one (then added).
+pub(crate) fn tokens(given: &[String], files: &[PathBuf]) -> Result<(Tokens, String), String> {
+    let mut tokens = Tokens::new();
+    for f in files {
+        tokens.add_file(f).map_err(|e| e.to_string())?;
+    }
+    for t in given {
+        if t.len() < 16 {
+            return Err("--token must be at least 16 characters".into());
+        }
+        if let Some(r) = tokens.role_given(t).filter(|r| *r != Role::Editor) {
+            return Err(format!(
+                "--token is listed in the token file with the {} role; a token has one role",
+                r.name()
+            ));
+        }
+        tokens.add(t, Role::Editor);
+    }
+    if given.is_empty() && tokens.any_with(Role::Editor).is_none() {
+        tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
+    }
+    let shown = given.first().cloned().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
+    Ok((tokens, shown))
 }
 
 /// HOST:PORT with HOST a name or an address; a name's IPv4 address is preferred (`localhost` is
 /// 127.0.0.1, as browsers and clients try it first).
-fn parse_bind(s: &str) -> Result<SocketAddr, String> {
+pub(crate) fn parse_bind(s: &str) -> Result<SocketAddr, String> {
     if let Ok(a) = s.parse() {
         return Ok(a);
     }
@@ -54,32 +112,18 @@ pub fn run(args: Args) -> u8 {
     for d in &setup.diagnostics {
         eprintln!("{d}");
     }
-    let mut tokens = Tokens::new();
-    if let Some(f) = &args.token_file
-        && let Err(e) = tokens.add_file(f)
-    {
+    let (tokens, shown) = match tokens(args.token.as_slice(), args.token_file.as_slice()) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("rafcon serve: {e}");
+            return 2;
+        }
+    };
+    let fleet = args.fleet.options();
+    if let Some(Err(e)) = fleet.as_ref().map(rafcon_fleet::robot::check) {
         eprintln!("rafcon serve: {e}");
         return 2;
     }
-    if let Some(t) = &args.token {
-        if t.len() < 16 {
-            eprintln!("rafcon serve: --token must be at least 16 characters");
-            return 2;
-        }
-        if let Some(r) = tokens.role_given(t).filter(|r| *r != Role::Editor) {
-            eprintln!(
-                "rafcon serve: --token is listed in the token file with the {} role; a token has one role",
-                r.name()
-            );
-            return 2;
-        }
-        tokens.add(t, Role::Editor);
-    }
-    // The printed URL carries an editor token: --token, else one from the token file, else a random one.
-    if args.token.is_none() && tokens.any_with(Role::Editor).is_none() {
-        tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
-    }
-    let shown = args.token.clone().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
     // The server's threads yield the CPU to the engine's (rafcon_server::priority).
     let rt = match tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -112,7 +156,8 @@ pub fn run(args: Args) -> u8 {
         execution: Box::new(execution),
     };
     rt.block_on(async move {
-        let (running, diagnostics) = match rafcon_server::start(opts).await {
+        let feed = fleet.as_ref().map(|f| rafcon_fleet::robot::Feed::new(f.cache_bytes));
+        let (running, diagnostics) = match rafcon_server::start_tapped(opts, feed.as_ref().map(|f| f.tap())).await {
             Ok(r) => r,
             Err(rafcon_server::ServeError::Load(path, diags)) => {
                 for d in diags {
@@ -130,8 +175,28 @@ pub fn run(args: Args) -> u8 {
         for d in diagnostics {
             eprintln!("{d}");
         }
+        let link = match (fleet, feed) {
+            (Some(opts), Some(feed)) => {
+                let robot = opts.robot.clone();
+                match rafcon_fleet::robot::start(running.server.clone(), feed, opts).await {
+                    Ok(link) => {
+                        eprintln!("rafcon serve: in the fleet as robot {robot}");
+                        Some(link)
+                    }
+                    Err(e) => {
+                        eprintln!("rafcon serve: {e}");
+                        running.shutdown().await;
+                        return 2;
+                    }
+                }
+            }
+            _ => None,
+        };
         let _ = tokio::signal::ctrl_c().await;
         eprintln!("rafcon serve: shutting down");
+        if let Some(link) = link {
+            link.close().await;
+        }
         running.shutdown().await;
         0
     })

@@ -179,6 +179,33 @@ pub enum Event {
 }
 
 impl Event {
+    /// The machine the event is about (`None`: a global variable's).
+    pub fn machine_id(&self) -> Option<&str> {
+        use Event::*;
+        match self {
+            RunStarted { machine_id, .. }
+            | RunFinished { machine_id, .. }
+            | StateEntered { machine_id, .. }
+            | StateLeft { machine_id, .. }
+            | StateStatus { machine_id, .. }
+            | Escalated { machine_id, .. }
+            | ExecutionMode { machine_id, .. }
+            | Held { machine_id, .. }
+            | BreakpointHit { machine_id, .. }
+            | Breakpoints { machine_id, .. }
+            | SteppedBack { machine_id, .. }
+            | Log { machine_id, .. }
+            | Edit { machine_id, .. }
+            | MachineOpened { machine_id, .. }
+            | Problems { machine_id, .. }
+            | MachineClosed { machine_id }
+            | Saved { machine_id, .. }
+            | Dialog { machine_id, .. }
+            | DialogClosed { machine_id, .. } => Some(machine_id),
+            GlobalVariable { .. } => None,
+        }
+    }
+
     /// The protocol's events for one event of machine `machine_id`'s engine (a hold at a breakpoint is two:
     /// `breakpoint_hit` and `held`). `outputs` gives a finished run's outputs.
     pub fn of_engine(

@@ -18,8 +18,9 @@ fn start(station: &Proc, robot: &str) -> serde_json::Value {
     reply
 }
 
+/// Whether the station holds the robot's `run_finished` (false while it does not know the robot).
 fn finished(station: &Proc, robot: &str) -> bool {
-    kinds(&events(station, robot, 0)).contains(&"run_finished")
+    robot_info(station, robot).is_some() && kinds(&events(station, robot, 0)).contains(&"run_finished")
 }
 
 #[test]
@@ -98,9 +99,10 @@ fn through_delay_and_blackout_the_station_ends_with_every_event_once_in_order_an
     wait_until("the rover online", LONG, || robot_info(&st, "rover").is_some_and(|r| r["online"] == true));
     let reply = start(&st, "rover");
     assert_eq!(reply["ok"], true, "a command through a 2 s delay: {reply}");
-    std::thread::sleep(Duration::from_secs(4));
-    let before = robot_info(&st, "rover").unwrap()["last_seq"].as_u64().unwrap();
-    assert!(before > 0, "events came through the delay");
+    wait_until("the run's first events through the delay", LONG, || {
+        kinds(&events(&st, "rover", 0)).contains(&"run_started")
+    });
+    assert!(!finished(&st, "rover"), "the blackout begins while the robot runs");
 
     let blackout_start = now_s();
     proxy.start_blackout();

@@ -18,7 +18,7 @@ if ! command -v chromium >/dev/null 2>&1; then
   else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi
 fi
 
-echo "== python: target/rafcon-venv (websockets for the example client, RAFCON's core for the differential test)"
+echo "== python: target/rafcon-venv (websockets and eclipse-zenoh for the example clients, RAFCON's core for the differential test)"
 venv=target/rafcon-venv
 install_rafcon=../shared/bench/install_rafcon.sh
 if [ -f "$install_rafcon" ] && ! "$venv/bin/python" -c "import rafcon" >/dev/null 2>&1; then
@@ -29,6 +29,10 @@ fi
 if ! "$venv/bin/python" -c "import websockets.asyncio.client" >/dev/null 2>&1; then
   echo "   installing websockets into $venv"
   "$venv/bin/python" -m pip install --quiet "websockets>=13"
+fi
+if ! "$venv/bin/python" -c "import zenoh" >/dev/null 2>&1; then
+  echo "   installing eclipse-zenoh into $venv (examples/clients/fleet_monitor.py)"
+  "$venv/bin/python" -m pip install --quiet "eclipse-zenoh>=1.10,<2"
 fi
 export RAFCON_TEST_PYTHON="$PWD/$venv/bin/python"
 

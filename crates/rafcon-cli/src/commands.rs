@@ -7,6 +7,9 @@ pub mod history;
 pub mod run;
 pub mod save;
 pub mod serve;
+#[cfg(feature = "fleet")]
+pub mod serve_fleet;
+#[cfg(feature = "fleet")]
 pub mod station;
 pub mod tree;
 pub mod validate;

@@ -67,6 +67,7 @@ enum Command {
     History(commands::history::Args),
     /// Serve the GUI and the remote protocol (docs/protocol.md) for the given machines.
     Serve(commands::serve::Args),
+    #[cfg(feature = "fleet")]
     /// A ground station for a fleet of robots over Zenoh: keeps every robot's events, serves the fleet
     /// page and `/api/fleet` (docs/fleet.md).
     Station(commands::station::Args),
@@ -120,6 +121,7 @@ where
         Command::Bench(a) => commands::bench::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Serve(a) => commands::serve::run(a),
+        #[cfg(feature = "fleet")]
         Command::Station(a) => commands::station::run(a),
         Command::Debug(a) => commands::debug::run(a),
         Command::History(a) => commands::history::run(a),

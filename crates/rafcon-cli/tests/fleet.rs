@@ -161,3 +161,36 @@ fn a_restarted_station_catches_up_and_two_stations_see_the_same_events() {
 fn now_s() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_secs_f64()
 }
+
+/// examples/clients/fleet_monitor.py (the `eclipse-zenoh` package) with `$RAFCON_TEST_PYTHON` (scripts/test.sh
+/// installs it into its virtual environment), else `python3`.
+#[test]
+fn the_python_fleet_monitor_prints_a_robots_run_over_zenoh() {
+    let tmp = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let st = station(tmp.path(), "station", port, &[]);
+    let machine = patrol(tmp.path(), 5, 0.01);
+    let link = format!("127.0.0.1:{port}").parse().unwrap();
+    let _rover = robot(tmp.path(), "rover", &machine, link, &[]);
+    wait_until("the rover online", LONG, || robot_info(&st, "rover").is_some_and(|r| r["online"] == true));
+    let python = std::env::var_os("RAFCON_TEST_PYTHON").unwrap_or_else(|| "python3".into());
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/clients/fleet_monitor.py");
+    let monitor = std::process::Command::new(python)
+        .arg(script)
+        .args([&format!("tcp/127.0.0.1:{port}"), "--robot", "rover", "--runs", "1"])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Whether the monitor is up before the run or not, it prints every event: what it missed it fetches.
+    assert_eq!(start(&st, "rover")["ok"], true);
+    let out = monitor.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("[rover] online"), "{text}");
+    assert!(text.contains("→ Tick"), "{text}");
+    assert!(text.contains("run finished: success outputs={\"count\": 5}"), "{text}");
+    let seqs: Vec<u64> = text.lines().filter_map(|l| l.split(" #").nth(1)?.split(' ').next()?.parse().ok()).collect();
+    assert!(seqs.windows(2).all(|w| w[0] < w[1]), "once each, in order: {seqs:?}");
+}

@@ -27,38 +27,9 @@ pub struct Args {
     pub workspace: Vec<PathBuf>,
     #[command(flatten)]
     pub libs: LibraryArgs,
+    #[cfg(feature = "fleet")]
     #[command(flatten)]
-    pub fleet: FleetArgs,
-}
-
-/// Joining a fleet (docs/fleet.md).
-#[derive(clap::Args)]
-pub struct FleetArgs {
-    /// Join a fleet over Zenoh: connect to this endpoint (`tcp/10.0.0.5:7447`, `tls/station:7447`;
-    /// repeatable). Needs --robot.
-    #[arg(long, value_name = "ENDPOINT", requires = "robot")]
-    pub fleet_connect: Vec<String>,
-    /// A Zenoh JSON5 configuration file (TLS certificates, access control, endpoints). Needs --robot.
-    #[arg(long, value_name = "FILE", requires = "robot")]
-    pub fleet_config: Option<PathBuf>,
-    /// This robot's name in the fleet (letters, digits, '-', '_', '.').
-    #[arg(long, value_name = "NAME")]
-    pub robot: Option<String>,
-    /// How much event text the robot keeps for stations that missed events, in MiB.
-    #[arg(long, value_name = "MIB", default_value_t = rafcon_fleet::cache::DEFAULT_BYTES / (1024 * 1024))]
-    pub fleet_cache_mib: usize,
-}
-
-impl FleetArgs {
-    fn options(&self) -> Option<rafcon_fleet::RobotOptions> {
-        let robot = self.robot.clone()?;
-        let link = rafcon_fleet::LinkOptions {
-            connect: self.fleet_connect.clone(),
-            listen: Vec::new(),
-            config_file: self.fleet_config.clone(),
-        };
-        Some(rafcon_fleet::RobotOptions { robot, link, cache_bytes: self.fleet_cache_mib.max(1) * 1024 * 1024 })
-    }
+    pub fleet: super::serve_fleet::FleetArgs,
 }
 
 /// The tokens of `--token` (role editor) and `--token-file`s, and the editor token the printed URL
@@ -119,11 +90,14 @@ pub fn run(args: Args) -> u8 {
             return 2;
         }
     };
-    let fleet = args.fleet.options();
-    if let Some(Err(e)) = fleet.as_ref().map(rafcon_fleet::robot::check) {
-        eprintln!("rafcon serve: {e}");
-        return 2;
-    }
+    #[cfg(feature = "fleet")]
+    let fleet = match args.fleet.prepare() {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("rafcon serve: {e}");
+            return 2;
+        }
+    };
     // The server's threads yield the CPU to the engine's (rafcon_server::priority).
     let rt = match tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -156,8 +130,11 @@ pub fn run(args: Args) -> u8 {
         execution: Box::new(execution),
     };
     rt.block_on(async move {
-        let feed = fleet.as_ref().map(|f| rafcon_fleet::robot::Feed::new(f.cache_bytes));
-        let (running, diagnostics) = match rafcon_server::start_tapped(opts, feed.as_ref().map(|f| f.tap())).await {
+        #[cfg(feature = "fleet")]
+        let tap = fleet.as_ref().map(|f| f.tap());
+        #[cfg(not(feature = "fleet"))]
+        let tap = None;
+        let (running, diagnostics) = match rafcon_server::start_tapped(opts, tap).await {
             Ok(r) => r,
             Err(rafcon_server::ServeError::Load(path, diags)) => {
                 for d in diags {
@@ -175,25 +152,21 @@ pub fn run(args: Args) -> u8 {
         for d in diagnostics {
             eprintln!("{d}");
         }
-        let link = match (fleet, feed) {
-            (Some(opts), Some(feed)) => {
-                let robot = opts.robot.clone();
-                match rafcon_fleet::robot::start(running.server.clone(), feed, opts).await {
-                    Ok(link) => {
-                        eprintln!("rafcon serve: in the fleet as robot {robot}");
-                        Some(link)
-                    }
-                    Err(e) => {
-                        eprintln!("rafcon serve: {e}");
-                        running.shutdown().await;
-                        return 2;
-                    }
+        #[cfg(feature = "fleet")]
+        let link = match fleet {
+            Some(f) => match f.join(running.server.clone()).await {
+                Ok(link) => Some(link),
+                Err(e) => {
+                    eprintln!("rafcon serve: {e}");
+                    running.shutdown().await;
+                    return 2;
                 }
-            }
-            _ => None,
+            },
+            None => None,
         };
         let _ = tokio::signal::ctrl_c().await;
         eprintln!("rafcon serve: shutting down");
+        #[cfg(feature = "fleet")]
         if let Some(link) = link {
             link.close().await;
         }

@@ -28,11 +28,40 @@ pub struct Args {
     pub workspace: Vec<PathBuf>,
     #[command(flatten)]
     pub libs: LibraryArgs,
+    #[cfg(feature = "fleet")]
+    #[command(flatten)]
+    pub fleet: super::serve_fleet::FleetArgs,
+}
+
+/// The tokens of `--token` (role editor) and `--token-file`s, and the editor token the printed URL
+/// carries: the first `--token`, else one of the files, else a random one (then added).
+pub(crate) fn tokens(given: &[String], files: &[PathBuf]) -> Result<(Tokens, String), String> {
+    let mut tokens = Tokens::new();
+    for f in files {
+        tokens.add_file(f).map_err(|e| e.to_string())?;
+    }
+    for t in given {
+        if t.len() < 16 {
+            return Err("--token must be at least 16 characters".into());
+        }
+        if let Some(r) = tokens.role_given(t).filter(|r| *r != Role::Editor) {
+            return Err(format!(
+                "--token is listed in the token file with the {} role; a token has one role",
+                r.name()
+            ));
+        }
+        tokens.add(t, Role::Editor);
+    }
+    if given.is_empty() && tokens.any_with(Role::Editor).is_none() {
+        tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
+    }
+    let shown = given.first().cloned().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
+    Ok((tokens, shown))
 }
 
 /// HOST:PORT with HOST a name or an address; a name's IPv4 address is preferred (`localhost` is
 /// 127.0.0.1, as browsers and clients try it first).
-fn parse_bind(s: &str) -> Result<SocketAddr, String> {
+pub(crate) fn parse_bind(s: &str) -> Result<SocketAddr, String> {
     if let Ok(a) = s.parse() {
         return Ok(a);
     }
@@ -55,32 +84,21 @@ pub fn run(args: Args) -> u8 {
     for d in &setup.diagnostics {
         eprintln!("{d}");
     }
-    let mut tokens = Tokens::new();
-    if let Some(f) = &args.token_file
-        && let Err(e) = tokens.add_file(f)
-    {
-        eprintln!("rafcon serve: {e}");
-        return 2;
-    }
-    if let Some(t) = &args.token {
-        if t.len() < 16 {
-            eprintln!("rafcon serve: --token must be at least 16 characters");
+    let (tokens, shown) = match tokens(args.token.as_slice(), args.token_file.as_slice()) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("rafcon serve: {e}");
             return 2;
         }
-        if let Some(r) = tokens.role_given(t).filter(|r| *r != Role::Editor) {
-            eprintln!(
-                "rafcon serve: --token is listed in the token file with the {} role; a token has one role",
-                r.name()
-            );
+    };
+    #[cfg(feature = "fleet")]
+    let fleet = match args.fleet.prepare() {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("rafcon serve: {e}");
             return 2;
         }
-        tokens.add(t, Role::Editor);
-    }
-    // The printed URL carries an editor token: --token, else one from the token file, else a random one.
-    if args.token.is_none() && tokens.any_with(Role::Editor).is_none() {
-        tokens.add(&rafcon_server::auth::random_token(), Role::Editor);
-    }
-    let shown = args.token.clone().or_else(|| tokens.any_with(Role::Editor).map(String::from)).unwrap_or_default();
+    };
     // The server's threads yield the CPU to the engine's (rafcon_server::priority).
     let rt = match tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -113,7 +131,11 @@ pub fn run(args: Args) -> u8 {
         execution: Box::new(execution),
     };
     rt.block_on(async move {
-        let (running, diagnostics) = match rafcon_server::start(opts).await {
+        #[cfg(feature = "fleet")]
+        let tap = fleet.as_ref().map(|f| f.tap());
+        #[cfg(not(feature = "fleet"))]
+        let tap = None;
+        let (running, diagnostics) = match rafcon_server::start_tapped(opts, tap).await {
             Ok(r) => r,
             Err(rafcon_server::ServeError::Load(path, diags)) => {
                 for d in diags {
@@ -131,8 +153,24 @@ pub fn run(args: Args) -> u8 {
         for d in diagnostics {
             eprintln!("{d}");
         }
+        #[cfg(feature = "fleet")]
+        let link = match fleet {
+            Some(f) => match f.join(running.server.clone()).await {
+                Ok(link) => Some(link),
+                Err(e) => {
+                    eprintln!("rafcon serve: {e}");
+                    running.shutdown().await;
+                    return 2;
+                }
+            },
+            None => None,
+        };
         let _ = tokio::signal::ctrl_c().await;
         eprintln!("rafcon serve: shutting down");
+        #[cfg(feature = "fleet")]
+        if let Some(link) = link {
+            link.close().await;
+        }
         running.shutdown().await;
         0
     })

@@ -164,9 +164,10 @@ async fn answer(shared: &Arc<Shared>, what: &str, query: Query) {
     let instance = shared.server.hub.instance().to_string();
     let body = match what {
         "ping" => {
-            let c = shared.cache();
-            let ping = Ping { seq: shared.server.hub.seq(), oldest: c.oldest(), instance };
-            serde_json::to_string(&ping).unwrap_or_default()
+            // The hub's lock before the cache's, never both: the hub's tap takes the cache's under the hub's.
+            let seq = shared.server.hub.seq();
+            let oldest = shared.cache().oldest();
+            serde_json::to_string(&Ping { seq, oldest, instance }).unwrap_or_default()
         }
         "snapshot" => shared.server.hub.snapshot(false).to_string(),
         "events" => {

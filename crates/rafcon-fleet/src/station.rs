@@ -43,6 +43,8 @@ pub(crate) struct Inner {
     capacity: usize,
     robots: Mutex<BTreeMap<String, RobotStore>>,
     wake: Mutex<HashMap<String, Arc<Notify>>>,
+    /// The robots' tasks ([`follow`]), ended with the station.
+    followers: Mutex<Vec<tokio::task::JoinHandle<()>>>,
     /// Per robot: the next command id and a command not yet answered (sent again first).
     commands: Mutex<HashMap<String, Arc<tokio::sync::Mutex<Outbox>>>>,
 }
@@ -66,8 +68,8 @@ impl Station {
         for t in &self.tasks {
             t.abort();
         }
-        for t in lock(&self.inner.wake).drain() {
-            drop(t);
+        for t in lock(&self.inner.followers).drain(..) {
+            t.abort();
         }
         let _ = self.inner.session.close().await;
     }
@@ -90,6 +92,7 @@ pub async fn start(opts: StationOptions) -> Result<Station, FleetError> {
         capacity: opts.events_per_robot,
         robots: Mutex::new(BTreeMap::new()),
         wake: Mutex::new(HashMap::new()),
+        followers: Mutex::new(Vec::new()),
         commands: Mutex::new(HashMap::new()),
     });
     let mut tasks = Vec::new();
@@ -146,7 +149,8 @@ impl Inner {
             robots.insert(robot.to_string(), RobotStore::new(self.capacity));
             let notify = Arc::new(Notify::new());
             lock(&self.wake).insert(robot.to_string(), notify.clone());
-            tokio::spawn(follow(self.clone(), robot.to_string(), notify));
+            let task = tokio::spawn(follow(self.clone(), robot.to_string(), notify));
+            lock(&self.followers).push(task);
         }
         f(robots.get_mut(robot).expect("inserted above"))
     }

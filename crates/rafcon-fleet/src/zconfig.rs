@@ -22,10 +22,15 @@ fn set(config: &mut Config, key: &str, value: &str, file: &str) -> Result<(), Fl
         .map_err(|e| FleetError::Config { file: file.to_string(), message: format!("{key}: {e}") })
 }
 
+/// Zenoh's message without the source location it appends (` at /…/endpoint.rs:615.`).
+fn without_location(message: &str) -> String {
+    message.split(" at /").next().unwrap_or(message).trim_end_matches('.').to_string()
+}
+
 fn endpoints(list: &[String]) -> Result<String, FleetError> {
     for e in list {
         e.parse::<zenoh::config::EndPoint>()
-            .map_err(|err| FleetError::Endpoint { endpoint: e.clone(), message: err.to_string() })?;
+            .map_err(|err| FleetError::Endpoint { endpoint: e.clone(), message: without_location(&err.to_string()) })?;
     }
     Ok(serde_json::to_string(list).unwrap_or_else(|_| "[]".into()))
 }
@@ -61,4 +66,31 @@ pub fn build(opts: &LinkOptions, mode: &str) -> Result<Config, FleetError> {
         set(&mut config, "listen/endpoints", &endpoints(&opts.listen)?, &file)?;
     }
     Ok(config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_endpoint_is_named_without_zenohs_source_location() {
+        let opts = LinkOptions { connect: vec!["nonsense".into()], ..Default::default() };
+        let e = build(&opts, "peer").err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("\"nonsense\""), "{e}");
+        assert!(!e.contains(".rs:"), "{e}");
+    }
+
+    #[test]
+    fn a_missing_config_file_is_named() {
+        let opts = LinkOptions { config_file: Some("no/such/fleet.json5".into()), ..Default::default() };
+        let e = build(&opts, "router").err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("no/such/fleet.json5"), "{e}");
+    }
+
+    #[test]
+    fn endpoints_of_the_command_line_are_set() {
+        let opts = LinkOptions { listen: vec!["tcp/127.0.0.1:7999".into()], ..Default::default() };
+        let config = build(&opts, "router").unwrap_or_default();
+        assert!(config.to_string().contains("tcp/127.0.0.1:7999"), "{config}");
+    }
 }
